@@ -125,7 +125,8 @@ def look_orientation(ra_deg: float, dec_deg: float, roll_deg: float = 0.0) -> Qu
     right = np.cross(fwd, up)
     q = Quaternion.from_matrix(np.array([right, up, -fwd]))
     if roll:
-        q = (q * Quaternion.from_axis_angle((0.0, 0.0, 1.0), -roll)).normalized()
+        # a turn about a *local* axis composes on the left: q_k(−φ)·q = q·q_R(row k, −φ)
+        q = (Quaternion.from_axis_angle((0.0, 0.0, 1.0), -roll) * q).normalized()
     return q
 
 

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from spacesim import __version__
-from spacesim.errors import EXIT_BUG, EXIT_USAGE, SpacesimError, UsageError
+from spacesim.errors import EXIT_BUG, EXIT_USAGE, SpacesimError
 
 MAX_SIZE = 16384  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
 STAR_SOURCES = ("hipparcos", "procedural")

@@ -207,19 +207,26 @@ class Quaternion:
         """
         _finite("t", float(t))
         p, q = self.normalized(), other.normalized()
-        cos_w = p.dot(q)
-        if cos_w < 0.0:
-            q, cos_w = -q, -cos_w
-        if cos_w > 0.9995:
-            # nearly parallel: linear interpolation is exact to rounding and avoids 0/0
-            r = Quaternion(*(u + t * (v - u) for u, v in zip(p, q, strict=True)))
-            return r.normalized()
-        w = math.acos(min(1.0, cos_w))
+        if p.dot(q) < 0.0:
+            q = -q
+        w = _arc(p, q)  # the angle between p and q as 4-vectors (half the rotation angle)
+        if w < 1e-9:
+            # sin(w) ≈ w: the linear blend is exact to rounding and avoids 0/0
+            return Quaternion(*(u + t * (v - u) for u, v in zip(p, q, strict=True))).normalized()
         s = math.sin(w)
         k0, k1 = math.sin((1.0 - t) * w) / s, math.sin(t * w) / s
         return Quaternion(*(k0 * u + k1 * v for u, v in zip(p, q, strict=True))).normalized()
 
     def angle_to(self, other: Quaternion) -> float:
         """The rotation angle (radians, 0 … π) that takes ``self`` to ``other``."""
-        c = abs(self.normalized().dot(other.normalized()))
-        return 2.0 * math.acos(min(1.0, c))
+        p, q = self.normalized(), other.normalized()
+        if p.dot(q) < 0.0:
+            q = -q
+        return 2.0 * _arc(p, q)
+
+
+def _arc(p: Quaternion, q: Quaternion) -> float:
+    """Angle between two unit 4-vectors, 2·atan2(|p − q|, |p + q|): accurate also near 0 (acos is not)."""
+    diff = math.sqrt(sum((u - v) ** 2 for u, v in zip(p, q, strict=True)))
+    total = math.sqrt(sum((u + v) ** 2 for u, v in zip(p, q, strict=True)))
+    return 2.0 * math.atan2(diff, total)
