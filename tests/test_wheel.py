@@ -1,0 +1,75 @@
+"""The built wheel, not only the source tree: it carries the shaders and assets and finds them."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    pytest.importorskip("hatchling", reason="building the wheel needs hatchling (the test extra installs it)")
+    out = tmp_path_factory.mktemp("dist")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(ROOT)],
+        check=True,
+    )
+    (whl,) = out.glob("spacesim-*.whl")
+    return whl
+
+
+@pytest.fixture(scope="module")
+def installed(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    target = tmp_path_factory.mktemp("site")
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
+        check=True,
+    )
+    return target
+
+
+def _data_files() -> list[str]:
+    files = []
+    for kind in ("shaders", "assets"):
+        for p in sorted((ROOT / kind).rglob("*")):
+            if p.is_file() and not p.name.startswith("."):
+                files.append(f"spacesim/{kind}/{p.relative_to(ROOT / kind).as_posix()}")
+    return files
+
+
+def test_wheel_carries_every_shader_and_asset(wheel: Path) -> None:
+    names = set(zipfile.ZipFile(wheel).namelist())
+    missing = [f for f in _data_files() if f not in names]
+    assert not missing, f"not in the wheel: {missing}"
+    assert "spacesim/cli.py" in names
+    entry = next(n for n in names if n.endswith("entry_points.txt"))
+    assert "spacesim = spacesim.cli:main" in zipfile.ZipFile(wheel).read(entry).decode()
+
+
+def _run_installed(installed: Path, code: str, tmp_path: Path) -> str:
+    env = dict(os.environ, PYTHONPATH=str(installed))
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, check=True
+    )
+    return result.stdout
+
+
+def test_installed_package_finds_its_resources(installed: Path, tmp_path: Path) -> None:
+    out = _run_installed(
+        installed,
+        "import spacesim, spacesim.resources as r; print(spacesim.__file__); print(r.resource_path('shaders'));"
+        "print(r.resource_path('assets'))",
+        tmp_path,
+    )
+    pkg, shaders, assets = out.split()
+    assert pkg.startswith(str(installed)), "the test must import the installed copy, not the source tree"
+    assert shaders == str(installed / "spacesim" / "shaders")
+    assert assets == str(installed / "spacesim" / "assets")
+    for f in _data_files():
+        assert (installed / f).is_file()
