@@ -1,0 +1,221 @@
+"""Heads-up display and help overlay: text drawn by Pillow into a texture, redrawn only when it changes.
+
+Two layers: ``TextPanel`` (no GL) turns lines of text into a premultiplied RGBA image and remembers the
+last text so an unchanged HUD costs nothing; ``Overlay`` (moderngl, no glfw) uploads such images into
+textures and draws them as screen-aligned quads over the finished frame. The HUD refreshes its numbers a
+few times a second (``HUD_REFRESH_S``), not every frame, so text rendering never shows in frame times.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from spacesim.resources import read_text
+
+HUD_REFRESH_S = 0.25
+FONT_SIZE = 14
+PAD = 6
+LY_PER_PC = 3.261563777
+
+
+@lru_cache(maxsize=4)
+def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    return ImageFont.load_default(size=size)
+
+
+def format_distance(pc: float) -> str:
+    """A distance in parsecs, with a unit that reads well.
+
+    >>> format_distance(0.0), format_distance(2.64), format_distance(1500.0), format_distance(2e-5)
+    ('0 pc', '2.64 pc', '1.50 kpc', '4.13 AU')
+    """
+    if not math.isfinite(pc):
+        return "n/a"
+    a = abs(pc)
+    if a == 0.0:
+        return "0 pc"
+    if a < 1e-3:
+        return f"{pc * 206264.806:.3g} AU"
+    if a >= 1000.0:
+        return f"{pc / 1000.0:.2f} kpc"
+    return f"{pc:.3g} pc"
+
+
+def format_speed(pc_per_s: float) -> str:
+    """Speed in the distance unit of :func:`format_distance`, per second.
+
+    >>> format_speed(0.5), format_speed(2000.0)
+    ('0.5 pc/s', '2.00 kpc/s')
+    """
+    return f"{format_distance(pc_per_s)}/s"
+
+
+@dataclass(frozen=True)
+class HudState:
+    """What the HUD shows; the window fills it from the simulation each refresh."""
+
+    speed: float
+    position: Sequence[float]
+    flight_model: str
+    camera_model: str
+    orthonormality_error: float
+    frame_ms: float
+    paused: bool = False
+    target: str | None = None
+    message: str | None = None
+    extra: Mapping[str, str] = field(default_factory=dict)
+
+
+def hud_lines(s: HudState) -> list[str]:
+    """The HUD text, one line per fact.
+
+    >>> hud_lines(HudState(1.0, (3.0, 4.0, 0.0), "direct", "quaternion", 2.2e-16, 8.3))[:2]
+    ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
+    """
+    x, y, z = (float(v) for v in s.position)
+    dist = math.sqrt(x * x + y * y + z * z)
+    err = s.orthonormality_error
+    err_text = "NaN - pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
+    lines = [
+        f"speed {format_speed(s.speed)}   {s.flight_model} flight",
+        f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
+        f"camera {s.camera_model}   |A*A^T - I| = {err_text}",
+        f"frame {s.frame_ms:.1f} ms" + ("   PAUSED" if s.paused else ""),
+    ]
+    if s.target:
+        lines.append(f"target {s.target}")
+    lines.extend(f"{k} {v}" for k, v in s.extra.items())
+    if s.message:
+        lines.append(s.message)
+    return lines
+
+
+def help_lines(bindings: Mapping[str, Sequence[str]], descriptions: Mapping[str, str] | None = None) -> list[str]:
+    """The help overlay, generated from the *active* bindings (so a remapped key shows as remapped).
+
+    >>> help_lines({"forward": ["W"], "quit": ["ESCAPE"]})
+    ['Keys (H or F1 closes this)', 'W  forward', 'ESCAPE  quit']
+    """
+    descriptions = descriptions or {}
+    out = ["Keys (H or F1 closes this)"]
+    for action, keys in bindings.items():
+        label = descriptions.get(action, action.replace("_", " "))
+        out.append(f"{' / '.join(keys) if keys else '(unbound)'}  {label}")
+    return out
+
+
+class TextPanel:
+    """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change."""
+
+    def __init__(self, font_size: int = FONT_SIZE, background: tuple[int, int, int, int] = (0, 0, 0, 150)) -> None:
+        self.font = _font(font_size)
+        self.background = background
+        self._text: str | None = None
+        self.image: np.ndarray | None = None
+        self.renders = 0  # how many times the text was actually drawn (tests check the caching)
+
+    def update(self, lines: Sequence[str]) -> bool:
+        """Set the text; returns True when it changed (and the image was redrawn)."""
+        text = "\n".join(lines)
+        if text == self._text:
+            return False
+        self._text = text
+        self.image = self._draw(text) if text else None
+        self.renders += 1
+        return True
+
+    def _draw(self, text: str) -> np.ndarray:
+        probe = ImageDraw.Draw(Image.new("L", (1, 1)))
+        left, top, right, bottom = probe.multiline_textbbox((0, 0), text, font=self.font, spacing=3)
+        w, h = int(right - min(left, 0)) + 2 * PAD, int(bottom - min(top, 0)) + 2 * PAD
+        img = Image.new("RGBA", (w, h), self.background)
+        ImageDraw.Draw(img).multiline_text((PAD, PAD), text, font=self.font, fill=(235, 240, 255, 255), spacing=3)
+        rgba = np.asarray(img, dtype=np.float32) / 255.0
+        rgba[..., :3] *= rgba[..., 3:4]  # premultiply for GL_ONE, GL_ONE_MINUS_SRC_ALPHA
+        return np.ascontiguousarray(np.round(rgba * 255.0).astype(np.uint8))
+
+
+class Overlay:
+    """Draws TextPanel images over the frame (moderngl; the window and the headless path share it)."""
+
+    def __init__(self, ctx: Any) -> None:
+        import moderngl
+
+        self.ctx = ctx
+        self._moderngl = moderngl
+        self.program = ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
+                                   fragment_shader=read_text("shaders", "overlay.frag"))
+        self.vao = ctx.vertex_array(self.program, [])
+        self._textures: dict[int, Any] = {}  # id(panel) → texture
+        self._versions: dict[int, int] = {}
+
+    @property
+    def live_objects(self) -> int:
+        return sum(1 for o in (self.program, self.vao) if o is not None) + len(self._textures)
+
+    def _texture(self, panel: TextPanel) -> Any:
+        key = id(panel)
+        img = panel.image
+        assert img is not None
+        tex = self._textures.get(key)
+        if tex is not None and (tex.size != (img.shape[1], img.shape[0])):
+            tex.release()
+            tex = None
+        if tex is None:
+            tex = self.ctx.texture((img.shape[1], img.shape[0]), 4)
+            tex.filter = (self._moderngl.NEAREST, self._moderngl.NEAREST)
+            self._textures[key] = tex
+            self._versions[key] = -1
+        if self._versions[key] != panel.renders:
+            tex.write(np.ascontiguousarray(img[::-1]).tobytes())  # GL rows go bottom-up
+            self._versions[key] = panel.renders
+        return tex
+
+    def draw(self, target: Any, panel: TextPanel, corner: str = "top-left", margin: int = 10) -> None:
+        """Blend ``panel`` onto ``target`` at a corner ("top-left", "top-right", "bottom-left", "center")."""
+        if panel.image is None:
+            return
+        tex = self._texture(panel)
+        tw, th = tex.size
+        fw, fh = target.size
+        if corner == "top-right":
+            x, y = fw - tw - margin, fh - th - margin
+        elif corner == "bottom-left":
+            x, y = margin, margin
+        elif corner == "center":
+            x, y = (fw - tw) // 2, (fh - th) // 2
+        else:
+            x, y = margin, fh - th - margin
+        target.use()
+        self.program["rect"].value = (2.0 * x / fw - 1.0, 2.0 * y / fh - 1.0, 2.0 * tw / fw, 2.0 * th / fh)
+        tex.use(0)
+        self.program["panel"].value = 0
+        ctx = self.ctx
+        mgl = self._moderngl
+        ctx.enable(mgl.BLEND)
+        ctx.blend_func = (mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA)
+        self.vao.render(mgl.TRIANGLE_STRIP, vertices=4)
+        ctx.disable(mgl.BLEND)
+
+    def forget(self, panel: TextPanel) -> None:
+        tex = self._textures.pop(id(panel), None)
+        self._versions.pop(id(panel), None)
+        if tex is not None:
+            tex.release()
+
+    def release(self) -> None:
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
+        self._versions.clear()
+        for name in ("vao", "program"):
+            obj = getattr(self, name)
+            if obj is not None:
+                obj.release()
+                setattr(self, name, None)
