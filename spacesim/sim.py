@@ -1,0 +1,429 @@
+"""The fixed-tick flight simulation of design §3 — pure and deterministic, no GL, no clock.
+
+:meth:`Simulation.tick` advances exactly one tick of ``dt = 1/tick_rate`` (default 120 Hz); it never
+reads a clock. The window loop asks :func:`ticks_due` how many ticks real time demands, runs them,
+and renders once. Everything a tick uses arrives through the tick: the :class:`InputState` queue
+(key presses/releases), and the mouse wheel, mouse drag and gamepad values handed to
+:meth:`Simulation.scroll`, :meth:`Simulation.look_delta` and :meth:`Simulation.set_axes`, which
+are *queued* and applied at the next tick. Every input a tick applies is reported to
+``on_input(tick, kind, value)`` — that is what the flight recorder writes, so a replay that feeds the
+same inputs at the same ticks is bit-identical.
+
+**One tick**, in this order:
+
+1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
+2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
+   toggle camera; window commands (quit, screenshot, fullscreen, help, target, autopilot) are queued
+   for :meth:`Simulation.take_commands`;
+3. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
+   pitch (x), yaw (y), roll (z) — each axis's angle is keys·rate·dt + stick·rate·dt + drag; in step
+   mode each press of a rotation key is one step of ``step_angle`` instead of a rate (§2.1.2 "pro
+   Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the other
+   contributions; signs of design §2: pitch_up = rotate(0, +), yaw_left = rotate(1, +),
+   roll_left = rotate(2, +);
+4. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
+   speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
+   thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
+   integrated exactly over the tick (so the result does not depend on the tick rate);
+5. ``tick_count += 1``.
+
+Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
+pose (the literal matrix camera after ~10⁵ steps, design §2) is frozen, never crashes anything, and
+switching back to the quaternion camera recovers the last finite pose.
+
+>>> from spacesim.camera import QuaternionCamera
+>>> from spacesim.controls import InputState
+>>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0)), InputState()
+>>> keys.press("forward")
+>>> for _ in range(120): sim.tick(keys)
+>>> sim.tick_count, round(float(sim.camera.position[2]), 9)
+(120, -2.0)
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
+from spacesim.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
+
+__all__ = [
+    "AXIS_NAMES",
+    "FLIGHT_MODELS",
+    "MAX_CATCH_UP",
+    "SPEED_MAX",
+    "SPEED_MIN",
+    "SimSettings",
+    "Simulation",
+    "ticks_due",
+]
+
+SPEED_MIN = 1e-6  # pc/s
+SPEED_MAX = 1e5  # pc/s
+MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
+FLIGHT_MODELS = ("direct", "inertial")
+AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
+DEFAULT_TICK_RATE = 120
+
+OnInput = Callable[[int, str, Any], None]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Flight settings in simulation units (rad, rad/s, pc/s, 1/s). ``config.py`` fills them from TOML."""
+
+    pitch_rate: float = math.radians(45.0)  # rad/s
+    yaw_rate: float = math.radians(45.0)  # rad/s
+    roll_rate: float = math.radians(60.0)  # rad/s
+    speed: float = 1.0  # pc/s at the start
+    boost: float = 10.0  # speed factor while boost is held
+    model: str = "direct"  # "direct" | "inertial" at the start
+    damping: float = 1.0  # 1/s: inertial velocity decays as exp(−damping·t)
+    acceleration: float = 1.0  # 1/s: inertial thrust = acceleration × speed (pc/s²)
+    step_mode: bool = False
+    step_angle: float = math.radians(5.0)  # rad per press in step mode
+    mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
+    dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
+
+    def problems(self) -> list[str]:
+        """What is wrong with these values ("field: problem"), empty when they are usable."""
+        out: list[str] = []
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "model":
+                if v not in FLIGHT_MODELS:
+                    out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
+                continue
+            if f.name == "step_mode":
+                if not isinstance(v, bool):
+                    out.append(f"step_mode must be true or false, got {v!r}")
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                out.append(f"{f.name} must be a number, got {v!r}")
+                continue
+            if not math.isfinite(v):
+                out.append(f"{f.name} must be finite, got {v!r}")
+                continue
+            lo, hi, lo_open = _LIMITS[f.name]
+            if v < lo or (lo_open and v == lo) or v > hi:
+                left = "(" if lo_open else "["
+                out.append(f"{f.name} must be in {left}{lo:g}, {hi:g}], got {v!r}")
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON values (floats round-trip exactly through ``json``)."""
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> SimSettings:
+        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"unknown setting {unknown[0]!r}; valid: {', '.join(sorted(names))}")
+        s = cls(**dict(data))
+        bad = s.problems()
+        if bad:
+            raise ValueError(bad[0])
+        return s
+
+
+# field → (low, high, low is exclusive)
+_LIMITS: dict[str, tuple[float, float, bool]] = {
+    "pitch_rate": (0.0, 100.0, False),
+    "yaw_rate": (0.0, 100.0, False),
+    "roll_rate": (0.0, 100.0, False),
+    "speed": (SPEED_MIN, SPEED_MAX, False),
+    "boost": (0.0, 1e6, True),
+    "damping": (0.0, 1e3, False),
+    "acceleration": (0.0, 1e6, False),
+    "step_angle": (0.0, math.pi, True),
+    "mouse_sensitivity": (0.0, 1.0, False),
+    "dead_zone": (0.0, 0.99, False),
+}
+
+
+def ticks_due(
+    accumulator: float, elapsed: float, tick_rate: float = DEFAULT_TICK_RATE, max_catch_up: float = MAX_CATCH_UP
+) -> tuple[int, float]:
+    """How many ticks real time demands: ``(n, new_accumulator)``.
+
+    ``accumulator`` is the simulated time owed from earlier frames, ``elapsed`` the real seconds
+    since the last frame. At most ``max_catch_up`` seconds are owed at once (a stalled window drops
+    the rest instead of spiralling). A negative or non-finite ``elapsed`` counts as 0.
+
+    >>> n, owed = ticks_due(0.0, 0.02)   # 20 ms at 120 Hz: 2 ticks, 3.33 ms still owed
+    >>> n, round(owed * 1000, 6)
+    (2, 3.333333)
+    >>> ticks_due(0.0, 10.0)[0]          # a 10 s stall runs 0.25 s of ticks, not 1200
+    30
+    """
+    dt = 1.0 / tick_rate
+    if not math.isfinite(elapsed) or elapsed < 0.0:
+        elapsed = 0.0
+    if not math.isfinite(accumulator) or accumulator < 0.0:
+        accumulator = 0.0
+    owed = min(accumulator + elapsed, max_catch_up)
+    n = int(owed / dt + 1e-9)  # 1e-9 tick of slack: 0.25 s is 30 ticks, not 29.999…
+    return n, max(0.0, owed - n * dt)
+
+
+def _dead(v: float, dz: float) -> float:
+    """Scaled dead zone: 0 inside ``dz``, then linear up to ±1."""
+    if not math.isfinite(v):
+        return 0.0
+    v = max(-1.0, min(1.0, v))
+    m = abs(v)
+    if m <= dz:
+        return 0.0
+    return math.copysign((m - dz) / (1.0 - dz), v)
+
+
+class Simulation:
+    """The camera, the flight state and one fixed tick at a time. See the module docstring."""
+
+    def __init__(
+        self,
+        camera: Camera,
+        settings: SimSettings | None = None,
+        tick_rate: int = DEFAULT_TICK_RATE,
+        on_input: OnInput | None = None,
+    ) -> None:
+        self.settings = SimSettings() if settings is None else settings
+        bad = self.settings.problems()
+        if bad:
+            raise ValueError(bad[0])
+        if isinstance(tick_rate, bool) or not isinstance(tick_rate, int) or not 1 <= tick_rate <= 10_000:
+            raise ValueError(f"tick_rate must be a whole number of Hz in 1..10000, got {tick_rate!r}")
+        if not camera.is_finite():
+            raise ValueError("the start pose must be finite")
+        self.tick_rate = tick_rate
+        self.dt = 1.0 / tick_rate
+        self.camera = camera
+        self.on_input = on_input
+        self.tick_count = 0
+        self.speed = self.settings.speed
+        self.model = self.settings.model
+        self.velocity = np.zeros(3)  # world frame, pc/s
+        self.paused = False
+        self.boosting = False
+        self._start_position = camera.position
+        self._start_orientation = camera.orientation_matrix()
+        self._start_q = (camera.orientation if isinstance(camera, QuaternionCamera)
+                         else QuaternionCamera.from_camera(camera).orientation)
+        self._good_position = camera.position
+        self._good_orientation = camera.orientation_matrix()
+        self._held: set[str] = set()
+        self._commands: list[str] = []
+        self._pending_scroll = 0.0
+        self._pending_look = (0.0, 0.0)
+        self._pending_axes: tuple[float, ...] | None = None
+        self._axes: tuple[float, ...] = (0.0,) * len(AXIS_NAMES)
+
+    # -- queued analogue inputs (applied at the next tick) --------------------------------------
+    def scroll(self, dy: float) -> None:
+        """Mouse wheel: speed ×2 per notch up, ÷2 per notch down (applied at the next tick)."""
+        if math.isfinite(dy):
+            self._pending_scroll += float(dy)
+
+    def look_delta(self, dx_px: float, dy_px: float) -> None:
+        """Mouse drag in pixels (x right, y down): the view follows the mouse — right turns right
+        (yaw right), down looks down (pitch down) — by ``mouse_sensitivity`` rad per pixel."""
+        if math.isfinite(dx_px) and math.isfinite(dy_px):
+            x, y = self._pending_look
+            self._pending_look = (x + float(dx_px), y + float(dy_px))
+
+    def set_axes(
+        self,
+        pitch: float = 0.0,
+        yaw: float = 0.0,
+        roll: float = 0.0,
+        strafe: float = 0.0,
+        lift: float = 0.0,
+        thrust: float = 0.0,
+    ) -> None:
+        """Gamepad state, each in −1…1 before the dead zone (see ``controls.gamepad_axes``):
+        +pitch = pitch up, +yaw = yaw left, +roll = roll left, +strafe = right, +lift = up,
+        +thrust = forward. Held until the next call; a value that is not finite counts as 0."""
+        vals = []
+        for v in (pitch, yaw, roll, strafe, lift, thrust):
+            f = float(v)
+            vals.append(max(-1.0, min(1.0, f)) if math.isfinite(f) else 0.0)
+        self._pending_axes = tuple(vals)
+
+    # -- window side -----------------------------------------------------------------------------
+    def take_commands(self) -> list[str]:
+        """Drain the window commands (quit, screenshot, fullscreen, help, target, autopilot)."""
+        out, self._commands = self._commands, []
+        return out
+
+    @property
+    def degenerate(self) -> bool:
+        """True while the pose is not finite (the HUD says why the sky is empty)."""
+        return not self.camera.is_finite()
+
+    @property
+    def effective_speed(self) -> float:
+        return self.speed * (self.settings.boost if self.boosting else 1.0)
+
+    @property
+    def axes(self) -> dict[str, float]:
+        return dict(zip(AXIS_NAMES, self._axes, strict=True))
+
+    # -- the tick ------------------------------------------------------------------------------
+    def _report(self, kind: str, value: Any) -> None:
+        if self.on_input is not None:
+            self.on_input(self.tick_count, kind, value)
+
+    def tick(self, inputs: InputState | None = None) -> None:
+        """Advance exactly one tick of ``dt``."""
+        steps: list[tuple[int, int]] = []
+        for kind, action in inputs.take_events() if inputs is not None else ():
+            self._report(kind, action)
+            if kind == "release":
+                self._held.discard(action)
+                continue
+            if action in ROTATION_ACTIONS or action in MOTION_ACTIONS or action == "boost":
+                self._held.add(action)
+                if self.settings.step_mode and action in ROTATION_ACTIONS:
+                    steps.append(ROTATION_ACTIONS[action])
+            else:
+                self._command(action)
+        if self._pending_scroll:
+            dy, self._pending_scroll = self._pending_scroll, 0.0
+            self._report("scroll", dy)
+            self._set_speed(self.speed * 2.0**dy)
+        look = self._pending_look
+        if look != (0.0, 0.0):
+            self._pending_look = (0.0, 0.0)
+            self._report("look", [look[0], look[1]])
+        if self._pending_axes is not None:
+            axes, self._pending_axes = self._pending_axes, None
+            if axes != self._axes:
+                self._axes = axes
+                self._report("axes", list(axes))
+        self.boosting = "boost" in self._held
+
+        if not self.paused and self.camera.is_finite():
+            self._rotate(steps, look)
+            if self.camera.is_finite():
+                self._move()
+            if self.camera.is_finite():
+                self._good_position = self.camera.position
+                self._good_orientation = self.camera.orientation_matrix()
+        self.tick_count += 1
+
+    def _set_speed(self, v: float) -> None:
+        self.speed = min(SPEED_MAX, max(SPEED_MIN, v)) if math.isfinite(v) else self.speed
+
+    def _command(self, action: str) -> None:
+        if action == "pause":
+            self.paused = not self.paused
+        elif action == "reset":
+            self.reset()
+        elif action == "stop":
+            self.velocity = np.zeros(3)
+        elif action == "speed_up":
+            self._set_speed(self.speed * 2.0)
+        elif action == "speed_down":
+            self._set_speed(self.speed / 2.0)
+        elif action == "toggle_inertia":
+            self.model = "inertial" if self.model == "direct" else "direct"
+        elif action == "toggle_camera":
+            self.toggle_camera()
+        elif action in WINDOW_COMMANDS:
+            self._commands.append(action)
+
+    def reset(self) -> None:
+        """Back to the start pose (Home), at rest; the camera model and speed stay."""
+        cam: Camera
+        if isinstance(self.camera, MatrixCamera):
+            cam = MatrixCamera(self._start_position, self._start_orientation,
+                               reorthonormalize=self.camera.reorthonormalize)
+        else:
+            cam = QuaternionCamera(self._start_position, self._start_q)
+        self.camera = cam
+        self.velocity = np.zeros(3)
+
+    def toggle_camera(self) -> None:
+        """Quaternion ↔ matrix camera, keeping the pose; a non-finite matrix camera comes back as a
+        quaternion camera at the last finite pose (repaired to the nearest rotation if it drifted)."""
+        cam = self.camera
+        if isinstance(cam, QuaternionCamera):
+            self.camera = MatrixCamera.from_camera(cam)
+            return
+        try:
+            self.camera = QuaternionCamera.from_camera(cam)
+        except ValueError:  # non-finite or singular: fall back to the last finite pose
+            try:
+                self.camera = QuaternionCamera.from_camera(
+                    MatrixCamera(self._good_position, self._good_orientation))
+            except ValueError:
+                self.camera = QuaternionCamera(self._start_position, self._start_q)
+        if not np.all(np.isfinite(self.velocity)):
+            self.velocity = np.zeros(3)
+
+    def _rotate(self, steps: list[tuple[int, int]], look: tuple[float, float]) -> None:
+        s, dt = self.settings, self.dt
+        held = self._held
+        angles = [0.0, 0.0, 0.0]
+        if not s.step_mode:
+            for action, (axis, sign) in ROTATION_ACTIONS.items():
+                if action in held:
+                    angles[axis] += sign
+            angles = [angles[0] * s.pitch_rate * dt, angles[1] * s.yaw_rate * dt, angles[2] * s.roll_rate * dt]
+        dz = s.dead_zone
+        ax = self._axes
+        angles[0] += _dead(ax[0], dz) * s.pitch_rate * dt - look[1] * s.mouse_sensitivity
+        angles[1] += _dead(ax[1], dz) * s.yaw_rate * dt - look[0] * s.mouse_sensitivity
+        angles[2] += _dead(ax[2], dz) * s.roll_rate * dt
+        for axis, sign in steps:
+            self.camera.rotate(axis, sign * s.step_angle)
+        for axis in (0, 1, 2):
+            if angles[axis]:
+                self.camera.rotate(axis, angles[axis])
+
+    def _move(self) -> None:
+        s, dt = self.settings, self.dt
+        d = [0.0, 0.0, 0.0]
+        for action, (axis, sign) in MOTION_ACTIONS.items():
+            if action in self._held:
+                d[axis] += sign
+        dz, ax = s.dead_zone, self._axes
+        d[0] += _dead(ax[3], dz)
+        d[1] += _dead(ax[4], dz)
+        d[2] -= _dead(ax[5], dz)
+        n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        if n > 1.0:
+            d = [d[0] / n, d[1] / n, d[2] / n]
+        a = self.camera.orientation_matrix()  # rows: local axes in world coordinates
+        speed = self.effective_speed
+        if self.model == "direct":
+            for axis in (0, 1, 2):
+                if d[axis]:
+                    self.camera.move(axis, d[axis] * speed * dt)
+            self.velocity = speed * (a.T @ np.array(d))
+            return
+        thrust = (s.acceleration * speed) * (a.T @ np.array(d))  # pc/s², world frame
+        k = s.damping
+        if k > 0.0:
+            decay = math.exp(-k * dt)
+            # exact solution of dv/dt = thrust − k·v over the tick, and of dp/dt = v
+            v0 = self.velocity
+            vinf = thrust / k
+            v1 = vinf + (v0 - vinf) * decay
+            dp = vinf * dt + (v0 - vinf) * ((1.0 - decay) / k)
+        else:
+            v0 = self.velocity
+            v1 = v0 + thrust * dt
+            dp = v0 * dt + thrust * (0.5 * dt * dt)
+        p = self.camera.position + dp
+        if np.all(np.isfinite(p)) and np.all(np.isfinite(v1)):
+            self.velocity = v1
+            self.camera.position = p
+        else:
+            self.velocity = np.zeros(3)

@@ -1,0 +1,341 @@
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from spacesim.camera import MatrixCamera, QuaternionCamera
+from spacesim.controls import InputState
+from spacesim.quaternion import Quaternion
+from spacesim.sim import SPEED_MAX, SPEED_MIN, SimSettings, Simulation, ticks_due
+
+
+def angle(u: np.ndarray, v: np.ndarray) -> float:
+    return math.acos(max(-1.0, min(1.0, float(np.dot(u, v)) / float(np.linalg.norm(u) * np.linalg.norm(v)))))
+
+
+def run(sim: Simulation, keys: InputState, n: int) -> None:
+    for _ in range(n):
+        sim.tick(keys)
+
+
+@pytest.mark.parametrize(
+    ("action", "toward"),
+    [("pitch_up", "up"), ("pitch_down", "-up"), ("yaw_left", "-right"), ("yaw_right", "right")],
+)
+def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
+    rate = math.radians(40.0)
+    sim = Simulation(QuaternionCamera(), SimSettings(pitch_rate=rate, yaw_rate=rate))
+    f0, up0, right0 = sim.camera.forward, sim.camera.up, sim.camera.right
+    keys = InputState()
+    keys.press(action, "K")
+    run(sim, keys, 60)  # 0.5 s at 120 Hz
+    keys.release(action, "K")
+    run(sim, keys, 10)  # released: no more turning
+    f = sim.camera.forward
+    assert abs(angle(f0, f) - rate * 0.5) <= rate / 120
+    target = {"up": up0, "-up": -up0, "right": right0, "-right": -right0}[toward]
+    assert float(np.dot(f, target)) > 0.3  # turned the way the action says (design §2 signs)
+
+
+def test_roll_left_turns_up_toward_left() -> None:
+    sim = Simulation(QuaternionCamera())
+    keys = InputState()
+    keys.press("roll_left")
+    run(sim, keys, 30)
+    assert float(np.dot(sim.camera.up, [-1.0, 0.0, 0.0])) > 0.2  # up tilts toward the old left
+    assert np.allclose(sim.camera.forward, [0, 0, -1], atol=1e-12)
+
+
+def test_combined_pitch_and_yaw_fixed_order() -> None:
+    s = SimSettings()
+    sim = Simulation(QuaternionCamera(), s)
+    keys = InputState()
+    keys.press("pitch_up")
+    keys.press("yaw_left")
+    sim.tick(keys)
+    ref = QuaternionCamera()
+    ref.rotate(0, s.pitch_rate / 120)
+    ref.rotate(1, s.yaw_rate / 120)
+    assert tuple(sim.camera.orientation) == tuple(ref.orientation)  # type: ignore[attr-defined]
+
+
+def test_step_mode_one_step_per_press() -> None:
+    step = math.radians(5.0)
+    sim = Simulation(QuaternionCamera(), SimSettings(step_mode=True, step_angle=step))
+    keys = InputState()
+    f0 = sim.camera.forward
+    keys.press("pitch_up", "UP")
+    run(sim, keys, 100)  # held for a long time: still one step
+    assert angle(f0, sim.camera.forward) == pytest.approx(step, abs=1e-12)
+    keys.press("pitch_up", "UP")  # key repeat while held: nothing
+    run(sim, keys, 5)
+    keys.release("pitch_up", "UP")
+    keys.press("pitch_up", "UP")
+    keys.release("pitch_up", "UP")
+    keys.press("pitch_up", "UP")  # two more presses in one tick: two steps
+    run(sim, keys, 3)
+    assert angle(f0, sim.camera.forward) == pytest.approx(3 * step, abs=1e-12)
+
+
+def test_pause_freezes_pose_but_counts_ticks() -> None:
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial"))
+    keys = InputState()
+    keys.press("forward")
+    keys.press("yaw_left")
+    run(sim, keys, 20)
+    keys.press("pause")
+    sim.tick(keys)
+    pose = (sim.camera.position, tuple(sim.camera.orientation))  # type: ignore[attr-defined]
+    v = sim.velocity.copy()
+    run(sim, keys, 50)
+    sim.look_delta(30, 40)
+    run(sim, keys, 5)
+    assert sim.paused and sim.tick_count == 76
+    assert np.array_equal(sim.camera.position, pose[0])
+    assert tuple(sim.camera.orientation) == pose[1]  # type: ignore[attr-defined]
+    assert np.array_equal(sim.velocity, v)
+    keys.press("pause")
+    run(sim, keys, 2)
+    assert not np.array_equal(sim.camera.position, pose[0])
+
+
+def test_direct_motion_along_local_axes() -> None:
+    cam = QuaternionCamera(orientation=Quaternion.from_axis_angle((0, 1, 0), math.pi / 2))
+    sim = Simulation(cam, SimSettings(speed=3.0))
+    keys = InputState()
+    keys.press("forward")
+    run(sim, keys, 120)
+    assert np.allclose(sim.camera.position, 3.0 * cam.forward, atol=1e-12)
+    keys.release("forward")
+    keys.press("strafe_right")
+    keys.press("up")
+    p = sim.camera.position
+    run(sim, keys, 120)  # diagonal clipped to speed, not speed·√2
+    assert np.linalg.norm(sim.camera.position - p) == pytest.approx(3.0, rel=1e-12)
+
+
+def test_boost_and_speed_keys_and_scroll() -> None:
+    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, boost=10.0))
+    keys = InputState()
+    keys.press("speed_up")
+    keys.press("speed_up")
+    sim.tick(keys)
+    assert sim.speed == 4.0
+    keys.press("speed_down")
+    sim.tick(keys)
+    assert sim.speed == 2.0
+    keys.press("boost")
+    keys.press("backward")
+    run(sim, keys, 120)
+    assert sim.camera.position[2] == pytest.approx(20.0, rel=1e-12)
+    assert sim.effective_speed == 20.0
+    keys.release("boost")
+    sim.tick(keys)
+    assert sim.effective_speed == 2.0
+    sim.scroll(3)
+    sim.tick(keys)
+    assert sim.speed == 16.0
+    sim.scroll(-1000)
+    sim.tick(keys)
+    assert sim.speed == SPEED_MIN
+    sim.scroll(1000)
+    sim.tick(keys)
+    assert sim.speed == SPEED_MAX
+
+
+@pytest.mark.parametrize("damping", [0.0, 0.5, 3.0])
+def test_inertial_is_frame_rate_independent(damping: float) -> None:
+    result = []
+    for rate in (60, 120, 240):
+        sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=damping, acceleration=2.0),
+                         tick_rate=rate)
+        keys = InputState()
+        keys.press("forward")
+        run(sim, keys, rate)  # 1 s of thrust
+        keys.release("forward")
+        run(sim, keys, rate // 2)  # 0.5 s coasting
+        result.append((sim.velocity.copy(), sim.camera.position))
+    for v, p in result[1:]:
+        assert np.allclose(v, result[0][0], rtol=1e-9, atol=1e-12)
+        assert np.allclose(p, result[0][1], rtol=1e-9, atol=1e-12)
+    v_exact = 2.0 * 1.0 * (1 - math.exp(-damping)) / damping * math.exp(-0.5 * damping) if damping else 2.0
+    assert -result[0][0][2] == pytest.approx(v_exact, rel=1e-9)
+
+
+def test_inertia_keeps_velocity_after_turning_and_stop_zeroes_it() -> None:
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=0.0))
+    keys = InputState()
+    keys.press("forward")
+    run(sim, keys, 60)
+    keys.release("forward")
+    keys.press("yaw_left")
+    run(sim, keys, 120)  # turning does not steer the velocity
+    v = sim.velocity.copy()
+    assert v[2] < 0 and abs(v[0]) < 1e-12
+    keys.press("stop")
+    sim.tick(keys)
+    assert np.array_equal(sim.velocity, np.zeros(3))
+    p = sim.camera.position
+    keys.release("yaw_left")
+    run(sim, keys, 10)
+    assert np.array_equal(sim.camera.position, p)
+
+
+def test_toggle_inertia() -> None:
+    sim = Simulation(QuaternionCamera())
+    keys = InputState()
+    assert sim.model == "direct"
+    keys.press("toggle_inertia")
+    sim.tick(keys)
+    assert sim.model == "inertial"
+    keys.press("forward")
+    run(sim, keys, 5)
+    keys.release("forward")
+    run(sim, keys, 5)
+    assert np.linalg.norm(sim.velocity) > 0  # still coasting
+
+
+def test_reset_to_start_pose() -> None:
+    q0 = Quaternion(1.0, 0.2, -0.3, 0.1).normalized()
+    sim = Simulation(QuaternionCamera((1.0, 2.0, 3.0), q0), SimSettings(model="inertial"))
+    keys = InputState()
+    keys.press("forward")
+    keys.press("roll_right")
+    run(sim, keys, 50)
+    keys.release("forward")
+    keys.release("roll_right")
+    keys.press("reset")
+    sim.tick(keys)
+    assert tuple(sim.camera.orientation) == tuple(q0)  # type: ignore[attr-defined]
+    assert sim.camera.position.tolist() == [1.0, 2.0, 3.0]
+    assert np.array_equal(sim.velocity, np.zeros(3))
+
+
+def test_toggle_camera_keeps_pose() -> None:
+    sim = Simulation(QuaternionCamera((5.0, -1.0, 0.5)))
+    keys = InputState()
+    keys.press("yaw_left")
+    keys.press("pitch_up")
+    keys.press("forward")
+    run(sim, keys, 37)
+    a, p = sim.camera.orientation_matrix(), sim.camera.position
+    keys.press("toggle_camera")
+    sim.tick(keys)  # the toggle comes first, then the tick's motion: compare against a reference
+    assert isinstance(sim.camera, MatrixCamera)
+    keys.release("yaw_left")
+    keys.release("pitch_up")
+    keys.release("forward")
+    sim.tick(keys)
+    a, p = sim.camera.orientation_matrix(), sim.camera.position
+    keys.press("toggle_camera")
+    sim.tick(keys)
+    assert isinstance(sim.camera, QuaternionCamera)
+    assert np.max(np.abs(sim.camera.orientation_matrix() - a)) < 1e-12
+    assert np.max(np.abs(sim.camera.position - p)) < 1e-12
+    keys.press("toggle_camera")
+    sim.tick(keys)
+    assert np.max(np.abs(sim.camera.orientation_matrix() - a)) < 1e-12
+
+
+def test_toggle_camera_recovers_from_nan() -> None:
+    sim = Simulation(MatrixCamera((1.0, 0.0, 0.0)))
+    keys = InputState()
+    keys.press("yaw_right")
+    run(sim, keys, 10)
+    keys.release("yaw_right")
+    sim.tick(keys)
+    good_a, good_p = sim.camera.orientation_matrix(), sim.camera.position
+    sim.camera._a = np.full((3, 3), np.nan)  # type: ignore[attr-defined]  # what 10⁵ literal steps do
+    keys.press("forward")
+    run(sim, keys, 10)  # a non-finite pose is frozen, nothing raises
+    assert sim.degenerate
+    keys.release("forward")
+    keys.press("toggle_camera")
+    sim.tick(keys)
+    assert isinstance(sim.camera, QuaternionCamera) and not sim.degenerate
+    assert np.max(np.abs(sim.camera.orientation_matrix() - good_a)) < 1e-12
+    assert np.array_equal(sim.camera.position, good_p)
+
+
+def test_window_commands_are_queued() -> None:
+    sim = Simulation(QuaternionCamera())
+    keys = InputState()
+    for a in ("screenshot", "quit", "help", "fullscreen", "target", "autopilot", "pause"):
+        keys.press(a)
+    sim.tick(keys)
+    assert sim.take_commands() == ["screenshot", "quit", "help", "fullscreen", "target", "autopilot"]
+    assert sim.take_commands() == []
+
+
+def test_mouse_look_and_gamepad() -> None:
+    s = SimSettings(mouse_sensitivity=math.radians(0.1), dead_zone=0.2)
+    sim = Simulation(QuaternionCamera(), s)
+    sim.look_delta(100.0, 0.0)  # drag right: turn right by 10°
+    sim.tick()
+    assert angle(sim.camera.forward, np.array([0.0, 0.0, -1.0])) == pytest.approx(math.radians(10), abs=1e-12)
+    assert sim.camera.forward[0] > 0
+    sim.look_delta(0.0, 50.0)  # drag down: look down
+    sim.tick()
+    assert sim.camera.forward[1] < 0
+    sim2 = Simulation(QuaternionCamera(), s)
+    sim2.set_axes(pitch=0.1, strafe=-0.15)  # inside the dead zone: nothing
+    run(sim2, InputState(), 10)
+    assert tuple(sim2.camera.orientation) == (1.0, 0.0, 0.0, 0.0)  # type: ignore[attr-defined]
+    assert sim2.camera.position.tolist() == [0.0, 0.0, 0.0]
+    sim2.set_axes(thrust=1.0, pitch=1.0)
+    run(sim2, InputState(), 120)
+    assert sim2.camera.position[1] > 0  # flew forward while pitching up
+    assert angle(sim2.camera.forward, np.array([0.0, 0.0, -1.0])) == pytest.approx(s.pitch_rate, abs=1e-9)
+    sim2.set_axes(thrust=float("nan"))  # a bad value counts as zero
+    p = sim2.camera.position
+    run(sim2, InputState(), 3)
+    assert np.array_equal(sim2.camera.position, p)
+
+
+def test_input_hook_sees_every_applied_input() -> None:
+    seen: list[tuple[int, str, object]] = []
+    sim = Simulation(QuaternionCamera(), on_input=lambda t, k, v: seen.append((t, k, v)))
+    keys = InputState()
+    sim.tick(keys)
+    keys.press("forward")
+    sim.scroll(1)
+    sim.tick(keys)
+    sim.look_delta(2, 3)
+    sim.look_delta(1, 1)
+    sim.set_axes(yaw=0.5)
+    sim.set_axes(yaw=0.5)
+    keys.release("forward")
+    sim.tick(keys)
+    sim.set_axes(yaw=0.5)  # unchanged: not reported again
+    sim.tick(keys)
+    assert seen == [(1, "press", "forward"), (1, "scroll", 1.0), (2, "release", "forward"),
+                    (2, "look", [3.0, 4.0]), (2, "axes", [0.0, 0.5, 0.0, 0.0, 0.0, 0.0])]
+
+
+def test_ticks_due() -> None:
+    acc, total = 0.0, 0
+    for _ in range(1000):  # 1000 frames of 1/60 s at 120 Hz → 2000 ticks
+        n, acc = ticks_due(acc, 1 / 60)
+        total += n
+    assert total in (1999, 2000)
+    assert ticks_due(0.0, 5.0) == (30, 0.0)
+    assert ticks_due(0.0, -1.0) == (0, 0.0)
+    assert ticks_due(float("nan"), float("inf")) == (0, 0.0)
+
+
+def test_settings_validation() -> None:
+    assert SimSettings().problems() == []
+    assert "pitch_rate must be in [0, 100]" in SimSettings(pitch_rate=-1.0).problems()[0]
+    assert "finite" in SimSettings(speed=math.nan).problems()[0]
+    assert "model must be one of direct, inertial" in SimSettings(model="warp").problems()[0]
+    assert "must be a number" in SimSettings(boost=True).problems()[0]
+    with pytest.raises(ValueError):
+        Simulation(QuaternionCamera(), SimSettings(damping=-1.0))
+    with pytest.raises(ValueError, match="tick_rate"):
+        Simulation(QuaternionCamera(), tick_rate=0)
+    s = SimSettings(pitch_rate=0.1 + 0.2, model="inertial")
+    assert SimSettings.from_json(s.to_json()) == s
+    with pytest.raises(ValueError, match="unknown setting 'warp'"):
+        SimSettings.from_json({"warp": 1})
