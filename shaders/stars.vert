@@ -1,0 +1,69 @@
+#version 330 core
+// One star -> one point sprite. Everything per star happens here, on the GPU (design §6):
+// camera-relative position from a double-precision camera carried as a float32 high/low split,
+// apparent magnitude from distance, linear flux, and the sprite radius the PSF needs.
+
+in vec3 pos_hi;      // finite star: float32(p); at infinity: the unit direction
+in vec3 pos_lo;      // finite star: float32(p - pos_hi); at infinity: 0
+in float mag;        // finite star: absolute magnitude M_V; at infinity: apparent magnitude m
+in vec3 color;       // linear RGB, max channel 1
+in float infinite;   // 1.0 at infinity, 0.0 finite
+
+uniform mat3 rot;          // A: world -> camera (design §1), rotation part of the view only
+uniform vec3 cam_hi;       // float32(camera position)
+uniform vec3 cam_lo;       // float32(camera position - cam_hi)
+uniform mat4 proj;         // perspective for unit directions (spacesim.projection)
+uniform vec2 viewport;     // target size in pixels
+uniform float exposure;    // flux scale: E = exposure * 10^(-0.4 m)
+uniform float sigma;       // core Gaussian sigma in px: the fixed minimum footprint
+uniform float glow_gain;   // glow amplitude per unit flux
+uniform float glow_max;    // soft-clip ceiling of the glow amplitude
+uniform float glow_radius; // core radius r0 of the glow profile (1 + (r/r0)^2)^-1.5, px
+uniform float threshold;   // half an 8-bit step in linear light: below this nothing shows
+uniform float max_radius;  // largest sprite radius in px
+uniform float min_distance;// pc: a finite star never gets closer than this
+
+flat out vec2 v_centre;    // window coordinates of the star
+flat out vec3 v_core;      // colour x peak of the core Gaussian
+flat out vec3 v_glow;      // colour x soft-clipped glow amplitude
+flat out float v_radius;   // sprite radius in px (where the PSF falls below threshold)
+
+const float LOG10 = 0.4342944819;
+const float MIN_FORWARD = 1e-6;
+
+void main() {
+    vec3 rel;
+    float m = mag;
+    if (infinite > 0.5) {
+        rel = pos_hi;
+    } else {
+        // (hi - hi) is exact for nearby values (Sterbenz), (lo - lo) keeps the rest: no float32 jitter
+        rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
+        float d = max(length(rel), min_distance);
+        m = mag + 5.0 * LOG10 * log(d) - 5.0;
+    }
+    vec3 eye = rot * rel;
+    float n = length(eye);
+    vec3 dir = eye / max(n, 1e-30);
+    if (!(-dir.z > MIN_FORWARD)) {          // behind the camera (or NaN): outside the clip volume
+        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+        gl_PointSize = 1.0;
+        v_centre = vec2(0.0); v_core = vec3(0.0); v_glow = vec3(0.0); v_radius = 0.0;
+        return;
+    }
+    vec4 clip = proj * vec4(dir, 1.0);
+    gl_Position = clip;
+    v_centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
+
+    float flux = exposure * exp2(-0.4 * 3.3219280949 * max(m, -40.0));   // 10^(-0.4 m)
+    float core = flux / (6.2831853 * sigma * sigma);                      // peak of a unit-flux Gaussian
+    float g = glow_gain * flux;
+    float glow = g / (1.0 + g / glow_max);                                // soft clip
+    float r_core = sigma * sqrt(2.0 * log(max(core / threshold, 1.0)));
+    float r_glow = glow_radius * sqrt(max(pow(glow / threshold, 2.0 / 3.0) - 1.0, 0.0));
+    float r = clamp(max(max(r_core, r_glow), 3.0 * sigma), 1.0, max_radius);
+    v_radius = r;
+    v_core = color * min(core, 60000.0);
+    v_glow = color * glow;
+    gl_PointSize = 2.0 * ceil(r) + 2.0;  // whole pixels around a sub-pixel centre
+}

@@ -1,0 +1,140 @@
+"""Headless rendering: an EGL standalone context with its own RGBA8 framebuffer, same StarRenderer inside.
+
+No display is needed (Mesa llvmpipe works). An EGL standalone context has no default framebuffer,
+so this backend always renders into its own, and flips the rows on read-back: ``render`` returns
+(H, W, 3) uint8 with row 0 at the TOP of the image, the way a PNG stores it.
+"""
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from spacesim.errors import EnvironmentProblem, UsageError
+from spacesim.paths import atomic_write
+from spacesim.render import Camera, RenderSettings, StarRenderer
+from spacesim.stars import StarField
+
+__all__ = ["HeadlessRenderer", "create_context", "save_png"]
+
+GL_FIX = "apt-get install libegl1 libgl1-mesa-dri"
+
+
+def create_context() -> moderngl.Context:
+    """A standalone OpenGL ≥ 3.3 core context over EGL, or EnvironmentProblem (exit 3) with the fix."""
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
+    except Exception as e:
+        raise EnvironmentProblem(
+            f"no headless OpenGL 3.3 context via EGL ({str(e).strip() or type(e).__name__}) — "
+            f"install the EGL and Mesa drivers: {GL_FIX}"
+        ) from None
+    if ctx.version_code < 330:  # pragma: no cover - require=330 normally refuses already
+        version = ctx.version_code
+        ctx.release()
+        raise EnvironmentProblem(f"OpenGL {version / 100:.1f} is below the 3.3 needed — {GL_FIX}")
+    return ctx
+
+
+class HeadlessRenderer:
+    """``StarRenderer`` into an own RGBA8 framebuffer; ``render`` returns the image as numpy."""
+
+    def __init__(
+        self,
+        size: tuple[int, int],
+        settings: RenderSettings | None = None,
+        ctx: moderngl.Context | None = None,
+    ) -> None:
+        self._owns_ctx = ctx is None
+        self.ctx = create_context() if ctx is None else ctx
+        self._renderer: StarRenderer | None = None
+        self._fbo: moderngl.Framebuffer | None = None
+        self._rbo: moderngl.Renderbuffer | None = None
+        try:
+            self._renderer = StarRenderer(self.ctx, size, settings)
+            self._make_target(size)
+        except BaseException:
+            self.release()
+            raise
+
+    def _make_target(self, size: tuple[int, int]) -> None:
+        if self._fbo is not None:
+            self._fbo.release()
+        if self._rbo is not None:
+            self._rbo.release()
+        self._fbo = self._rbo = None
+        w, h = (int(v) for v in size)
+        self._rbo = self.ctx.renderbuffer((w, h), 4)
+        self._fbo = self.ctx.framebuffer(color_attachments=[self._rbo])
+        self.size = (w, h)
+
+    @property
+    def renderer(self) -> StarRenderer:
+        if self._renderer is None:
+            raise RuntimeError("HeadlessRenderer used after release()")
+        return self._renderer
+
+    @property
+    def settings(self) -> RenderSettings:
+        return self.renderer.settings
+
+    @property
+    def empty_reason(self) -> str | None:
+        """Why the last frame is an empty sky (non-finite camera), or None."""
+        return self.renderer.empty_reason
+
+    @property
+    def live_objects(self) -> int:
+        own = sum(o is not None for o in (self._fbo, self._rbo))
+        return own + (self._renderer.live_objects if self._renderer is not None else 0)
+
+    def set_stars(self, field: StarField) -> None:
+        self.renderer.set_stars(field)
+
+    def resize(self, size: tuple[int, int]) -> None:
+        self.renderer.resize(size)
+        self._make_target(size)
+
+    def render(self, camera: Camera) -> np.ndarray:
+        """One frame as (H, W, 3) uint8, row 0 = top of the image."""
+        renderer = self.renderer
+        assert self._fbo is not None
+        renderer.render(camera, self._fbo)
+        w, h = self.size
+        data = self._fbo.read(components=3, alignment=1)
+        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1].copy()
+
+    def release(self) -> None:
+        """Release the renderer, the framebuffer and (if we created it) the context; idempotent."""
+        if self._renderer is not None:
+            self._renderer.release()
+            self._renderer = None
+        for obj in (self._fbo, self._rbo):
+            if obj is not None:
+                obj.release()
+        self._fbo = self._rbo = None
+        if self._owns_ctx and getattr(self, "ctx", None) is not None:
+            self.ctx.release()
+            self._owns_ctx = False
+
+    def __enter__(self) -> HeadlessRenderer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.release()
+
+
+def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
+    """Write an (H, W, 3|4) uint8 image as PNG, atomically (no partial file on any error)."""
+    from PIL import Image
+
+    img = np.asarray(image)
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise ValueError(f"save_png needs an (H, W, 3|4) uint8 image, got {img.dtype} {img.shape}")
+    if img.shape[0] == 0 or img.shape[1] == 0:
+        raise UsageError("cannot write an empty image")
+    pil = Image.fromarray(np.ascontiguousarray(img), "RGB" if img.shape[2] == 3 else "RGBA")
+    with atomic_write(path, "wb") as f:
+        pil.save(f, format="PNG")

@@ -1,0 +1,261 @@
+"""The starfield renderer (moderngl, GL 3.3 core; no glfw): point-sprite PSF → RGBA16F → tone map → RGBA8.
+
+Per frame the CPU only sets a handful of uniforms: the rotation A, the camera position split into
+float32 high and low parts, the projection and the PSF knobs. Everything per star — camera-relative
+position, apparent magnitude for finite stars, flux, sprite size — happens in ``shaders/stars.vert``
+(design §6: Python time per frame independent of the star count; no float32 jitter near the Sun).
+
+Two passes:
+
+1. stars as point sprites (``PROGRAM_POINT_SIZE``), additive blending (ONE, ONE) into an RGBA16F
+   texture; no depth test, no MSAA. PSF = Gaussian core of fixed σ (faint stars keep their footprint
+   and fade in intensity only, so they never flicker) + a soft-clipped glow for bright stars, the
+   sprite sized to where the PSF falls below half an 8-bit step (no square halos);
+2. one full-screen triangle: luminance tone map (1 − e^−L), highlight spill to white, sRGB curve,
+   into the caller's RGBA8 target.
+
+The renderer owns every GL object it creates, counts them (:attr:`StarRenderer.live_objects`) and
+releases them in :meth:`StarRenderer.release`. Matrices are converted to GL's column-major float32
+bytes in one place, :func:`gl_bytes`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import moderngl
+import numpy as np
+
+from spacesim.errors import UsageError
+from spacesim.projection import perspective
+from spacesim.resources import read_text
+from spacesim.stars import StarField
+
+__all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "split_hi_lo"]
+
+#: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
+THRESHOLD = 0.5 / 255.0 / 12.92
+
+
+class Camera(Protocol):
+    @property
+    def position(self) -> np.ndarray: ...
+
+    def orientation_matrix(self) -> np.ndarray: ...
+
+
+@dataclass
+class RenderSettings:
+    """What a frame looks like. The PSF knobs are in pixels, so a star looks the same at any fov."""
+
+    fov_deg: float = 60.0
+    #: flux scale: a star of magnitude m delivers exposure·10^(−0.4 m) (linear units, ≈ pixel sum)
+    exposure: float = 40.0
+    #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
+    psf_sigma: float = 0.75
+    #: glow amplitude per unit flux (0 disables the glow)
+    glow_gain: float = 0.02
+    #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
+    glow_max: float = 0.6
+    #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
+    glow_radius: float = 1.6
+    #: largest sprite radius (px); the glow is windowed to zero there
+    max_radius_px: float = 48.0
+    #: a finite star is never taken to be closer than this (pc), so its magnitude stays finite
+    min_distance_pc: float = 1e-6
+
+    def validate(self) -> None:
+        if not (0.0 < self.fov_deg < 180.0):
+            raise UsageError(f"fov must be between 0 and 180 degrees, got {self.fov_deg:g}")
+        for name in ("exposure", "psf_sigma", "glow_radius", "glow_max", "max_radius_px", "min_distance_pc"):
+            v = float(getattr(self, name))
+            if not (np.isfinite(v) and v > 0):
+                raise UsageError(f"render setting {name} must be a positive number, got {v!r}")
+        if not (np.isfinite(self.glow_gain) and self.glow_gain >= 0):
+            raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")
+
+
+def gl_bytes(m: np.ndarray) -> bytes:
+    """Math-convention float64 matrix → GL's column-major float32 bytes (the one conversion point).
+
+    >>> np.frombuffer(gl_bytes(np.array([[1.0, 2.0], [3.0, 4.0]])), dtype="f4").tolist()
+    [1.0, 3.0, 2.0, 4.0]
+    """
+    return np.ascontiguousarray(np.asarray(m, dtype=np.float64).T, dtype=np.float32).tobytes()
+
+
+def split_hi_lo(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """float64 → (hi, lo) float32 with hi + lo ≈ p to ~1e-14 relative (the double-camera trick).
+
+    >>> hi, lo = split_hi_lo(np.array([1000.0 + 1e-7]))
+    >>> float(hi[0]), abs(float(hi[0]) + float(lo[0]) - (1000.0 + 1e-7)) < 1e-12
+    (1000.0, True)
+    """
+    p = np.asarray(p, dtype=np.float64)
+    hi = p.astype(np.float32)
+    lo = (p - hi.astype(np.float64)).astype(np.float32)
+    return hi, lo
+
+
+_VERTEX_FORMAT = "3f 3f 1f 3f 1f"
+_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
+
+
+class StarRenderer:
+    """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
+
+    def __init__(
+        self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
+    ) -> None:
+        self.ctx = ctx
+        self.settings = settings if settings is not None else RenderSettings()
+        self.settings.validate()
+        self._objects: list[Any] = []  # every GL object we created and still own
+        self._star_buffer: moderngl.Buffer | None = None
+        self._star_vao: moderngl.VertexArray | None = None
+        self._hdr_tex: moderngl.Texture | None = None
+        self._hdr_fbo: moderngl.Framebuffer | None = None
+        self._count = 0
+        self._released = False
+        #: why the last frame is an empty sky (a non-finite camera pose), or None
+        self.empty_reason: str | None = None
+        info = ctx.info
+        self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
+        self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
+        try:
+            self._star_prog = self._own(
+                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                            fragment_shader=read_text("shaders", "stars.frag"))
+            )
+            self._tone_prog = self._own(
+                ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                            fragment_shader=read_text("shaders", "tonemap.frag"))
+            )
+            self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
+            self.size = (0, 0)
+            self.resize(size)
+        except BaseException:
+            self.release()
+            raise
+
+    # -- ownership -------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def _drop(self, obj: Any) -> None:
+        if obj is not None:
+            obj.release()
+            self._objects.remove(obj)
+
+    @property
+    def live_objects(self) -> int:
+        """How many GL objects this renderer currently owns (0 after :meth:`release`)."""
+        return len(self._objects)
+
+    def release(self) -> None:
+        """Release every GL object this renderer created; safe to call twice."""
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+        self._star_vao = self._star_buffer = None
+        self._hdr_fbo = self._hdr_tex = None
+        self._count = 0
+        self._released = True
+
+    # -- configuration -----------------------------------------------------------------------------
+    def resize(self, size: tuple[int, int]) -> None:
+        """(Re)create the RGBA16F buffer for a target of ``size`` = (width, height) pixels."""
+        w, h = (int(v) for v in size)
+        mw, mh = self._max_dims
+        if not (1 <= w <= mw and 1 <= h <= mh):
+            raise UsageError(f"image size {w}x{h} is outside what this OpenGL allows (1..{mw} x 1..{mh})")
+        if (w, h) == self.size and self._hdr_fbo is not None:
+            return
+        self._drop(self._hdr_fbo)
+        self._drop(self._hdr_tex)
+        self._hdr_fbo = self._hdr_tex = None
+        tex = self._own(self.ctx.texture((w, h), 4, dtype="f2"))
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
+        self._hdr_tex = tex
+        self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
+        self.size = (w, h)
+
+    def set_stars(self, field: StarField) -> None:
+        """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag)."""
+        self._drop(self._star_vao)
+        self._drop(self._star_buffer)
+        self._star_vao = self._star_buffer = None
+        n = len(field)
+        self._count = n
+        if n == 0:
+            return
+        hi, lo = split_hi_lo(field.positions)
+        inf = np.asarray(field.at_infinity, dtype=bool)
+        lo[inf] = 0.0
+        data = np.empty((n, 11), dtype=np.float32)
+        data[:, 0:3] = hi
+        data[:, 3:6] = lo
+        data[:, 6] = field.magnitude
+        data[:, 7:10] = field.color
+        data[:, 10] = inf
+        self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self._own(
+            self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
+        )
+
+    # -- drawing -----------------------------------------------------------------------------------
+    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int]) -> None:
+        s = self.settings
+        w, h = target_size
+        cam_hi, cam_lo = split_hi_lo(camera.position)
+        values: dict[str, Any] = {
+            "cam_hi": tuple(float(v) for v in cam_hi),
+            "cam_lo": tuple(float(v) for v in cam_lo),
+            "viewport": (float(w), float(h)),
+            "exposure": s.exposure,
+            "sigma": s.psf_sigma,
+            "glow_gain": s.glow_gain,
+            "glow_max": s.glow_max,
+            "glow_radius": s.glow_radius,
+            "threshold": THRESHOLD,
+            "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
+            "min_distance": s.min_distance_pc,
+        }
+        prog = self._star_prog
+        for name, value in values.items():
+            if name in prog:
+                prog[name].value = value
+        prog["rot"].write(gl_bytes(camera.orientation_matrix()))
+        prog["proj"].write(gl_bytes(perspective(s.fov_deg, w / h)))
+
+    def render(self, camera: Camera, target: moderngl.Framebuffer) -> None:
+        """Draw the stars seen from ``camera`` into ``target`` (final sRGB 8-bit colour).
+
+        A non-finite camera pose draws an empty (black) sky and sets :attr:`empty_reason`.
+        """
+        if self._released:
+            raise RuntimeError("StarRenderer.render() after release()")
+        assert self._hdr_fbo is not None and self._hdr_tex is not None
+        ctx = self.ctx
+        finite = bool(
+            np.all(np.isfinite(camera.orientation_matrix())) and np.all(np.isfinite(camera.position))
+        )
+        self.empty_reason = None if finite else (
+            "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
+        )
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        self._hdr_fbo.use()
+        self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        if finite and self._star_vao is not None:
+            self._set_uniforms(camera, self.size)
+            ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
+            ctx.blend_func = moderngl.ONE, moderngl.ONE
+            ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
+            self._star_vao.render(moderngl.POINTS, vertices=self._count)
+            ctx.disable(moderngl.BLEND)
+        target.use()
+        self._hdr_tex.use(0)
+        self._tone_prog["hdr"].value = 0
+        self._tone_vao.render(moderngl.TRIANGLES, vertices=3)

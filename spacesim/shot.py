@@ -1,0 +1,126 @@
+"""``spacesim shot OUT.png``: one headless frame (design §4).
+
+The pose comes from ``--position`` and ``--orientation`` (a quaternion) or ``--look RA,DEC[,ROLL]``
+(forward at (RA, Dec), up toward the north celestial pole). ``--spin N`` applies N seeded random
+±1° steps about random local axes and then the same steps undone in reverse order: the quaternion
+camera comes back to where it started, the seed's literal matrix camera does not (§2.2.1, the
+"gestauchte oder verzerrte Darstellung"); a matrix that has gone non-finite draws an empty sky and
+the command says so on stderr (still exit 0: the picture *is* the result).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
+from spacesim.errors import UsageError
+from spacesim.quaternion import Quaternion
+from spacesim.render import RenderSettings
+from spacesim.stars import load_field
+
+__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
+
+SPIN_STEP_DEG = 1.0
+
+
+def make_camera(
+    model: str,
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    orientation: tuple[float, float, float, float] | None = None,
+    look: tuple[float, float, float] | None = None,
+) -> Camera:
+    """The camera model ``"quaternion"`` or ``"matrix"`` at a pose given by a quaternion or a look."""
+    if orientation is not None and look is not None:
+        raise UsageError("give either an orientation or a look direction, not both")
+    if look is not None:
+        q = look_orientation(*look)
+    elif orientation is not None:
+        try:
+            q = Quaternion(*orientation).normalized()
+        except ValueError as e:
+            raise UsageError(f"bad orientation {orientation}: {e}") from None
+    else:
+        q = Quaternion.identity()
+    if model == "quaternion":
+        return QuaternionCamera(position, q)
+    if model == "matrix":
+        return MatrixCamera(position, q)
+    raise UsageError(f"unknown camera model {model!r}; valid: quaternion, matrix")
+
+
+def spin_steps(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """N seeded steps: (axes in {0, 1, 2}, angles ±1° in radians)."""
+    rng = np.random.default_rng([seed, 0x5350494E])  # "SPIN": independent of the sky's stream
+    axes = rng.integers(0, 3, size=n)
+    angles = np.where(rng.random(n) < 0.5, -1.0, 1.0) * math.radians(SPIN_STEP_DEG)
+    return axes, angles
+
+
+def spin(camera: Camera, n: int, seed: int) -> None:
+    """Apply N seeded random local-axis steps, then undo them in reverse order (rotate(axis, −angle))."""
+    if n <= 0:
+        return
+    axes, angles = spin_steps(n, seed)
+    ax, an = axes.tolist(), angles.tolist()
+    rotate = camera.rotate
+    for a, phi in zip(ax, an, strict=True):
+        rotate(a, phi)
+    for a, phi in zip(reversed(ax), reversed(an), strict=True):
+        rotate(a, -phi)
+
+
+def render_settings(args: argparse.Namespace) -> RenderSettings:
+    """RenderSettings from the config file (hook) and the command line (which wins)."""
+    settings = _settings_from_config(getattr(args, "config", None))
+    if getattr(args, "fov", None) is not None:
+        settings.fov_deg = float(args.fov)
+    return settings
+
+
+def _settings_from_config(path: str | None) -> RenderSettings:
+    """Hook for ``spacesim.config`` (owned elsewhere): uses ``config.render_settings(path)`` if it exists.
+
+    Until that module exists the defaults are used; an explicit ``--config`` then gets a warning.
+    """
+    if importlib.util.find_spec("spacesim.config") is not None:
+        config = importlib.import_module("spacesim.config")
+        fn = getattr(config, "render_settings", None)
+        if fn is not None:
+            settings = fn(path)
+            if not isinstance(settings, RenderSettings):
+                raise TypeError(f"config.render_settings returned {type(settings).__name__}")
+            return settings
+    if path is not None:
+        print(f"spacesim: warning: --config {path} ignored (config support is not available yet)",
+              file=sys.stderr)
+    return RenderSettings()
+
+
+def run(args: argparse.Namespace) -> int:
+    from spacesim.headless import HeadlessRenderer, save_png
+
+    out = Path(args.out)
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"cannot write {out}: directory {parent} does not exist")
+    if out.is_dir():
+        raise UsageError(f"cannot write {out}: it is a directory")
+    settings = render_settings(args)
+    field = load_field(args.stars, args.seed)
+    camera = make_camera(args.camera, args.position, args.orientation, args.look)
+    spin(camera, args.spin, args.seed)
+    with HeadlessRenderer(tuple(args.size), settings) as renderer:
+        renderer.set_stars(field)
+        image = renderer.render(camera)
+        reason = renderer.empty_reason
+    if reason is not None:
+        print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",
+              file=sys.stderr)
+    save_png(image, out)
+    print(out)
+    return 0
