@@ -54,6 +54,7 @@ import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -688,6 +689,9 @@ def run(args: argparse.Namespace) -> int:
             raise EnvironmentProblem(
                 "--plot needs matplotlib, which is not installed — pip install 'spacesim[plot]'"
             ) from None
+        target = Path(args.plot)
+        if target.is_dir() or not (target.parent if str(target.parent) else Path(".")).is_dir():
+            raise UsageError(f"cannot write {target}: not a file in an existing directory")
     report = study(steps, int(args.seed))
     if args.plot:
         plot(report, args.plot)

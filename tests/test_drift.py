@@ -238,3 +238,9 @@ def test_a_shorter_run_is_a_prefix_of_a_longer_one() -> None:
     a1, g1 = drift.draw_sequence(1000, 5)
     a2, g2 = drift.draw_sequence(100_000, 5)
     assert np.array_equal(a1, a2[:1000]) and np.array_equal(g1, g2[:1000])
+
+
+def test_unwritable_plot_path_is_exit_2_before_the_run(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["drift", "--plot", str(tmp_path / "no" / "such" / "dir.png")]) == 2
+    assert "cannot write" in capsys.readouterr().err
