@@ -295,6 +295,7 @@ def parse_flight(raw: bytes, source: str = "flight") -> Flight:
                 warnings.append(f"{source}: line {n} is cut off (no newline, not valid JSON); skipped it")
                 break
             msg = e.msg if isinstance(e, json.JSONDecodeError) else str(e) or type(e).__name__
+            msg = msg if len(msg) <= 80 else msg[:77] + "..."
             raise UsageError(f"{where}: not JSON ({msg})") from None
         if header is None:
             header = _parse_header(obj, where)
