@@ -22,6 +22,7 @@ uniform float glow_radius; // core radius r0 of the glow profile (1 + (r/r0)^2)^
 uniform float threshold;   // half an 8-bit step in linear light: below this nothing shows
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
+uniform float gate;        // visibility gate (core peak of a star at the limiting magnitude)
 
 flat out vec2 v_centre;    // window coordinates of the star
 flat out vec3 v_core;      // colour x peak of the core Gaussian
@@ -45,18 +46,22 @@ void main() {
     vec3 eye = rot * rel;
     float n = length(eye);
     vec3 dir = eye / max(n, 1e-30);
-    if (!(-dir.z > MIN_FORWARD)) {          // behind the camera (or NaN): outside the clip volume
-        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+    float flux = exposure * exp2(-0.4 * 3.3219280949 * max(m, -40.0));   // 10^(-0.4 m)
+    float core = flux / (6.2831853 * sigma * sigma);                      // peak of a unit-flux Gaussian
+    // visibility gate with a smooth fade-in (Celestia): sqrt(peak^2 - gate^2), same factor on the glow
+    float gated = sqrt(max(core * core - gate * gate, 0.0));
+    if (!(-dir.z > MIN_FORWARD) || !(gated > 0.0)) {   // behind the camera, NaN, or below the gate
+        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);         // outside the clip volume: nothing drawn
         gl_PointSize = 1.0;
         v_centre = vec2(0.0); v_core = vec3(0.0); v_glow = vec3(0.0); v_radius = 0.0;
         return;
     }
+    flux *= gated / core;
+    core = gated;
     vec4 clip = proj * vec4(dir, 1.0);
     gl_Position = clip;
     v_centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
 
-    float flux = exposure * exp2(-0.4 * 3.3219280949 * max(m, -40.0));   // 10^(-0.4 m)
-    float core = flux / (6.2831853 * sigma * sigma);                      // peak of a unit-flux Gaussian
     float g = glow_gain * flux;
     float glow = g / (1.0 + g / glow_max);                                // soft clip
     float r_core = sigma * sqrt(2.0 * log(max(core / threshold, 1.0)));

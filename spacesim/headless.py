@@ -14,7 +14,7 @@ import numpy as np
 
 from spacesim.errors import EnvironmentProblem, UsageError
 from spacesim.paths import atomic_write
-from spacesim.render import Camera, RenderSettings, StarRenderer
+from spacesim.render import Camera, RenderSettings, StarRenderer, release_framebuffer
 from spacesim.stars import StarField
 
 __all__ = ["HeadlessRenderer", "create_context", "save_png"]
@@ -61,7 +61,7 @@ class HeadlessRenderer:
 
     def _make_target(self, size: tuple[int, int]) -> None:
         if self._fbo is not None:
-            self._fbo.release()
+            release_framebuffer(self.ctx, self._fbo)
         if self._rbo is not None:
             self._rbo.release()
         self._fbo = self._rbo = None
@@ -111,9 +111,10 @@ class HeadlessRenderer:
         if self._renderer is not None:
             self._renderer.release()
             self._renderer = None
-        for obj in (self._fbo, self._rbo):
-            if obj is not None:
-                obj.release()
+        if self._fbo is not None:
+            release_framebuffer(self.ctx, self._fbo)
+        if self._rbo is not None:
+            self._rbo.release()
         self._fbo = self._rbo = None
         if self._owns_ctx and getattr(self, "ctx", None) is not None:
             self.ctx.release()

@@ -31,7 +31,7 @@ from spacesim.projection import perspective
 from spacesim.resources import read_text
 from spacesim.stars import StarField
 
-__all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "split_hi_lo"]
+__all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "release_framebuffer", "split_hi_lo"]
 
 #: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
 THRESHOLD = 0.5 / 255.0 / 12.92
@@ -50,15 +50,17 @@ class RenderSettings:
 
     fov_deg: float = 60.0
     #: flux scale: a star of magnitude m delivers exposure·10^(−0.4 m) (linear units, ≈ pixel sum)
-    exposure: float = 40.0
+    exposure: float = 10.0
+    #: stars fainter than this are not drawn; brighter ones fade in smoothly (√(peak² − gate²))
+    limiting_mag: float = 7.0
     #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
     psf_sigma: float = 0.75
     #: glow amplitude per unit flux (0 disables the glow)
-    glow_gain: float = 0.02
+    glow_gain: float = 0.25
     #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
-    glow_max: float = 0.6
+    glow_max: float = 2.0
     #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
-    glow_radius: float = 1.6
+    glow_radius: float = 1.2
     #: largest sprite radius (px); the glow is windowed to zero there
     max_radius_px: float = 48.0
     #: a finite star is never taken to be closer than this (pc), so its magnitude stays finite
@@ -71,6 +73,8 @@ class RenderSettings:
             v = float(getattr(self, name))
             if not (np.isfinite(v) and v > 0):
                 raise UsageError(f"render setting {name} must be a positive number, got {v!r}")
+        if not np.isfinite(self.limiting_mag):
+            raise UsageError(f"render setting limiting_mag must be finite, got {self.limiting_mag!r}")
         if not (np.isfinite(self.glow_gain) and self.glow_gain >= 0):
             raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")
 
@@ -95,6 +99,18 @@ def split_hi_lo(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     hi = p.astype(np.float32)
     lo = (p - hi.astype(np.float64)).astype(np.float32)
     return hi, lo
+
+
+def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> None:
+    """Release ``fbo``, first binding framebuffer 0 if it is the bound one.
+
+    moderngl re-binds "the current framebuffer" after creating a new one; if that is a deleted
+    name, the next ``ctx.framebuffer()`` raises GL_INVALID_OPERATION.
+    """
+    current = ctx.fbo
+    if current is fbo or (current is not None and current.glo == fbo.glo):
+        ctx.detect_framebuffer(0).use()
+    fbo.release()
 
 
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
@@ -143,9 +159,15 @@ class StarRenderer:
         self._objects.append(obj)
         return obj
 
+    def _release(self, obj: Any) -> None:
+        if isinstance(obj, moderngl.Framebuffer):
+            release_framebuffer(self.ctx, obj)
+        else:
+            obj.release()
+
     def _drop(self, obj: Any) -> None:
         if obj is not None:
-            obj.release()
+            self._release(obj)
             self._objects.remove(obj)
 
     @property
@@ -156,7 +178,7 @@ class StarRenderer:
     def release(self) -> None:
         """Release every GL object this renderer created; safe to call twice."""
         for obj in reversed(self._objects):
-            obj.release()
+            self._release(obj)
         self._objects.clear()
         self._star_vao = self._star_buffer = None
         self._hdr_fbo = self._hdr_tex = None
@@ -206,6 +228,11 @@ class StarRenderer:
         )
 
     # -- drawing -----------------------------------------------------------------------------------
+    def gate(self) -> float:
+        """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
+        s = self.settings
+        return float(s.exposure * 10.0 ** (-0.4 * s.limiting_mag) / (2.0 * np.pi * s.psf_sigma**2))
+
     def _set_uniforms(self, camera: Camera, target_size: tuple[int, int]) -> None:
         s = self.settings
         w, h = target_size
@@ -222,6 +249,7 @@ class StarRenderer:
             "threshold": THRESHOLD,
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
+            "gate": self.gate(),
         }
         prog = self._star_prog
         for name, value in values.items():

@@ -38,6 +38,7 @@ __all__ = [
     "bv_to_temperature",
     "load_field",
     "procedural_field",
+    "sample_bv",
     "single_star",
 ]
 
@@ -166,6 +167,17 @@ def star_colours(bv: np.ndarray) -> np.ndarray:
 
 
 # -- fields ----------------------------------------------------------------------------------------
+def sample_bv(rng: np.random.Generator, n: int) -> np.ndarray:
+    """N B−V colour indices drawn through the real sky's quantiles (piecewise-linear inverse CDF).
+
+    >>> bv = sample_bv(np.random.default_rng(0), 100_000)
+    >>> np.round(np.quantile(bv, [0.05, 0.25, 0.5, 0.75, 0.95]), 2).tolist()
+    [-0.02, 0.35, 0.61, 1.08, 1.55]
+    """
+    fr, bvq = zip(*BV_QUANTILES, strict=True)
+    return np.interp(rng.random(n), fr, bvq)
+
+
 def procedural_field(seed: int = 1, n: int | None = None, mag_limit: float = 7.0) -> StarField:
     """A seeded random sky of stars at infinity, like the real one in counts and colours.
 
@@ -191,8 +203,7 @@ def procedural_field(seed: int = 1, n: int | None = None, mag_limit: float = 7.0
     d /= np.where(norm > 0, norm, 1.0)
     u = 1.0 - rng.random(n)  # (0, 1]
     mag = np.maximum(mag_limit + np.log10(u) / LOG_COUNT_SLOPE, BRIGHTEST)
-    fr, bvq = zip(*BV_QUANTILES, strict=True)
-    bv = np.interp(rng.random(n), fr, bvq)
+    bv = sample_bv(rng, n)
     return StarField(
         positions=d,
         at_infinity=np.ones(n, dtype=bool),
