@@ -11,6 +11,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,9 +25,38 @@ PAD = 6
 LY_PER_PC = 3.261563777
 
 
+#: Fonts with arrows, ×, ÷ and − (DejaVu: Debian's fonts-dejavu-core, or the copy matplotlib ships).
+FONT_CANDIDATES = (
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+)
+#: What to draw instead when only Pillow's built-in font is there (it lacks these glyphs).
+ASCII_FALLBACK = str.maketrans({"↑": "Up", "↓": "Down", "←": "Left", "→": "Right", "×": "x", "÷": "/",
+                                "−": "-", "↔": "<->", "ᵀ": "^T", "—": "-", "…": "..."})
+
+
+def _font_paths() -> list[str]:
+    paths = list(FONT_CANDIDATES)
+    try:
+        import matplotlib
+
+        paths.append(str(Path(matplotlib.__file__).parent / "mpl-data" / "fonts" / "ttf" / "DejaVuSans.ttf"))
+    except ImportError:
+        pass
+    return paths
+
+
 @lru_cache(maxsize=4)
-def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
-    return ImageFont.load_default(size=size)
+def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool]:
+    """(font, has the symbols): DejaVu Sans where found, else Pillow's built-in font."""
+    for path in _font_paths():
+        if Path(path).is_file():
+            try:
+                return ImageFont.truetype(path, size), True
+            except OSError:
+                continue
+    return ImageFont.load_default(size=size), False
 
 
 def format_distance(pc: float) -> str:
@@ -61,7 +91,7 @@ class HudState:
     """What the HUD shows; the window fills it from the simulation each refresh."""
 
     speed: float
-    position: Sequence[float]
+    position: Sequence[float] | np.ndarray
     flight_model: str
     camera_model: str
     orthonormality_error: float
@@ -81,11 +111,11 @@ def hud_lines(s: HudState) -> list[str]:
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
     err = s.orthonormality_error
-    err_text = "NaN - pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
+    err_text = "NaN — pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
     lines = [
         f"speed {format_speed(s.speed)}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
-        f"camera {s.camera_model}   |A*A^T - I| = {err_text}",
+        f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + ("   PAUSED" if s.paused else ""),
     ]
     if s.target:
@@ -96,25 +126,15 @@ def hud_lines(s: HudState) -> list[str]:
     return lines
 
 
-def help_lines(bindings: Mapping[str, Sequence[str]], descriptions: Mapping[str, str] | None = None) -> list[str]:
-    """The help overlay, generated from the *active* bindings (so a remapped key shows as remapped).
-
-    >>> help_lines({"forward": ["W"], "quit": ["ESCAPE"]})
-    ['Keys (H or F1 closes this)', 'W  forward', 'ESCAPE  quit']
-    """
-    descriptions = descriptions or {}
-    out = ["Keys (H or F1 closes this)"]
-    for action, keys in bindings.items():
-        label = descriptions.get(action, action.replace("_", " "))
-        out.append(f"{' / '.join(keys) if keys else '(unbound)'}  {label}")
-    return out
-
-
 class TextPanel:
-    """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change."""
+    """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change.
+
+    A tab in a line starts a column: columns are aligned across all lines (the help overlay's
+    "keys ⇥ action" table), whatever the font's glyph widths.
+    """
 
     def __init__(self, font_size: int = FONT_SIZE, background: tuple[int, int, int, int] = (0, 0, 0, 150)) -> None:
-        self.font = _font(font_size)
+        self.font, self._symbols = _font(font_size)
         self.background = background
         self._text: str | None = None
         self.image: np.ndarray | None = None
@@ -131,11 +151,27 @@ class TextPanel:
         return True
 
     def _draw(self, text: str) -> np.ndarray:
-        probe = ImageDraw.Draw(Image.new("L", (1, 1)))
-        left, top, right, bottom = probe.multiline_textbbox((0, 0), text, font=self.font, spacing=3)
-        w, h = int(right - min(left, 0)) + 2 * PAD, int(bottom - min(top, 0)) + 2 * PAD
-        img = Image.new("RGBA", (w, h), self.background)
-        ImageDraw.Draw(img).multiline_text((PAD, PAD), text, font=self.font, fill=(235, 240, 255, 255), spacing=3)
+        if not self._symbols:
+            text = text.translate(ASCII_FALLBACK)
+        rows = [line.split("\t") for line in text.split("\n")]
+        ncols = max(len(r) for r in rows)
+        font = self.font
+        ascent, descent = font.getmetrics() if isinstance(font, ImageFont.FreeTypeFont) else (FONT_SIZE, 4)
+        line_h = ascent + descent + 3
+        widths = [0] * ncols
+        for r in rows:
+            for i, cell in enumerate(r):
+                widths[i] = max(widths[i], math.ceil(font.getlength(cell)))
+        gap = 2 * PAD
+        w = sum(widths) + gap * (ncols - 1) + 2 * PAD
+        h = line_h * len(rows) + 2 * PAD
+        img = Image.new("RGBA", (max(w, 1), max(h, 1)), self.background)
+        draw = ImageDraw.Draw(img)
+        for j, r in enumerate(rows):
+            x = PAD
+            for i, cell in enumerate(r):
+                draw.text((x, PAD + j * line_h), cell, font=font, fill=(235, 240, 255, 255))
+                x += widths[i] + gap
         rgba = np.asarray(img, dtype=np.float32) / 255.0
         rgba[..., :3] *= rgba[..., 3:4]  # premultiply for GL_ONE, GL_ONE_MINUS_SRC_ALPHA
         return np.ascontiguousarray(np.round(rgba * 255.0).astype(np.uint8))

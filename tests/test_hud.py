@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from spacesim.hud import HudState, Overlay, TextPanel, help_lines, hud_lines
+from spacesim.hud import HudState, Overlay, TextPanel, hud_lines
 
 
 def test_panel_redraws_only_on_change() -> None:
@@ -29,12 +29,6 @@ def test_hud_lines_show_the_facts() -> None:
     text = "\n".join(hud_lines(s))
     for needle in ("0.25 pc/s", "inertial", "from Sun 5 pc", "matrix", "pose lost", "12.5 ms", "PAUSED", "Sirius"):
         assert needle in text
-
-
-def test_help_follows_the_active_bindings() -> None:
-    lines = help_lines({"forward": ["W", "UP"], "pitch_up": ["I"]})
-    assert "W / UP  forward" in lines
-    assert "I  pitch up" in lines
 
 
 @pytest.mark.gl

@@ -1,0 +1,220 @@
+"""The real window loop, headless: GLFW's null platform with an OSMesa context.
+
+The null platform delivers no input, so key events are injected at the callback layer
+(``Window.inject_key`` calls the very callback GLFW would). The clock is a fake one, so "hold ↑ for
+0.5 s" is exactly 0.5 s of ticks.
+"""
+from __future__ import annotations
+
+import ctypes.util
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spacesim.config import Config, parse_config
+from spacesim.stars import procedural_field
+
+pytestmark = pytest.mark.skipif(
+    ctypes.util.find_library("OSMesa") is None,
+    reason="the headless window loop needs OSMesa (Debian: apt-get install libosmesa6)",
+)
+
+FPS = 60.0
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+@pytest.fixture()
+def sky() -> object:
+    return procedural_field(seed=3, n=2000)
+
+
+@pytest.fixture()
+def make_app(tmp_path: Path, sky: object) -> Iterator[object]:
+    from spacesim.app import FlyApp
+    from spacesim.window import Window
+
+    made: list[tuple[FlyApp, Window]] = []
+
+    def make(config: Config | None = None, size: tuple[int, int] = (320, 200), **kw: object) -> FlyApp:
+        window = Window(size, platform="null", vsync=False)
+        clock = FakeClock()
+        app = FlyApp(window, config or Config(), sky, clock=clock, shots=tmp_path / "shots", **kw)  # type: ignore[arg-type]
+        made.append((app, window))
+        return app
+
+    yield make
+    for app, window in made:
+        app.release()
+        window.destroy()
+
+
+def step(app: object, seconds: float) -> None:
+    """Run frames at 60 fps of fake time."""
+    n = round(seconds * FPS)
+    for _ in range(n):
+        app.clock.t += 1.0 / FPS  # type: ignore[attr-defined]
+        app.frame()  # type: ignore[attr-defined]
+
+
+def angle(u: np.ndarray, v: np.ndarray) -> float:
+    return math.atan2(float(np.linalg.norm(np.cross(u, v))), float(np.dot(u, v)))
+
+
+def test_holding_up_for_half_a_second_pitches_up_by_rate_times_half_a_second(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    cam = app.sim.camera
+    fwd0, up0 = cam.forward, cam.up
+    app.window.inject_key("UP", True)
+    step(app, 0.5)
+    app.window.inject_key("UP", False)
+    step(app, 0.25)
+    rate = app.config.sim.pitch_rate
+    turned = angle(fwd0, app.sim.camera.forward)
+    one_tick = rate / app.config.tick_rate
+    assert abs(turned - rate * 0.5) <= one_tick + 1e-12
+    assert np.dot(app.sim.camera.forward - fwd0, up0) > 0  # up, not down
+
+
+def test_key_repeat_events_are_ignored_and_unbound_keys_do_nothing(make_app: object) -> None:
+    import glfw
+
+    app = make_app()  # type: ignore[operator]
+    q0 = app.sim.camera.orientation_matrix()
+    win = app.window
+    win._key_callback(None, glfw.KEY_UP, 0, glfw.REPEAT, 0)  # repeat alone must not start a turn
+    win.inject_key("F5", True)
+    step(app, 0.2)
+    assert np.array_equal(app.sim.camera.orientation_matrix(), q0)
+
+
+def test_step_mode_gives_one_step_per_press(make_app: object) -> None:
+    cfg = parse_config("[flight]\nstep_mode = true\nstep_angle = 2.0\n", "test.toml")
+    app = make_app(cfg)  # type: ignore[operator]
+    fwd0 = app.sim.camera.forward
+    for _ in range(3):
+        app.window.inject_key("LEFT", True)
+        step(app, 0.3)  # held for 36 ticks: still one step
+        app.window.inject_key("LEFT", False)
+        step(app, 0.05)
+    assert math.isclose(angle(fwd0, app.sim.camera.forward), math.radians(6.0), abs_tol=1e-12)
+
+
+def test_pause_freezes_the_pose(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    app.window.inject_key("W", True)
+    app.window.inject_key("E", True)
+    step(app, 0.1)
+    app.window.inject_key("P", True)
+    app.window.inject_key("P", False)
+    step(app, 1 / FPS)
+    view = app.sim.camera.view_matrix()
+    ticks = app.sim.tick_count
+    step(app, 0.5)
+    assert app.sim.tick_count > ticks  # time goes on
+    assert np.array_equal(app.sim.camera.view_matrix(), view)  # the pose does not
+    app.window.inject_key("P", True)
+    app.window.inject_key("P", False)
+    step(app, 0.1)
+    assert not np.array_equal(app.sim.camera.view_matrix(), view)
+
+
+def test_resize_updates_viewport_and_projection(make_app: object) -> None:
+    app = make_app(size=(320, 200))  # type: ignore[operator]
+    step(app, 0.05)
+    app.window.inject_resize(400, 400)
+    step(app, 0.05)
+    assert app.window.framebuffer_size() == (400, 400)
+    assert app.renderer.size == (400, 400)
+    assert tuple(app.ctx.screen.viewport) == (0, 0, 400, 400)
+    # the aspect ratio of the projection follows: a square view shows a square frame
+    img = app.capture()
+    assert img.shape == (400, 400, 3)
+
+
+def test_f12_writes_the_same_png_as_a_headless_shot(make_app: object, sky: object) -> None:
+    from PIL import Image
+
+    from spacesim.headless import HeadlessRenderer
+
+    app = make_app(size=(320, 200))  # type: ignore[operator]
+    app.window.inject_key("RIGHT", True)
+    app.window.inject_key("W", True)
+    step(app, 0.3)
+    app.window.inject_key("RIGHT", False)
+    app.window.inject_key("W", False)
+    app.window.inject_key("F12", True)
+    app.window.inject_key("F12", False)
+    step(app, 1 / FPS)
+    assert len(app.screenshots) == 1
+    shot = np.asarray(Image.open(app.screenshots[0]).convert("RGB"))
+    assert shot.max() > 100, "the screenshot must show stars"
+    with HeadlessRenderer((320, 200), app.settings) as hr:
+        hr.set_stars(sky)
+        expected = hr.render(app.sim.camera)
+    assert np.array_equal(shot, expected)
+
+
+def test_escape_quits_and_help_toggles(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    app.window.inject_key("H", True)
+    app.window.inject_key("H", False)
+    step(app, 1 / FPS)
+    assert app.show_help
+    assert app.help.image is not None
+    app.window.inject_key("ESCAPE", True)
+    step(app, 1 / FPS)
+    assert not app.running
+    assert app.window.should_close()
+
+
+def test_m_switches_camera_model_keeping_the_pose(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    app.window.inject_key("Q", True)
+    step(app, 0.2)
+    app.window.inject_key("Q", False)
+    step(app, 1 / FPS)
+    view = app.sim.camera.view_matrix()
+    app.window.inject_key("M", True)
+    app.window.inject_key("M", False)
+    step(app, 1 / FPS)
+    assert app.sim.camera.model == "matrix"
+    assert np.allclose(app.sim.camera.view_matrix(), view, atol=1e-12)
+
+
+def test_hud_is_drawn_over_the_stars(make_app: object) -> None:
+    app = make_app(size=(320, 200))  # type: ignore[operator]
+    step(app, 0.1)
+    screen = np.frombuffer(app.ctx.screen.read(components=3), dtype=np.uint8).reshape(200, 320, 3)[::-1]
+    stars_only = app.capture()
+    assert app.hud.image is not None
+    h, w = app.hud.image.shape[:2]
+    region = (slice(10, 10 + h), slice(10, 10 + w))
+    assert not np.array_equal(screen[region], stars_only[region]), "the HUD text must be on screen"
+    assert screen[region].max() > 200
+
+
+def test_release_frees_everything(tmp_path: Path, sky: object) -> None:
+    from spacesim.app import FlyApp
+    from spacesim.window import Window
+
+    window = Window((160, 100), platform="null", vsync=False)
+    try:
+        app = FlyApp(window, Config(), sky, clock=FakeClock(), shots=tmp_path)  # type: ignore[arg-type]
+        app.frame()
+        assert app.renderer.live_objects > 0
+        app.release()
+        assert app.renderer.live_objects == 0
+        assert app.overlay.live_objects == 0
+        assert window.ctx.error == "GL_NO_ERROR"
+    finally:
+        window.destroy()
