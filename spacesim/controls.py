@@ -67,8 +67,10 @@ MOTION_ACTIONS: dict[str, tuple[int, int]] = {
     "forward": (2, -1),
 }
 
-#: Commands the simulation does not act on itself: it hands them to the window layer.
-WINDOW_COMMANDS: tuple[str, ...] = ("target", "autopilot", "help", "screenshot", "fullscreen", "quit")
+#: Commands the simulation does not act on itself: it hands them to the window layer
+#: (``Simulation.take_commands``). Targeting and the autopilot are not among them: the simulation
+#: owns them (``sim.target``, ``sim.target_info()``, ``sim.message``) so that replays reproduce them.
+WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
 
 ACTIONS: tuple[str, ...] = (
     "forward", "backward", "strafe_left", "strafe_right", "up", "down",

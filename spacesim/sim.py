@@ -13,19 +13,43 @@ same inputs at the same ticks is bit-identical.
 
 1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
 2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
-   toggle camera; window commands (quit, screenshot, fullscreen, help, target, autopilot) are queued
-   for :meth:`Simulation.take_commands`;
-3. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
+   toggle camera, **target** (T), **autopilot** (G); window commands (quit, screenshot, fullscreen,
+   help) are queued for :meth:`Simulation.take_commands`;
+3. unless paused, while the autopilot is engaged and no manual control is active, **autopilot
+   step** (``Autopilot.step(camera, dt)``) instead of 4 and 5;
+4. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
    pitch (x), yaw (y), roll (z) — each axis's angle is keys·rate·dt + stick·rate·dt + drag; in step
    mode each press of a rotation key is one step of ``step_angle`` instead of a rate (§2.1.2 "pro
    Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the other
    contributions; signs of design §2: pitch_up = rotate(0, +), yaw_left = rotate(1, +),
    roll_left = rotate(2, +);
-4. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
+5. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
    speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
    thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
    integrated exactly over the tick (so the result does not depend on the tick rate);
-5. ``tick_count += 1``.
+6. ``tick_count += 1``.
+
+**Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
+bit for bit given the same star field (``flight.replay_pose(flight, field=...)``):
+
+- *target* selects :func:`spacesim.targeting.nearest_to_centre` of ``field`` from the pose at that
+  moment of the tick and keeps its index as :attr:`Simulation.target`; nothing near the centre
+  clears it. Without a field it does nothing but say so.
+- *autopilot* engages a :class:`~spacesim.targeting.Autopilot` toward the target (a second press
+  disengages it). No target → nothing but :attr:`Simulation.message` "no target: press T". A star at
+  infinity (the procedural sky) is only turned to, never approached. The autopilot flies the
+  quaternion camera only: with the matrix camera (M) it refuses with a message — the literal
+  matrix camera exists to show drift, and the autopilot sets orientations outright (§2.2.6) —
+  and toggling to the matrix camera while engaged disengages it.
+- **Manual control takes over**: any rotation or motion input active in a tick (a held rotation
+  or motion key, a step press, a mouse drag, a gamepad stick outside the dead zone) disengages the
+  autopilot before it steps, and that input flies the camera as usual. So do stop (X) and reset
+  (Home); choosing another target with T disengages it too. Boost, speed changes and pause do not.
+- While engaged the ship flies kinematically: the velocity is zero, so in the inertial model
+  nothing drifts when it lets go. Pause freezes the autopilot with everything else.
+- :attr:`Simulation.message` is a short line for the HUD (what T or G just did, why the autopilot
+  stopped) shown for :data:`MESSAGE_SECONDS` of simulated time; :meth:`Simulation.target_info`
+  describes the target (name or ``HIP n``, distance, apparent magnitude).
 
 Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
 pose (the literal matrix camera after ~10⁵ steps, design §2) is frozen, never crashes anything, and
@@ -44,17 +68,22 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from spacesim import targeting
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
+
+if TYPE_CHECKING:
+    from spacesim.stars import StarField
 
 __all__ = [
     "AXIS_NAMES",
     "FLIGHT_MODELS",
     "MAX_CATCH_UP",
+    "MESSAGE_SECONDS",
     "SPEED_MAX",
     "SPEED_MIN",
     "SimSettings",
@@ -68,6 +97,7 @@ MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a 
 FLIGHT_MODELS = ("direct", "inertial")
 AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
 DEFAULT_TICK_RATE = 120
+MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
 
 OnInput = Callable[[int, str, Any], None]
 
@@ -192,6 +222,9 @@ class Simulation:
         settings: SimSettings | None = None,
         tick_rate: int = DEFAULT_TICK_RATE,
         on_input: OnInput | None = None,
+        field: StarField | None = None,
+        names: Mapping[int, str] | None = None,
+        autopilot: targeting.Autopilot | None = None,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
         bad = self.settings.problems()
@@ -223,6 +256,11 @@ class Simulation:
         self._pending_look = (0.0, 0.0)
         self._pending_axes: tuple[float, ...] | None = None
         self._axes: tuple[float, ...] = (0.0,) * len(AXIS_NAMES)
+        self.field = field
+        self.names: Mapping[int, str] = {} if names is None else names
+        self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
+        self.target: int | None = None  # index into field
+        self._message: tuple[str, int] | None = None  # (text, shown until this tick)
 
     # -- queued analogue inputs (applied at the next tick) --------------------------------------
     def scroll(self, dy: float) -> None:
@@ -257,7 +295,7 @@ class Simulation:
 
     # -- window side -----------------------------------------------------------------------------
     def take_commands(self) -> list[str]:
-        """Drain the window commands (quit, screenshot, fullscreen, help, target, autopilot)."""
+        """Drain the window commands (quit, screenshot, fullscreen, help) in press order."""
         out, self._commands = self._commands, []
         return out
 
@@ -265,6 +303,32 @@ class Simulation:
     def degenerate(self) -> bool:
         """True while the pose is not finite (the HUD says why the sky is empty)."""
         return not self.camera.is_finite()
+
+    @property
+    def message(self) -> str | None:
+        """A short HUD line about targeting and the autopilot, for MESSAGE_SECONDS after it was set."""
+        if self._message is None or self.tick_count >= self._message[1]:
+            return None
+        return self._message[0]
+
+    @message.setter
+    def message(self, text: str | None) -> None:
+        shown = max(1, round(MESSAGE_SECONDS * self.tick_rate))
+        self._message = None if text is None else (text, self.tick_count + shown)
+
+    @property
+    def autopilot_engaged(self) -> bool:
+        return self.autopilot.engaged
+
+    def target_info(self) -> targeting.TargetInfo | None:
+        """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude)."""
+        if self.target is None or self.field is None:
+            return None
+        return targeting.target_info(self.camera, self.field, self.target, self.names)
+
+    def _target_name(self) -> str:
+        info = self.target_info()
+        return info.name if info is not None else "target"
 
     @property
     def effective_speed(self) -> float:
@@ -282,6 +346,7 @@ class Simulation:
     def tick(self, inputs: InputState | None = None) -> None:
         """Advance exactly one tick of ``dt``."""
         steps: list[tuple[int, int]] = []
+        manual = False  # a rotation or motion input this tick (takes over from the autopilot)
         for kind, action in inputs.take_events() if inputs is not None else ():
             self._report(kind, action)
             if kind == "release":
@@ -289,6 +354,7 @@ class Simulation:
                 continue
             if action in ROTATION_ACTIONS or action in MOTION_ACTIONS or action == "boost":
                 self._held.add(action)
+                manual = manual or action != "boost"
                 if self.settings.step_mode and action in ROTATION_ACTIONS:
                     steps.append(ROTATION_ACTIONS[action])
             else:
@@ -308,10 +374,15 @@ class Simulation:
                 self._report("axes", list(axes))
         self.boosting = "boost" in self._held
 
+        if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
+            self._disengage("autopilot off: manual control")
         if not self.paused and self.camera.is_finite():
-            self._rotate(steps, look)
-            if self.camera.is_finite():
-                self._move()
+            if self.autopilot.engaged:
+                self._autopilot_step()
+            else:
+                self._rotate(steps, look)
+                if self.camera.is_finite():
+                    self._move()
             if self.camera.is_finite():
                 self._good_position = self.camera.position
                 self._good_orientation = self.camera.orientation_matrix()
@@ -324,8 +395,10 @@ class Simulation:
         if action == "pause":
             self.paused = not self.paused
         elif action == "reset":
+            self._disengage(None)
             self.reset()
         elif action == "stop":
+            self._disengage("autopilot off: stop")
             self.velocity = np.zeros(3)
         elif action == "speed_up":
             self._set_speed(self.speed * 2.0)
@@ -335,8 +408,78 @@ class Simulation:
             self.model = "inertial" if self.model == "direct" else "direct"
         elif action == "toggle_camera":
             self.toggle_camera()
+            if isinstance(self.camera, MatrixCamera):
+                self._disengage("autopilot off: it flies the quaternion camera")
+        elif action == "target":
+            self._select_target()
+        elif action == "autopilot":
+            self._toggle_autopilot()
         elif action in WINDOW_COMMANDS:
             self._commands.append(action)
+
+    # -- targeting and the autopilot (module docstring) ------------------------------------------
+    def _manual_active(self, look: tuple[float, float]) -> bool:
+        if any(a in self._held for a in ROTATION_ACTIONS) or any(a in self._held for a in MOTION_ACTIONS):
+            return True
+        if look != (0.0, 0.0):
+            return True
+        dz = self.settings.dead_zone
+        return any(_dead(v, dz) != 0.0 for v in self._axes)
+
+    def _disengage(self, why: str | None) -> None:
+        if self.autopilot.engaged:
+            self.autopilot.disengage()
+            if why is not None:
+                self.message = why
+
+    def _select_target(self) -> None:
+        if self.field is None:
+            self.message = "no star field to target"
+            return
+        if not self.camera.is_finite():
+            self.message = "pose lost: press M"
+            return
+        idx = targeting.nearest_to_centre(self.camera, self.field)
+        if idx != self.target:
+            self._disengage(None)
+        self.target = idx
+        self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
+
+    def _toggle_autopilot(self) -> None:
+        ap = self.autopilot
+        if ap.engaged:
+            self._disengage("autopilot off")
+            return
+        if self.target is None or self.field is None:
+            self.message = "no target: press T"
+            return
+        if not isinstance(self.camera, QuaternionCamera):
+            self.message = "autopilot flies the quaternion camera: press M"
+            return
+        name = self._target_name()
+        cam = self.camera
+        if bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
+            ap.engage(cam, cam.position + self.field.positions[self.target], approach=False)
+        else:
+            ap.engage(cam, self.field.positions[self.target])
+        if not ap.engaged:
+            self.message = f"already at {name}"
+            return
+        self.velocity = np.zeros(3)
+        self.message = f"autopilot: turning to {name}" if not ap.approach else f"autopilot: flying to {name}"
+
+    def _autopilot_step(self) -> None:
+        ap = self.autopilot
+        try:
+            more = ap.step(self.camera, self.dt)
+        except (TypeError, ValueError) as e:  # never crash the flight over the autopilot
+            ap.disengage()
+            self.message = f"autopilot off: {e}"
+            return
+        self.velocity = np.zeros(3)
+        if not more:
+            name = self._target_name()
+            self.message = f"autopilot: aimed at {name}" if ap.outcome == "aimed" else f"autopilot: arrived at {name}"
 
     def reset(self) -> None:
         """Back to the start pose (Home), at rest; the camera model and speed stay."""

@@ -22,7 +22,9 @@ no direction and is never picked. This runs once per key press, not per frame.
 
 Then it disengages. The safe distance defaults to 0.01 pc (≈ 2,000 AU): close enough that the star
 dominates the sky (Sirius at 0.01 pc is m ≈ −13.6, like the full Moon), far outside any star's
-planetary system. Starting inside the safe distance, it only turns.
+planetary system. Starting inside the safe distance, it only turns; so does
+``engage(..., approach=False)`` (a star at infinity: there is nowhere to fly to). :attr:`Autopilot.outcome`
+says how the last flight ended ("arrived", "aimed" or "" while engaged / never engaged).
 
 >>> import numpy as np
 >>> from spacesim.camera import QuaternionCamera
@@ -181,26 +183,35 @@ class Autopilot:
         self.aim_tolerance = aim_tolerance
         self.target: np.ndarray | None = None
         self.phase = "idle"  # "idle" | "turn" | "approach"
+        self.approach = True
+        self.outcome = ""  # "arrived" | "aimed" once a flight has finished by itself
 
     @property
     def engaged(self) -> bool:
         return self.target is not None
 
-    def engage(self, camera: Camera, target_pos: Sequence[float] | np.ndarray) -> None:
-        """Start flying toward ``target_pos`` (pc, world frame)."""
+    def engage(self, camera: Camera, target_pos: Sequence[float] | np.ndarray, approach: bool = True) -> None:
+        """Start flying toward ``target_pos`` (pc, world frame); ``approach=False`` only turns to it."""
         _need_quaternion(camera)
         t = np.array(target_pos, dtype=np.float64).reshape(3)
         if not np.all(np.isfinite(t)):
             raise ValueError(f"autopilot target must be finite, got {t.tolist()}")
+        self.outcome = ""
         if float(np.linalg.norm(t - camera.position)) <= MIN_DISTANCE_PC:
             self.disengage()  # already there: nothing to aim at
             return
         self.target = t
+        self.approach = approach
         self.phase = "turn"
 
     def disengage(self) -> None:
         self.target = None
         self.phase = "idle"
+
+    def _finish(self, outcome: str) -> bool:
+        self.disengage()
+        self.outcome = outcome
+        return False
 
     def step(self, camera: Camera, dt: float) -> bool:
         """Advance by ``dt`` seconds; returns True while still engaged."""
@@ -212,28 +223,25 @@ class Autopilot:
         rel = self.target - cam.position
         dist = float(np.linalg.norm(rel))
         if dist <= MIN_DISTANCE_PC:
-            self.disengage()
-            return False
+            return self._finish("arrived")
         aimed = self._turn(cam, rel, dt)
         if self.phase == "turn":
             if not aimed:
                 return True
-            if dist <= self.safe_distance:  # started inside the safe distance: only turn
-                self.disengage()
-                return False
+            # only turn (the 1e-9 slack: a second engage after arriving re-aims, never re-lands)
+            if not self.approach or dist <= self.safe_distance * (1.0 + 1e-9):
+                return self._finish("aimed")
             self.phase = "approach"
             return True
         remaining = dist - self.safe_distance
         if remaining <= 0:
-            self.disengage()
-            return False
+            return self._finish("arrived")
         speed = min(self.max_speed, max(self.min_speed, remaining / self.tau))
         step = speed * dt
         if step >= remaining:
             # land exactly on the safe distance, on the line to the target
             cam.position = self.target - rel / dist * self.safe_distance
-            self.disengage()
-            return False
+            return self._finish("arrived")
         cam.move(2, -step)  # forward is −z (design §2)
         return True
 

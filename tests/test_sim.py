@@ -1,14 +1,17 @@
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 import pytest
 
-from spacesim.camera import MatrixCamera, QuaternionCamera
+from spacesim import targeting
+from spacesim.camera import MatrixCamera, QuaternionCamera, look_orientation
 from spacesim.controls import InputState
 from spacesim.quaternion import Quaternion
-from spacesim.sim import SPEED_MAX, SPEED_MIN, SimSettings, Simulation, ticks_due
+from spacesim.sim import MESSAGE_SECONDS, SPEED_MAX, SPEED_MIN, SimSettings, Simulation, ticks_due
+from spacesim.stars import StarField, single_star
 
 
 def angle(u: np.ndarray, v: np.ndarray) -> float:
@@ -265,8 +268,11 @@ def test_window_commands_are_queued() -> None:
     for a in ("screenshot", "quit", "help", "fullscreen", "target", "autopilot", "pause"):
         keys.press(a)
     sim.tick(keys)
-    assert sim.take_commands() == ["screenshot", "quit", "help", "fullscreen", "target", "autopilot"]
+    # target and autopilot belong to the simulation (replays reproduce them), not to the window
+    assert sim.take_commands() == ["screenshot", "quit", "help", "fullscreen"]
     assert sim.take_commands() == []
+    assert sim.target is None and not sim.autopilot_engaged
+    assert sim.message == "no target: press T"  # no field: T could not pick, so G says why
 
 
 def test_mouse_look_and_gamepad() -> None:
@@ -339,3 +345,240 @@ def test_settings_validation() -> None:
     assert SimSettings.from_json(s.to_json()) == s
     with pytest.raises(ValueError, match="unknown setting 'warp'"):
         SimSettings.from_json({"warp": 1})
+
+
+# -- targeting (T) and the autopilot (G) inside the tick ---------------------------------------------
+def _dir(ra: float, dec: float) -> np.ndarray:
+    r, d = math.radians(ra), math.radians(dec)
+    return np.array([math.cos(d) * math.cos(r), math.cos(d) * math.sin(r), math.sin(d)])
+
+
+def small_field() -> StarField:
+    """Three finite stars (absolute magnitudes; all brighter than m 6.5 from the origin)."""
+    pos = [4.0 * _dir(30.0, 10.0), 8.0 * _dir(200.0, -40.0), 2.5 * _dir(100.0, 0.0)]
+    return StarField(
+        positions=np.array(pos), at_infinity=np.zeros(3, dtype=bool),
+        magnitude=np.array([1.0, -0.5, 3.0], dtype=np.float32), color=np.ones((3, 3), dtype=np.float32),
+        hip=np.array([11, 22, 33], dtype=np.int32), source="test",
+    )
+
+
+def press(sim: Simulation, keys: InputState, action: str) -> None:
+    keys.press(action)
+    sim.tick(keys)
+
+
+def centre_angle(sim: Simulation, star: np.ndarray) -> float:
+    return angle(sim.camera.forward, star - sim.camera.position)
+
+
+def test_target_picks_the_star_at_the_centre_and_clears_on_empty_sky() -> None:
+    f = small_field()
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), field=f, names={11: "Alpha"})
+    keys = InputState()
+    assert sim.target is None and sim.target_info() is None
+    press(sim, keys, "target")
+    assert sim.target == 0
+    info = sim.target_info()
+    assert info is not None and info.name == "Alpha" and info.distance_pc == pytest.approx(4.0)
+    assert info.apparent_mag == pytest.approx(1.0 + 5 * math.log10(4.0) - 5, abs=1e-6)
+    assert sim.message == "target Alpha"
+    assert isinstance(sim.camera, QuaternionCamera)
+    sim.camera.orientation = look_orientation(200.5, -40.0)
+    press(sim, keys, "target")
+    assert sim.target == 1 and sim.target_info().name == "HIP 22"  # type: ignore[union-attr]
+    sim.camera.orientation = look_orientation(300.0, 60.0)  # nothing within 10° of the centre
+    press(sim, keys, "target")
+    assert sim.target is None and sim.message == "no star near the centre"
+    # the message goes away after MESSAGE_SECONDS of simulated time
+    run(sim, keys, round(MESSAGE_SECONDS * sim.tick_rate))
+    assert sim.message is None
+
+
+def test_target_acts_in_press_order_within_a_tick() -> None:
+    f = small_field()
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), field=f)
+    keys = InputState()
+    keys.press("autopilot")  # before T in the same tick: no target yet
+    keys.press("target")
+    sim.tick(keys)
+    assert sim.target == 0 and not sim.autopilot_engaged
+    keys.press("target")
+    keys.press("autopilot")
+    sim.tick(keys)
+    assert sim.autopilot_engaged
+
+
+def fly_to(sim: Simulation, keys: InputState, star: np.ndarray, max_ticks: int = 20_000) -> list[float]:
+    dists = []
+    for _ in range(max_ticks):
+        sim.tick(keys)
+        dists.append(float(np.linalg.norm(star - sim.camera.position)))
+        if not sim.autopilot_engaged:
+            return dists
+    raise AssertionError("the autopilot did not arrive")
+
+
+@pytest.mark.parametrize("model", ["direct", "inertial"])
+def test_autopilot_flies_to_the_safe_distance_without_overshoot(model: str) -> None:
+    f = small_field()
+    star = f.positions[2]
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(105.0, 4.0)), SimSettings(model=model), field=f)
+    keys = InputState()
+    keys.press("forward")
+    run(sim, keys, 30)  # some momentum in the inertial model
+    keys.release("forward")
+    press(sim, keys, "target")
+    assert sim.target == 2
+    p0 = sim.camera.position
+    press(sim, keys, "autopilot")
+    assert sim.autopilot_engaged and sim.message == "autopilot: flying to HIP 33"
+    assert np.array_equal(sim.velocity, np.zeros(3))  # the autopilot holds the ship: no drift
+    while sim.autopilot.phase == "turn":  # the slerp turn does not move the ship
+        assert np.array_equal(sim.camera.position, p0)
+        sim.tick(keys)
+    dists = fly_to(sim, keys, star)
+    safe = sim.autopilot.safe_distance
+    assert all(b <= a + 1e-12 for a, b in itertools.pairwise(dists))  # monotone approach
+    assert min(dists) >= safe - 1e-12  # never inside the safe distance
+    assert dists[-1] == pytest.approx(safe, abs=1e-12)
+    assert math.degrees(centre_angle(sim, star)) < 1e-6  # the star at the centre
+    assert sim.message == "autopilot: arrived at HIP 33"
+    assert sim.target == 2  # still targeted
+    # it stays put: no leftover velocity
+    p1 = sim.camera.position
+    run(sim, keys, 50)
+    assert np.array_equal(sim.camera.position, p1)
+    # a second G near the star: it is already at the safe distance, so it only re-aims
+    press(sim, keys, "autopilot")
+    fly_to(sim, keys, star)
+    assert np.array_equal(sim.camera.position, p1)
+    assert sim.message == "autopilot: aimed at HIP 33"
+
+
+def test_second_press_disengages_and_manual_input_takes_over() -> None:
+    f = small_field()
+    star = f.positions[0]
+    keys = InputState()
+
+    def engaged_sim() -> Simulation:
+        sim = Simulation(QuaternionCamera(orientation=look_orientation(25.0, 12.0)), field=f)  # 5.3° off
+        press(sim, keys, "target")
+        press(sim, keys, "autopilot")
+        run(sim, keys, 5)
+        assert sim.autopilot_engaged and sim.autopilot.phase == "turn"
+        return sim
+
+    sim = engaged_sim()
+    press(sim, keys, "autopilot")
+    assert not sim.autopilot_engaged and sim.message == "autopilot off"
+    q = sim.camera.orientation  # type: ignore[attr-defined]
+    run(sim, keys, 10)
+    assert tuple(sim.camera.orientation) == tuple(q)  # type: ignore[attr-defined]
+
+    # neither boost nor a speed change takes over; a rotation key does, and acts in that very tick
+    sim = engaged_sim()
+    press(sim, keys, "boost")
+    press(sim, keys, "speed_up")
+    assert sim.autopilot_engaged
+    ref = QuaternionCamera(sim.camera.position, sim.camera.orientation)  # type: ignore[attr-defined]
+    ref.rotate(1, sim.settings.yaw_rate * sim.dt)
+    press(sim, keys, "yaw_left")
+    assert not sim.autopilot_engaged and sim.message == "autopilot off: manual control"
+    assert tuple(sim.camera.orientation) == tuple(ref.orientation)
+    keys.release("yaw_left")
+    keys.release("boost")
+    run(sim, keys, 5)
+    assert not sim.autopilot_engaged  # it stays off
+
+    for takeover in ("forward", "look", "stick", "stop", "reset"):
+        sim = engaged_sim()
+        d0 = float(np.linalg.norm(star - sim.camera.position))
+        if takeover == "look":
+            sim.look_delta(3.0, 0.0)
+            sim.tick(keys)
+        elif takeover == "stick":
+            sim.set_axes(thrust=0.1)  # inside the dead zone: not a takeover
+            sim.tick(keys)
+            assert sim.autopilot_engaged
+            sim.set_axes(thrust=0.9)
+            sim.tick(keys)
+        else:
+            press(sim, keys, takeover)
+        assert not sim.autopilot_engaged, takeover
+        if takeover == "forward":
+            keys.release("forward")
+            assert float(np.linalg.norm(star - sim.camera.position)) != d0
+
+
+def test_pause_freezes_the_autopilot() -> None:
+    f = small_field()
+    star = f.positions[1]
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(190.0, -35.0)), field=f)
+    keys = InputState()
+    press(sim, keys, "target")
+    assert sim.target == 1
+    press(sim, keys, "autopilot")
+    run(sim, keys, 200)  # turned and on the way
+    assert sim.autopilot.phase == "approach"
+    press(sim, keys, "pause")
+    p, q = sim.camera.position, tuple(sim.camera.orientation)  # type: ignore[attr-defined]
+    run(sim, keys, 300)
+    assert np.array_equal(sim.camera.position, p) and tuple(sim.camera.orientation) == q  # type: ignore[attr-defined]
+    assert sim.autopilot_engaged
+    press(sim, keys, "pause")
+    dists = fly_to(sim, keys, star)
+    assert dists[-1] == pytest.approx(sim.autopilot.safe_distance, abs=1e-12)
+
+
+def test_autopilot_and_the_matrix_camera() -> None:
+    f = small_field()
+    sim = Simulation(MatrixCamera(orientation=look_orientation(31.0, 9.0)), field=f)
+    keys = InputState()
+    press(sim, keys, "target")  # targeting works with either camera
+    assert sim.target == 0
+    a = sim.camera.orientation_matrix()
+    press(sim, keys, "autopilot")  # but the autopilot refuses the matrix camera, cleanly
+    assert not sim.autopilot_engaged and "quaternion camera" in (sim.message or "")
+    run(sim, keys, 10)
+    assert np.array_equal(sim.camera.orientation_matrix(), a)
+    press(sim, keys, "toggle_camera")
+    press(sim, keys, "autopilot")
+    assert sim.autopilot_engaged
+    press(sim, keys, "toggle_camera")  # back to the matrix camera: the autopilot lets go
+    assert isinstance(sim.camera, MatrixCamera) and not sim.autopilot_engaged
+    run(sim, keys, 10)
+    # a degenerate matrix pose: T and G say why, nothing raises
+    sim.camera._a = np.full((3, 3), np.nan)
+    press(sim, keys, "target")
+    assert sim.message == "pose lost: press M" and sim.target == 0
+    press(sim, keys, "autopilot")
+    assert not sim.autopilot_engaged
+
+
+def test_a_star_at_infinity_is_turned_to_not_approached() -> None:
+    f = single_star(_dir(50.0, 20.0), 1.0)  # at infinity, like the procedural sky
+    sim = Simulation(QuaternionCamera((0.3, -0.2, 0.1), look_orientation(55.0, 22.0)), field=f)
+    keys = InputState()
+    press(sim, keys, "target")
+    assert sim.target == 0 and sim.target_info().distance_pc == math.inf  # type: ignore[union-attr]
+    press(sim, keys, "autopilot")
+    assert sim.message == "autopilot: turning to star 0"
+    fly_to(sim, keys, sim.camera.position + f.positions[0])
+    assert np.array_equal(sim.camera.position, np.array([0.3, -0.2, 0.1]))
+    assert math.degrees(angle(sim.camera.forward, f.positions[0])) < 1e-6
+    assert sim.message == "autopilot: aimed at star 0"
+
+
+def test_autopilot_is_deterministic_across_runs() -> None:
+    f = small_field()
+    poses = []
+    for _ in range(2):
+        sim = Simulation(QuaternionCamera(orientation=look_orientation(98.0, 3.0)), field=f,
+                         autopilot=targeting.Autopilot(tau=0.5))
+        keys = InputState()
+        press(sim, keys, "target")
+        press(sim, keys, "autopilot")
+        run(sim, keys, 400)
+        poses.append((sim.camera.position.tobytes(), tuple(sim.camera.orientation)))  # type: ignore[attr-defined]
+    assert poses[0] == poses[1]

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
@@ -10,6 +11,9 @@ import pytest
 from spacesim import targeting
 from spacesim.camera import MatrixCamera, QuaternionCamera, look_orientation
 from spacesim.quaternion import Quaternion
+
+if TYPE_CHECKING:
+    from spacesim.stars import StarField
 
 stars = pytest.importorskip("spacesim.stars", reason="spacesim.stars (the renderer's StarField) not present")
 
@@ -19,7 +23,7 @@ def _dir(ra: float, dec: float) -> np.ndarray:
     return np.array([math.cos(d) * math.cos(r), math.cos(d) * math.sin(r), math.sin(d)])
 
 
-def _field(pos: list[np.ndarray], absmag: list[float], hip: list[int], source: str = "test") -> object:
+def _field(pos: list[np.ndarray], absmag: list[float], hip: list[int], source: str = "test") -> StarField:
     n = len(pos)
     return stars.StarField(
         positions=np.array(pos, dtype=np.float64),
@@ -180,3 +184,24 @@ def test_autopilot_refuses_bad_input() -> None:
     cam = QuaternionCamera()
     ap.engage(cam, (0.0, 0.0, 0.0))  # the target is where we are: nothing to do
     assert not ap.engaged and not ap.step(cam, 0.1)
+
+
+def test_turn_only_and_outcome() -> None:
+    cam = QuaternionCamera((5.0, 0.0, 0.0))
+    ap = targeting.Autopilot()
+    assert ap.outcome == ""
+    ap.engage(cam, (5.0, 3.0, 0.0), approach=False)  # 3 pc away, but only turn to it
+    _fly(ap, cam, 1 / 120, 10_000)
+    np.testing.assert_array_equal(cam.position, (5.0, 0.0, 0.0))
+    np.testing.assert_allclose(cam.forward, (0.0, 1.0, 0.0), atol=1e-9)
+    assert ap.outcome == "aimed"
+    ap.engage(cam, (5.0, 3.0, 0.0))
+    assert ap.outcome == ""  # a new flight
+    _fly(ap, cam, 1 / 120, 100_000)
+    assert ap.outcome == "arrived"
+    landed = cam.position
+    assert float(np.linalg.norm(np.array([5.0, 3.0, 0.0]) - landed)) == pytest.approx(ap.safe_distance, abs=1e-12)
+    ap.engage(cam, (5.0, 3.0, 0.0))  # again, from the safe distance: re-aims, never re-lands
+    _fly(ap, cam, 1 / 120, 1000)
+    assert ap.outcome == "aimed"
+    np.testing.assert_array_equal(cam.position, landed)
