@@ -39,13 +39,16 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.controls import ACTIONS, InputState, suggest
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
 from spacesim.sim import AXIS_NAMES, DEFAULT_TICK_RATE, SimSettings, Simulation
+
+if TYPE_CHECKING:
+    from spacesim.stars import StarField
 
 __all__ = [
     "FORMAT",
@@ -409,15 +412,25 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
         yield sim.tick_count
 
 
-def simulation_for(flight: Flight, settings: SimSettings | None = None) -> Simulation:
-    """A fresh simulation at the flight's start: its camera, tick rate and (unless given) settings."""
+def simulation_for(
+    flight: Flight,
+    settings: SimSettings | None = None,
+    field: StarField | None = None,
+    names: Mapping[int, str] | None = None,
+) -> Simulation:
+    """A fresh simulation at the flight's start: its camera, tick rate and (unless given) settings.
+
+    ``field`` is the star field the flight was flown in: target (T) presses pick from it, so pass
+    the same field as the live run (the header's ``stars``) for the autopilot to replay bit for
+    bit. Without it, T and G do nothing (as in a live run without a field). ``names`` only labels
+    the HUD."""
     s = settings if settings is not None else (flight.header.settings or SimSettings())
-    return Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate)
+    return Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field, names=names)
 
 
-def replay_pose(flight: Flight, settings: SimSettings | None = None) -> Camera:
-    """The camera at the end of the flight (bit-identical to the live run)."""
-    sim = simulation_for(flight, settings)
+def replay_pose(flight: Flight, settings: SimSettings | None = None, field: StarField | None = None) -> Camera:
+    """The camera at the end of the flight (bit-identical to the live run in the same ``field``)."""
+    sim = simulation_for(flight, settings, field)
     for _ in iter_ticks(flight, sim):
         pass
     return sim.camera

@@ -25,6 +25,7 @@ from spacesim.flight import (
 )
 from spacesim.quaternion import Quaternion
 from spacesim.sim import SimSettings, Simulation
+from spacesim.stars import StarField
 
 HEADER = ('{"format": "spacesim-flight", "version": 1, "tick_rate": 120, "camera": "quaternion", '
           '"start": {"position": [0, 0, 0], "orientation": [1, 0, 0, 0]}}')
@@ -238,3 +239,52 @@ def test_fuzz_bytes_only_usage_errors(raw: bytes) -> None:
         parse_flight(HEADER.encode() + b"\n" + raw, "fuzz.jsonl")
     except UsageError as e:
         assert "\n" not in str(e)
+
+
+def _three_stars() -> StarField:
+    dirs = np.array([[0.0, 0.1, -1.0], [0.866, 0.0, -0.5], [-0.3, 1.0, 0.4]])  # ahead, 60° right, above
+    pos = dirs / np.linalg.norm(dirs, axis=1)[:, None] * np.array([[3.0], [6.0], [2.0]])
+    return StarField(positions=pos, at_infinity=np.zeros(3, dtype=bool),
+                     magnitude=np.array([1.0, 0.0, 2.0], dtype=np.float32),
+                     color=np.ones((3, 3), dtype=np.float32), hip=np.array([7, 8, 9], dtype=np.int32),
+                     source="test")
+
+
+def test_targeting_and_autopilot_replay_bit_identically(tmp_path: Path) -> None:
+    """T and G act inside the tick: a flight records only the presses, and a replay in the same
+    field flies the same autopilot — target pick, slerp turn, approach, takeover — bit for bit."""
+    field = _three_stars()
+    s = SimSettings(model="inertial")
+    header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "test"})
+    path = tmp_path / "ap.jsonl"
+    rec = FlightRecorder(path, header)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=field)
+    rec.attach(sim)
+    keys = InputState()
+    script = {5: ("press", "target"), 6: ("press", "autopilot"),  # to star 0, just off the centre
+              30: ("press", "yaw_right"), 190: ("release", "yaw_right"),  # take over: 60° right
+              191: ("press", "target"), 192: ("press", "autopilot"), 700: ("press", "pause"),
+              800: ("press", "pause")}
+    targets = set()
+    for tick in range(2400):
+        if tick in script:
+            kind, action = script[tick]
+            (keys.press if kind == "press" else keys.release)(action, "K")
+        sim.tick(keys)
+        if sim.target is not None:
+            targets.add(sim.target)
+    rec.close()
+    assert targets == {0, 1}  # the takeover pointed the camera at another star, and T picked it
+    assert not sim.autopilot_engaged and sim.autopilot.outcome == "arrived"
+    assert float(np.linalg.norm(field.positions[1] - sim.camera.position)) == pytest.approx(0.01, abs=1e-12)
+    flight = read_flight(path)
+    kinds = [e.value for e in flight.events if e.kind == "press"]
+    assert kinds.count("target") == 2 and kinds.count("autopilot") == 2
+    cam = replay_pose(flight, field=field)
+    assert pose(cam) == pose(sim.camera)  # bit for bit
+    replayed = simulation_for(flight, field=field, names={8: "Octo"})
+    for _ in iter_ticks(flight, replayed):
+        pass
+    assert replayed.target == 1 and replayed.target_info().name == "Octo"  # type: ignore[union-attr]
+    # without the field, T finds nothing and G does nothing: a different flight
+    assert pose(replay_pose(flight)) != pose(sim.camera)
