@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
     from spacesim.flight import FlightRecorder
     from spacesim.window import Window
 
-__all__ = ["START_LOOK", "FlyApp", "default", "fly", "render_settings_for", "start_pose"]
+__all__ = ["START_LOOK", "FlyApp", "default", "fly", "start_pose"]
 
 #: The start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
 START_LOOK = (83.8, -1.0, 0.0)
@@ -57,16 +58,6 @@ def make_camera(model: str, position: tuple[float, float, float], orientation: Q
     if model == "quaternion":
         return QuaternionCamera(position, orientation)
     raise UsageError(f"unknown camera model {model!r}; valid: quaternion, matrix")
-
-
-def render_settings_for(config: Config, fov: float | None = None) -> RenderSettings:
-    """The renderer's settings from the config's [view] and [stars] (a --fov on the command line wins)."""
-    base = RenderSettings()
-    return RenderSettings(
-        fov_deg=float(fov if fov is not None else config.view.fov),
-        exposure=base.exposure * config.stars.exposure,
-        limiting_mag=config.stars.magnitude_limit,
-    )
 
 
 def resolve_stars(requested: str | None, seed: int) -> StarField:
@@ -119,7 +110,7 @@ class FlyApp:
             header = make_header(position, orientation, camera=camera_model, tick_rate=config.tick_rate,
                                  settings=config.sim, stars=stars_header)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
-        self.settings = settings or render_settings_for(config)
+        self.settings = settings or config.render_settings()
         size = window.framebuffer_size()
         self.renderer = StarRenderer(self.ctx, size, self.settings)
         self.renderer.set_stars(field)
@@ -231,8 +222,12 @@ class FlyApp:
         self._last = now
         for _ in range(n):
             self.sim.tick(self.inputs)
-        for command in self.sim.take_commands():
-            self._command(command)
+            # commands act at the tick that raised them: an F12 image is the state after that very tick,
+            # which is what a replay of the recording shows at the same tick
+            for command in self.sim.take_commands():
+                self._command(command)
+            if not self.running:
+                break
         t0 = time.perf_counter()
         self.render(now)
         self.window.swap()
@@ -307,6 +302,10 @@ class FlyApp:
 
 
 # -- commands --------------------------------------------------------------------------------------
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def fly(args: argparse.Namespace) -> int:
     """``spacesim fly``: the interactive demo (exit 3 without a display, with what to do)."""
     from spacesim.window import NO_DISPLAY_FIX, Window, has_display
@@ -318,16 +317,18 @@ def fly(args: argparse.Namespace) -> int:
     source = args.stars if args.stars is not None else config.stars.source
     seed = args.seed if getattr(args, "seed", None) is not None else config.stars.seed
     field = resolve_stars(source, seed)
-    settings = render_settings_for(config, args.fov)
+    settings = config.render_settings(args.fov)
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
         app = FlyApp(window, config, field, camera_model=args.camera, settings=settings,
                      recorder_path=args.record, stars_header={"source": field.source, "seed": seed})
         print("spacesim: flying - H for help, Esc to quit", flush=True)
-        return app.run()
-    except KeyboardInterrupt:
-        return 0
+        previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
+        try:
+            return app.run()
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     finally:
         if app is not None:
             app.release()

@@ -31,7 +31,7 @@ line naming the file, the entry and the valid choices.
     dead_zone = 0.15           # gamepad stick dead zone, 0 … 0.99
 
     [view]
-    fov = 60.0          # vertical field of view, degrees, (0, 180)
+    fov = 60.0          # vertical field of view, degrees, [0.001, 180)
     width = 1280        # window size in pixels, 1 … 16384
     height = 720
     vsync = true
@@ -40,7 +40,7 @@ line naming the file, the entry and the valid choices.
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
     seed = 1            # procedural sky seed, whole number ≥ 0
     exposure = 1.0      # brightness factor, (0, 1000]
-    magnitude_limit = 8.0   # faintest apparent magnitude drawn, −30 … 30
+    magnitude_limit = 7.0   # faintest apparent magnitude drawn, −30 … 30
 
 >>> cfg = parse_config('[flight]\\nspeed = 2\\n[keys]\\nforward = "up"', "demo.toml")
 >>> cfg.sim.speed, cfg.bindings["forward"], cfg.bindings["pitch_up"]
@@ -59,14 +59,25 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from spacesim import paths
 from spacesim.controls import ACTIONS, DEFAULT_BINDINGS, KEY_NAMES, is_key_name, suggest
 from spacesim.errors import UsageError
 from spacesim.sim import FLIGHT_MODELS, SPEED_MAX, SPEED_MIN, SimSettings
 
-__all__ = ["Config", "StarsConfig", "ViewConfig", "default_config_path", "load_config", "parse_config"]
+if TYPE_CHECKING:
+    from spacesim.render import RenderSettings
+
+__all__ = [
+    "Config",
+    "StarsConfig",
+    "ViewConfig",
+    "default_config_path",
+    "load_config",
+    "parse_config",
+    "render_settings",
+]
 
 STAR_SOURCES = ("auto", "hipparcos", "procedural")
 MAX_SIZE = 16384
@@ -85,7 +96,7 @@ class StarsConfig:
     source: str | None = None  # None = auto: hipparcos when installed, else procedural
     seed: int = 1
     exposure: float = 1.0
-    magnitude_limit: float = 8.0
+    magnitude_limit: float = 7.0  # = RenderSettings().limiting_mag (a test keeps them equal)
 
 
 def _default_bindings() -> Mapping[str, tuple[str, ...]]:
@@ -100,6 +111,18 @@ class Config:
     view: ViewConfig = field(default_factory=ViewConfig)
     stars: StarsConfig = field(default_factory=StarsConfig)
     path: Path | None = None  # the file it came from, None for the built-in defaults
+
+    def render_settings(self, fov: float | None = None) -> RenderSettings:
+        """The renderer's settings from [view] and [stars]; a ``fov`` from the command line wins."""
+        from spacesim.render import RenderSettings  # GL module: imported only when rendering
+
+        base = RenderSettings()
+        return dataclasses.replace(
+            base,
+            fov_deg=float(fov if fov is not None else self.view.fov),
+            exposure=base.exposure * self.stars.exposure,
+            limiting_mag=self.stars.magnitude_limit,
+        )
 
 
 def default_config_path() -> Path:
@@ -202,7 +225,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "dead_zone": (_number(0.0, 0.99, "fraction of the stick's travel"), "sim.dead_zone", None),
     },
     "view": {
-        "fov": (_number(0.0, 180.0, "degrees", lo_open=True, hi_open=True), "view.fov", None),
+        "fov": (_number(1e-3, 180.0, "degrees", hi_open=True), "view.fov", None),  # tinier: float32 overflow
         "width": (_whole(1, MAX_SIZE, "pixels"), "view.width", None),
         "height": (_whole(1, MAX_SIZE, "pixels"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),
@@ -328,3 +351,8 @@ def load_config(path: str | os.PathLike[str] | None = None) -> Config:
         line = raw[: e.start].count(b"\n") + 1
         raise UsageError(f"{target}: not UTF-8 text (line {line})") from None
     return dataclasses.replace(parse_config(text, str(target)), path=target)
+
+
+def render_settings(path: str | os.PathLike[str] | None = None) -> RenderSettings:
+    """The render settings of the config at ``path`` (or the user's, or the defaults): ``shot``'s hook."""
+    return load_config(path).render_settings()

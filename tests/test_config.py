@@ -229,3 +229,14 @@ def test_fuzz_any_text(text: str) -> None:
 
 def test_deep_nesting_is_a_usage_error() -> None:
     err("x = " + "[" * 100_000)
+
+
+def test_default_config_gives_the_default_render_settings() -> None:
+    """`fly` (config) and `shot` (defaults) must draw the same sky unless the user says otherwise."""
+    from spacesim.render import RenderSettings
+
+    assert Config().render_settings() == RenderSettings()
+    cfg = parse_config("[stars]\nexposure = 2.0\nmagnitude_limit = 6.0\n[view]\nfov = 40\n", "t.toml")
+    rs = cfg.render_settings()
+    assert (rs.exposure, rs.limiting_mag, rs.fov_deg) == (2.0 * RenderSettings().exposure, 6.0, 40.0)
+    assert cfg.render_settings(fov=25.0).fov_deg == 25.0

@@ -1,0 +1,183 @@
+"""End to end: `spacesim fly` as a subprocess on Xvfb, driven by real X input (xdotool → XTEST).
+
+No injection here: the keys travel X server → GLFW → the app like a user's would. xdotool is used
+without ``--window`` (that would use XSendEvent, which apps may ignore).
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("Xvfb") is None or shutil.which("xdotool") is None,
+    reason="the end-to-end test needs Xvfb and xdotool (Debian: apt-get install xvfb xdotool)",
+)
+
+SIZE = (320, 200)
+
+
+@pytest.fixture(scope="module")
+def display() -> Iterator[str]:
+    r, w = os.pipe()
+    proc = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(w), "-screen", "0", "1024x768x24", "+extension", "GLX", "-nolisten", "tcp"],
+        pass_fds=(w,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    os.close(w)
+    with os.fdopen(r) as f:
+        number = f.readline().strip()
+    if not number:
+        proc.kill()
+        pytest.skip("Xvfb did not start")
+    yield f":{number}"
+    proc.terminate()
+    proc.wait(10)
+
+
+def _env(display: str, tmp: Path) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("WAYLAND_DISPLAY", "XDG_SESSION_TYPE")}
+    env.update(DISPLAY=display, PYGLFW_LIBRARY_VARIANT="x11", SPACESIM_SCREENSHOT_DIR=str(tmp / "shots"),
+               XDG_CONFIG_HOME=str(tmp / "config"))
+    return env
+
+
+def _xdo(env: dict[str, str], *args: str) -> str:
+    return subprocess.run(["xdotool", *args], env=env, capture_output=True, text=True, timeout=20).stdout
+
+
+def _start(display: str, tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], dict[str, str]]:
+    env = _env(display, tmp)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "spacesim", "fly", "--stars", "procedural", "--size", f"{SIZE[0]}x{SIZE[1]}", *extra],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        ids = _xdo(env, "search", "--name", "spacesim").split()
+        if ids:
+            _xdo(env, "windowfocus", ids[-1])
+            _xdo(env, "mousemove", "--window", ids[-1], "20", "20")
+            time.sleep(1.0)  # let the first frames run
+            return proc, env
+        if proc.poll() is not None:
+            break
+        time.sleep(0.2)
+    proc.kill()
+    out, err = proc.communicate()
+    pytest.fail(f"the spacesim window did not appear: {err[-2000:]}")
+
+
+def _wait_exit(proc: subprocess.Popen[str], timeout: float = 30) -> tuple[int, str, str]:
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+        pytest.fail(f"spacesim did not exit: {err[-2000:]}")
+    return proc.returncode, out, err
+
+
+def _column_shift(a: np.ndarray, b: np.ndarray, max_shift: int = 150) -> int:
+    """The horizontal shift (pixels, + = to the right) that best maps image a onto image b."""
+    pa = a.astype(float).sum(axis=(0, 2))
+    pb = b.astype(float).sum(axis=(0, 2))
+    pa, pb = pa - pa.mean(), pb - pb.mean()
+    best, best_s = -math.inf, 0
+    for s in range(-max_shift, max_shift + 1):
+        lo, hi = max(0, s), min(len(pa), len(pa) + s)
+        score = float(np.dot(pa[lo - s:hi - s], pb[lo:hi])) / max(1, hi - lo)
+        if score > best:
+            best, best_s = score, s
+    return best_s
+
+
+def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -> None:
+    from PIL import Image
+
+    from spacesim.app import START_LOOK
+    from spacesim.camera import QuaternionCamera, look_orientation
+    from spacesim.flight import read_flight, replay_pose
+    from spacesim.headless import HeadlessRenderer
+    from spacesim.stars import load_field
+
+    record = tmp_path / "flight.jsonl"
+    proc, env = _start(display, tmp_path, "--record", str(record))
+    _xdo(env, "keydown", "Left")  # yaw left, held
+    time.sleep(0.6)
+    _xdo(env, "keyup", "Left")
+    time.sleep(0.3)
+    _xdo(env, "key", "F12")
+    deadline = time.monotonic() + 20
+    shots: list[Path] = []
+    while time.monotonic() < deadline and not shots:
+        shots = sorted((tmp_path / "shots").glob("*.png")) if (tmp_path / "shots").is_dir() else []
+        time.sleep(0.2)
+    _xdo(env, "key", "Escape")
+    code, out, err = _wait_exit(proc)
+    assert code == 0, err
+    assert len(shots) == 1, f"no screenshot: {out} {err}"
+    assert "screenshot saved" in out
+
+    shot = np.asarray(Image.open(shots[0]).convert("RGB"))
+    assert shot.shape == (SIZE[1], SIZE[0], 3)
+    assert shot.max() > 100, "the screenshot must show stars"
+
+    # the recording says what the keys did: yaw_left pressed and released, then a screenshot
+    flight = read_flight(record)
+    kinds = [(e.kind, e.value) for e in flight.events]
+    assert ("press", "yaw_left") in kinds and ("release", "yaw_left") in kinds
+    assert json.loads(record.read_text().splitlines()[-1]).get("end") is True
+
+    field = load_field("procedural", 1)
+    start = QuaternionCamera(orientation=look_orientation(*START_LOOK))
+    with HeadlessRenderer(SIZE) as hr:
+        hr.set_stars(field)
+        before = hr.render(start)
+        # the screenshot is the state at its tick: replay the recording up to that tick and compare
+        tick = next(e.tick for e in flight.events if e.kind == "press" and e.value == "screenshot")
+        cut = type(flight)(flight.header, tuple(e for e in flight.events if e.tick <= tick), tick + 1)
+        cam = replay_pose(cut)
+        expected = hr.render(cam)
+    assert np.array_equal(shot, expected)
+    # and it is turned the way the key says: yaw left turns forward toward −right, stars move right
+    turned = math.degrees(math.acos(min(1.0, float(np.dot(start.forward, cam.forward)))))
+    assert 5.0 < turned < 90.0
+    assert float(np.dot(cam.forward - start.forward, start.right)) < 0
+    assert _column_shift(before, shot) > 0
+
+
+def test_sigint_still_ends_the_recording(display: str, tmp_path: Path) -> None:
+    from spacesim.flight import read_flight
+
+    record = tmp_path / "flight.jsonl"
+    proc, env = _start(display, tmp_path, "--record", str(record))
+    _xdo(env, "keydown", "w")
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    code, _out, err = _wait_exit(proc)
+    _xdo(env, "keyup", "w")
+    assert code == 130, err
+    assert "Traceback" not in err
+    last = json.loads(record.read_text().splitlines()[-1])
+    assert last.get("end") is True
+    flight = read_flight(record)
+    assert not flight.warnings
+    assert ("press", "forward") in [(e.kind, e.value) for e in flight.events]
+
+
+def test_fly_without_a_display_exits_3_with_the_fix(tmp_path: Path) -> None:
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run([sys.executable, "-m", "spacesim", "fly"], env=env, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 3
+    assert "xvfb" in r.stderr.lower() and len(r.stderr.strip().splitlines()) == 1
