@@ -71,6 +71,15 @@ def resolve_stars(requested: str | None, seed: int) -> StarField:
         return load_field("procedural", seed)
 
 
+def star_names_for(field: StarField) -> dict[int, str]:
+    """HIP → proper name for the real sky (empty for the procedural one)."""
+    if field.source != "hipparcos":
+        return {}
+    from spacesim.catalog import star_names
+
+    return dict(star_names())
+
+
 def screenshot_dir() -> Path:
     """Where F12 writes: ``$SPACESIM_SCREENSHOT_DIR`` or ``./screenshots``."""
     return Path(os.environ.get("SPACESIM_SCREENSHOT_DIR") or "screenshots")
@@ -137,7 +146,9 @@ class FlyApp:
         self._update_title()
 
     def _make_sim(self, camera: Camera) -> Simulation:
-        return Simulation(camera, self.config.sim, self.config.tick_rate)
+        """The simulation flies over this app's star field, so T (target) and G (autopilot) replay exactly."""
+        return Simulation(camera, self.config.sim, self.config.tick_rate, field=self.field,
+                          names=star_names_for(self.field))
 
     # -- input -----------------------------------------------------------------------------------
     def on_key(self, name: str, pressed: bool) -> None:

@@ -218,3 +218,37 @@ def test_release_frees_everything(tmp_path: Path, sky: object) -> None:
         assert window.ctx.error == "GL_NO_ERROR"
     finally:
         window.destroy()
+
+
+def test_t_targets_the_star_at_the_centre_and_g_flies_there() -> None:
+    from spacesim.catalog import load_hipparcos_field
+
+    sky = load_hipparcos_field()
+    from spacesim.app import FlyApp
+    from spacesim.window import Window
+
+    window = Window((320, 200), platform="null", vsync=False)
+    try:
+        app = FlyApp(window, Config(), sky, clock=FakeClock())
+        step(app, 0.1)
+        app.window.inject_key("T", True)
+        app.window.inject_key("T", False)
+        step(app, 0.3)
+        info = app.sim.target_info()
+        assert info is not None
+        # the start view is Orion's belt: the pick is one of its named stars, and the HUD says so
+        assert info.label().split()[0] in ("Alnilam", "Mintaka", "Alnitak")
+        hud_text = app.hud._text or ""
+        assert "target" in hud_text and info.label().split()[0] in hud_text
+        app.window.inject_key("G", True)
+        app.window.inject_key("G", False)
+        for _ in range(200):  # 0.25 s of ticks per frame at most: ≤ 50 s of flight
+            app.clock.t += 0.25
+            app.frame()
+            if app.sim.target_info().distance_pc < 0.0101:
+                break
+        target = app.sim.target_info()
+        assert abs(target.distance_pc - 0.01) < 1e-6  # stops at the safe distance, no overshoot
+        app.release()
+    finally:
+        window.destroy()
