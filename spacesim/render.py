@@ -50,17 +50,17 @@ class RenderSettings:
 
     fov_deg: float = 60.0
     #: flux scale: a star of magnitude m delivers exposure·10^(−0.4 m) (linear units, ≈ pixel sum)
-    exposure: float = 10.0
+    exposure: float = 8.0
     #: stars fainter than this are not drawn; brighter ones fade in smoothly (√(peak² − gate²))
     limiting_mag: float = 7.0
     #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
     psf_sigma: float = 0.75
     #: glow amplitude per unit flux (0 disables the glow)
-    glow_gain: float = 0.25
+    glow_gain: float = 0.3
     #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
-    glow_max: float = 2.0
+    glow_max: float = 10.0
     #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
-    glow_radius: float = 1.2
+    glow_radius: float = 1.7
     #: largest sprite radius (px); the glow is windowed to zero there
     max_radius_px: float = 48.0
     #: a finite star is never taken to be closer than this (pc), so its magnitude stays finite

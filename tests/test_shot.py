@@ -44,8 +44,11 @@ def test_row_zero_is_the_top(gl: Any, tmp_path: Path, monkeypatch: pytest.Monkey
     monkeypatch.setattr(shot, "load_field", lambda source, seed=1: field)
     assert main(["shot", str(out), "--size", "160x100", "--look", "90,60"]) == 0
     img = read(out)
-    rows = np.nonzero(img.max(axis=(1, 2)))[0]
-    assert len(rows) and rows.max() < 50 and 25 < rows.mean() < 35  # ≈ 20 px above the centre row
+    light = img.astype(float).sum(axis=(1, 2))
+    assert light.sum() > 0
+    peak_row = int(np.argmax(light))
+    centroid = float((light * np.arange(len(light))).sum() / light.sum())
+    assert peak_row < 50 and 25 < centroid < 35  # ≈ 20 px above the centre row, in the top half
 
 
 @pytest.mark.parametrize("look", ["0,90", "0,-90", "359.9,89.99,45"])
