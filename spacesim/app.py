@@ -111,15 +111,17 @@ class FlyApp:
         self.key_actions = actions_for_keys(config.bindings)
         position, orientation = start_pose()
         camera = make_camera(camera_model, position, orientation)
+        self.settings = settings or config.render_settings()
         self.recorder: FlightRecorder | None = None
         self.sim = self._make_sim(camera)
         if recorder_path is not None:
             from spacesim.flight import FlightRecorder, make_header
 
+            view = {"fov": self.settings.fov_deg, "exposure": self.settings.exposure,
+                    "limiting_mag": self.settings.limiting_mag, "size": list(window.framebuffer_size())}
             header = make_header(position, orientation, camera=camera_model, tick_rate=config.tick_rate,
-                                 settings=config.sim, stars=stars_header)
+                                 settings=config.sim, stars=stars_header, view=view)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
-        self.settings = settings or config.render_settings()
         size = window.framebuffer_size()
         self.renderer = StarRenderer(self.ctx, size, self.settings)
         self.renderer.set_stars(field)

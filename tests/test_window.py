@@ -252,3 +252,60 @@ def test_t_targets_the_star_at_the_centre_and_g_flies_there() -> None:
         app.release()
     finally:
         window.destroy()
+
+
+def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
+    tmp_path: Path, sky: object, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 6: record through the real loop (injected keys), replay headlessly, compare."""
+    from PIL import Image
+
+    from spacesim.app import FlyApp
+    from spacesim.cli import main
+    from spacesim.flight import read_flight, replay_pose
+    from spacesim.window import Window
+
+    record = tmp_path / "flight.jsonl"
+    window = Window((320, 200), platform="null", vsync=False)
+    try:
+        app = FlyApp(window, Config(), sky, clock=FakeClock(), shots=tmp_path / "shots",  # type: ignore[arg-type]
+                     recorder_path=str(record), stars_header={"source": "procedural", "seed": 3})
+        script = [("UP", 0.3), ("W", 0.4), ("Q", 0.2), ("LEFT", 0.5), ("LEFT_SHIFT", 0.2)]
+        for key, seconds in script:
+            window.inject_key(key, True)
+            step(app, seconds)
+            window.inject_key(key, False)
+            step(app, 0.05)
+        window.inject_key("M", True)  # switch models mid-flight: the replay must follow
+        window.inject_key("M", False)
+        window.inject_key("RIGHT", True)
+        step(app, 0.25)
+        window.inject_key("RIGHT", False)
+        window.inject_key("F12", True)  # F12 and Esc land in the same tick: the screenshot is the last state
+        window.inject_key("ESCAPE", True)
+        step(app, 1 / FPS)
+        assert not app.running
+        live = app.sim.camera
+        live_view = live.view_matrix()
+        app.release()
+    finally:
+        window.destroy()
+
+    flight = read_flight(record)
+    assert flight.header.camera == "quaternion"
+    replayed = replay_pose(flight)
+    assert replayed.model == live.model == "matrix"
+    assert np.array_equal(replayed.view_matrix(), live_view), "the replay must be bit-identical"
+
+    import spacesim.replay as replay_mod
+
+    out = tmp_path / "frames"
+    monkeypatch.setattr(replay_mod, "load_field", lambda source, seed=1: sky)  # the small test sky
+    assert main(["replay", str(record), "--out", str(out), "--size", "320x200", "--fps", "10"]) == 0
+    frames = sorted(out.glob("*.png"))
+    assert len(frames) >= 2
+    last = np.asarray(Image.open(frames[-1]).convert("RGB"))
+    (shot_path,) = sorted((tmp_path / "shots").glob("*.png"))
+    shot = np.asarray(Image.open(shot_path).convert("RGB"))
+    assert shot.max() > 100
+    assert np.array_equal(last, shot), "the last replayed frame must equal the F12 screenshot"
