@@ -17,6 +17,9 @@ from spacesim import __version__
 from spacesim.errors import EXIT_BUG, EXIT_USAGE, SpacesimError
 
 MAX_SIZE = 16384  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
+MAX_POSITION_PC = 1e12  # ±1e12 pc: far beyond the observable universe (1.4e10 pc), far inside float32
+MIN_FOV_DEG = 1e-3  # below this the projection's 1/tan(fov/2) leaves float32's range
+MAX_SPIN = 1_000_000  # --spin steps: bounded time (~30 s) and memory (~60 MB)
 STAR_SOURCES = ("hipparcos", "procedural")
 CAMERA_MODELS = ("quaternion", "matrix")
 
@@ -60,6 +63,8 @@ def parse_size(text: str) -> tuple[int, int]:
 
 def parse_position(text: str) -> tuple[float, float, float]:
     x, y, z = _floats(text, 3, 3, "position")
+    if max(abs(x), abs(y), abs(z)) > MAX_POSITION_PC:
+        raise argparse.ArgumentTypeError(f"position must be within ±{MAX_POSITION_PC:g} pc, got {text!r}")
     return (x, y, z)
 
 
@@ -67,7 +72,9 @@ def parse_orientation(text: str) -> tuple[float, float, float, float]:
     q = _floats(text, 4, 4, "orientation")
     if all(v == 0.0 for v in q):
         raise argparse.ArgumentTypeError("orientation must not be the zero quaternion")
-    return (q[0], q[1], q[2], q[3])
+    big = max(abs(v) for v in q)  # prescale: 1e308,1e308,0,0 and 1e-320,0,0,0 are valid rotations too
+    a, b, c, d = (v / big for v in q)
+    return (a, b, c, d)
 
 
 def parse_look(text: str) -> tuple[float, float, float]:
@@ -84,19 +91,23 @@ def parse_fov(text: str) -> float:
         fov = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"fov must be a number of degrees, got {text!r}") from None
-    if not (math.isfinite(fov) and 0.0 < fov < 180.0):
-        raise argparse.ArgumentTypeError(f"fov must be between 0 and 180 degrees (exclusive), got {text!r}")
+    if not (math.isfinite(fov) and MIN_FOV_DEG <= fov < 180.0):
+        raise argparse.ArgumentTypeError(
+            f"fov must be at least {MIN_FOV_DEG:g} and below 180 degrees, got {text!r}")
     return fov
 
 
-def _nonneg_int(what: str) -> Callable[[str], int]:
+def _nonneg_int(what: str, maximum: int | None = None) -> Callable[[str], int]:
     def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} must be a whole number, got {text!r}") from None
+            shown = text if len(text) <= 40 else text[:37] + "..."
+            raise argparse.ArgumentTypeError(f"{what} must be a whole number, got {shown!r}") from None
         if v < 0:
-            raise argparse.ArgumentTypeError(f"{what} must not be negative, got {v}")
+            raise argparse.ArgumentTypeError(f"{what} must not be negative, got {text.strip()[:40]}")
+        if maximum is not None and v > maximum:
+            raise argparse.ArgumentTypeError(f"{what} must be at most {maximum:,}, got {text.strip()[:40]}")
         return v
 
     parse.__name__ = what
@@ -149,7 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="camera quaternion, scalar first (normalised)")
     orient.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]",
                         help="point forward at (RA, Dec) in degrees, up toward the north pole")
-    shot.add_argument("--spin", type=_nonneg_int("spin"), default=0, metavar="N",
+    shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
     shot.set_defaults(handler="spacesim.shot:run")

@@ -19,16 +19,36 @@ from spacesim.stars import StarField
 
 __all__ = ["HeadlessRenderer", "create_context", "save_png"]
 
-GL_FIX = "apt-get install libegl1 libgl1-mesa-dri"
+GL_FIX = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
+
+
+def _found_renderer() -> str | None:
+    """What an EGL context *without* the 3.3 requirement reports ("OpenGL 3.0 (llvmpipe …)"), or None."""
+    try:
+        probe = moderngl.create_standalone_context(backend="egl", require=100)  # type: ignore[arg-type]
+    except Exception:
+        return None
+    try:
+        info = probe.info
+        return f"OpenGL {probe.version_code / 100:.1f} ({info.get('GL_RENDERER', 'unknown renderer')})"
+    finally:
+        probe.release()
 
 
 def create_context() -> moderngl.Context:
-    """A standalone OpenGL ≥ 3.3 core context over EGL, or EnvironmentProblem (exit 3) with the fix."""
+    """A standalone OpenGL ≥ 3.3 core context over EGL, or EnvironmentProblem (exit 3) with the fix.
+
+    The message names the failure, and the renderer found when one answers below 3.3.
+    """
+    os.environ.setdefault("EGL_LOG_LEVEL", "fatal")  # Mesa's own warnings would break the one-line rule
     try:
         ctx = moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
     except Exception as e:
+        failure = " ".join(str(e).split()) or type(e).__name__
+        found = _found_renderer()
+        what = f"found only {found}, OpenGL 3.3 core is needed" if found else "no EGL display or driver"
         raise EnvironmentProblem(
-            f"no headless OpenGL 3.3 context via EGL ({str(e).strip() or type(e).__name__}) — "
+            f"no headless OpenGL 3.3 context via EGL ({failure}; {what}) — "
             f"install the EGL and Mesa drivers: {GL_FIX}"
         ) from None
     if ctx.version_code < 330:  # pragma: no cover - require=330 normally refuses already
@@ -55,6 +75,11 @@ class HeadlessRenderer:
         try:
             self._renderer = StarRenderer(self.ctx, size, settings)
             self._make_target(size)
+        except moderngl.Error as e:  # e.g. llvmpipe cannot back a 16384x16384 RGBA16F target
+            self.release()
+            w, h = size
+            detail = " ".join(str(e).split())[:120]
+            raise UsageError(f"image size {w}x{h} is too large for this OpenGL ({detail})") from None
         except BaseException:
             self.release()
             raise

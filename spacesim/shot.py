@@ -10,7 +10,6 @@ the command says so on stderr (still exit 0: the picture *is* the result).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import math
 import sys
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
+from spacesim.config import Config, load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
 from spacesim.render import RenderSettings
@@ -74,31 +74,12 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
-def render_settings(args: argparse.Namespace) -> RenderSettings:
-    """RenderSettings from the config file (hook) and the command line (which wins)."""
-    settings = _settings_from_config(getattr(args, "config", None))
-    if getattr(args, "fov", None) is not None:
-        settings.fov_deg = float(args.fov)
-    return settings
-
-
-def _settings_from_config(path: str | None) -> RenderSettings:
-    """Hook for ``spacesim.config`` (owned elsewhere): uses ``config.render_settings(path)`` if it exists.
-
-    Until that module exists the defaults are used; an explicit ``--config`` then gets a warning.
-    """
-    if importlib.util.find_spec("spacesim.config") is not None:
-        config = importlib.import_module("spacesim.config")
-        fn = getattr(config, "render_settings", None)
-        if fn is not None:
-            settings = fn(path)
-            if not isinstance(settings, RenderSettings):
-                raise TypeError(f"config.render_settings returned {type(settings).__name__}")
-            return settings
-    if path is not None:
-        print(f"spacesim: warning: --config {path} ignored (config support is not available yet)",
-              file=sys.stderr)
-    return RenderSettings()
+def render_settings(args: argparse.Namespace, config: Config | None = None) -> RenderSettings:
+    """RenderSettings from the config file ([view] fov, [stars] exposure and magnitude_limit) and the
+    command line (``--fov`` wins), exactly as ``spacesim fly`` builds them."""
+    if config is None:
+        config = load_config(getattr(args, "config", None))
+    return config.render_settings(getattr(args, "fov", None))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -110,8 +91,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: directory {parent} does not exist")
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
-    settings = render_settings(args)
-    field = load_field(args.stars, args.seed)
+    config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
+    settings = render_settings(args, config)
+    field = load_field(args.stars if args.stars is not None else config.stars.source, args.seed)
     camera = make_camera(args.camera, args.position, args.orientation, args.look)
     spin(camera, args.spin, args.seed)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
