@@ -362,7 +362,8 @@ class Simulation:
         if self._pending_scroll:
             dy, self._pending_scroll = self._pending_scroll, 0.0
             self._report("scroll", dy)
-            self._set_speed(self.speed * 2.0**dy)
+            # the whole speed range is ~37 doublings: more notches than 64 mean the same clamp, and no overflow
+            self._set_speed(self.speed * 2.0 ** max(-64.0, min(64.0, dy)))
         look = self._pending_look
         if look != (0.0, 0.0):
             self._pending_look = (0.0, 0.0)

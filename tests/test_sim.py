@@ -582,3 +582,16 @@ def test_autopilot_is_deterministic_across_runs() -> None:
         run(sim, keys, 400)
         poses.append((sim.camera.position.tobytes(), tuple(sim.camera.orientation)))  # type: ignore[attr-defined]
     assert poses[0] == poses[1]
+
+
+def test_huge_wheel_values_clamp_the_speed_instead_of_overflowing() -> None:
+    from spacesim.camera import QuaternionCamera
+    from spacesim.sim import SPEED_MAX, SPEED_MIN, Simulation
+
+    sim = Simulation(QuaternionCamera())
+    sim.scroll(1030.0)
+    sim.tick()
+    assert sim.speed == SPEED_MAX
+    sim.scroll(-1e300)
+    sim.tick()
+    assert sim.speed == SPEED_MIN
