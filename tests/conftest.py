@@ -44,9 +44,11 @@ def gl_ctx() -> Iterator[object]:
 
 @pytest.fixture()
 def ctx(gl_ctx: object) -> Iterator[object]:
-    """The session context, with ``ctx.error == "GL_NO_ERROR"`` asserted before and after the test."""
-    err = gl_ctx.error  # type: ignore[attr-defined]
-    assert err == "GL_NO_ERROR", f"GL error left by an earlier test: {err}"
-    yield gl_ctx
-    err = gl_ctx.error  # type: ignore[attr-defined]
-    assert err == "GL_NO_ERROR", f"GL error raised during the test: {err}"
+    """The session context, made current (other tests create and drop contexts of their own), with
+    ``ctx.error == "GL_NO_ERROR"`` asserted before and after the test."""
+    with gl_ctx:  # type: ignore[attr-defined]
+        err = gl_ctx.error  # type: ignore[attr-defined]
+        assert err == "GL_NO_ERROR", f"GL error left by an earlier test: {err}"
+        yield gl_ctx
+        err = gl_ctx.error  # type: ignore[attr-defined]
+        assert err == "GL_NO_ERROR", f"GL error raised during the test: {err}"

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from spacesim.hud import HudState, Overlay, TextPanel, hud_lines
+from spacesim.render import release_framebuffer
 
 
 def test_panel_redraws_only_on_change() -> None:
@@ -56,5 +57,5 @@ def test_overlay_draws_text_in_its_corner_and_releases(ctx: object) -> None:
     overlay.release()
     overlay.release()  # idempotent
     assert overlay.live_objects == 0
-    fbo.release()
+    release_framebuffer(ctx, fbo)  # unbinds first: freeing a bound FBO breaks the next one
     assert math.isfinite(float(inside.mean()))
