@@ -73,3 +73,23 @@ def test_installed_package_finds_its_resources(installed: Path, tmp_path: Path) 
     assert assets == str(installed / "spacesim" / "assets")
     for f in _data_files():
         assert (installed / f).is_file()
+
+
+def test_installed_wheel_renders_a_shot(installed: Path, tmp_path: Path) -> None:
+    """The console entry point of the installed copy finds its shaders and draws real stars."""
+    pytest.importorskip("moderngl")
+    out = tmp_path / "wheel.png"
+    code = (
+        "import sys, spacesim; assert spacesim.__file__.startswith(sys.argv[1]), spacesim.__file__;"
+        "from spacesim.cli import main; raise SystemExit(main(['shot', sys.argv[2], '--size', '160x100',"
+        " '--stars', 'procedural', '--look', '83.8,-1']))"
+    )
+    env = dict(os.environ, PYTHONPATH=str(installed))
+    r = subprocess.run([sys.executable, "-c", code, str(installed), str(out)], cwd=tmp_path, env=env,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    import numpy as np
+    from PIL import Image
+
+    img = np.asarray(Image.open(out).convert("RGB"))
+    assert img.shape == (100, 160, 3) and img.max() > 100, "the wheel's shot must show stars"
