@@ -11,7 +11,7 @@ import importlib
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from spacesim import __version__
 from spacesim.errors import EXIT_BUG, EXIT_USAGE, SpacesimError
@@ -24,11 +24,27 @@ STAR_SOURCES = ("hipparcos", "procedural")
 CAMERA_MODELS = ("quaternion", "matrix")
 
 
+def one_line(message: str) -> str:
+    r"""A message made fit for one line of stderr: control characters (a newline in a file name or a
+    value) are shown escaped.
+
+    >>> one_line("bad value '1\n2'\r")
+    "bad value '1\\n2'\\r"
+    """
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (design §4), not usage text plus a message."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)}\n")
+
+    def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
+        # argparse drops a lone "--" before converting, so `--size=--` would reach the command as []
+        if action.option_strings and action.nargs is None and arg_strings == ["--"]:
+            self.error(f"argument {'/'.join(action.option_strings)}: expected a value, got '--'")
+        return super()._get_values(action, arg_strings)
 
 
 # -- value parsers (each raises ArgumentTypeError with a message naming the value) -------------
@@ -201,7 +217,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _dispatch(target, args)
     except SpacesimError as e:
-        print(f"spacesim: error: {e}", file=sys.stderr)
+        print(f"spacesim: error: {one_line(str(e))}", file=sys.stderr)
         return e.exit_code
     except KeyboardInterrupt:
         print("spacesim: interrupted", file=sys.stderr)

@@ -75,10 +75,12 @@ class HeadlessRenderer:
         try:
             self._renderer = StarRenderer(self.ctx, size, settings)
             self._make_target(size)
-        except moderngl.Error as e:  # e.g. llvmpipe cannot back a 16384x16384 RGBA16F target
+        except moderngl.Error as e:
             self.release()
-            w, h = size
             detail = " ".join(str(e).split())[:120]
+            if not any(w in detail for w in ("framebuffer", "texture", "renderbuffer", "memory")):
+                raise
+            w, h = size  # e.g. llvmpipe cannot back a 16384x16384 RGBA16F target
             raise UsageError(f"image size {w}x{h} is too large for this OpenGL ({detail})") from None
         except BaseException:
             self.release()

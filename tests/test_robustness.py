@@ -102,6 +102,8 @@ BAD_SHOT = [
     (["--spin", "-1"], "--spin"), (["--spin", "1e3"], "--spin"), (["--spin", "1000001"], "--spin"),
     (["--spin", "9" * 30], "--spin"), (["--spin", "9" * 5000], "--spin"),
     (["--bogus"], "unrecognized"),
+    (["--size=--"], "expected a value"), (["--position=--"], "expected a value"),  # argparse would pass []
+    (["--camera=a\nb"], "--camera"), (["--size=\r0"], "--size"), (["--x=\n"], "unrecognized"),  # one line
 ]
 
 
@@ -550,9 +552,9 @@ def _soak_module() -> Any:
     return module
 
 
-def test_short_soak_keeps_gl_objects_and_the_quaternion(gl_ctx: Any) -> None:
+def test_short_soak_keeps_gl_objects_and_the_quaternion(ctx: Any) -> None:
     soak = _soak_module()
-    res = soak.soak(frames=2000, sample_every=250, change_every=37, ctx=gl_ctx)
+    res = soak.soak(frames=2000, sample_every=250, change_every=37, ctx=ctx)
     assert res.samples == 8 and res.input_changes == 55
     assert len(set(res.live_objects)) == 1 and res.live_objects[0] > 0
     assert len(set(res.heap_gl_objects)) == 1
