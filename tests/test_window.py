@@ -309,3 +309,82 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     shot = np.asarray(Image.open(shot_path).convert("RGB"))
     assert shot.max() > 100
     assert np.array_equal(last, shot), "the last replayed frame must equal the F12 screenshot"
+
+
+def test_gamepad_stick_yaws_through_the_app(make_app: object, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GLFW's gamepad state (right stick pushed right) → yaw right, only while outside the dead zone."""
+    app = make_app()  # type: ignore[operator]
+    right0, fwd0 = app.sim.camera.right, app.sim.camera.forward
+    axes = [0.0, 0.0, 0.8, 0.0, -1.0, -1.0]  # right stick x = 0.8, triggers at rest
+    monkeypatch.setattr(app.window, "gamepad", lambda: (axes, [0] * 15))
+    step(app, 0.5)
+    turned = app.sim.camera.forward - fwd0
+    assert np.dot(turned, right0) > 0.01  # yaw right: forward swings toward +right
+    # a stick inside the dead zone does nothing
+    view = app.sim.camera.view_matrix()
+    axes[2] = 0.05
+    step(app, 0.3)
+    assert np.array_equal(app.sim.camera.view_matrix(), view)
+
+
+def test_home_resets_to_the_start_pose(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    start = app.sim.camera.view_matrix()
+    for key in ("W", "UP", "E"):
+        app.window.inject_key(key, True)
+    step(app, 0.4)
+    for key in ("W", "UP", "E"):
+        app.window.inject_key(key, False)
+    assert not np.allclose(app.sim.camera.view_matrix(), start)
+    app.window.inject_key("HOME", True)
+    app.window.inject_key("HOME", False)
+    step(app, 1 / FPS)
+    assert np.array_equal(app.sim.camera.view_matrix(), start)
+
+
+def test_closing_the_window_ends_the_recording(tmp_path: Path, sky: object) -> None:
+    import glfw
+
+    from spacesim.app import FlyApp
+    from spacesim.flight import read_flight
+    from spacesim.window import Window
+
+    record = tmp_path / "f.jsonl"
+    window = Window((160, 100), platform="null", vsync=False)
+    try:
+        clock = FakeClock()
+        app = FlyApp(window, Config(), sky, clock=clock, recorder_path=str(record))  # type: ignore[arg-type]
+        window.inject_key("W", True)
+        for _ in range(20):
+            clock.t += 1 / FPS
+            app.frame()
+        glfw.set_window_should_close(window._handle, True)  # what the close button does
+        assert app.run() == 0  # returns at once, and closes the recording
+        ticks = app.sim.tick_count
+        app.release()
+    finally:
+        window.destroy()
+    flight = read_flight(record)
+    assert not flight.warnings
+    assert flight.end_tick == ticks
+
+
+def test_fly_config_errors_exit_2_naming_the_entry(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.toml"
+    for text, needles in (
+        ('[keys]\nwarp = "W"\n', ("warp", "forward")),          # unknown action, lists the valid ones
+        ('[keys]\nforward = "WW"\n', ("WW", "LEFT_SHIFT")),      # unknown key name, lists the valid ones
+        ("[flight]\nspeed = true\n", ("speed", "number")),       # wrong type
+        ("[view\nfov = 1\n", ("line 1",)),                       # TOML syntax error with its line
+    ):
+        bad.write_text(text)
+        r = subprocess.run([sys.executable, "-m", "spacesim", "fly", "--config", str(bad)],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2, r.stderr
+        line = r.stderr.strip()
+        assert len(line.splitlines()) == 1 and "Traceback" not in line
+        for needle in needles:
+            assert needle in line, (needle, line)
