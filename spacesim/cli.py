@@ -14,12 +14,13 @@ from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from spacesim import __version__
-from spacesim.errors import EXIT_BUG, EXIT_USAGE, SpacesimError
+from spacesim.errors import EXIT_BUG, EXIT_ENVIRONMENT, EXIT_USAGE, SpacesimError
 
 MAX_SIZE = 16384  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
 MAX_POSITION_PC = 1e12  # ±1e12 pc: far beyond the observable universe (1.4e10 pc), far inside float32
 MIN_FOV_DEG = 1e-3  # below this the projection's 1/tan(fov/2) leaves float32's range
 MAX_SPIN = 1_000_000  # --spin steps: bounded time (~30 s) and memory (~60 MB)
+MAX_DRIFT_STEPS = 100_000_000  # drift holds the step sequence in memory: ~16 bytes a step
 STAR_SOURCES = ("hipparcos", "procedural")
 CAMERA_MODELS = ("quaternion", "matrix")
 
@@ -130,8 +131,8 @@ def _nonneg_int(what: str, maximum: int | None = None) -> Callable[[str], int]:
     return parse
 
 
-def _positive_int(what: str) -> Callable[[str], int]:
-    inner = _nonneg_int(what)
+def _positive_int(what: str, maximum: int | None = None) -> Callable[[str], int]:
+    inner = _nonneg_int(what, maximum)
 
     def parse(text: str) -> int:
         v = inner(text)
@@ -195,7 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(handler="spacesim.bench:run")
 
     drift = sub.add_parser("drift", help="matrix vs quaternion orthonormality study (seed §2.2.1)")
-    drift.add_argument("--steps", type=_positive_int("steps"), default=1_000_000, help="steps (1000000)")
+    drift.add_argument("--steps", type=_positive_int("steps", MAX_DRIFT_STEPS), default=1_000_000,
+                       help="steps (1000000, at most 100000000)")
     drift.add_argument("--seed", type=_nonneg_int("seed"), default=0, help="seed of the step sequence")
     drift.add_argument("--plot", metavar="FILE.png", default=None, help="write a log-log plot")
     drift.add_argument("--json", action="store_true", help="machine-readable output")
@@ -222,6 +224,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("spacesim: interrupted", file=sys.stderr)
         return 130
+    except MemoryError as e:  # the machine, not the input: say so in one line (design §4 exit 3)
+        detail = one_line(str(e))[:160] or "MemoryError"
+        print(f"spacesim: error: out of memory ({detail}) — ask for less (a smaller --size, fewer steps)",
+              file=sys.stderr)
+        return EXIT_ENVIRONMENT
     except BrokenPipeError:
         return EXIT_BUG
 

@@ -123,6 +123,7 @@ def test_shot_bad_values_exit_2(extra: list[str], needle: str, tmp_path: Path,
     [
         (["drift", "--steps", "0"], "--steps"), (["drift", "--steps", "-1"], "--steps"),
         (["drift", "--steps", "1e3"], "--steps"), (["drift", "--seed", "-2"], "--seed"),
+        (["drift", "--steps", "100000001"], "at most 100,000,000"),  # 745 GiB for 1e11 steps was a traceback
         (["fly", "--size", "0x0"], "--size"), (["fly", "--camera", "euler"], "--camera"),
         (["fly", "--stars", "x"], "--stars"), (["fly", "--fov", "nan"], "--fov"),
         (["fly", "--seed", "x"], "--seed"),
@@ -135,6 +136,15 @@ def test_other_commands_bad_values_exit_2(argv: list[str], needle: str, capsys: 
     rc, _, err = call(argv, capsys)
     assert rc == 2
     assert needle in one_line(err)
+
+
+def test_out_of_memory_is_one_line_exit_3(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    def hungry(target: str, args: object) -> int:
+        raise MemoryError("Unable to allocate 745. GiB for an array")
+
+    monkeypatch.setattr(cli, "_dispatch", hungry)
+    rc, _, err = call(["drift", "--steps", "10"], capsys)
+    assert rc == 3 and "out of memory (Unable to allocate 745. GiB" in one_line(err)
 
 
 def test_drift_unwritable_plot_is_refused_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
