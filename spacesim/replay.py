@@ -316,21 +316,17 @@ def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int
     return count
 
 
-def write_png_dir(out: Path, frames: Frames) -> list[Path]:
-    """Write ``frame_00000.png`` … into a part directory beside ``out``, renamed into place when complete."""
-    from PIL import Image
-
+@contextlib.contextmanager
+def _part_dir(out: Path) -> Iterator[Path]:
+    """A temporary ``.NAME.<random>.part`` directory beside ``out``, renamed to ``out`` when the block
+    completes; on any error (or Ctrl-C) it is removed and ``out`` is left as it was."""
     parent = _parent_of(out)
     try:
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
     except OSError as e:
         raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
-    names: list[str] = []
     try:
-        for k, (_, image) in enumerate(frames):
-            name = FRAME_NAME.format(k)
-            Image.fromarray(np.ascontiguousarray(image), "RGB").save(tmp / name, format="PNG", compress_level=6)
-            names.append(name)
+        yield tmp
         _usual_mode(tmp, 0o777)
         if out.is_dir():
             out.rmdir()  # empty (checked before); a file that appeared since makes this fail
@@ -341,6 +337,18 @@ def write_png_dir(out: Path, frames: Frames) -> list[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def write_png_dir(out: Path, frames: Frames) -> list[Path]:
+    """Write ``frame_00000.png`` … into a part directory beside ``out``, renamed into place when complete."""
+    from PIL import Image
+
+    names: list[str] = []
+    with _part_dir(out) as tmp:
+        for k, (_, image) in enumerate(frames):
+            name = FRAME_NAME.format(k)
+            Image.fromarray(np.ascontiguousarray(image), "RGB").save(tmp / name, format="PNG", compress_level=6)
+            names.append(name)
     return [out / n for n in names]
 
 
@@ -426,7 +434,6 @@ def render_tour(
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise UsageError(f"cannot render the tour into {out}: it exists and is not an empty directory")
-    parent = _parent_of(out)
     flight = read_flight(tour_path())
     view = view_of(flight.header, "tour: line 1")
     try:
@@ -442,54 +449,39 @@ def render_tour(
     ticks = frame_ticks(flight.end_tick, flight.header.tick_rate, fps)
     k = max(1, min(keyframes, len(ticks)))  # stills are frames of the video: evenly spaced, last = end
     key_ticks = {ticks[round(i * (len(ticks) - 1) / (k - 1))] if k > 1 else ticks[-1] for i in range(k)}
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=parent))
-    except OSError as e:
-        raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
     names: list[str] = []
-    try:
-        with HeadlessRenderer(size, view.settings, ctx=ctx) as renderer:
-            renderer.set_stars(field)
-            stills: list[str] = []
+    with _part_dir(out) as tmp, HeadlessRenderer(size, view.settings, ctx=ctx) as renderer:
+        renderer.set_stars(field)
+        stills: list[str] = []
 
-            def render(camera: Camera) -> np.ndarray:
-                return renderer.render(camera)
+        def render(camera: Camera) -> np.ndarray:
+            return renderer.render(camera)
 
-            def frames() -> Frames:
-                if want_video:
-                    src: Iterator[tuple[int, np.ndarray]] = replay_frames(flight, render, fps)
-                else:  # stills only: render just the key ticks
-                    src = frames_at(flight, sorted(key_ticks), render)
-                done: set[int] = set()
-                for tick, image in src:
-                    if tick in key_ticks and tick not in done:
-                        done.add(tick)
-                        name = f"tour_{len(stills):02d}.png"
-                        Image.fromarray(image, "RGB").save(tmp / name, format="PNG")
-                        stills.append(name)
-                    yield tick, image
+        def frames() -> Frames:
+            if want_video:
+                src: Iterator[tuple[int, np.ndarray]] = replay_frames(flight, render, fps)
+            else:  # stills only: render just the key ticks
+                src = frames_at(flight, sorted(key_ticks), render)
+            done: set[int] = set()
+            for tick, image in src:
+                if tick in key_ticks and tick not in done:
+                    done.add(tick)
+                    name = f"tour_{len(stills):02d}.png"
+                    Image.fromarray(image, "RGB").save(tmp / name, format="PNG")
+                    stills.append(name)
+                yield tick, image
 
-            with _progress(len(ticks) if want_video else len(key_ticks), "tour") as bar:
-                def counted() -> Frames:
-                    for item in frames():
-                        bar.update(1)
-                        yield item
+        with _progress(len(ticks) if want_video else len(key_ticks), "tour") as bar:
+            def counted() -> Frames:
+                for item in frames():
+                    bar.update(1)
+                    yield item
 
-                if want_video:
-                    write_mp4(tmp / "tour.mp4", counted(), size, fps)
-                    names.append("tour.mp4")
-                else:
-                    for _ in counted():
-                        pass
-            names.extend(stills)
-        _usual_mode(tmp, 0o777)
-        if out.is_dir():
-            out.rmdir()
-        os.replace(tmp, out)
-    except OSError as e:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+            if want_video:
+                write_mp4(tmp / "tour.mp4", counted(), size, fps)
+                names.append("tour.mp4")
+            else:
+                for _ in counted():
+                    pass
+        names.extend(stills)
     return [out / n for n in names]
