@@ -216,7 +216,22 @@ class Runner:
         return _err64(self.matrix())
 
 
-class Matrix64(Runner):
+class _MatrixRunner(Runner):
+    """The two matrix variants keep their whole state in the matrix ``a`` itself."""
+
+    a: np.ndarray
+
+    def matrix(self) -> np.ndarray:
+        return self.a
+
+    def snapshot(self) -> Any:
+        return self.a.copy()
+
+    def restore(self, state: Any) -> None:
+        self.a = state.copy()
+
+
+class Matrix64(_MatrixRunner):
     """§2.1.2 in float64, exactly MatrixCamera.rotate: A' = A · rotation_matrix(A[axis], −angle).
 
     ``reortho``: then the polar factor U·Vᵀ of the SVD, as camera.orthonormalize does (its
@@ -245,14 +260,6 @@ class Matrix64(Runner):
                     a = a @ rotation_matrix(a[axis], -angle)
         self.a = a
 
-    def matrix(self) -> np.ndarray:
-        return self.a
-
-    def snapshot(self) -> Any:
-        return self.a.copy()
-
-    def restore(self, state: Any) -> None:
-        self.a = state.copy()
 
 
 def _rotation_matrix32(x: np.float32, y: np.float32, z: np.float32, c: np.float32,
@@ -269,7 +276,7 @@ def _rotation_matrix32(x: np.float32, y: np.float32, z: np.float32, c: np.float3
     )
 
 
-class Matrix32(Runner):
+class Matrix32(_MatrixRunner):
     """The float64 matrix step in float32: float32 scalars for R, numpy float32 matmul, sgesdd."""
 
     def __init__(self, reortho: bool) -> None:
@@ -294,14 +301,6 @@ class Matrix32(Runner):
                     a = u @ vt
         self.a = a
 
-    def matrix(self) -> np.ndarray:
-        return self.a
-
-    def snapshot(self) -> Any:
-        return self.a.copy()
-
-    def restore(self, state: Any) -> None:
-        self.a = state.copy()
 
 
 def _rows64(a: float, b: float, c: float, d: float) -> np.ndarray:
