@@ -74,7 +74,7 @@ def _start(display: str, tmp: Path, *extra: str) -> tuple[subprocess.Popen[str],
             break
         time.sleep(0.2)
     proc.kill()
-    out, err = proc.communicate()
+    _out, err = proc.communicate()
     pytest.fail(f"the spacesim window did not appear: {err[-2000:]}")
 
 
