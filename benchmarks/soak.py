@@ -201,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
         w, h = res.size
         print(f"soak: {res.frames:,} frames {w}x{h}, {res.stars:,} procedural stars, input changed "
               f"{res.input_changes:,} times (every {res.change_every} ticks), {res.seconds:.1f} s "
-              f"({res.frames_per_second:,.0f} frames/s), flew {res.distance_pc:,.1f} pc")
+              f"({res.frames_per_second:,.0f} frames/s), ended {res.distance_pc:,.1f} pc from the start")
         print(f"  RSS after {res.warmup_frames:,}-frame warm-up {res.rss_warm_mb:.2f} MB, at the end "
               f"{res.rss_end_mb:.2f} MB: growth {res.rss_growth_mb:+.3f} MB, peak growth "
               f"{res.rss_peak_growth_mb:+.3f} MB (bound < {RSS_BOUND_MB:g} MB)")
