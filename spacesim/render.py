@@ -115,6 +115,9 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
 
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
 _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
+_STATIC_UNIFORMS = ("viewport", "exposure", "sigma", "glow_gain", "glow_max", "glow_radius", "threshold",
+                    "max_radius", "min_distance", "gate", "proj")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
 
 
 class StarRenderer:
@@ -148,6 +151,12 @@ class StarRenderer:
                             fragment_shader=read_text("shaders", "tonemap.frag"))
             )
             self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
+            self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
+            prog = self._star_prog
+            self._uniforms: dict[str, Any] = {
+                name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
+            }
+            self._static_key: tuple[Any, ...] | None = None
             self.size = (0, 0)
             self.resize(size)
         except BaseException:
@@ -233,13 +242,11 @@ class StarRenderer:
         s = self.settings
         return float(s.exposure * 10.0 ** (-0.4 * s.limiting_mag) / (2.0 * np.pi * s.psf_sigma**2))
 
-    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int]) -> None:
+    def _static_uniforms(self, target_size: tuple[int, int]) -> dict[str, Any]:
+        """The uniforms that change only with the settings or the target size."""
         s = self.settings
         w, h = target_size
-        cam_hi, cam_lo = split_hi_lo(camera.position)
-        values: dict[str, Any] = {
-            "cam_hi": tuple(float(v) for v in cam_hi),
-            "cam_lo": tuple(float(v) for v in cam_lo),
+        return {
             "viewport": (float(w), float(h)),
             "exposure": s.exposure,
             "sigma": s.psf_sigma,
@@ -251,12 +258,29 @@ class StarRenderer:
             "min_distance": s.min_distance_pc,
             "gate": self.gate(),
         }
-        prog = self._star_prog
-        for name, value in values.items():
-            if name in prog:
-                prog[name].value = value
-        prog["rot"].write(gl_bytes(camera.orientation_matrix()))
-        prog["proj"].write(gl_bytes(perspective(s.fov_deg, w / h)))
+
+    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int], rot: np.ndarray | None = None) -> None:
+        """Per frame: rotation and camera position; the rest only when settings or size changed.
+
+        Uniform handles are looked up once (``name in prog`` walks every member of the program);
+        the static values are compared as one tuple and written only when it differs from the last
+        one written, the projection likewise. Same values, same bits as writing them every frame.
+        """
+        s = self.settings
+        w, h = target_size
+        u = self._uniforms
+        key = (w, h, s.fov_deg, s.exposure, s.psf_sigma, s.glow_gain, s.glow_max, s.glow_radius,
+               s.max_radius_px, s.min_distance_pc, s.limiting_mag)
+        if key != self._static_key:
+            for name, value in self._static_uniforms(target_size).items():
+                if name in u:
+                    u[name].value = value
+            u["proj"].write(gl_bytes(perspective(s.fov_deg, w / h)))
+            self._static_key = key
+        cam_hi, cam_lo = split_hi_lo(camera.position)
+        u["cam_hi"].write(cam_hi.tobytes())
+        u["cam_lo"].write(cam_lo.tobytes())
+        u["rot"].write(gl_bytes(camera.orientation_matrix() if rot is None else rot))
 
     def render(self, camera: Camera, target: moderngl.Framebuffer) -> None:
         """Draw the stars seen from ``camera`` into ``target`` (final sRGB 8-bit colour).
@@ -267,9 +291,8 @@ class StarRenderer:
             raise RuntimeError("StarRenderer.render() after release()")
         assert self._hdr_fbo is not None and self._hdr_tex is not None
         ctx = self.ctx
-        finite = bool(
-            np.all(np.isfinite(camera.orientation_matrix())) and np.all(np.isfinite(camera.position))
-        )
+        rot = camera.orientation_matrix()
+        finite = bool(np.isfinite(rot).all() and np.isfinite(camera.position).all())
         self.empty_reason = None if finite else (
             "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
         )
@@ -277,7 +300,7 @@ class StarRenderer:
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         if finite and self._star_vao is not None:
-            self._set_uniforms(camera, self.size)
+            self._set_uniforms(camera, self.size, rot)
             ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
@@ -285,5 +308,4 @@ class StarRenderer:
             ctx.disable(moderngl.BLEND)
         target.use()
         self._hdr_tex.use(0)
-        self._tone_prog["hdr"].value = 0
         self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
