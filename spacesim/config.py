@@ -31,7 +31,7 @@ line naming the file, the entry and the valid choices.
     dead_zone = 0.15           # gamepad stick dead zone, 0 … 0.99
 
     [view]
-    fov = 60.0          # vertical field of view, degrees, (0, 180)
+    fov = 60.0          # vertical field of view, degrees, [0.001, 180)
     width = 1280        # window size in pixels, 1 … 16384
     height = 720
     vsync = true
@@ -80,6 +80,7 @@ __all__ = [
 ]
 
 STAR_SOURCES = ("auto", "hipparcos", "procedural")
+MIN_FOV_DEG = 1e-3  # as on the command line: below it the projection leaves float32's range
 MAX_SIZE = 16384
 
 
@@ -225,7 +226,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "dead_zone": (_number(0.0, 0.99, "fraction of the stick's travel"), "sim.dead_zone", None),
     },
     "view": {
-        "fov": (_number(0.0, 180.0, "degrees", lo_open=True, hi_open=True), "view.fov", None),
+        "fov": (_number(MIN_FOV_DEG, 180.0, "degrees", hi_open=True), "view.fov", None),
         "width": (_whole(1, MAX_SIZE, "pixels"), "view.width", None),
         "height": (_whole(1, MAX_SIZE, "pixels"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),

@@ -70,7 +70,7 @@ CAMERA_MODELS = ("quaternion", "matrix")
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
 EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "end")
-MAX_TICK = 10**9  # ≈ 96 days at 120 Hz
+MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
 @dataclass(frozen=True)
@@ -127,7 +127,7 @@ def make_header(
 
 def start_camera(header: FlightHeader) -> Camera:
     """The start camera the header describes — build the live camera with this too (bit-identity)."""
-    q = Quaternion(*header.orientation).normalized()
+    q = Quaternion(*header.orientation)  # the camera normalises it once, exactly as the live camera did
     if header.camera == "matrix":
         return MatrixCamera(header.position, q)
     return QuaternionCamera(header.position, q)
@@ -179,8 +179,7 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
     o = start["orientation"]
     if not _finite_numbers(o, 4):
         raise UsageError(f"{where}: bad start pose: orientation must be 4 finite numbers, got {_short(o)}")
-    norm = math.sqrt(sum(float(x) * float(x) for x in o))
-    if not (norm > 1e-150 and math.isfinite(norm)):
+    if max(abs(float(x)) for x in o) == 0.0:  # any other finite quaternion normalises (Quaternion.normalized)
         raise UsageError(f"{where}: bad start pose: orientation must not be the zero quaternion, got {_short(o)}")
     settings = None
     if "settings" in obj:

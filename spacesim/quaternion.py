@@ -162,10 +162,16 @@ class Quaternion:
 
         >>> Quaternion(0, 3, 0, 4).normalized()
         Quaternion(a=0.0, b=0.6, c=0.0, d=0.8)
+        >>> Quaternion(0, 3e200, 0, 4e200).normalized() == Quaternion(0, 3e-300, 0, 4e-300).normalized()
+        True
         """
         n = self.norm()
-        if n == 0.0:
-            raise ValueError("cannot normalise the zero quaternion")
+        if not 1e-150 < n < 1e150:  # a² would under- or overflow: scale by the largest component first
+            big = max(abs(self.a), abs(self.b), abs(self.c), abs(self.d))
+            if big == 0.0:
+                raise ValueError("cannot normalise the zero quaternion")
+            scaled = Quaternion(self.a / big, self.b / big, self.c / big, self.d / big)
+            return scaled.normalized()
         return Quaternion(self.a / n, self.b / n, self.c / n, self.d / n)
 
     def conjugate(self) -> Quaternion:

@@ -169,8 +169,9 @@ def test_wrong_type(text: str, expect: str) -> None:
     ("text", "expect"),
     [
         ("[rates]\nyaw = -1", "[rates] yaw: must be in [0, 5000] (degrees per second), got -1"),
-        ("[view]\nfov = 180", "[view] fov: must be in (0, 180) (degrees), got 180"),
-        ("[view]\nfov = 0", "[view] fov: must be in (0, 180) (degrees), got 0"),
+        ("[view]\nfov = 180", "[view] fov: must be in [0.001, 180) (degrees), got 180"),
+        ("[view]\nfov = 0", "[view] fov: must be in [0.001, 180) (degrees), got 0"),
+        ("[view]\nfov = 1e-300", "[view] fov: must be in [0.001, 180) (degrees), got 1e-300"),
         ("[view]\nfov = nan", "[view] fov: must be a finite number (degrees), got nan"),
         ("[flight]\nspeed = inf", "[flight] speed: must be a finite number (pc/s), got inf"),
         ("[flight]\nspeed = 1e6", "[flight] speed: must be in [1e-06, 100000] (pc/s), got 1000000.0"),

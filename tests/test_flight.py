@@ -288,3 +288,27 @@ def test_targeting_and_autopilot_replay_bit_identically(tmp_path: Path) -> None:
     assert replayed.target == 1 and replayed.target_info().name == "Octo"  # type: ignore[union-attr]
     # without the field, T finds nothing and G does nothing: a different flight
     assert pose(replay_pose(flight)) != pose(sim.camera)
+
+
+def test_huge_and_tiny_start_quaternions_are_valid_rotations() -> None:
+    import math
+
+    from spacesim.flight import parse_flight, start_camera
+
+    for o in ("[1e200, 1e200, 0, 0]", "[1e-320, 0, 0, 1e-320]"):
+        raw = ('{"format": "spacesim-flight", "version": 1, "tick_rate": 120, "camera": "quaternion", '
+               f'"start": {{"position": [0, 0, 0], "orientation": {o}}}}}\n{{"tick": 1, "end": true}}\n').encode()
+        cam = start_camera(parse_flight(raw, "f").header)
+        assert math.isclose(cam.orientation.norm(), 1.0, abs_tol=1e-15)
+        assert cam.orthonormality_error() < 1e-15
+
+
+def test_ticks_are_capped_so_a_tiny_file_cannot_mean_days_of_replay() -> None:
+    from spacesim.errors import UsageError
+    from spacesim.flight import MAX_TICK, parse_flight
+
+    head = ('{"format": "spacesim-flight", "version": 1, "tick_rate": 120, "camera": "quaternion", '
+            '"start": {"position": [0, 0, 0], "orientation": [1, 0, 0, 0]}}\n')
+    assert MAX_TICK <= 10**8
+    with pytest.raises(UsageError, match="line 2"):
+        parse_flight((head + f'{{"tick": {MAX_TICK + 1}, "end": true}}\n').encode(), "f")
