@@ -273,7 +273,7 @@ def _star_cases(quick: bool) -> list[tuple[str, int | str, int]]:
     """(label, count or "hipparcos", frames) per case."""
     if quick:
         return [("1k", 1000, 3), ("10k", 10_000, 3)]
-    return [("1k", 1000, 60), ("10k", 10_000, 60), (HIPPARCOS, HIPPARCOS, 40), ("1M", 1_000_000, 12)]
+    return [("1k", 1000, 120), ("10k", 10_000, 120), (HIPPARCOS, HIPPARCOS, 60), ("1M", 1_000_000, 15)]
 
 
 def _field(spec: int | str) -> Any:
