@@ -184,6 +184,10 @@ class Camera:
     def forward(self) -> np.ndarray:
         return -self.orientation_matrix()[2]
 
+    def _position_is_finite(self) -> bool:
+        x, y, z = self._position.tolist()
+        return math.isfinite(x + y + z)  # inf − inf is NaN: one test catches every inf and NaN
+
     def orthonormality_error(self) -> float:
         """max |A·Aᵀ − I|: 0 for a perfect rotation; NaN once the pose is lost."""
         a = self.orientation_matrix()
@@ -223,14 +227,23 @@ class QuaternionCamera(Camera):
         return self._q.to_matrix()
 
     def _axis_row(self, axis: int) -> np.ndarray:
-        return np.array(self._q.matrix_rows()[axis], dtype=np.float64)
+        return np.array(self._q.matrix_row(axis), dtype=np.float64)
+
+    def is_finite(self) -> bool:
+        return self._position_is_finite()  # a Quaternion is finite by construction
 
     def rotate(self, axis: int, angle: float) -> None:
         """One step of §2.2.6: R from q, axis = row ``axis`` of R, q_R (§2.2.2), q' = q·q_R, normalise."""
         axis = _check_axis(axis)
         angle = _check_finite("angle", angle)
-        r = self._q.matrix_rows()[axis]  # R is built only as far as the row we need, then dropped
-        q_r = Quaternion.from_axis_angle(r, -angle)  # φ = −angle: see the module docstring
+        x, y, z = self._q.matrix_row(axis)  # R is built only as far as the row we need, then dropped
+        # q_R of §2.2.2 for the axis r = (x, y, z) and φ = −angle (see the module docstring); the same
+        # arithmetic as Quaternion.from_axis_angle, without its argument checks (r is a row of R)
+        n = math.sqrt(x * x + y * y + z * z)
+        x, y, z = x / n, y / n, z / n
+        half = 0.5 * -angle
+        s = math.sin(half)
+        q_r = Quaternion._raw(math.cos(half), x * s, y * s, z * s)
         q = self._q * q_r  # §2.2.3
         n = q.norm()  # nonzero: both factors are unit quaternions
         self._q = Quaternion._raw(q.a / n, q.b / n, q.c / n, q.d / n)
@@ -277,6 +290,9 @@ class MatrixCamera(Camera):
 
     def _axis_row(self, axis: int) -> np.ndarray:
         return self._a[axis].copy()
+
+    def is_finite(self) -> bool:
+        return bool(np.isfinite(self._a).all()) and self._position_is_finite()
 
     def rotate(self, axis: int, angle: float) -> None:
         """One step of §2.1.2: read the axis (row of A), build R, A' = A·R."""

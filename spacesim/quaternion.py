@@ -191,6 +191,15 @@ class Quaternion:
             (2.0 * (b * d - a * c), 2.0 * (c * d + a * b), 1.0 - 2.0 * (b * b + c * c)),
         )
 
+    def matrix_row(self, k: int) -> tuple[float, float, float]:
+        """Row ``k`` of T_q alone, term for term as in :meth:`matrix_rows` (the camera's axis lookup)."""
+        a, b, c, d = self.a, self.b, self.c, self.d
+        if k == 0:
+            return (1.0 - 2.0 * (c * c + d * d), 2.0 * (b * c - a * d), 2.0 * (b * d + a * c))
+        if k == 1:
+            return (2.0 * (b * c + a * d), 1.0 - 2.0 * (d * d + b * b), 2.0 * (c * d - a * b))
+        return (2.0 * (b * d - a * c), 2.0 * (c * d + a * b), 1.0 - 2.0 * (b * b + c * c))
+
     def to_matrix(self) -> np.ndarray:
         """T_q of §2.2.1 as a 3×3 float64 array (``_L T_G``: world → local for a unit q).
 

@@ -384,10 +384,13 @@ class Simulation:
                 self._rotate(steps, look)
                 if self.camera.is_finite():
                     self._move()
-            if self.camera.is_finite():
-                self._good_position = self.camera.position
-                self._good_orientation = self.camera.orientation_matrix()
+            if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
+                self._remember_good_pose()  # only the literal matrix camera can lose its pose
         self.tick_count += 1
+
+    def _remember_good_pose(self) -> None:
+        self._good_position = self.camera.position
+        self._good_orientation = self.camera.orientation_matrix()
 
     def _set_speed(self, v: float) -> None:
         self.speed = min(SPEED_MAX, max(SPEED_MIN, v)) if math.isfinite(v) else self.speed
@@ -491,6 +494,7 @@ class Simulation:
         else:
             cam = QuaternionCamera(self._start_position, self._start_q)
         self.camera = cam
+        self._remember_good_pose()
         self.velocity = np.zeros(3)
 
     def toggle_camera(self) -> None:
@@ -499,6 +503,7 @@ class Simulation:
         cam = self.camera
         if isinstance(cam, QuaternionCamera):
             self.camera = MatrixCamera.from_camera(cam)
+            self._remember_good_pose()
             return
         try:
             self.camera = QuaternionCamera.from_camera(cam)
@@ -522,9 +527,10 @@ class Simulation:
             angles = [angles[0] * s.pitch_rate * dt, angles[1] * s.yaw_rate * dt, angles[2] * s.roll_rate * dt]
         dz = s.dead_zone
         ax = self._axes
-        angles[0] += _dead(ax[0], dz) * s.pitch_rate * dt - look[1] * s.mouse_sensitivity
-        angles[1] += _dead(ax[1], dz) * s.yaw_rate * dt - look[0] * s.mouse_sensitivity
-        angles[2] += _dead(ax[2], dz) * s.roll_rate * dt
+        if any(ax[:3]) or look != (0.0, 0.0):  # idle stick and mouse add exactly nothing: skip the arithmetic
+            angles[0] += _dead(ax[0], dz) * s.pitch_rate * dt - look[1] * s.mouse_sensitivity
+            angles[1] += _dead(ax[1], dz) * s.yaw_rate * dt - look[0] * s.mouse_sensitivity
+            angles[2] += _dead(ax[2], dz) * s.roll_rate * dt
         for axis, sign in steps:
             self.camera.rotate(axis, sign * s.step_angle)
         for axis in (0, 1, 2):
@@ -538,20 +544,25 @@ class Simulation:
             if action in self._held:
                 d[axis] += sign
         dz, ax = s.dead_zone, self._axes
-        d[0] += _dead(ax[3], dz)
-        d[1] += _dead(ax[4], dz)
-        d[2] -= _dead(ax[5], dz)
+        if any(ax[3:]):
+            d[0] += _dead(ax[3], dz)
+            d[1] += _dead(ax[4], dz)
+            d[2] -= _dead(ax[5], dz)
         n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         if n > 1.0:
             d = [d[0] / n, d[1] / n, d[2] / n]
-        a = self.camera.orientation_matrix()  # rows: local axes in world coordinates
         speed = self.effective_speed
         if self.model == "direct":
+            if not (d[0] or d[1] or d[2]):
+                self.velocity = np.zeros(3)  # = speed·Aᵀ·0, without building A
+                return
+            a = self.camera.orientation_matrix()  # rows: local axes in world coordinates (before the move)
             for axis in (0, 1, 2):
                 if d[axis]:
                     self.camera.move(axis, d[axis] * speed * dt)
             self.velocity = speed * (a.T @ np.array(d))
             return
+        a = self.camera.orientation_matrix()
         thrust = (s.acceleration * speed) * (a.T @ np.array(d))  # pc/s², world frame
         k = s.damping
         if k > 0.0:
