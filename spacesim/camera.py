@@ -162,7 +162,13 @@ class Camera:
         axis = _check_axis(axis)
         alpha = _check_finite("distance", distance)
         if alpha:
-            self._position = self._position + alpha * self._axis_row(axis)
+            x, y, z = self._axis_values(axis)
+            px, py, pz = self._position.tolist()
+            self._position = np.array([px + alpha * x, py + alpha * y, pz + alpha * z])
+
+    def _axis_values(self, axis: int) -> tuple[float, float, float]:
+        x, y, z = self._axis_row(axis).tolist()
+        return x, y, z
 
     def view_matrix(self) -> np.ndarray:
         """§2.3, translate first, then rotate: V = [[A, −A·p], [0, 0, 0, 1]], v_eye = A·(v − p)."""
@@ -232,6 +238,9 @@ class QuaternionCamera(Camera):
     def is_finite(self) -> bool:
         return self._position_is_finite()  # a Quaternion is finite by construction
 
+    def _axis_values(self, axis: int) -> tuple[float, float, float]:
+        return self._q.matrix_row(axis)
+
     def rotate(self, axis: int, angle: float) -> None:
         """One step of §2.2.6: R from q, axis = row ``axis`` of R, q_R (§2.2.2), q' = q·q_R, normalise."""
         axis = _check_axis(axis)
@@ -243,10 +252,16 @@ class QuaternionCamera(Camera):
         x, y, z = x / n, y / n, z / n
         half = 0.5 * -angle
         s = math.sin(half)
-        q_r = Quaternion._raw(math.cos(half), x * s, y * s, z * s)
-        q = self._q * q_r  # §2.2.3
-        n = q.norm()  # nonzero: both factors are unit quaternions
-        self._q = Quaternion._raw(q.a / n, q.b / n, q.c / n, q.d / n)
+        y0, y1, y2, y3 = math.cos(half), x * s, y * s, z * s
+        # q' = q·q_R, the Hamilton product of §2.2.3 written out (Quaternion.__mul__ term for term)
+        q = self._q
+        x0, x1, x2, x3 = q.a, q.b, q.c, q.d
+        a = x0 * y0 - x1 * y1 - x2 * y2 - x3 * y3
+        b = x0 * y1 + x1 * y0 + x2 * y3 - x3 * y2
+        c = x0 * y2 - x1 * y3 + x2 * y0 + x3 * y1
+        d = x0 * y3 + x1 * y2 - x2 * y1 + x3 * y0
+        n = math.sqrt(a * a + b * b + c * c + d * d)  # Quaternion.norm; nonzero: both factors are unit
+        self._q = Quaternion._raw(a / n, b / n, c / n, d / n)  # normalise (§2.2.6)
 
     @classmethod
     def from_camera(cls, other: Camera) -> QuaternionCamera:

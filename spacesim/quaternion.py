@@ -55,10 +55,10 @@ class Quaternion:
     def _raw(cls, a: float, b: float, c: float, d: float) -> Quaternion:
         """Build from four floats already known to be finite (the camera's hot path)."""
         q = object.__new__(cls)
-        object.__setattr__(q, "a", a)
-        object.__setattr__(q, "b", b)
-        object.__setattr__(q, "c", c)
-        object.__setattr__(q, "d", d)
+        _SET_A(q, a)  # the slots' own setters: what object.__setattr__ would end up calling
+        _SET_B(q, b)
+        _SET_C(q, c)
+        _SET_D(q, d)
         return q
 
     @classmethod
@@ -238,6 +238,9 @@ class Quaternion:
         if p.dot(q) < 0.0:
             q = -q
         return 2.0 * _arc(p, q)
+
+
+_SET_A, _SET_B, _SET_C, _SET_D = (Quaternion.__dict__[k].__set__ for k in "abcd")
 
 
 def _arc(p: Quaternion, q: Quaternion) -> float:

@@ -556,11 +556,16 @@ class Simulation:
             if not (d[0] or d[1] or d[2]):
                 self.velocity = np.zeros(3)  # = speed·Aᵀ·0, without building A
                 return
-            a = self.camera.orientation_matrix()  # rows: local axes in world coordinates (before the move)
+            cam = self.camera
+            vx = vy = vz = 0.0  # velocity = speed·Σ d_k·(local axis k), the axes taken before the move
             for axis in (0, 1, 2):
                 if d[axis]:
-                    self.camera.move(axis, d[axis] * speed * dt)
-            self.velocity = speed * (a.T @ np.array(d))
+                    rx, ry, rz = cam._axis_values(axis)
+                    vx, vy, vz = vx + d[axis] * rx, vy + d[axis] * ry, vz + d[axis] * rz
+            for axis in (0, 1, 2):
+                if d[axis]:
+                    cam.move(axis, d[axis] * speed * dt)
+            self.velocity = np.array([speed * vx, speed * vy, speed * vz])
             return
         a = self.camera.orientation_matrix()
         thrust = (s.acceleration * speed) * (a.T @ np.array(d))  # pc/s², world frame
