@@ -18,6 +18,7 @@ uniform float exposure;    // flux scale: E = exposure * 10^(-0.4 m)
 uniform float sigma;       // core Gaussian sigma in px: the fixed minimum footprint
 uniform float glow_gain;   // glow amplitude per unit flux
 uniform float glow_max;    // soft-clip ceiling of the glow amplitude
+uniform float glow_flux;   // flux below which the glow fades out quadratically (glow for bright stars only)
 uniform float glow_radius; // core radius r0 of the glow profile (1 + (r/r0)^2)^-1.5, px
 uniform float threshold;   // half an 8-bit step in linear light: below this nothing shows
 uniform float max_radius;  // largest sprite radius in px
@@ -62,7 +63,7 @@ void main() {
     gl_Position = clip;
     v_centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
 
-    float g = glow_gain * flux;
+    float g = glow_gain * flux * (flux / (flux + glow_flux));           // ~flux for bright, ~flux^2 for faint
     float glow = g / (1.0 + g / glow_max);                                // soft clip
     float r_core = sigma * sqrt(2.0 * log(max(core / threshold, 1.0)));
     float r_glow = glow_radius * sqrt(max(pow(glow / threshold, 2.0 / 3.0) - 1.0, 0.0));
@@ -70,5 +71,5 @@ void main() {
     v_radius = r;
     v_core = color * min(core, 60000.0);
     v_glow = color * glow;
-    gl_PointSize = 2.0 * ceil(r) + 2.0;  // whole pixels around a sub-pixel centre
+    gl_PointSize = 2.0 * r + 1.0;  // covers every pixel centre within r of the (sub-pixel) star centre
 }

@@ -59,6 +59,8 @@ class RenderSettings:
     glow_gain: float = 0.3
     #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
     glow_max: float = 10.0
+    #: stars fainter than about this magnitude get (quadratically) less glow: the glow is for bright stars
+    glow_mag: float = 2.5
     #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
     glow_radius: float = 1.7
     #: largest sprite radius (px); the glow is windowed to zero there
@@ -73,8 +75,9 @@ class RenderSettings:
             v = float(getattr(self, name))
             if not (np.isfinite(v) and v > 0):
                 raise UsageError(f"render setting {name} must be a positive number, got {v!r}")
-        if not np.isfinite(self.limiting_mag):
-            raise UsageError(f"render setting limiting_mag must be finite, got {self.limiting_mag!r}")
+        for name in ("limiting_mag", "glow_mag"):
+            if not np.isfinite(getattr(self, name)):
+                raise UsageError(f"render setting {name} must be finite, got {getattr(self, name)!r}")
         if not (np.isfinite(self.glow_gain) and self.glow_gain >= 0):
             raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")
 
@@ -115,7 +118,7 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
 
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
 _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
-_STATIC_UNIFORMS = ("viewport", "exposure", "sigma", "glow_gain", "glow_max", "glow_radius", "threshold",
+_STATIC_UNIFORMS = ("viewport", "exposure", "sigma", "glow_gain", "glow_max", "glow_flux", "glow_radius", "threshold",
                     "max_radius", "min_distance", "gate", "proj")
 _FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
 
@@ -252,6 +255,7 @@ class StarRenderer:
             "sigma": s.psf_sigma,
             "glow_gain": s.glow_gain,
             "glow_max": s.glow_max,
+            "glow_flux": s.exposure * 10.0 ** (-0.4 * s.glow_mag),
             "glow_radius": s.glow_radius,
             "threshold": THRESHOLD,
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
@@ -269,8 +273,7 @@ class StarRenderer:
         s = self.settings
         w, h = target_size
         u = self._uniforms
-        key = (w, h, s.fov_deg, s.exposure, s.psf_sigma, s.glow_gain, s.glow_max, s.glow_radius,
-               s.max_radius_px, s.min_distance_pc, s.limiting_mag)
+        key = (w, h, *vars(s).values())  # every setting: a new knob can never be left out of the key
         if key != self._static_key:
             for name, value in self._static_uniforms(target_size).items():
                 if name in u:
