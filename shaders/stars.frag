@@ -19,9 +19,11 @@ void main() {
     float r2 = dot(d, d);
     float big_r2 = v_radius * v_radius;
     if (r2 >= big_r2) discard;
-    float core = exp(-0.5 * r2 / (sigma * sigma));
-    float glow = pow(1.0 + r2 / (glow_radius * glow_radius), -1.5);
-    float w = 1.0 - r2 / big_r2;
-    vec3 c = v_core * core + v_glow * (glow * w * w);
+    vec3 c = v_core * exp(-0.5 * r2 / (sigma * sigma));
+    if (v_glow.r + v_glow.g + v_glow.b > 0.0) {           // flat per star: faint stars skip the glow
+        float t = inversesqrt(1.0 + r2 / (glow_radius * glow_radius));
+        float w = 1.0 - r2 / big_r2;
+        c += v_glow * (t * t * t * w * w);                  // (1 + (r/r0)^2)^-1.5, windowed
+    }
     frag = vec4(min(c, vec3(60000.0)), 1.0);
 }

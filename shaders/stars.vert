@@ -32,6 +32,8 @@ flat out float v_radius;   // sprite radius in px (where the PSF falls below thr
 
 const float LOG10 = 0.4342944819;
 const float MIN_FORWARD = 1e-6;
+const float MIN_RADIUS_SIGMAS = 2.5;  // the smallest sprite: the core Gaussian is invisible beyond it
+const float CORE_WIDE = 22.7598950; // exp(MIN_RADIUS_SIGMAS^2 / 2)
 
 void main() {
     vec3 rel;
@@ -45,8 +47,7 @@ void main() {
         m = mag + 5.0 * LOG10 * log(d) - 5.0;
     }
     vec3 eye = rot * rel;
-    float n = length(eye);
-    vec3 dir = eye / max(n, 1e-30);
+    vec3 dir = eye * inversesqrt(max(dot(eye, eye), 1e-60));
     float flux = exposure * exp2(-0.4 * 3.3219280949 * max(m, -40.0));   // 10^(-0.4 m)
     float core = flux / (6.2831853 * sigma * sigma);                      // peak of a unit-flux Gaussian
     // visibility gate with a smooth fade-in (Celestia): sqrt(peak^2 - gate^2), same factor on the glow
@@ -65,11 +66,23 @@ void main() {
 
     float g = glow_gain * flux * (flux / (flux + glow_flux));           // ~flux for bright, ~flux^2 for faint
     float glow = g / (1.0 + g / glow_max);                                // soft clip
-    float r_core = sigma * sqrt(2.0 * log(max(core / threshold, 1.0)));
-    float r_glow = glow_radius * sqrt(max(pow(glow / threshold, 2.0 / 3.0) - 1.0, 0.0));
-    float r = clamp(max(max(r_core, r_glow), 3.0 * sigma), 1.0, max_radius);
+    // the core falls below the threshold at sigma*sqrt(2 ln(core/threshold)); that exceeds the minimum
+    // sprite only when core/threshold > exp(MIN_RADIUS_SIGMAS^2 / 2): skip the log for all fainter stars
+    float r_core = 0.0;
+    if (core > CORE_WIDE * threshold) {
+        r_core = sigma * sqrt(2.0 * log(core / threshold));
+    }
+    float r_glow = 0.0;
+    if (glow > threshold) {
+        r_glow = glow_radius * sqrt(pow(glow / threshold, 2.0 / 3.0) - 1.0);
+    } else {
+        glow = 0.0;  // below half an 8-bit step everywhere: no glow term at all
+    }
+    float r = clamp(max(max(r_core, r_glow), MIN_RADIUS_SIGMAS * sigma), 1.0, max_radius);
     v_radius = r;
     v_core = color * min(core, 60000.0);
     v_glow = color * glow;
-    gl_PointSize = 2.0 * r + 1.0;  // covers every pixel centre within r of the (sub-pixel) star centre
+    // a pixel centre within r of the star is within r along each axis: a square of side 2r holds every
+    // fragment the PSF keeps (the fragment shader discards the corners beyond r)
+    gl_PointSize = 2.0 * r;
 }
