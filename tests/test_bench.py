@@ -46,6 +46,8 @@ def test_quick_json_has_every_section(quick_report: dict[str, Any]) -> None:
         for key in ("python_us", "ticks_us", "render_python_us", "issue_us", "frame_ms", "bare_ms", "psf_ms"):
             s = row[key]
             assert s["n"] == row["frames"] and _positive(s["median"]) and s["p95"] >= s["median"], key
+        iso = row["python_isolated_us"]  # the draw-free measurement has frames of its own
+        assert iso["n"] >= 100 and _positive(iso["median"]) and iso["p95"] >= iso["median"]
         # the Python part is a part of the issue time, the issue part of the frame
         assert row["render_python_us"]["median"] <= row["issue_us"]["median"]
         assert row["vs_psf"] == pytest.approx(row["frame_ms"]["median"] / row["psf_ms"]["median"], rel=1e-2)
