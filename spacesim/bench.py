@@ -20,7 +20,8 @@ What is measured (medians over repeated, warmed-up runs; p95 where a per-frame s
 2. **Frame time** at 1280×720 — ``render()`` + ``ctx.finish()`` — beside the two yardsticks of
    ``shared/bench/floor.py``, ``bare`` and ``psf``, in the same process, frames interleaved
    round-robin (ours, bare, psf, ours, …) so that machine noise hits all three alike.
-3. **Startup** — subprocess wall time: first frame (import, load the real sky, EGL context, one
+3. **Startup** — subprocess wall time (Python with its bytecode cache, as a user's runs it, after one
+   warm-up run of each command): first frame (import, load the real sky, EGL context, one
    frame, finish) with a cold catalogue cache (``XDG_CACHE_HOME`` = an empty directory) and a warm
    one; a full-sky ``spacesim shot`` at 1280×720 against the *bare floor* subprocess (import
    moderngl + numpy + Pillow, EGL context, one draw of the same stars, PNG).
@@ -477,6 +478,9 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="spacesim-bench-") as tmp:
         tmpd = Path(tmp)
         env = dict(os.environ)
+        # start Python as a user's would: with its bytecode cache (an installed wheel ships it; the
+        # floor's numpy/moderngl/Pillow have theirs), not recompiling every module on every start
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
         src_root = str(Path(__file__).resolve().parents[1])
         env["PYTHONPATH"] = os.pathsep.join(p for p in (src_root, env.get("PYTHONPATH", "")) if p)
         first = [py, "-c", FIRST_FRAME]
@@ -490,6 +494,7 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
         warm = [_wall(first, env) for _ in range(repeats)]
         shot_png = str(tmpd / "shot.png")
         shot = [py, "-m", "spacesim", "shot", shot_png, "--size", f"{SIZE[0]}x{SIZE[1]}"]
+        _wall(shot, env)  # warm-up, like the first-frame and floor runs get
         shots = [_wall(shot, env) for _ in range(repeats)]
 
         # the bare floor draws the same stars: the full sky's camera-relative unit directions
@@ -500,6 +505,7 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
         pts_path = str(tmpd / "stars.npy")
         np.save(pts_path, dirs.astype("f4"))
         floor_cmd = [py, "-c", BARE_FLOOR_PROGRAM, pts_path, str(tmpd / "floor.png"), BARE_VS, BARE_FS]
+        _wall(floor_cmd, env)
         floors = [_wall(floor_cmd, env) for _ in range(repeats)]
     out: dict[str, Any] = {
         "repeats": repeats,

@@ -50,7 +50,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim import colour, paths, resources
+from spacesim import paths, resources
 from spacesim.errors import EnvironmentProblem, SpacesimError
 
 if TYPE_CHECKING:  # the StarField type belongs to the renderer (spacesim.stars)
@@ -74,7 +74,10 @@ __all__ = [
 ]
 
 #: Bump when the parsing or the distance treatment changes (part of the cache key).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: ``spacesim.colour.TABLE_VERSION`` the cached star colours were made with (part of the cache key, so a
+#: warm start needs neither the colour module nor its table; a test keeps the two equal).
+COLOUR_VERSION = 1
 #: Length scale of the Bailer-Jones (2015) exponentially decreasing space density prior (pc).
 L_PRIOR_PC = 1350.0
 #: Parallaxes with Plx/e_Plx below this (or Plx ≤ 0) get the prior's mode instead of 1/Plx.
@@ -82,7 +85,9 @@ SNR_MIN = 5.0
 #: B−V used where the catalogue's colour is the 0/0 placeholder.
 DEFAULT_BV = 0.65
 SUN_ABS_MAG = 4.81
-SUN_TEMPERATURE = colour.SOLAR_TEMPERATURE
+SUN_TEMPERATURE = 5772.0  # K, = colour.SOLAR_TEMPERATURE, the white point of the star colours
+#: The Sun's colour: exactly white, since the colours are balanced to the solar white (a test checks it).
+SUN_RGB = np.ones((1, 3), dtype=np.float32)
 #: Index of the Sun in the StarField returned by :func:`load_hipparcos_field`.
 SUN_INDEX = 0
 EXPECTED_ROWS = 117955
@@ -110,6 +115,7 @@ class HipparcosCatalog:
     vmag: np.ndarray  # (N,) float64 Johnson V
     abs_mag: np.ndarray  # (N,) float64 M_V = V − 5 log10(d) + 5
     positions: np.ndarray  # (N, 3) float64 pc, design §1 world frame
+    rgb: np.ndarray  # (N, 3) float32 linear RGB of the star's B−V (DEFAULT_BV where unknown), max channel 1
 
     def __len__(self) -> int:
         return len(self.hip)
@@ -217,9 +223,18 @@ def _distances(plx: np.ndarray, e_plx: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def _build(path: Path) -> dict[str, np.ndarray]:
+    from spacesim import colour  # only when the cache is cold: the warm path never needs it
+
     raw = parse_hip2(path)
     distance, method = _distances(raw["plx"], raw["e_plx"])
-    return {**raw, "distance": distance, "distance_method": method}
+    bv_eff = np.where(_bv_known(raw["bv"], raw["vi"]), raw["bv"], DEFAULT_BV)
+    return {**raw, "distance": distance, "distance_method": method,
+            "rgb": colour.bv_to_rgb(bv_eff).astype(np.float32)}
+
+
+def _bv_known(bv: np.ndarray, vi: np.ndarray) -> np.ndarray:
+    """False for the undocumented B−V = V−I = 0 placeholder rows."""
+    return ~((bv == 0.0) & (vi == 0.0))
 
 
 # -- cache -----------------------------------------------------------------------------------------
@@ -242,12 +257,12 @@ def _read_cache(cache: Path, path: Path) -> dict[str, np.ndarray] | None:
         return None
     try:
         with np.load(cache, allow_pickle=False) as z:
-            if int(z["format_version"]) != FORMAT_VERSION:
+            if int(z["format_version"]) != FORMAT_VERSION or int(z["colour_version"]) != COLOUR_VERSION:
                 return None
             key = str(z["sha256"])
             if str(z["stat_key"]) != _stat_key(path) and key != _sha256(path):
                 return None
-            names = [*_RAW, "distance", "distance_method"]
+            names = [*_RAW, "distance", "distance_method", "rgb"]
             data = {k: z[k] for k in names}
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
@@ -264,6 +279,7 @@ def _write_cache(cache: Path, path: Path, data: dict[str, np.ndarray]) -> None:
         with paths.atomic_write(cache, "wb") as f:
             arrays: dict[str, np.ndarray] = {
                 "format_version": np.array(FORMAT_VERSION, dtype=np.int64),
+                "colour_version": np.array(COLOUR_VERSION, dtype=np.int64),
                 "sha256": np.array(sha),
                 "stat_key": np.array(_stat_key(path)),
                 **data,
@@ -300,7 +316,7 @@ def load_catalog(
 
 def _derive(data: dict[str, np.ndarray]) -> HipparcosCatalog:
     bv, vi = data["bv"], data["vi"]
-    bv_known = ~((bv == 0.0) & (vi == 0.0))
+    bv_known = _bv_known(bv, vi)
     bv_eff = np.where(bv_known, bv, DEFAULT_BV)
     vmag = hp_to_v(data["hp"], bv_eff)
     ref = _reference_v()
@@ -328,16 +344,12 @@ def load_hipparcos_field(
     from spacesim.stars import StarField  # lazily: the renderer owns the type
 
     cat = load_catalog(path, cache_dir)
-    bv = np.where(cat.bv_known, cat.bv, DEFAULT_BV)
-    star_rgb = colour.bv_to_rgb(bv)
-    sun_rgb = colour.temperature_to_rgb(SUN_TEMPERATURE).astype(np.float32).reshape(1, 3)
-    sun_rgb /= sun_rgb.max()
     n = len(cat) + 1
     return StarField(
         positions=np.concatenate([np.zeros((1, 3)), cat.positions]),
         at_infinity=np.zeros(n, dtype=bool),
         magnitude=np.concatenate([[SUN_ABS_MAG], cat.abs_mag]).astype(np.float32),
-        color=np.concatenate([sun_rgb, star_rgb]).astype(np.float32),
+        color=np.concatenate([SUN_RGB, cat.rgb]).astype(np.float32),
         hip=np.concatenate([[0], cat.hip]).astype(np.int32),
         source="hipparcos",
     )

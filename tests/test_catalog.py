@@ -260,3 +260,26 @@ def test_the_100_brightest_are_named(cat: catalog.HipparcosCatalog) -> None:
 def test_reference_v_only_where_documented() -> None:
     ref = {hip: v for hip, (_, v) in catalog._names_table().items() if v is not None}
     assert ref == {32349: -1.46, 30438: -0.74}
+
+
+def test_cached_colours_are_keyed_to_the_colour_table_and_the_sun_is_white() -> None:
+    """A warm start takes the colours from the cache: its key must follow the colour table's version,
+    and the Sun's fixed colour must be what the colour module gives for the solar temperature."""
+    from spacesim import catalog, colour
+
+    assert catalog.COLOUR_VERSION == colour.TABLE_VERSION
+    assert catalog.SUN_TEMPERATURE == colour.SOLAR_TEMPERATURE
+    sun = colour.temperature_to_rgb(colour.SOLAR_TEMPERATURE).reshape(1, 3)
+    assert np.allclose(sun / sun.max(), catalog.SUN_RGB, atol=1e-6)
+
+
+def test_warm_field_needs_no_colour_module(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    code = "import sys; from spacesim.catalog import load_hipparcos_field as f; f(cache_dir=sys.argv[1])"
+    subprocess.run([sys.executable, "-c", code, str(tmp_path)], check=True)  # cold: builds the cache
+    probe = ("import sys; from spacesim.catalog import load_hipparcos_field as f; fld = f(cache_dir=sys.argv[1]); "
+             "print('spacesim.colour' in sys.modules, len(fld))")
+    out = subprocess.run([sys.executable, "-c", probe, str(tmp_path)], check=True, capture_output=True, text=True)
+    assert out.stdout.split() == ["False", "117956"]
