@@ -19,6 +19,9 @@ from spacesim.stars import StarField
 
 __all__ = ["HeadlessRenderer", "create_context", "save_png"]
 
+#: zlib level for PNGs: 3 encodes a 1280x720 sky in ~2/3 of the time of Pillow's default 6 for ~25 % more
+#: bytes — F12 runs inside the frame loop, where a 12 ms shorter hitch matters more than 30 KiB
+PNG_LEVEL = 3
 GL_FIX = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
 
 
@@ -165,4 +168,4 @@ def save_png(image: np.ndarray, path: str | os.PathLike[str]) -> None:
         raise UsageError("cannot write an empty image")
     pil = Image.fromarray(np.ascontiguousarray(img), "RGB" if img.shape[2] == 3 else "RGBA")
     with atomic_write(path, "wb") as f:
-        pil.save(f, format="PNG")
+        pil.save(f, format="PNG", compress_level=PNG_LEVEL)
