@@ -388,3 +388,22 @@ def test_fly_config_errors_exit_2_naming_the_entry(tmp_path: Path) -> None:
         assert len(line.splitlines()) == 1 and "Traceback" not in line
         for needle in needles:
             assert needle in line, (needle, line)
+
+
+def test_mouse_wheel_doubles_the_speed_and_drag_looks_around(make_app: object) -> None:
+    app = make_app()  # type: ignore[operator]
+    v0 = app.sim.speed
+    app.window.inject_scroll(2.0)  # two notches up: ×4
+    step(app, 1 / FPS)
+    assert app.sim.speed == 4.0 * v0
+    app.window.inject_scroll(-1.0)
+    step(app, 1 / FPS)
+    assert app.sim.speed == 2.0 * v0
+    right0, fwd0 = app.sim.camera.right, app.sim.camera.forward
+    app.window.inject_drag(40.0, 0.0)  # drag right: the view turns right
+    step(app, 1 / FPS)
+    assert np.dot(app.sim.camera.forward - fwd0, right0) > 0
+    up1, fwd1 = app.sim.camera.up, app.sim.camera.forward
+    app.window.inject_drag(0.0, 30.0)  # drag down: the view looks down
+    step(app, 1 / FPS)
+    assert np.dot(app.sim.camera.forward - fwd1, up1) < 0
