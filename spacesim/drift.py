@@ -315,7 +315,26 @@ def _rows64(a: float, b: float, c: float, d: float) -> np.ndarray:
     )
 
 
-class Quaternion64(Runner):
+class _QuaternionRunner(Runner):
+    """The two quaternion variants keep their state as the four components ``q`` (Python floats)."""
+
+    q: tuple[float, float, float, float]
+
+    def snapshot(self) -> Any:
+        return self.q
+
+    def restore(self, state: Any) -> None:
+        self.q = state
+
+    def is_finite(self) -> bool:
+        return all(math.isfinite(v) for v in self.q)
+
+    def norm_error(self) -> float:
+        a, b, c, d = self.q  # |q| in float64 (for the float32 variant: from its float32 components)
+        return abs(math.sqrt(a * a + b * b + c * c + d * d) - 1.0)
+
+
+class Quaternion64(_QuaternionRunner):
     """§2.2.6 in plain Python floats, operation for operation as QuaternionCamera.rotate."""
 
     def __init__(self) -> None:
@@ -352,24 +371,12 @@ class Quaternion64(Runner):
     def matrix(self) -> np.ndarray:
         return _rows64(*self.q)
 
-    def snapshot(self) -> Any:
-        return self.q
-
-    def restore(self, state: Any) -> None:
-        self.q = state
-
-    def is_finite(self) -> bool:
-        return all(math.isfinite(v) for v in self.q)
-
-    def norm_error(self) -> float:
-        a, b, c, d = self.q
-        return abs(math.sqrt(a * a + b * b + c * c + d * d) - 1.0)
 
 
 _R2, _R3, _R4, _R6, _R16 = (_rounder(n) for n in (2, 3, 4, 6, 16))
 
 
-class Quaternion32(Runner):
+class Quaternion32(_QuaternionRunner):
     """Quaternion64's step with every operation rounded to float32 (see the module docstring)."""
 
     def __init__(self) -> None:
@@ -425,18 +432,6 @@ class Quaternion32(Runner):
             dtype=np.float32,
         )
 
-    def snapshot(self) -> Any:
-        return self.q
-
-    def restore(self, state: Any) -> None:
-        self.q = state
-
-    def is_finite(self) -> bool:
-        return all(math.isfinite(v) for v in self.q)
-
-    def norm_error(self) -> float:
-        a, b, c, d = self.q  # |q| evaluated in float64 from the float32 components
-        return abs(math.sqrt(a * a + b * b + c * c + d * d) - 1.0)
 
 
 def make_runner(variant: Variant | str) -> Runner:
