@@ -35,8 +35,6 @@ __all__ = [
     "DEFAULT_COUNT",
     "LOG_COUNT_SLOPE",
     "StarField",
-    "bv_to_rgb",
-    "bv_to_temperature",
     "load_field",
     "procedural_field",
     "sample_bv",
@@ -88,85 +86,6 @@ class StarField:
         return len(self.at_infinity)
 
 
-# -- colour ----------------------------------------------------------------------------------------
-def bv_to_temperature(bv: np.ndarray | float) -> np.ndarray:
-    """Effective temperature (K) from B−V, Ballesteros (2012), EPL 97, 34008.
-
-    >>> float(np.round(bv_to_temperature(0.65), -1))   # the Sun's B−V
-    5780.0
-    """
-    b = np.clip(np.asarray(bv, dtype=np.float64), -0.4, 2.5)
-    return 4600.0 * (1.0 / (0.92 * b + 1.7) + 1.0 / (0.92 * b + 0.62))
-
-
-def _cie_xyz_bar(lam_nm: np.ndarray) -> np.ndarray:
-    """CIE 1931 2° colour-matching functions, multi-lobe Gaussian fit (Wyman, Sloan & Shirley 2013)."""
-
-    def g(x: np.ndarray, mu: float, s1: float, s2: float) -> np.ndarray:
-        return np.exp(-0.5 * ((x - mu) / np.where(x < mu, s1, s2)) ** 2)
-
-    x = 1.056 * g(lam_nm, 599.8, 37.9, 31.0) + 0.362 * g(lam_nm, 442.0, 16.0, 26.7) - 0.065 * g(
-        lam_nm, 501.1, 20.4, 26.2
-    )
-    y = 0.821 * g(lam_nm, 568.8, 46.9, 40.5) + 0.286 * g(lam_nm, 530.9, 16.3, 31.1)
-    z = 1.217 * g(lam_nm, 437.0, 11.8, 36.0) + 0.681 * g(lam_nm, 459.0, 26.0, 13.8)
-    return np.stack([x, y, z], axis=-1)
-
-
-_LAMBDA_NM = np.arange(380.0, 781.0, 5.0)
-_CMF = _cie_xyz_bar(_LAMBDA_NM)
-_XYZ_TO_LINEAR_SRGB = np.array(
-    [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.2040, 1.0570]]
-)
-
-
-def _blackbody_rgb(temp_k: np.ndarray) -> np.ndarray:
-    """Linear sRGB (D65) of a black body: Planck spectrum × CIE CMFs → XYZ → RGB (unnormalised)."""
-    lam = _LAMBDA_NM * 1e-9
-    c2 = 1.4387769e-2  # h·c/k in m·K
-    t = np.asarray(temp_k, dtype=np.float64)[..., None]
-    with np.errstate(over="ignore"):
-        planck = 1.0 / (lam**5 * np.expm1(c2 / (lam * t)))
-    xyz = planck @ _CMF
-    return np.asarray(xyz @ _XYZ_TO_LINEAR_SRGB.T)
-
-
-#: White point of the star colours: a star of this temperature is drawn white. 6500 K ≈ D65, which
-#: makes the Sun a pale yellow-orange and Vega slightly blue, as the eye sees them at night.
-WHITE_POINT_K = 6500.0
-
-
-def bv_to_rgb(bv: np.ndarray | Sequence[float] | float) -> np.ndarray:
-    """Linear RGB star colour from B−V, max channel 1, shape (N, 3) float32.
-
-    B−V → T_eff (Ballesteros) → black body through the CIE 1931 observer → linear sRGB, white balanced
-    so that a 6500 K body is white, negatives clipped, normalised by the largest channel. This is the
-    self-contained fallback; ``spacesim.colour.bv_to_rgb`` (Planck × tabulated CIE) replaces it when
-    present, see :func:`star_colours`.
-
-    >>> rgb = bv_to_rgb([-0.3, 0.65, 1.6])
-    >>> rgb.shape, rgb.dtype.name, [int(np.argmax(c)) for c in rgb]   # blue, white-ish, red
-    ((3, 3), 'float32', [2, 0, 0])
-    """
-    b = np.atleast_1d(np.asarray(bv, dtype=np.float64))
-    rgb = _blackbody_rgb(bv_to_temperature(b)) / _blackbody_rgb(np.array(WHITE_POINT_K))
-    rgb = np.clip(rgb, 0.0, None)
-    rgb /= np.max(rgb, axis=-1, keepdims=True)
-    return rgb.astype(np.float32)
-
-
-def star_colours(bv: np.ndarray) -> np.ndarray:
-    """B−V → linear RGB via ``spacesim.colour.bv_to_rgb`` when that module exists, else :func:`bv_to_rgb`."""
-    try:
-        colour = importlib.import_module("spacesim.colour")
-    except ModuleNotFoundError:
-        return bv_to_rgb(bv)
-    fn = getattr(colour, "bv_to_rgb", None)
-    if fn is None:
-        return bv_to_rgb(bv)
-    return np.asarray(fn(np.asarray(bv, dtype=np.float64)), dtype=np.float32).reshape(-1, 3)
-
-
 # -- fields ----------------------------------------------------------------------------------------
 def sample_bv(rng: np.random.Generator, n: int) -> np.ndarray:
     """N B−V colour indices drawn through the real sky's quantiles (piecewise-linear inverse CDF).
@@ -192,6 +111,8 @@ def procedural_field(seed: int = 1, n: int | None = None, mag_limit: float = 7.0
     >>> len(procedural_field(mag_limit=6.0))    # ≈ 9000 / 10^0.48
     2980
     """
+    from spacesim.colour import bv_to_rgb  # the real sky's colour pipeline; imported only when needed
+
     if not math.isfinite(mag_limit):
         raise ValueError(f"mag_limit must be finite, got {mag_limit!r}")
     if n is None:
@@ -209,7 +130,7 @@ def procedural_field(seed: int = 1, n: int | None = None, mag_limit: float = 7.0
         positions=d,
         at_infinity=np.ones(n, dtype=bool),
         magnitude=mag.astype(np.float32),
-        color=star_colours(bv),
+        color=bv_to_rgb(bv),  # the real sky's colour pipeline
         hip=np.zeros(n, dtype=np.int32),
         source="procedural",
     )

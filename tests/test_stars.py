@@ -6,8 +6,9 @@ import pytest
 from scipy import stats
 
 from spacesim import stars
+from spacesim.colour import bv_to_rgb
 from spacesim.errors import EnvironmentProblem, UsageError
-from spacesim.stars import StarField, bv_to_rgb, procedural_field, sample_bv, single_star
+from spacesim.stars import StarField, procedural_field, sample_bv, single_star
 
 
 @pytest.fixture(scope="module")
