@@ -18,7 +18,6 @@ import argparse
 import datetime as _dt
 import os
 import signal
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -58,17 +57,6 @@ def make_camera(model: str, position: tuple[float, float, float], orientation: Q
     if model == "quaternion":
         return QuaternionCamera(position, orientation)
     raise UsageError(f"unknown camera model {model!r}; valid: quaternion, matrix")
-
-
-def resolve_stars(requested: str | None, seed: int) -> StarField:
-    """The star field for ``--stars`` (None = the default: the real sky, else procedural with a warning)."""
-    try:
-        return load_field(requested, seed)
-    except EnvironmentProblem as e:
-        if requested is not None:
-            raise
-        print(f"spacesim: warning: {e}; using the procedural sky", file=sys.stderr)
-        return load_field("procedural", seed)
 
 
 def star_names_for(field: StarField) -> dict[int, str]:
@@ -329,7 +317,7 @@ def fly(args: argparse.Namespace) -> int:
     size = args.size or (config.view.width, config.view.height)
     source = args.stars if args.stars is not None else config.stars.source
     seed = args.seed if getattr(args, "seed", None) is not None else config.stars.seed
-    field = resolve_stars(source, seed)
+    field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
     settings = config.render_settings(args.fov)
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
