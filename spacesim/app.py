@@ -256,14 +256,10 @@ class FlyApp:
         message = self.message
         if sim.degenerate:
             message = "the pose is not finite: empty sky - press M to return to the quaternion camera"
-        target = None
-        info_fn = getattr(sim, "target_info", None)
-        info = info_fn() if callable(info_fn) else None
-        if info is not None:
-            target = info.label() if hasattr(info, "label") else str(info)
-        sim_message = getattr(sim, "message", None)
-        if sim_message and message is None:
-            message = str(sim_message)
+        info = sim.target_info()
+        target = info.label() if info is not None else None
+        if sim.message and message is None:
+            message = sim.message
         state = HudState(
             speed=sim.effective_speed,
             position=sim.camera.position,
@@ -316,7 +312,7 @@ def fly(args: argparse.Namespace) -> int:
         raise EnvironmentProblem(NO_DISPLAY_FIX)
     size = args.size or (config.view.width, config.view.height)
     source = args.stars if args.stars is not None else config.stars.source
-    seed = args.seed if getattr(args, "seed", None) is not None else config.stars.seed
+    seed = args.seed if args.seed is not None else config.stars.seed
     field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
     settings = config.render_settings(args.fov)
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
@@ -343,9 +339,7 @@ def default(args: argparse.Namespace) -> int:
 
     if has_display():
         return fly(build_parser().parse_args(["fly"]))
-    import importlib
-
-    replay = importlib.import_module("spacesim.replay")
+    from spacesim import replay
     out = Path("spacesim-tour")
     print("spacesim: no display found - rendering the bundled tour flight headlessly instead", flush=True)
     paths = replay.render_tour(out)

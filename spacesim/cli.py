@@ -149,7 +149,8 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stars", choices=STAR_SOURCES, default=None,
                    help="star source (default: hipparcos, procedural when the catalog is missing)")
     p.add_argument("--camera", choices=CAMERA_MODELS, default="quaternion", help="camera model")
-    p.add_argument("--seed", type=_nonneg_int("seed"), default=1, help="seed of the procedural sky")
+    p.add_argument("--seed", type=_nonneg_int("seed"), default=None,
+                   help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
     p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
 
 

@@ -93,9 +93,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: it is a directory")
     config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
     settings = render_settings(args, config)
-    field = load_field(args.stars if args.stars is not None else config.stars.source, args.seed)
+    seed = args.seed if args.seed is not None else config.stars.seed
+    field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
     camera = make_camera(args.camera, args.position, args.orientation, args.look)
-    spin(camera, args.spin, args.seed)
+    spin(camera, args.spin, seed)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
         renderer.set_stars(field)
         image = renderer.render(camera)

@@ -125,7 +125,7 @@ def test_fuzz_shot_option_values(option: str, value: str) -> None:
         from spacesim.render import RenderSettings
 
         RenderSettings(fov_deg=args.fov).validate()
-    assert 0 <= args.spin <= cli.MAX_SPIN and args.seed >= 0
+    assert 0 <= args.spin <= cli.MAX_SPIN and (args.seed is None or args.seed >= 0)  # None: the config's seed
     assert args.stars in (None, *cli.STAR_SOURCES) and args.camera in cli.CAMERA_MODELS
 
 

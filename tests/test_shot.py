@@ -149,3 +149,17 @@ def test_shot_spin_100000(gl: Any, tmp_path: Path, capsys: pytest.CaptureFixture
     assert not np.array_equal(matrix, still)
     if not matrix.any():  # the literal matrix went non-finite: an empty sky, and the command says why
         assert "not finite" in err and "matrix" in err
+
+
+def test_config_seed_is_used_unless_seed_is_given(gl: Any, tmp_path: Path) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[stars]\nseed = 5\n")
+    paths = {k: tmp_path / f"{k}.png" for k in ("config", "flag5", "flag1", "override")}
+    assert main(["shot", str(paths["config"]), *SMALL, "--config", str(cfg)]) == 0
+    assert main(["shot", str(paths["flag5"]), *SMALL, "--seed", "5"]) == 0
+    assert main(["shot", str(paths["flag1"]), *SMALL]) == 0
+    assert main(["shot", str(paths["override"]), *SMALL, "--config", str(cfg), "--seed", "1"]) == 0
+    img = {k: np.asarray(Image.open(p)) for k, p in paths.items()}
+    assert np.array_equal(img["config"], img["flag5"])
+    assert not np.array_equal(img["config"], img["flag1"])
+    assert np.array_equal(img["override"], img["flag1"])
