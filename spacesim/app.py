@@ -333,17 +333,33 @@ def fly(args: argparse.Namespace) -> int:
 
 
 def default(args: argparse.Namespace) -> int:
-    """Bare ``spacesim``: fly where a display exists, else render the bundled tour headlessly."""
+    """Bare ``spacesim``: fly where a display exists, else render the bundled tour headlessly.
+
+    Headless, it writes the tour's keyframe stills (quick) into a new ``spacesim-tour`` folder —
+    ``spacesim-tour-2``, ``-3`` … when an earlier run's is there — and prints the command for the video.
+    """
     from spacesim.cli import build_parser
     from spacesim.window import has_display
 
     if has_display():
         return fly(build_parser().parse_args(["fly"]))
     from spacesim import replay
-    out = Path("spacesim-tour")
+
+    out = fresh_dir(Path("spacesim-tour"))
     print("spacesim: no display found - rendering the bundled tour flight headlessly instead", flush=True)
-    paths = replay.render_tour(out)
-    print(f"spacesim: {len(paths)} file(s) written to {out.resolve()}/ (run `spacesim fly` on a desktop to fly)")
+    paths = replay.render_tour(out, video=False)
+    print(f"spacesim: {len(paths)} images of the tour written to {out.resolve()}/")
     for p in paths[:3]:
         print(f"  {p}")
+    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --out tour.mp4")
+    print("  to fly yourself: `spacesim fly` on a desktop, or `xvfb-run -a spacesim fly`")
     return 0
+
+
+def fresh_dir(base: Path) -> Path:
+    """``base`` if it does not exist or is empty, else the first ``base-2``, ``base-3`` … that is free."""
+    candidate, n = base, 1
+    while candidate.exists() and (not candidate.is_dir() or any(candidate.iterdir())):
+        n += 1
+        candidate = base.with_name(f"{base.name}-{n}")
+    return candidate

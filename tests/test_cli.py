@@ -69,3 +69,30 @@ def test_errors_map_to_exit_codes(monkeypatch: pytest.MonkeyPatch, capsys: pytes
         err = capsys.readouterr().err
         assert err.strip() == f"spacesim: error: {text}" or text in err
         assert len(err.strip().splitlines()) == 1
+
+
+def test_bare_spacesim_headless_renders_the_tour_into_a_fresh_folder_each_time(
+    tmp_path: object, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from pathlib import Path
+
+    import spacesim.replay as replay
+
+    calls: list[tuple[Path, bool]] = []
+
+    def fake_tour(out: Path, *, video: bool = True, **kw: object) -> list[Path]:
+        calls.append((out, video))
+        out.mkdir()
+        (out / "tour_00.png").write_bytes(b"png")
+        return [out / "tour_00.png"]
+
+    monkeypatch.chdir(tmp_path)  # type: ignore[arg-type]
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr(replay, "render_tour", fake_tour)
+    assert cli.main([]) == 0
+    assert cli.main([]) == 0  # a second run must not fail on the first run's folder
+    assert [c[0].name for c in calls] == ["spacesim-tour", "spacesim-tour-2"]
+    assert not any(video for _, video in calls)  # stills: quick; the video command is printed
+    out = capsys.readouterr().out
+    assert "spacesim replay" in out and "tour.mp4" in out and "spacesim-tour-2" in out
