@@ -13,7 +13,9 @@ uniform mat3 rot;          // A: world -> camera (design §1), rotation part of 
 uniform vec3 cam_hi;       // float32(camera position)
 uniform vec3 cam_lo;       // float32(camera position - cam_hi)
 uniform mat4 proj;         // perspective for unit directions (spacesim.projection)
-uniform vec2 viewport;     // target size in pixels
+uniform vec2 viewport;     // size of the guard-banded HDR buffer in pixels
+uniform float guard;       // width of the guard band (px): the image proper is [guard, guard + inner]
+uniform vec2 inner;        // the image's own size in pixels
 uniform float exposure;    // flux scale: E = exposure * 10^(-0.4 m)
 uniform float sigma;       // core Gaussian sigma in px: the fixed minimum footprint
 uniform float glow_gain;   // glow amplitude per unit flux
@@ -25,9 +27,9 @@ uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float gate;        // visibility gate (core peak of a star at the limiting magnitude)
 
-flat out vec2 v_centre;    // window coordinates of the star
-flat out vec3 v_core;      // colour x peak of the core Gaussian
-flat out vec3 v_glow;      // colour x soft-clipped glow amplitude
+flat out vec3 v_color;     // linear RGB of the star
+flat out float v_core;     // peak of the core Gaussian
+flat out float v_glow;     // soft-clipped glow amplitude (0: none)
 flat out float v_radius;   // sprite radius in px (where the PSF falls below threshold)
 
 const float LOG10 = 0.4342944819;
@@ -55,14 +57,14 @@ void main() {
     if (!(-dir.z > MIN_FORWARD) || !(gated > 0.0)) {   // behind the camera, NaN, or below the gate
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);         // outside the clip volume: nothing drawn
         gl_PointSize = 1.0;
-        v_centre = vec2(0.0); v_core = vec3(0.0); v_glow = vec3(0.0); v_radius = 0.0;
+        v_color = vec3(0.0); v_core = 0.0; v_glow = 0.0; v_radius = 0.0;
         return;
     }
     flux *= gated / core;
     core = gated;
     vec4 clip = proj * vec4(dir, 1.0);
     gl_Position = clip;
-    v_centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
+    vec2 centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;  // window coordinates of the star
 
     float g = glow_gain * flux * (flux / (flux + glow_flux));           // ~flux for bright, ~flux^2 for faint
     float glow = g / (1.0 + g / glow_max);                                // soft clip
@@ -79,9 +81,17 @@ void main() {
         glow = 0.0;  // below half an 8-bit step everywhere: no glow term at all
     }
     float r = clamp(max(max(r_core, r_glow), MIN_RADIUS_SIGMAS * sigma), 1.0, max_radius);
+    // in the guard band only sprites that reach into the image are drawn (so its cost stays small)
+    if (any(lessThan(centre + r, vec2(guard))) || any(greaterThan(centre - r, vec2(guard) + inner))) {
+        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+        gl_PointSize = 1.0;
+        v_color = vec3(0.0); v_core = 0.0; v_glow = 0.0; v_radius = 0.0;
+        return;
+    }
     v_radius = r;
-    v_core = color * min(core, 60000.0);
-    v_glow = color * glow;
+    v_color = color;
+    v_core = min(core, 60000.0);
+    v_glow = glow;
     // a pixel centre within r of the star is within r along each axis: a square of side 2r holds every
     // fragment the PSF keeps (the fragment shader discards the corners beyond r)
     gl_PointSize = 2.0 * r;

@@ -2,6 +2,7 @@
 // HDR linear light -> display: exposure-free tone map on luminance (hue kept), highlights that
 // leave the gamut spill toward white, then the sRGB transfer curve (done here, not by the driver).
 uniform sampler2D hdr;
+uniform int guard;   // the HDR buffer has a guard band this wide: output pixel p is HDR texel p + guard
 in vec2 uv;
 out vec4 frag;
 
@@ -11,7 +12,7 @@ vec3 srgb(vec3 c) {
 }
 
 void main() {
-    vec3 c = max(texture(hdr, uv).rgb, vec3(0.0));
+    vec3 c = max(texelFetch(hdr, ivec2(gl_FragCoord.xy) + ivec2(guard), 0).rgb, vec3(0.0));
     float lum = dot(c, vec3(0.2126, 0.7152, 0.0722));
     vec3 t = vec3(0.0);
     if (lum > 0.0) {

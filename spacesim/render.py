@@ -20,6 +20,7 @@ bytes in one place, :func:`gl_bytes`.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -118,7 +119,8 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
 
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
 _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
-_STATIC_UNIFORMS = ("viewport", "exposure", "sigma", "glow_gain", "glow_max", "glow_flux", "glow_radius", "threshold",
+_STATIC_UNIFORMS = ("viewport", "guard", "inner", "exposure", "sigma", "glow_gain", "glow_max", "glow_flux",
+                    "glow_radius", "core_k", "inv_glow_r2", "threshold",
                     "max_radius", "min_distance", "gate", "proj")
 _FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
 
@@ -160,6 +162,7 @@ class StarRenderer:
                 name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
             }
             self._static_key: tuple[Any, ...] | None = None
+            self._guard = 0
             self.size = (0, 0)
             self.resize(size)
         except BaseException:
@@ -199,22 +202,39 @@ class StarRenderer:
 
     # -- configuration -----------------------------------------------------------------------------
     def resize(self, size: tuple[int, int]) -> None:
-        """(Re)create the RGBA16F buffer for a target of ``size`` = (width, height) pixels."""
+        """(Re)create the RGBA16F buffer for a target of ``size`` = (width, height) pixels.
+
+        The buffer is larger than the target by a *guard band* of :meth:`guard_px` on every side, and the
+        star pass projects onto it with the same pixel scale (a proportionally wider fov): a point sprite is
+        clipped by its centre, so without the band a bright star's glow would vanish the moment its centre
+        left the screen. The tone-map pass reads only the inner ``size`` region, pixel for pixel.
+        """
         w, h = (int(v) for v in size)
         mw, mh = self._max_dims
         if not (1 <= w <= mw and 1 <= h <= mh):
             raise UsageError(f"image size {w}x{h} is outside what this OpenGL allows (1..{mw} x 1..{mh})")
-        if (w, h) == self.size and self._hdr_fbo is not None:
+        g = self.guard_px((w, h))
+        if (w, h) == self.size and g == self._guard and self._hdr_fbo is not None:
             return
         self._drop(self._hdr_fbo)
         self._drop(self._hdr_tex)
         self._hdr_fbo = self._hdr_tex = None
-        tex = self._own(self.ctx.texture((w, h), 4, dtype="f2"))
+        tex = self._own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.repeat_x = tex.repeat_y = False
         self._hdr_tex = tex
         self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
+        self._tone_prog["guard"].value = g
         self.size = (w, h)
+        self._guard = g
+        self._static_key = None
+
+    def guard_px(self, size: tuple[int, int]) -> int:
+        """Width of the guard band: the largest sprite radius (+1), as far as the GL's limits allow."""
+        w, h = size
+        mw, mh = self._max_dims
+        g = math.ceil(min(self.settings.max_radius_px, 0.5 * self._max_point - 1.0)) + 1
+        return max(0, min(g, (mw - w) // 2, (mh - h) // 2))
 
     def set_stars(self, field: StarField) -> None:
         """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag)."""
@@ -249,19 +269,31 @@ class StarRenderer:
         """The uniforms that change only with the settings or the target size."""
         s = self.settings
         w, h = target_size
+        g = self._guard
         return {
-            "viewport": (float(w), float(h)),
+            "viewport": (float(w + 2 * g), float(h + 2 * g)),
+            "guard": float(g),
+            "inner": (float(w), float(h)),
             "exposure": s.exposure,
             "sigma": s.psf_sigma,
             "glow_gain": s.glow_gain,
             "glow_max": s.glow_max,
             "glow_flux": s.exposure * 10.0 ** (-0.4 * s.glow_mag),
             "glow_radius": s.glow_radius,
+            "core_k": -0.5 / s.psf_sigma**2 / math.log(2.0),
+            "inv_glow_r2": 1.0 / s.glow_radius**2,
             "threshold": THRESHOLD,
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
             "gate": self.gate(),
         }
+
+    def _guarded_projection(self, w: int, h: int) -> np.ndarray:
+        """The projection onto the guard-banded buffer: same pixel scale, so the inner ``w × h`` region
+        is exactly the image ``perspective(fov, w / h)`` makes (tan(fov'/2) = tan(fov/2)·(h + 2g)/h)."""
+        g = self._guard
+        half = math.atan(math.tan(math.radians(self.settings.fov_deg) / 2.0) * (h + 2 * g) / h)
+        return perspective(math.degrees(2.0 * half), (w + 2 * g) / (h + 2 * g))
 
     def _set_uniforms(self, camera: Camera, target_size: tuple[int, int], rot: np.ndarray | None = None) -> None:
         """Per frame: rotation and camera position; the rest only when settings or size changed.
@@ -278,7 +310,7 @@ class StarRenderer:
             for name, value in self._static_uniforms(target_size).items():
                 if name in u:
                     u[name].value = value
-            u["proj"].write(gl_bytes(perspective(s.fov_deg, w / h)))
+            u["proj"].write(gl_bytes(self._guarded_projection(w, h)))
             self._static_key = key
         cam_hi, cam_lo = split_hi_lo(camera.position)
         u["cam_hi"].write(cam_hi.tobytes())
@@ -292,6 +324,8 @@ class StarRenderer:
         """
         if self._released:
             raise RuntimeError("StarRenderer.render() after release()")
+        if self.guard_px(self.size) != self._guard:  # max_radius_px was changed since the last frame
+            self.resize(self.size)
         assert self._hdr_fbo is not None and self._hdr_tex is not None
         ctx = self.ctx
         rot = camera.orientation_matrix()

@@ -4,6 +4,7 @@ Every test uses the ``ctx`` fixture, which asserts GL_NO_ERROR before and after.
 """
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator
 from pathlib import Path
@@ -255,3 +256,27 @@ def test_golden(ctx: Any, name: str, regen_golden: bool) -> None:
         img = shoot(r, procedural_field(1), QuaternionCamera(orientation=q))
     assert np.count_nonzero(img.max(axis=2) > 40) > 30  # a starry image, not a black one
     assert_matches_golden(img, GOLDEN_DIR, name, regen_golden)
+
+
+def test_a_bright_star_leaving_the_screen_fades_instead_of_popping(headless: HeadlessRenderer) -> None:
+    """Point sprites are clipped by their centre; the guard band keeps the glow of a star whose centre
+    has just left the image, so its light at the edge falls off smoothly."""
+    cam = QuaternionCamera()
+    w, h = SIZE
+    t = math.tan(math.radians(RenderSettings().fov_deg) / 2.0)
+
+    def star_at(x_px: float) -> np.ndarray:
+        x_ndc = 2.0 * x_px / w - 1.0
+        d = np.array([x_ndc * t * w / h, 0.013, -1.0])
+        return d / np.linalg.norm(d)
+
+    light = []
+    for x in (w - 8.0, w - 3.0, w + 0.5, w + 3.0, w + 6.0, w + 60.0):
+        d = star_at(x)
+        px = project_to_pixel(cam, d, SIZE, RenderSettings().fov_deg, at_infinity=True)
+        assert px is not None and abs(px[0] - x) < 1e-6
+        light.append(float(linear(shoot(headless, single_star(d, -1.5), cam)).sum()))
+    assert all(a > b for a, b in itertools.pairwise(light)), light  # fades as it leaves
+    assert light[3] > 0.0 and light[4] > 0.0, "the glow of a star just off-screen still reaches in"
+    assert light[5] == 0.0  # far outside: nothing
+    assert light[2] > 0.2 * light[1]  # no cliff when the centre crosses the edge
