@@ -117,6 +117,12 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
     fbo.release()
 
 
+#: Widest guard band. Beyond 24 px from its centre even a magnitude −1.5 star's glow is below 11/255 of
+#: display white (only stars brighter than about magnitude 1.8 reach that far at all), and every extra
+#: pixel of band costs memory bandwidth and llvmpipe tiles (a 49 px band made 1 k-star frames ~8 % and
+#: 10⁶-star frames ~4 % slower; 24 px keeps 1280×720 within its 12 tile rows).
+GUARD_MAX_PX = 24
+
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
 _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "exposure", "sigma", "glow_gain", "glow_max", "glow_flux",
@@ -230,11 +236,12 @@ class StarRenderer:
         self._static_key = None
 
     def guard_px(self, size: tuple[int, int]) -> int:
-        """Width of the guard band: the largest sprite radius (+1), as far as the GL's limits allow."""
+        """Width of the guard band: the largest sprite radius (+1), at most :data:`GUARD_MAX_PX`, and as far
+        as the GL's limits allow."""
         w, h = size
         mw, mh = self._max_dims
         g = math.ceil(min(self.settings.max_radius_px, 0.5 * self._max_point - 1.0)) + 1
-        return max(0, min(g, (mw - w) // 2, (mh - h) // 2))
+        return max(0, min(g, GUARD_MAX_PX, (mw - w) // 2, (mh - h) // 2))
 
     def set_stars(self, field: StarField) -> None:
         """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag)."""
