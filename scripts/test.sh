@@ -5,8 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # System libraries: EGL + Mesa (headless GL), OSMesa (GLFW null-platform window loop),
-# Xvfb + xdotool (true end-to-end test), ffmpeg is not needed (imageio-ffmpeg ships one).
-SYS_PKGS="libegl1 libgl1-mesa-dri libosmesa6 xvfb xdotool xauth"
+# Xvfb + xdotool + Mesa GLX (true end-to-end test); ffmpeg is not needed (imageio-ffmpeg ships one).
+# libegl1/libgl1 are only the GLVND dispatchers: the Mesa vendor libraries (libegl-mesa0, libglx-mesa0)
+# are what actually provide EGL and GLX.
+SYS_PKGS="libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri libosmesa6 xvfb xdotool xauth"
 missing=""
 for p in $SYS_PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
