@@ -59,3 +59,21 @@ def test_overlay_draws_text_in_its_corner_and_releases(ctx: object) -> None:
     assert overlay.live_objects == 0
     release_framebuffer(ctx, fbo)  # unbinds first: freeing a bound FBO breaks the next one
     assert math.isfinite(float(inside.mean()))
+
+
+def test_without_dejavu_the_symbols_become_ascii(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Pillow's built-in font has no arrows, × or −: without DejaVu they are drawn as words instead."""
+    from spacesim import hud
+
+    monkeypatch.setattr(hud, "_font_paths", lambda: [])
+    hud._font.cache_clear()
+    try:
+        fallback = hud.TextPanel()
+        assert fallback._symbols is False
+        fallback.update(["↑ / ↓\tpitch", "speed ×2 − ÷2"])
+        words = hud.TextPanel()
+        words.update(["Up / Down\tpitch", "speed x2 - /2"])
+        assert fallback.image is not None and words.image is not None
+        assert np.array_equal(fallback.image, words.image)
+    finally:
+        hud._font.cache_clear()
