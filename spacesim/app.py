@@ -32,7 +32,7 @@ from spacesim.controls import help_lines as binding_help
 from spacesim.errors import EnvironmentProblem, UsageError
 from spacesim.hud import HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
 from spacesim.quaternion import Quaternion
-from spacesim.render import RenderSettings, StarRenderer, release_framebuffer
+from spacesim.render import RenderSettings, StarRenderer
 from spacesim.sim import Simulation, ticks_due
 from spacesim.stars import StarField, load_field
 
@@ -187,16 +187,12 @@ class FlyApp:
 
     def capture(self) -> np.ndarray:
         """The star frame of the current pose, without HUD, as (H, W, 3) uint8 (row 0 at the top)."""
-        w, h = self.renderer.size
-        rbo = self.ctx.renderbuffer((w, h), 4)
-        fbo = self.ctx.framebuffer(color_attachments=[rbo])
-        try:
-            self.renderer.render(self.sim.camera, fbo)
-            data = fbo.read(components=3, alignment=1)
-        finally:
-            release_framebuffer(self.ctx, fbo)
-            rbo.release()
-        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1].copy()
+        from spacesim.headless import ImageTarget
+
+        with ImageTarget(self.ctx, self.renderer.size) as target:
+            assert target.fbo is not None
+            self.renderer.render(self.sim.camera, target.fbo)
+            return target.read()
 
     def screenshot(self) -> Path:
         """F12: the star frame as PNG in the screenshots folder; returns the path."""

@@ -17,7 +17,7 @@ from spacesim.paths import atomic_write
 from spacesim.render import Camera, RenderSettings, StarRenderer, release_framebuffer
 from spacesim.stars import StarField
 
-__all__ = ["HeadlessRenderer", "create_context", "save_png"]
+__all__ = ["HeadlessRenderer", "ImageTarget", "create_context", "save_png"]
 
 #: zlib level for PNGs: 3 encodes a 1280x720 sky in ~2/3 of the time of Pillow's default 6 for ~25 % more
 #: bytes — F12 runs inside the frame loop, where a 12 ms shorter hitch matters more than 30 KiB
@@ -61,6 +61,48 @@ def create_context() -> moderngl.Context:
     return ctx
 
 
+class ImageTarget:
+    """An RGBA8 framebuffer to render into and read back as (H, W, 3) uint8 with row 0 at the top.
+
+    The headless backend keeps one; the window's F12 makes one for the screenshot and drops it.
+    """
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
+        self.ctx = ctx
+        w, h = (int(v) for v in size)
+        self.size = (w, h)
+        self._rbo: moderngl.Renderbuffer | None = ctx.renderbuffer((w, h), 4)
+        try:
+            self.fbo: moderngl.Framebuffer | None = ctx.framebuffer(color_attachments=[self._rbo])
+        except BaseException:
+            self._rbo.release()
+            raise
+
+    @property
+    def live_objects(self) -> int:
+        return sum(o is not None for o in (self.fbo, self._rbo))
+
+    def read(self) -> np.ndarray:
+        assert self.fbo is not None
+        w, h = self.size
+        data = self.fbo.read(components=3, alignment=1)
+        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1].copy()  # GL rows go bottom-up
+
+    def release(self) -> None:
+        """Unbind-then-release (see ``render.release_framebuffer``); idempotent."""
+        if self.fbo is not None:
+            release_framebuffer(self.ctx, self.fbo)
+        if self._rbo is not None:
+            self._rbo.release()
+        self.fbo = self._rbo = None
+
+    def __enter__(self) -> ImageTarget:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.release()
+
+
 class HeadlessRenderer:
     """``StarRenderer`` into an own RGBA8 framebuffer; ``render`` returns the image as numpy."""
 
@@ -73,8 +115,7 @@ class HeadlessRenderer:
         self._owns_ctx = ctx is None
         self.ctx = create_context() if ctx is None else ctx
         self._renderer: StarRenderer | None = None
-        self._fbo: moderngl.Framebuffer | None = None
-        self._rbo: moderngl.Renderbuffer | None = None
+        self._target: ImageTarget | None = None
         try:
             self._renderer = StarRenderer(self.ctx, size, settings)
             self._make_target(size)
@@ -90,15 +131,11 @@ class HeadlessRenderer:
             raise
 
     def _make_target(self, size: tuple[int, int]) -> None:
-        if self._fbo is not None:
-            release_framebuffer(self.ctx, self._fbo)
-        if self._rbo is not None:
-            self._rbo.release()
-        self._fbo = self._rbo = None
-        w, h = (int(v) for v in size)
-        self._rbo = self.ctx.renderbuffer((w, h), 4)
-        self._fbo = self.ctx.framebuffer(color_attachments=[self._rbo])
-        self.size = (w, h)
+        if self._target is not None:
+            self._target.release()
+            self._target = None
+        self._target = ImageTarget(self.ctx, size)
+        self.size = self._target.size
 
     @property
     def renderer(self) -> StarRenderer:
@@ -117,7 +154,7 @@ class HeadlessRenderer:
 
     @property
     def live_objects(self) -> int:
-        own = sum(o is not None for o in (self._fbo, self._rbo))
+        own = self._target.live_objects if self._target is not None else 0
         return own + (self._renderer.live_objects if self._renderer is not None else 0)
 
     def set_stars(self, field: StarField) -> None:
@@ -130,22 +167,18 @@ class HeadlessRenderer:
     def render(self, camera: Camera) -> np.ndarray:
         """One frame as (H, W, 3) uint8, row 0 = top of the image."""
         renderer = self.renderer
-        assert self._fbo is not None
-        renderer.render(camera, self._fbo)
-        w, h = self.size
-        data = self._fbo.read(components=3, alignment=1)
-        return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1].copy()
+        assert self._target is not None and self._target.fbo is not None
+        renderer.render(camera, self._target.fbo)
+        return self._target.read()
 
     def release(self) -> None:
         """Release the renderer, the framebuffer and (if we created it) the context; idempotent."""
         if self._renderer is not None:
             self._renderer.release()
             self._renderer = None
-        if self._fbo is not None:
-            release_framebuffer(self.ctx, self._fbo)
-        if self._rbo is not None:
-            self._rbo.release()
-        self._fbo = self._rbo = None
+        if self._target is not None:
+            self._target.release()
+            self._target = None
         if self._owns_ctx and getattr(self, "ctx", None) is not None:
             self.ctx.release()
             self._owns_ctx = False
