@@ -18,6 +18,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from spacesim.resources import read_text
+from spacesim.units import format_distance
 
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
@@ -57,24 +58,6 @@ def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool
             except OSError:
                 continue
     return ImageFont.load_default(size=size), False
-
-
-def format_distance(pc: float) -> str:
-    """A distance in parsecs, with a unit that reads well.
-
-    >>> format_distance(0.0), format_distance(2.64), format_distance(1500.0), format_distance(2e-5)
-    ('0 pc', '2.64 pc', '1.50 kpc', '4.13 AU')
-    """
-    if not math.isfinite(pc):
-        return "n/a"
-    a = abs(pc)
-    if a == 0.0:
-        return "0 pc"
-    if a < 1e-3:
-        return f"{pc * 206264.806:.3g} AU"
-    if a >= 1000.0:
-        return f"{pc / 1000.0:.2f} kpc"
-    return f"{pc:.3g} pc"
 
 
 def format_speed(pc_per_s: float) -> str:

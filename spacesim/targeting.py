@@ -48,6 +48,7 @@ import numpy as np
 
 from spacesim.camera import Camera, QuaternionCamera
 from spacesim.quaternion import Quaternion
+from spacesim.units import format_distance
 
 if TYPE_CHECKING:
     from spacesim.stars import StarField
@@ -111,16 +112,8 @@ class TargetInfo:
 
     def label(self) -> str:
         """One HUD line, e.g. ``Sirius  2.64 pc  m -1.46``."""
-        d = "∞" if math.isinf(self.distance_pc) else _format_pc(self.distance_pc)
+        d = "∞" if math.isinf(self.distance_pc) else format_distance(self.distance_pc)
         return f"{self.name}  {d}  m {self.apparent_mag:+.2f}"
-
-
-def _format_pc(d: float) -> str:
-    if d >= 100:
-        return f"{d:,.0f} pc"
-    if d >= 0.1:
-        return f"{d:.2f} pc"
-    return f"{d * 206264.806:,.0f} AU"
 
 
 def target_info(camera: Camera, field: StarField, idx: int, names: Mapping[int, str]) -> TargetInfo:

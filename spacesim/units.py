@@ -1,0 +1,29 @@
+"""Distances as a reader wants them on screen: one formatter for the HUD's position line and its target line.
+
+No dependencies, so the GL-free simulation (through ``targeting``) and the HUD can both use it.
+"""
+from __future__ import annotations
+
+import math
+
+__all__ = ["AU_PER_PC", "format_distance"]
+
+AU_PER_PC = 206264.806
+
+
+def format_distance(pc: float) -> str:
+    """A distance in parsecs, with a unit that reads well.
+
+    >>> format_distance(0.0), format_distance(2.64), format_distance(1500.0), format_distance(2e-5)
+    ('0 pc', '2.64 pc', '1.50 kpc', '4.13 AU')
+    """
+    if not math.isfinite(pc):
+        return "n/a"
+    a = abs(pc)
+    if a == 0.0:
+        return "0 pc"
+    if a < 1e-3:
+        return f"{pc * AU_PER_PC:.3g} AU"
+    if a >= 1000.0:
+        return f"{pc / 1000.0:.2f} kpc"
+    return f"{pc:.3g} pc"
