@@ -76,7 +76,6 @@ __all__ = [
     "default_config_path",
     "load_config",
     "parse_config",
-    "render_settings",
 ]
 
 STAR_SOURCES = ("auto", "hipparcos", "procedural")
@@ -352,8 +351,3 @@ def load_config(path: str | os.PathLike[str] | None = None) -> Config:
         line = raw[: e.start].count(b"\n") + 1
         raise UsageError(f"{target}: not UTF-8 text (line {line})") from None
     return dataclasses.replace(parse_config(text, str(target)), path=target)
-
-
-def render_settings(path: str | os.PathLike[str] | None = None) -> RenderSettings:
-    """The render settings of the config at ``path`` (or the user's, or the defaults): ``shot``'s hook."""
-    return load_config(path).render_settings()

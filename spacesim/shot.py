@@ -17,10 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
-from spacesim.config import Config, load_config
+from spacesim.config import load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
-from spacesim.render import RenderSettings
 from spacesim.stars import load_field
 
 __all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
@@ -74,14 +73,6 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
-def render_settings(args: argparse.Namespace, config: Config | None = None) -> RenderSettings:
-    """RenderSettings from the config file ([view] fov, [stars] exposure and magnitude_limit) and the
-    command line (``--fov`` wins), exactly as ``spacesim fly`` builds them."""
-    if config is None:
-        config = load_config(getattr(args, "config", None))
-    return config.render_settings(getattr(args, "fov", None))
-
-
 def run(args: argparse.Namespace) -> int:
     from spacesim.headless import HeadlessRenderer, save_png
 
@@ -92,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
-    settings = render_settings(args, config)
+    settings = config.render_settings(args.fov)  # the same mapping fly uses; --fov wins
     seed = args.seed if args.seed is not None else config.stars.seed
     field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
     camera = make_camera(args.camera, args.position, args.orientation, args.look)
