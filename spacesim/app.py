@@ -25,11 +25,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
+from spacesim.camera import Camera, camera_for, look_orientation
 from spacesim.config import Config, load_config
 from spacesim.controls import InputState, actions_for_keys, gamepad_axes
 from spacesim.controls import help_lines as binding_help
-from spacesim.errors import EnvironmentProblem, UsageError
+from spacesim.errors import EnvironmentProblem
 from spacesim.hud import HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
 from spacesim.quaternion import Quaternion
 from spacesim.render import RenderSettings, StarRenderer
@@ -49,14 +49,6 @@ MESSAGE_S = 4.0
 
 def start_pose() -> tuple[tuple[float, float, float], Quaternion]:
     return (0.0, 0.0, 0.0), look_orientation(*START_LOOK)
-
-
-def make_camera(model: str, position: tuple[float, float, float], orientation: Quaternion) -> Camera:
-    if model == "matrix":
-        return MatrixCamera(position, orientation)
-    if model == "quaternion":
-        return QuaternionCamera(position, orientation)
-    raise UsageError(f"unknown camera model {model!r}; valid: quaternion, matrix")
 
 
 def star_names_for(field: StarField) -> dict[int, str]:
@@ -98,7 +90,7 @@ class FlyApp:
         self.inputs = InputState()
         self.key_actions = actions_for_keys(config.bindings)
         position, orientation = start_pose()
-        camera = make_camera(camera_model, position, orientation)
+        camera = camera_for(camera_model, position, orientation)  # the CLI allows only the two models
         self.settings = settings or config.render_settings()
         self.recorder: FlightRecorder | None = None
         self.sim = self._make_sim(camera)

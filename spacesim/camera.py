@@ -29,9 +29,11 @@ import numpy as np
 from spacesim.quaternion import Quaternion
 
 __all__ = [
+    "CAMERA_MODELS",
     "Camera",
     "MatrixCamera",
     "QuaternionCamera",
+    "camera_for",
     "look_orientation",
     "orthonormalize",
     "rotation_matrix",
@@ -322,3 +324,26 @@ class MatrixCamera(Camera):
     @classmethod
     def from_camera(cls, other: Camera, *, reorthonormalize: bool = False) -> MatrixCamera:
         return cls(other.position, other.orientation_matrix(), reorthonormalize=reorthonormalize)
+
+
+#: The two camera models by the names the CLI, the config and flight files use.
+CAMERA_MODELS: dict[str, type[QuaternionCamera] | type[MatrixCamera]] = {
+    "quaternion": QuaternionCamera,
+    "matrix": MatrixCamera,
+}
+
+
+def camera_for(
+    model: str,
+    position: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
+    orientation: Quaternion | None = None,
+) -> Camera:
+    """A camera of the named model at a pose (``ValueError`` naming the valid models otherwise).
+
+    >>> camera_for("matrix").model, camera_for("quaternion", (1, 2, 3)).position.tolist()
+    ('matrix', [1.0, 2.0, 3.0])
+    """
+    cls = CAMERA_MODELS.get(model)
+    if cls is None:
+        raise ValueError(f"unknown camera model {model!r}; valid: {', '.join(CAMERA_MODELS)}")
+    return cls(position, orientation)

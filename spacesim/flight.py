@@ -41,7 +41,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, TYPE_CHECKING, Any
 
-from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
+from spacesim.camera import CAMERA_MODELS as _CAMERAS
+from spacesim.camera import Camera, camera_for
 from spacesim.controls import ACTIONS, InputState, suggest
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
@@ -66,7 +67,7 @@ __all__ = [
 
 FORMAT = "spacesim-flight"
 VERSION = 1
-CAMERA_MODELS = ("quaternion", "matrix")
+CAMERA_MODELS = tuple(_CAMERAS)  # the names camera.camera_for accepts
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
 EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "end")
@@ -128,9 +129,7 @@ def make_header(
 def start_camera(header: FlightHeader) -> Camera:
     """The start camera the header describes — build the live camera with this too (bit-identity)."""
     q = Quaternion(*header.orientation)  # the camera normalises it once, exactly as the live camera did
-    if header.camera == "matrix":
-        return MatrixCamera(header.position, q)
-    return QuaternionCamera(header.position, q)
+    return camera_for(header.camera, header.position, q)
 
 
 def _finite_numbers(v: Any, n: int) -> bool:

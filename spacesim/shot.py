@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
+from spacesim.camera import Camera, camera_for, look_orientation
 from spacesim.config import load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
@@ -45,11 +45,10 @@ def make_camera(
             raise UsageError(f"bad orientation {orientation}: {e}") from None
     else:
         q = Quaternion.identity()
-    if model == "quaternion":
-        return QuaternionCamera(position, q)
-    if model == "matrix":
-        return MatrixCamera(position, q)
-    raise UsageError(f"unknown camera model {model!r}; valid: quaternion, matrix")
+    try:
+        return camera_for(model, position, q)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
 
 
 def spin_steps(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

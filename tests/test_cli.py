@@ -96,3 +96,10 @@ def test_bare_spacesim_headless_renders_the_tour_into_a_fresh_folder_each_time(
     assert not any(video for _, video in calls)  # stills: quick; the video command is printed
     out = capsys.readouterr().out
     assert "spacesim replay" in out and "tour.mp4" in out and "spacesim-tour-2" in out
+
+
+def test_cli_camera_names_are_the_camera_modules() -> None:
+    """cli.py spells the list itself (it imports nothing heavy, so --help stays instant): keep them equal."""
+    from spacesim.camera import CAMERA_MODELS
+
+    assert tuple(CAMERA_MODELS) == cli.CAMERA_MODELS
