@@ -15,14 +15,13 @@ from typing import Any, NoReturn
 
 from spacesim import __version__
 from spacesim.errors import EXIT_BUG, EXIT_ENVIRONMENT, EXIT_USAGE, SpacesimError
+from spacesim.vocabulary import CAMERA_MODELS, STAR_SOURCES
 
 MAX_SIZE = 16384  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
 MAX_POSITION_PC = 1e12  # ±1e12 pc: far beyond the observable universe (1.4e10 pc), far inside float32
 MIN_FOV_DEG = 1e-3  # below this the projection's 1/tan(fov/2) leaves float32's range
 MAX_SPIN = 1_000_000  # --spin steps: bounded time (~30 s) and memory (~60 MB)
 MAX_DRIFT_STEPS = 100_000_000  # drift holds the step sequence in memory: ~16 bytes a step
-STAR_SOURCES = ("hipparcos", "procedural")
-CAMERA_MODELS = ("quaternion", "matrix")
 
 
 def one_line(message: str) -> str:

@@ -59,15 +59,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from spacesim import paths
 from spacesim.controls import ACTIONS, DEFAULT_BINDINGS, KEY_NAMES, is_key_name, suggest
 from spacesim.errors import UsageError
 from spacesim.sim import FLIGHT_MODELS, SPEED_MAX, SPEED_MIN, SimSettings
-
-if TYPE_CHECKING:
-    from spacesim.render import RenderSettings
+from spacesim.vocabulary import RenderSettings
 
 __all__ = [
     "Config",
@@ -114,8 +112,6 @@ class Config:
 
     def render_settings(self, fov: float | None = None) -> RenderSettings:
         """The renderer's settings from [view] and [stars]; a ``fov`` from the command line wins."""
-        from spacesim.render import RenderSettings  # GL module: imported only when rendering
-
         base = RenderSettings()
         return dataclasses.replace(
             base,

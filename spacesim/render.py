@@ -21,7 +21,6 @@ bytes in one place, :func:`gl_bytes`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, Protocol
 
 import moderngl
@@ -31,6 +30,7 @@ from spacesim.errors import UsageError
 from spacesim.projection import perspective
 from spacesim.resources import read_text
 from spacesim.stars import StarField
+from spacesim.vocabulary import RenderSettings
 
 __all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "release_framebuffer", "split_hi_lo"]
 
@@ -43,44 +43,6 @@ class Camera(Protocol):
     def position(self) -> np.ndarray: ...
 
     def orientation_matrix(self) -> np.ndarray: ...
-
-
-@dataclass
-class RenderSettings:
-    """What a frame looks like. The PSF knobs are in pixels, so a star looks the same at any fov."""
-
-    fov_deg: float = 60.0
-    #: flux scale: a star of magnitude m delivers exposure·10^(−0.4 m) (linear units, ≈ pixel sum)
-    exposure: float = 8.0
-    #: stars fainter than this are not drawn; brighter ones fade in smoothly (√(peak² − gate²))
-    limiting_mag: float = 7.0
-    #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
-    psf_sigma: float = 0.75
-    #: glow amplitude per unit flux (0 disables the glow)
-    glow_gain: float = 0.3
-    #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
-    glow_max: float = 10.0
-    #: stars fainter than about this magnitude get (quadratically) less glow: the glow is for bright stars
-    glow_mag: float = 2.5
-    #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
-    glow_radius: float = 1.7
-    #: largest sprite radius (px); the glow is windowed to zero there
-    max_radius_px: float = 48.0
-    #: a finite star is never taken to be closer than this (pc), so its magnitude stays finite
-    min_distance_pc: float = 1e-6
-
-    def validate(self) -> None:
-        if not (0.0 < self.fov_deg < 180.0):
-            raise UsageError(f"fov must be between 0 and 180 degrees, got {self.fov_deg:g}")
-        for name in ("exposure", "psf_sigma", "glow_radius", "glow_max", "max_radius_px", "min_distance_pc"):
-            v = float(getattr(self, name))
-            if not (np.isfinite(v) and v > 0):
-                raise UsageError(f"render setting {name} must be a positive number, got {v!r}")
-        for name in ("limiting_mag", "glow_mag"):
-            if not np.isfinite(getattr(self, name)):
-                raise UsageError(f"render setting {name} must be finite, got {getattr(self, name)!r}")
-        if not (np.isfinite(self.glow_gain) and self.glow_gain >= 0):
-            raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")
 
 
 def gl_bytes(m: np.ndarray) -> bytes:

@@ -59,9 +59,9 @@ import numpy as np
 from spacesim.camera import Camera, QuaternionCamera
 from spacesim.errors import EnvironmentProblem, UsageError
 from spacesim.flight import Flight, FlightHeader, iter_ticks, read_flight, simulation_for
-from spacesim.render import RenderSettings
 from spacesim.resources import resource_path
 from spacesim.stars import StarField, load_field
+from spacesim.vocabulary import STAR_SOURCES, RenderSettings
 
 __all__ = [
     "VIDEO_INSTALL",
@@ -81,7 +81,6 @@ __all__ = [
 VIDEO_INSTALL = "pip install 'spacesim[video]'"
 FRAME_NAME = "frame_{:05d}.png"
 VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag"}
-STAR_SOURCES = ("hipparcos", "procedural")
 
 Frames = Iterator[tuple[int, np.ndarray]]
 
