@@ -180,6 +180,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
+    shot.add_argument("--galaxy", action="store_true",  # issue 15
+                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
     shot.set_defaults(handler="spacesim.shot:run")
 
     replay = sub.add_parser("replay", help="replay a recorded flight headlessly (video or PNGs)")

@@ -18,7 +18,7 @@ thin disc                   ``exp(−(R − R0)/2600) · exp(−|Z|/h)`` × spir
                             300 pc (Jurić et al. 2008) for M_V ≥ 5
 thick disc                  900 pc, 3600 pc; 12 % of the thin disc's local density
 halo                        ``r^−2.8``, c/a = 0.64 (1 kpc core, cut at 100 kpc); 0.5 % locally
-bulge (boxy, triaxial)      ``exp(−r_s)``, r_s² = (x'/700)² + (y'/280)² + (Z/250)² pc; 20 % of the
+bulge (boxy, triaxial)      ``exp(−r_s)``, r_s² = (x'/700)² + (y'/380)² + (Z/400)² pc; 30 % of the
                             disc light
 long bar                    half-length 5 kpc (``exp(−(x'/5000)⁴ − (y'/600)²)``), scale height 180 pc
                             (Wegg 2015); 8 % of the disc light; angle 28° to the Sun–centre line,
@@ -245,7 +245,7 @@ class Population:
 
 _F_THIN = 1.0 / (1.0 + 0.12 + 0.005)
 POPULATIONS: tuple[Population, ...] = (
-    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 3.0, 0.30, False),
+    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 1.5, 0.30, False),
     Population("thin-intermediate", "disc", 2.0, 5.0, 250.0, 2600.0, _F_THIN, 1.0, 0.60, False),
     Population("thin-old", "disc", 5.0, M_MAX, 300.0, 2600.0, _F_THIN, 0.3, 1.00, False),
     Population("thick", "disc", M_MIN, M_MAX, 900.0, 3600.0, 0.12 * _F_THIN, 0.0, 0.85, True),
@@ -254,7 +254,7 @@ POPULATIONS: tuple[Population, ...] = (
     Population("bar", "bar", M_MIN, M_MAX, 180.0, 0.0, 0.0, 0.0, 1.00, True),
 )
 #: share of the whole disc's (thin + thick) V light carried by the bulge and by the long bar
-BULGE_LIGHT_FRACTION = 0.20
+BULGE_LIGHT_FRACTION = 0.30
 BAR_LIGHT_FRACTION = 0.08
 BAR_ANGLE_DEG = 28.0
 HALO_FLATTENING = 0.64
@@ -365,7 +365,7 @@ def _shape(pop: Population, q: np.ndarray) -> np.ndarray:
         return np.where(re < HALO_CUT_PC, s, 0.0)
     xp, yp = _bar_coords(q)
     if pop.kind == "bulge":
-        rs2 = (xp / 700.0) ** 2 + (yp / 280.0) ** 2 + (z / 250.0) ** 2
+        rs2 = (xp / 700.0) ** 2 + (yp / 380.0) ** 2 + (z / 400.0) ** 2
         return np.exp(-np.sqrt(rs2))
     # long bar
     return np.exp(-((xp / 5000.0) ** 4) - (yp / 600.0) ** 2 - np.abs(z) / pop.scale_height)
@@ -402,7 +402,7 @@ def _norm(p: Population) -> float:
     else:
         frac = BULGE_LIGHT_FRACTION if p.kind == "bulge" else BAR_LIGHT_FRACTION
         if p.kind == "bulge":
-            vol = 8.0 * math.pi * 700.0 * 280.0 * 250.0
+            vol = 8.0 * math.pi * 700.0 * 380.0 * 400.0
         else:
             vol = 2.0 * 5000.0 * math.gamma(1.25) * 600.0 * math.sqrt(math.pi) * 2.0 * p.scale_height
         v = frac * _disc_total_light() / (vol * float(lf_integral(p.m_lo, p.m_hi)) * _mean_lum(p))

@@ -21,6 +21,7 @@ bytes in one place, :func:`gl_bytes`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, Protocol
 
 import moderngl
@@ -109,6 +110,11 @@ class StarRenderer:
         self._hdr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
         self._released = False
+        # --- issue 15 (galaxy) hook: extra light drawn into the HDR buffer before tone mapping -------------
+        #: called as ``hdr_pass(camera, rot)`` after the stars, with the star program's uniforms set for this
+        #: frame and additive blending on (spacesim.galaxy_render: diffuse light + procedural stars)
+        self.hdr_pass: Callable[[Camera, np.ndarray], None] | None = None
+        # --- end issue 15 hook --------------------------------------------------------------------------
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
         info = ctx.info
@@ -305,12 +311,15 @@ class StarRenderer:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
-        if finite and self._star_vao is not None:
+        if finite and (self._star_vao is not None or self.hdr_pass is not None):
             self._set_uniforms(camera, self.size, rot)
             ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
-            self._star_vao.render(moderngl.POINTS, vertices=self._count)
+            if self._star_vao is not None:
+                self._star_vao.render(moderngl.POINTS, vertices=self._count)
+            if self.hdr_pass is not None:  # issue 15 hook
+                self.hdr_pass(camera, rot)
             ctx.disable(moderngl.BLEND)
         target.use()
         self._hdr_tex.use(0)

@@ -89,7 +89,16 @@ def run(args: argparse.Namespace) -> int:
     spin(camera, args.spin, seed)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
         renderer.set_stars(field)
-        image = renderer.render(camera)
+        layer = None
+        if getattr(args, "galaxy", False):  # issue 15: the galaxy's light and procedural stars
+            from spacesim.galaxy_render import GalaxyLayer
+
+            layer = GalaxyLayer(renderer.renderer, seed=seed, fade=False)
+        try:
+            image = renderer.render(camera)
+        finally:
+            if layer is not None:
+                layer.release()
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

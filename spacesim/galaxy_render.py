@@ -1,0 +1,226 @@
+"""The galaxy in the renderer: diffuse light and procedural stars added to a StarRenderer's HDR buffer.
+
+:class:`GalaxyLayer` plugs into :attr:`spacesim.render.StarRenderer.hdr_pass` (the one hook this issue
+adds to render.py): after the catalogue's stars and before tone mapping it draws
+
+1. the diffuse light of the unresolved stars: one full-screen pass (``shaders/galaxy.frag``) sampling the
+   sky map of :mod:`spacesim.galaxy_light` (cross-faded from the previous map over a few frames when a
+   new one was made), additive;
+2. the procedural stars of :mod:`spacesim.galaxy_stars` as an extra star range, through the renderer's
+   own star program (its uniforms are set for the frame), with the dust the map found toward each star
+   baked into its magnitude (A_V) and colour (E(B−V) = A_V/3.1).
+
+Both are rebuilt only when the camera has moved :func:`galaxy_light.remake_distance` from where they
+were made; the map is cached on disk in ``paths.cache_dir()/galaxy`` (a warm start reads it in
+milliseconds; a cold one ray-marches for a few seconds).
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from spacesim import galaxy as g
+from spacesim import galaxy_light as gl
+from spacesim import galaxy_stars as gs
+from spacesim import paths
+from spacesim.render import StarRenderer, gl_bytes, split_hi_lo
+from spacesim.resources import read_text
+
+__all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
+
+FADE_FRAMES = 12
+
+
+def _cache_path(key: str) -> Any:
+    return paths.cache_dir() / "galaxy" / f"skymap-{key}.npz"
+
+
+def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = gl.MAP_ROWS, cols: int = gl.MAP_COLS,
+                     use_cache: bool = True) -> gl.SkyMap:
+    """The sky map around ``camera``, from the disk cache when there is one (written atomically)."""
+    c = np.asarray(camera, dtype=np.float64)
+    key = gl.cache_key(c, m_lim, rows, cols)
+    path = _cache_path(key)
+    if use_cache and path.is_file():
+        try:
+            with np.load(path) as z:
+                return gl.SkyMap(c, gl.map_frame(c), float(m_lim), z["radiance"], z["shells"], z["extinction"])
+        except (OSError, ValueError, KeyError):
+            pass  # a corrupt cache is rebuilt
+    m = gl.make_sky_map(c, m_lim, rows, cols)
+    if use_cache:
+        with contextlib.suppress(Exception):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            buf = io.BytesIO()
+            np.savez(buf, radiance=m.radiance, shells=m.extinction_r, extinction=m.extinction.astype(np.float16))
+            with paths.atomic_write(path) as f:
+                f.write(buf.getvalue())
+    return m
+
+
+class GalaxyLayer:
+    """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects)."""
+
+    def __init__(self, renderer: StarRenderer, seed: int = 1, stars: bool = True, use_cache: bool = True,
+                 fade: bool = True) -> None:
+        self.renderer = renderer
+        self.ctx: moderngl.Context = renderer.ctx
+        self.seed = seed
+        self.use_cache = use_cache
+        self.fade = fade
+        self._objects: list[Any] = []
+        self._prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                                fragment_shader=read_text("shaders", "galaxy.frag")))
+        self._vao = self._own(self.ctx.vertex_array(self._prog, []))
+        self._prog["sky_a"].value = 1
+        self._prog["sky_b"].value = 2
+        self._tex_a: moderngl.Texture | None = None
+        self._tex_b: moderngl.Texture | None = None
+        self._map_a: gl.SkyMap | None = None
+        self._map_b: gl.SkyMap | None = None
+        self._mix_b = 0.0
+        self._sky = gs.ProceduralSky(seed, renderer.settings.limiting_mag) if stars else None
+        self._star_buf: moderngl.Buffer | None = None
+        self._star_vao: moderngl.VertexArray | None = None
+        self.star_count = 0
+        self.maps_made = 0
+        renderer.hdr_pass = self.draw
+
+    # -- ownership ------------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def _drop(self, obj: Any) -> None:
+        if obj is not None:
+            obj.release()
+            self._objects.remove(obj)
+
+    @property
+    def live_objects(self) -> int:
+        return len(self._objects)
+
+    def release(self) -> None:
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+        self._tex_a = self._tex_b = None
+        self._star_buf = self._star_vao = None
+        if self.renderer.hdr_pass == self.draw:
+            self.renderer.hdr_pass = None
+
+    # -- state ------------------------------------------------------------------------------------------
+    @property
+    def sky_map(self) -> gl.SkyMap | None:
+        return self._map_a
+
+    def update(self, position: np.ndarray) -> bool:
+        """Re-make the map and the procedural stars if the camera moved far enough; True if it did."""
+        p = np.asarray(position, dtype=np.float64)
+        if not np.isfinite(p).all():
+            return False
+        m_lim = self.renderer.settings.limiting_mag
+        cur = self._map_a
+        if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < gl.remake_distance(
+                cur.camera):
+            return False
+        new = load_or_make_map(p, m_lim, use_cache=self.use_cache)
+        self.maps_made += 1
+        tex = self._own(self.ctx.texture(new.radiance.shape[1::-1], 3, new.radiance.astype("f4").tobytes(),
+                                         dtype="f4"))
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        tex.repeat_x, tex.repeat_y = True, False
+        self._drop(self._tex_b)
+        if cur is not None and self.fade:
+            self._tex_b, self._map_b, self._mix_b = self._tex_a, cur, 1.0
+        else:
+            self._drop(self._tex_a)
+            self._tex_b, self._map_b, self._mix_b = None, None, 0.0
+        self._tex_a, self._map_a = tex, new
+        if self._sky is not None:
+            self._sky.m_lim = m_lim
+            self._upload_stars(new, self._sky.stars(p))
+        return True
+
+    def _upload_stars(self, sky_map: gl.SkyMap, stars: gs.CellStars) -> None:
+        from spacesim.colour import bv_to_rgb
+
+        self._drop(self._star_vao)
+        self._drop(self._star_buf)
+        self._star_vao = self._star_buf = None
+        n = len(stars)
+        self.star_count = n
+        if n == 0:
+            return
+        a_v = sky_map.extinction_to(stars.positions) if n else np.zeros(0)
+        hi, lo = split_hi_lo(stars.positions)
+        data = np.empty((n, 11), dtype=np.float32)
+        data[:, 0:3] = hi
+        data[:, 3:6] = lo
+        data[:, 6] = stars.abs_mag + a_v
+        data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
+        data[:, 10] = 0.0
+        self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self._own(self.ctx.vertex_array(
+            self.renderer._star_prog, [(self._star_buf, "3f 3f 1f 3f 1f", "pos_hi", "pos_lo", "mag", "color",
+                                        "infinite")]))
+
+    # -- drawing ----------------------------------------------------------------------------------------
+    def _set_map(self, suffix: str, m: gl.SkyMap) -> None:
+        f = m.frame
+        self._prog[f"axis_{suffix}"].write(f.axis.astype("f4").tobytes())
+        self._prog[f"e1_{suffix}"].write(f.e1.astype("f4").tobytes())
+        self._prog[f"e2_{suffix}"].write(f.e2.astype("f4").tobytes())
+        self._prog[f"warp_{suffix}"].value = (f.alpha, f.s0)
+
+    def draw(self, camera: Any, rot: np.ndarray) -> None:
+        """The hook: called by StarRenderer.render with the star uniforms set and additive blending on."""
+        self.update(camera.position)
+        r = self.renderer
+        if self._star_vao is not None:
+            self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
+        if self._map_a is None or self._tex_a is None:
+            return
+        w, h = r.size
+        guard = r._guard
+        bw, bh = w + 2 * guard, h + 2 * guard
+        ty = math.tan(math.radians(r.settings.fov_deg) / 2.0) * bh / h
+        tx = ty * bw / bh
+        px = 2.0 * math.tan(math.radians(r.settings.fov_deg) / 2.0) / h  # pixel size on the z = -1 plane
+        p = self._prog
+        p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
+        p["buffer_size"].value = (float(bw), float(bh))
+        p["tan_half"].value = (tx, ty)
+        p["gain"].value = float(r.settings.exposure * px * px * self.gain)
+        self._set_map("a", self._map_a)
+        self._tex_a.use(1)
+        mix_b = self._mix_b if (self._tex_b is not None and self._map_b is not None) else 0.0
+        p["mix_b"].value = mix_b
+        if mix_b > 0.0 and self._tex_b is not None and self._map_b is not None:
+            self._set_map("b", self._map_b)
+            self._tex_b.use(2)
+            self._mix_b = max(0.0, self._mix_b - 1.0 / FADE_FRAMES)
+        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+
+    #: brightness multiplier of the diffuse light (1 = physical)
+    gain = 1.0
+
+
+def galactocentric_distance(position: np.ndarray) -> float:
+    """Distance (pc) of a world position from the galactic centre (for the HUD)."""
+    return float(np.linalg.norm(g.to_galactocentric(np.asarray(position, dtype=np.float64))))
+
+
+#: search targets for the resolver (issue 13): name → world position in pc
+SEARCH_TARGETS: dict[str, np.ndarray] = {
+    "Galactic Centre": g.galactic_centre_position(),
+    "Sgr A*": g.galactic_centre_position(),
+    "the Sun": np.zeros(3),
+    "Sun": np.zeros(3),
+}
