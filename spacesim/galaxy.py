@@ -25,14 +25,15 @@ long bar                    half-length 5 kpc (``exp(−(x'/5000)⁴ − (y'/600
                             near end at l > 0
 ==========================  =========================================================================
 
-Every component uses the local luminosity function Φ(M_V) of galaxy.md (Allen's Astrophysical
-Quantities) for its shape; the young/intermediate/old split of the thin disc is by M_V, so the local
-total is exactly Φ (and its integral, ≈ 0.1 stars pc⁻³, is the local density).
+Every component draws on the local luminosity function Φ(M_V) of galaxy.md (Allen's Astrophysical
+Quantities): the old ones (thick disc, halo, bulge, bar) have no young bright stars (:data:`OLD_LF_NODES`),
+the thin disc supplies the rest, and its young/intermediate/old split is by M_V, so the local total is
+exactly Φ (and its integral, ≈ 0.1 stars pc⁻³, is the local density).
 
 **Spiral arms**: four logarithmic spirals of Hou & Han (2014), ``ln(R/Ri) = (θ − θi)·tan ψi``, with θ
 Hou & Han's galactocentric azimuth (the Sun at θ = 90°, see :func:`azimuth`). Density contrast
-``1 + a·exp(−d²/2w²)`` with d the distance to the nearest arm, w = 400 pc; a = 3 (young),
-1 (intermediate), 0.3 (old), 2 (dust).
+``1 + a·exp(−d²/2w²)`` with d the distance to the nearest arm, w = 400 pc; a = 1.5 (young),
+1 (intermediate), 0.3 (old), 1 (dust).
 The local arm (Orion spur) is not among Hou & Han's four.
 
 **Dust** (extinction density A_V per parsec): a disc of scale height 103 pc and length 3200 pc with arm
@@ -81,9 +82,14 @@ __all__ = [
     "lf_integral",
     "local_density",
     "north_galactic_pole",
+    "old_weight",
+    "pop_lf",
+    "pop_lf_integral",
+    "pop_weight",
     "population_density",
     "population_shape",
     "sample_lf",
+    "sample_pop_lf",
     "star_density",
     "to_galactocentric",
 ]
@@ -221,6 +227,23 @@ def sample_lf(rng: np.random.Generator, n: int, m_lo: float, m_hi: float) -> np.
     return np.interp(u, _FINE_CUM, _FINE_M)
 
 
+#: share of the local luminosity function an *old* population (thick disc, halo, bulge, bar) has at each
+#: M_V: all of it fainter than the old turn-off (M_V ≈ 3.5), a rough 40 % of it (subgiants and giants,
+#: the red clump) from 0 to 3.5, falling to nothing at M_V = −3 (no young massive stars). The thin disc
+#: takes the rest, so the local total stays exactly Φ.
+OLD_LF_NODES = ((-3.0, 0.0), (-1.0, 0.2), (0.0, 0.4), (3.0, 0.4), (3.5, 1.0), (16.0, 1.0))
+
+
+def old_weight(m_v: np.ndarray | float) -> np.ndarray:
+    """The old populations' share of Φ at M_V (see :data:`OLD_LF_NODES`).
+
+    >>> old_weight(np.array([-5.0, 1.0, 10.0])).tolist()
+    [0.0, 0.4, 1.0]
+    """
+    xs, ys = zip(*OLD_LF_NODES, strict=True)
+    return np.interp(np.asarray(m_v, dtype=np.float64), xs, ys)
+
+
 def abs_mag_to_lum(m_v: np.ndarray | float) -> np.ndarray:
     """V-band luminosity in solar units (M_V⊙ = 4.83)."""
     return np.asarray(10.0 ** (-0.4 * (np.asarray(m_v, dtype=np.float64) - 4.83)))
@@ -244,6 +267,7 @@ class Population:
 
 
 _F_THIN = 1.0 / (1.0 + 0.12 + 0.005)
+_F_OLD_LOCAL = (0.12 + 0.005) * _F_THIN
 POPULATIONS: tuple[Population, ...] = (
     Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 1.5, 0.30, False),
     Population("thin-intermediate", "disc", 2.0, 5.0, 250.0, 2600.0, _F_THIN, 1.0, 0.60, False),
@@ -260,6 +284,48 @@ BAR_ANGLE_DEG = 28.0
 HALO_FLATTENING = 0.64
 HALO_CORE_PC = 1000.0
 HALO_CUT_PC = 100_000.0
+
+
+def pop_weight(pop: Population, m_v: np.ndarray) -> np.ndarray:
+    """The population's luminosity function relative to the local Φ at M_V (0 outside its range)."""
+    m = np.asarray(m_v, dtype=np.float64)
+    inside = (m >= pop.m_lo) & (m <= pop.m_hi)
+    # the thin disc supplies what the old populations lack locally
+    w = old_weight(m) if pop.old else (1.0 - _F_OLD_LOCAL * old_weight(m)) / (1.0 - _F_OLD_LOCAL)
+    return np.where(inside, w, 0.0)
+
+
+def pop_lf(pop: Population, m_v: np.ndarray) -> np.ndarray:
+    """Φ_pop(M_V): the population's luminosity function, stars pc⁻³ mag⁻¹ *where its shape is 1 at the Sun*
+    (times its local fraction: ``Σ_pop local_fraction·pop_lf = Φ`` there)."""
+    return lf(m_v) * pop_weight(pop, m_v)
+
+
+_POP_CUM: dict[str, np.ndarray] = {}
+
+
+def _pop_cum(pop: Population) -> np.ndarray:
+    c = _POP_CUM.get(pop.name)
+    if c is None:
+        f = pop_lf(pop, _FINE_M)
+        c = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(_FINE_M))])
+        _POP_CUM[pop.name] = c
+    return c
+
+
+def pop_lf_integral(pop: Population, m_lo: float, m_hi: float) -> float:
+    """∫ Φ_pop dM over [m_lo, m_hi)."""
+    c = _pop_cum(pop)
+    return float(np.interp(m_hi, _FINE_M, c) - np.interp(m_lo, _FINE_M, c))
+
+
+def sample_pop_lf(pop: Population, rng: np.random.Generator, n: int, m_lo: float, m_hi: float) -> np.ndarray:
+    """N absolute magnitudes drawn from Φ_pop restricted to [m_lo, m_hi)."""
+    c = _pop_cum(pop)
+    c_lo, c_hi = float(np.interp(m_lo, _FINE_M, c)), float(np.interp(m_hi, _FINE_M, c))
+    u = c_lo + rng.random(n) * (c_hi - c_lo)
+    keep = np.concatenate([[True], np.diff(c) > 0])  # np.interp needs increasing x
+    return np.interp(u, c[keep], _FINE_M[keep])
 
 
 def azimuth(q: np.ndarray) -> np.ndarray:
@@ -380,13 +446,13 @@ def _disc_total_light() -> float:
         norm = _norm(p)
         l_per_star = _mean_lum(p)
         vol = 2.0 * math.pi * p.scale_length**2 * math.exp(R0_PC / p.scale_length) * 2.0 * p.scale_height
-        tot += norm * vol * float(lf_integral(p.m_lo, p.m_hi)) * l_per_star
+        tot += norm * vol * pop_lf_integral(p, p.m_lo, p.m_hi) * l_per_star
     return tot
 
 
 def _mean_lum(p: Population) -> float:
     m = _FINE_M[(p.m_lo <= _FINE_M) & (p.m_hi >= _FINE_M)]
-    phi = lf(m)
+    phi = pop_lf(p, m)
     return float(np.trapezoid(phi * abs_mag_to_lum(m), m) / np.trapezoid(phi, m))
 
 
@@ -405,18 +471,18 @@ def _norm(p: Population) -> float:
             vol = 8.0 * math.pi * 700.0 * 380.0 * 400.0
         else:
             vol = 2.0 * 5000.0 * math.gamma(1.25) * 600.0 * math.sqrt(math.pi) * 2.0 * p.scale_height
-        v = frac * _disc_total_light() / (vol * float(lf_integral(p.m_lo, p.m_hi)) * _mean_lum(p))
+        v = frac * _disc_total_light() / (vol * pop_lf_integral(p, p.m_lo, p.m_hi) * _mean_lum(p))
     _NORMS[p.name] = v
     return v
 
 
 def population_density(pop: Population, q: np.ndarray) -> np.ndarray:
     """Stars pc⁻³ of ``pop`` (all its magnitudes) at galactocentric points q (..., 3)."""
-    return _norm(pop) * float(lf_integral(pop.m_lo, pop.m_hi)) * _shape(pop, q)
+    return _norm(pop) * pop_lf_integral(pop, pop.m_lo, pop.m_hi) * _shape(pop, q)
 
 
 def population_shape(pop: Population, q: np.ndarray) -> np.ndarray:
-    """Stars pc⁻³ per unit Φ-fraction: multiply by ∫Φ over a magnitude range within the population's."""
+    """Stars pc⁻³ per unit of Φ_pop: multiply by :func:`pop_lf_integral` over a magnitude range."""
     return _norm(pop) * _shape(pop, q)
 
 
@@ -427,7 +493,7 @@ def star_density(p_world: np.ndarray, m_lo: float = M_MIN, m_hi: float = M_MAX) 
     for pop in POPULATIONS:
         lo, hi = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
         if hi > lo:
-            out = out + population_shape(pop, q) * float(lf_integral(lo, hi))
+            out = out + population_shape(pop, q) * pop_lf_integral(pop, lo, hi)
     return out
 
 
@@ -439,7 +505,7 @@ def local_density(m_lo: float = M_MIN, m_hi: float = M_MAX) -> float:
 # -- dust -------------------------------------------------------------------------------------------
 DUST_SCALE_HEIGHT_PC = 103.0
 DUST_SCALE_LENGTH_PC = 3200.0
-DUST_ARM_CONTRAST = 2.0
+DUST_ARM_CONTRAST = 1.0
 #: A_V per pc in the plane at the Sun (1 mag/kpc)
 DUST_LOCAL_AV_PER_PC = 1.0e-3
 #: A_λ / A_V for the linear-sRGB R, G, B channels (Cardelli et al. 1989, R_V = 3.1, ~610/550/450 nm)
@@ -448,19 +514,25 @@ EXTINCTION_RGB = np.array([0.78, 1.00, 1.30])
 #: nearby dark clouds: (name, l°, b°, distance pc, σ pc, A_V through the centre). Distances roughly as
 #: in Zucker et al. (2019, 2020); columns a few magnitudes (rough values: what makes the rifts visible).
 DUST_CLOUDS = (
-    ("Aquila Rift", 22.0, 4.0, 230.0, 45.0, 3.0),
-    ("Aquila Rift", 32.0, 6.0, 240.0, 45.0, 3.0),
-    ("Serpens", 40.0, 3.0, 400.0, 50.0, 2.0),
-    ("Great Cygnus Rift", 62.0, 2.0, 700.0, 70.0, 3.0),
-    ("Great Cygnus Rift", 74.0, 3.0, 800.0, 80.0, 3.5),
-    ("Great Cygnus Rift", 84.0, 1.0, 900.0, 80.0, 2.5),
-    ("rho Ophiuchi", 354.0, 16.0, 135.0, 14.0, 4.0),
-    ("Pipe", 1.0, 5.0, 145.0, 14.0, 2.0),
-    ("Lupus", 340.0, 14.0, 160.0, 18.0, 1.5),
-    ("Taurus", 172.0, -15.0, 140.0, 16.0, 3.0),
-    ("Coalsack", 301.0, -1.0, 185.0, 12.0, 2.0),
-    ("Chamaeleon", 300.0, -16.0, 190.0, 12.0, 2.0),
-    ("Orion", 210.0, -19.0, 410.0, 35.0, 3.0),
+    # the Great Rift: a chain of clouds just north of the plane from Aquila (≈ 230 pc) to Cygnus (≈ 800 pc)
+    ("Aquila Rift", 12.0, 3.0, 200.0, 12.0, 1.5),
+    ("Aquila Rift", 18.0, 4.0, 215.0, 14.0, 2.0),
+    ("Aquila Rift", 24.0, 5.0, 230.0, 14.0, 2.0),
+    ("Aquila Rift", 30.0, 5.0, 245.0, 14.0, 2.0),
+    ("Aquila Rift", 36.0, 4.0, 260.0, 14.0, 1.5),
+    ("Serpens", 42.0, 3.0, 400.0, 22.0, 1.5),
+    ("Great Cygnus Rift", 50.0, 2.0, 500.0, 26.0, 1.5),
+    ("Great Cygnus Rift", 58.0, 2.0, 600.0, 30.0, 2.0),
+    ("Great Cygnus Rift", 66.0, 3.0, 700.0, 35.0, 2.5),
+    ("Great Cygnus Rift", 74.0, 3.0, 800.0, 40.0, 2.5),
+    ("Great Cygnus Rift", 82.0, 2.0, 850.0, 40.0, 2.0),
+    ("rho Ophiuchi", 354.0, 16.0, 135.0, 8.0, 3.0),
+    ("Pipe", 0.0, 5.0, 145.0, 6.0, 1.5),
+    ("Lupus", 340.0, 14.0, 160.0, 9.0, 1.0),
+    ("Taurus", 172.0, -15.0, 140.0, 10.0, 2.0),
+    ("Coalsack", 301.0, -1.0, 185.0, 7.0, 2.0),
+    ("Chamaeleon", 300.0, -16.0, 190.0, 8.0, 1.5),
+    ("Orion", 210.0, -19.0, 410.0, 22.0, 2.0),
 )
 
 

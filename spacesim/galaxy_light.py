@@ -62,7 +62,7 @@ FLUX_PER_LSUN = 10.0 ** (-0.4 * 4.83) * 100.0
 BOUND_PC = 30_000.0
 #: radius (pc) of the disc used to size the map's row warp from far away
 DISC_RADIUS_PC = 16_000.0
-MODEL_VERSION = 2
+MODEL_VERSION = 3
 
 _POP_RGB: np.ndarray | None = None
 
@@ -99,7 +99,7 @@ def _u_tables() -> np.ndarray:
         out = np.empty((len(g.POPULATIONS), len(_MU)))
         m = np.linspace(g.M_MIN, g.M_MAX, 1201)
         for i, p in enumerate(g.POPULATIONS):
-            w = g.lf(m) * g.abs_mag_to_lum(m) * ((m >= p.m_lo) & (m < p.m_hi))
+            w = g.pop_lf(p, m) * g.abs_mag_to_lum(m)
             tot = np.trapezoid(w, m)
             drawn = np.trapezoid(w[None, :] * gate_fraction(m[None, :] - _MU[:, None]), m, axis=1)
             out[i] = 1.0 - drawn / tot
@@ -109,9 +109,9 @@ def _u_tables() -> np.ndarray:
 
 def _u_groups() -> list[tuple[list[int], np.ndarray]]:
     """Populations that share a magnitude range share their U table: (member indices, table)."""
-    out: dict[tuple[float, float], list[int]] = {}
+    out: dict[tuple[float, float, bool], list[int]] = {}
     for i, p in enumerate(g.POPULATIONS):
-        out.setdefault((p.m_lo, p.m_hi), []).append(i)
+        out.setdefault((p.m_lo, p.m_hi, p.old), []).append(i)
     return [(members, _u_tables()[members[0]]) for members in out.values()]
 
 
@@ -135,7 +135,7 @@ def unresolved_fraction(pop_index: int, mu: np.ndarray) -> np.ndarray:
 def _lum_per_shape(p: g.Population) -> float:
     """L⊙ pc⁻³ per unit of ``population_shape``: ∫Φ L over the population's magnitudes."""
     m = np.linspace(p.m_lo, p.m_hi, 600)
-    return float(np.trapezoid(g.lf(m) * g.abs_mag_to_lum(m), m))
+    return float(np.trapezoid(g.pop_lf(p, m) * g.abs_mag_to_lum(m), m))
 
 
 # -- map geometry -------------------------------------------------------------------------------------

@@ -188,7 +188,8 @@ def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
         a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
         if b <= a:
             continue
-        lam = _bound(pop, lo, size) * vol * float(g.lf_integral(a, b))
+        phi = g.pop_lf_integral(pop, a, b)
+        lam = _bound(pop, lo, size) * vol * phi
         if lam < 1e-9:
             continue
         rng = np.random.default_rng([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
@@ -198,11 +199,11 @@ def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
         pos = lo + rng.random((n, 3)) * size
         accept_u = rng.random(n)
         dens = g.population_shape(pop, g.to_galactocentric(pos))
-        keep = accept_u * (lam / (vol * float(g.lf_integral(a, b)))) < dens
+        keep = accept_u * (lam / (vol * phi)) < dens
         if not keep.any():
             continue
         pos = pos[keep]
-        m = g.sample_lf(rng, len(pos), a, b)
+        m = g.sample_pop_lf(pop, rng, len(pos), a, b)
         bv = _colours(rng, m, pop.old)
         parts.append(CellStars(pos, m.astype(np.float32), bv.astype(np.float32),
                                np.full(len(pos), pi, dtype=np.int8)))

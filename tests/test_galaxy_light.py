@@ -43,9 +43,7 @@ def test_band_great_circle_from_the_sun(sun_map: gl.SkyMap) -> None:
             light = float(w[inside].sum())
             if light > best:
                 best, best_pole = light, pole
-    # issue 15 targets 2°; this model gives 7.5° (the bulge below the plane and the northern dust clouds
-    # pull the brightest ±10° band south toward the centre): the bound here is what it achieves
-    assert math.degrees(math.acos(float(best_pole[2]))) < 8.0
+    assert math.degrees(math.acos(float(best_pole[2]))) < 2.0
     _, b = g.direction_to_lb(d)
     low, high = np.abs(b) < 10, np.abs(b) > 30
     # per pixel weight w is light × solid angle: compare surface brightness (light per steradian)
@@ -55,7 +53,20 @@ def test_band_great_circle_from_the_sun(sun_map: gl.SkyMap) -> None:
     om = np.repeat((np.cos(th[:-1]) - np.cos(th[1:])) * 2.0 * math.pi / cols, cols)
     sb_low = float(w_sb[low].sum() / om[low].sum())
     sb_high = float(w_sb[high].sum() / om[high].sum())
-    assert sb_low > 2.5 * sb_high  # the band outshines the high-latitude sky (measured: 2.95×)
+    assert sb_low > 2.5 * sb_high  # the band outshines the high-latitude sky
+
+
+def test_galactic_centre_direction_brightest_along_the_band(sun_map: gl.SkyMap) -> None:
+    """Light within |b| < 10° in 10° bins of longitude: the brightest bin holds l = 0 (Sagittarius) or is
+    its neighbour toward Scorpius."""
+    d, w = _pixels(sun_map)
+    l_deg, b_deg = g.direction_to_lb(d)
+    band = np.abs(b_deg) < 10.0
+    lw = np.where(l_deg > 180.0, l_deg - 360.0, l_deg)
+    hist, edges = np.histogram(lw[band], bins=36, range=(-180.0, 180.0), weights=w[band])
+    k = int(np.argmax(hist))
+    assert edges[k] in (-10.0, 0.0)
+    assert hist[k] > 1.5 * np.median(hist)
 
 
 def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: gl.SkyMap) -> None:
@@ -110,9 +121,18 @@ def test_edge_on_thin_disc_with_dust_lane() -> None:
         c = np.cumsum(w[sel][o])
         return float(np.abs(x[sel])[o][np.searchsorted(c, 0.5 * c[-1])])
 
-    # issue 15 targets < 0.3; this model gives 0.30 (its halo, r^-2.8 with the full local luminosity
-    # function, is too luminous and thickens the light): the bound here is what it achieves
-    assert half_light(across) / half_light(along) < 0.35
+    assert half_light(across) / half_light(along) < 0.3
+
+    # the dust lane: 6° from the centre along the disc, the mid-plane is darker than 1° above or below it
+    def sb(along_deg: float, across_deg: float) -> float:
+        a, c = math.radians(along_deg), math.radians(across_deg)
+        dg1 = np.array([math.sin(a) * math.cos(c), math.cos(a) * math.cos(c), math.sin(c)])
+        u, v = gl.direction_to_map(m.frame, g.galactic_to_icrs(dg1)[None, :])
+        rows, cols = m.radiance.shape[:2]
+        return float(m.radiance[min(int(v[0] * rows), rows - 1), min(int(u[0] * cols), cols - 1)] @ LUM)
+
+    for along_deg in (-6.0, 6.0):
+        assert sb(along_deg, 0.0) < 0.5 * min(sb(along_deg, 1.0), sb(along_deg, -1.0))
 
 
 def test_shot_with_the_galaxy_shows_the_band(tmp_path: object) -> None:
