@@ -598,10 +598,19 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
         report["camera_step_us"] = camera_benchmarks(quick)
         say("memory …")
         report["memory"] = memory_benchmarks(ctx, quick)
+        # --- issue 15: the galaxy's three views ------------------------------------------------------
+        from spacesim.galaxy_bench import galaxy_benchmarks
+
+        say("galaxy views (at the Sun, 700 pc out, 30 kpc above) …")
+        report["galaxy"] = galaxy_benchmarks(ctx, quick)
+        # --- end issue 15 -------------------------------------------------------------------------
     finally:
         ctx.release()
     say("startup subprocesses …")
     report["startup"] = startup_benchmarks(quick)
+    from spacesim.galaxy_bench import galaxy_startup  # issue 15
+
+    report["galaxy"]["startup"] = galaxy_startup(quick)
     report["memory"]["maxrss_mib"] = _maxrss_mib()
     report["verdicts"] = verdicts(report)
     report["wall_s"] = round(time.perf_counter() - t_start, 1)
@@ -629,6 +638,10 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
         "frame_vs_psf": v(worst_psf, t["frame_vs_psf"]),
         "startup_warm_s": v(warm, t["startup_warm_s"]),
         "shot_vs_bare_floor": v(shot, t["shot_vs_bare_floor"]),
+        # issue 15: galaxy views within 2× of the Hipparcos frame; `shot --galaxy` warm start ≤ 0.8 s
+        **({"galaxy_frame_vs_hipparcos": v(report["galaxy"]["worst_vs_hipparcos"], 2.0),
+            "galaxy_shot_warm_s": v(report["galaxy"].get("startup", {}).get("shot_galaxy_s"), 0.8)}
+           if "galaxy" in report else {}),
     }
 
 
@@ -665,6 +678,17 @@ def format_table(report: dict[str, Any]) -> str:
     ]
     for name in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
         lines.append(f"  {name:<26}{report['camera_step_us'][name]['median']:>7.2f}")
+    if "galaxy" in report:  # issue 15
+        gx = report["galaxy"]
+        lines += ["", f"galaxy views at {gx['size'][0]}x{gx['size'][1]} (median ms of {gx['frames']}; "
+                  f"Hipparcos alone at the Sun {gx['hipparcos_ms']:.2f} ms)"]
+        for name in ("sun", "700pc", "above30kpc"):
+            r = gx[name]
+            lines.append(f"  {name:<12} {r['frame_ms']:>7.2f} ms  ×{r['vs_hipparcos']:.2f}  "
+                         f"({r['procedural_stars']:,} procedural stars)")
+        if "startup" in gx:
+            lines.append(f"  warm start: shot {gx['startup']['shot_s']:.3f} s, shot --galaxy "
+                         f"{gx['startup']['shot_galaxy_s']:.3f} s")
     m = report["memory"]
     lines += [
         "",

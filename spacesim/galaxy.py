@@ -32,7 +32,7 @@ exactly Φ (and its integral, ≈ 0.1 stars pc⁻³, is the local density).
 
 **Spiral arms**: four logarithmic spirals of Hou & Han (2014), ``ln(R/Ri) = (θ − θi)·tan ψi``, with θ
 Hou & Han's galactocentric azimuth (the Sun at θ = 90°, see :func:`azimuth`). Density contrast
-``1 + a·exp(−d²/2w²)`` with d the distance to the nearest arm, w = 400 pc; a = 1.5 (young),
+``1 + a·exp(−d²/2w²)`` with d the distance to the nearest arm, w = 400 pc; a = 3 (young),
 1 (intermediate), 0.3 (old), 1 (dust).
 The local arm (Orion spur) is not among Hou & Han's four.
 
@@ -93,6 +93,9 @@ __all__ = [
     "star_density",
     "to_galactocentric",
 ]
+
+#: names this version of the model's parameters (part of every cache key built on the model)
+MODEL_NAME = "mw-2026-12-b"
 
 # -- frames ---------------------------------------------------------------------------------------------
 #: ICRS → galactic rotation (Hipparcos, ESA SP-1200 vol. 1 §1.5.3): rows = galactic x, y, z in ICRS.
@@ -269,7 +272,7 @@ class Population:
 _F_THIN = 1.0 / (1.0 + 0.12 + 0.005)
 _F_OLD_LOCAL = (0.12 + 0.005) * _F_THIN
 POPULATIONS: tuple[Population, ...] = (
-    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 1.5, 0.30, False),
+    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 3.0, 0.30, False),
     Population("thin-intermediate", "disc", 2.0, 5.0, 250.0, 2600.0, _F_THIN, 1.0, 0.60, False),
     Population("thin-old", "disc", 5.0, M_MAX, 300.0, 2600.0, _F_THIN, 0.3, 1.00, False),
     Population("thick", "disc", M_MIN, M_MAX, 900.0, 3600.0, 0.12 * _F_THIN, 0.0, 0.85, True),
@@ -544,8 +547,9 @@ def _cloud_arrays() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _CLOUD_C, _CLOUD_S, _CLOUD_P = _cloud_arrays()
-_DUST_NORM = DUST_LOCAL_AV_PER_PC / float(
-    _arm_factor(np.array([-R0_PC, 0.0, 0.0]), DUST_ARM_CONTRAST))
+# normalised with the exact arm distance at the Sun (the plane table is built only when first needed)
+_DUST_NORM = DUST_LOCAL_AV_PER_PC / (
+    1.0 + DUST_ARM_CONTRAST * math.exp(-0.5 * (float(arm_distance(np.array([-R0_PC, 0.0, 0.0]))) / ARM_WIDTH_PC) ** 2))
 
 
 def dust_density(p_world: np.ndarray) -> np.ndarray:

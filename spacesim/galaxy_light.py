@@ -378,5 +378,6 @@ def remake_distance(camera: np.ndarray) -> float:
 
 def cache_key(camera: np.ndarray, m_lim: float, rows: int, cols: int) -> str:
     c = np.round(np.asarray(camera, dtype=np.float64), 3)
-    h = hashlib.sha256(f"{MODEL_VERSION}|{c.tolist()}|{m_lim:.4f}|{rows}|{cols}".encode()).hexdigest()
+    text = f"{MODEL_VERSION}|{g.MODEL_NAME}|{c.tolist()}|{m_lim:.4f}|{rows}|{cols}"
+    h = hashlib.sha256(text.encode()).hexdigest()
     return h[:20]

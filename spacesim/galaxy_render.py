@@ -3,9 +3,11 @@
 :class:`GalaxyLayer` plugs into :attr:`spacesim.render.StarRenderer.hdr_pass` (the one hook this issue
 adds to render.py): after the catalogue's stars and before tone mapping it draws
 
-1. the diffuse light of the unresolved stars: one full-screen pass (``shaders/galaxy.frag``) sampling the
-   sky map of :mod:`spacesim.galaxy_light` (cross-faded from the previous map over a few frames when a
-   new one was made), additive;
+1. the diffuse light of the unresolved stars: a full-screen pass (``shaders/galaxy.frag``) at a quarter
+   of the resolution sampling the sky map of :mod:`spacesim.galaxy_light` (cross-faded from the previous
+   map over a few frames when a new one was made), then added to the HDR buffer bilinearly upsampled
+   (``shaders/galaxy_up.frag``) — the map's own texels span ~20 screen pixels, and the per-pixel
+   acos/atan of the full-resolution pass cost llvmpipe ~30 ms at 1280×720;
 2. the procedural stars of :mod:`spacesim.galaxy_stars` as an extra star range, through the renderer's
    own star program (its uniforms are set for the frame), with the dust the map found toward each star
    baked into its magnitude (A_V) and colour (E(B−V) = A_V/3.1).
@@ -28,12 +30,14 @@ from spacesim import galaxy as g
 from spacesim import galaxy_light as gl
 from spacesim import galaxy_stars as gs
 from spacesim import paths
-from spacesim.render import StarRenderer, gl_bytes, split_hi_lo
+from spacesim.render import StarRenderer, gl_bytes, release_framebuffer, split_hi_lo
 from spacesim.resources import read_text
 
 __all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
 
 FADE_FRAMES = 12
+#: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
+LOW_RES = 4
 
 
 def _cache_path(key: str) -> Any:
@@ -79,6 +83,13 @@ class GalaxyLayer:
         self._vao = self._own(self.ctx.vertex_array(self._prog, []))
         self._prog["sky_a"].value = 1
         self._prog["sky_b"].value = 2
+        self._up_prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                                   fragment_shader=read_text("shaders", "galaxy_up.frag")))
+        self._up_vao = self._own(self.ctx.vertex_array(self._up_prog, []))
+        self._up_prog["low"].value = 3
+        self._low_tex: moderngl.Texture | None = None
+        self._low_fbo: moderngl.Framebuffer | None = None
+        self._low_size = (0, 0)
         self._tex_a: moderngl.Texture | None = None
         self._tex_b: moderngl.Texture | None = None
         self._map_a: gl.SkyMap | None = None
@@ -98,7 +109,10 @@ class GalaxyLayer:
 
     def _drop(self, obj: Any) -> None:
         if obj is not None:
-            obj.release()
+            if isinstance(obj, moderngl.Framebuffer):
+                release_framebuffer(self.ctx, obj)
+            else:
+                obj.release()
             self._objects.remove(obj)
 
     @property
@@ -107,9 +121,13 @@ class GalaxyLayer:
 
     def release(self) -> None:
         for obj in reversed(self._objects):
-            obj.release()
+            if isinstance(obj, moderngl.Framebuffer):
+                release_framebuffer(self.ctx, obj)
+            else:
+                obj.release()
         self._objects.clear()
         self._tex_a = self._tex_b = None
+        self._low_tex = self._low_fbo = None
         self._star_buf = self._star_vao = None
         if self.renderer.hdr_pass == self.draw:
             self.renderer.hdr_pass = None
@@ -144,7 +162,14 @@ class GalaxyLayer:
         self._tex_a, self._map_a = tex, new
         if self._sky is not None:
             self._sky.m_lim = m_lim
+            first = self.maps_made == 1 and self.use_cache
+            path = paths.cache_dir() / "galaxy" / self._sky.cache_name(p)
+            if first:
+                self._sky.load(path)
             self._upload_stars(new, self._sky.stars(p))
+            if first and not path.is_file():
+                with contextlib.suppress(Exception):
+                    self._sky.save(path)
         return True
 
     def _upload_stars(self, sky_map: gl.SkyMap, stars: gs.CellStars) -> None:
@@ -189,12 +214,21 @@ class GalaxyLayer:
         w, h = r.size
         guard = r._guard
         bw, bh = w + 2 * guard, h + 2 * guard
+        low = (max(1, -(-bw // LOW_RES)), max(1, -(-bh // LOW_RES)))
+        if low != self._low_size or self._low_fbo is None:
+            self._drop(self._low_fbo)
+            self._drop(self._low_tex)
+            self._low_tex = self._own(self.ctx.texture(low, 4, dtype="f2"))
+            self._low_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._low_tex.repeat_x = self._low_tex.repeat_y = False
+            self._low_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._low_tex]))
+            self._low_size = low
         ty = math.tan(math.radians(r.settings.fov_deg) / 2.0) * bh / h
         tx = ty * bw / bh
         px = 2.0 * math.tan(math.radians(r.settings.fov_deg) / 2.0) / h  # pixel size on the z = -1 plane
         p = self._prog
         p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
-        p["buffer_size"].value = (float(bw), float(bh))
+        p["buffer_size"].value = (float(low[0]), float(low[1]))
         p["tan_half"].value = (tx, ty)
         p["gain"].value = float(r.settings.exposure * px * px * self.gain)
         self._set_map("a", self._map_a)
@@ -205,8 +239,20 @@ class GalaxyLayer:
             self._set_map("b", self._map_b)
             self._tex_b.use(2)
             self._mix_b = max(0.0, self._mix_b - 1.0 / FADE_FRAMES)
+        # 1. the diffuse light at 1/LOW_RES of the resolution (it is smooth over many pixels) ...
+        hdr = self.ctx.fbo
+        assert self._low_fbo is not None and self._low_tex is not None
+        self._low_fbo.use()
+        self.ctx.disable(moderngl.BLEND)
         self._vao.render(moderngl.TRIANGLES, vertices=3)
+        # 2. ... added to the HDR buffer, bilinearly upsampled
+        if hdr is not None:
+            hdr.use()
+        self.ctx.enable(moderngl.BLEND)
         self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self._up_prog["buffer_size"].value = (float(bw), float(bh))
+        self._low_tex.use(3)
+        self._up_vao.render(moderngl.TRIANGLES, vertices=3)
 
     #: brightness multiplier of the diffuse light (1 = physical)
     gain = 1.0

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -55,6 +56,8 @@ __all__ = [
     "main_sequence_bv",
 ]
 
+#: bumped when the generator changes (part of the disk-cache key)
+STARS_VERSION = 1
 M_FIRST = -8.0
 LEVEL_STEP = 1.5
 LEVELS = 16
@@ -153,15 +156,28 @@ def concat(parts: Iterable[CellStars]) -> CellStars:
 _CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=np.float64)
 
 
-def _bound(pop: g.Population, lo: np.ndarray, size: float) -> float:
-    """An upper bound of the population's shape (× its norm) over the world box [lo, lo + size]³."""
+@dataclass(frozen=True)
+class _Box:
+    """What the density bounds need to know about a world box, in galactocentric terms."""
+
+    zmin: float  # smallest |Z| in the box
+    r_plane_min: float  # smallest cylindrical radius (a lower bound)
+    rmin: float  # smallest spherical radius (a lower bound)
+
+
+def _box(lo: np.ndarray, size: float) -> _Box:
     corners = g.to_galactocentric(lo + _CORNERS * size)
-    zmin = 0.0 if corners[:, 2].min() <= 0.0 <= corners[:, 2].max() else float(np.abs(corners[:, 2]).min())
+    zs = corners[:, 2]
+    zmin = 0.0 if zs.min() <= 0.0 <= zs.max() else float(np.abs(zs).min())
     centre = corners.mean(axis=0)
     half_diag = size * math.sqrt(3.0) / 2.0
-    dist = float(np.linalg.norm(centre))
-    r_plane_min = max(0.0, float(np.hypot(centre[0], centre[1])) - half_diag)
-    rmin = max(0.0, dist - half_diag)
+    return _Box(zmin, max(0.0, math.hypot(centre[0], centre[1]) - half_diag),
+                max(0.0, math.sqrt(float(centre @ centre)) - half_diag))
+
+
+def _bound(pop: g.Population, box: _Box) -> float:
+    """An upper bound of the population's shape (× its norm) over the box."""
+    zmin, r_plane_min, rmin = box.zmin, box.r_plane_min, box.rmin
     norm = g._norm(pop)
     if pop.kind == "disc":
         return norm * math.exp(-(r_plane_min - g.R0_PC) / pop.scale_length - zmin / pop.scale_height) * (
@@ -177,6 +193,22 @@ def _bound(pop: g.Population, lo: np.ndarray, size: float) -> float:
         math.exp(-((r_plane_min / (math.sqrt(2.0) * 600.0)) ** 2)))
 
 
+_PHI: dict[tuple[int, int], float] = {}
+
+
+def _phi(pop_index: int, level: int) -> float:
+    """∫Φ_pop over the level's magnitudes (cached)."""
+    key = (pop_index, level)
+    v = _PHI.get(key)
+    if v is None:
+        pop = g.POPULATIONS[pop_index]
+        m_lo, m_hi = level_range(level)
+        a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
+        v = g.pop_lf_integral(pop, a, b) if b > a else 0.0
+        _PHI[key] = v
+    return v
+
+
 def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
     """The stars of cell ``key`` = (ix, iy, iz) of ``level``: a pure function of its arguments."""
     size = cell_size(level)
@@ -184,12 +216,13 @@ def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
     m_lo, m_hi = level_range(level)
     parts: list[CellStars] = []
     vol = size**3
+    box = _box(lo, size)
     for pi, pop in enumerate(g.POPULATIONS):
-        a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
-        if b <= a:
+        phi = _phi(pi, level)
+        if phi <= 0.0:
             continue
-        phi = g.pop_lf_integral(pop, a, b)
-        lam = _bound(pop, lo, size) * vol * phi
+        a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
+        lam = _bound(pop, box) * vol * phi
         if lam < 1e-9:
             continue
         rng = np.random.default_rng([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
@@ -281,3 +314,44 @@ class ProceduralSky:
                 del self._cache[k]
         self.keys = keys
         return concat(parts)
+
+    # -- disk cache (a warm start reads the start pose's cells instead of generating them) --------------
+    def cache_name(self, camera: np.ndarray) -> str:
+        import hashlib
+
+        c = np.round(np.asarray(camera, dtype=np.float64), 3).tolist()
+        text = f"{STARS_VERSION}|{g.MODEL_NAME}|{self.seed}|{self.m_lim:.4f}|{self.suppress}|{c}"
+        return "stars-" + hashlib.sha256(text.encode()).hexdigest()[:20] + ".npz"
+
+    def save(self, path: Path) -> None:
+        """Write the cached cells (atomically) so that :meth:`load` can restore them."""
+        import io
+
+        from spacesim.paths import atomic_write
+
+        keys = list(self._cache)
+        parts = [self._cache[k] for k in keys]
+        counts = np.array([len(p) for p in parts], dtype=np.int64)
+        allst = concat(parts)
+        buf = io.BytesIO()
+        np.savez(buf, keys=np.array(keys, dtype=np.int64).reshape(-1, 4), counts=counts, pos=allst.positions,
+                 mag=allst.abs_mag, bv=allst.bv, pop=allst.population)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_write(path) as f:
+            f.write(buf.getvalue())
+
+    def load(self, path: Path) -> bool:
+        """Restore cells written by :meth:`save`; False (and nothing changed) if the file is unusable."""
+        try:
+            with np.load(path) as z:
+                keys, counts = z["keys"], z["counts"]
+                pos, mag, bv, pop = z["pos"], z["mag"], z["bv"], z["pop"]
+        except (OSError, ValueError, KeyError):
+            return False
+        off = np.concatenate([[0], np.cumsum(counts)])
+        if off[-1] != len(mag):
+            return False
+        for i, k in enumerate(keys.tolist()):
+            a, b = int(off[i]), int(off[i + 1])
+            self._cache[(int(k[0]), int(k[1]), int(k[2]), int(k[3]))] = CellStars(pos[a:b], mag[a:b], bv[a:b], pop[a:b])
+        return True
