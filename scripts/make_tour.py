@@ -17,9 +17,14 @@ Storyline (≈ 46 s at 120 Hz):
    stars stream outward — the 3D parallax a flat sky chart cannot show;
 5. arrive at the cluster's near edge and swing around it, looking at its centre: the cluster
    members shift against each other and against the distant background;
-6. a last look back toward Orion from 40 pc out.
+6. a last look back toward Orion from 40 pc out;
+7. (issue 15) out of the galaxy and back: turn to the galactic centre (the Milky Way's band), speed up
+   ×2048 and boost 31 kpc up to 30 kpc above the centre, looking at it all the way — the band becomes
+   a barred spiral below — hold, and come back the same way (best replayed with the galaxy drawn:
+   ``spacesim replay … --galaxy``; the bare ``spacesim`` tour draws it).
 
-Run: ``.venv/bin/python scripts/make_tour.py [OUT]`` (default: the asset path).
+Run: ``.venv/bin/python scripts/make_tour.py [OUT]`` (default: the asset path);
+``scripts/make_tour.py --galaxy-leg OUT`` writes leg 7 alone, from the Sun (``docs/video/``).
 """
 from __future__ import annotations
 
@@ -226,13 +231,59 @@ def fly(out: Path) -> None:
         return p2, between(a2, a_orion, t)
 
     d.follow(4.5, back)
-    d.hold(2.5)
+    d.hold(1.5)
+    galaxy_leg(d)
+    d.close()
+
+
+def galaxy_leg(d: Director) -> None:
+    """Leg 7: out of the galaxy to 30 kpc above its centre and back (12 s)."""
+    from spacesim import galaxy
+
+    gc = galaxy.galactic_centre_position()
+    above = galaxy.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
+    up = galaxy.galactic_to_icrs(np.array([0.0, 1.0, 0.0]))  # toward l = 90°: never along the line of sight
+    p3, a3 = d.pose
+
+    def face(t: float) -> tuple[np.ndarray, np.ndarray]:
+        return p3, between(a3, look_at(p3, gc, up), t)
+
+    d.follow(2.0, face)
+    d.sim.scroll(11.0)  # speed ×2048: 2 kpc/s, 20 kpc/s with the boost
+    d.press("boost")
+
+    def rise(t: float) -> tuple[np.ndarray, np.ndarray]:
+        p = p3 + (above - p3) * smooth(t)
+        return p, look_at(p, gc, up)
+
+    d.follow(4.0, rise)
+    d.hold(1.0)
+
+    def fall(t: float) -> tuple[np.ndarray, np.ndarray]:
+        p = above + (p3 - above) * smooth(t)
+        return p, look_at(p, gc, up)
+
+    d.follow(4.0, fall)
+    d.release("boost")
+    d.sim.scroll(-11.0)
+    d.hold(0.5)
+
+
+def fly_galaxy_leg(out: Path) -> None:
+    """Leg 7 alone, from the Sun (the README's video): ``make_tour.py --galaxy-leg OUT``."""
+    d = Director(out)
+    d.hold(1.0)
+    galaxy_leg(d)
     d.close()
 
 
 def main(argv: list[str]) -> int:
-    out = Path(argv[0]) if argv else Path(__file__).resolve().parent.parent / "assets" / "flights" / "tour.jsonl"
-    fly(out)
+    if argv[:1] == ["--galaxy-leg"]:
+        out = Path(argv[1]) if len(argv) > 1 else Path("galaxy-flight.jsonl")
+        fly_galaxy_leg(out)
+    else:
+        out = Path(argv[0]) if argv else Path(__file__).resolve().parent.parent / "assets" / "flights" / "tour.jsonl"
+        fly(out)
     flight = read_flight(out)
     print(f"{out}: {flight.end_tick} ticks ({flight.end_tick / TICK_RATE:.1f} s), {len(flight.events)} events, "
           f"{out.stat().st_size / 1024:.0f} KiB")

@@ -114,6 +114,9 @@ TARGETS = {
     "frame_vs_psf": 1.25,
     "startup_warm_s": 0.6,
     "shot_vs_bare_floor": 1.5,
+    # issue 15: the galaxy views within 2× of the Hipparcos frame, and `shot --galaxy` warm start
+    "galaxy_frame_vs_hipparcos": 2.0,
+    "galaxy_shot_warm_s": 0.8,
 }
 
 
@@ -638,10 +641,11 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
         "frame_vs_psf": v(worst_psf, t["frame_vs_psf"]),
         "startup_warm_s": v(warm, t["startup_warm_s"]),
         "shot_vs_bare_floor": v(shot, t["shot_vs_bare_floor"]),
-        # issue 15: galaxy views within 2× of the Hipparcos frame; `shot --galaxy` warm start ≤ 0.8 s
-        **({"galaxy_frame_vs_hipparcos": v(report["galaxy"]["worst_vs_hipparcos"], 2.0),
-            "galaxy_shot_warm_s": v(report["galaxy"].get("startup", {}).get("shot_galaxy_s"), 0.8)}
-           if "galaxy" in report else {}),
+        # issue 15: galaxy views within 2× of the Hipparcos frame; `shot --galaxy` warm start
+        "galaxy_frame_vs_hipparcos": v(report.get("galaxy", {}).get("worst_vs_hipparcos"),
+                                       t["galaxy_frame_vs_hipparcos"]),
+        "galaxy_shot_warm_s": v(report.get("galaxy", {}).get("startup", {}).get("shot_galaxy_s"),
+                                t["galaxy_shot_warm_s"]),
     }
 
 

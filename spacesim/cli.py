@@ -190,6 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps"), default=30, help="frames per second (30)")
+    replay.add_argument("--galaxy", action="store_true",  # issue 15
+                        help="draw the Milky Way (diffuse light and procedural stars) in the frames")
     replay.set_defaults(handler="spacesim.replay:run")
 
     bench = sub.add_parser("bench", help="performance figures (design §6)")

@@ -70,7 +70,7 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
         for name in GALAXY_VIEWS:
             r = StarRenderer(ctx, SIZE)
             r.set_stars(field)
-            layer = GalaxyLayer(r, seed=1, fade=False)
+            layer = GalaxyLayer(r, seed=1, fade=False, map_size=(40, 80) if quick else None)
             cam = _camera(name)
             layer.update(cam.position)  # map and stars prepared (from the cache when there is one)
             views[name] = (r, layer, cam)

@@ -71,8 +71,18 @@ class GalaxyLayer:
     """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects)."""
 
     def __init__(self, renderer: StarRenderer, seed: int = 1, stars: bool = True, use_cache: bool = True,
-                 fade: bool = True) -> None:
+                 fade: bool = True, map_size: tuple[int, int] | None = None, remake_scale: float = 1.0,
+                 background: bool = False) -> None:
         self.renderer = renderer
+        #: (rows, cols) of the sky map: the default for stills, smaller for videos and quick runs
+        self.map_size = map_size if map_size is not None else (gl.MAP_ROWS, gl.MAP_COLS)
+        #: multiplies galaxy_light.remake_distance (a video may re-make its map less often)
+        self.remake_scale = remake_scale
+        #: make later maps and star sets in a worker thread (the interactive loop: no frame waits for a
+        #: ray march; the new map is cross-faded in when ready). Off for shot/replay: deterministic frames.
+        self.background = background
+        self._pool: Any = None
+        self._job: Any = None
         self.ctx: moderngl.Context = renderer.ctx
         self.seed = seed
         self.use_cache = use_cache
@@ -120,6 +130,10 @@ class GalaxyLayer:
         return len(self._objects)
 
     def release(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+            self._job = None
         for obj in reversed(self._objects):
             if isinstance(obj, moderngl.Framebuffer):
                 release_framebuffer(self.ctx, obj)
@@ -138,16 +152,56 @@ class GalaxyLayer:
         return self._map_a
 
     def update(self, position: np.ndarray) -> bool:
-        """Re-make the map and the procedural stars if the camera moved far enough; True if it did."""
+        """Re-make the map and the procedural stars if the camera moved far enough; True if a new map
+        was put in place (in background mode: when a finished one was picked up)."""
         p = np.asarray(position, dtype=np.float64)
         if not np.isfinite(p).all():
             return False
         m_lim = self.renderer.settings.limiting_mag
+        if self._job is not None:
+            if not self._job.done():
+                return False
+            job, self._job = self._job, None
+            new, stars = job.result()
+            if new.m_lim == m_lim:
+                self._install(new, stars)
+                return True
         cur = self._map_a
-        if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < gl.remake_distance(
-                cur.camera):
+        if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < (
+                self.remake_scale * gl.remake_distance(cur.camera)):
             return False
-        new = load_or_make_map(p, m_lim, use_cache=self.use_cache)
+        if self.background and cur is not None:
+            if self._pool is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="spacesim-galaxy")
+            self._job = self._pool.submit(self._make, p.copy(), m_lim)
+            return False
+        new, stars = self._make(p, m_lim)
+        self._install(new, stars)
+        return True
+
+    def _make(self, p: np.ndarray, m_lim: float) -> tuple[gl.SkyMap, gs.CellStars | None]:
+        """The map and star set at ``p`` (GL-free: may run in the worker thread)."""
+        rows, cols = self.map_size
+        first = self.maps_made == 0 and self._map_a is None
+        new = load_or_make_map(p, m_lim, rows, cols, use_cache=self.use_cache and first)
+        stars = None
+        if self._sky is not None:
+            self._sky.m_lim = m_lim
+            path = paths.cache_dir() / "galaxy" / self._sky.cache_name(p)
+            use = self.use_cache and first
+            if use:
+                self._sky.load(path)
+            stars = self._sky.stars(p)
+            if use and not path.is_file():
+                with contextlib.suppress(Exception):
+                    self._sky.save(path)
+        return new, stars
+
+    def _install(self, new: gl.SkyMap, stars: gs.CellStars | None) -> None:
+        """Upload a made map (and stars) and start the cross-fade from the previous one (GL thread)."""
+        cur = self._map_a
         self.maps_made += 1
         tex = self._own(self.ctx.texture(new.radiance.shape[1::-1], 3, new.radiance.astype("f4").tobytes(),
                                          dtype="f4"))
@@ -160,17 +214,8 @@ class GalaxyLayer:
             self._drop(self._tex_a)
             self._tex_b, self._map_b, self._mix_b = None, None, 0.0
         self._tex_a, self._map_a = tex, new
-        if self._sky is not None:
-            self._sky.m_lim = m_lim
-            first = self.maps_made == 1 and self.use_cache
-            path = paths.cache_dir() / "galaxy" / self._sky.cache_name(p)
-            if first:
-                self._sky.load(path)
-            self._upload_stars(new, self._sky.stars(p))
-            if first and not path.is_file():
-                with contextlib.suppress(Exception):
-                    self._sky.save(path)
-        return True
+        if stars is not None:
+            self._upload_stars(new, stars)
 
     def _upload_stars(self, sky_map: gl.SkyMap, stars: gs.CellStars) -> None:
         from spacesim.colour import bv_to_rgb

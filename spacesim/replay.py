@@ -367,12 +367,14 @@ def _render_flight(
     view: ReplayView,
     field: StarField | None = None,
     ctx: Any = None,
+    galaxy: bool = False,
 ) -> list[Path]:
     from spacesim.headless import HeadlessRenderer
 
     field = field if field is not None else _load_stars(view)
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, view.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
+    with HeadlessRenderer(size, view.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar, \
+            _galaxy(renderer, view.seed, size, galaxy):
         renderer.set_stars(field)
 
         def frames() -> Frames:
@@ -384,6 +386,27 @@ def _render_flight(
             write_mp4(out, frames(), size, fps)
             return [out]
         return write_png_dir(out, frames())
+
+
+@contextlib.contextmanager
+def _galaxy(renderer: Any, seed: int, size: tuple[int, int], on: bool) -> Iterator[None]:
+    """Issue 15: the galaxy layer (diffuse light + procedural stars) for a video, released at the end.
+
+    A video re-makes the sky map as the camera moves, so it uses a map sized to the frame (at most the
+    stills' 160 × 320) and re-makes it 3× less often than a still would; new maps are cross-faded in
+    over a fixed number of frames, so the frames stay a pure function of the flight.
+    """
+    if not on:
+        yield
+        return
+    from spacesim.galaxy_render import GalaxyLayer
+
+    rows = max(40, min(160, size[1] // 3))
+    layer = GalaxyLayer(renderer.renderer, seed=seed, map_size=(rows, 2 * rows), remake_scale=3.0)
+    try:
+        yield
+    finally:
+        layer.release()
 
 
 # -- the command ---------------------------------------------------------------------------------------
@@ -399,7 +422,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     out = Path(args.out)
     kind = check_output(out, size)
-    written = _render_flight(flight, out, kind, size, fps, view)
+    written = _render_flight(flight, out, kind, size, fps, view, galaxy=bool(getattr(args, "galaxy", False)))
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":
@@ -418,8 +441,12 @@ def render_tour(
     keyframes: int = 8,
     video: bool = True,
     ctx: Any = None,
+    galaxy: bool = True,
 ) -> list[Path]:
     """Render the bundled tour into ``out_dir`` (created if needed; must be new or empty).
+
+    The tour flies out of the galaxy and back (its last leg), so the galaxy is drawn unless ``galaxy`` is
+    False (issue 15).
 
     Writes ``keyframes`` stills ``tour_00.png`` … evenly spaced over the flight (the last is the
     final pose) and, when ``video`` and imageio-ffmpeg is installed, ``tour.mp4`` at ``fps``. The
@@ -449,7 +476,8 @@ def render_tour(
     k = max(1, min(keyframes, len(ticks)))  # stills are frames of the video: evenly spaced, last = end
     key_ticks = {ticks[round(i * (len(ticks) - 1) / (k - 1))] if k > 1 else ticks[-1] for i in range(k)}
     names: list[str] = []
-    with _part_dir(out) as tmp, HeadlessRenderer(size, view.settings, ctx=ctx) as renderer:
+    with _part_dir(out) as tmp, HeadlessRenderer(size, view.settings, ctx=ctx) as renderer, \
+            _galaxy(renderer, view.seed, size, galaxy):
         renderer.set_stars(field)
         stills: list[str] = []
 
