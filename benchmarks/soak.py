@@ -126,7 +126,7 @@ def soak(
     renderer = HeadlessRenderer(size, ctx=context)
     try:
         renderer.set_stars(procedural_field(seed=7, n=n_stars))
-        sim = Simulation(QuaternionCamera(), tick_rate=120)
+        sim = Simulation(QuaternionCamera(), tick_rate=120, field=None)
         inputs = InputState()
         held: tuple[str, ...] = ()
         start = sim.camera.position

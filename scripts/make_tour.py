@@ -107,7 +107,7 @@ class Director:
             program="scripts/make_tour.py",
         )
         self.recorder = FlightRecorder(out, header)
-        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE)
+        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, field=None)
         self.recorder.attach(self.sim)
         self.keys = InputState()
         self.axes: tuple[float, ...] = (0.0,) * 6

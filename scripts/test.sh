@@ -4,11 +4,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# System libraries: EGL + Mesa (headless GL), OSMesa (GLFW null-platform window loop),
-# Xvfb + xdotool + Mesa GLX (true end-to-end test); ffmpeg is not needed (imageio-ffmpeg ships one).
+# System libraries: EGL + Mesa (headless GL: shots, replays, and the real frame loop on the headless EGL
+# window), Xvfb + xdotool + Mesa GLX (true end-to-end test); ffmpeg is not needed (imageio-ffmpeg ships
+# one). OSMesa is NOT needed (Mesa 25.1 removed it): the few GLFW null-platform tests skip without it.
 # libegl1/libgl1 are only the GLVND dispatchers: the Mesa vendor libraries (libegl-mesa0, libglx-mesa0)
 # are what actually provide EGL and GLX.
-SYS_PKGS="libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri libosmesa6 xvfb xdotool xauth"
+SYS_PKGS="libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri xvfb xdotool xauth"
 missing=""
 for p in $SYS_PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

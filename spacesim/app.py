@@ -1,16 +1,27 @@
 """``spacesim fly`` and bare ``spacesim``: the flight demo's frame loop.
 
-One plain loop, as in moderngl-window and arcade: **poll → ticks → render → swap**.
+One plain loop, as in moderngl-window and arcade: **poll → ticks → render → swap**, over a
+:class:`~spacesim.windowing.WindowBackend` — the GLFW window (``window.py``) on a desktop, or the
+headless EGL window (``headless.HeadlessWindow``) that the tests drive with injected input:
 
-- *poll*: GLFW delivers key, wheel, drag and resize events through the window's callbacks; keys become
-  actions in the :class:`~spacesim.controls.InputState` (nothing here sees a GLFW key code);
+- *poll*: the window delivers key, character, wheel, drag, click, resize and focus events to the
+  handlers this app installs; keys become actions in the :class:`~spacesim.controls.InputState`
+  (nothing here sees a GLFW key code); losing the focus releases every held input (a key held during
+  alt-tab would otherwise stay held);
 - *ticks*: :func:`~spacesim.sim.ticks_due` says how many fixed ticks real time demands; the
   simulation runs them (held keys polled every tick, design §3) and queues window commands;
-- *render*: the stars through :class:`~spacesim.render.StarRenderer`, then the HUD and help overlay;
+- *render*: the stars through :class:`~spacesim.render.StarRenderer` into the window's framebuffer
+  at the window's size *now*, then the HUD and help overlay at that size (so text keeps its pixel
+  aspect after any resize or fullscreen);
 - *swap*.
 
-The clock is the window's (``glfw.get_time``) unless a test hands in its own, and it is read here,
-never inside the model. ``release()`` frees every GL object the app created.
+Everything the run flies over — field, names, render settings, start pose, simulation — comes from
+one :class:`~spacesim.session.Session`, the same builder ``replay`` uses, so a recorded flight
+replays bit for bit, T (target) and G (autopilot) included.
+
+The clock is the window's (``glfw.get_time``, or the headless window's settable one) unless a test
+hands in its own, and it is read here, never inside the model. ``release()`` frees every GL object
+the app created.
 """
 from __future__ import annotations
 
@@ -18,46 +29,29 @@ import argparse
 import datetime as _dt
 import os
 import signal
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.camera import Camera, camera_for, look_orientation
-from spacesim.config import Config, load_config
 from spacesim.controls import InputState, actions_for_keys, gamepad_axes
 from spacesim.controls import help_lines as binding_help
-from spacesim.errors import EnvironmentProblem
+from spacesim.errors import EnvironmentProblem, SpacesimError
 from spacesim.hud import HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
-from spacesim.quaternion import Quaternion
-from spacesim.render import RenderSettings, StarRenderer
-from spacesim.sim import Simulation, ticks_due
-from spacesim.stars import StarField, load_field
+from spacesim.render import StarRenderer
+from spacesim.session import START_LOOK, Session, SessionOptions, build_session
+from spacesim.sim import ticks_due
 
 if TYPE_CHECKING:
     from spacesim.flight import FlightRecorder
-    from spacesim.window import Window
+    from spacesim.windowing import WindowBackend
 
-__all__ = ["START_LOOK", "FlyApp", "default", "fly", "start_pose"]
+__all__ = ["START_LOOK", "FlyApp", "default", "fly"]
 
-#: The start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
-START_LOOK = (83.8, -1.0, 0.0)
 MESSAGE_S = 4.0
-
-
-def start_pose() -> tuple[tuple[float, float, float], Quaternion]:
-    return (0.0, 0.0, 0.0), look_orientation(*START_LOOK)
-
-
-def star_names_for(field: StarField) -> dict[int, str]:
-    """HIP → proper name for the real sky (empty for the procedural one)."""
-    if field.source != "hipparcos":
-        return {}
-    from spacesim.catalog import star_names
-
-    return dict(star_names())
 
 
 def screenshot_dir() -> Path:
@@ -70,41 +64,33 @@ class FlyApp:
 
     def __init__(
         self,
-        window: Window,
-        config: Config,
-        field: StarField,
+        window: WindowBackend,
+        session: Session,
         *,
-        camera_model: str = "quaternion",
-        settings: RenderSettings | None = None,
         recorder_path: str | None = None,
-        stars_header: dict[str, Any] | None = None,
         clock: Callable[[], float] | None = None,
         shots: Path | None = None,
     ) -> None:
         self.window = window
-        self.config = config
-        self.field = field
+        self.session = session
+        self.config = session.config
+        self.field = session.field
+        self.settings = session.settings
         self.ctx = window.ctx
         self.clock = clock or window.time
         self.shots = shots or screenshot_dir()
         self.inputs = InputState()
-        self.key_actions = actions_for_keys(config.bindings)
-        position, orientation = start_pose()
-        camera = camera_for(camera_model, position, orientation)  # the CLI allows only the two models
-        self.settings = settings or config.render_settings()
+        self.key_actions = actions_for_keys(self.config.bindings)
         self.recorder: FlightRecorder | None = None
-        self.sim = self._make_sim(camera)
+        self.sim = session.simulation()
         if recorder_path is not None:
-            from spacesim.flight import FlightRecorder, make_header
+            from spacesim.flight import FlightRecorder
 
-            view = {"fov": self.settings.fov_deg, "exposure": self.settings.exposure,
-                    "limiting_mag": self.settings.limiting_mag, "size": list(window.framebuffer_size())}
-            header = make_header(position, orientation, camera=camera_model, tick_rate=config.tick_rate,
-                                 settings=config.sim, stars=stars_header, view=view)
+            header = session.flight_header(window.framebuffer_size())
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
         size = window.framebuffer_size()
         self.renderer = StarRenderer(self.ctx, size, self.settings)
-        self.renderer.set_stars(field)
+        self.renderer.set_stars(self.field)
         self.overlay = Overlay(self.ctx)
         self.hud = TextPanel()
         self.help = TextPanel(background=(0, 0, 20, 200))
@@ -124,13 +110,9 @@ class FlyApp:
         window.on_scroll = self.sim.scroll
         window.on_drag = self.sim.look_delta
         window.on_resize = self.on_resize
+        window.on_focus = self.on_focus
         self.on_resize(*size)
         self._update_title()
-
-    def _make_sim(self, camera: Camera) -> Simulation:
-        """The simulation flies over this app's star field, so T (target) and G (autopilot) replay exactly."""
-        return Simulation(camera, self.config.sim, self.config.tick_rate, field=self.field,
-                          names=star_names_for(self.field))
 
     # -- input -----------------------------------------------------------------------------------
     def on_key(self, name: str, pressed: bool) -> None:
@@ -143,9 +125,13 @@ class FlyApp:
     def on_resize(self, width: int, height: int) -> None:
         if width <= 0 or height <= 0:
             return
-        self.ctx.screen.viewport = (0, 0, width, height)
         self.renderer.resize((width, height))
         self._next_hud = 0.0
+
+    def on_focus(self, focused: bool) -> None:
+        """Losing the focus releases every held key (their releases go to the other window)."""
+        if not focused:
+            self.inputs.release_all()
 
     def _poll_gamepad(self) -> None:
         pad = self.window.gamepad()
@@ -163,9 +149,15 @@ class FlyApp:
             self.running = False
             self.window.close()
         elif command == "screenshot":
-            path = self.screenshot()
-            self.say(f"screenshot saved: {path}")
-            print(f"spacesim: screenshot saved to {path}", flush=True)
+            try:
+                path = self.screenshot()
+            except (OSError, SpacesimError) as e:  # an unwritable folder, a full disk: say so, fly on
+                reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+                self.say(f"screenshot failed: {reason}")
+                print(f"spacesim: warning: screenshot failed: {reason}", file=sys.stderr, flush=True)
+            else:
+                self.say(f"screenshot saved: {path}")
+                print(f"spacesim: screenshot saved to {path}", flush=True)
         elif command == "fullscreen":
             self.window.toggle_fullscreen()
         elif command == "help":
@@ -227,15 +219,16 @@ class FlyApp:
             self.running = False
 
     def render(self, now: float) -> None:
-        screen = self.ctx.screen
+        screen = self.window.framebuffer()
+        size = self.window.framebuffer_size()
         self.renderer.render(self.sim.camera, screen)
         if now >= self._next_hud:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
         if self.show_hud and not self.show_help:
-            self.overlay.draw(screen, self.hud, "top-left")
+            self.overlay.draw(screen, size, self.hud, "top-left")
         if self.show_help:
-            self.overlay.draw(screen, self.help, "center")
+            self.overlay.draw(screen, size, self.help, "center")
 
     def _refresh_text(self, now: float) -> None:
         if self.message is not None and now > self._message_until:
@@ -249,7 +242,8 @@ class FlyApp:
         if sim.message and message is None:
             message = sim.message
         state = HudState(
-            speed=sim.effective_speed,
+            speed=sim.actual_speed,
+            set_speed=sim.effective_speed,
             position=sim.camera.position,
             flight_model=sim.model,
             camera_model=sim.camera.model,
@@ -257,10 +251,12 @@ class FlyApp:
             frame_ms=self._frame_ms,
             paused=sim.paused,
             target=target,
+            autopilot=sim.autopilot_status,
             message=message,
         )
         self.hud.update([*hud_lines(state), "H: help"])
-        self.help.update([f"{keys}\t{label}" for keys, label in binding_help(self.config.bindings)])
+        notes = [f"note: {w}" for w in self.config.warnings]
+        self.help.update([f"{keys}\t{label}" for keys, label in binding_help(self.config.bindings)] + notes)
         self._update_title()
 
     def _update_title(self) -> None:
@@ -295,19 +291,15 @@ def fly(args: argparse.Namespace) -> int:
     """``spacesim fly``: the interactive demo (exit 3 without a display, with what to do)."""
     from spacesim.window import NO_DISPLAY_FIX, Window, has_display
 
-    config = load_config(getattr(args, "config", None))
+    session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)  # bad config: exit 2
     if not has_display():
         raise EnvironmentProblem(NO_DISPLAY_FIX)
+    config = session.config
     size = args.size or (config.view.width, config.view.height)
-    source = args.stars if args.stars is not None else config.stars.source
-    seed = args.seed if args.seed is not None else config.stars.seed
-    field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
-    settings = config.render_settings(args.fov)
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, config, field, camera_model=args.camera, settings=settings,
-                     recorder_path=args.record, stars_header={"source": field.source, "seed": seed})
+        app = FlyApp(window, session, recorder_path=args.record)
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:
@@ -325,12 +317,12 @@ def default(args: argparse.Namespace) -> int:
 
     Headless, it writes the tour's keyframe stills (quick) into a new ``spacesim-tour`` folder —
     ``spacesim-tour-2``, ``-3`` … when an earlier run's is there — and prints the command for the video.
+    ``args.fly_args`` (set by the CLI) are ``fly``'s defaults, so this module never imports the CLI.
     """
-    from spacesim.cli import build_parser
     from spacesim.window import has_display
 
     if has_display():
-        return fly(build_parser().parse_args(["fly"]))
+        return fly(args.fly_args)
     from spacesim import replay
 
     out = fresh_dir(Path("spacesim-tour"))

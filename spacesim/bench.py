@@ -127,16 +127,16 @@ def floor_source() -> str:
     """Where the yardstick shaders come from, and whether the copy still matches the shared file."""
     path = shared_floor_path()
     if path is None:
-        return "embedded copy (shared/bench/floor.py not found)"
+        return "the minimal star pipeline built into spacesim"
     spec = importlib.util.spec_from_file_location("_spacesim_floor", path)
     if spec is None or spec.loader is None:  # pragma: no cover
-        return f"embedded copy ({path} not loadable)"
+        return f"the minimal star pipeline built into spacesim ({path} could not be loaded to compare)"
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     differ = [k for k, v in FLOOR_SHADERS.items() if getattr(module, k, None) != v]
     if differ:
-        return f"embedded copy — DIFFERS from {path} in {', '.join(differ)}"
-    return f"embedded copy, identical to {path}"
+        return f"the minimal star pipeline built into spacesim — DIFFERS from {path} in {', '.join(differ)}"
+    return f"the minimal star pipeline built into spacesim, identical to {path}"
 
 
 def floor_stars(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -353,7 +353,7 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor, label: str
     from spacesim.controls import InputState
     from spacesim.sim import Simulation
 
-    sim = Simulation(QuaternionCamera(), tick_rate=120)
+    sim = Simulation(QuaternionCamera(), tick_rate=120, field=None)
     keys = InputState()
     for action in ("pitch_up", "yaw_left", "forward"):
         keys.press(action)
@@ -613,15 +613,19 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
     rows = report["frames"]
     by = {r["stars"]: r for r in rows}
     worst_py = max(r["python_isolated_us"]["median"] for r in rows)
-    small, big = by.get("1k"), by.get("1M") or rows[-1]
-    ratio = _ratio(big["python_isolated_us"]["median"], small["python_isolated_us"]["median"]) if small else None
+    small, big = by.get("1k"), by.get("1M")  # a quick run has no 1M case: that target is not measured
+    ratio = (_ratio(big["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
+             if small and big else None)
     worst_psf = max((r["vs_psf"] for r in rows if r["vs_psf"] is not None), default=None)
     warm = report["startup"]["first_frame_warm_s"]["median"]
     shot = report["startup"]["shot_vs_bare_floor"]
     t = TARGETS
 
     def v(value: float | None, limit: float) -> dict[str, Any]:
-        return {"value": value, "target": limit, "met": value is not None and value <= limit}
+        """``status``: "met", "missed" or "not measured" (a figure this run did not take is never met)."""
+        met = value is not None and value <= limit
+        status = "not measured" if value is None else ("met" if met else "missed")
+        return {"value": value, "target": limit, "met": met, "status": status}
 
     return {
         "python_cpu_median_us": v(worst_py, t["python_cpu_median_us"]),
@@ -637,7 +641,7 @@ def format_table(report: dict[str, Any]) -> str:
     lines = [
         f"spacesim bench — {report['renderer']}, {report['size'][0]}x{report['size'][1]}, "
         f"{report['machine']}, Python {report['python']}{' (quick)' if report['quick'] else ''}",
-        f"floor: {report['floor_source']}",
+        f"yardstick: {report['floor_source']}",
         "",
         "                   Python CPU µs/frame                 issue µs   frame ms        floor ms        ratio",
         "                   isolated  as run ( p95  ticks render)",
@@ -674,7 +678,9 @@ def format_table(report: dict[str, Any]) -> str:
         "targets",
     ]
     for name, v in report["verdicts"].items():
-        lines.append(f"  {name:<24} {v['value']!s:>8}  ≤ {v['target']:<6}  {'met' if v['met'] else 'MISSED'}")
+        status = v.get("status") or ("met" if v["met"] else "missed")
+        shown = "-" if v["value"] is None else str(v["value"])
+        lines.append(f"  {name:<24} {shown:>8}  ≤ {v['target']:<6}  {status.upper() if status == 'missed' else status}")
     lines.append(f"\n(bench wall time {report['wall_s']} s)")
     return "\n".join(lines)
 

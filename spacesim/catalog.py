@@ -26,7 +26,7 @@ again to rounding.
 ``bv_known`` is False and both the Hp → V correction and the colour use ``DEFAULT_BV`` = 0.65 (about
 the catalogue's median and the Sun's own value, so they render white and neutral).
 
-**The Sun** is not in the catalogue. :func:`load_hipparcos_field` adds it at index ``SUN_INDEX`` = 0
+**The Sun** is not in the catalogue. :func:`spacesim.stars.load_hipparcos_field` adds it at index ``SUN_INDEX`` = 0
 (position (0, 0, 0), M_V = 4.81, colour of 5772 K = white, hip 0). At the origin its distance is 0:
 callers must treat a star at the camera as invisible (the renderer clamps d and culls it;
 targeting skips it).
@@ -46,15 +46,11 @@ import os
 import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from spacesim import paths, resources
 from spacesim.errors import EnvironmentProblem, SpacesimError
-
-if TYPE_CHECKING:  # the StarField type belongs to the renderer (spacesim.stars)
-    from spacesim.stars import StarField
 
 __all__ = [
     "DEFAULT_BV",
@@ -68,7 +64,6 @@ __all__ = [
     "edsd_mode_distance",
     "hp_to_v",
     "load_catalog",
-    "load_hipparcos_field",
     "parse_hip2",
     "star_names",
 ]
@@ -88,7 +83,7 @@ SUN_ABS_MAG = 4.81
 SUN_TEMPERATURE = 5772.0  # K, = colour.SOLAR_TEMPERATURE, the white point of the star colours
 #: The Sun's colour: exactly white, since the colours are balanced to the solar white (a test checks it).
 SUN_RGB = np.ones((1, 3), dtype=np.float32)
-#: Index of the Sun in the StarField returned by :func:`load_hipparcos_field`.
+#: Index of the Sun in the StarField returned by :func:`spacesim.stars.load_hipparcos_field`.
 SUN_INDEX = 0
 EXPECTED_ROWS = 117955
 
@@ -334,25 +329,6 @@ def _derive(data: dict[str, np.ndarray]) -> HipparcosCatalog:
     positions = unit * d[:, None]
     values = {**data, "bv_known": bv_known, "vmag": vmag, "abs_mag": abs_mag, "positions": positions}
     return HipparcosCatalog(**{f.name: values[f.name] for f in fields(HipparcosCatalog)})
-
-
-def load_hipparcos_field(
-    path: str | os.PathLike[str] | None = None, cache_dir: str | os.PathLike[str] | None = None
-) -> StarField:
-    """The real sky as the renderer's ``StarField`` (source "hipparcos"): the Sun at index 0, then
-    every catalogue star in HIP order (field index = catalogue row + 1)."""
-    from spacesim.stars import StarField  # lazily: the renderer owns the type
-
-    cat = load_catalog(path, cache_dir)
-    n = len(cat) + 1
-    return StarField(
-        positions=np.concatenate([np.zeros((1, 3)), cat.positions]),
-        at_infinity=np.zeros(n, dtype=bool),
-        magnitude=np.concatenate([[SUN_ABS_MAG], cat.abs_mag]).astype(np.float32),
-        color=np.concatenate([SUN_RGB, cat.rgb]).astype(np.float32),
-        hip=np.concatenate([[0], cat.hip]).astype(np.int32),
-        source="hipparcos",
-    )
 
 
 # -- names -----------------------------------------------------------------------------------------

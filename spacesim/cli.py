@@ -1,4 +1,4 @@
-"""The ``spacesim`` command (design §4): argparse subcommands that parse, then dispatch.
+"""The ``spacesim`` command: argparse subcommands that parse, then dispatch.
 
 Each subcommand's work lives in its own module and is imported only when that command runs, so
 ``spacesim drift`` never loads OpenGL and ``spacesim --help`` is instant. Errors the user can fix
@@ -9,19 +9,28 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import re
 import sys
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 from spacesim import __version__
+from spacesim.controls import suggest
 from spacesim.errors import EXIT_BUG, EXIT_ENVIRONMENT, EXIT_USAGE, SpacesimError
-from spacesim.vocabulary import CAMERA_MODELS, STAR_SOURCES
+from spacesim.vocabulary import CAMERA_MODELS, IMAGE_SUFFIXES, LIMITS, PLOT_SUFFIXES, STAR_SOURCES
 
-MAX_SIZE = 16384  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
-MAX_POSITION_PC = 1e12  # ±1e12 pc: far beyond the observable universe (1.4e10 pc), far inside float32
-MIN_FOV_DEG = 1e-3  # below this the projection's 1/tan(fov/2) leaves float32's range
-MAX_SPIN = 1_000_000  # --spin steps: bounded time (~30 s) and memory (~60 MB)
-MAX_DRIFT_STEPS = 100_000_000  # drift holds the step sequence in memory: ~16 bytes a step
+# the vocabulary's limits (one table for the CLI, the config, the simulation and flight files)
+MAX_SIZE = int(LIMITS["size"].hi)  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
+MAX_POSITION_PC = LIMITS["position"].hi
+MIN_FOV_DEG = LIMITS["fov"].lo
+MAX_SPIN = int(LIMITS["spin"].hi)
+MAX_DRIFT_STEPS = int(LIMITS["drift_steps"].hi)
+MAX_FPS = int(LIMITS["fps"].hi)
+DESCRIPTION = ("A free-flight space camera over the real sky (Hipparcos), with the quaternion and matrix cameras "
+               "of Hofmann 2009, \"Freie Rotation im Raum\". Without a command: fly (or, without a display, "
+               "render the bundled tour).")
+IMAGE_FORMATS_HELP = "format by suffix: " + ", ".join(IMAGE_SUFFIXES)
+PLOT_FORMATS_HELP = "format by suffix: " + ", ".join(PLOT_SUFFIXES)
 
 
 def one_line(message: str) -> str:
@@ -38,7 +47,32 @@ class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (design §4), not usage text plus a message."""
 
     def error(self, message: str) -> NoReturn:
+        # argparse's own "invalid choice: 'flyy' (choose from 'fly', 'shot', ...)", plus the nearest one
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)$", message)
+        if m:
+            choices = re.findall(r"'([^']*)'", m.group(2)) or [c.strip() for c in m.group(2).split(",")]
+            message += suggest(m.group(1), choices)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)}\n")
+
+    def parse_args(self, args: Sequence[str] | None = None,  # type: ignore[override]
+                   namespace: argparse.Namespace | None = None) -> argparse.Namespace:
+        """As argparse's, but an unknown option gets the nearest valid one of its (sub)command."""
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:
+            parser = self._subparser_for(ns)
+            options = sorted(parser._option_string_actions)
+            hints = [suggest(a.split("=", 1)[0], options) for a in extras if a.startswith("-")]
+            hint = next((h for h in hints if h), "")
+            what = "argument" if len(extras) == 1 else "arguments"
+            parser.error(f"unrecognized {what}: {' '.join(extras)}{hint}")
+        return ns
+
+    def _subparser_for(self, ns: argparse.Namespace) -> argparse.ArgumentParser:
+        command = getattr(ns, "command", None)
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction) and command in action.choices:
+                return action.choices[command]
+        return self
 
     def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
         # argparse drops a lone "--" before converting, so `--size=--` would reach the command as []
@@ -148,35 +182,40 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stars", choices=STAR_SOURCES, default=None,
                    help="star source (default: hipparcos, procedural when the catalog is missing)")
     p.add_argument("--camera", choices=CAMERA_MODELS, default="quaternion", help="camera model")
-    p.add_argument("--seed", type=_nonneg_int("seed"), default=None,
+    p.add_argument("--seed", type=_nonneg_int("seed", int(LIMITS["seed"].hi)), default=None,
                    help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
     p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
 
 
+def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help: str) -> None:
+    p.add_argument("--position", type=parse_position, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help=position_help)
+    orient = p.add_mutually_exclusive_group()
+    orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
+                        help="camera quaternion, scalar first (normalised)")
+    orient.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]", help=look_help)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="spacesim", description=__doc__.split("\n")[0] if __doc__ else None)
+    parser = _Parser(prog="spacesim", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"spacesim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     fly = sub.add_parser("fly", help="the interactive demo (needs a display)")
     _add_view_options(fly)
+    _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
+                      "start looking at (RA, Dec) in degrees, up toward the north pole (default: Orion)")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
     fly.set_defaults(handler="spacesim.app:fly")
 
-    shot = sub.add_parser("shot", help="render one frame headlessly to a PNG")
-    shot.add_argument("out", metavar="OUT.png", help="the PNG to write")
+    shot = sub.add_parser("shot", help="render one frame headlessly to an image file")
+    shot.add_argument("out", metavar="OUT.png", help=f"the image to write ({IMAGE_FORMATS_HELP})")
     _add_view_options(shot)
     shot.add_argument("--size", type=parse_size, default=(640, 400), help="image size WxH (640x400)")
-    shot.add_argument("--position", type=parse_position, default=(0.0, 0.0, 0.0), metavar="X,Y,Z",
-                      help="camera position in parsecs (ICRS, Sun at the origin)")
-    orient = shot.add_mutually_exclusive_group()
-    orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
-                        help="camera quaternion, scalar first (normalised)")
-    orient.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]",
-                        help="point forward at (RA, Dec) in degrees, up toward the north pole")
+    _add_pose_options(shot, "camera position in parsecs (ICRS, Sun at the origin)",
+                      "point forward at (RA, Dec) in degrees, up toward the north pole")
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
@@ -187,19 +226,24 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--out", metavar="FILE.mp4|DIR", default=None,
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
-    replay.add_argument("--fps", type=_positive_int("fps"), default=30, help="frames per second (30)")
+    replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
     replay.set_defaults(handler="spacesim.replay:run")
 
-    bench = sub.add_parser("bench", help="performance figures (design §6)")
+    bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")
     bench.add_argument("--json", action="store_true", help="machine-readable output")
     bench.add_argument("--quick", action="store_true", help="fewer frames and star counts (a smoke run)")
     bench.set_defaults(handler="spacesim.bench:run")
 
-    drift = sub.add_parser("drift", help="matrix vs quaternion orthonormality study (seed §2.2.1)")
+    drift = sub.add_parser(
+        "drift", help="matrix vs quaternion orthonormality study (Hofmann 2009, §2.2.1)",
+        description="The tutorial's argument, measured (Hofmann 2009, §2.2.1): one seeded sequence of ±1° turns "
+                    "through the literal matrix camera, the same re-orthonormalised every step, and the "
+                    "quaternion camera; the orthonormality error max|A·Aᵀ − I| against the step count.")
     drift.add_argument("--steps", type=_positive_int("steps", MAX_DRIFT_STEPS), default=1_000_000,
                        help="steps (1000000, at most 100000000)")
     drift.add_argument("--seed", type=_nonneg_int("seed"), default=0, help="seed of the step sequence")
-    drift.add_argument("--plot", metavar="FILE.png", default=None, help="write a log-log plot")
+    drift.add_argument("--plot", metavar="FILE.png", default=None,
+                       help=f"write a log-log plot ({PLOT_FORMATS_HELP})")
     drift.add_argument("--json", action="store_true", help="machine-readable output")
     drift.set_defaults(handler="spacesim.drift:run")
     return parser
@@ -215,7 +259,10 @@ def _dispatch(target: str, args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    target = getattr(args, "handler", None) or "spacesim.app:default"
+    target = getattr(args, "handler", None)
+    if target is None:  # bare `spacesim`: fly with fly's defaults (the app never imports this module)
+        target = "spacesim.app:default"
+        args.fly_args = parser.parse_args(["fly"])
     try:
         return _dispatch(target, args)
     except SpacesimError as e:

@@ -11,7 +11,7 @@ line naming the file, the entry and the valid choices.
     forward = "W"       # [] unbinds it. GLFW key names (UP, LEFT_SHIFT, EQUAL, KP_ADD, F12, …),
     pitch_up = ["UP", "KP_8"]   # case-insensitive. A key given here leaves the defaults of other actions.
 
-    [rates]             # degrees per second, 0 … 5000
+    [rates]             # degrees per second, 0 … 5000 (every range: spacesim.vocabulary.LIMITS)
     pitch = 45.0
     yaw = 45.0
     roll = 60.0
@@ -64,8 +64,9 @@ from typing import Any
 from spacesim import paths
 from spacesim.controls import ACTIONS, DEFAULT_BINDINGS, KEY_NAMES, is_key_name, suggest
 from spacesim.errors import UsageError
-from spacesim.sim import FLIGHT_MODELS, SPEED_MAX, SPEED_MIN, SimSettings
-from spacesim.vocabulary import RenderSettings
+from spacesim.sim import FLIGHT_MODELS, SimSettings
+from spacesim.vocabulary import LIMITS, Limit, RenderSettings
+from spacesim.vocabulary import STAR_SOURCES as _VOCAB_SOURCES
 
 __all__ = [
     "Config",
@@ -76,9 +77,7 @@ __all__ = [
     "parse_config",
 ]
 
-STAR_SOURCES = ("auto", "hipparcos", "procedural")
-MIN_FOV_DEG = 1e-3  # as on the command line: below it the projection leaves float32's range
-MAX_SIZE = 16384
+STAR_SOURCES = ("auto", *_VOCAB_SOURCES)
 
 
 @dataclass(frozen=True)
@@ -109,6 +108,9 @@ class Config:
     view: ViewConfig = field(default_factory=ViewConfig)
     stars: StarsConfig = field(default_factory=StarsConfig)
     path: Path | None = None  # the file it came from, None for the built-in defaults
+    #: one line per thing worth knowing that is not an error (a key taken from another action);
+    #: every command that loads the config prints them on stderr, and the help overlay lists them
+    warnings: tuple[str, ...] = ()
 
     def render_settings(self, fov: float | None = None) -> RenderSettings:
         """The renderer's settings from [view] and [stars]; a ``fov`` from the command line wins."""
@@ -154,27 +156,33 @@ class _Bad(Exception):
 Check = Callable[[Any], Any]
 
 
-def _number(lo: float, hi: float, unit: str, *, lo_open: bool = False, hi_open: bool = False) -> Check:
+def _number(name: str) -> Check:
+    """A number within the vocabulary's limit ``name``."""
+    limit: Limit = LIMITS[name]
+    unit = limit.unit
+
     def check(v: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise _Bad(f"must be a number ({unit}), got {_toml(v)}")
         f = float(v)
         if not math.isfinite(f):
             raise _Bad(f"must be a finite number ({unit}), got {_toml(v)}")
-        if f < lo or f > hi or (lo_open and f == lo) or (hi_open and f == hi):
-            left, right = "(" if lo_open else "[", ")" if hi_open else "]"
-            raise _Bad(f"must be in {left}{lo:g}, {hi:g}{right} ({unit}), got {_toml(v)}")
+        if not limit.contains(f):
+            raise _Bad(f"must be in {limit.describe()}, got {_toml(v)}")
         return f
 
     return check
 
 
-def _whole(lo: int, hi: int, unit: str) -> Check:
+def _whole(name: str) -> Check:
+    """A whole number within the vocabulary's limit ``name``."""
+    limit: Limit = LIMITS[name]
+
     def check(v: Any) -> int:
         if isinstance(v, bool) or not isinstance(v, int):
-            raise _Bad(f"must be a whole number ({unit}), got {_toml(v)}")
-        if not lo <= v <= hi:
-            raise _Bad(f"must be in {lo} … {hi} ({unit}), got {_toml(v)}")
+            raise _Bad(f"must be a whole number ({limit.unit}), got {_toml(v)}")
+        if not limit.contains(v):
+            raise _Bad(f"must be in {limit.describe()}, got {_toml(v)}")
         return v
 
     return check
@@ -195,7 +203,7 @@ def _choice(choices: tuple[str, ...]) -> Check:
     return check
 
 
-_DEG_RATE = _number(0.0, 5000.0, "degrees per second")
+_DEG_RATE = _number("rate")
 
 # section → key → (checker, destination "sim.<field>" / "view.<field>" / "stars.<field>" / "tick_rate",
 #                  conversion into simulation units)
@@ -206,31 +214,30 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "roll": (_DEG_RATE, "sim.roll_rate", math.radians),
     },
     "flight": {
-        "speed": (_number(SPEED_MIN, SPEED_MAX, "pc/s"), "sim.speed", None),
-        "boost": (_number(0.0, 1e6, "factor", lo_open=True), "sim.boost", None),
+        "speed": (_number("speed"), "sim.speed", None),
+        "boost": (_number("boost"), "sim.boost", None),
         "model": (_choice(FLIGHT_MODELS), "sim.model", None),
-        "damping": (_number(0.0, 1e3, "1/s"), "sim.damping", None),
-        "acceleration": (_number(0.0, 1e6, "1/s, thrust = acceleration × speed"), "sim.acceleration", None),
+        "damping": (_number("damping"), "sim.damping", None),
+        "acceleration": (_number("acceleration"), "sim.acceleration", None),
         "step_mode": (_boolean, "sim.step_mode", None),
-        "step_angle": (_number(0.0, 180.0, "degrees", lo_open=True), "sim.step_angle", math.radians),
-        "tick_rate": (_whole(10, 1000, "Hz"), "tick_rate", None),
+        "step_angle": (_number("step_angle"), "sim.step_angle", math.radians),
+        "tick_rate": (_whole("tick_rate"), "tick_rate", None),
     },
     "input": {
-        "mouse_sensitivity": (_number(0.0, 50.0, "degrees per pixel"), "sim.mouse_sensitivity",
-                              math.radians),
-        "dead_zone": (_number(0.0, 0.99, "fraction of the stick's travel"), "sim.dead_zone", None),
+        "mouse_sensitivity": (_number("mouse_sensitivity"), "sim.mouse_sensitivity", math.radians),
+        "dead_zone": (_number("dead_zone"), "sim.dead_zone", None),
     },
     "view": {
-        "fov": (_number(MIN_FOV_DEG, 180.0, "degrees", hi_open=True), "view.fov", None),
-        "width": (_whole(1, MAX_SIZE, "pixels"), "view.width", None),
-        "height": (_whole(1, MAX_SIZE, "pixels"), "view.height", None),
+        "fov": (_number("fov"), "view.fov", None),
+        "width": (_whole("size"), "view.width", None),
+        "height": (_whole("size"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),
     },
     "stars": {
         "source": (_choice(STAR_SOURCES), "stars.source", lambda s: None if s == "auto" else s),
-        "seed": (_whole(0, 2**63 - 1, "procedural sky seed"), "stars.seed", None),
-        "exposure": (_number(0.0, 1e3, "brightness factor", lo_open=True), "stars.exposure", None),
-        "magnitude_limit": (_number(-30.0, 30.0, "apparent magnitude"), "stars.magnitude_limit", None),
+        "seed": (_whole("seed"), "stars.seed", None),
+        "exposure": (_number("exposure"), "stars.exposure", None),
+        "magnitude_limit": (_number("magnitude_limit"), "stars.magnitude_limit", None),
     },
 }
 SECTIONS = ("keys", *_SPEC)
@@ -251,7 +258,13 @@ def _keys_list(value: Any, where: str) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _bindings(table: Mapping[str, Any], src: str) -> Mapping[str, tuple[str, ...]]:
+def _bindings(table: Mapping[str, Any], src: str, warnings: list[str] | None = None) -> Mapping[str, tuple[str, ...]]:
+    """The bindings: the user's ``[keys]`` over the defaults.
+
+    **Collisions**: a key may do one thing. Two ``[keys]`` entries naming the same key are an error;
+    a key the user gives to an action is *moved* there from the action that had it by default, and
+    one line in ``warnings`` says so (``forward = "Q"``: Q flies forward, roll left loses Q).
+    """
     user: dict[str, tuple[str, ...]] = {}
     owner: dict[str, str] = {}
     for action, value in table.items():
@@ -270,6 +283,12 @@ def _bindings(table: Mapping[str, Any], src: str) -> Mapping[str, tuple[str, ...
             out[action] = user[action]
         else:  # a key the user gave to another action leaves this action's defaults
             out[action] = tuple(k for k in DEFAULT_BINDINGS[action] if k not in owner)
+            taken = [k for k in DEFAULT_BINDINGS[action] if k in owner and owner[k] != action]
+            if taken and warnings is not None:
+                left = " / ".join(out[action]) if out[action] else "nothing (unbound)"
+                for k in taken:
+                    warnings.append(f"{src}: [keys] {owner[k]} takes {k} from {action}, "
+                                    f"which is now bound to {left}")
     return MappingProxyType(out)
 
 
@@ -286,6 +305,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         raise UsageError(f"{source}: TOML syntax error: {str(e).splitlines()[0] if str(e) else 'unreadable'}") from None
     values: dict[str, dict[str, Any]] = {"sim": {}, "view": {}, "stars": {}, "": {}}
     bindings: Mapping[str, tuple[str, ...]] | None = None
+    warnings: list[str] = []
     for section, table in data.items():
         if section not in SECTIONS:
             raise UsageError(
@@ -295,7 +315,7 @@ def parse_config(text: str, source: str = "config") -> Config:
             raise UsageError(f"{source}: [{section}] must be a table ([{section}] on a line of its own), "
                              f"got {_toml(table)}")
         if section == "keys":
-            bindings = _bindings(table, source)
+            bindings = _bindings(table, source, warnings)
             continue
         spec = _SPEC[section]
         for key, value in table.items():
@@ -322,6 +342,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         view=dataclasses.replace(ViewConfig(), **values["view"]),
         stars=dataclasses.replace(StarsConfig(), **values["stars"]),
         path=None,
+        warnings=tuple(warnings),
     )
 
 

@@ -61,6 +61,7 @@ import numpy as np
 
 from spacesim.camera import rotation_matrix
 from spacesim.errors import EnvironmentProblem, UsageError
+from spacesim.vocabulary import PLOT_SUFFIXES, format_for_suffix
 
 __all__ = [
     "STEP_DEG",
@@ -618,8 +619,27 @@ def format_table(report: DriftReport) -> str:
     return "\n".join(lines)
 
 
+def plot_format(path: str | os.PathLike[str]) -> str:
+    """The matplotlib format the suffix names (png, svg, pdf; a device such as /dev/stdout: png)."""
+    import stat
+
+    try:
+        device = stat.S_ISCHR(os.stat(path).st_mode) or stat.S_ISFIFO(os.stat(path).st_mode)
+    except OSError:
+        device = False
+    return format_for_suffix(os.fspath(path), PLOT_SUFFIXES, "plot", default="png" if device else None)
+
+
+def plot_title(report: DriftReport) -> str:
+    """The plot's title: what it shows, citing the tutorial by name."""
+    return (f"Matrix vs quaternion camera drift (Hofmann 2009, §2.2.1): {report.steps:,} steps, "
+            f"--seed {report.seed} (vertical lines: pose became non-finite)")
+
+
 def plot(report: DriftReport, path: str | os.PathLike[str]) -> None:
-    """A log–log figure of error vs steps, one line per variant, written atomically as PNG."""
+    """A log–log figure of error vs steps, one line per variant, written atomically in the format the
+    suffix names (PNG, SVG or PDF; another suffix is a ``UsageError``)."""
+    fmt = plot_format(path)
     try:
         import matplotlib
 
@@ -660,13 +680,12 @@ def plot(report: DriftReport, path: str | os.PathLike[str]) -> None:
     ax.set_ylim(floor / 2, max(top * 10, 1e3))
     ax.set_xlabel("steps of ±1° about random local axes")
     ax.set_ylabel("orthonormality error max|A·Aᵀ − I|  (0 drawn at 1e-17)")
-    ax.set_title(f"Seed §2.2.1 made measurable: {report.steps:,} steps, seed {report.seed}"
-                 " (vertical lines: pose became non-finite)", fontsize=10)
+    ax.set_title(plot_title(report), fontsize=10)
     ax.grid(True, which="major", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     with atomic_write(path, "wb") as f:
-        fig.savefig(f, format="png")
+        fig.savefig(f, format=fmt)
     plt.close(fig)
 
 
@@ -683,6 +702,7 @@ def run(args: argparse.Namespace) -> int:
             raise EnvironmentProblem(
                 "--plot needs matplotlib, which is not installed — pip install 'spacesim[plot]'"
             ) from None
+        plot_format(args.plot)  # an unknown suffix: exit 2 before the run
         target = Path(args.plot)
         if target.is_dir() or not (target.parent if str(target.parent) else Path(".")).is_dir():
             raise UsageError(f"cannot write {target}: not a file in an existing directory")

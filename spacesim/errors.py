@@ -1,4 +1,4 @@
-"""The two kinds of failure a user can fix, with their exit codes (design §4).
+"""The two kinds of failure a user can fix, with their exit codes (0 is success, 1 a bug).
 
 ``UsageError`` (exit 2): bad usage or bad input, one line naming the problem.
 ``EnvironmentProblem`` (exit 3): no display, OpenGL too old, a missing library — with the fix.
@@ -6,7 +6,6 @@ Anything else escaping to the CLI is a bug (exit 1).
 """
 from __future__ import annotations
 
-EXIT_OK = 0
 EXIT_BUG = 1
 EXIT_USAGE = 2
 EXIT_ENVIRONMENT = 3

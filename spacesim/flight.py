@@ -41,12 +41,12 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, TYPE_CHECKING, Any
 
-from spacesim.camera import CAMERA_MODELS as _CAMERAS
 from spacesim.camera import Camera, camera_for
 from spacesim.controls import ACTIONS, InputState, suggest
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
-from spacesim.sim import AXIS_NAMES, DEFAULT_TICK_RATE, SimSettings, Simulation
+from spacesim.sim import AXIS_NAMES, DEFAULT_TICK_RATE, SimSettings, Simulation, tick_rate_problem
+from spacesim.vocabulary import CAMERA_MODELS as _VOCABULARY_CAMERAS
 
 if TYPE_CHECKING:
     from spacesim.stars import StarField
@@ -67,7 +67,7 @@ __all__ = [
 
 FORMAT = "spacesim-flight"
 VERSION = 1
-CAMERA_MODELS = tuple(_CAMERAS)  # the names camera.camera_for accepts
+CAMERA_MODELS = _VOCABULARY_CAMERAS  # the names camera.camera_for accepts (a test keeps them equal)
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
 EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "end")
@@ -164,8 +164,9 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
         if key not in obj:
             raise UsageError(f"{where}: the header lacks {key!r}")
     rate = obj["tick_rate"]
-    if isinstance(rate, bool) or not isinstance(rate, int) or not 1 <= rate <= 10_000:
-        raise UsageError(f"{where}: tick_rate must be a whole number of Hz in 1..10000, got {_short(rate)}")
+    bad_rate = tick_rate_problem(rate)
+    if bad_rate:
+        raise UsageError(f"{where}: {bad_rate.rsplit(', got ', 1)[0]}, got {_short(rate)}")
     if obj["camera"] not in CAMERA_MODELS:
         raise UsageError(f"{where}: camera must be 'quaternion' or 'matrix', got {_short(obj['camera'])}")
     start = obj["start"]
@@ -385,7 +386,7 @@ class FlightRecorder:
 def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
     """Feed the flight's inputs into ``sim`` and run it tick by tick, yielding ``sim.tick_count``
     after each tick (render a frame whenever you like). ``sim`` must be fresh (tick 0), built from
-    the header — see :func:`simulation_for`."""
+    the header — see :meth:`spacesim.session.Session.replay`."""
     if sim.tick_count != 0:
         raise ValueError("iter_ticks needs a fresh simulation (tick 0)")
     keys = InputState()
@@ -410,25 +411,12 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
         yield sim.tick_count
 
 
-def simulation_for(
-    flight: Flight,
-    settings: SimSettings | None = None,
-    field: StarField | None = None,
-    names: Mapping[int, str] | None = None,
-) -> Simulation:
-    """A fresh simulation at the flight's start: its camera, tick rate and (unless given) settings.
-
-    ``field`` is the star field the flight was flown in: target (T) presses pick from it, so pass
-    the same field as the live run (the header's ``stars``) for the autopilot to replay bit for
-    bit. Without it, T and G do nothing (as in a live run without a field). ``names`` only labels
-    the HUD."""
+def replay_pose(flight: Flight, *, field: StarField | None, settings: SimSettings | None = None) -> Camera:
+    """The camera at the end of the flight, replayed over ``field`` — the star field the flight was
+    flown in (T and G pick from it; ``None`` only for a flight known to use neither). Commands use
+    :meth:`spacesim.session.Session.final_pose`, which loads that field from the header."""
     s = settings if settings is not None else (flight.header.settings or SimSettings())
-    return Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field, names=names)
-
-
-def replay_pose(flight: Flight, settings: SimSettings | None = None, field: StarField | None = None) -> Camera:
-    """The camera at the end of the flight (bit-identical to the live run in the same ``field``)."""
-    sim = simulation_for(flight, settings, field)
+    sim = Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field)
     for _ in iter_ticks(flight, sim):
         pass
     return sim.camera

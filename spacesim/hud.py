@@ -8,8 +8,8 @@ few times a second (``HUD_REFRESH_S``), not every frame, so text rendering never
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -23,7 +23,6 @@ from spacesim.units import format_distance
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
 PAD = 6
-LY_PER_PC = 3.261563777
 
 
 #: Fonts with arrows, ×, ÷ and − (DejaVu: Debian's fonts-dejavu-core, or the copy matplotlib ships).
@@ -71,40 +70,52 @@ def format_speed(pc_per_s: float) -> str:
 
 @dataclass(frozen=True)
 class HudState:
-    """What the HUD shows; the window fills it from the simulation each refresh."""
+    """What the HUD shows; the app fills it from the simulation each refresh."""
 
-    speed: float
+    speed: float  # the actual speed, pc/s: how far the camera moved in the last tick, per second
     position: Sequence[float] | np.ndarray
     flight_model: str
     camera_model: str
     orthonormality_error: float
     frame_ms: float
+    set_speed: float | None = None  # the speed = / − set (×boost); shown where it differs from the actual one
     paused: bool = False
     target: str | None = None
+    autopilot: str | None = None  # while the autopilot flies: "flying to Alnilam" (a lasting indicator)
     message: str | None = None
-    extra: Mapping[str, str] = field(default_factory=dict)
+
+
+def _differs(a: float, b: float) -> bool:
+    return abs(a - b) > 0.005 * max(abs(a), abs(b))
 
 
 def hud_lines(s: HudState) -> list[str]:
-    """The HUD text, one line per fact.
+    """The HUD text, one line per fact. A message that repeats a line already shown is not repeated.
 
     >>> hud_lines(HudState(1.0, (3.0, 4.0, 0.0), "direct", "quaternion", 2.2e-16, 8.3))[:2]
     ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
+    >>> hud_lines(HudState(680.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, set_speed=1.0))[0]
+    'speed 680 pc/s (set 1 pc/s)   direct flight'
     """
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
     err = s.orthonormality_error
     err_text = "NaN — pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
+    speed = f"speed {format_speed(s.speed)}"
+    if s.set_speed is not None and _differs(s.speed, s.set_speed):
+        speed += f" (set {format_speed(s.set_speed)})"
     lines = [
-        f"speed {format_speed(s.speed)}   {s.flight_model} flight",
+        f"{speed}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + ("   PAUSED" if s.paused else ""),
     ]
     if s.target:
         lines.append(f"target {s.target}")
-    lines.extend(f"{k} {v}" for k, v in s.extra.items())
-    if s.message:
+    if s.autopilot:
+        lines.append(f"AUTOPILOT {s.autopilot}")
+    if s.message and not any(line.lower().startswith(s.message.lower()) for line in lines) \
+            and not (s.autopilot and s.message.lower() == f"autopilot: {s.autopilot}".lower()):
         lines.append(s.message)
     return lines
 
@@ -196,13 +207,22 @@ class Overlay:
             self._versions[key] = panel.renders
         return tex
 
-    def draw(self, target: Any, panel: TextPanel, corner: str = "top-left", margin: int = 10) -> None:
-        """Blend ``panel`` onto ``target`` at a corner ("top-left", "top-right", "bottom-left", "center")."""
+    def draw(self, target: Any, size: tuple[int, int], panel: TextPanel, corner: str = "top-left",
+             margin: int = 10) -> None:
+        """Blend ``panel`` onto ``target`` at a corner ("top-left", "top-right", "bottom-left", "center").
+
+        ``size`` is the target's size *now* (the window's framebuffer size), which a default
+        framebuffer object does not know after a resize: one texel lands on one pixel at any size.
+        """
         if panel.image is None:
             return
+        from spacesim import glstate
+
         tex = self._texture(panel)
         tw, th = tex.size
-        fw, fh = target.size
+        fw, fh = (int(v) for v in size)
+        if fw <= 0 or fh <= 0:
+            return
         if corner == "top-right":
             x, y = fw - tw - margin, fh - th - margin
         elif corner == "bottom-left":
@@ -212,21 +232,12 @@ class Overlay:
         else:
             x, y = margin, fh - th - margin
         target.use()
+        self.ctx.viewport = (0, 0, fw, fh)
         self.program["rect"].value = (2.0 * x / fw - 1.0, 2.0 * y / fh - 1.0, 2.0 * tw / fw, 2.0 * th / fh)
         tex.use(0)
         self.program["panel"].value = 0
-        ctx = self.ctx
-        mgl = self._moderngl
-        ctx.enable(mgl.BLEND)
-        ctx.blend_func = (mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA)
-        self.vao.render(mgl.TRIANGLE_STRIP, vertices=4)
-        ctx.disable(mgl.BLEND)
-
-    def forget(self, panel: TextPanel) -> None:
-        tex = self._textures.pop(id(panel), None)
-        self._versions.pop(id(panel), None)
-        if tex is not None:
-            tex.release()
+        with glstate.gl_pass(self.ctx, glstate.OVERLAY):
+            self.vao.render(self._moderngl.TRIANGLE_STRIP, vertices=4)
 
     def release(self) -> None:
         for tex in self._textures.values():

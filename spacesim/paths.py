@@ -21,12 +21,26 @@ def cache_dir() -> Path:
     return Path(base) / "spacesim"
 
 
+def current_umask() -> int:
+    """The process's umask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def usual_mode(path: str | os.PathLike[str], base: int = 0o666) -> None:
+    """Give a ``mkstemp``/``mkdtemp`` result (0600/0700) the mode a plain ``open``/``mkdir`` would
+    create: ``base`` (0o666 for files, 0o777 for directories) less the user's umask — 0644 under 022."""
+    os.chmod(path, base & ~current_umask())
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[Any]]:
     """Write to a temporary file beside ``path`` and rename it into place only on success.
 
     Nothing half-written is ever left behind: on any error the temporary file is removed. An
-    unwritable directory or a full disk becomes a ``UsageError`` naming the path.
+    unwritable directory or a full disk becomes a ``UsageError`` naming the path. The file gets the
+    mode a plain ``open`` gives (the user's umask: 0644 under 022), not ``mkstemp``'s 0600.
     """
     target = Path(path)
     if target.exists() and not target.is_file() and not target.is_dir():
@@ -52,6 +66,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "wb") -> Iterator[IO[
             yield f
             f.flush()
             os.fsync(f.fileno())
+        usual_mode(tmp)
         os.replace(tmp, target)
     except OSError as e:
         with contextlib.suppress(OSError):

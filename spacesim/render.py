@@ -26,6 +26,7 @@ from typing import Any, Protocol
 import moderngl
 import numpy as np
 
+from spacesim import glstate
 from spacesim.errors import UsageError
 from spacesim.projection import perspective
 from spacesim.resources import read_text
@@ -302,16 +303,13 @@ class StarRenderer:
         self.empty_reason = None if finite else (
             "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
         )
-        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.glstate
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         if finite and self._star_vao is not None:
             self._set_uniforms(camera, self.size, rot)
-            ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
-            ctx.blend_func = moderngl.ONE, moderngl.ONE
-            ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
-            self._star_vao.render(moderngl.POINTS, vertices=self._count)
-            ctx.disable(moderngl.BLEND)
+            with glstate.gl_pass(ctx, glstate.STARS):
+                self._star_vao.render(moderngl.POINTS, vertices=self._count)
         target.use()
         self._hdr_tex.use(0)
         self._tone_vao.render(moderngl.TRIANGLES, vertices=3)

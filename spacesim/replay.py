@@ -32,25 +32,22 @@ an empty flight (``N = 0``) gives one frame.
 * no ``--out``: nothing is rendered; the final pose and the tick count are printed, floats in
   ``repr`` (round-trip) form, so two replays can be compared bit for bit.
 
-**The header's view** (opaque to ``flight.py``, interpreted here): ``"stars"`` is a source name
-(``"hipparcos"``/``"procedural"``) or an object ``{"source": "hipparcos"|"procedural"|null,
-"seed": n}``; absent or null, the default sky of :func:`spacesim.stars.load_field` (the real sky
-when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure`` and
-``limiting_mag`` set the :class:`~spacesim.render.RenderSettings` (other keys, like a window size,
-are ignored). The camera model comes from the header's ``camera``.
+**The session**: the star field, its names, the render settings, the start pose and the flight
+settings come from the header through :func:`spacesim.session.session_for_flight` — the same builder
+``fly`` recorded with, so a target (T) and the autopilot (G) replay exactly as they flew (the header's
+``stars`` and ``view`` are described there). The final pose and the frames come from the same replay,
+with or without ``--out``.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import itertools
-import math
 import os
 import shutil
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -58,14 +55,15 @@ import numpy as np
 
 from spacesim.camera import Camera, QuaternionCamera
 from spacesim.errors import EnvironmentProblem, UsageError
-from spacesim.flight import Flight, FlightHeader, iter_ticks, read_flight, simulation_for
+from spacesim.flight import Flight, read_flight
+from spacesim.paths import usual_mode
 from spacesim.resources import resource_path
-from spacesim.stars import StarField, load_field
-from spacesim.vocabulary import STAR_SOURCES, RenderSettings
+from spacesim.session import ReplayView, Session, session_for_flight, view_of
 
 __all__ = [
     "VIDEO_INSTALL",
     "ReplayView",
+    "Session",
     "final_pose_text",
     "frame_ticks",
     "frames_at",
@@ -80,7 +78,6 @@ __all__ = [
 
 VIDEO_INSTALL = "pip install 'spacesim[video]'"
 FRAME_NAME = "frame_{:05d}.png"
-VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag"}
 
 Frames = Iterator[tuple[int, np.ndarray]]
 
@@ -107,97 +104,40 @@ def frame_ticks(end_tick: int, tick_rate: int, fps: int) -> list[int]:
     return out
 
 
-# -- the header's view --------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ReplayView:
-    """What the header says the flight looked like: star source, seed and render settings."""
-
-    source: str | None  # None = the default sky (hipparcos when installed)
-    seed: int
-    settings: RenderSettings
-
-
-def _number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def view_of(header: FlightHeader, where: str = "line 1") -> ReplayView:
-    """Interpret the header's ``stars`` and ``view`` entries; ``UsageError`` naming ``where``."""
-    source: Any = None
-    seed: Any = 1
-    stars = header.stars
-    if isinstance(stars, str) or stars is None:
-        source = stars
-    elif isinstance(stars, dict):
-        unknown = sorted(set(stars) - {"source", "seed"})
-        if unknown:
-            raise UsageError(f"{where}: stars: unknown key {unknown[0]!r}; valid: source, seed")
-        source = stars.get("source")
-        seed = stars.get("seed", 1)
-    else:
-        raise UsageError(f"{where}: stars must be a source name or {{\"source\": ..., \"seed\": n}}, got {stars!r}")
-    if source is not None and source not in STAR_SOURCES:
-        raise UsageError(f"{where}: unknown star source {source!r}; valid: {', '.join(STAR_SOURCES)}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
-        raise UsageError(f"{where}: stars seed must be a whole number in 0..2^63-1, got {seed!r}")
-    settings = RenderSettings()
-    view = header.view
-    if view is not None:
-        if not isinstance(view, dict):
-            raise UsageError(f"{where}: view must be a JSON object, got {view!r}")
-        for key, attr in VIEW_KEYS.items():
-            if key in view:
-                if not _number(view[key]):
-                    raise UsageError(f"{where}: view {key} must be a finite number, got {view[key]!r}")
-                setattr(settings, attr, float(view[key]))
-        try:
-            settings.validate()
-        except UsageError as e:
-            raise UsageError(f"{where}: view: {e}") from None
-    return ReplayView(source, seed, settings)
-
-
-def _load_stars(view: ReplayView) -> StarField:
-    return load_field(view.source, view.seed)
-
-
 # -- replay ------------------------------------------------------------------------------------------
-def replay_frames(flight: Flight, render: Callable[[Camera], np.ndarray], fps: int) -> Frames:
-    """Run the flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
+def replay_frames(session: Session, render: Callable[[Camera], np.ndarray], fps: int) -> Frames:
+    """Run the session's flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
 
     ``render`` turns the simulation's camera into an image (a ``HeadlessRenderer.render``). The
-    last frame shows the final pose — the same camera :func:`spacesim.flight.replay_pose` returns.
+    last frame shows the final pose — the same camera :meth:`Session.final_pose` returns.
     """
-    return frames_at(flight, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), render)
+    flight = _flight_of(session)
+    return frames_at(session, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), render)
 
 
-def frames_at(flight: Flight, ticks: Sequence[int], render: Callable[[Camera], np.ndarray]) -> Frames:
+def _flight_of(session: Session) -> Flight:
+    if session.flight is None:
+        raise ValueError("a replay needs a session built from a flight (session_for_flight)")
+    return session.flight
+
+
+def frames_at(session: Session, ticks: Sequence[int], render: Callable[[Camera], np.ndarray]) -> Frames:
     """``(tick, image)`` for the state after each of ``ticks`` (ascending, repeats allowed, within
-    0 … end_tick; 0 is the start pose)."""
+    0 … end_tick; 0 is the start pose) of the session's flight."""
+    flight = _flight_of(session)
     want = list(ticks)
     ascending = all(a <= b for a, b in itertools.pairwise(want))
     if not ascending or (want and not 0 <= want[0] <= want[-1] <= flight.end_tick):
         raise ValueError("frames_at needs ascending ticks within 0 … end_tick")
-    sim = simulation_for(flight)
     i = 0
-    while i < len(want) and want[i] == 0:
-        yield 0, render(sim.camera)
-        i += 1
-    if i == len(want):
+    if not want:
         return
-    for count in iter_ticks(flight, sim):
+    for count, sim in session.replay():
         while i < len(want) and want[i] == count:
             yield count, render(sim.camera)
             i += 1
         if i == len(want):
             return
-
-
-def final_pose(flight: Flight) -> Camera:
-    sim = simulation_for(flight)
-    for _ in iter_ticks(flight, sim):
-        pass
-    return sim.camera
 
 
 def final_pose_text(flight: Flight, camera: Camera) -> str:
@@ -268,13 +208,6 @@ def check_output(out: Path, size: tuple[int, int]) -> str:
     return "png"
 
 
-def _usual_mode(path: Path, base: int) -> None:
-    """Give a mkstemp/mkdtemp result (0600/0700) the mode a plain ``open``/``mkdir`` would have."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, base & ~umask)
-
-
 def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int:
     """Encode ``frames`` into ``out`` via a part file renamed on success; returns the frame count."""
     ffmpeg = _import_ffmpeg()
@@ -302,7 +235,7 @@ def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int
                 writer.close()
             raise
         writer.close()  # waits for ffmpeg; raises if it failed
-        _usual_mode(tmp, 0o666)
+        usual_mode(tmp, 0o666)
         os.replace(tmp, out)
     except OSError as e:
         raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
@@ -326,7 +259,7 @@ def _part_dir(out: Path) -> Iterator[Path]:
         raise UsageError(f"cannot write {out}: {e.strerror or e}") from None
     try:
         yield tmp
-        _usual_mode(tmp, 0o777)
+        usual_mode(tmp, 0o777)
         if out.is_dir():
             out.rmdir()  # empty (checked before); a file that appeared since makes this fail
         os.replace(tmp, out)
@@ -364,19 +297,17 @@ def _render_flight(
     kind: str,
     size: tuple[int, int],
     fps: int,
-    view: ReplayView,
-    field: StarField | None = None,
+    session: Session,
     ctx: Any = None,
 ) -> list[Path]:
     from spacesim.headless import HeadlessRenderer
 
-    field = field if field is not None else _load_stars(view)
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, view.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
-        renderer.set_stars(field)
+    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
+        renderer.set_stars(session.field)
 
         def frames() -> Frames:
-            for item in replay_frames(flight, renderer.render, fps):
+            for item in replay_frames(session, renderer.render, fps):
                 yield item
                 bar.update(1)
 
@@ -389,17 +320,18 @@ def _render_flight(
 # -- the command ---------------------------------------------------------------------------------------
 def run(args: argparse.Namespace) -> int:
     flight = read_flight(args.flight)  # validates the whole file: nothing rendered yet
-    view = view_of(flight.header, f"{args.flight}: line 1")
+    view_of(flight.header, f"{args.flight}: line 1")  # a bad header is exit 2 before any star is loaded
     for w in flight.warnings:
         print(f"spacesim: warning: {w}", file=sys.stderr)
     size = (int(args.size[0]), int(args.size[1]))
     fps = int(args.fps)
-    if args.out is None:
-        print(final_pose_text(flight, final_pose(flight)))
+    out = Path(args.out) if args.out is not None else None
+    kind = check_output(out, size) if out is not None else None  # bad --out: exit 2 before any work
+    session = session_for_flight(flight, f"{args.flight}: line 1")  # the field T and G picked from
+    if out is None or kind is None:
+        print(final_pose_text(flight, session.final_pose()))
         return 0
-    out = Path(args.out)
-    kind = check_output(out, size)
-    written = _render_flight(flight, out, kind, size, fps, view)
+    written = _render_flight(flight, out, kind, size, fps, session)
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":
@@ -434,11 +366,7 @@ def render_tour(
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise UsageError(f"cannot render the tour into {out}: it exists and is not an empty directory")
     flight = read_flight(tour_path())
-    view = view_of(flight.header, "tour: line 1")
-    try:
-        field = _load_stars(view)
-    except EnvironmentProblem:
-        field = load_field("procedural", view.seed)
+    session = session_for_flight(flight, "tour: line 1", fallback=True)
     want_video = video
     if want_video:
         try:
@@ -449,8 +377,8 @@ def render_tour(
     k = max(1, min(keyframes, len(ticks)))  # stills are frames of the video: evenly spaced, last = end
     key_ticks = {ticks[round(i * (len(ticks) - 1) / (k - 1))] if k > 1 else ticks[-1] for i in range(k)}
     names: list[str] = []
-    with _part_dir(out) as tmp, HeadlessRenderer(size, view.settings, ctx=ctx) as renderer:
-        renderer.set_stars(field)
+    with _part_dir(out) as tmp, HeadlessRenderer(size, session.settings, ctx=ctx) as renderer:
+        renderer.set_stars(session.field)
         stills: list[str] = []
 
         def render(camera: Camera) -> np.ndarray:
@@ -458,9 +386,9 @@ def render_tour(
 
         def frames() -> Frames:
             if want_video:
-                src: Iterator[tuple[int, np.ndarray]] = replay_frames(flight, render, fps)
+                src: Iterator[tuple[int, np.ndarray]] = replay_frames(session, render, fps)
             else:  # stills only: render just the key ticks
-                src = frames_at(flight, sorted(key_ticks), render)
+                src = frames_at(session, sorted(key_ticks), render)
             done: set[int] = set()
             for tick, image in src:
                 if tick in key_ticks and tick not in done:

@@ -1,4 +1,4 @@
-"""``spacesim shot OUT.png``: one headless frame (design §4).
+"""``spacesim shot OUT.png``: one headless frame, in the format the suffix names (PNG, JPEG, WebP, TIFF).
 
 The pose comes from ``--position`` and ``--orientation`` (a quaternion) or ``--look RA,DEC[,ROLL]``
 (forward at (RA, Dec), up toward the north celestial pole). ``--spin N`` applies N seeded random
@@ -16,11 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from spacesim.camera import Camera, camera_for, look_orientation
-from spacesim.config import load_config
+from spacesim.camera import Camera, camera_for
 from spacesim.errors import UsageError
-from spacesim.quaternion import Quaternion
-from spacesim.stars import load_field
+from spacesim.session import SessionOptions, build_session, start_orientation
 
 __all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
 
@@ -34,17 +32,7 @@ def make_camera(
     look: tuple[float, float, float] | None = None,
 ) -> Camera:
     """The camera model ``"quaternion"`` or ``"matrix"`` at a pose given by a quaternion or a look."""
-    if orientation is not None and look is not None:
-        raise UsageError("give either an orientation or a look direction, not both")
-    if look is not None:
-        q = look_orientation(*look)
-    elif orientation is not None:
-        try:
-            q = Quaternion(*orientation).normalized()
-        except ValueError as e:
-            raise UsageError(f"bad orientation {orientation}: {e}") from None
-    else:
-        q = Quaternion.identity()
+    q = start_orientation(orientation, look)
     try:
         return camera_for(model, position, q)
     except ValueError as e:
@@ -73,7 +61,7 @@ def spin(camera: Camera, n: int, seed: int) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spacesim.headless import HeadlessRenderer, save_png
+    from spacesim.headless import HeadlessRenderer, image_format, save_image
 
     out = Path(args.out)
     parent = out.parent if str(out.parent) else Path(".")
@@ -81,19 +69,17 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: directory {parent} does not exist")
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
-    config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
-    settings = config.render_settings(args.fov)  # the same mapping fly uses; --fov wins
-    seed = args.seed if args.seed is not None else config.stars.seed
-    field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
-    camera = make_camera(args.camera, args.position, args.orientation, args.look)
-    spin(camera, args.spin, seed)
-    with HeadlessRenderer(tuple(args.size), settings) as renderer:
-        renderer.set_stars(field)
+    fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
+    session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
+    camera = session.camera()
+    spin(camera, args.spin, session.seed)
+    with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
+        renderer.set_stars(session.field)
         image = renderer.render(camera)
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",
               file=sys.stderr)
-    save_png(image, out)
+    save_image(image, out, fmt)
     print(out)
     return 0

@@ -30,7 +30,7 @@ same inputs at the same ticks is bit-identical.
 6. ``tick_count += 1``.
 
 **Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
-bit for bit given the same star field (``flight.replay_pose(flight, field=...)``):
+bit for bit given the same star field (the session builder hands every run's simulation its field):
 
 - *target* selects :func:`spacesim.targeting.nearest_to_centre` of ``field`` from the pose at that
   moment of the tick and keeps its index as :attr:`Simulation.target`; nothing near the centre
@@ -57,7 +57,7 @@ switching back to the quaternion camera recovers the last finite pose.
 
 >>> from spacesim.camera import QuaternionCamera
 >>> from spacesim.controls import InputState
->>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0)), InputState()
+>>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0), field=None), InputState()
 >>> keys.press("forward")
 >>> for _ in range(120): sim.tick(keys)
 >>> sim.tick_count, round(float(sim.camera.position[2]), 9)
@@ -75,6 +75,7 @@ import numpy as np
 from spacesim import targeting
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
+from spacesim.vocabulary import LIMITS, Limit
 
 if TYPE_CHECKING:
     from spacesim.stars import StarField
@@ -91,8 +92,8 @@ __all__ = [
     "ticks_due",
 ]
 
-SPEED_MIN = 1e-6  # pc/s
-SPEED_MAX = 1e5  # pc/s
+SPEED_MIN = LIMITS["speed"].lo  # pc/s
+SPEED_MAX = LIMITS["speed"].hi  # pc/s
 MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
 FLIGHT_MODELS = ("direct", "inertial")
 AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
@@ -138,10 +139,9 @@ class SimSettings:
             if not math.isfinite(v):
                 out.append(f"{f.name} must be finite, got {v!r}")
                 continue
-            lo, hi, lo_open = _LIMITS[f.name]
-            if v < lo or (lo_open and v == lo) or v > hi:
-                left = "(" if lo_open else "["
-                out.append(f"{f.name} must be in {left}{lo:g}, {hi:g}], got {v!r}")
+            limit = _LIMITS[f.name]
+            if not limit.contains(v):
+                out.append(f"{f.name} must be in {limit.describe()}, got {v!r}")
         return out
 
     def to_json(self) -> dict[str, Any]:
@@ -162,19 +162,28 @@ class SimSettings:
         return s
 
 
-# field → (low, high, low is exclusive)
-_LIMITS: dict[str, tuple[float, float, bool]] = {
-    "pitch_rate": (0.0, 100.0, False),
-    "yaw_rate": (0.0, 100.0, False),
-    "roll_rate": (0.0, 100.0, False),
-    "speed": (SPEED_MIN, SPEED_MAX, False),
-    "boost": (0.0, 1e6, True),
-    "damping": (0.0, 1e3, False),
-    "acceleration": (0.0, 1e6, False),
-    "step_angle": (0.0, math.pi, True),
-    "mouse_sensitivity": (0.0, 1.0, False),
-    "dead_zone": (0.0, 0.99, False),
+# field → its limit in simulation units: the vocabulary's table, angles converted to radians
+_RAD = math.pi / 180.0
+_LIMITS: dict[str, Limit] = {
+    "pitch_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "yaw_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "roll_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "speed": LIMITS["speed"],
+    "boost": LIMITS["boost"],
+    "damping": LIMITS["damping"],
+    "acceleration": LIMITS["acceleration"],
+    "step_angle": LIMITS["step_angle"].scaled(_RAD, "rad"),
+    "mouse_sensitivity": LIMITS["mouse_sensitivity"].scaled(_RAD, "rad per pixel"),
+    "dead_zone": LIMITS["dead_zone"],
 }
+
+
+def tick_rate_problem(tick_rate: object) -> str | None:
+    """Why ``tick_rate`` is not a usable tick rate (the vocabulary's 10 … 1000 Hz), or None."""
+    limit = LIMITS["tick_rate"]
+    if isinstance(tick_rate, bool) or not isinstance(tick_rate, int) or not limit.contains(tick_rate):
+        return f"tick_rate must be a whole number in {limit.describe()}, got {tick_rate!r}"
+    return None
 
 
 def ticks_due(
@@ -214,7 +223,12 @@ def _dead(v: float, dz: float) -> float:
 
 
 class Simulation:
-    """The camera, the flight state and one fixed tick at a time. See the module docstring."""
+    """The camera, the flight state and one fixed tick at a time. See the module docstring.
+
+    ``field`` is required (``None`` only where no sky exists, as in the simulation's own tests): the
+    star field target (T) and autopilot (G) pick from. Commands never build one themselves — the
+    session builder (:meth:`spacesim.session.Session.simulation`) does, over the run's field.
+    """
 
     def __init__(
         self,
@@ -222,7 +236,8 @@ class Simulation:
         settings: SimSettings | None = None,
         tick_rate: int = DEFAULT_TICK_RATE,
         on_input: OnInput | None = None,
-        field: StarField | None = None,
+        *,
+        field: StarField | None,
         names: Mapping[int, str] | None = None,
         autopilot: targeting.Autopilot | None = None,
     ) -> None:
@@ -230,8 +245,9 @@ class Simulation:
         bad = self.settings.problems()
         if bad:
             raise ValueError(bad[0])
-        if isinstance(tick_rate, bool) or not isinstance(tick_rate, int) or not 1 <= tick_rate <= 10_000:
-            raise ValueError(f"tick_rate must be a whole number of Hz in 1..10000, got {tick_rate!r}")
+        bad_rate = tick_rate_problem(tick_rate)
+        if bad_rate:
+            raise ValueError(bad_rate)
         if not camera.is_finite():
             raise ValueError("the start pose must be finite")
         self.tick_rate = tick_rate
@@ -242,6 +258,9 @@ class Simulation:
         self.speed = self.settings.speed
         self.model = self.settings.model
         self.velocity = np.zeros(3)  # world frame, pc/s
+        #: how fast the camera actually moved in the last tick (pc/s): direct flight, inertial coasting
+        #: and the autopilot alike; 0 while paused (the HUD shows it beside the set speed)
+        self.actual_speed = 0.0
         self.paused = False
         self.boosting = False
         self._start_position = camera.position
@@ -320,6 +339,14 @@ class Simulation:
     def autopilot_engaged(self) -> bool:
         return self.autopilot.engaged
 
+    @property
+    def autopilot_status(self) -> str | None:
+        """While the autopilot is engaged, what it does ("flying to Alnilam", "turning to HIP 33"); else None."""
+        if not self.autopilot.engaged:
+            return None
+        verb = "flying to" if self.autopilot.approach else "turning to"
+        return f"{verb} {self._target_name()}"
+
     def target_info(self) -> targeting.TargetInfo | None:
         """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude)."""
         if self.target is None or self.field is None:
@@ -377,13 +404,19 @@ class Simulation:
 
         if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
             self._disengage("autopilot off: manual control")
+        self.actual_speed = 0.0
         if not self.paused and self.camera.is_finite():
+            p0 = self.camera.position
             if self.autopilot.engaged:
                 self._autopilot_step()
             else:
                 self._rotate(steps, look)
                 if self.camera.is_finite():
                     self._move()
+            p1 = self.camera.position
+            if np.all(np.isfinite(p1)):
+                dx, dy, dz = (float(v) for v in p1 - p0)
+                self.actual_speed = math.sqrt(dx * dx + dy * dy + dz * dz) / self.dt
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
         self.tick_count += 1

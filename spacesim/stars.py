@@ -21,6 +21,7 @@ True
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -163,6 +164,26 @@ def single_star(
     )
 
 
+def load_hipparcos_field(
+    path: str | os.PathLike[str] | None = None, cache_dir: str | os.PathLike[str] | None = None
+) -> StarField:
+    """The real sky as a ``StarField`` (source "hipparcos"): the Sun at index 0, then every catalogue
+    star in HIP order (field index = catalogue row + 1). The catalogue module knows nothing of
+    ``StarField``: the dependency goes one way, stars → catalog."""
+    from spacesim.catalog import SUN_ABS_MAG, SUN_RGB, load_catalog  # numpy only; GL-free like this module
+
+    cat = load_catalog(path, cache_dir)
+    n = len(cat) + 1
+    return StarField(
+        positions=np.concatenate([np.zeros((1, 3)), cat.positions]),
+        at_infinity=np.zeros(n, dtype=bool),
+        magnitude=np.concatenate([[SUN_ABS_MAG], cat.abs_mag]).astype(np.float32),
+        color=np.concatenate([SUN_RGB, cat.rgb]).astype(np.float32),
+        hip=np.concatenate([[0], cat.hip]).astype(np.int32),
+        source="hipparcos",
+    )
+
+
 def load_field(source: str | None, seed: int = 1) -> StarField:
     """The one place that resolves ``--stars``: "hipparcos", "procedural", or None (the default).
 
@@ -175,8 +196,6 @@ def load_field(source: str | None, seed: int = 1) -> StarField:
         raise UsageError(f"unknown star source {source!r}; valid: hipparcos, procedural")
     if source == "procedural":
         return procedural_field(seed)
-    from spacesim.catalog import load_hipparcos_field  # numpy only; GL-free like this module
-
     try:
         return load_hipparcos_field()
     except EnvironmentProblem as e:

@@ -1,8 +1,42 @@
 """The shared vocabulary of the CLI, the config, flight files and the renderer — GL-free, numpy-free.
 
-One place for the names and values every command agrees on: the star sources, the camera models and
-the :class:`RenderSettings` a frame is drawn with. ``spacesim.render`` (GL) imports these; nothing here
-imports GL, so ``config``, ``flight`` and ``replay`` can use them without loading OpenGL.
+One place for the names and values every command agrees on: the star sources, the camera models,
+the :class:`RenderSettings` a frame is drawn with, and **one table of limits** (:data:`LIMITS`) that
+the command line (``cli.py``), the TOML config (``config.py``), the simulation (``sim.py``) and flight
+files (``flight.py``) all check against, so a value one of them accepts is never refused by another.
+``spacesim.render`` (GL) imports these; nothing here imports GL.
+
+The limits, in the units the user writes (the simulation stores rates and angles in radians and
+converts these bounds with ``math.radians``):
+
+==================  ==========================  =============================================
+name                range                       why
+==================  ==========================  =============================================
+rate                [0, 5000] °/s               pitch/yaw/roll; 5000 °/s is ~14 turns a second
+speed               [1e-6, 1e5] pc/s            the = / − and wheel clamp
+boost               (0, 1e6] factor
+damping             [0, 1000] 1/s
+acceleration        [0, 1e6] 1/s                thrust = acceleration × speed
+step_angle          (0, 180] °                  step mode (Hofmann 2009, §2.1.2)
+mouse_sensitivity   [0, 50] ° per pixel
+dead_zone           [0, 0.99]                   gamepad stick
+tick_rate           10 … 1000 Hz                below 10 Hz motion is visibly stepped; above
+                                                1000 Hz a 0.25 s catch-up is 250+ ticks a frame
+fov                 [0.001, 180) °              below 0.001° 1/tan(fov/2) leaves float32
+size                1 … 16384 px                each direction (the GL texture limit)
+position            ±1e12 pc                    far beyond the observable universe (1.4e10 pc)
+exposure            (0, 1000] factor            the config's brightness factor
+magnitude_limit     [−30, 30] mag
+seed                0 … 2⁶³−1
+spin                0 … 1,000,000 steps         bounded time (~30 s) and memory
+drift_steps         1 … 100,000,000             the study holds its steps in memory
+fps                 1 … 1000                    replay frame rate
+==================  ==========================  =============================================
+
+>>> LIMITS["tick_rate"].describe()
+'10 … 1000 (Hz)'
+>>> LIMITS["rate"].contains(5000.0), LIMITS["rate"].contains(5000.1)
+(True, False)
 """
 from __future__ import annotations
 
@@ -11,12 +45,93 @@ from dataclasses import dataclass
 
 from spacesim.errors import UsageError
 
-__all__ = ["CAMERA_MODELS", "STAR_SOURCES", "RenderSettings"]
+__all__ = ["CAMERA_MODELS", "IMAGE_SUFFIXES", "LIMITS", "PLOT_SUFFIXES", "STAR_SOURCES", "Limit", "RenderSettings",
+           "format_for_suffix"]
 
 #: ``--stars`` and the flight header's star source (None / "auto" = the real sky when installed).
 STAR_SOURCES = ("hipparcos", "procedural")
 #: ``--camera``: the quaternion camera (Hofmann 2009, §2.2.6) and the literal matrix camera (§2.1.2).
 CAMERA_MODELS = ("quaternion", "matrix")
+
+#: ``shot OUT`` (and F12 writes PNG): file suffix → Pillow format name
+IMAGE_SUFFIXES = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP", ".tif": "TIFF", ".tiff": "TIFF"}
+#: ``drift --plot FILE``: file suffix → matplotlib format name
+PLOT_SUFFIXES = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
+
+
+def format_for_suffix(path: str, formats: dict[str, str], what: str, default: str | None = None) -> str:
+    """The format a file name's suffix names (any case), or ``UsageError`` naming the ones that work.
+    ``default`` is the format for a name without a suffix (a device such as ``/dev/stdout``), if any.
+
+    >>> format_for_suffix("sky.JPG", IMAGE_SUFFIXES, "image")
+    'JPEG'
+    >>> format_for_suffix("plot.bmp", PLOT_SUFFIXES, "plot")
+    Traceback (most recent call last):
+    spacesim.errors.UsageError: cannot write plot.bmp: unknown plot format '.bmp'; use .png, .svg, .pdf
+    """
+    dot = path.rfind(".")
+    slash = max(path.rfind("/"), path.rfind("\\"))
+    suffix = path[dot:].lower() if dot > slash + 1 else ""
+    if not suffix and default is not None:
+        return default
+    if suffix not in formats:
+        shown = repr(suffix) if suffix else "(no suffix)"
+        raise UsageError(f"cannot write {path}: unknown {what} format {shown}; use {', '.join(formats)}")
+    return formats[suffix]
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A closed, half-open or open range of allowed values, in the unit the user writes."""
+
+    lo: float
+    hi: float
+    unit: str
+    lo_open: bool = False
+    hi_open: bool = False
+    whole: bool = False  # a whole number (an int) is required
+
+    def contains(self, v: float) -> bool:
+        """True when ``v`` is a finite number inside the range (NaN and ±inf never are)."""
+        if not math.isfinite(v):
+            return False
+        if v < self.lo or v > self.hi:
+            return False
+        return not ((self.lo_open and v == self.lo) or (self.hi_open and v == self.hi))
+
+    def describe(self) -> str:
+        """The range as a message writes it: ``[0, 5000] (degrees per second)``, ``10 … 1000 (Hz)``."""
+        if self.whole:
+            return f"{int(self.lo)} … {int(self.hi)} ({self.unit})"
+        left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
+        return f"{left}{self.lo:g}, {self.hi:g}{right} ({self.unit})"
+
+    def scaled(self, factor: float, unit: str) -> Limit:
+        """The same range in another unit (e.g. degrees → radians)."""
+        return Limit(self.lo * factor, self.hi * factor, unit, self.lo_open, self.hi_open, self.whole)
+
+
+#: The one table of limits (see the module docstring), in the units of the config and the command line.
+LIMITS: dict[str, Limit] = {
+    "rate": Limit(0.0, 5000.0, "degrees per second"),
+    "speed": Limit(1e-6, 1e5, "pc/s"),
+    "boost": Limit(0.0, 1e6, "factor", lo_open=True),
+    "damping": Limit(0.0, 1e3, "1/s"),
+    "acceleration": Limit(0.0, 1e6, "1/s, thrust = acceleration × speed"),
+    "step_angle": Limit(0.0, 180.0, "degrees", lo_open=True),
+    "mouse_sensitivity": Limit(0.0, 50.0, "degrees per pixel"),
+    "dead_zone": Limit(0.0, 0.99, "fraction of the stick's travel"),
+    "tick_rate": Limit(10, 1000, "Hz", whole=True),
+    "fov": Limit(1e-3, 180.0, "degrees", hi_open=True),
+    "size": Limit(1, 16384, "pixels", whole=True),
+    "position": Limit(-1e12, 1e12, "pc"),
+    "exposure": Limit(0.0, 1e3, "brightness factor", lo_open=True),
+    "magnitude_limit": Limit(-30.0, 30.0, "apparent magnitude"),
+    "seed": Limit(0, 2**63 - 1, "procedural sky seed", whole=True),
+    "spin": Limit(0, 1_000_000, "steps", whole=True),
+    "drift_steps": Limit(1, 100_000_000, "steps", whole=True),
+    "fps": Limit(1, 1000, "frames per second", whole=True),
+}
 
 
 @dataclass
@@ -44,8 +159,8 @@ class RenderSettings:
     min_distance_pc: float = 1e-6
 
     def validate(self) -> None:
-        if not (0.0 < self.fov_deg < 180.0):
-            raise UsageError(f"fov must be between 0 and 180 degrees, got {self.fov_deg:g}")
+        if not LIMITS["fov"].contains(float(self.fov_deg)):
+            raise UsageError(f"fov must be in {LIMITS['fov'].describe()}, got {self.fov_deg:g}")
         for name in ("exposure", "psf_sigma", "glow_radius", "glow_max", "max_radius_px", "min_distance_pc"):
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v > 0):

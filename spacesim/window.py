@@ -1,22 +1,25 @@
-"""The GLFW window: the only module that imports glfw (design §7).
+"""The GLFW window: the only module that imports glfw (design §7), one backend of
+:class:`spacesim.windowing.WindowBackend` (the other is the headless EGL window in ``headless.py``).
 
-It owns the GLFW window and its moderngl context and turns GLFW's callbacks into plain, glfw-free
-events for the app: key *names* (GLFW's names without ``KEY_``: "W", "UP", "LEFT_SHIFT" …), wheel
-steps, cursor drags, framebuffer resizes. Nothing outside this module sees a GLFW key code.
+It owns the GLFW window and its moderngl context and turns GLFW's callbacks into the plain,
+glfw-free events of :class:`~spacesim.windowing.WindowEvents`: key *names* (GLFW's names without
+``KEY_``: "W", "UP", "LEFT_SHIFT" …), typed characters, wheel steps, drags and clicks (cursor
+positions converted to framebuffer pixels, so HiDPI screens agree), framebuffer resizes and focus
+changes. Nothing outside this module sees a GLFW key code.
 
-Platforms: the desktop's own (X11 or Wayland), or GLFW's *null* platform with an OSMesa context for
-headless tests of the real loop (the null platform delivers no input: tests call the installed
-callbacks, e.g. ``window.inject_key("UP", True)``). OSMesa is a convenience (Mesa 25.1 removed it);
-Xvfb is the lasting way to run the real window without a screen.
+Platforms: the desktop's own (X11 or Wayland; Xvfb without a screen), or GLFW's *null* platform with
+an OSMesa context, kept only for the few tests of GLFW specifics (key-repeat events, the real
+callbacks); they skip where OSMesa is absent (Mesa 25.1 removed it). The frame loop itself is tested
+on the headless EGL window.
 """
 from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable
 from typing import Any
 
 from spacesim.errors import EnvironmentProblem
+from spacesim.windowing import MOUSE_LEFT, MOUSE_MIDDLE, MOUSE_RIGHT, WindowEvents
 
 # pyGLFW picks its Wayland build when XDG_SESSION_TYPE=wayland; on X (and Xvfb) it must load the X11 one.
 if not os.environ.get("WAYLAND_DISPLAY") and os.environ.get("DISPLAY"):
@@ -28,11 +31,8 @@ import moderngl
 glfw.ERROR_REPORTING = "ignore"  # errors are read with glfw.get_error() where they matter
 
 PLATFORMS = ("auto", "null")
-
-KeyHandler = Callable[[str, bool], None]
-ScrollHandler = Callable[[float], None]
-DragHandler = Callable[[float, float], None]
-ResizeHandler = Callable[[int, int], None]
+_BUTTONS = {glfw.MOUSE_BUTTON_LEFT: MOUSE_LEFT, glfw.MOUSE_BUTTON_RIGHT: MOUSE_RIGHT,
+            glfw.MOUSE_BUTTON_MIDDLE: MOUSE_MIDDLE}
 
 
 def _key_tables() -> tuple[dict[int, str], dict[str, int]]:
@@ -74,8 +74,8 @@ class _GlfwLoader:
         pass
 
 
-class Window:
-    """A GLFW window with an OpenGL 3.3 core context wrapped by moderngl."""
+class Window(WindowEvents):
+    """A GLFW window with an OpenGL 3.3 core context wrapped by moderngl (a ``WindowBackend``)."""
 
     def __init__(
         self,
@@ -88,6 +88,7 @@ class Window:
     ) -> None:
         if platform not in PLATFORMS:
             raise ValueError(f"platform must be one of {PLATFORMS}, got {platform!r}")
+        super().__init__()
         self.platform = platform
         if platform == "auto" and not has_display():
             raise EnvironmentProblem(NO_DISPLAY_FIX)
@@ -103,20 +104,16 @@ class Window:
         except BaseException:
             self.destroy()
             raise
-        self.on_key: KeyHandler | None = None
-        self.on_scroll: ScrollHandler | None = None
-        self.on_drag: DragHandler | None = None
-        self.on_resize: ResizeHandler | None = None
-        self._dragging = False
-        self._last_cursor: tuple[float, float] | None = None
         self._windowed_rect = (100, 100, *size)
         self.fullscreen = False
         handle: Any = self._handle
         glfw.set_key_callback(handle, self._key_callback)
+        glfw.set_char_callback(handle, self._char_callback)
         glfw.set_scroll_callback(handle, self._scroll_callback)
         glfw.set_mouse_button_callback(handle, self._mouse_button_callback)
         glfw.set_cursor_pos_callback(handle, self._cursor_callback)
         glfw.set_framebuffer_size_callback(handle, self._resize_callback)
+        glfw.set_window_focus_callback(handle, self._focus_callback)
         if fullscreen:
             self.toggle_fullscreen()
 
@@ -156,26 +153,37 @@ class Window:
         if action == glfw.REPEAT:  # held keys are polled per tick; OS key repeat is ignored (design §3)
             return
         name = KEY_NAME_BY_CODE.get(key)
-        if name is not None and self.on_key is not None:
-            self.on_key(name, action == glfw.PRESS)
+        if name is not None:
+            self._emit_key(name, action == glfw.PRESS)
+
+    def _char_callback(self, _win: Any, codepoint: int) -> None:
+        self._emit_char(int(codepoint))
 
     def _scroll_callback(self, _win: Any, _dx: float, dy: float) -> None:
-        if self.on_scroll is not None:
-            self.on_scroll(float(dy))
+        self._emit_scroll(float(dy))
 
     def _mouse_button_callback(self, _win: Any, button: int, action: int, _mods: int) -> None:
-        if button == glfw.MOUSE_BUTTON_LEFT:
-            self._dragging = action == glfw.PRESS
-            self._last_cursor = None
+        if button in _BUTTONS:
+            self._emit_button(_BUTTONS[button], action == glfw.PRESS)
 
     def _cursor_callback(self, _win: Any, x: float, y: float) -> None:
-        if self._dragging and self._last_cursor is not None and self.on_drag is not None:
-            self.on_drag(x - self._last_cursor[0], y - self._last_cursor[1])
-        self._last_cursor = (x, y) if self._dragging else None
+        sx, sy = self._pixel_ratio()  # GLFW reports screen coordinates; the app works in framebuffer pixels
+        self._emit_cursor(x * sx, y * sy)
+
+    def _pixel_ratio(self) -> tuple[float, float]:
+        if self._handle is None:
+            return 1.0, 1.0
+        ww, wh = glfw.get_window_size(self._handle)
+        fw, fh = glfw.get_framebuffer_size(self._handle)
+        return (fw / ww if ww > 0 else 1.0), (fh / wh if wh > 0 else 1.0)
 
     def _resize_callback(self, _win: Any, width: int, height: int) -> None:
-        if width > 0 and height > 0 and self.on_resize is not None:
-            self.on_resize(width, height)
+        if width > 0 and height > 0:
+            self.ctx.screen.viewport = (0, 0, width, height)
+            self._emit_resize(width, height)
+
+    def _focus_callback(self, _win: Any, focused: int) -> None:
+        self._emit_focus(bool(focused))
 
     def inject_key(self, name: str, pressed: bool) -> None:
         """Deliver a key event through the real GLFW callback (for the null platform's tests)."""
@@ -184,11 +192,8 @@ class Window:
     def inject_scroll(self, dy: float) -> None:
         self._scroll_callback(self._handle, 0.0, dy)
 
-    def inject_drag(self, dx: float, dy: float) -> None:
-        self._mouse_button_callback(self._handle, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
-        self._cursor_callback(self._handle, 0.0, 0.0)
-        self._cursor_callback(self._handle, dx, dy)
-        self._mouse_button_callback(self._handle, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    def inject_focus(self, focused: bool) -> None:
+        self._focus_callback(self._handle, int(focused))
 
     def inject_resize(self, width: int, height: int) -> None:
         glfw.set_window_size(self._handle, width, height)  # GLFW then calls the framebuffer-size callback
@@ -213,9 +218,31 @@ class Window:
     def set_title(self, title: str) -> None:
         glfw.set_window_title(self._handle, title)
 
+    def framebuffer(self) -> moderngl.Framebuffer:
+        """The default framebuffer (its viewport follows every resize; its ``size`` does not)."""
+        return self.ctx.screen
+
     def framebuffer_size(self) -> tuple[int, int]:
         w, h = glfw.get_framebuffer_size(self._handle)
         return int(w), int(h)
+
+    def content_scale(self) -> tuple[float, float]:
+        sx, sy = glfw.get_window_content_scale(self._handle)
+        return float(sx) or 1.0, float(sy) or 1.0
+
+    def set_cursor_captured(self, captured: bool) -> None:
+        """Hide the cursor and deliver unbounded (raw, where supported) motion to ``on_drag``, or undo it."""
+        handle = self._handle
+        if captured:
+            glfw.set_input_mode(handle, glfw.CURSOR, glfw.CURSOR_DISABLED)
+            if glfw.raw_mouse_motion_supported():
+                glfw.set_input_mode(handle, glfw.RAW_MOUSE_MOTION, True)
+        else:
+            if glfw.raw_mouse_motion_supported():
+                glfw.set_input_mode(handle, glfw.RAW_MOUSE_MOTION, False)
+            glfw.set_input_mode(handle, glfw.CURSOR, glfw.CURSOR_NORMAL)
+        self.cursor_captured = bool(captured)
+        self._cursor = None  # the jump into and out of disabled mode is not a motion
 
     def toggle_fullscreen(self) -> None:
         monitor = glfw.get_primary_monitor()
@@ -251,11 +278,6 @@ class Window:
             glfw.destroy_window(self._handle)
             self._handle = None
         glfw.terminate()
-
-
-def key_code(name: str) -> int:
-    """GLFW key code of a key name ("W", "UP", "F12" …)."""
-    return KEY_CODE_BY_NAME[name]
 
 
 def _glfw_error() -> str:

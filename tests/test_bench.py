@@ -76,7 +76,7 @@ def test_embedded_floor_matches_shared_file() -> None:
     text = path.read_text(encoding="utf-8")
     for name, src in bench.FLOOR_SHADERS.items():
         assert f'{name} = """{src}"""' in text, f"{name} differs from {path}"
-    assert bench.floor_source().startswith("embedded copy, identical")
+    assert bench.floor_source().startswith("the minimal star pipeline built into spacesim, identical")
 
 
 def test_floor_stars_are_floor_py_stars() -> None:
@@ -119,3 +119,21 @@ def test_uniform_cache_follows_settings_changes(ctx: Any) -> None:
         fresh.release()
         release_framebuffer(ctx, fbo)
         rbo.release()
+
+
+def test_quick_run_marks_the_1m_ratio_not_measured_never_met(quick_report: dict[str, Any]) -> None:
+    """Issue 11, bug 6: --quick never runs 1M stars, so the 1M/1k ratio is "not measured", not "met"."""
+    assert "1M" not in {r["stars"] for r in quick_report["frames"]}
+    v = quick_report["verdicts"]["python_cpu_ratio_1m_1k"]
+    assert v["value"] is None and v["met"] is False and v["status"] == "not measured"
+    line = next(x for x in bench.format_table(quick_report).splitlines() if "python_cpu_ratio_1m_1k" in x)
+    assert line.rstrip().endswith("not measured") and " met" not in line
+    for other in quick_report["verdicts"].values():
+        assert other["status"] in ("met", "missed", "not measured")
+
+
+def test_report_speaks_to_users_not_to_developers(quick_report: dict[str, Any]) -> None:
+    """Issue 11, bug 7: no 'shared/bench/floor.py not found' or design-section talk in what bench prints."""
+    table = bench.format_table(quick_report)
+    assert "not found" not in table and "design §" not in table and "embedded copy" not in table
+    assert table.split("\n")[1].startswith("yardstick: the minimal star pipeline built into spacesim")

@@ -147,7 +147,7 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
         # the screenshot is the state at its tick: replay the recording up to that tick and compare
         tick = next(e.tick for e in flight.events if e.kind == "press" and e.value == "screenshot")
         cut = type(flight)(flight.header, tuple(e for e in flight.events if e.tick <= tick), tick + 1)
-        cam = replay_pose(cut)
+        cam = replay_pose(cut, field=None)
         expected = hr.render(cam)
     assert np.array_equal(shot, expected)
     # and it is turned the way the key says: yaw left turns forward toward −right, stars move right

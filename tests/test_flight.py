@@ -20,12 +20,12 @@ from spacesim.flight import (
     parse_flight,
     read_flight,
     replay_pose,
-    simulation_for,
     start_camera,
 )
 from spacesim.quaternion import Quaternion
+from spacesim.session import session_for_flight
 from spacesim.sim import SimSettings, Simulation
-from spacesim.stars import StarField
+from spacesim.stars import StarField, procedural_field
 
 HEADER = ('{"format": "spacesim-flight", "version": 1, "tick_rate": 120, "camera": "quaternion", '
           '"start": {"position": [0, 0, 0], "orientation": [1, 0, 0, 0]}}')
@@ -43,7 +43,7 @@ def live_flight(path: Path, camera: str = "quaternion", seed: int = 3, ticks: in
                          settings=s, stars={"source": "procedural", "seed": 1}, created="test")
     rng = random.Random(seed)
     rec = FlightRecorder(path, header)
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=None)
     rec.attach(sim)
     keys = InputState()
     held = sorted(HELD_ACTIONS)
@@ -76,7 +76,7 @@ def test_round_trip_is_bit_identical(tmp_path: Path, camera: str) -> None:
     assert flight.end_tick == sim.tick_count == 900
     assert len(flight.events) > 50
     assert {e.kind for e in flight.events} >= {"press", "release", "look", "scroll", "axes"}
-    cam = replay_pose(flight)
+    cam = replay_pose(flight, field=None)
     assert pose(cam) == pose(sim.camera)  # bit for bit, not approximately
     assert type(cam) is type(sim.camera)
     lines = path.read_text().splitlines()
@@ -87,7 +87,7 @@ def test_iter_ticks_yields_every_tick(tmp_path: Path) -> None:
     path = tmp_path / "f.jsonl"
     live = live_flight(path, ticks=200)
     flight = read_flight(path)
-    sim = simulation_for(flight)
+    sim = session_for_flight(flight, field=procedural_field(seed=1, n=10)).simulation()
     seen = list(iter_ticks(flight, sim))
     assert seen == list(range(1, 201))
     assert pose(sim.camera) == pose(live.camera)
@@ -97,7 +97,7 @@ def test_iter_ticks_yields_every_tick(tmp_path: Path) -> None:
 
 def test_recorder_flushes_line_by_line(tmp_path: Path) -> None:
     path = tmp_path / "f.jsonl"
-    sim = Simulation(start_camera(parse_flight((HEADER + "\n").encode()).header))
+    sim = Simulation(start_camera(parse_flight((HEADER + "\n").encode()).header), field=None)
     with FlightRecorder(path, json.loads(HEADER)) as rec:
         rec.attach(sim)
         assert path.read_text().count("\n") == 1  # the header is on disk at once
@@ -136,7 +136,7 @@ def test_truncated_last_line_is_skipped_with_one_warning(tmp_path: Path) -> None
     assert "no end line" in flight.warnings[1]
     last = json.loads(lines[-3])["tick"]
     assert flight.end_tick == last + 1
-    replay_pose(flight)  # replays up to the last complete line
+    replay_pose(flight, field=None)  # replays up to the last complete line
     # cut off only the end line: one warning
     path.write_text("".join(lines[:-1]) + lines[-1][:5])
     flight = read_flight(path)
@@ -198,7 +198,7 @@ def test_blank_lines_and_trailing_newline_ok(tmp_path: Path) -> None:
     p.write_text(HEADER + "\n\n" + '{"tick": 0, "press": "pitch_up"}\n' + '{"tick": 60, "end": true}\n')
     f = read_flight(p)
     assert f.end_tick == 60 and len(f.events) == 1 and f.warnings == ()
-    cam = replay_pose(f)
+    cam = replay_pose(f, field=None)
     assert math.degrees(math.acos(-cam.forward[2])) == pytest.approx(45.0 * 60 / 120, abs=1e-9)
 
 
@@ -228,7 +228,7 @@ def test_fuzz_flight_lines_only_usage_errors(header: str, lines: list[str], newl
     except UsageError as e:
         assert "\n" not in str(e) and str(e).startswith("fuzz.jsonl")
         return
-    cam = replay_pose(flight)
+    cam = replay_pose(flight, field=None)
     assert np.all(np.isfinite(cam.position))
 
 
@@ -282,12 +282,13 @@ def test_targeting_and_autopilot_replay_bit_identically(tmp_path: Path) -> None:
     assert kinds.count("target") == 2 and kinds.count("autopilot") == 2
     cam = replay_pose(flight, field=field)
     assert pose(cam) == pose(sim.camera)  # bit for bit
-    replayed = simulation_for(flight, field=field, names={8: "Octo"})
+    replayed = Simulation(start_camera(flight.header), flight.header.settings, flight.header.tick_rate,
+                          field=field, names={8: "Octo"})
     for _ in iter_ticks(flight, replayed):
         pass
     assert replayed.target == 1 and replayed.target_info().name == "Octo"  # type: ignore[union-attr]
     # without the field, T finds nothing and G does nothing: a different flight
-    assert pose(replay_pose(flight)) != pose(sim.camera)
+    assert pose(replay_pose(flight, field=None)) != pose(sim.camera)
 
 
 def test_huge_and_tiny_start_quaternions_are_valid_rotations() -> None:

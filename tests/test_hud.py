@@ -44,7 +44,7 @@ def test_overlay_draws_text_in_its_corner_and_releases(ctx: object) -> None:
     overlay = Overlay(ctx)
     panel = TextPanel()
     panel.update(["HUD TEXT 123"])
-    overlay.draw(fbo, panel, corner="top-left")
+    overlay.draw(fbo, (w, h), panel, corner="top-left")
     img = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(h, w, 3)[::-1]  # row 0 = top
     assert panel.image is not None
     ph, pw = panel.image.shape[:2]

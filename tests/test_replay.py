@@ -17,6 +17,7 @@ from spacesim.camera import look_orientation
 from spacesim.controls import InputState
 from spacesim.flight import FlightRecorder, make_header, parse_flight, read_flight, replay_pose, start_camera
 from spacesim.replay import final_pose_text, frame_ticks, frames_at, replay_frames, tour_path, view_of
+from spacesim.session import session_for_flight
 from spacesim.sim import SimSettings, Simulation
 
 SIZE = (160, 96)
@@ -27,7 +28,7 @@ def record(path: Path, ticks: int = 96, camera: str = "quaternion") -> Simulatio
     s = SimSettings(speed=0.5)
     header = make_header((0.0, 0.0, 0.0), look_orientation(30.0, 10.0), camera=camera, settings=s,
                          stars={"source": "procedural", "seed": 4}, view={"fov": 50.0})
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=None)
     keys = InputState()
     with FlightRecorder(path, header) as rec:
         rec.attach(sim)
@@ -84,7 +85,7 @@ def test_frame_ticks_exact_count() -> None:
 def test_no_out_prints_the_final_pose(flight_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert replay_cli(str(flight_file)) == 0
     out = capsys.readouterr().out
-    cam = replay_pose(read_flight(flight_file))
+    cam = replay_pose(read_flight(flight_file), field=None)
     assert "ticks: 96 at 120 Hz" in out
     pos = [float(v) for v in out.split("position: ")[1].splitlines()[0].split(", ")]
     assert pos == cam.position.tolist()  # repr floats: bit for bit
@@ -97,7 +98,7 @@ def test_final_pose_text_matrix_camera(tmp_path: Path) -> None:
     path = tmp_path / "m.jsonl"
     record(path, camera="matrix")
     flight = read_flight(path)
-    text = final_pose_text(flight, replay_pose(flight))
+    text = final_pose_text(flight, replay_pose(flight, field=None))
     assert "camera: matrix" in text and "not finite" not in text
 
 
@@ -190,13 +191,11 @@ def test_missing_imageio_ffmpeg_exits_3(tmp_path: Path, capsys: pytest.CaptureFi
 # -- rendering (GL) -----------------------------------------------------------------------------------------
 def _frames(flight_path: Path, ctx: Any, fps: int = 10) -> list[tuple[int, np.ndarray]]:
     from spacesim.headless import HeadlessRenderer
-    from spacesim.stars import load_field
 
-    flight = read_flight(flight_path)
-    v = view_of(flight.header)
-    with HeadlessRenderer(SIZE, v.settings, ctx=ctx) as r:
-        r.set_stars(load_field(v.source, v.seed))
-        return list(replay_frames(flight, r.render, fps))
+    session = session_for_flight(read_flight(flight_path))
+    with HeadlessRenderer(SIZE, session.settings, ctx=ctx) as r:
+        r.set_stars(session.field)
+        return list(replay_frames(session, r.render, fps))
 
 
 @pytest.mark.gl
@@ -208,12 +207,12 @@ def test_replay_is_deterministic_and_ends_on_the_final_pose(ctx: Any, flight_fil
     assert [t for t, _ in a] == frame_ticks(96, 120, 10)
     assert all(np.array_equal(x, y) for (_, x), (_, y) in zip(a, b, strict=True))
     flight = read_flight(flight_file)
-    cam = replay_pose(flight)
+    cam = replay_pose(flight, field=None)
     v = view_of(flight.header)
     with HeadlessRenderer(SIZE, v.settings, ctx=ctx) as r:
         r.set_stars(load_field(v.source, v.seed))
         screenshot = r.render(cam)  # what a screenshot at the end shows
-        [(t_end, last)] = list(frames_at(flight, [96], r.render))
+        [(t_end, last)] = list(frames_at(session_for_flight(flight), [96], r.render))
     assert t_end == 96
     assert np.array_equal(a[-1][1], screenshot) and np.array_equal(last, screenshot)
     assert a[0][1].max() > 100 and screenshot.max() > 100  # stars, not black
@@ -310,7 +309,7 @@ def test_tour_flight_is_valid() -> None:
     assert view_of(h).source == "hipparcos"
     kinds = {e.kind for e in flight.events}
     assert {"press", "release", "axes"} <= kinds
-    cam = replay_pose(flight)
+    cam = replay_pose(flight, field=None)
     assert 20.0 < float(np.linalg.norm(cam.position)) < 100.0  # it flew out some parsecs
     assert cam.orthonormality_error() < 1e-12
 

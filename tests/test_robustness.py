@@ -161,7 +161,7 @@ def test_drift_unwritable_plot_is_refused_before_the_run(tmp_path: Path, capsys:
     "extra",
     [["--orientation", "1e308,1e308,0,0"], ["--orientation", "1e-320,0,0,0"], ["--orientation", "0,0,0,-5"],
      ["--position", "1e12,-1e12,1e12"], ["--fov", "0.001"], ["--fov", "179.999"], ["--look", "1e308,90,1e308"],
-     ["--seed", "9" * 30], ["--size", "1x1"]],
+     ["--seed", str(2**63 - 1)], ["--size", "1x1"]],  # the seed range of the config and flight headers
 )
 def test_extreme_but_valid_values_render_cleanly(gl: Any, extra: list[str], tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:

@@ -29,7 +29,7 @@ def run(sim: Simulation, keys: InputState, n: int) -> None:
 )
 def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
     rate = math.radians(40.0)
-    sim = Simulation(QuaternionCamera(), SimSettings(pitch_rate=rate, yaw_rate=rate))
+    sim = Simulation(QuaternionCamera(), SimSettings(pitch_rate=rate, yaw_rate=rate), field=None)
     f0, up0, right0 = sim.camera.forward, sim.camera.up, sim.camera.right
     keys = InputState()
     keys.press(action, "K")
@@ -43,7 +43,7 @@ def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
 
 
 def test_roll_left_turns_up_toward_left() -> None:
-    sim = Simulation(QuaternionCamera())
+    sim = Simulation(QuaternionCamera(), field=None)
     keys = InputState()
     keys.press("roll_left")
     run(sim, keys, 30)
@@ -53,7 +53,7 @@ def test_roll_left_turns_up_toward_left() -> None:
 
 def test_combined_pitch_and_yaw_fixed_order() -> None:
     s = SimSettings()
-    sim = Simulation(QuaternionCamera(), s)
+    sim = Simulation(QuaternionCamera(), s, field=None)
     keys = InputState()
     keys.press("pitch_up")
     keys.press("yaw_left")
@@ -66,7 +66,7 @@ def test_combined_pitch_and_yaw_fixed_order() -> None:
 
 def test_step_mode_one_step_per_press() -> None:
     step = math.radians(5.0)
-    sim = Simulation(QuaternionCamera(), SimSettings(step_mode=True, step_angle=step))
+    sim = Simulation(QuaternionCamera(), SimSettings(step_mode=True, step_angle=step), field=None)
     keys = InputState()
     f0 = sim.camera.forward
     keys.press("pitch_up", "UP")
@@ -83,7 +83,7 @@ def test_step_mode_one_step_per_press() -> None:
 
 
 def test_pause_freezes_pose_but_counts_ticks() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial"))
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial"), field=None)
     keys = InputState()
     keys.press("forward")
     keys.press("yaw_left")
@@ -106,7 +106,7 @@ def test_pause_freezes_pose_but_counts_ticks() -> None:
 
 def test_direct_motion_along_local_axes() -> None:
     cam = QuaternionCamera(orientation=Quaternion.from_axis_angle((0, 1, 0), math.pi / 2))
-    sim = Simulation(cam, SimSettings(speed=3.0))
+    sim = Simulation(cam, SimSettings(speed=3.0), field=None)
     keys = InputState()
     keys.press("forward")
     run(sim, keys, 120)
@@ -120,7 +120,7 @@ def test_direct_motion_along_local_axes() -> None:
 
 
 def test_boost_and_speed_keys_and_scroll() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, boost=10.0))
+    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, boost=10.0), field=None)
     keys = InputState()
     keys.press("speed_up")
     keys.press("speed_up")
@@ -153,7 +153,7 @@ def test_inertial_is_frame_rate_independent(damping: float) -> None:
     result = []
     for rate in (60, 120, 240):
         sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=damping, acceleration=2.0),
-                         tick_rate=rate)
+                         tick_rate=rate, field=None)
         keys = InputState()
         keys.press("forward")
         run(sim, keys, rate)  # 1 s of thrust
@@ -168,7 +168,7 @@ def test_inertial_is_frame_rate_independent(damping: float) -> None:
 
 
 def test_inertia_keeps_velocity_after_turning_and_stop_zeroes_it() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=0.0))
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=0.0), field=None)
     keys = InputState()
     keys.press("forward")
     run(sim, keys, 60)
@@ -187,7 +187,7 @@ def test_inertia_keeps_velocity_after_turning_and_stop_zeroes_it() -> None:
 
 
 def test_toggle_inertia() -> None:
-    sim = Simulation(QuaternionCamera())
+    sim = Simulation(QuaternionCamera(), field=None)
     keys = InputState()
     assert sim.model == "direct"
     keys.press("toggle_inertia")
@@ -202,7 +202,7 @@ def test_toggle_inertia() -> None:
 
 def test_reset_to_start_pose() -> None:
     q0 = Quaternion(1.0, 0.2, -0.3, 0.1).normalized()
-    sim = Simulation(QuaternionCamera((1.0, 2.0, 3.0), q0), SimSettings(model="inertial"))
+    sim = Simulation(QuaternionCamera((1.0, 2.0, 3.0), q0), SimSettings(model="inertial"), field=None)
     keys = InputState()
     keys.press("forward")
     keys.press("roll_right")
@@ -217,7 +217,7 @@ def test_reset_to_start_pose() -> None:
 
 
 def test_toggle_camera_keeps_pose() -> None:
-    sim = Simulation(QuaternionCamera((5.0, -1.0, 0.5)))
+    sim = Simulation(QuaternionCamera((5.0, -1.0, 0.5)), field=None)
     keys = InputState()
     keys.press("yaw_left")
     keys.press("pitch_up")
@@ -243,7 +243,7 @@ def test_toggle_camera_keeps_pose() -> None:
 
 
 def test_toggle_camera_recovers_from_nan() -> None:
-    sim = Simulation(MatrixCamera((1.0, 0.0, 0.0)))
+    sim = Simulation(MatrixCamera((1.0, 0.0, 0.0)), field=None)
     keys = InputState()
     keys.press("yaw_right")
     run(sim, keys, 10)
@@ -263,7 +263,7 @@ def test_toggle_camera_recovers_from_nan() -> None:
 
 
 def test_window_commands_are_queued() -> None:
-    sim = Simulation(QuaternionCamera())
+    sim = Simulation(QuaternionCamera(), field=None)
     keys = InputState()
     for a in ("screenshot", "quit", "help", "fullscreen", "target", "autopilot", "pause"):
         keys.press(a)
@@ -277,7 +277,7 @@ def test_window_commands_are_queued() -> None:
 
 def test_mouse_look_and_gamepad() -> None:
     s = SimSettings(mouse_sensitivity=math.radians(0.1), dead_zone=0.2)
-    sim = Simulation(QuaternionCamera(), s)
+    sim = Simulation(QuaternionCamera(), s, field=None)
     sim.look_delta(100.0, 0.0)  # drag right: turn right by 10°
     sim.tick()
     assert angle(sim.camera.forward, np.array([0.0, 0.0, -1.0])) == pytest.approx(math.radians(10), abs=1e-12)
@@ -285,7 +285,7 @@ def test_mouse_look_and_gamepad() -> None:
     sim.look_delta(0.0, 50.0)  # drag down: look down
     sim.tick()
     assert sim.camera.forward[1] < 0
-    sim2 = Simulation(QuaternionCamera(), s)
+    sim2 = Simulation(QuaternionCamera(), s, field=None)
     sim2.set_axes(pitch=0.1, strafe=-0.15)  # inside the dead zone: nothing
     run(sim2, InputState(), 10)
     assert tuple(sim2.camera.orientation) == (1.0, 0.0, 0.0, 0.0)  # type: ignore[attr-defined]
@@ -302,7 +302,7 @@ def test_mouse_look_and_gamepad() -> None:
 
 def test_input_hook_sees_every_applied_input() -> None:
     seen: list[tuple[int, str, object]] = []
-    sim = Simulation(QuaternionCamera(), on_input=lambda t, k, v: seen.append((t, k, v)))
+    sim = Simulation(QuaternionCamera(), on_input=lambda t, k, v: seen.append((t, k, v)), field=None)
     keys = InputState()
     sim.tick(keys)
     keys.press("forward")
@@ -333,14 +333,14 @@ def test_ticks_due() -> None:
 
 def test_settings_validation() -> None:
     assert SimSettings().problems() == []
-    assert "pitch_rate must be in [0, 100]" in SimSettings(pitch_rate=-1.0).problems()[0]
+    assert "pitch_rate must be in [0, 87.2665] (rad/s)" in SimSettings(pitch_rate=-1.0).problems()[0]
     assert "finite" in SimSettings(speed=math.nan).problems()[0]
     assert "model must be one of direct, inertial" in SimSettings(model="warp").problems()[0]
     assert "must be a number" in SimSettings(boost=True).problems()[0]
     with pytest.raises(ValueError):
-        Simulation(QuaternionCamera(), SimSettings(damping=-1.0))
+        Simulation(QuaternionCamera(), SimSettings(damping=-1.0), field=None)
     with pytest.raises(ValueError, match="tick_rate"):
-        Simulation(QuaternionCamera(), tick_rate=0)
+        Simulation(QuaternionCamera(), tick_rate=0, field=None)
     s = SimSettings(pitch_rate=0.1 + 0.2, model="inertial")
     assert SimSettings.from_json(s.to_json()) == s
     with pytest.raises(ValueError, match="unknown setting 'warp'"):
@@ -588,7 +588,7 @@ def test_huge_wheel_values_clamp_the_speed_instead_of_overflowing() -> None:
     from spacesim.camera import QuaternionCamera
     from spacesim.sim import SPEED_MAX, SPEED_MIN, Simulation
 
-    sim = Simulation(QuaternionCamera())
+    sim = Simulation(QuaternionCamera(), field=None)
     sim.scroll(1030.0)
     sim.tick()
     assert sim.speed == SPEED_MAX

@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from spacesim import catalog
 from spacesim.camera import QuaternionCamera, look_orientation
 from spacesim.projection import project_to_pixel
 from spacesim.render import RenderSettings
@@ -25,7 +24,7 @@ ORION = {  # the seven main stars
 
 @pytest.fixture(scope="module")
 def field(tmp_path_factory: pytest.TempPathFactory) -> object:
-    return catalog.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
+    return stars.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
 
 
 def _index(field: object, hip: int) -> int:

@@ -1,0 +1,42 @@
+"""GL state per pass, set in one place: each pass names its :class:`PassState` and
+:func:`gl_pass` applies exactly that (``ctx.enable_only`` plus the blend function and equation) and
+leaves nothing enabled behind. No module toggles capabilities piecemeal.
+
+The passes: :data:`STARS` (point sprites, additive ONE/ONE into the float buffer), :data:`OPAQUE`
+(the tone-map's full-screen triangle, anything that overwrites), :data:`OVERLAY` (premultiplied
+text panels: ONE, ONE_MINUS_SRC_ALPHA).
+"""
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import moderngl
+
+__all__ = ["OPAQUE", "OVERLAY", "STARS", "PassState", "gl_pass"]
+
+
+@dataclass(frozen=True)
+class PassState:
+    flags: int  # moderngl capability flags for ctx.enable_only (moderngl.NOTHING = none)
+    blend_func: tuple[int, int] | None = None
+    blend_equation: int = moderngl.FUNC_ADD
+
+
+OPAQUE = PassState(moderngl.NOTHING)
+STARS = PassState(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND, (moderngl.ONE, moderngl.ONE))
+OVERLAY = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
+
+
+@contextlib.contextmanager
+def gl_pass(ctx: moderngl.Context, state: PassState) -> Iterator[None]:
+    """Draw one pass with ``state``; everything is disabled again afterwards (also on error)."""
+    ctx.enable_only(state.flags)
+    if state.blend_func is not None:
+        ctx.blend_func = state.blend_func
+        ctx.blend_equation = state.blend_equation  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        ctx.enable_only(moderngl.NOTHING)
