@@ -9,7 +9,9 @@ line naming the file, the entry and the valid choices.
 
     [keys]              # action = "KEY" or ["KEY", "KEY2"]: replaces that action's default keys;
     forward = "W"       # [] unbinds it. GLFW key names (UP, LEFT_SHIFT, EQUAL, KP_ADD, F12, …),
-    pitch_up = ["UP", "KP_8"]   # case-insensitive. A key given here leaves the defaults of other actions.
+    pitch_up = ["UP", "KP_8"]   # case-insensitive. A key given here MOVES from the action that had it by
+                        # default (one warning line says which action lost it); one key in two entries
+                        # here is an error.
 
     [rates]             # degrees per second, 0 … 5000 (every range: spacesim.vocabulary.LIMITS)
     pitch = 45.0
@@ -285,10 +287,9 @@ def _bindings(table: Mapping[str, Any], src: str, warnings: list[str] | None = N
             out[action] = tuple(k for k in DEFAULT_BINDINGS[action] if k not in owner)
             taken = [k for k in DEFAULT_BINDINGS[action] if k in owner and owner[k] != action]
             if taken and warnings is not None:
-                left = " / ".join(out[action]) if out[action] else "nothing (unbound)"
+                left = f"keeps {' / '.join(out[action])}" if out[action] else "now has no key"
                 for k in taken:
-                    warnings.append(f"{src}: [keys] {owner[k]} takes {k} from {action}, "
-                                    f"which is now bound to {left}")
+                    warnings.append(f"{src}: [keys] {owner[k]} takes {k} from {action}, which {left}")
     return MappingProxyType(out)
 
 
