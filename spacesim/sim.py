@@ -406,17 +406,19 @@ class Simulation:
             self._disengage("autopilot off: manual control")
         self.actual_speed = 0.0
         if not self.paused and self.camera.is_finite():
-            p0 = self.camera.position
+            p0 = self.camera._position  # cameras replace the array on every move, never mutate it
             if self.autopilot.engaged:
                 self._autopilot_step()
             else:
                 self._rotate(steps, look)
                 if self.camera.is_finite():
                     self._move()
-            p1 = self.camera.position
-            if np.all(np.isfinite(p1)):
-                dx, dy, dz = (float(v) for v in p1 - p0)
-                self.actual_speed = math.sqrt(dx * dx + dy * dy + dz * dz) / self.dt
+            p1 = self.camera._position
+            if p1 is not p0:  # moved: the distance of this tick, per second (no numpy: ~1 µs)
+                x0, y0, z0 = p0.tolist()
+                x1, y1, z1 = p1.tolist()
+                d = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2) / self.dt
+                self.actual_speed = d if math.isfinite(d) else 0.0
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
         self.tick_count += 1
