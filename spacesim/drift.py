@@ -596,8 +596,8 @@ def format_table(report: DriftReport) -> str:
         f"spacesim drift: {report.steps:,} steps of ±{STEP_DEG:g}° about random local axes "
         f"(seed {report.seed}), the same sequence for every variant",
         "orthonormality error max|A·Aᵀ − I| after n steps; NaN = the pose has become non-finite.",
-        "matrix = §2.1.2 literally, reortho = re-orthonormalised (SVD) every step, "
-        "quaternion = §2.2.6 (normalised every step).",
+        "matrix = the tutorial's matrix camera taken literally (Hofmann 2009, §2.1.2), reortho = re-orthonormalised "
+        "(SVD) every step, quaternion = the quaternion camera (§2.2.6, normalised every step).",
         "",
         f"{'steps':>10}" + "".join(f"{c:>{w}}" for c in cols),
     ]
@@ -610,7 +610,7 @@ def format_table(report: DriftReport) -> str:
     lines.append(f"{'µs/step':>10}" + "".join(f"{r.us_per_step:>{w}.2f}" for r in report.results))
     lines.append("")
     lines.append(
-        "Read it as the seed's §2.2.1 argument: the literal matrix camera's rounding errors "
+        "Read it as the tutorial's argument (Hofmann 2009, §2.2.1): the literal matrix camera's rounding errors "
         "compound until A is no rotation at all; repairing A every step keeps it at rounding "
         "level at the price of an SVD per step; the quaternion stays at rounding level by "
         "dividing four numbers by their length. "

@@ -117,12 +117,15 @@ def test_help_speaks_to_users(command: list[str]) -> None:
         assert "Hofmann 2009" in r.stdout
 
 
-def test_drift_plot_title_cites_the_tutorial_by_name() -> None:
+def test_drift_plot_title_and_table_cite_the_tutorial_by_name() -> None:
     from spacesim import drift
 
     report = drift.study(200, 0)
     title = drift.plot_title(report)
     assert "Hofmann 2009, §2.2.1" in title and "Seed §" not in title
+    r = run_cli("drift", "--steps", "200")
+    assert r.returncode == 0 and "Hofmann 2009, §2.2.1" in r.stdout
+    assert "seed's" not in r.stdout.lower() and "design §" not in r.stdout
 
 
 @pytest.mark.parametrize(("argv", "needle"), [
