@@ -56,8 +56,9 @@ def _xdo(env: dict[str, str], *args: str) -> str:
     return subprocess.run(["xdotool", *args], env=env, capture_output=True, text=True, timeout=20).stdout
 
 
-def _start(display: str, tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], dict[str, str]]:
-    env = _env(display, tmp)
+def _start(display: str, tmp: Path, *extra: str,
+           env_extra: dict[str, str] | None = None) -> tuple[subprocess.Popen[str], dict[str, str]]:
+    env = {**_env(display, tmp), **(env_extra or {})}
     proc = subprocess.Popen(
         [sys.executable, "-m", "spacesim", "fly", "--stars", "procedural", "--size", f"{SIZE[0]}x{SIZE[1]}", *extra],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -181,3 +182,21 @@ def test_fly_without_a_display_exits_3_with_the_fix(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-m", "spacesim", "fly"], env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 3
     assert "xvfb" in r.stderr.lower() and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_f12_into_an_unwritable_folder_keeps_the_flight_going(display: str, tmp_path: Path) -> None:
+    """Issue 11, bug 3, as a user meets it: the real GLFW window, real X keys, a screenshot folder that
+    cannot be made. One stderr line, no traceback, the flight goes on and Esc ends it normally."""
+    blocker = tmp_path / "blocker"
+    blocker.write_text("a file where the screenshot folder should be")
+    proc, env = _start(display, tmp_path, env_extra={"SPACESIM_SCREENSHOT_DIR": str(blocker / "shots")})
+    _xdo(env, "key", "F12")
+    time.sleep(1.5)
+    assert proc.poll() is None, "the flight must go on after a failed screenshot"
+    _xdo(env, "key", "Escape")
+    code, _out, err = _wait_exit(proc)
+    assert code == 0, err
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "screenshot failed" in lines[0], err
+    assert not (blocker / "shots").exists()
