@@ -107,6 +107,7 @@ class Director:
             program="scripts/make_tour.py",
         )
         self.recorder = FlightRecorder(out, header)
+        # the tour presses neither T nor G, so no star field is needed to fly (or replay) it
         self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, field=None)
         self.recorder.attach(self.sim)
         self.keys = InputState()

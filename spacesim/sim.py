@@ -27,7 +27,9 @@ same inputs at the same ticks is bit-identical.
    speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
    thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
    integrated exactly over the tick (so the result does not depend on the tick rate);
-6. ``tick_count += 1``.
+6. :attr:`Simulation.actual_speed` = the distance the camera moved in 4–5, per second (what the HUD
+   shows: the autopilot's speed and inertial coasting included; 0 while paused);
+7. ``tick_count += 1``.
 
 **Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
 bit for bit given the same star field (the session builder hands every run's simulation its field):

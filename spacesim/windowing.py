@@ -26,6 +26,9 @@ handler         called with                 when
 ``on_focus``    ``(focused)``               the window gained or lost the keyboard focus
 ==============  ==========================  ==============================================================
 
+A key that types a character delivers both: ``on_key("SLASH", True)`` and ``on_char("/")`` (a text
+prompt listens to ``on_char`` and ignores the key actions while it is open).
+
 The loop draws into :meth:`WindowBackend.framebuffer` at :meth:`WindowBackend.framebuffer_size`: the
 *size* comes from the window, never from the framebuffer object (moderngl's ``ctx.screen`` keeps the
 size the window had when it was created — issue 11, bug 2).
