@@ -34,9 +34,10 @@ if __package__ in (None, ""):  # run as a script from a checkout: make `spacesim
 import moderngl
 
 from spacesim.camera import QuaternionCamera
+from spacesim.config import Config
 from spacesim.controls import InputState
 from spacesim.headless import HeadlessRenderer, create_context
-from spacesim.sim import Simulation
+from spacesim.session import SessionOptions, build_session
 from spacesim.stars import procedural_field
 
 RSS_BOUND_MB = 5.0
@@ -123,10 +124,11 @@ def soak(
     old_gc_mode = context.gc_mode
     context.gc_mode = "context_gc"  # objects dropped without release() are queued in ctx.objects
     res = SoakResult(frames=frames, size=size, stars=n_stars, change_every=change_every, warmup_frames=warmup)
-    renderer = HeadlessRenderer(size, ctx=context)
+    session = build_session(SessionOptions(), Config(), field=procedural_field(seed=7, n=n_stars))
+    renderer = HeadlessRenderer(size, session.settings, ctx=context)
     try:
-        renderer.set_stars(procedural_field(seed=7, n=n_stars))
-        sim = Simulation(QuaternionCamera(), tick_rate=120, field=None)
+        renderer.set_stars(session.field)
+        sim = session.simulation()  # the run's field and settings, as every command builds them
         inputs = InputState()
         held: tuple[str, ...] = ()
         start = sim.camera.position
