@@ -29,7 +29,7 @@ import numpy as np
 from spacesim import galaxy as g
 from spacesim import galaxy_light as gl
 from spacesim import galaxy_stars as gs
-from spacesim import paths
+from spacesim import glstate, paths
 from spacesim.render import StarRenderer, gl_bytes, release_framebuffer, split_hi_lo
 from spacesim.resources import read_text
 
@@ -288,13 +288,14 @@ class GalaxyLayer:
         hdr = self.ctx.fbo
         assert self._low_fbo is not None and self._low_tex is not None
         self._low_fbo.use()
-        self.ctx.disable(moderngl.BLEND)
+        self.ctx.enable_only(glstate.OPAQUE.flags)  # an overwrite (spacesim.glstate's pass states)
         self._vao.render(moderngl.TRIANGLES, vertices=3)
         # 2. ... added to the HDR buffer, bilinearly upsampled
         if hdr is not None:
             hdr.use()
-        self.ctx.enable(moderngl.BLEND)
-        self.ctx.blend_func = moderngl.ONE, moderngl.ONE
+        self.ctx.enable_only(glstate.STARS.flags)  # back to the star pass's state: additive ONE, ONE
+        assert glstate.STARS.blend_func is not None
+        self.ctx.blend_func = glstate.STARS.blend_func
         self._up_prog["buffer_size"].value = (float(bw), float(bh))
         self._low_tex.use(3)
         self._up_vao.render(moderngl.TRIANGLES, vertices=3)
