@@ -33,7 +33,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -70,6 +70,7 @@ class FlyApp:
         recorder_path: str | None = None,
         clock: Callable[[], float] | None = None,
         shots: Path | None = None,
+        galaxy: bool = False,
     ) -> None:
         self.window = window
         self.session = session
@@ -91,6 +92,11 @@ class FlyApp:
         size = window.framebuffer_size()
         self.renderer = StarRenderer(self.ctx, size, self.settings)
         self.renderer.set_stars(self.field)
+        self.galaxy: Any = None  # issue 15: diffuse light + procedural stars, maps made in a worker thread
+        if galaxy:
+            from spacesim.galaxy_render import GalaxyLayer
+
+            self.galaxy = GalaxyLayer(self.renderer, seed=session.seed, background=True)
         self.overlay = Overlay(self.ctx)
         self.hud = TextPanel()
         self.help = TextPanel(background=(0, 0, 20, 200))
@@ -279,6 +285,8 @@ class FlyApp:
         """Release every GL object the app created (the window owns the context itself)."""
         self.close_recording()
         self.overlay.release()
+        if self.galaxy is not None:
+            self.galaxy.release()
         self.renderer.release()
 
 
@@ -299,7 +307,7 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record)
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)))
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

@@ -208,6 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
+    fly.add_argument("--galaxy", action="store_true",  # issue 15
+                     help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
     fly.set_defaults(handler="spacesim.app:fly")
 
     shot = sub.add_parser("shot", help="render one frame headlessly to an image file")

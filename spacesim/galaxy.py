@@ -76,6 +76,7 @@ __all__ = [
     "galactic_centre_direction",
     "galactic_centre_position",
     "galactic_to_icrs",
+    "galactocentric_distance",
     "icrs_to_galactic",
     "lb_to_direction",
     "lf",
@@ -90,6 +91,7 @@ __all__ = [
     "population_shape",
     "sample_lf",
     "sample_pop_lf",
+    "search_targets",
     "star_density",
     "to_galactocentric",
 ]
@@ -145,6 +147,26 @@ def from_galactocentric(q: np.ndarray) -> np.ndarray:
 def galactic_centre_position() -> np.ndarray:
     """The galactic centre (Sgr A*) in the world frame, pc (≈ 8.18 kpc toward RA 266.4°, Dec −28.9°)."""
     return from_galactocentric(np.zeros(3))
+
+
+def galactocentric_distance(position: np.ndarray | tuple[float, float, float]) -> float:
+    """Distance (pc) of a world position from the galactic centre (the HUD's line).
+
+    >>> round(galactocentric_distance((0.0, 0.0, 0.0)), 1)
+    8178.0
+    """
+    return float(np.linalg.norm(to_galactocentric(np.asarray(position, dtype=np.float64))))
+
+
+#: search targets for the resolver (issue 13's spacesim/resolve.py can plug these in): name → world pc
+def search_targets() -> dict[str, np.ndarray]:
+    """Named places of the galaxy model: "Galactic Centre" (Sgr A*) and "the Sun".
+
+    >>> sorted(search_targets())
+    ['Galactic Centre', 'Sgr A*', 'Sun', 'the Sun']
+    """
+    gc = galactic_centre_position()
+    return {"Galactic Centre": gc, "Sgr A*": gc.copy(), "the Sun": np.zeros(3), "Sun": np.zeros(3)}
 
 
 def galactic_centre_direction() -> np.ndarray:

@@ -26,7 +26,6 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from spacesim import galaxy as g
 from spacesim import galaxy_light as gl
 from spacesim import galaxy_stars as gs
 from spacesim import glstate, paths
@@ -302,17 +301,3 @@ class GalaxyLayer:
 
     #: brightness multiplier of the diffuse light (1 = physical)
     gain = 1.0
-
-
-def galactocentric_distance(position: np.ndarray) -> float:
-    """Distance (pc) of a world position from the galactic centre (for the HUD)."""
-    return float(np.linalg.norm(g.to_galactocentric(np.asarray(position, dtype=np.float64))))
-
-
-#: search targets for the resolver (issue 13): name → world position in pc
-SEARCH_TARGETS: dict[str, np.ndarray] = {
-    "Galactic Centre": g.galactic_centre_position(),
-    "Sgr A*": g.galactic_centre_position(),
-    "the Sun": np.zeros(3),
-    "Sun": np.zeros(3),
-}

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from spacesim.galaxy import galactocentric_distance
 from spacesim.resources import read_text
 from spacesim.units import format_distance
 
@@ -107,6 +108,7 @@ def hud_lines(s: HudState) -> list[str]:
     lines = [
         f"{speed}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
+        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",  # issue 15
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + ("   PAUSED" if s.paused else ""),
     ]

@@ -1,0 +1,93 @@
+"""The galaxy's GL layer (spacesim.galaxy_render) through the real frame loop and through ``shot``."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from spacesim import galaxy as g
+
+
+@pytest.fixture()
+def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+@pytest.mark.gl
+def test_fly_with_the_galaxy_remakes_its_map_in_the_background(ctx: Any, cache: Path) -> None:
+    from spacesim.app import FlyApp
+    from spacesim.config import Config
+    from spacesim.headless import HeadlessWindow
+    from spacesim.session import START_LOOK, SessionOptions, build_session
+    from spacesim.stars import procedural_field
+
+    session = build_session(SessionOptions(), Config(), default_look=START_LOOK, field=procedural_field(1, n=500))
+    window = HeadlessWindow((160, 100), ctx=ctx)
+    app = FlyApp(window, session, shots=cache / "shots", galaxy=True)
+    try:
+        layer = app.galaxy
+        layer.map_size = (24, 48)  # a small map: the test is about the loop, not the picture
+        window.advance(1 / 60)
+        app.frame()
+        assert layer.maps_made == 1 and layer.sky_map is not None
+        first = layer.sky_map.camera.copy()
+        app._next_hud = 0.0
+        window.advance(1 / 60)
+        app.frame()
+        assert "from the galactic centre 8.18 kpc" in str(app.hud._text)
+        # jump 2 kpc: the next frame does not wait for the new map, a later one picks it up (cross-faded)
+        app.sim.camera.move(2, -2000.0)
+        t0 = time.perf_counter()
+        window.advance(1 / 60)
+        app.frame()
+        assert layer.maps_made == 1  # still the old map: the ray march runs in the worker
+        deadline = time.perf_counter() + 60.0
+        while layer.maps_made < 2 and time.perf_counter() < deadline:
+            time.sleep(0.05)
+            window.advance(1 / 60)
+            app.frame()
+        assert layer.maps_made == 2, f"no new map after {time.perf_counter() - t0:.1f} s"
+        assert float(np.linalg.norm(layer.sky_map.camera - first)) > 1000.0
+        assert layer._mix_b > 0.0  # fading from the old map
+    finally:
+        app.release()
+        assert app.galaxy.live_objects == 0
+        window.destroy()
+
+
+@pytest.mark.gl
+def test_layer_adds_light_and_releases_everything(ctx: Any, cache: Path) -> None:
+    from spacesim.camera import camera_for, look_orientation
+    from spacesim.galaxy_render import GalaxyLayer
+    from spacesim.headless import HeadlessRenderer
+    from spacesim.stars import procedural_field
+
+    cam = camera_for("quaternion", (0.0, 0.0, 0.0), look_orientation(266.4, -28.9))
+    with HeadlessRenderer((160, 100), ctx=ctx) as r:
+        r.set_stars(procedural_field(1, n=200))
+        plain = r.render(cam).astype(float)
+        layer = GalaxyLayer(r.renderer, fade=False, map_size=(30, 60))
+        a = r.render(cam).astype(float)
+        b = r.render(cam).astype(float)
+        stars = layer.star_count
+        layer.release()
+        assert layer.live_objects == 0 and r.renderer.hdr_pass is None
+        after = r.render(cam).astype(float)
+    assert (a == b).all()  # deterministic frames
+    assert a.mean() > plain.mean() + 1.0  # the band toward the centre
+    assert (after == plain).all()  # detached cleanly
+    assert stars > 1000  # the procedural stars were loaded around the Sun (all fainter than Hipparcos)
+    # the map and the start pose's stars were cached on disk for the next start
+    names = sorted(p.name.split("-")[0] for p in (cache / "spacesim" / "galaxy").iterdir())
+    assert names == ["skymap", "stars"]
+
+
+def test_search_targets_and_hud_distance() -> None:
+    t = g.search_targets()
+    assert float(np.linalg.norm(t["Galactic Centre"])) == pytest.approx(8178.0, rel=1e-3)
+    assert g.galactocentric_distance(t["Galactic Centre"]) < 1e-6
+    assert g.galactocentric_distance(t["the Sun"]) == pytest.approx(8178.03, abs=0.1)
