@@ -120,12 +120,20 @@ Z_SUN_PC = 20.8
 
 def icrs_to_galactic(v: np.ndarray) -> np.ndarray:
     """World (ICRS) vectors (..., 3) → galactic heliocentric vectors (x to l = 0, z to the NGP)."""
-    return np.asarray(v, dtype=np.float64) @ ICRS_TO_GAL.T
+    return _rotate(np.asarray(v, dtype=np.float64), ICRS_TO_GAL)
 
 
 def galactic_to_icrs(v: np.ndarray) -> np.ndarray:
     """Galactic heliocentric vectors (..., 3) → world (ICRS); the inverse of :func:`icrs_to_galactic`."""
-    return np.asarray(v, dtype=np.float64) @ ICRS_TO_GAL
+    return _rotate(np.asarray(v, dtype=np.float64), ICRS_TO_GAL.T)
+
+
+def _rotate(v: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``m @ v`` for every vector of v (..., 3), as three multiply-adds (numpy's matmul with an inner
+    dimension of 3 is ~10× slower on millions of points)."""
+    if v.ndim == 1:
+        return m @ v
+    return v[..., 0:1] * m[:, 0] + v[..., 1:2] * m[:, 1] + v[..., 2:3] * m[:, 2]
 
 
 def to_galactocentric(p: np.ndarray) -> np.ndarray:

@@ -247,14 +247,14 @@ class _Evaluator:
     def __init__(self) -> None:
         self.lum = np.array([_lum_per_shape(p) * g._norm(p) for p in g.POPULATIONS])
 
-    def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World points (n, 3) → (shape × lum density per population (7, n) in L⊙ pc⁻³, A_V pc⁻¹)."""
-        q = g.to_galactocentric(x)
+    def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Galactocentric points (n, 3) → (luminosity density per population (7, n) in L⊙ pc⁻³, the disc's
+        A_V pc⁻¹; the named clouds are added by the caller)."""
         r = np.hypot(q[:, 0], q[:, 1])
         az = np.abs(q[:, 2])
         darm = g.arm_distance_fast(q)
         armg = np.exp(-0.5 * (darm / g.ARM_WIDTH_PC) ** 2)
-        out = np.empty((len(g.POPULATIONS), len(x)))
+        out = np.empty((len(g.POPULATIONS), len(q)))
         for i, p in enumerate(g.POPULATIONS):
             if p.kind == "disc":
                 out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * (1.0 + p.arm_contrast * armg)
@@ -320,12 +320,13 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
     a_shell = np.zeros((n, len(EXT_SHELLS)), dtype=np.float32)
     clouds = (g._CLOUD_C, g._CLOUD_S, g._CLOUD_P)
     groups = _u_groups()
+    qc = g.to_galactocentric(c)
     for s0 in range(0, n, chunk):
         u = dirs[s0:s0 + chunk]
         t, hit = _samples(c, u)
         m = t.shape[1]
-        x = c[None, None, :] + t[:, :, None] * u[:, None, :]
-        emis, dust = ev(x.reshape(-1, 3))
+        q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]  # galactocentric samples
+        emis, dust = ev(q.reshape(-1, 3))
         emis = emis.reshape(len(g.POPULATIONS), len(u), m)
         dust = dust.reshape(len(u), m)
         for cc, sig, peak in zip(*clouds, strict=True):
@@ -334,7 +335,8 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
             closest2 = float(w @ w) - bq * bq
             near = closest2 < (4.0 * sig) ** 2
             if near.any():
-                d2 = np.sum((x[near] - cc) ** 2, axis=-1)
+                x = c[None, None, :] + t[near][:, :, None] * u[near][:, None, :]
+                d2 = np.sum((x - cc) ** 2, axis=-1)
                 dust[near] += peak * np.exp(-0.5 * d2 / (sig * sig))
         dt = np.diff(t, axis=1)
         a_cum = np.concatenate([np.zeros((len(u), 1)), np.cumsum(0.5 * (dust[:, 1:] + dust[:, :-1]) * dt, axis=1)],
