@@ -29,12 +29,14 @@ import numpy as np
 from spacesim import galaxy_light as gl
 from spacesim import galaxy_stars as gs
 from spacesim import glstate, paths
+from spacesim import render as render_mod
 from spacesim.render import StarRenderer, gl_bytes, release_framebuffer, split_hi_lo
 from spacesim.resources import read_text
 
 __all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
 
 FADE_FRAMES = 12
+SUN_RADIUS_PC = 2.2545e-8
 #: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
 LOW_RES = 4
 
@@ -51,7 +53,7 @@ def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = gl.MAP_ROWS, 
     path = _cache_path(key)
     if use_cache and path.is_file():
         try:
-            with np.load(path) as z:
+            with np.load(path, allow_pickle=False) as z:
                 return gl.SkyMap(c, gl.map_frame(c), float(m_lim), z["radiance"], z["shells"], z["extinction"])
         except (OSError, ValueError, KeyError):
             pass  # a corrupt cache is rebuilt
@@ -109,7 +111,27 @@ class GalaxyLayer:
         self._star_vao: moderngl.VertexArray | None = None
         self.star_count = 0
         self.maps_made = 0
-        renderer.hdr_pass = self.draw
+        self._attach()
+
+    # -- the renderer's hook: issue 15's ``hdr_pass`` or issue 12's ``diffuse_passes`` (whichever exists) --
+    def _attach(self) -> None:
+        passes = getattr(self.renderer, "diffuse_passes", None)
+        if isinstance(passes, list):
+            passes.append(self.diffuse_pass)
+        else:
+            self.renderer.hdr_pass = self.draw
+
+    def _detach(self) -> None:
+        passes = getattr(self.renderer, "diffuse_passes", None)
+        if isinstance(passes, list) and self.diffuse_pass in passes:
+            passes.remove(self.diffuse_pass)
+        if getattr(self.renderer, "hdr_pass", None) == self.draw:
+            self.renderer.hdr_pass = None
+
+    def diffuse_pass(self, ctx: moderngl.Context, camera: Any, hdr_fbo: moderngl.Framebuffer, settings: Any) -> None:
+        """The same drawing through issue 12's ``DiffusePass`` signature."""
+        hdr_fbo.use()
+        self.draw(camera, camera.orientation_matrix())
 
     # -- ownership ------------------------------------------------------------------------------------
     def _own(self, obj: Any) -> Any:
@@ -233,11 +255,13 @@ class GalaxyLayer:
         data[:, 3:6] = lo
         data[:, 6] = stars.abs_mag + a_v
         data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
-        data[:, 10] = 0.0
+        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is "infinite" (0: finite) on
+        # main; issue 12 makes it "radius_pc" (a Sun-sized star, then)
+        last = render_mod._ATTRIBUTES[-1]
+        data[:, 10] = {"infinite": 0.0, "radius_pc": SUN_RADIUS_PC}.get(last, 0.0)
         self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(self.ctx.vertex_array(
-            self.renderer._star_prog, [(self._star_buf, "3f 3f 1f 3f 1f", "pos_hi", "pos_lo", "mag", "color",
-                                        "infinite")]))
+            self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
 
     # -- drawing ----------------------------------------------------------------------------------------
     def _set_map(self, suffix: str, m: gl.SkyMap) -> None:
@@ -251,6 +275,9 @@ class GalaxyLayer:
         """The hook: called by StarRenderer.render with the star uniforms set and additive blending on."""
         self.update(camera.position)
         r = self.renderer
+        self.ctx.enable_only(glstate.STARS.flags)  # point sizes + additive blending, whoever called us
+        assert glstate.STARS.blend_func is not None
+        self.ctx.blend_func = glstate.STARS.blend_func
         if self._star_vao is not None:
             self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
         if self._map_a is None or self._tex_a is None:

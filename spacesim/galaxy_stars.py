@@ -343,7 +343,7 @@ class ProceduralSky:
     def load(self, path: Path) -> bool:
         """Restore cells written by :meth:`save`; False (and nothing changed) if the file is unusable."""
         try:
-            with np.load(path) as z:
+            with np.load(path, allow_pickle=False) as z:
                 keys, counts = z["keys"], z["counts"]
                 pos, mag, bv, pop = z["pos"], z["mag"], z["bv"], z["pop"]
         except (OSError, ValueError, KeyError):
