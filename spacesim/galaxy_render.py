@@ -164,8 +164,7 @@ class GalaxyLayer:
         self._tex_a = self._tex_b = None
         self._low_tex = self._low_fbo = None
         self._star_buf = self._star_vao = None
-        if self.renderer.hdr_pass == self.draw:
-            self.renderer.hdr_pass = None
+        self._detach()
 
     # -- state ------------------------------------------------------------------------------------------
     @property

@@ -91,3 +91,33 @@ def test_search_targets_and_hud_distance() -> None:
     assert float(np.linalg.norm(t["Galactic Centre"])) == pytest.approx(8178.0, rel=1e-3)
     assert g.galactocentric_distance(t["Galactic Centre"]) < 1e-6
     assert g.galactocentric_distance(t["the Sun"]) == pytest.approx(8178.03, abs=0.1)
+
+
+@pytest.mark.gl
+def test_layer_also_plugs_into_a_diffuse_passes_list(ctx: Any, cache: Path) -> None:
+    """Issue 12's renderer calls ``diffuse_passes`` as (ctx, camera, hdr_fbo, settings): the layer joins the
+    list instead of hdr_pass, draws light into the framebuffer it is given, and leaves the list on release."""
+    from spacesim.camera import camera_for, look_orientation
+    from spacesim.galaxy_render import GalaxyLayer
+    from spacesim.render import StarRenderer
+
+    r = StarRenderer(ctx, (64, 40))
+    r.diffuse_passes = []  # type: ignore[attr-defined]
+    layer = GalaxyLayer(r, fade=False, map_size=(20, 40), stars=False)
+    try:
+        assert r.diffuse_passes == [layer.diffuse_pass] and r.hdr_pass is None  # type: ignore[attr-defined]
+        g_px = r._guard
+        tex = ctx.texture((64 + 2 * g_px, 40 + 2 * g_px), 4, dtype="f4")
+        fbo = ctx.framebuffer(color_attachments=[tex])
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        cam = camera_for("quaternion", (0.0, 0.0, 0.0), look_orientation(266.4, -28.9))
+        layer.diffuse_pass(ctx, cam, fbo, r.settings)
+        light = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype="f4").reshape(-1, 4)[:, :3]
+        assert float(light.mean()) > 0.0 and np.isfinite(light).all()
+        fbo.release()
+        tex.release()
+    finally:
+        layer.release()
+        assert r.diffuse_passes == [] and layer.live_objects == 0  # type: ignore[attr-defined]
+        r.release()
