@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -67,6 +68,7 @@ __all__ = [
     "Z_SUN_PC",
     "Population",
     "abs_mag_to_lum",
+    "add_search_targets",
     "arm_distance",
     "arm_distance_fast",
     "azimuth",
@@ -175,6 +177,22 @@ def search_targets() -> dict[str, np.ndarray]:
     """
     gc = galactic_centre_position()
     return {"Galactic Centre": gc, "Sgr A*": gc.copy(), "the Sun": np.zeros(3), "Sun": np.zeros(3)}
+
+
+def add_search_targets(resolver: Any) -> None:
+    """Add the galaxy's named places to a resolver with ``add(name, position=…, aliases=…)`` (issue 13's
+    ``spacesim.resolve.Resolver``; register with ``resolve.TARGET_PROVIDERS.append(add_search_targets)``).
+
+    >>> class R:
+    ...     def __init__(self): self.got = {}
+    ...     def add(self, name, position=None, aliases=()): self.got[name] = (tuple(position), tuple(aliases))
+    >>> r = R(); add_search_targets(r); sorted(r.got), r.got["the Sun"]
+    (['Galactic Centre', 'the Sun'], ((0.0, 0.0, 0.0), ('Sun', 'Sol')))
+    """
+    gc = galactic_centre_position()
+    resolver.add("Galactic Centre", position=tuple(float(v) for v in gc),
+                 aliases=("Galactic Center", "Sgr A*", "Sagittarius A*"))
+    resolver.add("the Sun", position=(0.0, 0.0, 0.0), aliases=("Sun", "Sol"))
 
 
 def galactic_centre_direction() -> np.ndarray:
