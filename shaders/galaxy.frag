@@ -20,8 +20,12 @@ vec3 sample_map(sampler2D map, vec3 d, vec3 axis, vec3 e1, vec3 e2, vec2 warp) {
     float theta = acos(clamp(dot(d, axis), -1.0, 1.0));
     float phi = atan(dot(d, e2), dot(d, e1));
     float s = theta / warp.x * warp.y;                 // rows uniform in theta up to alpha ...
-    if (warp.y < 1.0 && theta > warp.x) {              // ... the rest of the sky squeezed beyond s0
-        s = warp.y + (1.0 - warp.y) * sqrt(clamp((theta - warp.x) / (PI - warp.x), 0.0, 1.0));
+    if (warp.y < 1.0 && theta > warp.x) {              // ... then theta = alpha + b u + c u^2, u = s - s0
+        float b = warp.x / warp.y;
+        float w = 1.0 - warp.y;
+        float c = (PI - warp.x - b * w) / (w * w);
+        float d = theta - warp.x;
+        s = warp.y + 2.0 * d / (b + sqrt(b * b + 4.0 * c * d));
     }
     vec2 uv = vec2(fract(phi / (2.0 * PI)), s);
     return texture(map, uv).rgb;

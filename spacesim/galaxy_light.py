@@ -11,7 +11,8 @@ never pays for the ray march; the map at the Sun is cached on disk (``paths.cach
 centre: polar angle θ from ``a`` and azimuth φ about it (zero toward the galactic north pole). The
 rows are uniform in θ inside the galaxy; from outside it (beyond 19 kpc from its centre) 85 % of the
 rows cover the disc's angular radius α uniformly and the rest of the sky is squeezed into the last
-15 % — from 30 kpc above, the barred spiral gets 136 rows (≈ 110 pc each) instead of ~25.
+15 % (quadratically, the slope continuous at α, so the disc's edge shows no seam) — from 30 kpc above,
+the barred spiral gets 136 rows (≈ 110 pc each) instead of ~25.
 
 **Ray march.** Along each ray the samples are the union of three sets: log-spaced in distance from
 the camera (local dust clouds, the Sun's neighbourhood), dense around the ray's crossing of the
@@ -59,10 +60,10 @@ MAP_COLS = 320
 #: flux (m = 0 units) of 1 L⊙ (V) at 1 pc: 10^(−0.4·4.83)·100
 FLUX_PER_LSUN = 10.0 ** (-0.4 * 4.83) * 100.0
 #: the galaxy's bounding sphere around its centre (pc): light beyond is ignored
-BOUND_PC = 30_000.0
+BOUND_PC = 60_000.0
 #: radius (pc) of the disc used to size the map's row warp from far away
 DISC_RADIUS_PC = 16_000.0
-MODEL_VERSION = 3
+MODEL_VERSION = 5
 
 _POP_RGB: np.ndarray | None = None
 
@@ -149,23 +150,37 @@ class MapFrame:
     alpha: float  # polar angle (rad) covered linearly by the first s0 of the rows
     s0: float
 
+    def _outer(self) -> tuple[float, float]:
+        """(b, c) of the outer rows' θ = α + b·u + c·u² (u = s − s0): slope continuous at s0, θ(1) = π."""
+        b = self.alpha / self.s0
+        w = 1.0 - self.s0
+        return b, (math.pi - self.alpha - b * w) / (w * w)
+
     def theta(self, s: np.ndarray) -> np.ndarray:
         """Row coordinate s ∈ [0, 1] → polar angle θ from the axis (rad)."""
         s = np.asarray(s, dtype=np.float64)
         inner = self.alpha * s / self.s0
         if self.s0 >= 1.0:
             return inner
-        outer = self.alpha + (math.pi - self.alpha) * ((s - self.s0) / (1.0 - self.s0)) ** 2
-        return np.where(s <= self.s0, inner, outer)
+        b, c = self._outer()
+        u = s - self.s0
+        return np.where(s <= self.s0, inner, self.alpha + b * u + c * u * u)
 
     def row(self, theta: np.ndarray) -> np.ndarray:
-        """Polar angle θ (rad) → row coordinate s (the inverse of :meth:`theta`)."""
+        """Polar angle θ (rad) → row coordinate s (the inverse of :meth:`theta`).
+
+        >>> f = MapFrame(np.array([1.0, 0, 0]), np.array([0, 1.0, 0]), np.array([0, 0, 1.0]), 0.5, 0.85)
+        >>> bool(np.allclose(f.row(f.theta(np.linspace(0, 1, 11))), np.linspace(0, 1, 11)))
+        True
+        """
         th = np.asarray(theta, dtype=np.float64)
         inner = th / self.alpha * self.s0
         if self.s0 >= 1.0:
             return inner
-        outer = self.s0 + (1.0 - self.s0) * np.sqrt(np.clip((th - self.alpha) / (math.pi - self.alpha), 0.0, 1.0))
-        return np.where(th <= self.alpha, inner, outer)
+        b, c = self._outer()
+        d = np.maximum(th - self.alpha, 0.0)
+        u = 2.0 * d / (b + np.sqrt(b * b + 4.0 * c * d))  # the quadratic's positive root, stable form
+        return np.where(th <= self.alpha, inner, self.s0 + u)
 
 
 def map_frame(camera: np.ndarray) -> MapFrame:

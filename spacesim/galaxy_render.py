@@ -228,7 +228,11 @@ class GalaxyLayer:
         tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
         tex.repeat_x, tex.repeat_y = True, False
         self._drop(self._tex_b)
-        if cur is not None and self.fade:
+        # cross-fade only from a map made nearby: after a jump (a still of a flight, a fast leg) the old map
+        # would show the galaxy from the wrong place for the fade's first frames
+        near = cur is not None and float(np.linalg.norm(new.camera - cur.camera)) <= (
+            2.0 * self.remake_scale * gl.remake_distance(cur.camera))
+        if cur is not None and self.fade and near:
             self._tex_b, self._map_b, self._mix_b = self._tex_a, cur, 1.0
         else:
             self._drop(self._tex_a)

@@ -39,20 +39,30 @@ def test_fly_with_the_galaxy_remakes_its_map_in_the_background(ctx: Any, cache: 
         window.advance(1 / 60)
         app.frame()
         assert "from the galactic centre 8.18 kpc" in str(app.hud._text)
-        # jump 2 kpc: the next frame does not wait for the new map, a later one picks it up (cross-faded)
-        app.sim.camera.move(2, -2000.0)
-        t0 = time.perf_counter()
+        # a short move (8 pc, past the 5 pc remake distance): the next frame does not wait for the new map,
+        # a later one picks it up and cross-fades to it
+        app.sim.camera.move(2, -8.0)
         window.advance(1 / 60)
         app.frame()
         assert layer.maps_made == 1  # still the old map: the ray march runs in the worker
-        deadline = time.perf_counter() + 60.0
-        while layer.maps_made < 2 and time.perf_counter() < deadline:
-            time.sleep(0.05)
-            window.advance(1 / 60)
-            app.frame()
-        assert layer.maps_made == 2, f"no new map after {time.perf_counter() - t0:.1f} s"
-        assert float(np.linalg.norm(layer.sky_map.camera - first)) > 1000.0
+
+        def wait_for(n: int) -> None:
+            t0 = time.perf_counter()
+            while layer.maps_made < n and time.perf_counter() - t0 < 60.0:
+                time.sleep(0.05)
+                window.advance(1 / 60)
+                app.frame()
+            assert layer.maps_made == n, f"no new map after {time.perf_counter() - t0:.1f} s"
+
+        wait_for(2)
         assert layer._mix_b > 0.0  # fading from the old map
+        # a 2 kpc jump: the new map replaces the old one outright (no fade from a map made far away)
+        app.sim.camera.move(2, -2000.0)
+        window.advance(1 / 60)
+        app.frame()
+        wait_for(3)
+        assert float(np.linalg.norm(layer.sky_map.camera - first)) > 1000.0
+        assert layer._mix_b == 0.0
     finally:
         app.release()
         assert app.galaxy.live_objects == 0
