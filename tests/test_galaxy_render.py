@@ -109,7 +109,7 @@ def test_layer_also_plugs_into_a_diffuse_passes_list(ctx: Any, cache: Path) -> N
     list instead of hdr_pass, draws light into the framebuffer it is given, and leaves the list on release."""
     from spacesim.camera import camera_for, look_orientation
     from spacesim.galaxy_render import GalaxyLayer
-    from spacesim.render import StarRenderer
+    from spacesim.render import StarRenderer, release_framebuffer
 
     r = StarRenderer(ctx, (64, 40))
     r.diffuse_passes = []  # type: ignore[attr-defined]
@@ -125,7 +125,7 @@ def test_layer_also_plugs_into_a_diffuse_passes_list(ctx: Any, cache: Path) -> N
         layer.diffuse_pass(ctx, cam, fbo, r.settings)
         light = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype="f4").reshape(-1, 4)[:, :3]
         assert float(light.mean()) > 0.0 and np.isfinite(light).all()
-        fbo.release()
+        release_framebuffer(ctx, fbo)
         tex.release()
     finally:
         layer.release()
