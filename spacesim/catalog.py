@@ -70,6 +70,7 @@ __all__ = [
     "load_catalog",
     "load_hipparcos_field",
     "parse_hip2",
+    "star_designations",
     "star_names",
 ]
 
@@ -384,3 +385,19 @@ def _names_table() -> dict[int, tuple[str, float | None]]:
 def star_names() -> dict[int, str]:
     """HIP number → proper name (IAU WGSN where one exists), from ``assets/star_names.tsv``."""
     return {hip: name for hip, (name, _) in _names_table().items()}
+
+
+def star_designations() -> dict[int, str]:
+    """HIP number → Bayer/Flamsteed designation as the IAU-CSN gives it ("α Ori"), where it gives one.
+
+    >>> star_designations()[27989]
+    'α Ori'
+    """
+    out: dict[int, str] = {}
+    for line in resources.read_text("assets", "star_names.tsv").splitlines():
+        if not line or line.startswith(("#", "hip\t")):
+            continue
+        row = line.split("\t")
+        if len(row) > 8 and row[8].strip():
+            out[int(row[0])] = row[8].strip()
+    return out

@@ -222,15 +222,39 @@ KNOWN_POSITIONS = [
 ]
 
 
-def test_named_stars_are_bright_and_where_they_should_be(cat: catalog.HipparcosCatalog) -> None:
+def _name_rows() -> list[list[str]]:
+    lines = catalog.resources.read_text("assets", "star_names.tsv").splitlines()
+    rows = [ln.split("\t") for ln in lines if ln and not ln.startswith("#")]
+    assert rows[0] == ["hip", "name", "kind", "v_ref", "ra", "dec", "v_src", "ref", "desig"]
+    return rows[1:]
+
+
+def test_named_stars_are_where_their_source_puts_them(cat: catalog.HipparcosCatalog) -> None:
+    """Every name (the IAU WGSN list, ~440 with a Hipparcos star) against the star its HIP number points at:
+    within 60″ of the source's J2000 position (proper motion over the 8.75 years from epoch 1991.25 is
+    at most 36″ here: 40 Eri) and of the source's brightness — no fainter than its V + 0.3 and no brighter
+    than V − 0.9 (Hipparcos measured the combined light of close pairs whose primary the IAU lists:
+    γ Ari, ε Ari … an equal pair is 0.75 mag brighter together); Mira, a long-period variable (V 2–10),
+    is exempt from the brightness check."""
     names = catalog.star_names()
-    assert len(names) >= 100
+    assert 430 <= len(names) <= 500
     assert len(set(names.values())) == len(names)
-    for hip, name in names.items():
-        i = cat.index_of(hip)  # KeyError if not in hip2
-        assert cat.vmag[i] < 4.0, f"{name} (HIP {hip}) has V {cat.vmag[i]:.2f}"
     assert names[32349] == "Sirius" and names[91262] == "Vega" and names[27989] == "Betelgeuse"
-    for hip, ra, dec in KNOWN_POSITIONS:
+    rows = _name_rows()
+    assert len(rows) == len(names)
+    bad = []
+    for hip_s, name, kind, _, ra_s, dec_s, v_s, ref, _ in rows:
+        assert kind in ("IAU", "Bayer") and ref in ("CSN", "XHIP")
+        i = cat.index_of(int(hip_s))  # KeyError if not in hip2
+        r, d = math.radians(float(ra_s)), math.radians(float(dec_s))
+        want = np.array([math.cos(d) * math.cos(r), math.cos(d) * math.sin(r), math.sin(d)])
+        got = cat.positions[i] / np.linalg.norm(cat.positions[i])
+        sep = math.degrees(math.acos(min(1.0, float(np.dot(want, got))))) * 3600.0
+        dv = float(cat.vmag[i]) - float(v_s)
+        if sep > 60.0 or (name != "Mira" and not -0.9 <= dv <= 0.3):
+            bad.append(f"{name} (HIP {hip_s}): {sep:.0f}\" away, V {cat.vmag[i]:.2f} vs {v_s}")
+    assert bad == []
+    for hip, ra, dec in KNOWN_POSITIONS:  # and against standard star charts, independently of the file
         i = cat.index_of(hip)
         r, d = math.radians(ra), math.radians(dec)
         want = np.array([math.cos(d) * math.cos(r), math.cos(d) * math.sin(r), math.sin(d)])
@@ -239,8 +263,19 @@ def test_named_stars_are_bright_and_where_they_should_be(cat: catalog.HipparcosC
         assert sep < 0.1, f"{names[hip]} (HIP {hip}) is {sep:.2f}° from its chart position"
 
 
+def test_a_check_that_can_fail(cat: catalog.HipparcosCatalog) -> None:
+    """The position check above catches a name attached to the wrong HIP number (Betelgeuse's row
+    pointing at Rigel is 18.6° off)."""
+    rows = {r[1]: r for r in _name_rows()}
+    ra, dec = math.radians(float(rows["Betelgeuse"][4])), math.radians(float(rows["Betelgeuse"][5]))
+    i = cat.index_of(24436)
+    want = np.array([math.cos(dec) * math.cos(ra), math.cos(dec) * math.sin(ra), math.sin(dec)])
+    got = cat.positions[i] / np.linalg.norm(cat.positions[i])
+    assert math.degrees(math.acos(float(np.dot(want, got)))) > 18.0
+
+
 #: Among the 100 brightest stars by V these have no IAU proper name (shown by Bayer designation).
-NO_IAU_NAME = {39953, 4427, 66657, 71860, 71352, 68002, 81377, 59196}
+NO_IAU_NAME = {4427, 66657, 71352, 81377, 59196, 61932, 86670}
 
 
 def test_the_100_brightest_are_named(cat: catalog.HipparcosCatalog) -> None:
@@ -248,13 +283,15 @@ def test_the_100_brightest_are_named(cat: catalog.HipparcosCatalog) -> None:
     brightest = cat.hip[np.argsort(cat.vmag, kind="stable")[:100]]
     missing = [int(h) for h in brightest if int(h) not in table]
     assert missing == []
-    kinds = {}
-    for line in catalog.resources.read_text("assets", "star_names.tsv").splitlines():
-        if line and not line.startswith("#") and not line.startswith("hip\t"):
-            hip, _, kind, _ = line.split("\t")
-            kinds[int(hip)] = kind
+    kinds = {int(r[0]): r[2] for r in _name_rows()}
     assert set(kinds.values()) == {"IAU", "Bayer"}
     assert {int(h) for h in brightest if kinds[int(h)] == "Bayer"} == NO_IAU_NAME
+
+
+def test_designations() -> None:
+    d = catalog.star_designations()
+    assert d[27989] == "α Ori" and d[24436] == "β Ori" and d[32349] == "α CMa"
+    assert len(d) > 300
 
 
 def test_reference_v_only_where_documented() -> None:
