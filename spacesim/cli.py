@@ -93,6 +93,21 @@ def parse_orientation(text: str) -> tuple[float, float, float, float]:
     return (a, b, c, d)
 
 
+def parse_look_or_name(text: str) -> tuple[float, float, float] | str:
+    """``RA,DEC[,ROLL]`` (degrees; anything with a comma) → numbers; else a star's name or ``HIP N``,
+    kept as text for :mod:`spacesim.resolve` (which needs the sky to resolve it).
+
+    >>> parse_look_or_name("83.8,-1"), parse_look_or_name(" Betelgeuse ")
+    ((83.8, -1.0, 0.0), 'Betelgeuse')
+    """
+    if "," in text:
+        return parse_look(text)
+    name = text.strip()
+    if not name or not name.isprintable():
+        raise argparse.ArgumentTypeError(f"look needs RA,DEC[,ROLL], a star name or HIP N, got {text!r}")
+    return name
+
+
 def parse_look(text: str) -> tuple[float, float, float]:
     v = _floats(text, 2, 3, "look (RA,DEC[,ROLL] in degrees)")
     ra, dec = v[0], v[1]
@@ -175,8 +190,9 @@ def build_parser() -> argparse.ArgumentParser:
     orient = shot.add_mutually_exclusive_group()
     orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
                         help="camera quaternion, scalar first (normalised)")
-    orient.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]",
-                        help="point forward at (RA, Dec) in degrees, up toward the north pole")
+    orient.add_argument("--look", type=parse_look_or_name, default=None, metavar="NAME|HIP N|RA,DEC[,ROLL]",
+                        help="point forward at a star (name, prefix or HIP number) or at (RA, Dec) in degrees, "
+                             "up toward the north pole")
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")

@@ -1,7 +1,8 @@
 """``spacesim shot OUT.png``: one headless frame (design §4).
 
 The pose comes from ``--position`` and ``--orientation`` (a quaternion) or ``--look RA,DEC[,ROLL]``
-(forward at (RA, Dec), up toward the north celestial pole). ``--spin N`` applies N seeded random
+(forward at (RA, Dec), up toward the north celestial pole) or ``--look NAME|HIP N`` (forward at that
+star as seen from ``--position``; resolved by :mod:`spacesim.resolve`). ``--spin N`` applies N seeded random
 ±1° steps about random local axes and then the same steps undone in reverse order: the quaternion
 camera comes back to where it started, the seed's literal matrix camera does not (§2.2.1, the
 "gestauchte oder verzerrte Darstellung"); a matrix that has gone non-finite draws an empty sky and
@@ -20,7 +21,7 @@ from spacesim.camera import Camera, camera_for, look_orientation
 from spacesim.config import load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
-from spacesim.stars import load_field
+from spacesim.stars import StarField, load_field
 
 __all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
 
@@ -49,6 +50,26 @@ def make_camera(
         return camera_for(model, position, q)
     except ValueError as e:
         raise UsageError(str(e)) from None
+
+
+def resolve_look(
+    look: tuple[float, float, float] | str | None, field: StarField, position: tuple[float, float, float]
+) -> tuple[float, float, float] | None:
+    """``--look`` as (RA, Dec, roll): numbers as given; a name or ``HIP N`` through :mod:`spacesim.resolve`,
+    aimed from ``position`` at the star (a bad name is exit 2 with the closest names)."""
+    if look is None or not isinstance(look, str):
+        return look
+    from spacesim.resolve import look_at, resolver_for, star_index
+
+    try:
+        target = resolver_for(field).resolve(look)
+        star = None
+        if target.kind == "star" and target.hip is not None:
+            i = star_index(field, target.hip)
+            star = field.positions[i] if not field.at_infinity[i] else np.asarray(position) + field.positions[i]
+        return look_at(target, position, star)
+    except UsageError as e:
+        raise UsageError(f"--look: {e}") from None
 
 
 def spin_steps(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +106,8 @@ def run(args: argparse.Namespace) -> int:
     settings = config.render_settings(args.fov)  # the same mapping fly uses; --fov wins
     seed = args.seed if args.seed is not None else config.stars.seed
     field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
-    camera = make_camera(args.camera, args.position, args.orientation, args.look)
+    look = resolve_look(args.look, field, args.position)
+    camera = make_camera(args.camera, args.position, args.orientation, look)
     spin(camera, args.spin, seed)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
         renderer.set_stars(field)

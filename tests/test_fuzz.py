@@ -115,6 +115,16 @@ def test_fuzz_shot_option_values(option: str, value: str) -> None:
     assert err == ""
     w, h = args.size
     assert 1 <= w <= cli.MAX_SIZE and 1 <= h <= cli.MAX_SIZE
+    if isinstance(args.look, str):  # a star's name or HIP N: resolved against the sky, exit 2 when unknown
+        from spacesim.catalog import star_names
+        from spacesim.errors import UsageError
+        from spacesim.resolve import Resolver
+
+        try:
+            Resolver(star_names()).resolve(args.look)
+        except UsageError as e:
+            assert_one_line(str(e))
+        return
     cam = make_camera(args.camera, args.position, args.orientation, args.look)
     a = cam.orientation_matrix()
     assert np.all(np.isfinite(a)) and np.abs(a @ a.T - np.eye(3)).max() < 1e-12
