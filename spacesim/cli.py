@@ -196,6 +196,15 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
+    marks = shot.add_argument_group("sky marks (drawn over the stars)")
+    marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
+    marks.add_argument("--lines", action="store_true", help="constellation stick figures (between the real stars)")
+    marks.add_argument("--names", action="store_true", help="constellation names")
+    marks.add_argument("--boundaries", action="store_true", help="IAU constellation boundaries")
+    marks.add_argument("--grid", action="store_true", help="RA/Dec grid with labelled hours and degrees")
+    marks.add_argument("--crosshair", action="store_true", help="the centre crosshair")
+    marks.add_argument("--target", metavar="NAME|HIP N", default=None,
+                       help="bracket a star with its name, distance and apparent magnitude")
     shot.set_defaults(handler="spacesim.shot:run")
 
     replay = sub.add_parser("replay", help="replay a recorded flight headlessly (video or PNGs)")

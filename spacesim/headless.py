@@ -7,6 +7,7 @@ so this backend always renders into its own, and flips the rows on read-back: ``
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from typing import Any
 
 import moderngl
@@ -164,11 +165,14 @@ class HeadlessRenderer:
         self.renderer.resize(size)
         self._make_target(size)
 
-    def render(self, camera: Camera) -> np.ndarray:
-        """One frame as (H, W, 3) uint8, row 0 = top of the image."""
+    def render(self, camera: Camera, overlay: Callable[[moderngl.Framebuffer], object] | None = None) -> np.ndarray:
+        """One frame as (H, W, 3) uint8, row 0 = top of the image; ``overlay(fbo)`` draws over the stars
+        (the sky marks) before the read-back."""
         renderer = self.renderer
         assert self._target is not None and self._target.fbo is not None
         renderer.render(camera, self._target.fbo)
+        if overlay is not None:
+            overlay(self._target.fbo)
         return self._target.read()
 
     def release(self) -> None:

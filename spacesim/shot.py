@@ -14,6 +14,7 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from spacesim.config import load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
 from spacesim.stars import StarField, load_field
+
+if TYPE_CHECKING:
+    from spacesim.skymarks import MarkToggles
 
 __all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
 
@@ -72,6 +76,28 @@ def resolve_look(
         raise UsageError(f"--look: {e}") from None
 
 
+def mark_toggles(args: argparse.Namespace) -> MarkToggles:
+    """The sky marks ``shot`` was asked for (``--labels --lines --names --boundaries --grid --crosshair``)."""
+    from spacesim.skymarks import MarkToggles
+
+    return MarkToggles(**{k: bool(getattr(args, k, False)) for k in vars(MarkToggles())})
+
+
+def resolve_target(text: str | None, field: StarField) -> int | None:
+    """``--target NAME|HIP N`` → the star's index in ``field`` (exit 2 with the closest names if unknown)."""
+    if text is None:
+        return None
+    from spacesim.resolve import resolver_for, star_index
+
+    try:
+        t = resolver_for(field).resolve(text)
+        if t.kind != "star" or t.hip is None:
+            raise UsageError(f"{text!r} is not a star")
+        return star_index(field, t.hip)
+    except UsageError as e:
+        raise UsageError(f"--target: {e}") from None
+
+
 def spin_steps(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """N seeded steps: (axes in {0, 1, 2}, angles ±1° in radians)."""
     rng = np.random.default_rng([seed, 0x5350494E])  # "SPIN": independent of the sky's stream
@@ -109,9 +135,24 @@ def run(args: argparse.Namespace) -> int:
     look = resolve_look(args.look, field, args.position)
     camera = make_camera(args.camera, args.position, args.orientation, look)
     spin(camera, args.spin, seed)
+    toggles = mark_toggles(args)
+    target = resolve_target(getattr(args, "target", None), field)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
         renderer.set_stars(field)
-        image = renderer.render(camera)
+        if toggles.any() or target is not None:
+            from spacesim.catalog import star_names
+            from spacesim.skymarks import SkyMarks
+
+            names = star_names() if field.source == "hipparcos" else {}
+            marks = SkyMarks(renderer.ctx, field, names)
+            try:
+                marks.toggles = toggles
+                marks.target = target
+                image = renderer.render(camera, lambda fbo: marks.draw(camera, fbo, settings.fov_deg))
+            finally:
+                marks.release()
+        else:
+            image = renderer.render(camera)
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

@@ -1,0 +1,95 @@
+"""The 88 constellations: stick figures between catalogue stars, names with label positions, IAU boundaries.
+
+No GL. The data are the project's compact files ``assets/constellations.tsv`` and
+``assets/constellation_bounds.tsv`` (made by ``scripts/make_sky_data.py`` from d3-celestial, BSD-3-Clause;
+see ``assets/SKY_SOURCES.md``). A figure is a list of polylines of HIP numbers, so the lines are drawn
+in 3-D between the real stars: seen from far from the Sun the figure comes apart. A boundary is a
+polygon of J2000 directions (on the sky, at infinity).
+
+>>> cons = load_constellations()
+>>> len(cons), cons["Ori"].name, len(cons["Ori"].figure) > 0
+(88, 'Orion', True)
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from spacesim import resources
+
+if TYPE_CHECKING:
+    from spacesim.stars import StarField
+
+__all__ = ["Constellation", "figure_segments", "load_boundaries", "load_constellations", "radec_to_unit"]
+
+
+@dataclass(frozen=True)
+class Constellation:
+    id: str  # IAU three-letter abbreviation
+    name: str
+    label_ra: float  # degrees, J2000: where its name is written (as seen from the Sun)
+    label_dec: float
+    rank: int  # 1 = most prominent … 3
+    figure: tuple[tuple[int, ...], ...]  # polylines of HIP numbers
+
+
+def radec_to_unit(ra_deg: np.ndarray | float, dec_deg: np.ndarray | float) -> np.ndarray:
+    """World-frame unit vectors of (RA, Dec) in degrees (design §1), shape (..., 3).
+
+    >>> radec_to_unit(90.0, 0.0).round(12).tolist()
+    [0.0, 1.0, 0.0]
+    """
+    ra, dec = np.radians(ra_deg), np.radians(dec_deg)
+    return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], axis=-1) + 0.0
+
+
+def _rows(name: str) -> list[list[str]]:
+    lines = resources.read_text("assets", name).splitlines()
+    rows = [ln.split("\t") for ln in lines if ln and not ln.startswith("#")]
+    return rows[1:]  # the header row
+
+
+@lru_cache(maxsize=1)
+def load_constellations() -> dict[str, Constellation]:
+    """Every constellation by its IAU id, in the file's (alphabetical) order."""
+    out = {}
+    for cid, name, ra, dec, rank, figure in _rows("constellations.tsv"):
+        polys = tuple(tuple(int(h) for h in poly.split("-")) for poly in figure.split(";") if poly)
+        out[cid] = Constellation(cid, name, float(ra), float(dec), int(rank), polys)
+    return out
+
+
+@lru_cache(maxsize=1)
+def load_boundaries() -> tuple[tuple[str, np.ndarray], ...]:
+    """(id, (k, 2) RA/Dec degrees) for each boundary polygon (Serpens has two), closed (last = first)."""
+    out = []
+    for cid, poly in _rows("constellation_bounds.tsv"):
+        pts = np.array([[float(v) for v in p.split(",")] for p in poly.split()], dtype=np.float64)
+        if not np.array_equal(pts[0], pts[-1]):
+            pts = np.vstack([pts, pts[:1]])
+        out.append((cid, pts))
+    return tuple(out)
+
+
+def figure_segments(field: StarField, constellations: dict[str, Constellation] | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(a, b, owner): field indices of both ends of every figure segment whose stars the field holds,
+    and the index (in ``constellations`` order) of the constellation it belongs to."""
+    cons = load_constellations() if constellations is None else constellations
+    hips = np.asarray(field.hip)
+    index = {int(h): i for i, h in enumerate(hips.tolist()) if h > 0}
+    a: list[int] = []
+    b: list[int] = []
+    owner: list[int] = []
+    for k, con in enumerate(cons.values()):
+        for poly in con.figure:
+            for h1, h2 in itertools.pairwise(poly):
+                if h1 in index and h2 in index and h1 != h2:
+                    a.append(index[h1])
+                    b.append(index[h2])
+                    owner.append(k)
+    return np.array(a, dtype=np.int64), np.array(b, dtype=np.int64), np.array(owner, dtype=np.int64)

@@ -1,0 +1,469 @@
+"""The marks drawn over the stars: names, constellation figures and names, boundaries, the RA/Dec grid,
+the target's bracket and the centre crosshair (moderngl; no glfw).
+
+Drawn after :meth:`StarRenderer.render` onto the same final RGBA8 target, with premultiplied alpha, by
+one program (``shaders/marks.vert`` / ``marks.frag``) from one vertex buffer refilled each frame:
+lines as quads (:func:`spacesim.skylayout.quads`), glyphs as textured quads from a label atlas that
+Pillow fills once per distinct string. All positions come from :mod:`spacesim.skylayout` in float64,
+so a label's anchor and a figure's line end are the pixels its stars are drawn on.
+
+**Labels** name the brightest named stars in view — apparent magnitude (from the camera, like the star
+pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
+full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
+overlaps another (:func:`spacesim.skylayout.place_labels`), after the target's label and before the
+constellation names and grid labels. A constellation's name is written at its label direction (as
+seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
+
+:attr:`SkyMarks.last` describes the last frame (placed labels, projected figure segments): tests read it.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import moderngl
+import numpy as np
+from PIL import Image, ImageDraw
+
+from spacesim.constellations import figure_segments, load_boundaries, load_constellations, radec_to_unit
+from spacesim.hud import _font
+from spacesim.resources import read_text
+from spacesim.skylayout import Projector, densify, grid_lines, grid_step, place_labels, quads
+from spacesim.targeting import target_info
+
+if TYPE_CHECKING:
+    from spacesim.camera import Camera
+    from spacesim.stars import StarField
+
+__all__ = ["FrameMarks", "MarkToggles", "PlacedLabel", "SkyMarks", "label_limit"]
+
+ATLAS_SIZE = 2048
+FONT_PX = 13
+_FLOATS = 8  # px.xy, uv.xy, rgba
+_NO_UV = (-1.0, -1.0)
+
+# colours (linear-ish sRGB, alpha)
+FIGURE_RGBA = (0.36, 0.56, 0.95, 0.60)
+BOUNDARY_RGBA = (0.80, 0.55, 0.25, 0.45)
+GRID_RGBA = (0.35, 0.65, 0.50, 0.35)
+GRID_MAIN_RGBA = (0.45, 0.80, 0.60, 0.60)
+CROSS_RGBA = (0.90, 0.90, 0.90, 0.55)
+BRACKET_RGBA = (1.00, 0.82, 0.30, 0.95)
+STAR_TEXT = (0.88, 0.92, 1.00)
+CON_TEXT = (0.55, 0.70, 1.00, 0.75)
+GRID_TEXT = (0.55, 0.85, 0.65, 0.85)
+
+
+def label_limit(fov_deg: float) -> float:
+    """Faintest apparent magnitude that gets a name at a field of view.
+
+    >>> label_limit(60.0), round(label_limit(6.0), 2)
+    (3.5, 6.0)
+    """
+    return 3.5 + 2.5 * math.log10(60.0 / fov_deg)
+
+
+@dataclass
+class MarkToggles:
+    """What is drawn (the window's L, C, V, B, Y keys; ``shot --labels --lines …``)."""
+
+    labels: bool = False
+    lines: bool = False
+    names: bool = False
+    boundaries: bool = False
+    grid: bool = False
+    crosshair: bool = False
+
+    def any(self) -> bool:
+        return any(vars(self).values())
+
+
+@dataclass(frozen=True)
+class PlacedLabel:
+    text: str
+    kind: str  # "target" | "star" | "constellation" | "grid"
+    anchor: tuple[float, float]  # continuous pixels
+    box: tuple[float, float, float, float]  # x0, y0, x1, y1
+    alpha: float
+    index: int  # field index (target, star), constellation order, or -1
+
+
+@dataclass
+class FrameMarks:
+    """What the last :meth:`SkyMarks.draw` put on the image."""
+
+    labels: list[PlacedLabel] = field(default_factory=list)
+    #: figure segments drawn: (N, 2) pixels of both ends (after clipping) and the field indices
+    figure_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    figure_b: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    figure_stars: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    segments: dict[str, int] = field(default_factory=dict)  # kind → segments drawn
+
+
+class _Atlas:
+    """Label strings rendered once by Pillow into one RGBA8 texture (shelf packing; cleared when full)."""
+
+    def __init__(self, ctx: moderngl.Context, font_px: int) -> None:
+        self.ctx = ctx
+        self.font, _ = _font(font_px)
+        self.texture: moderngl.Texture | None = ctx.texture((ATLAS_SIZE, ATLAS_SIZE), 4)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._clear()
+
+    def _clear(self) -> None:
+        self.generation = getattr(self, "generation", -1) + 1
+        self.slots: dict[str, tuple[int, int, int, int]] = {}
+        self._x = self._y = self._row_h = 0
+
+    def get(self, text: str) -> tuple[int, int, int, int]:
+        """(x, y, w, h) of ``text`` in the atlas (pixels, y down), rendering it on first use."""
+        slot = self.slots.get(text)
+        if slot is not None:
+            return slot
+        x0, y0, x1, y1 = self.font.getbbox(text, stroke_width=1)
+        w, h = int(x1 - min(x0, 0)) + 2, int(y1 - min(y0, 0)) + 2
+        w, h = min(w, ATLAS_SIZE), min(h, ATLAS_SIZE)
+        if self._x + w > ATLAS_SIZE:
+            self._x, self._y, self._row_h = 0, self._y + self._row_h, 0
+        if self._y + h > ATLAS_SIZE:  # full: start again (the next frame re-adds what it needs)
+            self._clear()
+        img = Image.new("RGBA", (w, h), (0, 0, 0, 0))
+        ImageDraw.Draw(img).text((1 - min(x0, 0), 1 - min(y0, 0)), text, font=self.font, fill=(255, 255, 255, 255),
+                                 stroke_width=1, stroke_fill=(0, 0, 0, 255))
+        a = np.asarray(img, dtype=np.float32) / 255.0
+        a[..., :3] *= a[..., 3:4]  # premultiplied
+        data = np.round(a * 255.0).astype(np.uint8)
+        assert self.texture is not None
+        # the texture is addressed with y down (row 0 = top): upload rows as they are, sample accordingly
+        self.texture.write(data.tobytes(), viewport=(self._x, self._y, w, h))
+        slot = (self._x, self._y, w, h)
+        self.slots[text] = slot
+        self._x += w
+        self._row_h = max(self._row_h, h)
+        return slot
+
+    def release(self) -> None:
+        if self.texture is not None:
+            self.texture.release()
+            self.texture = None
+
+
+class SkyMarks:
+    """Draws the marks for one star field (module docstring)."""
+
+    def __init__(self, ctx: moderngl.Context, stars: StarField, names: Mapping[int, str] | None = None,
+                 *, scale: float = 1.0) -> None:
+        self.ctx = ctx
+        self.toggles = MarkToggles()
+        self.target: int | None = None
+        self.scale = float(scale)
+        self.last = FrameMarks()
+        self._objects: list[Any] = []
+        self._buffer: moderngl.Buffer | None = None
+        self._vao: moderngl.VertexArray | None = None
+        self._capacity = 0
+        self._atlas: _Atlas | None = None
+        self._grid_key: tuple[float, float] | None = None
+        self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        try:
+            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
+                                               fragment_shader=read_text("shaders", "marks.frag")))
+            self._atlas = _Atlas(ctx, max(8, round(FONT_PX * self.scale)))
+        except BaseException:
+            self.release()
+            raise
+        self.set_stars(stars, names)
+
+    # -- data ------------------------------------------------------------------------------------
+    def set_stars(self, stars: StarField, names: Mapping[int, str] | None = None) -> None:
+        self.field = stars
+        self.names = dict(names or {})
+        hips = np.asarray(stars.hip)
+        idx = [i for i, h in enumerate(hips.tolist()) if h > 0 and h in self.names]
+        self._lab_idx = np.array(idx, dtype=np.int64)
+        self._lab_text = [self.names[int(hips[i])] for i in idx]
+        a, b, owner = figure_segments(stars)
+        self._fig_a, self._fig_b = a, b
+        cons = list(load_constellations().values())
+        anchors, texts = [], []
+        for k, con in enumerate(cons):
+            mine = np.concatenate([a[owner == k], b[owner == k]])
+            if len(mine) == 0:
+                continue
+            fin = mine[~stars.at_infinity[mine]]
+            dist = float(np.linalg.norm(stars.positions[fin], axis=1).mean()) if len(fin) else 1.0
+            anchors.append(radec_to_unit(con.label_ra, con.label_dec) * dist)
+            texts.append(con.name)
+        self._con_anchor = np.array(anchors, dtype=np.float64).reshape(-1, 3)
+        self._con_text = texts
+        bounds = [densify(poly) for _, poly in load_boundaries()]
+        self._bound_a = np.vstack([p[:-1] for p in bounds])
+        self._bound_b = np.vstack([p[1:] for p in bounds])
+
+    # -- GL ownership ------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    @property
+    def live_objects(self) -> int:
+        return len(self._objects) + (1 if self._atlas is not None and self._atlas.texture is not None else 0)
+
+    def release(self) -> None:
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+        self._buffer = self._vao = None
+        self._capacity = 0
+        if self._atlas is not None:
+            self._atlas.release()
+            self._atlas = None
+
+    def _upload(self, data: np.ndarray) -> None:
+        nbytes = data.nbytes
+        if nbytes > self._capacity or self._buffer is None:
+            for obj in (self._vao, self._buffer):
+                if obj is not None:
+                    obj.release()
+                    self._objects.remove(obj)
+            cap = max(1 << 16, 1 << (nbytes - 1).bit_length())
+            self._buffer = self._own(self.ctx.buffer(reserve=cap, dynamic=True))
+            self._vao = self._own(self.ctx.vertex_array(
+                self._prog, [(self._buffer, "2f 2f 4f", "in_px", "in_uv", "in_color")]))
+            self._capacity = cap
+        assert self._buffer is not None
+        self._buffer.write(data.tobytes())
+
+    # -- per frame -----------------------------------------------------------------------------------
+    def _apparent(self, proj: Projector, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(eye vectors, apparent magnitudes) of field stars ``idx`` seen from the camera."""
+        f = self.field
+        inf = f.at_infinity[idx]
+        pos = f.positions[idx]
+        eye = np.where(inf[:, None], proj.eye_dirs(pos), proj.eye_points(pos))
+        d = np.linalg.norm(pos - proj.position, axis=1)
+        mag = f.magnitude[idx].astype(np.float64)
+        with np.errstate(divide="ignore"):
+            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+        m = np.where(~inf & (d < 1e-9), np.inf, m)
+        return eye, m
+
+    def draw(self, camera: Camera, target: moderngl.Framebuffer, fov_deg: float) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+        t = self.toggles
+        rot = camera.orientation_matrix()
+        pos = np.asarray(camera.position, dtype=np.float64)
+        frame = FrameMarks()
+        self.last = frame
+        if not (np.isfinite(rot).all() and np.isfinite(pos).all()) or self._atlas is None:
+            return frame
+        w, h = target.size
+        proj = Projector.from_pose(rot, pos, (w, h), fov_deg)
+        s = self.scale
+        verts: list[np.ndarray] = []
+        text_verts: list[np.ndarray] = []
+
+        def lines(p1: np.ndarray, p2: np.ndarray, width: float, rgba: tuple[float, ...], kind: str) -> None:
+            frame.segments[kind] = frame.segments.get(kind, 0) + len(p1)
+            if len(p1):
+                verts.append(_with(quads(p1, p2, width), rgba))
+
+        if t.grid:
+            step = grid_step(fov_deg)
+            if step != self._grid_key:
+                self._grid, self._grid_key = grid_lines(*step), step
+            assert self._grid is not None
+            ga, gb, kinds = self._grid
+            for k, rgba, width in ((0, GRID_RGBA, 1.0), (1, GRID_RGBA, 1.0), (2, GRID_MAIN_RGBA, 1.5)):
+                sel = kinds == k
+                p1, p2, _ = proj.segments(proj.eye_dirs(ga[sel]), proj.eye_dirs(gb[sel]))
+                lines(p1, p2, width * s, rgba, "grid")
+        if t.boundaries:
+            p1, p2, _ = proj.segments(proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b))
+            lines(p1, p2, 1.0 * s, BOUNDARY_RGBA, "boundaries")
+        if t.lines and len(self._fig_a):
+            ea, _ = self._apparent(proj, self._fig_a)
+            eb, _ = self._apparent(proj, self._fig_b)
+            p1, p2, front = proj.segments(ea, eb)
+            frame.figure_a, frame.figure_b = p1, p2
+            frame.figure_stars = np.stack([self._fig_a[front], self._fig_b[front]], axis=1)
+            lines(p1, p2, 1.6 * s, FIGURE_RGBA, "figures")
+        if t.crosshair:
+            cx, cy, r0, r1 = w / 2.0, h / 2.0, 4.0 * s, 12.0 * s
+            c1 = np.array([[cx - r1, cy], [cx + r0, cy], [cx, cy - r1], [cx, cy + r0]])
+            c2 = np.array([[cx - r0, cy], [cx + r1, cy], [cx, cy - r0], [cx, cy + r1]])
+            lines(c1, c2, 1.5 * s, CROSS_RGBA, "crosshair")
+
+        # -- labels, in priority order --------------------------------------------------------------
+        anchors: list[tuple[float, float]] = []
+        texts: list[str] = []
+        kinds_l: list[str] = []
+        alphas: list[float] = []
+        owners: list[int] = []
+        centred: list[bool] = []
+        gaps: list[float] = []
+        if self.target is not None and 0 <= self.target < len(self.field):
+            i = self.target
+            e, _ = self._apparent(proj, np.array([i]))
+            if proj.in_front(e)[0]:
+                (tx, ty), = proj.pixels(e)
+                r = 10.0 * s
+                if -r <= tx <= w + r and -r <= ty <= h + r:
+                    lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
+                    info = target_info(camera, self.field, i, self.names)
+                    anchors.append((tx, ty))
+                    texts.append(info.label())
+                    kinds_l.append("target")
+                    alphas.append(1.0)
+                    owners.append(i)
+                    centred.append(False)
+                    gaps.append(r + 3.0 * s)
+        if t.labels and len(self._lab_idx):
+            eye, m = self._apparent(proj, self._lab_idx)
+            limit = label_limit(fov_deg)
+            px = proj.pixels(eye)
+            ok = proj.in_front(eye) & (m < limit) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+            for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
+                if self.target is not None and int(self._lab_idx[k]) == self.target:
+                    continue
+                anchors.append((float(px[k, 0]), float(px[k, 1])))
+                texts.append(self._lab_text[k])
+                kinds_l.append("star")
+                alphas.append(float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0)))
+                owners.append(int(self._lab_idx[k]))
+                centred.append(False)
+                gaps.append(4.0 * s)
+        if t.names and len(self._con_anchor):
+            eye = proj.eye_points(self._con_anchor)
+            px = proj.pixels(eye)
+            ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+            for k in np.flatnonzero(ok).tolist():
+                anchors.append((float(px[k, 0]), float(px[k, 1])))
+                texts.append(self._con_text[k].upper())
+                kinds_l.append("constellation")
+                alphas.append(CON_TEXT[3])
+                owners.append(int(k))
+                centred.append(True)
+                gaps.append(0.0)
+        if t.grid:
+            for (ax, ay), text in _grid_labels(proj, camera, fov_deg):
+                anchors.append((ax, ay))
+                texts.append(text)
+                kinds_l.append("grid")
+                alphas.append(GRID_TEXT[3])
+                owners.append(-1)
+                centred.append(False)
+                gaps.append(3.0 * s)
+
+        if texts:
+            atlas = self._atlas
+            gen = atlas.generation
+            slots = [atlas.get(x) for x in texts]
+            if atlas.generation != gen:  # the atlas filled up and was cleared mid-way: fill it again
+                slots = [atlas.get(x) for x in texts]
+            sizes = np.array([[sl[2], sl[3]] for sl in slots], dtype=np.float64)
+            keep = np.zeros(len(texts), dtype=bool)
+            boxes = np.zeros((len(texts), 4))
+            placed: list[tuple[float, float, float, float]] = []
+            for i in range(len(texts)):  # one at a time: each kind has its own gap
+                k1, b1 = place_labels(np.array([anchors[i]]), sizes[i:i + 1], (w, h), gap=gaps[i],
+                                      centred=np.array([centred[i]]), taken=placed)
+                if k1[0]:
+                    keep[i], boxes[i] = True, b1[0]
+                    bx0, by0, bx1, by1 = (float(v) for v in b1[0])
+                    placed.append((bx0, by0, bx1, by1))
+            for i in np.flatnonzero(keep).tolist():
+                kind = kinds_l[i]
+                rgb = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3],
+                       "grid": GRID_TEXT[:3]}[kind]
+                x0, y0, x1, y1 = boxes[i]
+                text_verts.append(_glyph_quad(boxes[i], slots[i], (*rgb, alphas[i])))
+                frame.labels.append(PlacedLabel(texts[i], kind, anchors[i], (x0, y0, x1, y1), alphas[i], owners[i]))
+
+        allv = verts + text_verts
+        if not allv:
+            return frame
+        data = np.concatenate(allv).astype(np.float32)
+        self._upload(data)
+        assert self._vao is not None and self._atlas.texture is not None
+        ctx = self.ctx
+        target.use()
+        self._prog["viewport"].value = (float(w), float(h))
+        self._atlas.texture.use(0)
+        self._prog["atlas"].value = 0
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
+        self._vao.render(moderngl.TRIANGLES, vertices=len(data))
+        ctx.disable(moderngl.BLEND)
+        return frame
+
+
+def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
+    out = np.empty((len(px), _FLOATS), dtype=np.float32)
+    out[:, 0:2] = px
+    out[:, 2:4] = _NO_UV
+    out[:, 4:8] = rgba
+    return out
+
+
+def _glyph_quad(box: np.ndarray, slot: tuple[int, int, int, int], rgba: tuple[float, ...]) -> np.ndarray:
+    x0, y0, x1, y1 = (float(v) for v in box)
+    x0, y0 = math.floor(x0), math.floor(y0)  # whole pixels: the atlas texels map 1:1 and stay sharp
+    sx, sy, sw, sh = slot
+    x1, y1 = x0 + sw, y0 + sh
+    u0, v0, u1, v1 = sx / ATLAS_SIZE, sy / ATLAS_SIZE, (sx + sw) / ATLAS_SIZE, (sy + sh) / ATLAS_SIZE
+    # texture row r of the atlas holds glyph row r (uploaded top first), sampled at v = r / size
+    corners = np.array([[x0, y0, u0, v0], [x1, y0, u1, v0], [x1, y1, u1, v1],
+                        [x0, y0, u0, v0], [x1, y1, u1, v1], [x0, y1, u0, v1]], dtype=np.float32)
+    out = np.empty((6, _FLOATS), dtype=np.float32)
+    out[:, 0:4] = corners
+    out[:, 4:8] = rgba
+    return out
+
+
+def _bracket(x: float, y: float, r: float, arm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Four corner marks around (x, y): 8 segments."""
+    p1, p2 = [], []
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            cx, cy = x + sx * r, y + sy * r
+            p1 += [(cx, cy), (cx, cy)]
+            p2 += [(cx - sx * arm, cy), (cx, cy - sy * arm)]
+    return np.array(p1), np.array(p2)
+
+
+def _fmt_ra(ra: float) -> str:
+    total = round(ra / 15.0 * 60.0)
+    hours, minutes = divmod(total % (24 * 60), 60)
+    return f"{hours}h" if minutes == 0 else f"{hours}h{minutes:02d}m"
+
+
+def _fmt_dec(dec: float) -> str:
+    return f"{dec:+g}°" if dec != 0 else "0°"
+
+
+def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
+    """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
+    the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
+    from spacesim.resolve import direction_radec
+
+    ra_step, dec_step = grid_step(fov_deg)
+    fwd = -camera.orientation_matrix()[2]
+    ra_c, dec_c = direction_radec(fwd)
+    dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
+    ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
+    out: list[tuple[tuple[float, float], str]] = []
+    ras = np.arange(0.0, 360.0, ra_step)
+    decs = np.arange(-90.0 + dec_step, 90.0 - dec_step / 2.0, dec_step)
+    w, h = proj.size
+    for ra_arr, dec_arr, texts in (
+        (ras, np.full_like(ras, dec0), [_fmt_ra(r) for r in ras]),
+        (np.full_like(decs, ra0), decs, [_fmt_dec(d) for d in decs]),
+    ):
+        eye = proj.eye_dirs(radec_to_unit(ra_arr, dec_arr))
+        px = proj.pixels(eye)
+        ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+        out += [((float(px[k, 0]), float(px[k, 1])), texts[k]) for k in np.flatnonzero(ok)]
+    return out
