@@ -198,7 +198,9 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
-    marks.add_argument("--lines", action="store_true", help="constellation stick figures (between the real stars)")
+    marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
+                       help="constellation stick figures (between the real stars); optionally only some, "
+                            "by IAU id or name: --lines Ori,CMa")
     marks.add_argument("--names", action="store_true", help="constellation names")
     marks.add_argument("--boundaries", action="store_true", help="IAU constellation boundaries")
     marks.add_argument("--grid", action="store_true", help="RA/Dec grid with labelled hours and degrees")

@@ -80,7 +80,29 @@ def mark_toggles(args: argparse.Namespace) -> MarkToggles:
     """The sky marks ``shot`` was asked for (``--labels --lines --names --boundaries --grid --crosshair``)."""
     from spacesim.skymarks import MarkToggles
 
-    return MarkToggles(**{k: bool(getattr(args, k, False)) for k in vars(MarkToggles())})
+    flags = {k: bool(getattr(args, k, False)) for k in vars(MarkToggles()) if k not in ("lines", "only")}
+    lines = getattr(args, "lines", None)
+    return MarkToggles(**flags, lines=lines is not None, only=constellation_ids(lines or ""))
+
+
+def constellation_ids(text: str) -> frozenset[str]:
+    """``Ori,cma,Ursa Major`` → {"Ori", "CMa", "UMa"} (IAU ids or names, any case); empty text → all.
+
+    >>> sorted(constellation_ids("ori, canis major"))
+    ['CMa', 'Ori']
+    """
+    from spacesim.constellations import load_constellations
+
+    cons = load_constellations()
+    by_key = {c.id.casefold(): c.id for c in cons.values()} | {c.name.casefold(): c.id for c in cons.values()}
+    out = set()
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        if part.casefold() not in by_key:
+            raise UsageError(f"--lines: unknown constellation {part!r} (give IAU ids like Ori, CMa, UMa or names)")
+        out.add(by_key[part.casefold()])
+    return frozenset(out)
 
 
 def resolve_target(text: str | None, field: StarField) -> int | None:

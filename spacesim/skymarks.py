@@ -11,7 +11,8 @@ so a label's anchor and a figure's line end are the pixels its stars are drawn o
 pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
 full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
 overlaps another (:func:`spacesim.skylayout.place_labels`), after the target's label and before the
-constellation names and grid labels. A constellation's name is written at its label direction (as
+constellation names and grid labels (with ``only`` constellations chosen, their figures' named stars are
+labelled however faint). A constellation's name is written at its label direction (as
 seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
 
 :attr:`SkyMarks.last` describes the last frame (placed labels, projected figure segments): tests read it.
@@ -75,9 +76,11 @@ class MarkToggles:
     boundaries: bool = False
     grid: bool = False
     crosshair: bool = False
+    #: constellation ids whose figure and name are drawn (empty: all 88)
+    only: frozenset[str] = frozenset()
 
     def any(self) -> bool:
-        return any(vars(self).values())
+        return any(v for k, v in vars(self).items() if k != "only")
 
 
 @dataclass(frozen=True)
@@ -185,9 +188,10 @@ class SkyMarks:
         self._lab_idx = np.array(idx, dtype=np.int64)
         self._lab_text = [self.names[int(hips[i])] for i in idx]
         a, b, owner = figure_segments(stars)
-        self._fig_a, self._fig_b = a, b
+        self._fig_a, self._fig_b, self._fig_owner = a, b, owner
         cons = list(load_constellations().values())
-        anchors, texts = [], []
+        self._con_ids = [c.id for c in cons]
+        anchors, texts, con_of = [], [], []
         for k, con in enumerate(cons):
             mine = np.concatenate([a[owner == k], b[owner == k]])
             if len(mine) == 0:
@@ -196,8 +200,10 @@ class SkyMarks:
             dist = float(np.linalg.norm(stars.positions[fin], axis=1).mean()) if len(fin) else 1.0
             anchors.append(radec_to_unit(con.label_ra, con.label_dec) * dist)
             texts.append(con.name)
+            con_of.append(con.id)
         self._con_anchor = np.array(anchors, dtype=np.float64).reshape(-1, 3)
         self._con_text = texts
+        self._con_of = con_of
         bounds = [densify(poly) for _, poly in load_boundaries()]
         self._bound_a = np.vstack([p[:-1] for p in bounds])
         self._bound_b = np.vstack([p[1:] for p in bounds])
@@ -284,11 +290,16 @@ class SkyMarks:
             p1, p2, _ = proj.segments(proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b))
             lines(p1, p2, 1.0 * s, BOUNDARY_RGBA, "boundaries")
         if t.lines and len(self._fig_a):
-            ea, _ = self._apparent(proj, self._fig_a)
-            eb, _ = self._apparent(proj, self._fig_b)
+            fa, fb = self._fig_a, self._fig_b
+            if t.only:
+                allowed = [k for k, cid in enumerate(self._con_ids) if cid in t.only]
+                sel = np.isin(self._fig_owner, allowed)
+                fa, fb = fa[sel], fb[sel]
+            ea, _ = self._apparent(proj, fa)
+            eb, _ = self._apparent(proj, fb)
             p1, p2, front = proj.segments(ea, eb)
             frame.figure_a, frame.figure_b = p1, p2
-            frame.figure_stars = np.stack([self._fig_a[front], self._fig_b[front]], axis=1)
+            frame.figure_stars = np.stack([fa[front], fb[front]], axis=1)
             lines(p1, p2, 1.6 * s, FIGURE_RGBA, "figures")
         if t.crosshair:
             cx, cy, r0, r1 = w / 2.0, h / 2.0, 4.0 * s, 12.0 * s
@@ -324,7 +335,10 @@ class SkyMarks:
             eye, m = self._apparent(proj, self._lab_idx)
             limit = label_limit(fov_deg)
             px = proj.pixels(eye)
-            ok = proj.in_front(eye) & (m < limit) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+            bright = m < limit
+            if t.lines and t.only:  # the stars of the constellations asked for are named however faint
+                bright |= np.isin(self._lab_idx, frame.figure_stars)
+            ok = proj.in_front(eye) & bright & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
             for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
                 if self.target is not None and int(self._lab_idx[k]) == self.target:
                     continue
@@ -340,6 +354,8 @@ class SkyMarks:
             px = proj.pixels(eye)
             ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
             for k in np.flatnonzero(ok).tolist():
+                if t.only and self._con_of[k] not in t.only:
+                    continue
                 anchors.append((float(px[k, 0]), float(px[k, 1])))
                 texts.append(self._con_text[k].upper())
                 kinds_l.append("constellation")
