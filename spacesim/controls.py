@@ -31,12 +31,15 @@ from collections.abc import Iterable, Mapping, Sequence
 __all__ = [
     "ACTIONS",
     "ACTION_LABELS",
+    "BOOKMARK_ACTIONS",
     "DEFAULT_BINDINGS",
     "HELD_ACTIONS",
     "KEY_NAMES",
     "MOTION_ACTIONS",
+    "MOUSE_HELP",
     "PRESSED_ACTIONS",
     "ROTATION_ACTIONS",
+    "VIEW_COMMANDS",
     "WINDOW_COMMANDS",
     "InputState",
     "actions_for_keys",
@@ -71,12 +74,23 @@ MOTION_ACTIONS: dict[str, tuple[int, int]] = {
 #: (``Simulation.take_commands``). Targeting and the autopilot are not among them: the simulation
 #: owns them (``sim.target``, ``sim.target_info()``, ``sim.message``) so that replays reproduce them.
 WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
+#: Finding your way (issue 13): commands the window acts on (the marks, the HUD, the search prompt, mouse
+#: capture, bookmark recall). What they change in the *flight* — a target chosen by name or click, a pose
+#: recalled — reaches the simulation as its own recorded input (``Simulation.set_target``/``set_pose``).
+#: Zoom (``zoom_in``/``zoom_out``, Page Up/Down) is the simulation's: the field of view is flight state.
+BOOKMARK_ACTIONS: tuple[str, ...] = tuple(f"bookmark_{k}" for k in range(1, 10))
+VIEW_COMMANDS: tuple[str, ...] = (
+    "search", "toggle_labels", "toggle_lines", "toggle_names", "toggle_boundaries", "toggle_grid",
+    "toggle_crosshair", "toggle_hud", "mouse_look", *BOOKMARK_ACTIONS,
+)
+WINDOW_COMMANDS = WINDOW_COMMANDS + VIEW_COMMANDS
 
 ACTIONS: tuple[str, ...] = (
     "forward", "backward", "strafe_left", "strafe_right", "up", "down",
     "pitch_up", "pitch_down", "yaw_left", "yaw_right", "roll_left", "roll_right",
     "boost",
     "speed_up", "speed_down", "stop", "toggle_inertia", "toggle_camera", "target", "autopilot",
+    "zoom_in", "zoom_out", *VIEW_COMMANDS,
     "help", "screenshot", "fullscreen", "pause", "reset", "quit",
 )  # fmt: skip
 
@@ -104,6 +118,18 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_camera": "toggle camera model (quaternion ↔ matrix)",
     "target": "target star",
     "autopilot": "autopilot to target",
+    "zoom_in": "zoom in (narrower field of view; also Ctrl+wheel)",
+    "zoom_out": "zoom out (wider field of view)",
+    "search": "search a star by name (Enter: target it, Esc: cancel)",
+    "toggle_labels": "star names",
+    "toggle_lines": "constellation lines",
+    "toggle_names": "constellation names",
+    "toggle_boundaries": "constellation boundaries",
+    "toggle_grid": "RA/Dec grid",
+    "toggle_crosshair": "centre crosshair",
+    "toggle_hud": "hide / show the HUD",
+    "mouse_look": "captured-mouse look (Tab again to release)",
+    **{f"bookmark_{k}": f"return to bookmark {k} (Ctrl+{k} saves the pose there)" for k in range(1, 10)},
     "help": "help overlay",
     "screenshot": "screenshot",
     "fullscreen": "fullscreen",
@@ -134,6 +160,18 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_camera": ("M",),
     "target": ("T",),
     "autopilot": ("G",),
+    "zoom_in": ("PAGE_UP",),
+    "zoom_out": ("PAGE_DOWN",),
+    "search": ("SLASH",),
+    "toggle_labels": ("L",),
+    "toggle_lines": ("C",),
+    "toggle_names": ("V",),
+    "toggle_boundaries": ("B",),
+    "toggle_grid": ("Y",),
+    "toggle_crosshair": ("K",),
+    "toggle_hud": ("F2",),
+    "mouse_look": ("TAB",),
+    **{f"bookmark_{k}": (str(k),) for k in range(1, 10)},
     "help": ("H", "F1"),
     "screenshot": ("F12",),
     "fullscreen": ("F11",),
@@ -165,7 +203,19 @@ _KEY_SYMBOLS = {
     "KP_SUBTRACT": "Keypad −", "ESCAPE": "Esc", "SPACE": "Space", "COMMA": ",", "PERIOD": ".",
     "SLASH": "/", "SEMICOLON": ";", "APOSTROPHE": "'", "GRAVE_ACCENT": "`", "BACKSLASH": "\\",
     "LEFT_BRACKET": "[", "RIGHT_BRACKET": "]", "PAGE_UP": "Page Up", "PAGE_DOWN": "Page Down",
+    "TAB": "Tab", "END": "End",
 }  # fmt: skip
+
+#: The mouse and the modifier chords, for the help overlay after :func:`help_lines` (not bindable actions).
+MOUSE_HELP: tuple[tuple[str, str], ...] = (
+    ("left drag", "look around"),
+    ("left click", "target the star under the cursor"),
+    ("wheel", "speed ×2 / ÷2 per notch"),
+    ("Ctrl+wheel", "zoom (field of view)"),
+    ("Tab, then move", "captured-mouse look (Tab or Esc releases)"),
+    ("Ctrl+1 … Ctrl+9", "save the pose (and field of view) to bookmark 1 … 9"),
+    ("/ then type, Enter", "search: a name, a prefix, HIP N or RA,Dec; Esc cancels; G flies there"),
+)
 
 
 def suggest(name: str, valid: Iterable[str]) -> str:

@@ -19,6 +19,17 @@ Then one object per input the simulation applied, with the tick it was applied i
     {"tick": n, "look": [dx, dy]}         mouse drag in pixels, summed over the tick
     {"tick": n, "axes": [p, y, r, s, l, t]}   gamepad axes (−1…1) from this tick on
 
+and, added by issue 13 (finding your way) without changing what a version-1 file means — a file without
+them replays exactly as before, so the version stays 1::
+
+    {"tick": n, "zoom": 1.0}              Ctrl+wheel notches (field of view ÷ 2^¼ each)
+    {"tick": n, "target": 1234}           the target chosen by name or click: a star index of the field
+                                          (null clears it)
+    {"tick": n, "pose": {"position": [x, y, z], "orientation": [a, b, c, d], "fov": 40.0}}
+                                          a recalled bookmark ("fov" optional)
+
+(Page Up/Down zoom and the view toggles are presses of their actions, like any key.)
+
 and last ``{"tick": N, "end": true}``: the flight is ``N`` ticks long (ticks 0 … N−1). Ticks never
 go backwards and nothing follows the end line.
 
@@ -70,7 +81,7 @@ VERSION = 1
 CAMERA_MODELS = tuple(_CAMERAS)  # the names camera.camera_for accepts
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
-EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "end")
+EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "zoom", "target", "pose", "end")
 MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
@@ -235,6 +246,27 @@ def _parse_event(obj: Any, where: str) -> Event | int:
         if not _finite_numbers(value, 2):
             raise UsageError(f"{where}: look must be 2 finite numbers [dx, dy], got {_short(value)}")
         value = [float(v) for v in value]
+    elif kind == "zoom":
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise UsageError(f"{where}: zoom must be a finite number of notches, got {_short(value)}")
+        value = float(value)
+    elif kind == "target":
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
+            raise UsageError(f"{where}: target must be a star index (a whole number ≥ 0) or null, got {_short(value)}")
+    elif kind == "pose":
+        if not isinstance(value, dict) or not {"position", "orientation"} <= set(value) <= {
+                "position", "orientation", "fov"}:
+            raise UsageError(f'{where}: pose must be {{"position": [x, y, z], "orientation": [a, b, c, d]'
+                             f'[, "fov": deg]}}, got {_short(value)}')
+        if not _finite_numbers(value["position"], 3) or not _finite_numbers(value["orientation"], 4) or not any(
+                value["orientation"]):
+            raise UsageError(f"{where}: pose needs 3 finite coordinates and a non-zero quaternion, got {_short(value)}")
+        fov = value.get("fov")
+        if "fov" in value and (isinstance(fov, bool) or not isinstance(fov, int | float) or not 0 < fov < 180):
+            raise UsageError(f"{where}: pose fov must be between 0 and 180 degrees, got {_short(fov)}")
+        value = {"position": [float(v) for v in value["position"]],
+                 "orientation": [float(v) for v in value["orientation"]],
+                 **({"fov": float(value["fov"])} if "fov" in value else {})}
     else:  # axes
         if not _finite_numbers(value, len(AXIS_NAMES)) or not all(-1.0 <= v <= 1.0 for v in value):
             raise UsageError(f"{where}: axes must be {len(AXIS_NAMES)} numbers in -1..1 "
@@ -402,6 +434,16 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
                 sim.scroll(ev.value)
             elif ev.kind == "look":
                 sim.look_delta(ev.value[0], ev.value[1])
+            elif ev.kind == "zoom":
+                sim.zoom(ev.value)
+            elif ev.kind == "target":
+                try:
+                    sim.set_target(ev.value)
+                except ValueError:
+                    raise UsageError(f"flight: tick {ev.tick}: target {ev.value} is not a star of this field "
+                                     f"(replay it in the sky it was flown in)") from None
+            elif ev.kind == "pose":
+                sim.set_pose(ev.value["position"], ev.value["orientation"], ev.value.get("fov"))
             else:
                 sim.set_axes(*ev.value)
             i += 1
@@ -423,7 +465,17 @@ def simulation_for(
     bit. Without it, T and G do nothing (as in a live run without a field). ``names`` only labels
     the HUD."""
     s = settings if settings is not None else (flight.header.settings or SimSettings())
-    return Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field, names=names)
+    return Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field, names=names,
+                      fov_deg=header_fov(flight.header))
+
+
+def header_fov(header: FlightHeader, default: float = 60.0) -> float:
+    """The start field of view the header's ``view`` records (``fov``), else ``default``."""
+    view = header.view
+    fov = view.get("fov") if isinstance(view, dict) else None
+    if isinstance(fov, int | float) and not isinstance(fov, bool) and math.isfinite(fov) and 0 < fov < 180:
+        return float(fov)
+    return default
 
 
 def replay_pose(flight: Flight, settings: SimSettings | None = None, field: StarField | None = None) -> Camera:

@@ -16,6 +16,12 @@ def config_dir() -> Path:
     return Path(base) / "spacesim"
 
 
+def data_dir() -> Path:
+    """Where user data lives (bookmarks): ``$XDG_DATA_HOME/spacesim``, default ``~/.local/share/spacesim``."""
+    base = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(base) / "spacesim"
+
+
 def cache_dir() -> Path:
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(base) / "spacesim"

@@ -29,6 +29,14 @@ same inputs at the same ticks is bit-identical.
    integrated exactly over the tick (so the result does not depend on the tick rate);
 6. ``tick_count += 1``.
 
+**Finding your way** (issue 13), also inputs of the tick and recorded: the field of view
+:attr:`Simulation.fov_deg` (zoom_in / zoom_out presses, :meth:`Simulation.zoom` for Ctrl+wheel: ÷ or ×
+:data:`ZOOM_STEP` within :data:`ZOOM_MIN_FOV` … :data:`ZOOM_MAX_FOV`), a target chosen by name or click
+(:meth:`Simulation.set_target`), a pose recalled from a bookmark (:meth:`Simulation.set_pose`); they are
+applied after the key events of the tick, in the order pose, target, zoom. :attr:`Simulation.actual_speed`
+is how fast the camera really moved in the last tick (the autopilot flies kinematically, so the velocity
+alone would say 0 while it crosses parsecs).
+
 **Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
 bit for bit given the same star field (``flight.replay_pose(flight, field=...)``):
 
@@ -86,6 +94,9 @@ __all__ = [
     "MESSAGE_SECONDS",
     "SPEED_MAX",
     "SPEED_MIN",
+    "ZOOM_MAX_FOV",
+    "ZOOM_MIN_FOV",
+    "ZOOM_STEP",
     "SimSettings",
     "Simulation",
     "ticks_due",
@@ -98,6 +109,12 @@ FLIGHT_MODELS = ("direct", "inertial")
 AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
+#: Zoom: the field of view changes by this factor per Page Up/Down press or Ctrl+wheel notch, within limits.
+ZOOM_STEP = 2.0 ** 0.25
+ZOOM_MIN_FOV = 0.1
+ZOOM_MAX_FOV = 150.0
+DEFAULT_FOV = 60.0
+_UNSET = object()
 
 OnInput = Callable[[int, str, Any], None]
 
@@ -225,6 +242,7 @@ class Simulation:
         field: StarField | None = None,
         names: Mapping[int, str] | None = None,
         autopilot: targeting.Autopilot | None = None,
+        fov_deg: float = DEFAULT_FOV,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
         bad = self.settings.problems()
@@ -261,6 +279,15 @@ class Simulation:
         self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
         self.target: int | None = None  # index into field
         self._message: tuple[str, int] | None = None  # (text, shown until this tick)
+        if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+            raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+        #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
+        self.fov_deg = float(fov_deg)
+        #: how far the camera moved in the last tick / dt: the actual speed (pc/s), autopilot included
+        self.actual_speed = 0.0
+        self._pending_zoom = 0.0
+        self._pending_target: Any = _UNSET
+        self._pending_pose: dict[str, Any] | None = None
 
     # -- queued analogue inputs (applied at the next tick) --------------------------------------
     def scroll(self, dy: float) -> None:
@@ -292,6 +319,60 @@ class Simulation:
             f = float(v)
             vals.append(max(-1.0, min(1.0, f)) if math.isfinite(f) else 0.0)
         self._pending_axes = tuple(vals)
+
+    def zoom(self, notches: float) -> None:
+        """Ctrl+wheel: the field of view ÷ ZOOM_STEP per notch up (× per notch down), at the next tick."""
+        if math.isfinite(notches):
+            self._pending_zoom += float(notches)
+
+    def set_target(self, index: int | None) -> None:
+        """Make star ``index`` of the field the target (a search by name, a click), at the next tick;
+        None clears it. Recorded as a ``target`` input."""
+        if index is not None:
+            if self.field is None or not 0 <= int(index) < len(self.field):
+                raise ValueError(f"no star {index} in this field")
+            index = int(index)
+        self._pending_target = index
+
+    def set_pose(self, position: Any, orientation: Any, fov_deg: float | None = None) -> None:
+        """Jump to a pose (a recalled bookmark) at the next tick: position (pc), orientation quaternion
+        (scalar first), optionally the field of view. Recorded as a ``pose`` input; stops the ship."""
+        pos = [float(v) for v in position]
+        q = [float(v) for v in orientation]
+        if len(pos) != 3 or len(q) != 4 or not all(math.isfinite(v) for v in (*pos, *q)) or not any(q):
+            raise ValueError("a pose needs 3 finite coordinates and a non-zero finite quaternion")
+        pose: dict[str, Any] = {"position": pos, "orientation": q}
+        if fov_deg is not None:
+            if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+                raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+            pose["fov"] = float(fov_deg)
+        self._pending_pose = pose
+
+    def _set_fov(self, fov: float) -> None:
+        if math.isfinite(fov):
+            self.fov_deg = min(ZOOM_MAX_FOV, max(ZOOM_MIN_FOV, fov))
+            self.message = f"field of view {self.fov_deg:.3g}°"
+
+    def _apply_pose(self, pose: Mapping[str, Any]) -> None:
+        from spacesim.quaternion import Quaternion
+
+        self._disengage("autopilot off: pose recalled")
+        q = Quaternion(*pose["orientation"]).normalized()
+        cam = QuaternionCamera(pose["position"], q)
+        if isinstance(self.camera, MatrixCamera):
+            self.camera = MatrixCamera.from_camera(cam)
+        else:
+            self.camera = cam
+        self._remember_good_pose()
+        self.velocity = np.zeros(3)
+        if "fov" in pose:
+            self.fov_deg = float(pose["fov"])
+
+    def _apply_target(self, index: int | None) -> None:
+        if index != self.target:
+            self._disengage(None)
+        self.target = index
+        self.message = "target cleared" if index is None else f"target {self._target_name()}"
 
     # -- window side -----------------------------------------------------------------------------
     def take_commands(self) -> list[str]:
@@ -373,7 +454,20 @@ class Simulation:
             if axes != self._axes:
                 self._axes = axes
                 self._report("axes", list(axes))
+        if self._pending_pose is not None:
+            pose, self._pending_pose = self._pending_pose, None
+            self._report("pose", pose)
+            self._apply_pose(pose)
+        if self._pending_target is not _UNSET:
+            index, self._pending_target = self._pending_target, _UNSET
+            self._report("target", index)
+            self._apply_target(index)
+        if self._pending_zoom:
+            notches, self._pending_zoom = self._pending_zoom, 0.0
+            self._report("zoom", notches)
+            self._set_fov(self.fov_deg / ZOOM_STEP ** max(-64.0, min(64.0, notches)))
         self.boosting = "boost" in self._held
+        before = self.camera.position
 
         if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
             self._disengage("autopilot off: manual control")
@@ -386,6 +480,8 @@ class Simulation:
                     self._move()
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
+        moved = float(np.linalg.norm(self.camera.position - before)) / self.dt
+        self.actual_speed = moved if math.isfinite(moved) else 0.0
         self.tick_count += 1
 
     def _remember_good_pose(self) -> None:
@@ -418,6 +514,10 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
+        elif action == "zoom_in":
+            self._set_fov(self.fov_deg / ZOOM_STEP)
+        elif action == "zoom_out":
+            self._set_fov(self.fov_deg * ZOOM_STEP)
         elif action in WINDOW_COMMANDS:
             self._commands.append(action)
 

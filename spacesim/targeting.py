@@ -201,6 +201,35 @@ class Autopilot:
         self.target = None
         self.phase = "idle"
 
+    def eta(self, camera: Camera) -> float | None:
+        """Seconds until arrival along the approach law from the current distance (ignoring the turn
+        still to come), 0 when only turning; None when not engaged. The approach runs at ``max_speed``
+        until ``remaining = max_speed·τ``, then decays exponentially (τ·ln) until the speed reaches
+        ``min_speed``, then covers the last ``min_speed·τ`` at ``min_speed`` (τ).
+
+        >>> from spacesim.camera import QuaternionCamera
+        >>> ap = Autopilot(tau=1.0, min_speed=1.0, max_speed=10.0, safe_distance=1.0)
+        >>> ap.engage(QuaternionCamera(), (0.0, 0.0, -101.0))
+        >>> round(ap.eta(QuaternionCamera()), 6)   # 90 pc at 10 pc/s, then 1·ln(10/1), then 1 s
+        12.302585
+        """
+        if self.target is None:
+            return None
+        if not self.approach:
+            return 0.0
+        remaining = float(np.linalg.norm(self.target - camera.position)) - self.safe_distance
+        if remaining <= 0:
+            return 0.0
+        vmax, vmin, tau = self.max_speed, self.min_speed, self.tau
+        t = 0.0
+        if remaining > vmax * tau:
+            t += (remaining - vmax * tau) / vmax
+            remaining = vmax * tau
+        if remaining > vmin * tau:
+            t += tau * math.log(remaining / (vmin * tau))
+            remaining = vmin * tau
+        return t + remaining / vmin
+
     def _finish(self, outcome: str) -> bool:
         self.disengage()
         self.outcome = outcome
