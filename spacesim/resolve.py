@@ -271,3 +271,38 @@ def star_index(field: StarField, hip: int) -> int:
     if hip <= 0 or len(hits) == 0:
         raise UsageError(f"HIP {hip} is not in this sky ({field.source} stars)")
     return int(hits[0])
+
+
+def look_of(rotation: np.ndarray) -> tuple[float, float, float]:
+    """(RA, Dec, roll) in degrees of an orientation matrix A: the inverse of ``camera.look_orientation``,
+    so ``shot --look RA,DEC,ROLL`` reproduces the view (roll 0 = north up; at the poles RA is taken from
+    the up vector, as ``look_orientation`` does).
+
+    >>> from spacesim.camera import look_orientation
+    >>> [round(v, 9) for v in look_of(look_orientation(83.8, -5.4, 30.0).to_matrix())]
+    [83.8, -5.4, 30.0]
+    """
+    a = np.asarray(rotation, dtype=np.float64)
+    fwd, up = -a[2], a[1]
+    ra, dec = direction_radec(fwd)
+    r, d = math.radians(ra), math.radians(dec)
+    north = np.array([-math.sin(d) * math.cos(r), -math.sin(d) * math.sin(r), math.cos(d)])
+    if abs(dec) > 90.0 - 1e-9:  # at a pole every meridian leads "north": take the one up points along
+        ra = math.degrees(math.atan2(-up[1], -up[0]) if dec > 0 else math.atan2(up[1], up[0])) % 360.0
+        r = math.radians(ra)
+        north = np.array([-math.sin(d) * math.cos(r), -math.sin(d) * math.sin(r), math.cos(d)])
+    east = np.cross(fwd, north)  # = the camera's right at roll 0
+    roll = math.degrees(math.atan2(-float(np.dot(up, east)), float(np.dot(up, north))))
+    return (ra, dec, roll + 0.0)
+
+
+def look_text(rotation: np.ndarray) -> str:
+    """The view centre as ``shot --look`` takes it: ``"83.80,-5.40"`` (roll added when not ~0).
+
+    >>> from spacesim.camera import look_orientation
+    >>> look_text(look_orientation(83.8, -5.4).to_matrix()), look_text(look_orientation(10, 20, -15).to_matrix())
+    ('83.80,-5.40', '10.00,+20.00,-15.0')
+    """
+    ra, dec, roll = look_of(rotation)
+    text = f"{ra:.2f},{dec:+.2f}"
+    return text if abs(roll) < 0.05 else f"{text},{roll:+.1f}"

@@ -59,6 +59,7 @@ __all__ = [
     "TargetInfo",
     "apparent_magnitudes",
     "nearest_to_centre",
+    "star_under_cursor",
     "target_info",
 ]
 
@@ -98,6 +99,35 @@ def nearest_to_centre(
     idx = np.flatnonzero(ok)
     ang = np.arccos(np.clip(cosang[idx], -1.0, 1.0))
     score = ang * 10.0 ** (0.1 * m[idx])
+    return int(idx[np.argmin(score)])
+
+
+def star_under_cursor(
+    camera: Camera, field: StarField, size: tuple[int, int], fov_deg: float, x: float, y: float,
+    radius_px: float = 10.0, mag_limit: float = 8.0,
+) -> int | None:
+    """The star a click at pixel (x, y) (continuous, y down) means: among the stars brighter than
+    ``mag_limit`` whose projected pixel lies within ``radius_px`` of the click, the one with the smallest
+    brightness-weighted distance ``r · 10^(0.1·m)`` (as :func:`nearest_to_centre`); None when there is none.
+    One vectorised pass over the field per click, never per frame."""
+    from spacesim.projection import perspective
+
+    w, h = size
+    rel, dist = _rel_and_dist(camera, field)
+    m = apparent_magnitudes(camera, field)
+    eye = rel @ camera.orientation_matrix().T
+    p = perspective(fov_deg, w / h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wc = -eye[:, 2]
+        px = (p[0, 0] * eye[:, 0] / wc + 1.0) * 0.5 * w
+        py = (1.0 - p[1, 1] * eye[:, 1] / wc) * 0.5 * h
+        r = np.hypot(px - x, py - y)
+    norm = np.where(np.isfinite(dist), dist, np.linalg.norm(rel, axis=1))
+    ok = (wc > 1e-6 * norm) & (m < mag_limit) & np.isfinite(m) & (r <= radius_px)
+    if not ok.any():
+        return None
+    idx = np.flatnonzero(ok)
+    score = (r[idx] + 0.5) * 10.0 ** (0.1 * m[idx])
     return int(idx[np.argmin(score)])
 
 

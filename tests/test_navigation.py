@@ -227,3 +227,69 @@ def test_help_lists_the_new_keys() -> None:
                    "Tab  captured-mouse look", "1  return to bookmark 1 (Ctrl+1 saves", "left click  target",
                    "Ctrl+wheel  zoom", "wheel  speed", "left drag  look around"):
         assert needle in text, needle
+
+
+def test_look_of_inverts_look_orientation() -> None:
+    """The HUD's view centre, pasted into ``shot --look``, gives back the same orientation (poles too)."""
+    from spacesim.camera import look_orientation
+    from spacesim.resolve import look_of
+
+    rng = np.random.default_rng(5)
+    cases = [(0.0, 90.0, 0.0), (123.0, 90.0, 40.0), (300.0, -90.0, -20.0), (0.0, 0.0, 179.0)]
+    cases += [(float(rng.uniform(0, 360)), float(rng.uniform(-90, 90)), float(rng.uniform(-180, 180)))
+              for _ in range(200)]
+    for ra, dec, roll in cases:
+        a = look_orientation(ra, dec, roll).to_matrix()
+        back = look_orientation(*look_of(a)).to_matrix()
+        assert np.abs(back - a).max() < 1e-9, (ra, dec, roll)
+
+
+def test_search_prompt() -> None:
+    from spacesim.resolve import Resolver
+    from spacesim.search import SearchPrompt
+
+    p = SearchPrompt(Resolver({27989: "Betelgeuse", 32349: "Sirius"}, brightness={32349: -1.46, 27989: 0.45}))
+    p.type("ignored")  # closed: nothing happens
+    assert p.lines() == [] and p.accept() is None
+    p.open()
+    for c in "xyzzy":
+        p.type(c)
+    assert p.accept() is None and p.active and "closest" in (p.error or "")
+    assert "closest" in p.lines()[1]
+    for _ in range(5):
+        p.backspace()
+    p.type("siri\n")  # control characters are dropped
+    assert p.text == "siri" and p.lines() == ["find: siri_", "  Sirius"]
+    t = p.accept()
+    assert t is not None and t.hip == 32349 and not p.active
+    p.open()
+    p.type("83.8,-5")
+    assert p.accept().kind == "direction"  # type: ignore[union-attr]
+    p.open()
+    p.type("x" * 100)
+    assert len(p.text) == 64
+    p.cancel()
+    assert not p.active and p.text == ""
+
+
+def test_star_under_cursor() -> None:
+    from spacesim.camera import look_orientation
+    from spacesim.projection import project_to_pixel
+    from spacesim.targeting import star_under_cursor
+
+    pos = np.array([[10.0, 0.0, 0.0], [10.0, 0.3, 0.0], [-10.0, 0.0, 0.0], [10.0, -2.0, 1.0]])
+    f = type(procedural_field(1, n=1))(
+        positions=pos, at_infinity=np.zeros(4, dtype=bool), magnitude=np.array([5.0, 0.0, -5.0, 12.0], np.float32),
+        color=np.ones((4, 3), np.float32), hip=np.zeros(4, np.int32), source="test")
+    cam = QuaternionCamera(orientation=look_orientation(0.0, 0.0))
+    size = (400, 300)
+    p0 = project_to_pixel(cam, pos[0], size, 60.0)
+    p1 = project_to_pixel(cam, pos[1], size, 60.0)
+    p3 = project_to_pixel(cam, pos[3], size, 60.0)
+    assert p0 is not None and p1 is not None and p3 is not None
+    assert star_under_cursor(cam, f, size, 60.0, *p0) == 0
+    # between the two, nearer the faint one: the bright one wins (brightness-weighted, as T does)
+    mid = (0.6 * p0[0] + 0.4 * p1[0], p0[1])
+    assert abs(p0[0] - p1[0]) < 20 and star_under_cursor(cam, f, size, 60.0, *mid) == 1
+    assert star_under_cursor(cam, f, size, 60.0, *p3) is None  # fainter than the limit
+    assert star_under_cursor(cam, f, size, 60.0, 5.0, 5.0) is None  # empty sky; star 2 is behind
