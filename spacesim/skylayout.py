@@ -90,6 +90,15 @@ class Projector:
         w, h = self.size
         return np.stack([(nx + 1.0) * 0.5 * w, (1.0 - ny) * 0.5 * h], axis=1)
 
+    def visible_arcs(self, e1: np.ndarray, e2: np.ndarray, max_arc_deg: float) -> np.ndarray:
+        """Mask of the arcs between unit eye directions (each at most ``max_arc_deg`` long) that can touch
+        the image: an end lies within the view cone (half-angle of the image diagonal) widened by the arc's
+        length. Cheap culling before clipping, exact in the sense that no visible arc is dropped."""
+        w, h = self.size
+        half = math.atan(math.tan(math.radians(self.fov_deg) / 2.0) * math.hypot(1.0, w / h))
+        cos_lim = math.cos(min(math.pi, half + math.radians(max_arc_deg) + 1e-6))
+        return np.asarray((-e1[:, 2] >= cos_lim) | (-e2[:, 2] >= cos_lim))
+
     def segments(self, e1: np.ndarray, e2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Clip eye-space segments against the plane ``−z = NEAR_Z·max(|e1|, |e2|)`` and project them:
         two (N', 2) pixel arrays for the N' segments with some part in front, and the (N,) mask of

@@ -20,6 +20,7 @@ seen from the Sun) scaled to the mean distance of its figure's stars, so it trav
 from __future__ import annotations
 
 import math
+import string
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -31,7 +32,7 @@ from PIL import Image, ImageDraw
 from spacesim.constellations import figure_segments, load_boundaries, load_constellations, radec_to_unit
 from spacesim.hud import _font
 from spacesim.resources import read_text
-from spacesim.skylayout import Projector, densify, grid_lines, grid_step, place_labels, quads
+from spacesim.skylayout import ARC_STEP_DEG, Projector, densify, grid_lines, grid_step, place_labels, quads
 from spacesim.targeting import target_info
 
 if TYPE_CHECKING:
@@ -40,7 +41,9 @@ if TYPE_CHECKING:
 
 __all__ = ["FrameMarks", "MarkToggles", "PlacedLabel", "SkyMarks", "label_limit"]
 
-ATLAS_SIZE = 2048
+ATLAS_WIDTH = 1024
+#: Longest grid sample arc (a meridian at ARC_STEP_DEG; a parallel's chord is shorter).
+GRID_ARC_DEG = 1.5 * ARC_STEP_DEG
 FONT_PX = 13
 _FLOATS = 8  # px.xy, uv.xy, rgba
 _NO_UV = (-1.0, -1.0)
@@ -105,47 +108,89 @@ class FrameMarks:
     segments: dict[str, int] = field(default_factory=dict)  # kind → segments drawn
 
 
-class _Atlas:
-    """Label strings rendered once by Pillow into one RGBA8 texture (shelf packing; cleared when full)."""
+class _Glyphs:
+    """Every character a label can use, rendered once by Pillow into one RGBA8 texture with one upload.
 
-    def __init__(self, ctx: moderngl.Context, font_px: int) -> None:
-        self.ctx = ctx
-        self.font, _ = _font(font_px)
-        self.texture: moderngl.Texture | None = ctx.texture((ATLAS_SIZE, ATLAS_SIZE), 4)
-        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self._clear()
+    A label is laid out from its characters (advance widths from the font, no kerning), so a new string —
+    the target's distance changing as you fly — never writes to the texture (a texture write while the
+    GPU still reads it stalls the frame: ~50-100 ms on llvmpipe). Characters outside the set draw as "?".
+    """
 
-    def _clear(self) -> None:
-        self.generation = getattr(self, "generation", -1) + 1
-        self.slots: dict[str, tuple[int, int, int, int]] = {}
-        self._x = self._y = self._row_h = 0
-
-    def get(self, text: str) -> tuple[int, int, int, int]:
-        """(x, y, w, h) of ``text`` in the atlas (pixels, y down), rendering it on first use."""
-        slot = self.slots.get(text)
-        if slot is not None:
-            return slot
-        x0, y0, x1, y1 = self.font.getbbox(text, stroke_width=1)
-        w, h = int(x1 - min(x0, 0)) + 2, int(y1 - min(y0, 0)) + 2
-        w, h = min(w, ATLAS_SIZE), min(h, ATLAS_SIZE)
-        if self._x + w > ATLAS_SIZE:
-            self._x, self._y, self._row_h = 0, self._y + self._row_h, 0
-        if self._y + h > ATLAS_SIZE:  # full: start again (the next frame re-adds what it needs)
-            self._clear()
-        img = Image.new("RGBA", (w, h), (0, 0, 0, 0))
-        ImageDraw.Draw(img).text((1 - min(x0, 0), 1 - min(y0, 0)), text, font=self.font, fill=(255, 255, 255, 255),
-                                 stroke_width=1, stroke_fill=(0, 0, 0, 255))
+    def __init__(self, ctx: moderngl.Context, font_px: int, extra_chars: str = "") -> None:
+        font, _ = _font(font_px)
+        chars = sorted({c for c in string.printable if c.isprintable()} | set("°∞−×…′″·—") | set(extra_chars))
+        boxes = {c: font.getbbox(c, stroke_width=1, anchor="la") for c in chars}
+        top = min(0, *(int(b[1]) for b in boxes.values()))
+        self.height = max(math.ceil(b[3]) for b in boxes.values()) - top + 2
+        cells = []
+        for c in chars:
+            x0, _, x1, _ = boxes[c]
+            left = min(0, math.floor(x0))
+            cells.append((c, left, math.ceil(x1) - left + 2))
+        width = ATLAS_WIDTH
+        rows, x = 1, 0
+        for _, _, cw in cells:
+            if x + cw > width:
+                rows, x = rows + 1, 0
+            x += cw
+        tex_h = 1 << max(0, (rows * self.height - 1).bit_length())
+        img = Image.new("RGBA", (width, tex_h), (0, 0, 0, 0))
+        draw = ImageDraw.Draw(img)
+        #: char → (atlas x, atlas y, cell width, offset of the cell's left edge from the pen, advance)
+        self.glyphs: dict[str, tuple[int, int, int, float, float]] = {}
+        x = y = 0
+        for c, left, cw in cells:
+            if x + cw > width:
+                x, y = 0, y + self.height
+            draw.text((x + 1 - left, y + 1 - top), c, font=font, anchor="la", fill=(255, 255, 255, 255),
+                      stroke_width=1, stroke_fill=(0, 0, 0, 255))
+            self.glyphs[c] = (x, y, cw, float(left - 1), float(font.getlength(c)))
+            x += cw
         a = np.asarray(img, dtype=np.float32) / 255.0
         a[..., :3] *= a[..., 3:4]  # premultiplied
-        data = np.round(a * 255.0).astype(np.uint8)
-        assert self.texture is not None
-        # the texture is addressed with y down (row 0 = top): upload rows as they are, sample accordingly
-        self.texture.write(data.tobytes(), viewport=(self._x, self._y, w, h))
-        slot = (self._x, self._y, w, h)
-        self.slots[text] = slot
-        self._x += w
-        self._row_h = max(self._row_h, h)
-        return slot
+        self.size = (width, tex_h)
+        data = np.round(a * 255.0).astype(np.uint8).tobytes()
+        self.texture: moderngl.Texture | None = ctx.texture(self.size, 4, data)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._layouts: dict[str, tuple[np.ndarray, float]] = {}
+
+    def layout(self, text: str) -> tuple[np.ndarray, float]:
+        """((n, 6) per glyph: x offset, width, u0, v0, u1, v1; the label's width in pixels). Cached."""
+        hit = self._layouts.get(text)
+        if hit is not None:
+            return hit
+        if len(self._layouts) > 4096:
+            self._layouts.clear()
+        tw, th = self.size
+        rows = []
+        pen = 1.0
+        for c in text:
+            gx, gy, cw, off, adv = self.glyphs.get(c, self.glyphs["?"])
+            rows.append((math.floor(pen + off), cw, gx / tw, gy / th, (gx + cw) / tw, (gy + self.height) / th))
+            pen += adv
+        arr = np.array(rows, dtype=np.float64).reshape(-1, 6)
+        out = (arr, float(math.ceil(pen + 1.0)))
+        self._layouts[text] = out
+        return out
+
+    def quads(self, text: str, x0: float, y0: float, rgba: tuple[float, ...]) -> np.ndarray:
+        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0)."""
+        arr, _ = self.layout(text)
+        n = len(arr)
+        out = np.empty((n, 6, _FLOATS), dtype=np.float32)
+        xl = math.floor(x0) + arr[:, 0]
+        xr = xl + arr[:, 1]
+        yt, yb = float(math.floor(y0)), float(math.floor(y0) + self.height)
+        u0, v0, u1, v1 = arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5]
+        # texture row r of the atlas is image row r (uploaded top first): v grows downward like y
+        for k, (x, y, u, v) in enumerate(((xl, yt, u0, v0), (xr, yt, u1, v0), (xr, yb, u1, v1),
+                                           (xl, yt, u0, v0), (xr, yb, u1, v1), (xl, yb, u0, v1))):
+            out[:, k, 0] = x
+            out[:, k, 1] = y
+            out[:, k, 2] = u
+            out[:, k, 3] = v
+        out[:, :, 4:8] = rgba
+        return out.reshape(-1, _FLOATS)
 
     def release(self) -> None:
         if self.texture is not None:
@@ -167,13 +212,17 @@ class SkyMarks:
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
         self._capacity = 0
-        self._atlas: _Atlas | None = None
+        self._atlas: _Glyphs | None = None
         self._grid_key: tuple[float, float] | None = None
         self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         try:
             self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
                                                fragment_shader=read_text("shaders", "marks.frag")))
-            self._atlas = _Atlas(ctx, max(8, round(FONT_PX * self.scale)))
+            from spacesim.constellations import load_constellations as _cons
+
+            chars = "".join(set("".join(names.values()) if names else "") | set("".join(
+                c.name.upper() for c in _cons().values())))
+            self._atlas = _Glyphs(ctx, max(8, round(FONT_PX * self.scale)), chars)
         except BaseException:
             self.release()
             raise
@@ -259,6 +308,9 @@ class SkyMarks:
     def draw(self, camera: Camera, target: moderngl.Framebuffer, fov_deg: float) -> FrameMarks:
         """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
         t = self.toggles
+        if not t.any() and self.target is None:
+            self.last = FrameMarks()
+            return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         frame = FrameMarks()
@@ -282,12 +334,16 @@ class SkyMarks:
                 self._grid, self._grid_key = grid_lines(*step), step
             assert self._grid is not None
             ga, gb, kinds = self._grid
+            e1, e2 = proj.eye_dirs(ga), proj.eye_dirs(gb)
+            near = proj.visible_arcs(e1, e2, GRID_ARC_DEG)
             for k, rgba, width in ((0, GRID_RGBA, 1.0), (1, GRID_RGBA, 1.0), (2, GRID_MAIN_RGBA, 1.5)):
-                sel = kinds == k
-                p1, p2, _ = proj.segments(proj.eye_dirs(ga[sel]), proj.eye_dirs(gb[sel]))
+                sel = near & (kinds == k)
+                p1, p2, _ = proj.segments(e1[sel], e2[sel])
                 lines(p1, p2, width * s, rgba, "grid")
         if t.boundaries:
-            p1, p2, _ = proj.segments(proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b))
+            e1, e2 = proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b)
+            near = proj.visible_arcs(e1, e2, ARC_STEP_DEG * 1.5)
+            p1, p2, _ = proj.segments(e1[near], e2[near])
             lines(p1, p2, 1.0 * s, BOUNDARY_RGBA, "boundaries")
         if t.lines and len(self._fig_a):
             fa, fb = self._fig_a, self._fig_b
@@ -375,11 +431,7 @@ class SkyMarks:
 
         if texts:
             atlas = self._atlas
-            gen = atlas.generation
-            slots = [atlas.get(x) for x in texts]
-            if atlas.generation != gen:  # the atlas filled up and was cleared mid-way: fill it again
-                slots = [atlas.get(x) for x in texts]
-            sizes = np.array([[sl[2], sl[3]] for sl in slots], dtype=np.float64)
+            sizes = np.array([[atlas.layout(x)[1], atlas.height] for x in texts], dtype=np.float64)
             keep = np.zeros(len(texts), dtype=bool)
             boxes = np.zeros((len(texts), 4))
             placed: list[tuple[float, float, float, float]] = []
@@ -395,7 +447,7 @@ class SkyMarks:
                 rgb = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3],
                        "grid": GRID_TEXT[:3]}[kind]
                 x0, y0, x1, y1 = boxes[i]
-                text_verts.append(_glyph_quad(boxes[i], slots[i], (*rgb, alphas[i])))
+                text_verts.append(atlas.quads(texts[i], x0, y0, (*rgb, alphas[i])))
                 frame.labels.append(PlacedLabel(texts[i], kind, anchors[i], (x0, y0, x1, y1), alphas[i], owners[i]))
 
         allv = verts + text_verts
@@ -420,21 +472,6 @@ def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
     out = np.empty((len(px), _FLOATS), dtype=np.float32)
     out[:, 0:2] = px
     out[:, 2:4] = _NO_UV
-    out[:, 4:8] = rgba
-    return out
-
-
-def _glyph_quad(box: np.ndarray, slot: tuple[int, int, int, int], rgba: tuple[float, ...]) -> np.ndarray:
-    x0, y0, x1, y1 = (float(v) for v in box)
-    x0, y0 = math.floor(x0), math.floor(y0)  # whole pixels: the atlas texels map 1:1 and stay sharp
-    sx, sy, sw, sh = slot
-    x1, y1 = x0 + sw, y0 + sh
-    u0, v0, u1, v1 = sx / ATLAS_SIZE, sy / ATLAS_SIZE, (sx + sw) / ATLAS_SIZE, (sy + sh) / ATLAS_SIZE
-    # texture row r of the atlas holds glyph row r (uploaded top first), sampled at v = r / size
-    corners = np.array([[x0, y0, u0, v0], [x1, y0, u1, v0], [x1, y1, u1, v1],
-                        [x0, y0, u0, v0], [x1, y1, u1, v1], [x0, y1, u0, v1]], dtype=np.float32)
-    out = np.empty((6, _FLOATS), dtype=np.float32)
-    out[:, 0:4] = corners
     out[:, 4:8] = rgba
     return out
 

@@ -193,18 +193,26 @@ def test_boundaries_and_crosshair_draw(scene: Any) -> None:
     assert np.any(img[200, 310:315] != plain[200, 310:315])  # the crosshair's left arm at the centre row
 
 
-def test_atlas_refills_when_full(ctx: Any, field: stars.StarField, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(skymarks, "ATLAS_SIZE", 512)  # a small atlas fills up after ~150 labels
-    atlas = skymarks._Atlas(ctx, 13)
-    try:
-        first = atlas.get("Sirius")
-        for k in range(400):
-            atlas.get(f"label number {k}")
-        assert atlas.generation >= 1 and "Sirius" not in atlas.slots  # cleared, then filled anew
-        x, y, w, h = atlas.get("Sirius")
-        assert (w, h) == first[2:] and x + w <= skymarks.ATLAS_SIZE and y + h <= skymarks.ATLAS_SIZE
-    finally:
-        atlas.release()
+def test_glyphs_are_uploaded_once(ctx: Any, scene: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Labels are laid out from a glyph atlas made at start: flying (the target's distance changing every
+    frame) never writes a texture, which would stall the frame while the GPU reads it."""
+    _renderer, marks = scene
+    writes: list[object] = []
+    real = type(marks._atlas.texture).write
+    monkeypatch.setattr(type(marks._atlas.texture), "write",
+                        lambda self, *a, **k: writes.append(a) or real(self, *a, **k))
+    marks.target = 1 + catalog.load_catalog().index_of(32349)
+    for k in range(5):
+        toward = 0.4 * k * np.array([-0.1877, 0.9441, -0.2876])  # along Sirius's direction (RA 101.3°, Dec −16.7°)
+        cam = QuaternionCamera(position=toward, orientation=look_orientation(101.3, -16.7))
+        _shoot(scene, cam, labels=True, names=True, grid=True)
+        texts = {lab.text for lab in marks.last.labels}
+        assert any(t.startswith("Sirius  ") for t in texts)
+    assert writes == []
+    g = marks._atlas
+    arr, w = g.layout("Betelgeuse")
+    assert len(arr) == 10 and w > 40 and g.layout("Betelgeuse")[0] is arr  # cached
+    assert g.layout("Bélénos")[1] > 0 and g.layout("Ωmega")[1] > 0  # a character outside the set: "?"
 
 
 def test_shot_flags(ctx: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
