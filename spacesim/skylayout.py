@@ -42,6 +42,7 @@ __all__ = [
     "grid_lines",
     "grid_step",
     "place_labels",
+    "place_one",
     "quads",
 ]
 
@@ -219,24 +220,35 @@ def place_labels(
     n = len(anchors)
     keep = np.zeros(n, dtype=bool)
     boxes = np.zeros((n, 4), dtype=np.float64)
-    w_img, h_img = size
     placed: list[tuple[float, float, float, float]] = list(taken)
     for i in range(n):
-        ax, ay = float(anchors[i, 0]), float(anchors[i, 1])
-        bw, bh = float(sizes[i, 0]), float(sizes[i, 1])
-        if centred is not None and centred[i]:
-            options = [(ax - bw / 2.0, ay - bh / 2.0)]
-        else:  # right of the anchor, left, above, below
-            options = [(ax + gap, ay - bh / 2.0), (ax - gap - bw, ay - bh / 2.0),
-                       (ax - bw / 2.0, ay - gap - bh), (ax - bw / 2.0, ay + gap)]
-        for x0, y0 in options:
-            x1, y1 = x0 + bw, y0 + bh
-            if x0 < 0 or y0 < 0 or x1 > w_img or y1 > h_img:
-                continue
-            if any(x0 < q[2] and q[0] < x1 and y0 < q[3] and q[1] < y1 for q in placed):
-                continue
-            placed.append((x0, y0, x1, y1))
-            boxes[i] = (x0, y0, x1, y1)
+        box = place_one(float(anchors[i, 0]), float(anchors[i, 1]), float(sizes[i, 0]), float(sizes[i, 1]),
+                        size, placed, gap=gap, centred=bool(centred is not None and centred[i]))
+        if box is not None:
+            boxes[i] = box
             keep[i] = True
-            break
     return keep, boxes
+
+
+def place_one(
+    ax: float, ay: float, bw: float, bh: float, size: tuple[int, int],
+    placed: list[tuple[float, float, float, float]], *, gap: float = 5.0, centred: bool = False,
+) -> tuple[float, float, float, float] | None:
+    """One step of :func:`place_labels`: the first free box for a label at anchor (ax, ay), appended to
+    ``placed``; None (and ``placed`` unchanged) when every candidate overlaps or leaves the image."""
+    w_img, h_img = size
+    if centred:
+        options = [(ax - bw / 2.0, ay - bh / 2.0)]
+    else:  # right of the anchor, left, above, below
+        options = [(ax + gap, ay - bh / 2.0), (ax - gap - bw, ay - bh / 2.0),
+                   (ax - bw / 2.0, ay - gap - bh), (ax - bw / 2.0, ay + gap)]
+    for x0, y0 in options:
+        x1, y1 = x0 + bw, y0 + bh
+        if x0 < 0 or y0 < 0 or x1 > w_img or y1 > h_img:
+            continue
+        if any(x0 < q[2] and q[0] < x1 and y0 < q[3] and q[1] < y1 for q in placed):
+            continue
+        box = (x0, y0, x1, y1)
+        placed.append(box)
+        return box
+    return None

@@ -32,7 +32,7 @@ from PIL import Image, ImageDraw
 from spacesim.constellations import figure_segments, load_boundaries, load_constellations, radec_to_unit
 from spacesim.hud import _font
 from spacesim.resources import read_text
-from spacesim.skylayout import ARC_STEP_DEG, Projector, densify, grid_lines, grid_step, place_labels, quads
+from spacesim.skylayout import ARC_STEP_DEG, Projector, densify, grid_lines, grid_step, place_one, quads
 from spacesim.targeting import target_info
 
 if TYPE_CHECKING:
@@ -214,6 +214,8 @@ class SkyMarks:
         self._capacity = 0
         self._atlas: _Glyphs | None = None
         self._grid_key: tuple[float, float] | None = None
+        self._last_key: tuple[Any, ...] | None = None
+        self._vertices = 0
         self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         try:
             self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
@@ -230,6 +232,7 @@ class SkyMarks:
 
     # -- data ------------------------------------------------------------------------------------
     def set_stars(self, stars: StarField, names: Mapping[int, str] | None = None) -> None:
+        self._last_key = None
         self.field = stars
         self.names = dict(names or {})
         hips = np.asarray(stars.hip)
@@ -313,6 +316,11 @@ class SkyMarks:
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
+        key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
+               self.target, self.scale)
+        if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
+            self._render(target)
+            return self.last
         frame = FrameMarks()
         self.last = frame
         if not (np.isfinite(rot).all() and np.isfinite(pos).all()) or self._atlas is None:
@@ -435,13 +443,11 @@ class SkyMarks:
             keep = np.zeros(len(texts), dtype=bool)
             boxes = np.zeros((len(texts), 4))
             placed: list[tuple[float, float, float, float]] = []
-            for i in range(len(texts)):  # one at a time: each kind has its own gap
-                k1, b1 = place_labels(np.array([anchors[i]]), sizes[i:i + 1], (w, h), gap=gaps[i],
-                                      centred=np.array([centred[i]]), taken=placed)
-                if k1[0]:
-                    keep[i], boxes[i] = True, b1[0]
-                    bx0, by0, bx1, by1 = (float(v) for v in b1[0])
-                    placed.append((bx0, by0, bx1, by1))
+            for i in range(len(texts)):  # greedy, in priority order; each kind has its own gap
+                box = place_one(anchors[i][0], anchors[i][1], float(sizes[i, 0]), float(sizes[i, 1]), (w, h),
+                                placed, gap=gaps[i], centred=centred[i])
+                if box is not None:
+                    keep[i], boxes[i] = True, box
             for i in np.flatnonzero(keep).tolist():
                 kind = kinds_l[i]
                 rgb = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3],
@@ -451,21 +457,28 @@ class SkyMarks:
                 frame.labels.append(PlacedLabel(texts[i], kind, anchors[i], (x0, y0, x1, y1), alphas[i], owners[i]))
 
         allv = verts + text_verts
+        self._last_key = key
+        self._vertices = 0
         if not allv:
             return frame
         data = np.concatenate(allv).astype(np.float32)
         self._upload(data)
-        assert self._vao is not None and self._atlas.texture is not None
+        self._vertices = len(data)
+        self._render(target)
+        return frame
+
+    def _render(self, target: moderngl.Framebuffer) -> None:
+        assert self._vao is not None and self._atlas is not None and self._atlas.texture is not None
         ctx = self.ctx
+        w, h = target.size
         target.use()
         self._prog["viewport"].value = (float(w), float(h))
         self._atlas.texture.use(0)
         self._prog["atlas"].value = 0
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        self._vao.render(moderngl.TRIANGLES, vertices=len(data))
+        self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
         ctx.disable(moderngl.BLEND)
-        return frame
 
 
 def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:

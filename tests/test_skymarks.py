@@ -259,3 +259,23 @@ def test_segments_clip_behind_the_camera() -> None:
                                  np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]]))
     assert keep.tolist() == [True, False] and len(p1) == 1
     assert p1[0].tolist() == [100.0, 50.0]
+
+
+def test_a_static_view_is_drawn_again_without_rebuilding(scene: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Hovering (paused, or just looking): the same pose draws the same marks from the vertices already
+    uploaded; any change (a toggle, the pose) rebuilds them."""
+    _, marks = scene
+    cam = _orion()
+    first, _ = _shoot(scene, cam, labels=True, lines=True)
+    uploads: list[int] = []
+    real = marks._upload
+    monkeypatch.setattr(marks, "_upload", lambda data: uploads.append(len(data)) or real(data))
+    renderer, _ = scene
+    again = renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    assert np.array_equal(first, again) and uploads == []
+    cam.rotate(1, 0.001)
+    renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    assert len(uploads) == 1
+    marks.toggles.grid = True  # a toggle flipped in place is seen too
+    renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    assert len(uploads) == 2
