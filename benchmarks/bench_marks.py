@@ -16,7 +16,7 @@ import json
 import statistics
 import time
 
-from spacesim import catalog
+from spacesim import catalog, stars
 from spacesim.camera import QuaternionCamera, look_orientation
 from spacesim.headless import HeadlessRenderer
 from spacesim.render import RenderSettings
@@ -38,7 +38,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=60)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    field = catalog.load_hipparcos_field()
+    field = stars.load_hipparcos_field()
     size = (1280, 720)
     out: dict[str, dict[str, float]] = {}
     with HeadlessRenderer(size, RenderSettings(fov_deg=60.0)) as r:

@@ -43,7 +43,19 @@ from spacesim.errors import UsageError
 if TYPE_CHECKING:
     from spacesim.stars import StarField
 
-__all__ = ["TYPO_CUTOFF", "Resolver", "Target", "direction_radec", "fold", "look_at", "resolver_for", "star_index"]
+__all__ = [
+    "TYPO_CUTOFF",
+    "Resolver",
+    "Target",
+    "direction_radec",
+    "fold",
+    "look_at",
+    "look_of",
+    "look_text",
+    "resolve_look",
+    "resolver_for",
+    "star_index",
+]
 
 #: Smallest ``difflib.SequenceMatcher`` ratio accepted as a typo of a name.
 TYPO_CUTOFF = 0.75
@@ -306,3 +318,21 @@ def look_text(rotation: np.ndarray) -> str:
     ra, dec, roll = look_of(rotation)
     text = f"{ra:.2f},{dec:+.2f}"
     return text if abs(roll) < 0.05 else f"{text},{roll:+.1f}"
+
+
+def resolve_look(
+    look: tuple[float, float, float] | str | None, field: StarField, position: Sequence[float]
+) -> tuple[float, float, float] | None:
+    """``--look`` as (RA, Dec, roll): numbers as given; a name or ``HIP N`` resolved against ``field`` and
+    aimed from ``position`` at the star (exit 2 with the closest names when it names nothing)."""
+    if look is None or not isinstance(look, str):
+        return look
+    try:
+        target = resolver_for(field).resolve(look)
+        star = None
+        if target.kind == "star" and target.hip is not None:
+            i = star_index(field, target.hip)
+            star = field.positions[i] if not field.at_infinity[i] else np.asarray(position) + field.positions[i]
+        return look_at(target, position, star)
+    except UsageError as e:
+        raise UsageError(f"--look: {e}") from None

@@ -1,4 +1,4 @@
-"""``spacesim shot OUT.png``: one headless frame (design §4).
+"""``spacesim shot OUT.png``: one headless frame, in the format the suffix names (PNG, JPEG, WebP, TIFF).
 
 The pose comes from ``--position`` and ``--orientation`` (a quaternion) or ``--look RA,DEC[,ROLL]``
 (forward at (RA, Dec), up toward the north celestial pole) or ``--look NAME|HIP N`` (forward at that
@@ -18,14 +18,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.camera import Camera, camera_for, look_orientation
-from spacesim.config import load_config
+from spacesim.camera import Camera, camera_for
 from spacesim.errors import UsageError
-from spacesim.quaternion import Quaternion
-from spacesim.stars import StarField, load_field
+from spacesim.session import SessionOptions, build_session, start_orientation
 
 if TYPE_CHECKING:
     from spacesim.skymarks import MarkToggles
+    from spacesim.stars import StarField
 
 __all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
 
@@ -39,41 +38,11 @@ def make_camera(
     look: tuple[float, float, float] | None = None,
 ) -> Camera:
     """The camera model ``"quaternion"`` or ``"matrix"`` at a pose given by a quaternion or a look."""
-    if orientation is not None and look is not None:
-        raise UsageError("give either an orientation or a look direction, not both")
-    if look is not None:
-        q = look_orientation(*look)
-    elif orientation is not None:
-        try:
-            q = Quaternion(*orientation).normalized()
-        except ValueError as e:
-            raise UsageError(f"bad orientation {orientation}: {e}") from None
-    else:
-        q = Quaternion.identity()
+    q = start_orientation(orientation, look)
     try:
         return camera_for(model, position, q)
     except ValueError as e:
         raise UsageError(str(e)) from None
-
-
-def resolve_look(
-    look: tuple[float, float, float] | str | None, field: StarField, position: tuple[float, float, float]
-) -> tuple[float, float, float] | None:
-    """``--look`` as (RA, Dec, roll): numbers as given; a name or ``HIP N`` through :mod:`spacesim.resolve`,
-    aimed from ``position`` at the star (a bad name is exit 2 with the closest names)."""
-    if look is None or not isinstance(look, str):
-        return look
-    from spacesim.resolve import look_at, resolver_for, star_index
-
-    try:
-        target = resolver_for(field).resolve(look)
-        star = None
-        if target.kind == "star" and target.hip is not None:
-            i = star_index(field, target.hip)
-            star = field.positions[i] if not field.at_infinity[i] else np.asarray(position) + field.positions[i]
-        return look_at(target, position, star)
-    except UsageError as e:
-        raise UsageError(f"--look: {e}") from None
 
 
 def mark_toggles(args: argparse.Namespace) -> MarkToggles:
@@ -142,7 +111,7 @@ def spin(camera: Camera, n: int, seed: int) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spacesim.headless import HeadlessRenderer, save_png
+    from spacesim.headless import HeadlessRenderer, image_format, save_image
 
     out = Path(args.out)
     parent = out.parent if str(out.parent) else Path(".")
@@ -150,27 +119,23 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"cannot write {out}: directory {parent} does not exist")
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
-    config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
-    settings = config.render_settings(args.fov)  # the same mapping fly uses; --fov wins
-    seed = args.seed if args.seed is not None else config.stars.seed
-    field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
-    look = resolve_look(args.look, field, args.position)
-    camera = make_camera(args.camera, args.position, args.orientation, look)
-    spin(camera, args.spin, seed)
-    toggles = mark_toggles(args)
-    target = resolve_target(getattr(args, "target", None), field)
-    with HeadlessRenderer(tuple(args.size), settings) as renderer:
-        renderer.set_stars(field)
-        if toggles.any() or target is not None:
-            from spacesim.catalog import star_names
+    fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
+    toggles = mark_toggles(args)  # a bad --lines is exit 2 before any work too
+    session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
+    target = resolve_target(getattr(args, "target", None), session.field)
+    camera = session.camera()
+    spin(camera, args.spin, session.seed)
+    with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
+        renderer.set_stars(session.field)
+        if toggles.any() or target is not None:  # the sky marks (issue 13), drawn over the stars
             from spacesim.skymarks import SkyMarks
 
-            names = star_names() if field.source == "hipparcos" else {}
-            marks = SkyMarks(renderer.ctx, field, names)
+            marks = SkyMarks(renderer.ctx, session.field, session.names)
             try:
                 marks.toggles = toggles
                 marks.target = target
-                image = renderer.render(camera, lambda fbo: marks.draw(camera, fbo, settings.fov_deg))
+                fov = session.settings.fov_deg
+                image = renderer.render(camera, lambda fbo: marks.draw(camera, fbo, fov))
             finally:
                 marks.release()
         else:
@@ -179,6 +144,6 @@ def run(args: argparse.Namespace) -> int:
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",
               file=sys.stderr)
-    save_png(image, out)
+    save_image(image, out, fmt)
     print(out)
     return 0

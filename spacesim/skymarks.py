@@ -30,6 +30,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from spacesim.constellations import figure_segments, load_boundaries, load_constellations, radec_to_unit
+from spacesim.glstate import OVERLAY, gl_pass
 from spacesim.hud import _font
 from spacesim.resources import read_text
 from spacesim.skylayout import ARC_STEP_DEG, Projector, densify, grid_lines, grid_step, place_one, quads
@@ -469,16 +470,13 @@ class SkyMarks:
 
     def _render(self, target: moderngl.Framebuffer) -> None:
         assert self._vao is not None and self._atlas is not None and self._atlas.texture is not None
-        ctx = self.ctx
         w, h = target.size
         target.use()
         self._prog["viewport"].value = (float(w), float(h))
         self._atlas.texture.use(0)
         self._prog["atlas"].value = 0
-        ctx.enable(moderngl.BLEND)
-        ctx.blend_func = moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA
-        self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
-        ctx.disable(moderngl.BLEND)
+        with gl_pass(self.ctx, OVERLAY):  # premultiplied alpha, like the HUD's panels
+            self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
 
 
 def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:

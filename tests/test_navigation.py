@@ -15,6 +15,7 @@ from spacesim.bookmarks import Bookmarks
 from spacesim.camera import QuaternionCamera, look_orientation
 from spacesim.controls import DEFAULT_BINDINGS, MOUSE_HELP, InputState, help_lines
 from spacesim.errors import UsageError
+from spacesim.session import session_for_flight
 from spacesim.sim import ZOOM_MAX_FOV, ZOOM_MIN_FOV, ZOOM_STEP, SimSettings, Simulation
 from spacesim.stars import procedural_field
 
@@ -59,7 +60,7 @@ def _fly(field: object, path: Path) -> tuple[Simulation, Path]:
 
 
 def test_zoom_keys_and_notches(field: object) -> None:
-    sim = Simulation(QuaternionCamera(), fov_deg=60.0)
+    sim = Simulation(QuaternionCamera(), field=None, fov_deg=60.0)
     keys = InputState()
     keys.press("zoom_in")
     sim.tick(keys)
@@ -85,7 +86,7 @@ def test_new_events_are_recorded_and_replay_bit_identically(field: object, tmp_p
     assert {"tick": 5, "press": "zoom_in"} in lines
     flight = fl.read_flight(path)
     assert flight.header.view == {"fov": 50.0}
-    sim = fl.simulation_for(flight, field=field)  # type: ignore[arg-type]
+    sim = session_for_flight(flight, field=field).simulation()  # type: ignore[arg-type]
     assert sim.fov_deg == 50.0
     for _ in fl.iter_ticks(flight, sim):
         pass
@@ -151,10 +152,10 @@ def test_a_version_1_file_without_the_new_kinds_replays_as_before(field: object,
               {"tick": 30, "release": "forward"}, {"tick": 40, "end": True}]
     path.write_text("\n".join(json.dumps(x) for x in [header, *events]) + "\n")
     flight = fl.read_flight(path)
-    sim = fl.simulation_for(flight)
+    sim = session_for_flight(flight, field=procedural_field(1, n=10)).simulation()
     for _ in fl.iter_ticks(flight, sim):
         pass
-    by_hand = Simulation(fl.start_camera(flight.header), flight.header.settings)
+    by_hand = Simulation(fl.start_camera(flight.header), flight.header.settings, field=None)
     keys = InputState()
     for t in range(40):
         if t == 3:
@@ -190,7 +191,7 @@ def test_replaying_a_target_in_another_sky_is_exit_2(field: object, tmp_path: Pa
     _, path = _fly(field, tmp_path / "f.jsonl")
     flight = fl.read_flight(path)
     tiny = procedural_field(3, n=10)
-    sim = fl.simulation_for(flight, field=tiny)
+    sim = session_for_flight(flight, field=tiny).simulation()
     with pytest.raises(UsageError, match="not a star of this field"):
         for _ in fl.iter_ticks(flight, sim):
             pass
@@ -222,10 +223,10 @@ def test_bookmarks_default_to_the_user_data_dir(tmp_path: Path, monkeypatch: pyt
 
 def test_help_lists_the_new_keys() -> None:
     text = "\n".join(f"{k}  {d}" for k, d in [*help_lines(DEFAULT_BINDINGS), *MOUSE_HELP])
-    for needle in ("Page Up", "Page Down", "Ctrl+wheel", "/  search", "L  star names", "C  constellation lines",
+    for needle in ("Page Up", "Page Down", "Ctrl+wheel", "/  find a star", "L  star names", "C  constellation lines",
                    "V  constellation names", "B  constellation boundaries", "Y  RA/Dec grid", "F2  hide",
-                   "Tab  captured-mouse look", "1  return to bookmark 1 (Ctrl+1 saves", "left click  target",
-                   "Ctrl+wheel  zoom", "wheel  speed", "left drag  look around"):
+                   "Tab  captured-mouse look", "1  return to bookmark 1", "Ctrl+1 … Ctrl+9  save a bookmark",
+                   "left click  target", "Ctrl+wheel  zoom", "wheel  speed", "left drag  look around"):
         assert needle in text, needle
 
 

@@ -28,7 +28,7 @@ SIZE = (640, 400)
 
 @pytest.fixture(scope="module")
 def field(tmp_path_factory: pytest.TempPathFactory) -> stars.StarField:
-    return catalog.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
+    return stars.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
 
 
 @pytest.fixture()
