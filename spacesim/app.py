@@ -27,23 +27,37 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import math
 import os
 import signal
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from spacesim.controls import MOUSE_HELP, InputState, actions_for_keys, gamepad_axes
+from spacesim.bookmarks import Bookmarks
+from spacesim.camera import QuaternionCamera, look_orientation
+from spacesim.controls import (
+    ACTION_LABELS,
+    BOOKMARK_ACTIONS,
+    MOUSE_HELP,
+    InputState,
+    actions_for_keys,
+    gamepad_axes,
+)
 from spacesim.controls import help_lines as binding_help
 from spacesim.errors import EnvironmentProblem, SpacesimError
-from spacesim.hud import HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
+from spacesim.hud import FONT_SIZE, HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
 from spacesim.render import StarRenderer
+from spacesim.resolve import Target, look_at, look_text, resolver_for, star_index
+from spacesim.search import SearchPrompt
 from spacesim.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.sim import ticks_due
+from spacesim.skymarks import MarkToggles, SkyMarks
+from spacesim.targeting import star_under_cursor
 
 if TYPE_CHECKING:
     from spacesim.flight import FlightRecorder
@@ -52,6 +66,25 @@ if TYPE_CHECKING:
 __all__ = ["START_LOOK", "FlyApp", "default", "fly"]
 
 MESSAGE_S = 4.0
+CTRL_KEYS = frozenset({"LEFT_CONTROL", "RIGHT_CONTROL"})
+#: Ctrl + these keys saves a bookmark (the keys bound to bookmark_1 … 9 by default).
+BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
+#: The window commands that toggle a sky mark → the MarkToggles field.
+MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
+                 "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
+
+
+class _Viewport:
+    """The window's framebuffer as the marks see it: its *current* size (a default framebuffer keeps the
+    size it was created with, issue 11's bug 2)."""
+
+    def __init__(self, fbo: Any, size: tuple[int, int]) -> None:
+        self._fbo = fbo
+        self.size = size
+
+    def use(self) -> None:
+        self._fbo.use()
+        self._fbo.viewport = (0, 0, *self.size)
 
 
 def help_table(bindings: Mapping[str, Sequence[str]]) -> list[str]:
@@ -89,6 +122,7 @@ class FlyApp:
         recorder_path: str | None = None,
         clock: Callable[[], float] | None = None,
         shots: Path | None = None,
+        bookmarks: Bookmarks | None = None,
     ) -> None:
         self.window = window
         self.session = session
@@ -111,14 +145,23 @@ class FlyApp:
         self.renderer = StarRenderer(self.ctx, size, self.settings)
         self.renderer.set_stars(self.field)
         self.overlay = Overlay(self.ctx)
-        self.hud = TextPanel()
-        self.help = TextPanel(background=(0, 0, 20, 200))
+        self._scale = self._content_scale()
+        self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
+        self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
+        # finding your way (issue 13): the sky marks, the search prompt, bookmarks, Ctrl chords
+        self.marks = SkyMarks(self.ctx, self.field, session.names, scale=self._scale)
+        self.marks.toggles = MarkToggles(labels=True)  # names on from the start; K adds the crosshair
+        self.search = SearchPrompt(resolver_for(self.field))
+        self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
+        self._ctrl: set[str] = set()
         self.show_help = False
         self.show_hud = True
         self.message: str | None = None
         self._message_until = 0.0
         self._next_hud = 0.0
         self._frame_ms = 0.0
+        self._frame_interval_ms = 0.0  # between frames, by the app's clock: the HUD's frames per second
+        self._last_frame_at: float | None = None
         self._last_pad: tuple[float, ...] | None = None
         self._acc = 0.0
         self._last = self.clock()
@@ -126,8 +169,10 @@ class FlyApp:
         self.running = True
         self.screenshots: list[Path] = []
         window.on_key = self.on_key
-        window.on_scroll = self.sim.scroll
+        window.on_char = self.on_char
+        window.on_scroll = self.on_scroll
         window.on_drag = self.sim.look_delta
+        window.on_click = self.on_click
         window.on_resize = self.on_resize
         window.on_focus = self.on_focus
         self.on_resize(*size)
@@ -135,11 +180,94 @@ class FlyApp:
 
     # -- input -----------------------------------------------------------------------------------
     def on_key(self, name: str, pressed: bool) -> None:
+        if name in CTRL_KEYS:
+            (self._ctrl.add if pressed else self._ctrl.discard)(name)
+        if pressed and self.search.active:  # the prompt takes the keyboard; releases still reach the flight
+            self._search_key(name)
+            return
+        if pressed and self._ctrl and name in BOOKMARK_KEYS:  # Ctrl+1 … 9: save, not an action
+            self.save_bookmark(BOOKMARK_KEYS[name])
+            return
         for action in self.key_actions.get(name, ()):
             if pressed:
                 self.inputs.press(action, source=name)
             else:
                 self.inputs.release(action, source=name)
+
+    def on_char(self, text: str) -> None:
+        if self.search.active:
+            self.search.type(text)
+            self._next_hud = 0.0
+
+    def on_scroll(self, dy: float) -> None:
+        """The wheel: speed ×2 / ÷2 per notch; with Ctrl held, zoom (recorded as a ``zoom`` input)."""
+        if self._ctrl:
+            self.sim.zoom(dy)
+        else:
+            self.sim.scroll(dy)
+
+    def on_click(self, x: float, y: float, button: int) -> None:
+        """A left click targets the star under the cursor (recorded as a ``target`` input)."""
+        if button != 0 or self.search.active:
+            return
+        idx = star_under_cursor(self.sim.camera, self.field, self.window.framebuffer_size(), self.sim.fov_deg, x, y)
+        if idx is None:
+            self.say("no star there")
+        else:
+            self.sim.set_target(idx)
+
+    def _search_key(self, name: str) -> None:
+        if name in ("ENTER", "KP_ENTER"):
+            target = self.search.accept()
+            if target is not None:
+                self._go_to(target)
+        elif name == "BACKSPACE":
+            self.search.backspace()
+        elif name == "ESCAPE":
+            self.search.cancel()
+        self._next_hud = 0.0
+
+    def _go_to(self, target: Target) -> None:
+        """What Enter in the search does: a star becomes the target (G flies there); a direction or a
+        point is looked at (a recorded pose)."""
+        cam = self.sim.camera
+        if target.kind == "star" and target.hip is not None:
+            try:
+                self.sim.set_target(star_index(self.field, target.hip))
+            except SpacesimError as e:
+                self.say(str(e))
+            return
+        try:
+            ra, dec, roll = look_at(target, cam.position)
+        except SpacesimError as e:
+            self.say(str(e))
+            return
+        self.sim.set_pose(cam.position, tuple(look_orientation(ra, dec, roll)))
+        self.say(f"looking at {target.label}")
+
+    def save_bookmark(self, slot: int) -> None:
+        cam = self.sim.camera
+        try:
+            q = QuaternionCamera.from_camera(cam).orientation
+            self.bookmarks.save(slot, cam.position.tolist(), tuple(q), self.sim.fov_deg)
+        except (ValueError, SpacesimError) as e:
+            self.say(f"bookmark {slot} not saved: {e}")
+            return
+        self.say(f"bookmark {slot} saved")
+
+    def recall_bookmark(self, slot: int) -> None:
+        b = self.bookmarks.get(slot)
+        if b is None:
+            self.say(f"bookmark {slot} is empty: Ctrl+{slot} saves one" + (
+                f" ({self.bookmarks.problem})" if self.bookmarks.problem else ""))
+            return
+        self.sim.set_pose(b.position, b.orientation, b.fov)
+        self.say(f"bookmark {slot}")
+
+    def _content_scale(self) -> float:
+        sx, sy = self.window.content_scale()
+        scale = max(float(sx), float(sy))
+        return min(4.0, max(1.0, scale)) if math.isfinite(scale) else 1.0
 
     def on_resize(self, width: int, height: int) -> None:
         if width <= 0 or height <= 0:
@@ -181,6 +309,21 @@ class FlyApp:
             self.window.toggle_fullscreen()
         elif command == "help":
             self.show_help = not self.show_help
+        elif command in MARK_COMMANDS:
+            attr = MARK_COMMANDS[command]
+            on = not getattr(self.marks.toggles, attr)
+            setattr(self.marks.toggles, attr, on)
+            self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
+        elif command == "toggle_hud":
+            self.show_hud = not self.show_hud
+        elif command == "search":
+            self.search.open()
+        elif command == "mouse_look":
+            captured = not self.window.cursor_captured
+            self.window.set_cursor_captured(captured)
+            self.say("mouse look: move to look around, Tab to release" if captured else "mouse look off")
+        elif command in BOOKMARK_ACTIONS:
+            self.recall_bookmark(int(command.rsplit("_", 1)[1]))
         self._next_hud = 0.0
 
     def say(self, message: str) -> None:
@@ -233,6 +376,11 @@ class FlyApp:
         self.window.swap()
         ms = 1000.0 * (time.perf_counter() - t0)
         self._frame_ms = ms if self.frames == 0 else 0.9 * self._frame_ms + 0.1 * ms
+        interval = 1000.0 * (now - self._last_frame_at) if self._last_frame_at is not None else 0.0
+        self._last_frame_at = now
+        if interval > 0:
+            self._frame_interval_ms = interval if self._frame_interval_ms == 0 else (
+                0.9 * self._frame_interval_ms + 0.1 * interval)
         self.frames += 1
         if self.window.should_close():
             self.running = False
@@ -240,11 +388,15 @@ class FlyApp:
     def render(self, now: float) -> None:
         screen = self.window.framebuffer()
         size = self.window.framebuffer_size()
+        self.settings.fov_deg = self.sim.fov_deg  # zoom is flight state: the projection follows it
         self.renderer.render(self.sim.camera, screen)
+        if not self.show_help:  # the help overlay is modal: nothing but the stars beneath it
+            self.marks.target = self.sim.target
+            self.marks.draw(self.sim.camera, _Viewport(screen, size), self.sim.fov_deg)
         if now >= self._next_hud:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
-        if self.show_hud and not self.show_help:
+        if (self.show_hud or self.search.active) and not self.show_help:
             self.overlay.draw(screen, size, self.hud, "top-left")
         if self.show_help:
             self.overlay.draw(screen, size, self.help, "center")
@@ -272,8 +424,14 @@ class FlyApp:
             target=target,
             autopilot=sim.autopilot_status,
             message=message,
+            look=look_text(sim.camera.orientation_matrix()) if sim.camera.is_finite() else None,
+            fov=sim.fov_deg,
+            fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
+            eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
+            prompt=self.search.lines(),
         )
-        self.hud.update([*hud_lines(state), "H: help"])
+        lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
+        self.hud.update(lines)
         notes = [f"note: {w}" for w in self.config.warnings]
         self.help.update(help_table(self.config.bindings) + notes)
         self._update_title()
@@ -297,6 +455,7 @@ class FlyApp:
     def release(self) -> None:
         """Release every GL object the app created (the window owns the context itself)."""
         self.close_recording()
+        self.marks.release()
         self.overlay.release()
         self.renderer.release()
 

@@ -83,6 +83,13 @@ class HudState:
     target: str | None = None
     autopilot: str | None = None  # while the autopilot flies: "flying to Alnilam" (a lasting indicator)
     message: str | None = None
+    # finding your way (issue 13): the view centre as `shot --look` takes it, the field of view, frames per
+    # second, the autopilot's time to arrival, and the search prompt's lines
+    look: str | None = None
+    fov: float | None = None
+    fps: float | None = None
+    eta: float | None = None
+    prompt: Sequence[str] = ()
 
 
 def _differs(a: float, b: float) -> bool:
@@ -108,16 +115,34 @@ def hud_lines(s: HudState) -> list[str]:
         f"{speed}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
-        f"frame {s.frame_ms:.1f} ms" + ("   PAUSED" if s.paused else ""),
+        f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),
     ]
+    if s.look is not None:
+        lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
     if s.target:
         lines.append(f"target {s.target}")
     if s.autopilot:
         lines.append(f"AUTOPILOT {s.autopilot}")
+        if s.eta:
+            lines.append(f"arrival in {format_duration(s.eta)}")
     if s.message and not any(line.lower().startswith(s.message.lower()) for line in lines) \
             and not (s.autopilot and s.message.lower() == f"autopilot: {s.autopilot}".lower()):
         lines.append(s.message)
-    return lines
+    return [*s.prompt, *lines]
+
+
+def format_duration(seconds: float) -> str:
+    """A time to arrival: ``"42 s"``, ``"3 min 05 s"``, ``"2 h 14 min"``.
+
+    >>> format_duration(41.6), format_duration(185.0), format_duration(8040.0)
+    ('42 s', '3 min 05 s', '2 h 14 min')
+    """
+    t = round(seconds)
+    if t < 60:
+        return f"{t} s"
+    if t < 3600:
+        return f"{t // 60} min {t % 60:02d} s"
+    return f"{t // 3600} h {(t % 3600) // 60} min"
 
 
 class TextPanel:

@@ -134,6 +134,7 @@ def frames_at(session: Session, ticks: Sequence[int], render: Callable[[Camera],
         return
     for count, sim in session.replay():
         while i < len(want) and want[i] == count:
+            session.settings.fov_deg = sim.fov_deg  # zoom is flight state (issue 13): the renderer follows
             yield count, render(sim.camera)
             i += 1
         if i == len(want):

@@ -23,7 +23,7 @@ import math
 import string
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import moderngl
 import numpy as np
@@ -40,7 +40,16 @@ if TYPE_CHECKING:
     from spacesim.camera import Camera
     from spacesim.stars import StarField
 
-__all__ = ["FrameMarks", "MarkToggles", "PlacedLabel", "SkyMarks", "label_limit"]
+class DrawTarget(Protocol):
+    """Where the marks go: a framebuffer, or the window's screen at its current size."""
+
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+    def use(self) -> None: ...
+
+
+__all__ = ["DrawTarget", "FrameMarks", "MarkToggles", "PlacedLabel", "SkyMarks", "label_limit"]
 
 ATLAS_WIDTH = 1024
 #: Longest grid sample arc (a meridian at ARC_STEP_DEG; a parallel's chord is shorter).
@@ -309,7 +318,7 @@ class SkyMarks:
         m = np.where(~inf & (d < 1e-9), np.inf, m)
         return eye, m
 
-    def draw(self, camera: Camera, target: moderngl.Framebuffer, fov_deg: float) -> FrameMarks:
+    def draw(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
         """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
         t = self.toggles
         if not t.any() and self.target is None:
@@ -468,7 +477,7 @@ class SkyMarks:
         self._render(target)
         return frame
 
-    def _render(self, target: moderngl.Framebuffer) -> None:
+    def _render(self, target: DrawTarget) -> None:
         assert self._vao is not None and self._atlas is not None and self._atlas.texture is not None
         w, h = target.size
         target.use()

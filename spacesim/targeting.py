@@ -58,6 +58,7 @@ __all__ = [
     "Autopilot",
     "TargetInfo",
     "apparent_magnitudes",
+    "click_limit",
     "nearest_to_centre",
     "star_under_cursor",
     "target_info",
@@ -102,16 +103,29 @@ def nearest_to_centre(
     return int(idx[np.argmin(score)])
 
 
+def click_limit(fov_deg: float) -> float:
+    """Faintest apparent magnitude a click picks: the naked-eye 6.5 at 60°, deeper as you zoom in
+    (2.5 mag per factor 10), so a click means a star you can see.
+
+    >>> click_limit(60.0), click_limit(6.0)
+    (6.5, 9.0)
+    """
+    return 6.5 + 2.5 * math.log10(60.0 / fov_deg)
+
+
 def star_under_cursor(
     camera: Camera, field: StarField, size: tuple[int, int], fov_deg: float, x: float, y: float,
-    radius_px: float = 10.0, mag_limit: float = 8.0,
+    radius_px: float = 10.0, mag_limit: float | None = None,
 ) -> int | None:
     """The star a click at pixel (x, y) (continuous, y down) means: among the stars brighter than
     ``mag_limit`` whose projected pixel lies within ``radius_px`` of the click, the one with the smallest
     brightness-weighted distance ``r · 10^(0.1·m)`` (as :func:`nearest_to_centre`); None when there is none.
-    One vectorised pass over the field per click, never per frame."""
+    One vectorised pass over the field per click, never per frame. ``mag_limit`` defaults to
+    :func:`click_limit` of the field of view."""
     from spacesim.projection import perspective
 
+    if mag_limit is None:
+        mag_limit = click_limit(fov_deg)
     w, h = size
     rel, dist = _rel_and_dist(camera, field)
     m = apparent_magnitudes(camera, field)
