@@ -388,14 +388,16 @@ class FlyApp:
     def render(self, now: float) -> None:
         screen = self.window.framebuffer()
         size = self.window.framebuffer_size()
+        if now >= self._next_hud:  # first: the marks keep their labels off the HUD panel of this frame
+            self._refresh_text(now)
+            self._next_hud = now + HUD_REFRESH_S
         self.settings.fov_deg = self.sim.fov_deg  # zoom is flight state: the projection follows it
         self.renderer.render(self.sim.camera, screen)
         if not self.show_help:  # the help overlay is modal: nothing but the stars beneath it
             self.marks.target = self.sim.target
+            panel = self.hud.image if (self.show_hud or self.search.active) else None
+            self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
             self.marks.draw(self.sim.camera, _Viewport(screen, size), self.sim.fov_deg)
-        if now >= self._next_hud:
-            self._refresh_text(now)
-            self._next_hud = now + HUD_REFRESH_S
         if (self.show_hud or self.search.active) and not self.show_help:
             self.overlay.draw(screen, size, self.hud, "top-left")
         if self.show_help:

@@ -216,6 +216,8 @@ class SkyMarks:
         self.ctx = ctx
         self.toggles = MarkToggles()
         self.target: int | None = None
+        #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
+        self.avoid: list[tuple[float, float, float, float]] = []
         self.scale = float(scale)
         self.last = FrameMarks()
         self._objects: list[Any] = []
@@ -327,7 +329,7 @@ class SkyMarks:
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale)
+               self.target, self.scale, tuple(self.avoid))
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -452,7 +454,7 @@ class SkyMarks:
             sizes = np.array([[atlas.layout(x)[1], atlas.height] for x in texts], dtype=np.float64)
             keep = np.zeros(len(texts), dtype=bool)
             boxes = np.zeros((len(texts), 4))
-            placed: list[tuple[float, float, float, float]] = []
+            placed: list[tuple[float, float, float, float]] = list(self.avoid)
             for i in range(len(texts)):  # greedy, in priority order; each kind has its own gap
                 box = place_one(anchors[i][0], anchors[i][1], float(sizes[i, 0]), float(sizes[i, 1]), (w, h),
                                 placed, gap=gaps[i], centred=centred[i])

@@ -251,6 +251,10 @@ def test_mark_toggles_and_hiding_the_hud(make_app: Any) -> None:
     step(app)
     with_labels = app.window.read_screen()
     assert len(app.marks.last.labels) >= 5  # names on from the start
+    h, w = app.hud.image.shape[:2]
+    for lab in app.marks.last.labels:  # none under the HUD's panel (drawn at 10, 10)
+        x0, y0, x1, y1 = lab.box
+        assert x0 >= 10 + w or y0 >= 10 + h or x1 <= 10 or y1 <= 10, lab.text
     press(app, "L")
     step(app)
     assert app.marks.toggles.labels is False and app.marks.last.labels == []
