@@ -32,7 +32,7 @@ import difflib
 import math
 import re
 import unicodedata
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -44,6 +44,7 @@ if TYPE_CHECKING:
     from spacesim.stars import StarField
 
 __all__ = [
+    "TARGET_PROVIDERS",
     "TYPO_CUTOFF",
     "Resolver",
     "Target",
@@ -259,9 +260,22 @@ def look_at(target: Target, observer: Sequence[float] | np.ndarray,
     return (ra, dec, target.roll_deg)
 
 
+#: Functions that add named targets to every resolver :func:`resolver_for` builds — the way other modules
+#: (the galaxy: "Galactic Centre"; "the Sun") make themselves findable by ``--look`` and the search prompt:
+#: ``TARGET_PROVIDERS.append(lambda r: r.add("Galactic Centre", ra_deg=266.405, dec_deg=-28.936))``.
+TARGET_PROVIDERS: list[Callable[[Resolver], None]] = []
+
+
 def resolver_for(field: StarField) -> Resolver:
     """The resolver for a star field: the catalogue's names and designations for the Hipparcos sky
     (ordered by V seen from the Sun), none for a procedural one; ``HIP N`` only for stars it holds."""
+    r = _star_resolver(field)
+    for provide in TARGET_PROVIDERS:
+        provide(r)
+    return r
+
+
+def _star_resolver(field: StarField) -> Resolver:
     hips = np.asarray(field.hip)
     if field.source != "hipparcos":
         return Resolver({}, hips=hips)

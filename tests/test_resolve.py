@@ -179,3 +179,25 @@ def test_shot_look_name_on_a_procedural_sky_is_exit_2(tmp_path: Path, capsys: py
 def test_radec_in_the_resolved_look_matches_math() -> None:
     ra, dec = direction_radec((math.cos(math.radians(30)), math.sin(math.radians(30)), 0.0))
     assert ra == pytest.approx(30.0) and dec == pytest.approx(0.0)
+
+
+def test_target_providers_reach_every_resolver(field: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """How issue 15 adds "Galactic Centre" and "the Sun": a provider registered once is in the resolver of
+    ``shot --look``, ``fly --look`` and the search prompt alike."""
+    from spacesim import resolve
+
+    monkeypatch.setattr(resolve, "TARGET_PROVIDERS", [
+        lambda r: r.add("Galactic Centre", ra_deg=266.405, dec_deg=-28.936, aliases=("Sgr A*",))])
+    r = resolver_for(field)
+    assert r.resolve("galactic").label == "Galactic Centre" and r.resolve("sgr a").kind == "direction"
+    assert r.resolve("sirius").hip == 32349  # the stars are still there
+
+
+def test_shot_look_at_a_provided_target(ctx: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from spacesim import resolve
+
+    monkeypatch.setattr(resolve, "TARGET_PROVIDERS", [lambda r: r.add("Test Point", ra_deg=83.8, dec_deg=-5.4)])
+    a, b = tmp_path / "a.png", tmp_path / "b.png"
+    assert main(["shot", str(a), "--size", "64x48", "--look", "test point"]) == 0
+    assert main(["shot", str(b), "--size", "64x48", "--look", "83.8,-5.4"]) == 0
+    assert np.array_equal(_read(a), _read(b))
