@@ -88,7 +88,6 @@ def measure(img: np.ndarray, x: np.ndarray, y: np.ndarray, v: np.ndarray, keep: 
 
     mx = img.max(axis=2).astype(np.int32)
     lit, _ = ndimage.label(mx > LIT)
-    h, w = mx.shape
     areas = np.bincount(lit.ravel())
     peaks, diams, mags = [], [], []
     for i in np.flatnonzero(keep):
