@@ -1,13 +1,14 @@
 #version 330 core
 // One star -> one point sprite. Everything per star happens here, on the GPU (design §6):
 // camera-relative position from a double-precision camera carried as a float32 high/low split,
-// apparent magnitude from distance, linear flux, and the sprite radius the PSF needs.
+// apparent magnitude from distance, and the star's PSF from spacesim/photometry.py (the one model:
+// effective magnitude, perceptual core with its gate, glow growing with the log of the flux, disc).
 
 in vec3 pos_hi;      // finite star: float32(p); at infinity: the unit direction
 in vec3 pos_lo;      // finite star: float32(p - pos_hi); at infinity: 0
 in float mag;        // finite star: absolute magnitude M_V; at infinity: apparent magnitude m
 in vec3 color;       // linear RGB, max channel 1
-in float infinite;   // 1.0 at infinity, 0.0 finite
+in float radius_pc;  // < 0: a star at infinity; else the star's physical radius in pc (0: unknown)
 
 uniform mat3 rot;          // A: world -> camera (design §1), rotation part of the view only
 uniform vec3 cam_hi;       // float32(camera position)
@@ -16,82 +17,132 @@ uniform mat4 proj;         // perspective for unit directions (spacesim.projecti
 uniform vec2 viewport;     // size of the guard-banded HDR buffer in pixels
 uniform float guard;       // width of the guard band (px): the image proper is [guard, guard + inner]
 uniform vec2 inner;        // the image's own size in pixels
-uniform float exposure;    // flux scale: E = exposure * 10^(-0.4 m)
-uniform float sigma;       // core Gaussian sigma in px: the fixed minimum footprint
+uniform float px_per_rad;  // pixels per radian at the image centre (for disc sizes)
+uniform float mag_shift;   // photometry: mu = m - mag_shift (fov gain, exposure, stops, adaptation)
+uniform float mag_limit;   // photometry.limiting_magnitude: m >= mag_limit draws nothing
+uniform float gate;        // core_peak(limiting_mag): the core is sqrt(A^2 - gate^2)
+uniform float sigma;       // core Gaussian sigma in px: the minimum footprint
+uniform float core_k;      // -0.5 / sigma^2 * log2(e): the Gaussian core is exp2(core_k * r^2)
 uniform float glow_gain;   // glow amplitude per unit flux
 uniform float glow_max;    // soft-clip ceiling of the glow amplitude
 uniform float glow_flux;   // flux below which the glow fades out quadratically (glow for bright stars only)
-uniform float glow_radius; // core radius r0 of the glow profile (1 + (r/r0)^2)^-1.5, px
+uniform float glow_radius; // r0 of the glow profile (1 + (r/r0)^2)^-1.5 below saturation, px
 uniform float threshold;   // half an 8-bit step in linear light: below this nothing shows
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
-uniform float gate;        // visibility gate (core peak of a star at the limiting magnitude)
+uniform float saturation;  // colour saturation (colour.saturate)
 
-flat out vec3 v_color;     // linear RGB of the star
-flat out float v_core;     // peak of the core Gaussian
-flat out float v_glow;     // soft-clipped glow amplitude (0: none)
-flat out float v_radius;   // sprite radius in px (where the PSF falls below threshold)
+flat out vec3 v_color;     // linear RGB of the star (saturation applied)
+flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
+flat out vec4 v_disc;      // disc radius rho (0: no disc), disc peak, glare amplitude at the limb, core_k of sigma'
+
+// photometry.py constants (a test keeps them equal)
+const float CORE_PEAK = 0.4;
+const float CORE_KNEE = 4.8;
+const float CORE_SLOPE_BRIGHT = 0.75;
+const float CORE_SLOPE_FAINT = 1.5;
+const float CORE_SAT = 2.0;
+const float CORE_GROWTH = 0.5;
+const float CORE_MAX = 60000.0;
+const float GLOW_GROWTH = 0.4;
+const float DISC_START = 0.5;
+const float DISC_FULL = 1.5;
+const float DISC_PEAK = 2.0;
+const float LIMB = 0.6;
+const float GLARE_AT_LIMB = 0.5;
 
 const float LOG10 = 0.4342944819;
+const float LOG2_10 = 3.3219280949;
 const float MIN_FORWARD = 1e-6;
 const float MIN_RADIUS_SIGMAS = 2.5;  // the smallest sprite: the core Gaussian is invisible beyond it
 const float CORE_WIDE = 22.7598950; // exp(MIN_RADIUS_SIGMAS^2 / 2)
 
+void nothing() {
+    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);   // outside the clip volume: nothing drawn
+    gl_PointSize = 1.0;
+    v_color = vec3(0.0); v_psf = vec4(0.0); v_disc = vec4(0.0);
+}
+
 void main() {
     vec3 rel;
     float m = mag;
-    if (infinite > 0.5) {
+    float d = 0.0;
+    if (radius_pc < 0.0) {
         rel = pos_hi;
     } else {
         // (hi - hi) is exact for nearby values (Sterbenz), (lo - lo) keeps the rest: no float32 jitter
         rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
-        float d = max(length(rel), min_distance);
+        d = max(length(rel), min_distance);
         m = mag + 5.0 * LOG10 * log(d) - 5.0;
     }
     vec3 eye = rot * rel;
     vec3 dir = eye * inversesqrt(max(dot(eye, eye), 1e-60));
-    float flux = exposure * exp2(-0.4 * 3.3219280949 * max(m, -40.0));   // 10^(-0.4 m)
-    float core = flux / (6.2831853 * sigma * sigma);                      // peak of a unit-flux Gaussian
-    // visibility gate with a smooth fade-in (Celestia): sqrt(peak^2 - gate^2), same factor on the glow
-    float gated = sqrt(max(core * core - gate * gate, 0.0));
-    if (!(-dir.z > MIN_FORWARD) || !(gated > 0.0)) {   // behind the camera, NaN, or below the gate
-        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);         // outside the clip volume: nothing drawn
-        gl_PointSize = 1.0;
-        v_color = vec3(0.0); v_core = 0.0; v_glow = 0.0; v_radius = 0.0;
+    if (!(-dir.z > MIN_FORWARD) || !(m < mag_limit)) {   // behind the camera, NaN, or below the limit
+        nothing();
         return;
     }
-    flux *= gated / core;
-    core = gated;
+    float mu = max(m - mag_shift, -60.0);
+    float p = mu <= CORE_KNEE ? CORE_SLOPE_BRIGHT : CORE_SLOPE_FAINT;
+    float a = CORE_PEAK * exp2(-0.4 * LOG2_10 * p * (mu - CORE_KNEE));        // core_peak(mu)
+    // visibility gate with a smooth fade-in (Celestia): sqrt(A^2 - gate^2)
+    float core = min(sqrt(max(a * a - gate * gate, 0.0)), CORE_MAX);
     vec4 clip = proj * vec4(dir, 1.0);
     gl_Position = clip;
     vec2 centre = (clip.xy / clip.w * 0.5 + 0.5) * viewport;  // window coordinates of the star
 
+    float flux = exp2(-0.4 * LOG2_10 * mu);
     float g = glow_gain * flux * (flux / (flux + glow_flux));           // ~flux for bright, ~flux^2 for faint
     float glow = g / (1.0 + g / glow_max);                                // soft clip
+
+    // a resolved disc: rho = angular radius in px; the point PSF hands over to it between
+    // DISC_START and DISC_FULL px (weight w), so flying in never jumps
+    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad : 0.0;
+    float disc = 0.0, glare = 0.0;
+    if (rho > DISC_START) {
+        float w = smoothstep(DISC_START, DISC_FULL, rho);
+        float dpk = min(a, DISC_PEAK);
+        disc = dpk * w;
+        glare = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * dpk) * w;
+        core *= 1.0 - w;
+        glow *= 1.0 - w;
+    } else {
+        rho = 0.0;
+    }
     // the core falls below the threshold at sigma*sqrt(2 ln(core/threshold)); that exceeds the minimum
     // sprite only when core/threshold > exp(MIN_RADIUS_SIGMAS^2 / 2): skip the log for all fainter stars
+    float s = sigma, k = core_k;
+    if (a > CORE_SAT) {   // a bright star: the core widens with the log of its peak
+        float grow = 1.0 + CORE_GROWTH * log(a / CORE_SAT);
+        s *= grow;
+        k /= grow * grow;
+    }
     float r_core = 0.0;
     if (core > CORE_WIDE * threshold) {
-        r_core = sigma * sqrt(2.0 * log(core / threshold));
+        r_core = s * sqrt(2.0 * log(core / threshold));
     }
+    float big = max(glow, glare);
     float r_glow = 0.0;
-    if (glow > threshold) {
-        r_glow = glow_radius * sqrt(pow(glow / threshold, 2.0 / 3.0) - 1.0);
-    } else {
-        glow = 0.0;  // below half an 8-bit step everywhere: no glow term at all
+    float r0 = glow_radius;
+    if (big > threshold) {
+        r0 *= 1.0 + GLOW_GROWTH * log(1.0 + g / glow_max);   // the glow widens with the log of the flux
+        r_glow = r0 * sqrt(pow(big / threshold, 2.0 / 3.0) - 1.0);
     }
-    float r = clamp(max(max(r_core, r_glow), MIN_RADIUS_SIGMAS * sigma), 1.0, max_radius);
+    if (glow <= threshold) glow = 0.0;    // below half an 8-bit step everywhere: no glow term at all
+    if (glare <= threshold) glare = 0.0;
+    float r = max(max(r_core, r_glow + rho), MIN_RADIUS_SIGMAS * s);
+    if (rho > 0.0) r = max(r, rho + 1.0);
+    r = clamp(r, 1.0, max_radius);
     // in the guard band only sprites that reach into the image are drawn (so its cost stays small)
     if (any(lessThan(centre + r, vec2(guard))) || any(greaterThan(centre - r, vec2(guard) + inner))) {
-        gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
-        gl_PointSize = 1.0;
-        v_color = vec3(0.0); v_core = 0.0; v_glow = 0.0; v_radius = 0.0;
+        nothing();
         return;
     }
-    v_radius = r;
-    v_color = color;
-    v_core = min(core, 60000.0);
-    v_glow = glow;
+    // saturation: toward the star's own luminance, then max channel 1 again (colour.saturate)
+    vec3 c = mix(vec3(dot(color, vec3(0.2126, 0.7152, 0.0722))), color, saturation);
+    c = max(c, vec3(0.0));
+    v_color = c / max(max(c.r, c.g), max(c.b, 1e-6));
+    v_psf = vec4(core, glow, 1.0 / (r0 * r0), r);
+    v_disc = vec4(rho, disc, glare, k);
     // a pixel centre within r of the star is within r along each axis: a square of side 2r holds every
     // fragment the PSF keeps (the fragment shader discards the corners beyond r)
     gl_PointSize = 2.0 * r;

@@ -15,6 +15,7 @@ never inside the model. ``release()`` frees every GL object the app created.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as _dt
 import os
 import signal
@@ -98,7 +99,8 @@ class FlyApp:
             from spacesim.flight import FlightRecorder, make_header
 
             view = {"fov": self.settings.fov_deg, "exposure": self.settings.exposure,
-                    "limiting_mag": self.settings.limiting_mag, "size": list(window.framebuffer_size())}
+                    "limiting_mag": self.settings.limiting_mag, "saturation": self.settings.saturation,
+                    "size": list(window.framebuffer_size())}
             header = make_header(position, orientation, camera=camera_model, tick_rate=config.tick_rate,
                                  settings=config.sim, stars=stars_header, view=view)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
@@ -183,7 +185,7 @@ class FlyApp:
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
-            self.renderer.render(self.sim.camera, target.fbo)
+            self.renderer.render(self.sim.camera, target.fbo, self.sim.view_stops)
             return target.read()
 
     def screenshot(self) -> Path:
@@ -228,7 +230,7 @@ class FlyApp:
 
     def render(self, now: float) -> None:
         screen = self.ctx.screen
-        self.renderer.render(self.sim.camera, screen)
+        self.renderer.render(self.sim.camera, screen, self.sim.view_stops)
         if now >= self._next_hud:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
@@ -302,7 +304,9 @@ def fly(args: argparse.Namespace) -> int:
     source = args.stars if args.stars is not None else config.stars.source
     seed = args.seed if args.seed is not None else config.stars.seed
     field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
-    settings = config.render_settings(args.fov)
+    settings = config.render_settings(args.fov, getattr(args, "exposure", None))
+    if getattr(args, "adaptation", None) is not None:  # issue 12: --adaptation / --no-adaptation
+        config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, adaptation=args.adaptation))
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:

@@ -73,8 +73,9 @@ __all__ = [
     "star_names",
 ]
 
-#: Bump when the parsing or the distance treatment changes (part of the cache key).
-FORMAT_VERSION = 2
+#: Bump when the parsing, the distance treatment or the cached columns change (part of the cache key).
+#: 3: T_eff (Ballesteros 2012, from B−V) cached for the stars' physical radii (issue 12).
+FORMAT_VERSION = 3
 #: ``spacesim.colour.TABLE_VERSION`` the cached star colours were made with (part of the cache key, so a
 #: warm start needs neither the colour module nor its table; a test keeps the two equal).
 COLOUR_VERSION = 1
@@ -116,6 +117,8 @@ class HipparcosCatalog:
     abs_mag: np.ndarray  # (N,) float64 M_V = V − 5 log10(d) + 5
     positions: np.ndarray  # (N, 3) float64 pc, design §1 world frame
     rgb: np.ndarray  # (N, 3) float32 linear RGB of the star's B−V (DEFAULT_BV where unknown), max channel 1
+    teff: np.ndarray  # (N,) float64 K, Ballesteros (2012) from B−V (DEFAULT_BV where unknown)
+    radius: np.ndarray  # (N,) float64 pc, R/R☉ = √(L/L☉)·(5772 K/T)² (stars.stellar_radius_pc)
 
     def __len__(self) -> int:
         return len(self.hip)
@@ -229,7 +232,8 @@ def _build(path: Path) -> dict[str, np.ndarray]:
     distance, method = _distances(raw["plx"], raw["e_plx"])
     bv_eff = np.where(_bv_known(raw["bv"], raw["vi"]), raw["bv"], DEFAULT_BV)
     return {**raw, "distance": distance, "distance_method": method,
-            "rgb": colour.bv_to_rgb(bv_eff).astype(np.float32)}
+            "rgb": colour.bv_to_rgb(bv_eff).astype(np.float32),
+            "teff": colour.bv_to_temperature(bv_eff).astype(np.float64)}
 
 
 def _bv_known(bv: np.ndarray, vi: np.ndarray) -> np.ndarray:
@@ -262,7 +266,7 @@ def _read_cache(cache: Path, path: Path) -> dict[str, np.ndarray] | None:
             key = str(z["sha256"])
             if str(z["stat_key"]) != _stat_key(path) and key != _sha256(path):
                 return None
-            names = [*_RAW, "distance", "distance_method", "rgb"]
+            names = [*_RAW, "distance", "distance_method", "rgb", "teff"]
             data = {k: z[k] for k in names}
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
@@ -332,7 +336,10 @@ def _derive(data: dict[str, np.ndarray]) -> HipparcosCatalog:
     cd = np.cos(dec)
     unit = np.stack([cd * np.cos(ra), cd * np.sin(ra), np.sin(dec)], axis=1)
     positions = unit * d[:, None]
-    values = {**data, "bv_known": bv_known, "vmag": vmag, "abs_mag": abs_mag, "positions": positions}
+    from spacesim.stars import stellar_radius_pc
+
+    values = {**data, "bv_known": bv_known, "vmag": vmag, "abs_mag": abs_mag, "positions": positions,
+              "radius": stellar_radius_pc(abs_mag, data["teff"])}
     return HipparcosCatalog(**{f.name: values[f.name] for f in fields(HipparcosCatalog)})
 
 
@@ -341,7 +348,7 @@ def load_hipparcos_field(
 ) -> StarField:
     """The real sky as the renderer's ``StarField`` (source "hipparcos"): the Sun at index 0, then
     every catalogue star in HIP order (field index = catalogue row + 1)."""
-    from spacesim.stars import StarField  # lazily: the renderer owns the type
+    from spacesim.stars import StarField, stellar_radius_pc  # lazily: the renderer owns the type
 
     cat = load_catalog(path, cache_dir)
     n = len(cat) + 1
@@ -352,6 +359,7 @@ def load_hipparcos_field(
         color=np.concatenate([SUN_RGB, cat.rgb]).astype(np.float32),
         hip=np.concatenate([[0], cat.hip]).astype(np.int32),
         source="hipparcos",
+        radius=np.concatenate([[stellar_radius_pc(SUN_ABS_MAG, SUN_TEMPERATURE)], cat.radius]).astype(np.float32),
     )
 
 

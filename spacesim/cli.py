@@ -113,6 +113,21 @@ def parse_fov(text: str) -> float:
     return fov
 
 
+def parse_exposure(text: str) -> float:
+    """A brightness factor in (0, 1000], as the config's ``[stars] exposure``.
+
+    >>> parse_exposure("2")
+    2.0
+    """
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"exposure must be a number (a brightness factor), got {text!r}") from None
+    if not (math.isfinite(v) and 0.0 < v <= 1000.0):
+        raise argparse.ArgumentTypeError(f"exposure must be a brightness factor in (0, 1000], got {text!r}")
+    return v
+
+
 def _nonneg_int(what: str, maximum: int | None = None) -> Callable[[str], int]:
     def parse(text: str) -> int:
         try:
@@ -151,6 +166,11 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_nonneg_int("seed"), default=None,
                    help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
     p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
+    # -- issue 12: the look of the stars --
+    p.add_argument("--exposure", type=parse_exposure, default=None, metavar="FACTOR",
+                   help="brightness factor of the stars (default: the config's [stars] exposure, 1)")
+    p.add_argument("--adaptation", action=argparse.BooleanOptionalAction, default=None,
+                   help="the eye adapts near a bright star: its glare grows, the sky dims (default: on)")
 
 
 def build_parser() -> argparse.ArgumentParser:

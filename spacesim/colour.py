@@ -41,6 +41,7 @@ __all__ = [
     "bv_to_rgb",
     "bv_to_temperature",
     "planck_xyz",
+    "saturate",
     "temperature_to_rgb",
 ]
 
@@ -171,3 +172,25 @@ def bv_to_rgb(bv: float | Sequence[float] | np.ndarray) -> np.ndarray:
     rgb = temperature_to_rgb(bv_to_temperature(b)).reshape(-1, 3).astype(np.float32)
     rgb /= rgb.max(axis=1, keepdims=True)  # exact 1 after rounding to float32
     return rgb
+
+
+#: Rec. 709 / sRGB luminance weights of linear RGB.
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
+def saturate(rgb: Sequence[float] | np.ndarray, saturation: float) -> np.ndarray:
+    """Colours (linear RGB, (3,) or (N, 3)) moved toward their own luminance: ``L + s·(c − L)``, clipped at
+    0, then max channel 1 again — what the star shader does with the ``saturation`` setting.
+
+    The eye sees star colours weakly (the cones barely respond at starlight levels), so the black-body
+    colour at full saturation reads too strong; 0.55 gives the planetaria's look (Stellarium 0.22:
+    Betelgeuse 255,225,191 and Rigel 199,216,255 in sRGB).
+
+    >>> saturate([1.0, 0.5, 0.25], 1.0).tolist(), saturate([1.0, 0.5, 0.25], 0.0).tolist()
+    ([1.0, 0.5, 0.25], [1.0, 1.0, 1.0])
+    """
+    c = np.asarray(rgb, dtype=np.float64)
+    lum = (c @ LUMA)[..., None]
+    out = np.maximum(lum + float(saturation) * (c - lum), 0.0)
+    return np.asarray(out / np.maximum(out.max(axis=-1, keepdims=True), 1e-6))
+

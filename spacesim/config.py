@@ -39,8 +39,10 @@ line naming the file, the entry and the valid choices.
     [stars]
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
     seed = 1            # procedural sky seed, whole number ≥ 0
-    exposure = 1.0      # brightness factor, (0, 1000]
-    magnitude_limit = 7.0   # faintest apparent magnitude drawn, −30 … 30
+    exposure = 1.0      # brightness factor, (0, 1000] (] and [ change it by half stops while flying)
+    magnitude_limit = 7.5   # faintest apparent magnitude drawn at 60° (deeper when zoomed in), −30 … 30
+    saturation = 0.55   # star colour saturation, 0 (grey) … 2; 1 = the black-body colour
+    adaptation = true   # the eye adapts near a bright star: its glare grows, the sky dims
 
 >>> cfg = parse_config('[flight]\\nspeed = 2\\n[keys]\\nforward = "up"', "demo.toml")
 >>> cfg.sim.speed, cfg.bindings["forward"], cfg.bindings["pitch_up"]
@@ -94,7 +96,8 @@ class StarsConfig:
     source: str | None = None  # None = auto: hipparcos when installed, else procedural
     seed: int = 1
     exposure: float = 1.0
-    magnitude_limit: float = 7.0  # = RenderSettings().limiting_mag (a test keeps them equal)
+    magnitude_limit: float = 7.5  # = RenderSettings().limiting_mag (a test keeps them equal)
+    saturation: float = 0.55  # = RenderSettings().saturation (issue 12)
 
 
 def _default_bindings() -> Mapping[str, tuple[str, ...]]:
@@ -110,14 +113,16 @@ class Config:
     stars: StarsConfig = field(default_factory=StarsConfig)
     path: Path | None = None  # the file it came from, None for the built-in defaults
 
-    def render_settings(self, fov: float | None = None) -> RenderSettings:
-        """The renderer's settings from [view] and [stars]; a ``fov`` from the command line wins."""
+    def render_settings(self, fov: float | None = None, exposure: float | None = None) -> RenderSettings:
+        """The renderer's settings from [view] and [stars]; a ``fov`` or an ``exposure`` factor from the
+        command line wins."""
         base = RenderSettings()
         return dataclasses.replace(
             base,
             fov_deg=float(fov if fov is not None else self.view.fov),
-            exposure=base.exposure * self.stars.exposure,
+            exposure=base.exposure * (self.stars.exposure if exposure is None else float(exposure)),
             limiting_mag=self.stars.magnitude_limit,
+            saturation=self.stars.saturation,
         )
 
 
@@ -231,6 +236,8 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "seed": (_whole(0, 2**63 - 1, "procedural sky seed"), "stars.seed", None),
         "exposure": (_number(0.0, 1e3, "brightness factor", lo_open=True), "stars.exposure", None),
         "magnitude_limit": (_number(-30.0, 30.0, "apparent magnitude"), "stars.magnitude_limit", None),
+        "saturation": (_number(0.0, 2.0, "colour saturation"), "stars.saturation", None),
+        "adaptation": (_boolean, "sim.adaptation", None),
     },
 }
 SECTIONS = ("keys", *_SPEC)

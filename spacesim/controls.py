@@ -77,6 +77,7 @@ ACTIONS: tuple[str, ...] = (
     "pitch_up", "pitch_down", "yaw_left", "yaw_right", "roll_left", "roll_right",
     "boost",
     "speed_up", "speed_down", "stop", "toggle_inertia", "toggle_camera", "target", "autopilot",
+    "exposure_up", "exposure_down",
     "help", "screenshot", "fullscreen", "pause", "reset", "quit",
 )  # fmt: skip
 
@@ -104,6 +105,8 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_camera": "toggle camera model (quaternion ↔ matrix)",
     "target": "target star",
     "autopilot": "autopilot to target",
+    "exposure_up": "exposure brighter (+½ stop)",
+    "exposure_down": "exposure darker (−½ stop)",
     "help": "help overlay",
     "screenshot": "screenshot",
     "fullscreen": "fullscreen",
@@ -134,6 +137,8 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_camera": ("M",),
     "target": ("T",),
     "autopilot": ("G",),
+    "exposure_up": ("RIGHT_BRACKET",),
+    "exposure_down": ("LEFT_BRACKET",),
     "help": ("H", "F1"),
     "screenshot": ("F12",),
     "fullscreen": ("F11",),

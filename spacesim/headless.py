@@ -164,11 +164,11 @@ class HeadlessRenderer:
         self.renderer.resize(size)
         self._make_target(size)
 
-    def render(self, camera: Camera) -> np.ndarray:
-        """One frame as (H, W, 3) uint8, row 0 = top of the image."""
+    def render(self, camera: Camera, stops: float = 0.0) -> np.ndarray:
+        """One frame as (H, W, 3) uint8, row 0 = top of the image (``stops``: see StarRenderer.render)."""
         renderer = self.renderer
         assert self._target is not None and self._target.fbo is not None
-        renderer.render(camera, self._target.fbo)
+        renderer.render(camera, self._target.fbo, stops)
         return self._target.read()
 
     def release(self) -> None:

@@ -8,9 +8,12 @@ position, apparent magnitude for finite stars, flux, sprite size — happens in 
 Two passes:
 
 1. stars as point sprites (``PROGRAM_POINT_SIZE``), additive blending (ONE, ONE) into an RGBA16F
-   texture; no depth test, no MSAA. PSF = Gaussian core of fixed σ (faint stars keep their footprint
-   and fade in intensity only, so they never flicker) + a soft-clipped glow for bright stars, the
-   sprite sized to where the PSF falls below half an 8-bit step (no square halos);
+   texture; no depth test, no MSAA. Each star's PSF is the one model of ``spacesim.photometry``
+   (peak and size on a perceptual scale of the flux, a limit that deepens with zoom, exposure stops,
+   a limb-darkened disc when resolved): Gaussian core of fixed σ (faint stars keep their footprint
+   and fade in intensity only, so they never flicker) + a glow for bright stars that widens with the
+   log of the flux, the sprite sized to where the PSF falls below half an 8-bit step (no square
+   halos); then the :attr:`StarRenderer.diffuse_passes` (diffuse light, additive, same buffer);
 2. one full-screen triangle: luminance tone map (1 − e^−L), highlight spill to white, sRGB curve,
    into the caller's RGBA8 target.
 
@@ -21,11 +24,13 @@ bytes in one place, :func:`gl_bytes`.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, Protocol
 
 import moderngl
 import numpy as np
 
+from spacesim import photometry
 from spacesim.errors import UsageError
 from spacesim.projection import perspective
 from spacesim.resources import read_text
@@ -35,7 +40,11 @@ from spacesim.vocabulary import RenderSettings
 __all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "release_framebuffer", "split_hi_lo"]
 
 #: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
-THRESHOLD = 0.5 / 255.0 / 12.92
+THRESHOLD = photometry.THRESHOLD
+
+#: A diffuse-light pass (issue 15, the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
+#: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
+DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
 
 
 class Camera(Protocol):
@@ -86,11 +95,11 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
 GUARD_MAX_PX = 24
 
 _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
-_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "infinite")
-_STATIC_UNIFORMS = ("viewport", "guard", "inner", "exposure", "sigma", "glow_gain", "glow_max", "glow_flux",
-                    "glow_radius", "core_k", "inv_glow_r2", "threshold",
+_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
+_STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
+                    "glow_radius", "core_k", "threshold", "saturation",
                     "max_radius", "min_distance", "gate", "proj")
-_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit")
 
 
 class StarRenderer:
@@ -109,6 +118,8 @@ class StarRenderer:
         self._hdr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
         self._released = False
+        #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
+        self.diffuse_passes: list[DiffusePass] = []
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
         info = ctx.info
@@ -130,6 +141,7 @@ class StarRenderer:
                 name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
             }
             self._static_key: tuple[Any, ...] | None = None
+            self._photo_key: tuple[Any, ...] | None = None
             self._guard = 0
             self.size = (0, 0)
             self.resize(size)
@@ -206,7 +218,8 @@ class StarRenderer:
         return max(0, min(g, GUARD_MAX_PX, (mw - w) // 2, (mh - h) // 2))
 
     def set_stars(self, field: StarField) -> None:
-        """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag)."""
+        """Upload a star field once (interleaved hi/lo position, magnitude, colour, and one float that is
+        −1 for a star at infinity and the physical radius in pc, ≥ 0, for a finite one)."""
         self._drop(self._star_vao)
         self._drop(self._star_buffer)
         self._star_vao = self._star_buffer = None
@@ -222,7 +235,7 @@ class StarRenderer:
         data[:, 3:6] = lo
         data[:, 6] = field.magnitude
         data[:, 7:10] = field.color
-        data[:, 10] = inf
+        data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
         self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
@@ -231,8 +244,11 @@ class StarRenderer:
     # -- drawing -----------------------------------------------------------------------------------
     def gate(self) -> float:
         """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
-        s = self.settings
-        return float(s.exposure * 10.0 ** (-0.4 * s.limiting_mag) / (2.0 * np.pi * s.psf_sigma**2))
+        return float(photometry.core_peak(self.settings.limiting_mag))
+
+    def limiting_magnitude(self, stops: float = 0.0) -> float:
+        """The faintest apparent magnitude this renderer draws now (``photometry.limiting_magnitude``)."""
+        return photometry.limiting_magnitude(self.settings, None, stops)
 
     def _static_uniforms(self, target_size: tuple[int, int]) -> dict[str, Any]:
         """The uniforms that change only with the settings or the target size."""
@@ -243,15 +259,15 @@ class StarRenderer:
             "viewport": (float(w + 2 * g), float(h + 2 * g)),
             "guard": float(g),
             "inner": (float(w), float(h)),
-            "exposure": s.exposure,
+            "px_per_rad": 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0),
             "sigma": s.psf_sigma,
             "glow_gain": s.glow_gain,
             "glow_max": s.glow_max,
-            "glow_flux": s.exposure * 10.0 ** (-0.4 * s.glow_mag),
+            "glow_flux": 10.0 ** (-0.4 * s.glow_mag),
             "glow_radius": s.glow_radius,
             "core_k": -0.5 / s.psf_sigma**2 / math.log(2.0),
-            "inv_glow_r2": 1.0 / s.glow_radius**2,
             "threshold": THRESHOLD,
+            "saturation": s.saturation,
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
             "gate": self.gate(),
@@ -264,7 +280,8 @@ class StarRenderer:
         half = math.atan(math.tan(math.radians(self.settings.fov_deg) / 2.0) * (h + 2 * g) / h)
         return perspective(math.degrees(2.0 * half), (w + 2 * g) / (h + 2 * g))
 
-    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int], rot: np.ndarray | None = None) -> None:
+    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int], rot: np.ndarray | None = None,
+                      stops: float = 0.0) -> None:
         """Per frame: rotation and camera position; the rest only when settings or size changed.
 
         Uniform handles are looked up once (``name in prog`` walks every member of the program);
@@ -285,11 +302,22 @@ class StarRenderer:
         u["cam_hi"].write(cam_hi.tobytes())
         u["cam_lo"].write(cam_lo.tobytes())
         u["rot"].write(gl_bytes(camera.orientation_matrix() if rot is None else rot))
+        if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
+            u["mag_shift"].value = photometry.magnitude_shift(s, None, stops)
+            u["mag_limit"].value = photometry.limiting_magnitude(s, None, stops)
+            self._photo_key = (key, stops)
 
-    def render(self, camera: Camera, target: moderngl.Framebuffer) -> None:
+    def render(self, camera: Camera, target: moderngl.Framebuffer, stops: float = 0.0) -> None:
         """Draw the stars seen from ``camera`` into ``target`` (final sRGB 8-bit colour).
 
+        ``stops`` is the view's exposure state in photographic stops (the ``]``/``[`` keys and the eye's
+        adaptation, ``Simulation.view_stops``): every star is drawn 2^stops times brighter on the
+        perceptual scale of ``spacesim.photometry``, its limit included.
         A non-finite camera pose draws an empty (black) sky and sets :attr:`empty_reason`.
+
+        Frame order: clear the linear RGBA16F buffer; the stars (additive); each of
+        :attr:`diffuse_passes` (additive, same buffer — the place for diffuse light such as the Milky
+        Way); the tone map into ``target``.
         """
         if self._released:
             raise RuntimeError("StarRenderer.render() after release()")
@@ -306,11 +334,17 @@ class StarRenderer:
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         if finite and self._star_vao is not None:
-            self._set_uniforms(camera, self.size, rot)
+            self._set_uniforms(camera, self.size, rot, stops)
             ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
             self._star_vao.render(moderngl.POINTS, vertices=self._count)
+            ctx.disable(moderngl.BLEND)
+        if finite and self.diffuse_passes:  # -- diffuse light: additive into the HDR buffer (issue 15)
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = moderngl.ONE, moderngl.ONE
+            for diffuse in self.diffuse_passes:
+                diffuse(ctx, camera, self._hdr_fbo, self.settings)
             ctx.disable(moderngl.BLEND)
         target.use()
         self._hdr_tex.use(0)

@@ -36,7 +36,7 @@ an empty flight (``N = 0``) gives one frame.
 (``"hipparcos"``/``"procedural"``) or an object ``{"source": "hipparcos"|"procedural"|null,
 "seed": n}``; absent or null, the default sky of :func:`spacesim.stars.load_field` (the real sky
 when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure`` and
-``limiting_mag`` set the :class:`~spacesim.render.RenderSettings` (other keys, like a window size,
+``limiting_mag``, ``saturation`` set the :class:`~spacesim.render.RenderSettings` (other keys, like a window size,
 are ignored). The camera model comes from the header's ``camera``.
 """
 from __future__ import annotations
@@ -63,6 +63,9 @@ from spacesim.resources import resource_path
 from spacesim.stars import StarField, load_field
 from spacesim.vocabulary import STAR_SOURCES, RenderSettings
 
+#: ``render(camera, stops)``: the simulation's camera and exposure state (``Simulation.view_stops``) → image
+Render = Callable[[Camera, float], np.ndarray]
+
 __all__ = [
     "VIDEO_INSTALL",
     "ReplayView",
@@ -80,7 +83,7 @@ __all__ = [
 
 VIDEO_INSTALL = "pip install 'spacesim[video]'"
 FRAME_NAME = "frame_{:05d}.png"
-VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag"}
+VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag", "saturation": "saturation"}
 
 Frames = Iterator[tuple[int, np.ndarray]]
 
@@ -162,32 +165,34 @@ def _load_stars(view: ReplayView) -> StarField:
 
 
 # -- replay ------------------------------------------------------------------------------------------
-def replay_frames(flight: Flight, render: Callable[[Camera], np.ndarray], fps: int) -> Frames:
+def replay_frames(flight: Flight, render: Render, fps: int, field: StarField | None = None) -> Frames:
     """Run the flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
 
-    ``render`` turns the simulation's camera into an image (a ``HeadlessRenderer.render``). The
-    last frame shows the final pose — the same camera :func:`spacesim.flight.replay_pose` returns.
+    ``render(camera, stops)`` turns the simulation's camera and exposure state (``sim.view_stops``: the
+    ] / [ exposure and the eye's adaptation) into an image (a ``HeadlessRenderer.render``). ``field`` is
+    the sky the flight was flown in (targeting and adaptation replay from it, as live). The last frame
+    shows the final pose — the same camera :func:`spacesim.flight.replay_pose` returns.
     """
-    return frames_at(flight, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), render)
+    return frames_at(flight, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), render, field)
 
 
-def frames_at(flight: Flight, ticks: Sequence[int], render: Callable[[Camera], np.ndarray]) -> Frames:
+def frames_at(flight: Flight, ticks: Sequence[int], render: Render, field: StarField | None = None) -> Frames:
     """``(tick, image)`` for the state after each of ``ticks`` (ascending, repeats allowed, within
     0 … end_tick; 0 is the start pose)."""
     want = list(ticks)
     ascending = all(a <= b for a, b in itertools.pairwise(want))
     if not ascending or (want and not 0 <= want[0] <= want[-1] <= flight.end_tick):
         raise ValueError("frames_at needs ascending ticks within 0 … end_tick")
-    sim = simulation_for(flight)
+    sim = simulation_for(flight, field=field)
     i = 0
     while i < len(want) and want[i] == 0:
-        yield 0, render(sim.camera)
+        yield 0, render(sim.camera, sim.view_stops)
         i += 1
     if i == len(want):
         return
     for count in iter_ticks(flight, sim):
         while i < len(want) and want[i] == count:
-            yield count, render(sim.camera)
+            yield count, render(sim.camera, sim.view_stops)
             i += 1
         if i == len(want):
             return
@@ -376,7 +381,7 @@ def _render_flight(
         renderer.set_stars(field)
 
         def frames() -> Frames:
-            for item in replay_frames(flight, renderer.render, fps):
+            for item in replay_frames(flight, renderer.render, fps, field):
                 yield item
                 bar.update(1)
 
@@ -453,14 +458,14 @@ def render_tour(
         renderer.set_stars(field)
         stills: list[str] = []
 
-        def render(camera: Camera) -> np.ndarray:
-            return renderer.render(camera)
+        def render(camera: Camera, stops: float = 0.0) -> np.ndarray:
+            return renderer.render(camera, stops)
 
         def frames() -> Frames:
             if want_video:
-                src: Iterator[tuple[int, np.ndarray]] = replay_frames(flight, render, fps)
+                src: Iterator[tuple[int, np.ndarray]] = replay_frames(flight, render, fps, field)
             else:  # stills only: render just the key ticks
-                src = frames_at(flight, sorted(key_ticks), render)
+                src = frames_at(flight, sorted(key_ticks), render, field)
             done: set[int] = set()
             for tick, image in src:
                 if tick in key_ticks and tick not in done:

@@ -20,9 +20,9 @@ from spacesim.camera import Camera, camera_for, look_orientation
 from spacesim.config import load_config
 from spacesim.errors import UsageError
 from spacesim.quaternion import Quaternion
-from spacesim.stars import load_field
+from spacesim.stars import StarField, load_field
 
-__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
+__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps", "still_stops"]
 
 SPIN_STEP_DEG = 1.0
 
@@ -72,6 +72,16 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
+def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
+    """The exposure state of a still frame: the eye fully adapted to the pose (``Adaptation.settle``), the
+    level a flight reaches when it stays there; 0 with adaptation off or a non-finite pose."""
+    if not adaptation or not camera.is_finite():
+        return 0.0
+    from spacesim.adaptation import Adaptation
+
+    return Adaptation().settle(field, camera.position)
+
+
 def run(args: argparse.Namespace) -> int:
     from spacesim.headless import HeadlessRenderer, save_png
 
@@ -82,14 +92,17 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     config = load_config(getattr(args, "config", None))  # a bad config is exit 2 before any GL work
-    settings = config.render_settings(args.fov)  # the same mapping fly uses; --fov wins
+    # the same mapping fly uses; --fov and --exposure win
+    settings = config.render_settings(args.fov, getattr(args, "exposure", None))
     seed = args.seed if args.seed is not None else config.stars.seed
     field = load_field(args.stars if args.stars is not None else config.stars.source, seed)
     camera = make_camera(args.camera, args.position, args.orientation, args.look)
     spin(camera, args.spin, seed)
+    adapt = getattr(args, "adaptation", None)
+    stops = still_stops(field, camera, config.sim.adaptation if adapt is None else adapt)
     with HeadlessRenderer(tuple(args.size), settings) as renderer:
         renderer.set_stars(field)
-        image = renderer.render(camera)
+        image = renderer.render(camera, stops)
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

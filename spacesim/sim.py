@@ -13,8 +13,8 @@ same inputs at the same ticks is bit-identical.
 
 1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
 2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
-   toggle camera, **target** (T), **autopilot** (G); window commands (quit, screenshot, fullscreen,
-   help) are queued for :meth:`Simulation.take_commands`;
+   toggle camera, **target** (T), **autopilot** (G), exposure ± ½ stop (] / [); window commands (quit,
+   screenshot, fullscreen, help) are queued for :meth:`Simulation.take_commands`;
 3. unless paused, while the autopilot is engaged and no manual control is active, **autopilot
    step** (``Autopilot.step(camera, dt)``) instead of 4 and 5;
 4. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
@@ -27,7 +27,11 @@ same inputs at the same ticks is bit-identical.
    speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
    thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
    integrated exactly over the tick (so the result does not depend on the tick rate);
-6. ``tick_count += 1``.
+6. the eye's **adaptation** (``spacesim.adaptation``, when ``SimSettings.adaptation``): one step from the
+   pose after the move; with the ] / [ exposure (``exposure_up`` / ``exposure_down``, one-shot
+   presses of step 2) it makes :attr:`Simulation.view_stops`, what the renderer draws with — so a
+   replay draws the very frames of the live run;
+7. ``tick_count += 1``.
 
 **Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
 bit for bit given the same star field (``flight.replay_pose(flight, field=...)``):
@@ -73,6 +77,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from spacesim import targeting
+from spacesim.adaptation import Adaptation
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
 
@@ -98,6 +103,8 @@ FLIGHT_MODELS = ("direct", "inertial")
 AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
+EXPOSURE_STEP = 0.5  # stops per press of ] / [
+EXPOSURE_MAX_STOPS = 12.0  # the ] / [ exposure stays within ±12 stops
 
 OnInput = Callable[[int, str, Any], None]
 
@@ -118,6 +125,7 @@ class SimSettings:
     step_angle: float = math.radians(5.0)  # rad per press in step mode
     mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
+    adaptation: bool = True  # the eye adapts to the brightest star (spacesim.adaptation; issue 12)
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -128,9 +136,9 @@ class SimSettings:
                 if v not in FLIGHT_MODELS:
                     out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
                 continue
-            if f.name == "step_mode":
+            if f.name in ("step_mode", "adaptation"):
                 if not isinstance(v, bool):
-                    out.append(f"step_mode must be true or false, got {v!r}")
+                    out.append(f"{f.name} must be true or false, got {v!r}")
                 continue
             if isinstance(v, bool) or not isinstance(v, int | float):
                 out.append(f"{f.name} must be a number, got {v!r}")
@@ -261,6 +269,11 @@ class Simulation:
         self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
         self.target: int | None = None  # index into field
         self._message: tuple[str, int] | None = None  # (text, shown until this tick)
+        # -- the view's exposure state (issue 12): owned here so that a replay draws the same frames --
+        #: exposure set with ] / [ (EXPOSURE_STEP stops a press), in stops
+        self.exposure_stops = 0.0
+        #: the eye's adaptation to the brightest star, advanced once per tick from the pose
+        self.adaptation = Adaptation()
 
     # -- queued analogue inputs (applied at the next tick) --------------------------------------
     def scroll(self, dy: float) -> None:
@@ -315,6 +328,12 @@ class Simulation:
     def message(self, text: str | None) -> None:
         shown = max(1, round(MESSAGE_SECONDS * self.tick_rate))
         self._message = None if text is None else (text, self.tick_count + shown)
+
+    @property
+    def view_stops(self) -> float:
+        """The exposure state the renderer draws with (``StarRenderer.render(..., stops)``): the ] / [
+        exposure plus the eye's adaptation (0 when adaptation is off)."""
+        return self.exposure_stops + (self.adaptation.level if self.settings.adaptation else 0.0)
 
     @property
     def autopilot_engaged(self) -> bool:
@@ -386,6 +405,8 @@ class Simulation:
                     self._move()
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
+        if self.settings.adaptation and self.camera.is_finite():  # issue 12: after the move, from the pose
+            self.adaptation.step(self.field, self.camera.position, self.dt)
         self.tick_count += 1
 
     def _remember_good_pose(self) -> None:
@@ -418,6 +439,10 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
+        elif action in ("exposure_up", "exposure_down"):  # issue 12
+            step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
+            self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
+            self.message = f"exposure {self.exposure_stops:+.1f} stops (x{2.0 ** self.exposure_stops:.3g})"
         elif action in WINDOW_COMMANDS:
             self._commands.append(action)
 

@@ -38,7 +38,28 @@ __all__ = [
     "procedural_field",
     "sample_bv",
     "single_star",
+    "stellar_radius_pc",
 ]
+
+#: The Sun's radius in pc (IAU 2015 nominal R☉ = 6.957e8 m; 1 pc = 3.0857e16 m), absolute V and T_eff.
+SOLAR_RADIUS_PC = 6.957e8 / 3.0856775814913673e16
+SOLAR_ABS_MAG = 4.81
+SOLAR_TEMPERATURE_K = 5772.0
+
+
+def stellar_radius_pc(abs_mag: np.ndarray | float, temperature_k: np.ndarray | float) -> np.ndarray:
+    """Physical radius (pc) from luminance and temperature: R/R☉ = √(L/L☉)·(5772 K/T)², with
+    L/L☉ = 10^(−0.4·(M_V − 4.81)) (Stefan–Boltzmann; V-band luminance, no bolometric correction).
+
+    >>> round(float(stellar_radius_pc(4.81, 5772.0) / SOLAR_RADIUS_PC), 6)   # the Sun
+    1.0
+    >>> round(float(stellar_radius_pc(1.42, 10017.0) / SOLAR_RADIUS_PC), 2)  # Sirius A (1.71 measured)
+    1.58
+    """
+    m = np.asarray(abs_mag, dtype=np.float64)
+    t = np.maximum(np.asarray(temperature_k, dtype=np.float64), 1.0)
+    lum = 10.0 ** (-0.4 * (np.clip(m, -30.0, 30.0) - SOLAR_ABS_MAG))
+    return np.asarray(SOLAR_RADIUS_PC * np.sqrt(lum) * (SOLAR_TEMPERATURE_K / t) ** 2)
 
 #: log10 N(<m) grows by this much per magnitude (≈ ×3 per magnitude).
 LOG_COUNT_SLOPE = 0.48
@@ -68,14 +89,20 @@ class StarField:
     color: np.ndarray  # (N,3) float32 linear RGB, max channel = 1
     hip: np.ndarray  # (N,) int32 catalogue number, 0 where none
     source: str  # "procedural" | "hipparcos" | "test"
+    #: (N,) float32 physical radius in pc (0 where unknown and for stars at infinity): a star whose
+    #: angular diameter exceeds about a pixel is drawn as a disc of this radius. None → zeros.
+    radius: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         n = len(self.at_infinity)
+        if self.radius is None:
+            object.__setattr__(self, "radius", np.zeros(n, dtype=np.float32))
         shapes = {
             "positions": (self.positions.shape, (n, 3)),
             "magnitude": (self.magnitude.shape, (n,)),
             "color": (self.color.shape, (n, 3)),
             "hip": (self.hip.shape, (n,)),
+            "radius": (self.radius.shape, (n,)),
         }
         for name, (got, want) in shapes.items():
             if got != want:
@@ -140,8 +167,10 @@ def single_star(
     magnitude: float,
     color: Sequence[float] = (1.0, 1.0, 1.0),
     at_infinity: bool = True,
+    radius_pc: float = 0.0,
 ) -> StarField:
-    """A one-star field (for tests). At infinity the direction is normalised; finite: parsecs, M_V.
+    """A one-star field (for tests). At infinity the direction is normalised; finite: parsecs, M_V, and
+    ``radius_pc`` its physical radius (``stellar_radius_pc`` gives one from M_V and B−V).
 
     >>> s = single_star((0.0, 0.0, -2.0), 1.0)
     >>> s.positions.tolist(), float(s.magnitude[0])
@@ -160,6 +189,7 @@ def single_star(
         color=np.array([color], dtype=np.float32).reshape(1, 3),
         hip=np.zeros(1, dtype=np.int32),
         source="test",
+        radius=np.array([0.0 if at_infinity else radius_pc], dtype=np.float32),
     )
 
 

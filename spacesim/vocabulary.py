@@ -24,24 +24,30 @@ class RenderSettings:
     """What a frame looks like. The PSF knobs are in pixels, so a star looks the same at any fov."""
 
     fov_deg: float = 60.0
-    #: flux scale: a star of magnitude m delivers exposure·10^(−0.4 m) (linear units, ≈ pixel sum)
-    exposure: float = 8.0
-    #: stars fainter than this are not drawn; brighter ones fade in smoothly (√(peak² − gate²))
-    limiting_mag: float = 7.0
+    #: brightness factor (config ``[stars] exposure``, ``--exposure``): every star is drawn as if
+    #: 2.5·log10(exposure) magnitudes brighter, the limit included (``spacesim.photometry``)
+    exposure: float = 1.0
+    #: faintest apparent magnitude drawn at 60° and exposure 1; it deepens as the fov narrows
+    #: (``photometry.limiting_magnitude``). Brighter stars fade in smoothly (√(peak² − gate²))
+    limiting_mag: float = 7.5
     #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
     psf_sigma: float = 0.75
-    #: glow amplitude per unit flux (0 disables the glow)
-    glow_gain: float = 0.3
-    #: soft-clip ceiling of the glow amplitude: p → p / (1 + p / glow_max)
-    glow_max: float = 10.0
+    #: glow amplitude per unit flux (linear light at magnitude 0 before the soft clip; 0 disables the glow)
+    glow_gain: float = 2.0
+    #: soft-clip ceiling of the glow amplitude: g → g / (1 + g / glow_max); beyond it the glow widens instead
+    glow_max: float = 2.0
     #: stars fainter than about this magnitude get (quadratically) less glow: the glow is for bright stars
-    glow_mag: float = 2.5
-    #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5
+    glow_mag: float = 4.0
+    #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5 for a star below saturation
     glow_radius: float = 1.7
     #: largest sprite radius (px); the glow is windowed to zero there
-    max_radius_px: float = 48.0
+    max_radius_px: float = 120.0
     #: a finite star is never taken to be closer than this (pc), so its magnitude stays finite
     min_distance_pc: float = 1e-6
+    #: colour saturation of the stars: 0 grey, 1 the black-body colour (``colour.saturate``); 0.55 reads
+    #: like the naked-eye sky and Stellarium (Betelgeuse 255,224,192 against its 255,225,191; Rigel
+    #: 211,226,255 against 199,216,255)
+    saturation: float = 0.55
 
     def validate(self) -> None:
         if not (0.0 < self.fov_deg < 180.0):
@@ -53,5 +59,7 @@ class RenderSettings:
         for name in ("limiting_mag", "glow_mag"):
             if not math.isfinite(getattr(self, name)):
                 raise UsageError(f"render setting {name} must be finite, got {getattr(self, name)!r}")
+        if not (math.isfinite(self.saturation) and 0.0 <= self.saturation <= 2.0):
+            raise UsageError(f"render setting saturation must be within 0 … 2, got {self.saturation!r}")
         if not (math.isfinite(self.glow_gain) and self.glow_gain >= 0):
             raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")

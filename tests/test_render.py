@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from imagecmp import assert_matches_golden
 
+from spacesim import photometry
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera, look_orientation
 from spacesim.headless import HeadlessRenderer
 from spacesim.projection import project_to_pixel
@@ -117,17 +118,23 @@ def test_north_up_east_is_left(headless: HeadlessRenderer) -> None:
 
 
 def test_finite_star_brightness_follows_inverse_square(ctx: Any) -> None:
-    # glow off and no gate: the image is then exactly linear in flux (after undoing the tone map)
+    # glow off and no gate: the image is then the core alone, whose light is 2πσ²·peak (after undoing the
+    # tone map), the peak given by the photometry oracle from m = M + 5 log10 d − 5
     settings = RenderSettings(glow_gain=0.0, limiting_mag=30.0)
     with HeadlessRenderer(SIZE, settings, ctx=ctx) as r:
         cam = QuaternionCamera()
-        abs_mag = 2.5  # at 10 pc the apparent magnitude equals the absolute one: flux = exposure·10^−1
-        sums = []
+        abs_mag = 2.5  # at 10 pc the apparent magnitude equals the absolute one
+        sums, want = [], []
         for d in (10.0, 20.0):
             img = shoot(r, single_star((0.0, 0.0, -d), abs_mag, at_infinity=False), cam)
             sums.append(hdr_flux(img).sum())
-    assert sums[0] / sums[1] == pytest.approx(4.0, rel=0.03)
-    assert sums[0] == pytest.approx(settings.exposure * 10 ** (-0.4 * abs_mag), rel=0.05)
+            look = photometry.star_look(abs_mag + 5.0 * math.log10(d) - 5.0, settings)
+            assert look is not None
+            want.append(2.0 * math.pi * settings.psf_sigma**2 * look.core)
+    # twice as far: 1.505 magnitudes fainter, i.e. 4^0.75 = 2.83 times less light on the bright slope
+    assert sums[0] / sums[1] == pytest.approx(want[0] / want[1], rel=0.03)
+    assert want[0] / want[1] == pytest.approx(4.0**photometry.CORE_SLOPE_BRIGHT, rel=1e-6)
+    assert sums[0] == pytest.approx(want[0], rel=0.05)
 
 
 def test_no_float32_jitter_near_a_star_far_from_the_origin(ctx: Any) -> None:
