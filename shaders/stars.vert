@@ -47,7 +47,7 @@ const float CORE_MAX = 60000.0;
 const float GLOW_GROWTH = 0.4;
 const float DISC_START = 0.5;
 const float DISC_FULL = 1.5;
-const float DISC_PEAK = 2.0;
+const float DISC_PEAK = 1.2;
 const float LIMB = 0.6;
 const float GLARE_AT_LIMB = 0.5;
 
@@ -101,10 +101,14 @@ void main() {
     if (rho > DISC_START) {
         float w = smoothstep(DISC_START, DISC_FULL, rho);
         float dpk = min(a, DISC_PEAK);
+        float glare_amp = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * dpk);
         disc = dpk * w;
-        glare = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * dpk) * w;
-        core *= 1.0 - w;
-        glow *= 1.0 - w;
+        glare = glare_amp * w;
+        // the point PSF morphs geometrically toward the disc's levels, then fades: no cliff
+        float k = pow(dpk / a, w);
+        a *= k;
+        core *= k * (1.0 - w);
+        glow = glow > 0.0 ? glow * pow(glare_amp / glow, w) * (1.0 - w) : 0.0;
     } else {
         rho = 0.0;
     }

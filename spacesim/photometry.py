@@ -44,7 +44,8 @@ blazes across the screen. The sprite ends where the PSF falls below half an 8-bi
 
 **4. Disc** (a star close enough to be resolved): of angular radius θ = R/d (R the star's physical radius,
 ``StarField.radius``), ρ = θ·pixels-per-radian. As ρ grows from DISC_START to DISC_FULL px the point
-PSF hands over (weight w = smoothstep) to a limb-darkened disc ``D·(1 − LIMB·(1 − √(1 − (r/ρ)²)))``,
+PSF hands over (weight w = smoothstep; the point's peak and glow move geometrically toward the disc's,
+A·(D/A)^w, and fade by 1 − w) to a limb-darkened disc ``D·(1 − LIMB·(1 − √(1 − (r/ρ)²)))``,
 ``D = min(A(μ), DISC_PEAK)``, edge anti-aliased over one pixel, with its glare *around* it:
 the glow profile of (2.) started at the limb, ``min(G, GLARE_AT_LIMB·(1 − LIMB)·D)·(1 + ((r − ρ)/r0)²)^−1.5``.
 Continuous in ρ (w = 0 is exactly the point PSF), so flying in never jumps.
@@ -117,7 +118,7 @@ MIN_RADIUS_SIGMAS = 2.5
 DISC_START = 0.5
 DISC_FULL = 1.5
 #: Disc surface peak (linear light): bright, coloured, its limb darkening visible under the tone map.
-DISC_PEAK = 2.0
+DISC_PEAK = 1.2
 #: Linear limb-darkening coefficient u: I(μ)/I(1) = 1 − u·(1 − cos γ) (u ≈ 0.6 in the visible for the Sun).
 LIMB = 0.6
 #: The glare starts at this fraction of the limb's brightness, so the disc's edge stays a visible step.
@@ -234,10 +235,15 @@ def star_look(
     glow = g / (1.0 + g / s.glow_max)
     r0 = s.glow_radius * (1.0 + GLOW_GROWTH * math.log1p(g / s.glow_max))
     w = _smoothstep(DISC_START, DISC_FULL, disc_radius_px) if disc_radius_px > DISC_START else 0.0
-    disc = min(a, DISC_PEAK) * w
-    glare = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * min(a, DISC_PEAK)) * w
-    core *= 1.0 - w
-    glow *= 1.0 - w
+    dpk = min(a, DISC_PEAK)
+    glare_amp = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * dpk)
+    disc = dpk * w
+    glare = glare_amp * w
+    if w > 0.0:  # the point PSF morphs geometrically toward the disc's levels, then fades: no cliff
+        k = (dpk / a) ** w
+        a *= k
+        core *= k * (1.0 - w)
+        glow = glow * (glare_amp / glow) ** w * (1.0 - w) if glow > 0.0 else 0.0
     sigma = s.psf_sigma * (1.0 + CORE_GROWTH * math.log(a / CORE_SAT)) if a > CORE_SAT else s.psf_sigma
     wide = math.exp(MIN_RADIUS_SIGMAS**2 / 2) * THRESHOLD
     r_core = sigma * math.sqrt(2.0 * math.log(core / THRESHOLD)) if core > wide else 0.0
