@@ -50,6 +50,7 @@ const float DISC_FULL = 1.5;
 const float DISC_PEAK = 1.2;
 const float LIMB = 0.6;
 const float GLARE_AT_LIMB = 0.5;
+const float SPRITE_CUT = 4.0;    // photometry.SPRITE_CUT / THRESHOLD
 
 const float LOG10 = 0.4342944819;
 const float LOG2_10 = 3.3219280949;
@@ -120,16 +121,17 @@ void main() {
         s *= grow;
         k /= grow * grow;
     }
+    float cut = SPRITE_CUT * threshold;   // the sprite ends where the PSF falls below this (photometry)
     float r_core = 0.0;
-    if (core > CORE_WIDE * threshold) {
-        r_core = s * sqrt(2.0 * log(core / threshold));
+    if (core > CORE_WIDE * cut) {
+        r_core = s * sqrt(2.0 * log(core / cut));
     }
     float big = max(glow, glare);
     float r_glow = 0.0;
     float r0 = glow_radius;
-    if (big > threshold) {
+    if (big > cut) {
         r0 *= 1.0 + GLOW_GROWTH * log(1.0 + g / glow_max);   // the glow widens with the log of the flux
-        r_glow = r0 * sqrt(pow(big / threshold, 2.0 / 3.0) - 1.0);
+        r_glow = r0 * sqrt(pow(big / cut, 2.0 / 3.0) - 1.0);
     }
     if (glow <= threshold) glow = 0.0;    // below half an 8-bit step everywhere: no glow term at all
     if (glare <= threshold) glare = 0.0;

@@ -40,7 +40,7 @@ line naming the file, the entry and the valid choices.
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
     seed = 1            # procedural sky seed, whole number ≥ 0
     exposure = 1.0      # brightness factor, (0, 1000] (] and [ change it by half stops while flying)
-    magnitude_limit = 7.5   # faintest apparent magnitude drawn at 60° (deeper when zoomed in), −30 … 30
+    magnitude_limit = 7.0   # faintest apparent magnitude drawn at 60° (deeper when zoomed in), −30 … 30
     saturation = 0.55   # star colour saturation, 0 (grey) … 2; 1 = the black-body colour
     adaptation = true   # the eye adapts near a bright star: its glare grows, the sky dims
 
@@ -96,7 +96,7 @@ class StarsConfig:
     source: str | None = None  # None = auto: hipparcos when installed, else procedural
     seed: int = 1
     exposure: float = 1.0
-    magnitude_limit: float = 7.5  # = RenderSettings().limiting_mag (a test keeps them equal)
+    magnitude_limit: float = 7.0  # = RenderSettings().limiting_mag (a test keeps them equal)
     saturation: float = 0.55  # = RenderSettings().saturation (issue 12)
 
 

@@ -39,8 +39,8 @@ Above CORE_SAT (display white, nearly) the core widens with the log of its peak,
 ``g = glow_gain·F·F/(F + F_glow)`` with F = 10^(−0.4 μ) and F_glow = 10^(−0.4·glow_mag) (faint stars get
 none), and a radius that keeps growing with the log of the flux once the amplitude saturates:
 ``r0 = glow_radius·(1 + GLOW_GROWTH·ln(1 + g/glow_max))`` — no ceiling at m −1; a star 0.07 pc away
-blazes across the screen. The sprite ends where the PSF falls below half an 8-bit step
-(:data:`THRESHOLD`), windowed there by ``(1 − (r/R)²)²`` so no square or ring shows.
+blazes across the screen. The sprite ends where the PSF falls below :data:`SPRITE_CUT`
+(≈ 2/255 of display), the glow windowed there by ``(1 − (r/R)²)²`` so no square or ring shows.
 
 **4. Disc** (a star close enough to be resolved): of angular radius θ = R/d (R the star's physical radius,
 ``StarField.radius``), ρ = θ·pixels-per-radian. As ρ grows from DISC_START to DISC_FULL px the point
@@ -55,7 +55,7 @@ Continuous in ρ (w = 0 is exactly the point PSF), so flying in never jumps.
 
 >>> s = RenderSettings()
 >>> round(limiting_magnitude(s, 60.0), 3), round(limiting_magnitude(s, 40.0), 3), round(limiting_magnitude(s, 20.0), 3)
-(7.5, 8.204, 9.408)
+(7.0, 7.704, 8.908)
 >>> peaks = [display_peak(m, s, 40.0) for m in (-1.5, 1.0, 3.0, 5.0, 6.0, 7.0, 8.0)]
 >>> peaks == sorted(peaks, reverse=True), peaks[4] >= 60
 (True, True)
@@ -77,6 +77,7 @@ __all__ = [
     "DISC_START",
     "FOV_GAIN",
     "LIMB",
+    "SPRITE_CUT",
     "STOP_MAG",
     "THRESHOLD",
     "StarLook",
@@ -93,6 +94,10 @@ __all__ = [
 
 #: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
 THRESHOLD = 0.5 / 255.0 / 12.92
+#: A sprite ends where its PSF falls below this (linear light, ≈ 2/255 of display: the glow is windowed to
+#: zero there, the core's cut is a step of at most 2/255 next to black). Four half-steps rather than one
+#: keep the footprint of the (now brighter) faint stars, and so the frame time, where it was.
+SPRITE_CUT = 4.0 * THRESHOLD
 #: Magnitudes per photographic stop (a factor 2 in flux).
 STOP_MAG = 2.5 * math.log10(2.0)
 #: Magnitudes the limit deepens per decade of narrowing fov (≈ 1.2 per halving), and its clamp.
@@ -153,7 +158,7 @@ def limiting_magnitude(settings: RenderSettings, fov_deg: float | None = None, s
     float32, and passed to the shader as it is. (For a finite star the shader computes m itself from its
     distance in float32, ~1e−6 relative from the float64 value.)
 
-    >>> limiting_magnitude(RenderSettings(), 60.0) == float(np.float32(7.5))
+    >>> limiting_magnitude(RenderSettings(), 60.0) == float(np.float32(7.0))
     True
     """
     return float(np.float32(settings.limiting_mag + magnitude_shift(settings, fov_deg, stops)))
@@ -233,7 +238,6 @@ def star_look(
     f_glow = 10.0 ** (-0.4 * s.glow_mag)
     g = s.glow_gain * f * (f / (f + f_glow))
     glow = g / (1.0 + g / s.glow_max)
-    r0 = s.glow_radius * (1.0 + GLOW_GROWTH * math.log1p(g / s.glow_max))
     w = _smoothstep(DISC_START, DISC_FULL, disc_radius_px) if disc_radius_px > DISC_START else 0.0
     dpk = min(a, DISC_PEAK)
     glare_amp = min(glow, GLARE_AT_LIMB * (1.0 - LIMB) * dpk)
@@ -245,10 +249,13 @@ def star_look(
         core *= k * (1.0 - w)
         glow = glow * (glare_amp / glow) ** w * (1.0 - w) if glow > 0.0 else 0.0
     sigma = s.psf_sigma * (1.0 + CORE_GROWTH * math.log(a / CORE_SAT)) if a > CORE_SAT else s.psf_sigma
-    wide = math.exp(MIN_RADIUS_SIGMAS**2 / 2) * THRESHOLD
-    r_core = sigma * math.sqrt(2.0 * math.log(core / THRESHOLD)) if core > wide else 0.0
+    wide = math.exp(MIN_RADIUS_SIGMAS**2 / 2) * SPRITE_CUT
+    r_core = sigma * math.sqrt(2.0 * math.log(core / SPRITE_CUT)) if core > wide else 0.0
     big = max(glow, glare)
-    r_glow = r0 * math.sqrt((big / THRESHOLD) ** (2.0 / 3.0) - 1.0) if big > THRESHOLD else 0.0
+    r0, r_glow = s.glow_radius, 0.0
+    if big > SPRITE_CUT:  # (as the shader: the glow's width matters only where it reaches the cut)
+        r0 = s.glow_radius * (1.0 + GLOW_GROWTH * math.log1p(g / s.glow_max))
+        r_glow = r0 * math.sqrt((big / SPRITE_CUT) ** (2.0 / 3.0) - 1.0)
     if glow <= THRESHOLD:
         glow = 0.0
     if glare <= THRESHOLD:

@@ -29,7 +29,7 @@ class RenderSettings:
     exposure: float = 1.0
     #: faintest apparent magnitude drawn at 60° and exposure 1; it deepens as the fov narrows
     #: (``photometry.limiting_magnitude``). Brighter stars fade in smoothly (√(peak² − gate²))
-    limiting_mag: float = 7.5
+    limiting_mag: float = 7.0
     #: σ (px) of the Gaussian core, the fixed minimum footprint of every star
     psf_sigma: float = 0.75
     #: glow amplitude per unit flux (linear light at magnitude 0 before the soft clip; 0 disables the glow)
@@ -37,7 +37,7 @@ class RenderSettings:
     #: soft-clip ceiling of the glow amplitude: g → g / (1 + g / glow_max); beyond it the glow widens instead
     glow_max: float = 2.0
     #: stars fainter than about this magnitude get (quadratically) less glow: the glow is for bright stars
-    glow_mag: float = 4.0
+    glow_mag: float = 3.0
     #: core radius r0 (px) of the glow profile (1 + (r/r0)²)^−1.5 for a star below saturation
     glow_radius: float = 1.7
     #: largest sprite radius (px); the glow is windowed to zero there

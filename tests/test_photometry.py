@@ -67,10 +67,10 @@ def test_limit_deepens_as_the_field_narrows_and_with_exposure() -> None:
     s = RenderSettings()
     lims = [photometry.limiting_magnitude(s, f) for f in (90.0, 60.0, 40.0, 20.0, 10.0, 5.0)]
     assert all(b > a for a, b in itertools.pairwise(lims)), lims
-    assert lims[1] == pytest.approx(7.5) and lims[3] == pytest.approx(9.408, abs=1e-3)
-    assert lims[4] > 10.5  # zoomed to 10° the Pleiades' members (V 8 … 11) show
-    assert photometry.limiting_magnitude(s, 60.0, stops=2.0) == pytest.approx(7.5 + 2 * photometry.STOP_MAG)
-    assert photometry.limiting_magnitude(dataclasses.replace(s, exposure=10.0), 60.0) == pytest.approx(10.0)
+    assert lims[1] == pytest.approx(7.0) and lims[3] == pytest.approx(8.908, abs=1e-3)
+    assert lims[4] > 10.0  # zoomed to 10° the Pleiades' members (V 8 … 11) show
+    assert photometry.limiting_magnitude(s, 60.0, stops=2.0) == pytest.approx(7.0 + 2 * photometry.STOP_MAG)
+    assert photometry.limiting_magnitude(dataclasses.replace(s, exposure=10.0), 60.0) == pytest.approx(9.5)
 
 
 def test_shader_constants_equal_the_oracle() -> None:
