@@ -175,7 +175,7 @@ class FlyApp:
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
-            self.renderer.render(self.sim.camera, target.fbo)
+            self.renderer.render(self.sim.camera, target.fbo, self.sim.view_stops)
             return target.read()
 
     def screenshot(self) -> Path:
@@ -221,7 +221,7 @@ class FlyApp:
     def render(self, now: float) -> None:
         screen = self.window.framebuffer()
         size = self.window.framebuffer_size()
-        self.renderer.render(self.sim.camera, screen)
+        self.renderer.render(self.sim.camera, screen, self.sim.view_stops)
         if now >= self._next_hud:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
