@@ -337,7 +337,7 @@ class FlyApp:
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
-            self.renderer.render(self.sim.camera, target.fbo)
+            self.renderer.render(self.sim.camera, target.fbo, self.sim.view_stops)
             return target.read()
 
     def screenshot(self) -> Path:
@@ -392,7 +392,7 @@ class FlyApp:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
         self.settings.fov_deg = self.sim.fov_deg  # zoom is flight state: the projection follows it
-        self.renderer.render(self.sim.camera, screen)
+        self.renderer.render(self.sim.camera, screen, self.sim.view_stops)
         if not self.show_help:  # the help overlay is modal: nothing but the stars beneath it
             self.marks.target = self.sim.target
             panel = self.hud.image if (self.show_hud or self.search.active) else None

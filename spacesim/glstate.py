@@ -4,7 +4,7 @@ leaves nothing enabled behind. No module toggles capabilities piecemeal.
 
 The passes: :data:`STARS` (point sprites, additive ONE/ONE into the float buffer), :data:`OPAQUE`
 (the tone-map's full-screen triangle, anything that overwrites), :data:`OVERLAY` (premultiplied
-text panels: ONE, ONE_MINUS_SRC_ALPHA).
+text panels: ONE, ONE_MINUS_SRC_ALPHA), :data:`DIFFUSE` (diffuse light added into the float buffer).
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import moderngl
 
-__all__ = ["OPAQUE", "OVERLAY", "STARS", "PassState", "gl_pass"]
+__all__ = ["DIFFUSE", "OPAQUE", "OVERLAY", "STARS", "PassState", "gl_pass"]
 
 
 @dataclass(frozen=True)
@@ -26,6 +26,8 @@ class PassState:
 
 OPAQUE = PassState(moderngl.NOTHING)
 STARS = PassState(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND, (moderngl.ONE, moderngl.ONE))
+#: diffuse light (the Milky Way) added into the float buffer after the stars: additive, no point size
+DIFFUSE = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE))
 OVERLAY = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
 
 

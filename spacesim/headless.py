@@ -170,12 +170,13 @@ class HeadlessRenderer:
         self.renderer.resize(size)
         self._make_target(size)
 
-    def render(self, camera: Camera, overlay: Callable[[moderngl.Framebuffer], object] | None = None) -> np.ndarray:
-        """One frame as (H, W, 3) uint8, row 0 = top of the image; ``overlay(fbo)`` draws over the stars
-        (the sky marks) before the read-back."""
+    def render(self, camera: Camera, stops: float = 0.0, *,
+               overlay: Callable[[moderngl.Framebuffer], object] | None = None) -> np.ndarray:
+        """One frame as (H, W, 3) uint8, row 0 = top of the image (``stops``: see StarRenderer.render);
+        ``overlay(fbo)`` draws over the stars (the sky marks) before the read-back."""
         renderer = self.renderer
         assert self._target is not None and self._target.fbo is not None
-        renderer.render(camera, self._target.fbo)
+        renderer.render(camera, self._target.fbo, stops)
         if overlay is not None:
             overlay(self._target.fbo)
         return self._target.read()

@@ -21,12 +21,13 @@ import numpy as np
 from spacesim.camera import Camera, camera_for
 from spacesim.errors import UsageError
 from spacesim.session import SessionOptions, build_session, start_orientation
+from spacesim.stars import StarField
 
 if TYPE_CHECKING:
     from spacesim.skymarks import MarkToggles
     from spacesim.stars import StarField
 
-__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
+__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps", "still_stops"]
 
 SPIN_STEP_DEG = 1.0
 
@@ -110,6 +111,16 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
+def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
+    """The exposure state of a still frame: the eye fully adapted to the pose (``Adaptation.settle``), the
+    level a flight reaches when it stays there; 0 with adaptation off or a non-finite pose."""
+    if not adaptation or not camera.is_finite():
+        return 0.0
+    from spacesim.adaptation import Adaptation
+
+    return Adaptation().settle(field, camera.position)
+
+
 def run(args: argparse.Namespace) -> int:
     from spacesim.headless import HeadlessRenderer, image_format, save_image
 
@@ -125,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
     target = resolve_target(getattr(args, "target", None), session.field)
     camera = session.camera()
     spin(camera, args.spin, session.seed)
+    stops = still_stops(session.field, camera, session.sim_settings.adaptation)
     with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
         renderer.set_stars(session.field)
         if toggles.any() or target is not None:  # the sky marks (issue 13), drawn over the stars
@@ -135,11 +147,11 @@ def run(args: argparse.Namespace) -> int:
                 marks.toggles = toggles
                 marks.target = target
                 fov = session.settings.fov_deg
-                image = renderer.render(camera, lambda fbo: marks.draw(camera, fbo, fov))
+                image = renderer.render(camera, stops, overlay=lambda fbo: marks.draw(camera, fbo, fov))
             finally:
                 marks.release()
         else:
-            image = renderer.render(camera)
+            image = renderer.render(camera, stops)
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

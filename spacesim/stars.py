@@ -29,16 +29,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacesim.errors import EnvironmentProblem, UsageError
+from spacesim.photometry import SOLAR_RADIUS_PC, stellar_radius_pc
 
 __all__ = [
     "BV_QUANTILES",
     "DEFAULT_COUNT",
     "LOG_COUNT_SLOPE",
+    "SOLAR_RADIUS_PC",
     "StarField",
     "load_field",
     "procedural_field",
     "sample_bv",
     "single_star",
+    "stellar_radius_pc",
 ]
 
 #: log10 N(<m) grows by this much per magnitude (≈ ×3 per magnitude).
@@ -69,14 +72,20 @@ class StarField:
     color: np.ndarray  # (N,3) float32 linear RGB, max channel = 1
     hip: np.ndarray  # (N,) int32 catalogue number, 0 where none
     source: str  # "procedural" | "hipparcos" | "test"
+    #: (N,) float32 physical radius in pc (0 where unknown and for stars at infinity): a star whose
+    #: angular diameter exceeds about a pixel is drawn as a disc of this radius. None → zeros.
+    radius: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         n = len(self.at_infinity)
+        if self.radius is None:
+            object.__setattr__(self, "radius", np.zeros(n, dtype=np.float32))
         shapes = {
             "positions": (self.positions.shape, (n, 3)),
             "magnitude": (self.magnitude.shape, (n,)),
             "color": (self.color.shape, (n, 3)),
             "hip": (self.hip.shape, (n,)),
+            "radius": (self.radius.shape, (n,)),
         }
         for name, (got, want) in shapes.items():
             if got != want:
@@ -141,8 +150,10 @@ def single_star(
     magnitude: float,
     color: Sequence[float] = (1.0, 1.0, 1.0),
     at_infinity: bool = True,
+    radius_pc: float = 0.0,
 ) -> StarField:
-    """A one-star field (for tests). At infinity the direction is normalised; finite: parsecs, M_V.
+    """A one-star field (for tests). At infinity the direction is normalised; finite: parsecs, M_V, and
+    ``radius_pc`` its physical radius (``stellar_radius_pc`` gives one from M_V and B−V).
 
     >>> s = single_star((0.0, 0.0, -2.0), 1.0)
     >>> s.positions.tolist(), float(s.magnitude[0])
@@ -161,6 +172,7 @@ def single_star(
         color=np.array([color], dtype=np.float32).reshape(1, 3),
         hip=np.zeros(1, dtype=np.int32),
         source="test",
+        radius=np.array([0.0 if at_infinity else radius_pc], dtype=np.float32),
     )
 
 
@@ -170,7 +182,7 @@ def load_hipparcos_field(
     """The real sky as a ``StarField`` (source "hipparcos"): the Sun at index 0, then every catalogue
     star in HIP order (field index = catalogue row + 1). The catalogue module knows nothing of
     ``StarField``: the dependency goes one way, stars → catalog."""
-    from spacesim.catalog import SUN_ABS_MAG, SUN_RGB, load_catalog  # numpy only; GL-free like this module
+    from spacesim.catalog import SUN_ABS_MAG, SUN_RGB, SUN_TEMPERATURE, load_catalog  # numpy only; GL-free
 
     cat = load_catalog(path, cache_dir)
     n = len(cat) + 1
@@ -181,6 +193,7 @@ def load_hipparcos_field(
         color=np.concatenate([SUN_RGB, cat.rgb]).astype(np.float32),
         hip=np.concatenate([[0], cat.hip]).astype(np.int32),
         source="hipparcos",
+        radius=np.concatenate([[stellar_radius_pc(SUN_ABS_MAG, SUN_TEMPERATURE)], cat.radius]).astype(np.float32),
     )
 
 

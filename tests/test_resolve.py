@@ -134,6 +134,19 @@ def _read(path: Path) -> np.ndarray:
         return np.asarray(im.convert("RGB"))
 
 
+def _biggest_blob_centre(img: np.ndarray) -> tuple[float, float]:
+    """Centre (continuous pixels) of the largest bright region: the brightest star's glow or disc (the
+    peak pixel alone can be any saturated pixel of any star)."""
+    from scipy import ndimage
+
+    lum = img.astype(float).sum(axis=2)
+    labels, n = ndimage.label(lum > 0.5 * lum.max())
+    sizes = ndimage.sum(np.ones_like(lum), labels, index=range(1, n + 1))
+    k = int(np.argmax(sizes)) + 1
+    cy, cx = ndimage.center_of_mass(lum, labels, k)
+    return float(cx) + 0.5, float(cy) + 0.5
+
+
 def test_shot_look_by_name_centres_the_star(ctx: Any, tmp_path: Path) -> None:
     """``shot --look betel`` (a prefix) and ``--look "HIP 27989"`` and the star's RA,Dec give one image,
     with Betelgeuse at the centre."""
@@ -143,9 +156,8 @@ def test_shot_look_by_name_centres_the_star(ctx: Any, tmp_path: Path) -> None:
         assert main(["shot", str(out), "--size", "120x80", "--fov", "10", "--look", look]) == 0
         outs.append(_read(out))
     assert all(np.array_equal(outs[0], o) for o in outs[1:])
-    img = outs[0].astype(float).sum(axis=2)
-    y, x = np.unravel_index(np.argmax(img), img.shape)
-    assert abs(x + 0.5 - 60) <= 1.5 and abs(y + 0.5 - 40) <= 1.5
+    x, y = _biggest_blob_centre(outs[0])
+    assert abs(x - 60) <= 1.0 and abs(y - 40) <= 1.0
 
 
 def test_shot_look_from_another_position(ctx: Any, tmp_path: Path) -> None:
@@ -153,9 +165,8 @@ def test_shot_look_from_another_position(ctx: Any, tmp_path: Path) -> None:
     out = tmp_path / "sirius.png"
     assert main(["shot", str(out), "--size", "120x80", "--fov", "10", "--position=0,0,-3",
                  "--look", "Sirius"]) == 0
-    img = _read(out).astype(float).sum(axis=2)
-    y, x = np.unravel_index(np.argmax(img), img.shape)
-    assert abs(x + 0.5 - 60) <= 1.5 and abs(y + 0.5 - 40) <= 1.5
+    x, y = _biggest_blob_centre(_read(out))
+    assert abs(x - 60) <= 1.0 and abs(y - 40) <= 1.0
 
 
 @pytest.mark.parametrize(("look", "needle"), [

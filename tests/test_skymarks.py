@@ -47,7 +47,7 @@ def _shoot(scene: Any, camera: Any, fov: float = 40.0, **toggles: Any) -> tuple[
     renderer, marks = scene
     renderer.settings.fov_deg = fov
     marks.toggles = skymarks.MarkToggles(**toggles)
-    image = renderer.render(camera, lambda fbo: marks.draw(camera, fbo, fov))
+    image = renderer.render(camera, overlay=lambda fbo: marks.draw(camera, fbo, fov))
     return image, marks.last
 
 
@@ -151,7 +151,7 @@ def test_grid_zero_meridian_and_equator_land_where_the_projection_says(ctx: Any)
     try:
         renderer.set_stars(empty)
         marks.toggles = skymarks.MarkToggles(grid=True)
-        img = renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 60.0)).astype(int)
+        img = renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 60.0)).astype(int)
     finally:
         marks.release()
         renderer.release()
@@ -271,11 +271,11 @@ def test_a_static_view_is_drawn_again_without_rebuilding(scene: Any, monkeypatch
     real = marks._upload
     monkeypatch.setattr(marks, "_upload", lambda data: uploads.append(len(data)) or real(data))
     renderer, _ = scene
-    again = renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    again = renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
     assert np.array_equal(first, again) and uploads == []
     cam.rotate(1, 0.001)
-    renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
     assert len(uploads) == 1
     marks.toggles.grid = True  # a toggle flipped in place is seen too
-    renderer.render(cam, lambda fbo: marks.draw(cam, fbo, 40.0))
+    renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
     assert len(uploads) == 2
