@@ -17,9 +17,10 @@ which every star shares (``spacesim.photometry``: μ = m − shift, shift ∋ ST
   target is re-evaluated every :data:`EVERY_TICKS` ticks (and at the first) from the pose alone — never
   from a clock or a frame count — so a replay reproduces it bit for bit.
 
-The brightest star comes from a small spatial index (:class:`BrightIndex`: stars binned by absolute
-magnitude, one k-d tree per bin, exact by bounding), built once per field; issue 14's visibility
-octree (``spacesim.visibility``) may later serve the same function.
+The brightest star comes from a small spatial index (:class:`BrightIndex`: the most luminous stars always,
+the rest through a uniform grid within the distance where they could still win; exact, numpy only),
+built once per field; issue 14's visibility octree (``spacesim.visibility``) may later serve the same
+function.
 
 >>> import numpy as np
 >>> from spacesim.stars import single_star
@@ -87,68 +88,109 @@ def target_stops(brightest_mag: float) -> float:
 
 
 class BrightIndex:
-    """Finite stars binned by absolute magnitude (1-magnitude bins), a k-d tree per bin; stars at infinity
-    reduced to their brightest apparent magnitude. Query cost: a few k-d tree look-ups, no per-star work.
+    """A small index for the brightest apparent magnitude (numpy only: a still frame imports no scipy).
+
+    * the LUMINOUS most luminous finite stars (brightest absolute magnitude) are evaluated exactly, always;
+    * every other finite star is at least M_rest (the brightest absolute magnitude among them), so it can beat
+      the best m* so far only closer than ``R = 10^((m* − M_rest + 5)/5)``: those are found through a uniform
+      grid of CELL_PC cells (sorted int64 cell keys, one ``searchsorted`` over the cells of the cube around
+      the camera) and evaluated exactly. Only when that cube would hold more than MAX_CELLS cells (far from
+      every star) are the rest evaluated directly;
+    * stars at infinity are reduced to their brightest apparent magnitude.
+    Exact: the same minimum as evaluating every star, by the same formula.
     """
 
-    BIN_MAG = 1.0
-    K = 8
+    LUMINOUS = 4096
+    CELL_PC = 16.0
+    MAX_CELLS = 4096
+    _SPAN = 1 << 20  # cell coordinates are offset into [0, 2^20) per axis for one int64 key
 
     def __init__(self, field: StarField) -> None:
-        from scipy.spatial import cKDTree
-
         inf = np.asarray(field.at_infinity, dtype=bool)
         mags = np.asarray(field.magnitude, dtype=np.float64)
         self.at_infinity_min = float(mags[inf].min()) if inf.any() else math.inf
         fin = np.flatnonzero(~inf)
-        self.bins: list[tuple[float, np.ndarray, np.ndarray, object]] = []
-        if fin.size:
-            m = mags[fin]
-            b = np.floor(m / self.BIN_MAG).astype(np.int64)
-            for key in np.unique(b):
-                sel = fin[b == key]
-                pos = np.asarray(field.positions, dtype=np.float64)[sel]
-                self.bins.append((float(mags[sel].min()), mags[sel], pos, cKDTree(pos)))
-            self.bins.sort(key=lambda t: t[0])
+        pos = np.asarray(field.positions, dtype=np.float64)[fin]
+        m = mags[fin]
+        by_m = np.argsort(m, kind="stable")
+        top, rest = by_m[: self.LUMINOUS], by_m[self.LUMINOUS:]
+        self.top_pos, self.top_mag = pos[top], m[top]
+        self.rest_min = float(m[rest].min()) if rest.size else math.inf
+        cell = np.floor(pos[rest] / self.CELL_PC).astype(np.int64)
+        keys = self._key(cell)
+        order = np.argsort(keys, kind="stable")
+        self.rest_pos, self.rest_mag, keys = pos[rest][order], m[rest][order], keys[order]
+        self.cells, first = np.unique(keys, return_index=True)
+        self.start = np.concatenate([first, [len(keys)]]).astype(np.int64)
+
+    def _key(self, cell: np.ndarray) -> np.ndarray:
+        c = np.clip(cell + self._SPAN // 2, 0, self._SPAN - 1)
+        return np.asarray((c[..., 0] * self._SPAN + c[..., 1]) * self._SPAN + c[..., 2])
+
+    @staticmethod
+    def _eval(pos: np.ndarray, mag: np.ndarray, p: np.ndarray, best: float) -> float:
+        if not len(mag):
+            return best
+        d = np.sqrt(((pos - p) ** 2).sum(axis=1))
+        seen = d > MIN_SEEN_PC
+        if seen.any():
+            best = min(best, float((mag[seen] + 5.0 * np.log10(d[seen]) - 5.0).min()))
+        return best
 
     def brightest(self, position: Sequence[float] | np.ndarray) -> float:
         p = np.asarray(position, dtype=np.float64).reshape(3)
-        best = self.at_infinity_min
-        for m_min, mags, _pos, tree in self.bins:
-            n = len(mags)
-            k = min(self.K, n)
-            while True:
-                dist, idx = tree.query(p, k=k)  # type: ignore[attr-defined]
-                dist, idx = np.atleast_1d(dist), np.atleast_1d(idx)
-                seen = dist > MIN_SEEN_PC
-                if seen.any():
-                    m = mags[idx[seen]] + 5.0 * np.log10(dist[seen]) - 5.0
-                    best = min(best, float(m.min()))
-                if k >= n:
-                    break
-                # every star beyond the k-th nearest is at least this faint: stop when it cannot win
-                far = float(dist[-1])
-                if far > MIN_SEEN_PC and m_min + 5.0 * math.log10(far) - 5.0 >= best:
-                    break
-                k = min(4 * k, n)
+        best = self._eval(self.top_pos, self.top_mag, p, self.at_infinity_min)
+        if not len(self.rest_mag):
+            return best
+        if not math.isfinite(best):
+            return self._eval(self.rest_pos, self.rest_mag, p, best)
+        reach = 10.0 ** ((best - self.rest_min + 5.0) / 5.0)  # nothing of the rest beyond this can win
+        lo = np.floor((p - reach) / self.CELL_PC).astype(np.int64)
+        hi = np.floor((p + reach) / self.CELL_PC).astype(np.int64)
+        n = hi - lo + 1
+        if int(n.prod()) > self.MAX_CELLS:
+            return self._eval(self.rest_pos, self.rest_mag, p, best)
+        grid = np.stack(np.meshgrid(*(np.arange(a, b + 1) for a, b in zip(lo, hi, strict=True)),
+                                    indexing="ij"), axis=-1).reshape(-1, 3)
+        want = self._key(grid)
+        at = np.searchsorted(self.cells, want)
+        at = at[(at < len(self.cells)) & (self.cells[np.minimum(at, len(self.cells) - 1)] == want)]
+        if at.size:  # the stars of those cells: concatenated ranges start[c] … start[c + 1]
+            first, lengths = self.start[at], self.start[at + 1] - self.start[at]
+            idx = np.arange(int(lengths.sum())) + np.repeat(first - (np.cumsum(lengths) - lengths), lengths)
+            best = self._eval(self.rest_pos[idx], self.rest_mag[idx], p, best)
         return best
 
 
 _INDEXES: dict[int, tuple[weakref.ref[StarField], BrightIndex]] = {}
 
 
+_ASKED: dict[int, weakref.ref[StarField]] = {}
+
+
 def brightest_apparent_magnitude(field: StarField, position: Sequence[float] | np.ndarray) -> float:
     """The apparent magnitude of the brightest star seen from ``position`` (pc), all directions; +inf for an
-    empty field. Exact (bounded search). The index is built on first use per field and kept while the field
-    lives."""
+    empty field. Exact. The first question about a field is answered directly (one vectorised pass: a still
+    frame needs no index); from the second on, a :class:`BrightIndex` built once and kept while the field
+    lives answers (same formula per star, so the same value either way)."""
     key = id(field)
     entry = _INDEXES.get(key)
-    if entry is None or entry[0]() is not field:
-        index = BrightIndex(field)
-        _INDEXES[key] = (weakref.ref(field, lambda _r, k=key: _INDEXES.pop(k, None)), index)  # type: ignore[misc]
-    else:
-        index = entry[1]
+    if entry is not None and entry[0]() is field:
+        return entry[1].brightest(position)
+    asked = _ASKED.get(key)
+    if asked is None or asked() is not field:
+        _ASKED[key] = weakref.ref(field, lambda _r, k=key: _ASKED.pop(k, None))  # type: ignore[misc]
+        return _brute(field, np.asarray(position, dtype=np.float64).reshape(3))
+    index = BrightIndex(field)
+    _INDEXES[key] = (weakref.ref(field, lambda _r, k=key: _INDEXES.pop(k, None)), index)  # type: ignore[misc]
     return index.brightest(position)
+
+
+def _brute(field: StarField, p: np.ndarray) -> float:
+    inf = np.asarray(field.at_infinity, dtype=bool)
+    mags = np.asarray(field.magnitude, dtype=np.float64)
+    best = float(mags[inf].min()) if inf.any() else math.inf
+    return BrightIndex._eval(np.asarray(field.positions, dtype=np.float64)[~inf], mags[~inf], p, best)
 
 
 class Adaptation:

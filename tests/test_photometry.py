@@ -19,6 +19,7 @@ from spacesim import adaptation, photometry
 from spacesim.camera import QuaternionCamera
 from spacesim.colour import bv_to_rgb, saturate
 from spacesim.controls import InputState
+from spacesim.errors import UsageError
 from spacesim.headless import HeadlessRenderer
 from spacesim.render import RenderSettings
 from spacesim.resources import read_text
@@ -325,6 +326,9 @@ def test_saturation_setting() -> None:
     assert srgb(saturate(betelgeuse, 0.0)) == [255, 255, 255]
     cfg = parse_config("[stars]\nsaturation = 0.2\nadaptation = false\n", "t.toml")
     assert cfg.render_settings().saturation == 0.2 and cfg.sim.adaptation is False
+    assert parse_config("", "t.toml").render_settings().saturation == s  # the config's default is the renderer's
+    with pytest.raises(UsageError, match="saturation"):
+        parse_config("[stars]\nsaturation = 3\n", "t.toml")
 
 
 def test_saturation_reaches_the_frame(ctx: Any) -> None:
