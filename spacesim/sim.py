@@ -405,7 +405,7 @@ class Simulation:
                     self._move()
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
-        if self.settings.adaptation and self.camera.is_finite():  # issue 12: after the move, from the pose
+        if self.settings.adaptation and self.field is not None and self.camera.is_finite():  # issue 12
             self.adaptation.step(self.field, self.camera.position, self.dt)
         self.tick_count += 1
 
