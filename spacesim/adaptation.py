@@ -6,10 +6,10 @@ which every star shares (``spacesim.photometry``: μ = m − shift, shift ∋ ST
 
 * **Target.** With m_b the apparent magnitude of the brightest star seen from the camera position
   (:func:`brightest_apparent_magnitude`), the target is
-  ``−ADAPT_FRACTION·max(0, ADAPT_FROM_MAG − m_b) / STOP_MAG`` stops: nothing from the Solar System
-  (Sirius, −1.46, is fainter than ADAPT_FROM_MAG = −2), and for a brighter star the sky dims by
-  ADAPT_FRACTION of every magnitude the star gains — so the star itself still brightens by the rest,
-  and its glare keeps growing.
+  ``−min(ADAPT_MAX_MAG, ADAPT_FRACTION·max(0, ADAPT_FROM_MAG − m_b)) / STOP_MAG`` stops: nothing from
+  the Solar System (Sirius, −1.46, is fainter than ADAPT_FROM_MAG = −2), and for a brighter star the sky
+  dims by ADAPT_FRACTION (½) of every magnitude the star gains, by at most 4 magnitudes — so the star
+  itself still brightens by the rest, its glare keeps growing, and the brightest stars stay in view.
 * **Dynamics.** The level moves toward the target exponentially (time constant ADAPT_TAU_S), and by
   at most :data:`MAX_FRACTION_PER_FRAME` (10 %) of brightness per frame at 30 fps — ``MAX_STOPS_PER_S``
   stops per simulated second — so nothing jumps from one frame to the next at ≥ 30 fps.
@@ -49,6 +49,7 @@ if TYPE_CHECKING:
 __all__ = [
     "ADAPT_FRACTION",
     "ADAPT_FROM_MAG",
+    "ADAPT_MAX_MAG",
     "EVERY_TICKS",
     "MAX_FRACTION_PER_FRAME",
     "MAX_STOPS_PER_S",
@@ -60,8 +61,11 @@ __all__ = [
 
 #: Adaptation starts for a star brighter than this apparent magnitude (Sirius −1.46 is not).
 ADAPT_FROM_MAG = -2.0
-#: Of every magnitude the brightest star gains beyond ADAPT_FROM_MAG, the sky dims by this fraction.
-ADAPT_FRACTION = 0.6
+#: Of every magnitude the brightest star gains beyond ADAPT_FROM_MAG, the sky dims by this fraction ...
+ADAPT_FRACTION = 0.5
+#: ... by at most this many magnitudes: beside a star the brightest constellations stay (an eye beside the
+#: Sun sees none; a flight demo that goes black is no use).
+ADAPT_MAX_MAG = 4.0
 #: Time constant of the approach to the target (simulated seconds).
 ADAPT_TAU_S = 0.5
 #: At most this fraction of brightness change per frame at 30 frames per second ...
@@ -78,13 +82,13 @@ MIN_SEEN_PC = 1e-9
 def target_stops(brightest_mag: float) -> float:
     """The adaptation level (stops, ≤ 0) the eye settles at with the brightest star at ``brightest_mag``.
 
-    >>> target_stops(-1.46), round(target_stops(-12.0) * STOP_MAG, 6)
-    (0.0, -6.0)
+    >>> target_stops(-1.46), round(target_stops(-6.0) * STOP_MAG, 6), round(target_stops(-30.0) * STOP_MAG, 6)
+    (0.0, -2.0, -4.0)
     """
     if not math.isfinite(brightest_mag):
         return 0.0
     gain = ADAPT_FROM_MAG - brightest_mag
-    return -ADAPT_FRACTION * gain / STOP_MAG if gain > 0.0 else 0.0
+    return -min(ADAPT_MAX_MAG, ADAPT_FRACTION * gain) / STOP_MAG if gain > 0.0 else 0.0
 
 
 class BrightIndex:
