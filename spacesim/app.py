@@ -274,6 +274,14 @@ class FlyApp:
             return
         self.renderer.resize((width, height))
         self._next_hud = 0.0
+        scale = self._content_scale()
+        if scale != self._scale and hasattr(self, "marks"):  # moved to a monitor of another scale: re-make the text
+            self._scale = scale
+            for panel in (self.hud, self.help):
+                self.overlay.forget(panel)
+            self.hud = TextPanel(font_size=round(FONT_SIZE * scale))
+            self.help = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 0, 20, 200))
+            self.marks.set_scale(scale)
 
     def on_focus(self, focused: bool) -> None:
         """Losing the focus releases every held key (their releases go to the other window)."""

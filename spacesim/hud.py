@@ -264,6 +264,13 @@ class Overlay:
         with glstate.gl_pass(self.ctx, glstate.OVERLAY):
             self.vao.render(self._moderngl.TRIANGLE_STRIP, vertices=4)
 
+    def forget(self, panel: TextPanel) -> None:
+        """Release the texture of a panel that is being replaced (the HUD re-made for another scale)."""
+        tex = self._textures.pop(id(panel), None)
+        self._versions.pop(id(panel), None)
+        if tex is not None:
+            tex.release()
+
     def release(self) -> None:
         for tex in self._textures.values():
             tex.release()

@@ -236,11 +236,21 @@ class SkyMarks:
 
             chars = "".join(set("".join(names.values()) if names else "") | set("".join(
                 c.name.upper() for c in _cons().values())))
+            self._chars = chars
             self._atlas = _Glyphs(ctx, max(8, round(FONT_PX * self.scale)), chars)
         except BaseException:
             self.release()
             raise
         self.set_stars(stars, names)
+
+    def set_scale(self, scale: float) -> None:
+        """Text and line widths for another content scale (the window moved to a HiDPI monitor)."""
+        if scale == self.scale or self._atlas is None:
+            return
+        self.scale = float(scale)
+        self._atlas.release()
+        self._atlas = _Glyphs(self.ctx, max(8, round(FONT_PX * self.scale)), self._chars)
+        self._last_key = None
 
     # -- data ------------------------------------------------------------------------------------
     def set_stars(self, stars: StarField, names: Mapping[int, str] | None = None) -> None:

@@ -279,6 +279,12 @@ def test_hud_text_scales_with_the_content_scale(make_app: Any) -> None:
     step(big)
     assert big.hud.image.shape[0] > 1.7 * small.hud.image.shape[0]
     assert big.marks.scale == 2.0
+    h_small = small.hud.image.shape[0]
+    small.window._scale = (2.0, 2.0)  # the window moved to a HiDPI monitor: GLFW reports a resize with it
+    small.window.inject_resize(480, 300)
+    step(small)
+    assert small.hud.image.shape[0] > 1.7 * h_small and small.marks.scale == 2.0
+    assert small.marks._atlas.height > 1.7 * make_app(scale=1.0).marks._atlas.height
 
 
 def test_help_lists_everything(make_app: Any) -> None:
