@@ -185,6 +185,10 @@ class FlyApp:
         if pressed and self.search.active:  # the prompt takes the keyboard; releases still reach the flight
             self._search_key(name)
             return
+        if pressed and name == "ESCAPE" and self.window.cursor_captured:  # Esc frees the mouse first, never quits
+            self.window.set_cursor_captured(False)
+            self.say("mouse look off")
+            return
         if pressed and self._ctrl and name in BOOKMARK_KEYS:  # Ctrl+1 … 9: save, not an action
             self.save_bookmark(BOOKMARK_KEYS[name])
             return

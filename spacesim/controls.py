@@ -131,7 +131,7 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_grid": "RA/Dec grid",
     "toggle_crosshair": "centre crosshair",
     "toggle_hud": "hide the HUD",
-    "mouse_look": "captured-mouse look",
+    "mouse_look": "captured-mouse look (Esc frees)",
     **{f"bookmark_{k}": f"return to bookmark {k}" for k in range(1, 10)},
     "help": "help overlay",
     "screenshot": "screenshot",

@@ -214,6 +214,14 @@ def test_captured_mouse_look(make_app: Any) -> None:
     press(app, "TAB")
     step(app)
     assert not app.window.cursor_captured
+    press(app, "TAB")
+    step(app)
+    press(app, "ESCAPE")  # Esc while captured frees the mouse and does not quit
+    step(app)
+    assert not app.window.cursor_captured and app.running
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.running
 
 
 def test_click_targets_the_star_under_the_cursor(make_app: Any, sky: StarField) -> None:
