@@ -404,19 +404,25 @@ class SkyMarks:
         if self.target is not None and 0 <= self.target < len(self.field):
             i = self.target
             e, _ = self._apparent(proj, np.array([i]))
+            r = 10.0 * s
+            tx = ty = math.nan
             if proj.in_front(e)[0]:
                 (tx, ty), = proj.pixels(e)
-                r = 10.0 * s
-                if -r <= tx <= w + r and -r <= ty <= h + r:
-                    lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
-                    info = target_info(camera, self.field, i, self.names)
-                    anchors.append((tx, ty))
-                    texts.append(info.label())
-                    kinds_l.append("target")
-                    alphas.append(1.0)
-                    owners.append(i)
-                    centred.append(False)
-                    gaps.append(r + 3.0 * s)
+            info = target_info(camera, self.field, i, self.names)
+            if -r <= tx <= w + r and -r <= ty <= h + r:
+                lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
+                anchors.append((tx, ty))
+                gaps.append(r + 3.0 * s)
+            else:  # off screen or behind: an arrow at the edge, pointing the way to turn
+                (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
+                lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
+                anchors.append((ax, ay))
+                gaps.append(12.0 * s)
+            texts.append(info.label())
+            kinds_l.append("target")
+            alphas.append(1.0)
+            owners.append(i)
+            centred.append(False)
         if t.labels and len(self._lab_idx):
             eye, m = self._apparent(proj, self._lab_idx)
             limit = label_limit(fov_deg)
@@ -506,6 +512,27 @@ def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
     out[:, 2:4] = _NO_UV
     out[:, 4:8] = rgba
     return out
+
+
+def _edge_arrow(eye: np.ndarray, size: tuple[int, int], inset: float, arm: float
+                ) -> tuple[tuple[float, float], tuple[np.ndarray, np.ndarray]]:
+    """Where a target out of view is, as an arrow ``inset`` pixels inside the image edge on the line from
+    the centre toward it (eye x right, y up; for a target behind, the way its direction leans): the
+    arrow's tip and its three segments (the head and a short shaft)."""
+    w, h = size
+    dx, dy = float(eye[0]), -float(eye[1])  # image y points down
+    n = math.hypot(dx, dy)
+    dx, dy = (dx / n, dy / n) if n > 1e-12 else (0.0, 1.0)  # straight behind: point down
+    cx, cy = w / 2.0, h / 2.0
+    hx, hy = max(1.0, cx - inset), max(1.0, cy - inset)
+    t = min(hx / abs(dx) if dx else math.inf, hy / abs(dy) if dy else math.inf)
+    tip = (cx + dx * t, cy + dy * t)
+    back = (tip[0] - dx * arm, tip[1] - dy * arm)
+    side = (-dy * arm * 0.6, dx * arm * 0.6)
+    p1 = np.array([tip, tip, tip])
+    p2 = np.array([(back[0] + side[0], back[1] + side[1]), (back[0] - side[0], back[1] - side[1]),
+                   (tip[0] - dx * 2.5 * arm, tip[1] - dy * 2.5 * arm)])
+    return tip, (p1, p2)
 
 
 def _bracket(x: float, y: float, r: float, arm: float) -> tuple[np.ndarray, np.ndarray]:

@@ -279,3 +279,22 @@ def test_a_static_view_is_drawn_again_without_rebuilding(scene: Any, monkeypatch
     marks.toggles.grid = True  # a toggle flipped in place is seen too
     renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
     assert len(uploads) == 2
+
+
+def test_a_target_out_of_view_gets_an_arrow_at_the_edge(scene: Any, field: stars.StarField) -> None:
+    """Sirius targeted while looking at Orion's far side (behind, then off to the left): an arrow and the
+    target's line of text inside the image, on the side toward the star."""
+    _, marks = scene
+    marks.target = catalog.load_catalog().index_of(32349) + 1
+    cam = QuaternionCamera(orientation=look_orientation(101.3 + 180.0, 16.7))  # Sirius straight behind
+    _, frame = _shoot(scene, cam)
+    assert frame.segments.get("arrow") == 3 and "bracket" not in frame.segments
+    (lab,) = [la for la in frame.labels if la.kind == "target"]
+    assert lab.text.startswith("Sirius  2.64 pc")
+    cam = QuaternionCamera(orientation=look_orientation(101.3 - 45.0, -16.7))  # Sirius 45° east: to the left
+    _, frame = _shoot(scene, cam)
+    (lab,) = [la for la in frame.labels if la.kind == "target"]
+    assert lab.anchor[0] < SIZE[0] * 0.1 and 0 <= lab.anchor[1] <= SIZE[1]
+    cam = QuaternionCamera(orientation=look_orientation(101.3, -16.7))  # in view: the bracket again
+    _, frame = _shoot(scene, cam)
+    assert frame.segments.get("bracket") == 8 and "arrow" not in frame.segments
