@@ -13,6 +13,7 @@ polygon of J2000 directions (on the sky, at infinity).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING
@@ -24,7 +25,8 @@ from spacesim import resources
 if TYPE_CHECKING:
     from spacesim.stars import StarField
 
-__all__ = ["Constellation", "figure_segments", "load_boundaries", "load_constellations", "radec_to_unit"]
+__all__ = ["Constellation", "boundary_arcs", "figure_segments", "hip_indices", "load_boundaries", "load_constellations",
+           "radec_to_unit"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +66,16 @@ def load_constellations() -> dict[str, Constellation]:
 
 
 @lru_cache(maxsize=1)
+def boundary_arcs() -> tuple[np.ndarray, np.ndarray]:
+    """Every boundary edge sampled at most ``skylayout.ARC_STEP_DEG`` apart, as (start, end) world unit
+    vectors — computed once per process."""
+    from spacesim.skylayout import densify
+
+    polys = [densify(poly) for _, poly in load_boundaries()]
+    return np.vstack([p[:-1] for p in polys]), np.vstack([p[1:] for p in polys])
+
+
+@lru_cache(maxsize=1)
 def load_boundaries() -> tuple[tuple[str, np.ndarray], ...]:
     """(id, (k, 2) RA/Dec degrees) for each boundary polygon (Serpens has two), closed (last = first)."""
     out = []
@@ -75,21 +87,46 @@ def load_boundaries() -> tuple[tuple[str, np.ndarray], ...]:
     return tuple(out)
 
 
+def hip_indices(field: StarField, hips: Sequence[int] | np.ndarray) -> np.ndarray:
+    """Field index of each catalogue number in ``hips`` (−1 where the field lacks it): one vectorised
+    lookup (``searchsorted`` over the field's HIP numbers), not a dict over 118k stars.
+
+    >>> from spacesim.stars import StarField
+    >>> f = StarField(np.zeros((3, 3)), np.zeros(3, bool), np.zeros(3, np.float32), np.zeros((3, 3), np.float32),
+    ...               np.array([0, 7, 3], np.int32), "test")
+    >>> hip_indices(f, [3, 7, 5, 0]).tolist()
+    [2, 1, -1, -1]
+    """
+    field_hips = np.asarray(field.hip)
+    want = np.asarray(hips, dtype=np.int64).reshape(-1)
+    if len(field_hips) < 2 or bool(np.all(field_hips[1:] >= field_hips[:-1])):  # the real sky: already sorted
+        order = np.arange(len(field_hips))
+        sorted_hips = field_hips
+    else:
+        order = np.argsort(field_hips, kind="stable")
+        sorted_hips = field_hips[order]
+    pos = np.clip(np.searchsorted(sorted_hips, want), 0, max(0, len(sorted_hips) - 1))
+    if len(sorted_hips) == 0:
+        return np.full(len(want), -1, dtype=np.int64)
+    found = (sorted_hips[pos] == want) & (want > 0)
+    return np.where(found, order[pos], -1).astype(np.int64)
+
+
 def figure_segments(field: StarField, constellations: dict[str, Constellation] | None = None
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(a, b, owner): field indices of both ends of every figure segment whose stars the field holds,
     and the index (in ``constellations`` order) of the constellation it belongs to."""
     cons = load_constellations() if constellations is None else constellations
-    hips = np.asarray(field.hip)
-    index = {int(h): i for i, h in enumerate(hips.tolist()) if h > 0}
-    a: list[int] = []
-    b: list[int] = []
+    h1: list[int] = []
+    h2: list[int] = []
     owner: list[int] = []
     for k, con in enumerate(cons.values()):
         for poly in con.figure:
-            for h1, h2 in itertools.pairwise(poly):
-                if h1 in index and h2 in index and h1 != h2:
-                    a.append(index[h1])
-                    b.append(index[h2])
+            for x, y in itertools.pairwise(poly):
+                if x != y:
+                    h1.append(x)
+                    h2.append(y)
                     owner.append(k)
-    return np.array(a, dtype=np.int64), np.array(b, dtype=np.int64), np.array(owner, dtype=np.int64)
+    a, b = hip_indices(field, h1), hip_indices(field, h2)
+    ok = (a >= 0) & (b >= 0)
+    return a[ok], b[ok], np.array(owner, dtype=np.int64)[ok]

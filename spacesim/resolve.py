@@ -124,7 +124,7 @@ class Resolver:
         hips: Sequence[int] | np.ndarray | None = None,
     ) -> None:
         self._brightness = dict(brightness or {})
-        self._hips = None if hips is None else {int(h) for h in np.asarray(hips).ravel() if int(h) > 0}
+        self._hips = None if hips is None else np.sort(np.asarray(hips).ravel())
         self._targets: dict[str, Target] = {}  # folded name -> target
         self._order: dict[str, float] = {}  # folded name -> sort key (V; extra targets first)
         for hip, name in names.items():
@@ -165,7 +165,7 @@ class Resolver:
         m = _HIP.match(raw)
         if m:
             hip = int(m.group(1))
-            if self._hips is not None and hip not in self._hips:
+            if self._hips is not None and not _sorted_contains(self._hips, hip):
                 raise UsageError(f"HIP {hip} is not in the star catalogue")
             named = next((t for t in self._targets.values() if t.hip == hip), None)
             return Target("star", named.label if named else f"HIP {hip}", hip=hip)
@@ -209,6 +209,11 @@ class Resolver:
             return []
         hits = sorted((k for k in self._targets if k.startswith(key)), key=lambda k: (self._order[k], k))
         return [self._targets[k].label for k in hits[:n]]
+
+
+def _sorted_contains(sorted_values: np.ndarray, value: int) -> bool:
+    i = int(np.searchsorted(sorted_values, value))
+    return value > 0 and i < len(sorted_values) and int(sorted_values[i]) == value
 
 
 def _parse_radec(text: str) -> Target:
@@ -284,10 +289,13 @@ def _star_resolver(field: StarField) -> Resolver:
     with np.errstate(divide="ignore"):
         d = np.linalg.norm(field.positions, axis=1)
         v = field.magnitude.astype(np.float64) + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0
-    index = {int(h): i for i, h in enumerate(hips.tolist()) if h > 0}
-    names = {h: n for h, n in star_names().items() if h in index}
-    brightness = {h: float(v[index[h]]) for h in names}
-    desig = {h: s for h, s in star_designations().items() if h in index}
+    from spacesim.constellations import hip_indices
+
+    all_names = star_names()
+    where = dict(zip(all_names, hip_indices(field, list(all_names)).tolist(), strict=True))
+    names = {h: n for h, n in all_names.items() if where[h] >= 0}
+    brightness = {h: float(v[where[h]]) for h in names}
+    desig = {h: s for h, s in star_designations().items() if where.get(h, -1) >= 0}
     return Resolver(names, brightness=brightness, designations=desig, hips=hips)
 
 

@@ -29,11 +29,11 @@ import moderngl
 import numpy as np
 from PIL import Image, ImageDraw
 
-from spacesim.constellations import figure_segments, load_boundaries, load_constellations, radec_to_unit
+from spacesim.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
 from spacesim.glstate import OVERLAY, gl_pass
 from spacesim.hud import _font
 from spacesim.resources import read_text
-from spacesim.skylayout import ARC_STEP_DEG, Projector, densify, grid_lines, grid_step, place_one, quads
+from spacesim.skylayout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
 from spacesim.targeting import target_info
 
 if TYPE_CHECKING:
@@ -257,10 +257,10 @@ class SkyMarks:
         self._last_key = None
         self.field = stars
         self.names = dict(names or {})
-        hips = np.asarray(stars.hip)
-        idx = [i for i, h in enumerate(hips.tolist()) if h > 0 and h in self.names]
-        self._lab_idx = np.array(idx, dtype=np.int64)
-        self._lab_text = [self.names[int(hips[i])] for i in idx]
+        named = list(self.names)
+        where = hip_indices(stars, named)
+        self._lab_idx = where[where >= 0]
+        self._lab_text = [self.names[h] for h, i in zip(named, where.tolist(), strict=True) if i >= 0]
         a, b, owner = figure_segments(stars)
         self._fig_a, self._fig_b, self._fig_owner = a, b, owner
         cons = list(load_constellations().values())
@@ -278,9 +278,7 @@ class SkyMarks:
         self._con_anchor = np.array(anchors, dtype=np.float64).reshape(-1, 3)
         self._con_text = texts
         self._con_of = con_of
-        bounds = [densify(poly) for _, poly in load_boundaries()]
-        self._bound_a = np.vstack([p[:-1] for p in bounds])
-        self._bound_b = np.vstack([p[1:] for p in bounds])
+        self._bound_a, self._bound_b = boundary_arcs()
 
     # -- GL ownership ------------------------------------------------------------------------------
     def _own(self, obj: Any) -> Any:
