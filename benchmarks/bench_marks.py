@@ -6,8 +6,9 @@ frame's wall time with and without each mark, on the Hipparcos sky at 1280x720 l
 CPU time is ``time.thread_time`` around ``draw`` (this thread only, llvmpipe's own threads excluded;
 it includes building the vertices and the Python side of the GL calls, not the GPU work); the frame wall
 time is render + marks + ``ctx.finish()``. Medians of N
-frames after 5 warm-up frames; the camera turns by 0.2° a frame so nothing is cached between frames
-except what the module caches by design (grid geometry per step, label texts in the atlas).
+frames after 5 warm-up frames; the camera turns by 0.2° a frame (``all straight``: flies forward 0.01 pc
+a frame without turning, so the grid and boundary vertices, which depend on the rotation only, are
+reused).
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ CASES = {
     "boundaries": MarkToggles(boundaries=True),
     "grid": MarkToggles(grid=True),
     "all": MarkToggles(labels=True, lines=True, names=True, boundaries=True, grid=True, crosshair=True),
+    "all straight": MarkToggles(labels=True, lines=True, names=True, boundaries=True, grid=True, crosshair=True),
 }
 
 
@@ -49,8 +51,12 @@ def main() -> None:
                 marks.toggles = toggles
                 cam = QuaternionCamera(orientation=look_orientation(83.8, 3.0))
                 cpu, wall = [], []
+                straight = name.endswith("straight")
                 for i in range(args.frames + 5):
-                    cam.rotate(1, 0.0035)
+                    if straight:
+                        cam.move(2, -0.01)  # flying forward without turning
+                    else:
+                        cam.rotate(1, 0.0035)
                     t0 = time.perf_counter()
                     r.renderer.render(cam, r._target.fbo)  # type: ignore[union-attr]
                     c0 = time.thread_time()
@@ -71,7 +77,7 @@ def main() -> None:
     else:
         base = out["none"]["frame_ms_median"]
         for name, v in out.items():
-            print(f"{name:11s} draw CPU {v['draw_cpu_us_median']:8.1f} µs   frame {v['frame_ms_median']:7.2f} ms "
+            print(f"{name:12s} draw CPU {v['draw_cpu_us_median']:8.1f} µs   frame {v['frame_ms_median']:7.2f} ms "
                   f"(x{v['frame_ms_median'] / base:.2f})   labels {v['labels']}")
 
 

@@ -227,6 +227,9 @@ class SkyMarks:
         self._atlas: _Glyphs | None = None
         self._grid_key: tuple[float, float] | None = None
         self._last_key: tuple[Any, ...] | None = None
+        self._sky_key: tuple[Any, ...] | None = None
+        self._sky_verts: list[np.ndarray] = []
+        self._sky_counts: dict[str, int] = {}
         self._vertices = 0
         self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         try:
@@ -250,7 +253,7 @@ class SkyMarks:
         self.scale = float(scale)
         self._atlas.release()
         self._atlas = _Glyphs(self.ctx, max(8, round(FONT_PX * self.scale)), self._chars)
-        self._last_key = None
+        self._last_key = self._sky_key = None
 
     # -- data ------------------------------------------------------------------------------------
     def set_stars(self, stars: StarField, names: Mapping[int, str] | None = None) -> None:
@@ -356,23 +359,23 @@ class SkyMarks:
             if len(p1):
                 verts.append(_with(quads(p1, p2, width), rgba))
 
-        if t.grid:
-            step = grid_step(fov_deg)
-            if step != self._grid_key:
-                self._grid, self._grid_key = grid_lines(*step), step
-            assert self._grid is not None
-            ga, gb, kinds = self._grid
-            e1, e2 = proj.eye_dirs(ga), proj.eye_dirs(gb)
-            near = proj.visible_arcs(e1, e2, GRID_ARC_DEG)
-            for k, rgba, width in ((0, GRID_RGBA, 1.0), (1, GRID_RGBA, 1.0), (2, GRID_MAIN_RGBA, 1.5)):
-                sel = near & (kinds == k)
-                p1, p2, _ = proj.segments(e1[sel], e2[sel])
-                lines(p1, p2, width * s, rgba, "grid")
-        if t.boundaries:
-            e1, e2 = proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b)
-            near = proj.visible_arcs(e1, e2, ARC_STEP_DEG * 1.5)
-            p1, p2, _ = proj.segments(e1[near], e2[near])
-            lines(p1, p2, 1.0 * s, BOUNDARY_RGBA, "boundaries")
+        # the grid and the boundaries are directions: they depend on the rotation only, so flying straight
+        # (the autopilot's approach) reuses their vertices
+        sky_key = (rot.tobytes(), (w, h), float(fov_deg), s, t.grid, t.boundaries)
+        if sky_key != self._sky_key:
+            self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
+            if t.grid:
+                self._sky_verts += self._grid_vertices(proj, fov_deg, s)
+            if t.boundaries:
+                e1, e2 = proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b)
+                near = proj.visible_arcs(e1, e2, ARC_STEP_DEG * 1.5)
+                p1, p2, _ = proj.segments(e1[near], e2[near])
+                self._sky_counts["boundaries"] = len(p1)
+                if len(p1):
+                    self._sky_verts.append(_with(quads(p1, p2, 1.0 * s), BOUNDARY_RGBA))
+        verts += self._sky_verts
+        for kind, n in self._sky_counts.items():
+            frame.segments[kind] = frame.segments.get(kind, 0) + n
         if t.lines and len(self._fig_a):
             fa, fb = self._fig_a, self._fig_b
             if t.only:
@@ -492,6 +495,23 @@ class SkyMarks:
         self._vertices = len(data)
         self._render(target)
         return frame
+
+    def _grid_vertices(self, proj: Projector, fov_deg: float, s: float) -> list[np.ndarray]:
+        step = grid_step(fov_deg)
+        if step != self._grid_key:
+            self._grid, self._grid_key = grid_lines(*step), step
+        assert self._grid is not None
+        ga, gb, kinds = self._grid
+        e1, e2 = proj.eye_dirs(ga), proj.eye_dirs(gb)
+        near = proj.visible_arcs(e1, e2, GRID_ARC_DEG)
+        out = []
+        for k, rgba, width in ((0, GRID_RGBA, 1.0), (1, GRID_RGBA, 1.0), (2, GRID_MAIN_RGBA, 1.5)):
+            sel = near & (kinds == k)
+            p1, p2, _ = proj.segments(e1[sel], e2[sel])
+            self._sky_counts["grid"] = self._sky_counts.get("grid", 0) + len(p1)
+            if len(p1):
+                out.append(_with(quads(p1, p2, width * s), rgba))
+        return out
 
     def _render(self, target: DrawTarget) -> None:
         assert self._vao is not None and self._atlas is not None and self._atlas.texture is not None

@@ -298,3 +298,19 @@ def test_a_target_out_of_view_gets_an_arrow_at_the_edge(scene: Any, field: stars
     cam = QuaternionCamera(orientation=look_orientation(101.3, -16.7))  # in view: the bracket again
     _, frame = _shoot(scene, cam)
     assert frame.segments.get("bracket") == 8 and "arrow" not in frame.segments
+
+
+def test_flying_straight_reuses_the_grid_and_boundaries(scene: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Grid and boundaries are directions: moving without turning keeps their vertices; turning rebuilds."""
+    _, marks = scene
+    calls: list[int] = []
+    real = marks._grid_vertices
+    monkeypatch.setattr(marks, "_grid_vertices", lambda *a: calls.append(1) or real(*a))
+    cam = _orion()
+    _, f1 = _shoot(scene, cam, grid=True, boundaries=True)
+    cam.move(2, -0.5)  # half a parsec forward: the stars barely move, the grid not at all
+    _, f2 = _shoot(scene, cam, grid=True, boundaries=True)
+    assert len(calls) == 1 and f1.segments == f2.segments
+    cam.rotate(1, 0.01)
+    _shoot(scene, cam, grid=True, boundaries=True)
+    assert len(calls) == 2
