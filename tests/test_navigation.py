@@ -294,3 +294,14 @@ def test_star_under_cursor() -> None:
     assert abs(p0[0] - p1[0]) < 20 and star_under_cursor(cam, f, size, 60.0, *mid) == 1
     assert star_under_cursor(cam, f, size, 60.0, *p3) is None  # fainter than the limit
     assert star_under_cursor(cam, f, size, 60.0, 5.0, 5.0) is None  # empty sky; star 2 is behind
+
+
+def test_the_bundled_version_1_tour_replays_as_before() -> None:
+    """The bundled tour (a version-1 flight, no zoom/target/pose events) ends where it ended before issue 13:
+    the final position computed by the code at 5546bf7 (before issues 11 and 13), pinned here."""
+    from spacesim import replay
+
+    flight = fl.read_flight(replay.tour_path())
+    assert not {"zoom", "target", "pose"} & {e.kind for e in flight.events}
+    cam = session_for_flight(flight, fallback=True).final_pose()
+    np.testing.assert_allclose(cam.position, [4.25509961, 44.83103383, 12.18757091], rtol=0, atol=1e-7)
