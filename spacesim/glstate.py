@@ -8,8 +8,6 @@ text panels: ONE, ONE_MINUS_SRC_ALPHA).
 """
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import moderngl
@@ -29,14 +27,24 @@ STARS = PassState(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND, (moderngl.ONE, m
 OVERLAY = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
 
 
-@contextlib.contextmanager
-def gl_pass(ctx: moderngl.Context, state: PassState) -> Iterator[None]:
-    """Draw one pass with ``state``; everything is disabled again afterwards (also on error)."""
-    ctx.enable_only(state.flags)
-    if state.blend_func is not None:
-        ctx.blend_func = state.blend_func
-        ctx.blend_equation = state.blend_equation  # type: ignore[assignment]
-    try:
-        yield
-    finally:
-        ctx.enable_only(moderngl.NOTHING)
+class gl_pass:  # used like a function: ``with gl_pass(ctx, STARS): ...``
+    """Draw one pass with ``state``; everything is disabled again afterwards (also on error).
+
+    A plain class, not ``contextlib.contextmanager``: this runs every frame, and a generator-based
+    context manager costs about a microsecond more.
+    """
+
+    __slots__ = ("ctx",)
+
+    def __init__(self, ctx: moderngl.Context, state: PassState) -> None:
+        self.ctx = ctx
+        ctx.enable_only(state.flags)
+        if state.blend_func is not None:
+            ctx.blend_func = state.blend_func
+            ctx.blend_equation = state.blend_equation  # type: ignore[assignment]
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        self.ctx.enable_only(moderngl.NOTHING)
