@@ -200,3 +200,34 @@ def test_f12_into_an_unwritable_folder_keeps_the_flight_going(display: str, tmp_
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and "screenshot failed" in lines[0], err
     assert not (blocker / "shots").exists()
+
+
+WINDOW_PROBE = """
+from spacesim.window import Window
+w = Window((200, 100), "probe", vsync=False)
+try:
+    sx, sy = w.content_scale()
+    assert sx > 0 and sy > 0, (sx, sy)
+    w.set_cursor_captured(True)
+    assert w.cursor_captured
+    w.set_cursor_captured(False)
+    assert not w.cursor_captured
+    assert w.framebuffer() is w.ctx.screen and w.framebuffer_size() == (200, 100)
+    got = []
+    w.on_focus = got.append
+    w.on_char = got.append
+    w._focus_callback(None, 0)
+    w._char_callback(None, 0x2192)
+    assert got == [False, "\\u2192"], got
+    print("OK")
+finally:
+    w.destroy()
+"""
+
+
+def test_glfw_window_backend_on_xvfb(display: str, tmp_path: Path) -> None:
+    """The GLFW backend's part of the window interface that issue 13 builds on (cursor capture, content
+    scale, focus and character callbacks), on a real X server."""
+    r = subprocess.run([sys.executable, "-c", WINDOW_PROBE], env=_env(display, tmp_path), capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.strip() == "OK", r.stderr

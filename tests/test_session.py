@@ -172,3 +172,15 @@ def test_replay_loads_the_field_the_header_names(monkeypatch: pytest.MonkeyPatch
     flight = parse_flight((json.dumps(header) + "\n" + '{"tick": 1, "end": true}\n').encode())
     s = session_for_flight(flight)
     assert asked == [("procedural", 9)] and s.field is field and s.simulation().field is field
+
+
+def test_dead_code_is_gone() -> None:
+    """Issue 11: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and EXIT_OK had no users."""
+    import dataclasses
+
+    from spacesim import errors, hud
+
+    assert not hasattr(hud, "LY_PER_PC") and not hasattr(hud.Overlay, "forget")
+    assert "extra" not in {f.name for f in dataclasses.fields(hud.HudState)}
+    assert not hasattr(errors, "EXIT_OK")
+    assert "def key_code" not in (SRC / "window.py").read_text()
