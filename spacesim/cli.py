@@ -127,6 +127,21 @@ def parse_orientation(text: str) -> tuple[float, float, float, float]:
     return (a, b, c, d)
 
 
+def parse_look_or_name(text: str) -> tuple[float, float, float] | str:
+    """``RA,DEC[,ROLL]`` (degrees; anything with a comma) → numbers; else a star's name or ``HIP N``,
+    kept as text for :mod:`spacesim.resolve` (which needs the sky to resolve it).
+
+    >>> parse_look_or_name("83.8,-1"), parse_look_or_name(" Betelgeuse ")
+    ((83.8, -1.0, 0.0), 'Betelgeuse')
+    """
+    if "," in text:
+        return parse_look(text)
+    name = text.strip()
+    if not name or not name.isprintable():
+        raise argparse.ArgumentTypeError(f"look needs RA,DEC[,ROLL], a star name or HIP N, got {text!r}")
+    return name
+
+
 def parse_look(text: str) -> tuple[float, float, float]:
     v = _floats(text, 2, 3, "look (RA,DEC[,ROLL] in degrees)")
     ra, dec = v[0], v[1]
@@ -145,6 +160,21 @@ def parse_fov(text: str) -> float:
         raise argparse.ArgumentTypeError(
             f"fov must be at least {MIN_FOV_DEG:g} and below 180 degrees, got {text!r}")
     return fov
+
+
+def parse_exposure(text: str) -> float:
+    """A brightness factor in (0, 1000], as the config's ``[stars] exposure``.
+
+    >>> parse_exposure("2")
+    2.0
+    """
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"exposure must be a number (a brightness factor), got {text!r}") from None
+    if not (math.isfinite(v) and 0.0 < v <= 1000.0):
+        raise argparse.ArgumentTypeError(f"exposure must be a brightness factor in (0, 1000], got {text!r}")
+    return v
 
 
 def _nonneg_int(what: str, maximum: int | None = None) -> Callable[[str], int]:
@@ -185,6 +215,11 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_nonneg_int("seed", int(LIMITS["seed"].hi)), default=None,
                    help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
     p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
+    # -- issue 12: the look of the stars --
+    p.add_argument("--exposure", type=parse_exposure, default=None, metavar="FACTOR",
+                   help="brightness factor of the stars (default: the config's [stars] exposure, 1)")
+    p.add_argument("--adaptation", action=argparse.BooleanOptionalAction, default=None,
+                   help="the eye adapts near a bright star: its glare grows, the sky dims (default: on)")
 
 
 def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help: str) -> None:
@@ -192,7 +227,8 @@ def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help:
     orient = p.add_mutually_exclusive_group()
     orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
                         help="camera quaternion, scalar first (normalised)")
-    orient.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]", help=look_help)
+    orient.add_argument("--look", type=parse_look_or_name, default=None, metavar="NAME|HIP N|RA,DEC[,ROLL]",
+                        help=look_help)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -203,7 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
     fly = sub.add_parser("fly", help="the interactive demo (needs a display)")
     _add_view_options(fly)
     _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
-                      "start looking at (RA, Dec) in degrees, up toward the north pole (default: Orion)")
+                      "start looking at a star (name, prefix, HIP N) or at (RA, Dec) in degrees, up toward the "
+                      "north pole (default: Orion)")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
@@ -217,12 +254,24 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view_options(shot)
     shot.add_argument("--size", type=parse_size, default=(640, 400), help="image size WxH (640x400)")
     _add_pose_options(shot, "camera position in parsecs (ICRS, Sun at the origin)",
-                      "point forward at (RA, Dec) in degrees, up toward the north pole")
+                      "point forward at a star (name, prefix or HIP number) or at (RA, Dec) in degrees, "
+                      "up toward the north pole")
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
     shot.add_argument("--galaxy", action="store_true",  # issue 15
                       help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    marks = shot.add_argument_group("sky marks (drawn over the stars)")
+    marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
+    marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
+                       help="constellation stick figures (between the real stars); optionally only some, "
+                            "by IAU id or name: --lines Ori,CMa")
+    marks.add_argument("--names", action="store_true", help="constellation names")
+    marks.add_argument("--boundaries", action="store_true", help="IAU constellation boundaries")
+    marks.add_argument("--grid", action="store_true", help="RA/Dec grid with labelled hours and degrees")
+    marks.add_argument("--crosshair", action="store_true", help="the centre crosshair")
+    marks.add_argument("--target", metavar="NAME|HIP N", default=None,
+                       help="bracket a star with its name, distance and apparent magnitude")
     shot.set_defaults(handler="spacesim.shot:run")
 
     replay = sub.add_parser("replay", help="replay a recorded flight headlessly (video or PNGs)")

@@ -22,7 +22,8 @@ cumulative optical depth τ of the dust (A_λ/A_V per channel from :data:`galaxy
 
 **One light budget.** ``U`` is the fraction of a population's light at that point that is *not* drawn
 as points: a star at distance d behind A_V magnitudes of dust is drawn by the renderer with the flux
-fraction ``g(m) = √(1 − 10^(0.8 (m − m_lim)))`` (its visibility gate, zero for m ≥ m_lim), so the
+fraction ``g(m) = √(1 − 10^(0.8·p·(m − m_lim)))`` (its visibility gate, p the faint slope of
+``spacesim.photometry``'s core peak, zero for m ≥ m_lim), so the
 diffuse map carries exactly ``1 − g`` of it. With ``μ = m_lim − 5·log10(d) + 5 − A_V`` (the absolute
 magnitude that is just at the limit there), ``U_pop(μ) = 1 − ∫Φ L g(M − μ + m_lim) dM / ∫Φ L dM`` is a
 1-D table per population. The procedural stars (:mod:`spacesim.galaxy_stars`) are drawn with the
@@ -63,7 +64,7 @@ FLUX_PER_LSUN = 10.0 ** (-0.4 * 4.83) * 100.0
 BOUND_PC = 60_000.0
 #: radius (pc) of the disc used to size the map's row warp from far away
 DISC_RADIUS_PC = 16_000.0
-MODEL_VERSION = 5
+MODEL_VERSION = 6
 
 _POP_RGB: np.ndarray | None = None
 
@@ -81,13 +82,17 @@ def _pop_rgb() -> np.ndarray:
 
 
 def gate_fraction(dm: np.ndarray) -> np.ndarray:
-    """Drawn flux fraction of a star ``dm = m − m_lim`` magnitudes fainter than the limit (the renderer's
-    gate ``√(1 − (gate/peak)²)``).
+    """Fraction of a star's light drawn as a point, ``dm = m − m_lim`` magnitudes from the limit: the star
+    model's gate ``√(1 − (A(m_lim)/A(m))²)`` with the core peak A ∝ 10^(−0.4·p·m) near the limit
+    (``photometry.CORE_SLOPE_FAINT``), zero at and beyond the limit.
 
     >>> gate_fraction(np.array([-10.0, 0.0, 1.0])).round(6).tolist()
     [1.0, 0.0, 0.0]
     """
-    return np.sqrt(np.clip(1.0 - 10.0 ** (0.8 * np.minimum(dm, 0.0)), 0.0, 1.0))
+    from spacesim.photometry import CORE_SLOPE_FAINT
+
+    x = 10.0 ** (0.8 * CORE_SLOPE_FAINT * np.minimum(dm, 0.0))
+    return np.sqrt(np.clip(1.0 - x, 0.0, 1.0))
 
 
 _MU = np.linspace(-40.0, 40.0, 1601)

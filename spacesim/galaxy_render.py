@@ -1,7 +1,7 @@
 """The galaxy in the renderer: diffuse light and procedural stars added to a StarRenderer's HDR buffer.
 
-:class:`GalaxyLayer` plugs into :attr:`spacesim.render.StarRenderer.hdr_pass` (the one hook this issue
-adds to render.py): after the catalogue's stars and before tone mapping it draws
+:class:`GalaxyLayer` plugs into :attr:`spacesim.render.StarRenderer.diffuse_passes` (issue 12's hook): after the
+catalogue's stars and before tone mapping it draws
 
 1. the diffuse light of the unresolved stars: a full-screen pass (``shaders/galaxy.frag``) at a quarter
    of the resolution sampling the sky map of :mod:`spacesim.galaxy_light` (cross-faded from the previous
@@ -36,7 +36,12 @@ from spacesim.resources import read_text
 __all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
 
 FADE_FRAMES = 12
-SUN_RADIUS_PC = 2.2545e-8
+#: linear display light per unit of flux (m = 0 star = 1) for diffuse light: what the star model draws at its
+#: knee (photometry: a core of peak CORE_PEAK at μ = CORE_KNEE holds 2πσ²·CORE_PEAK), so a field of
+#: unresolved stars there looks as bright as the same stars drawn as points
+DISPLAY_PER_FLUX = 2.0 * math.pi * 0.75**2 * 0.4 * 10.0 ** (0.4 * 4.8)
+#: solid angle (sr) of a pixel of the reference view: 60° over 720 rows
+OMEGA_REF = (2.0 * math.tan(math.radians(30.0)) / 720.0) ** 2
 #: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
 LOW_RES = 4
 
@@ -113,23 +118,16 @@ class GalaxyLayer:
         self.maps_made = 0
         self._attach()
 
-    # -- the renderer's hook: issue 15's ``hdr_pass`` or issue 12's ``diffuse_passes`` (whichever exists) --
+    # -- the renderer's hook: StarRenderer.diffuse_passes (issue 12's DiffusePass signature) -----------------
     def _attach(self) -> None:
-        passes = getattr(self.renderer, "diffuse_passes", None)
-        if isinstance(passes, list):
-            passes.append(self.diffuse_pass)
-        else:
-            self.renderer.hdr_pass = self.draw
+        self.renderer.diffuse_passes.append(self.diffuse_pass)
 
     def _detach(self) -> None:
-        passes = getattr(self.renderer, "diffuse_passes", None)
-        if isinstance(passes, list) and self.diffuse_pass in passes:
-            passes.remove(self.diffuse_pass)
-        if getattr(self.renderer, "hdr_pass", None) == self.draw:
-            self.renderer.hdr_pass = None
+        if self.diffuse_pass in self.renderer.diffuse_passes:
+            self.renderer.diffuse_passes.remove(self.diffuse_pass)
 
     def diffuse_pass(self, ctx: moderngl.Context, camera: Any, hdr_fbo: moderngl.Framebuffer, settings: Any) -> None:
-        """The same drawing through issue 12's ``DiffusePass`` signature."""
+        """Called by StarRenderer.render after the stars (their program's uniforms set for this frame)."""
         hdr_fbo.use()
         self.draw(camera, camera.orientation_matrix())
 
@@ -171,13 +169,26 @@ class GalaxyLayer:
     def sky_map(self) -> gl.SkyMap | None:
         return self._map_a
 
+    def _stops(self) -> float:
+        """The view's exposure state in stops as the star pass last used it (``]``/``[`` and adaptation)."""
+        key = getattr(self.renderer, "_photo_key", None)
+        return float(key[1]) if isinstance(key, tuple) and len(key) == 2 else 0.0
+
+    def m_lim(self) -> float:
+        """The faintest apparent magnitude the star pass draws now (photometry: fov, exposure, stops),
+        rounded to 0.25 mag so that the eye's adaptation does not re-make the map every frame."""
+        from spacesim import photometry
+
+        m = photometry.limiting_magnitude(self.renderer.settings, None, self._stops())
+        return round(m * 4.0) / 4.0
+
     def update(self, position: np.ndarray) -> bool:
         """Re-make the map and the procedural stars if the camera moved far enough; True if a new map
         was put in place (in background mode: when a finished one was picked up)."""
         p = np.asarray(position, dtype=np.float64)
         if not np.isfinite(p).all():
             return False
-        m_lim = self.renderer.settings.limiting_mag
+        m_lim = self.m_lim()
         if self._job is not None:
             if not self._job.done():
                 return False
@@ -258,10 +269,15 @@ class GalaxyLayer:
         data[:, 3:6] = lo
         data[:, 6] = stars.abs_mag + a_v
         data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
-        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is "infinite" (0: finite) on
-        # main; issue 12 makes it "radius_pc" (a Sun-sized star, then)
+        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is the star's radius (pc)
         last = render_mod._ATTRIBUTES[-1]
-        data[:, 10] = {"infinite": 0.0, "radius_pc": SUN_RADIUS_PC}.get(last, 0.0)
+        if last == "radius_pc":  # issue 12: the star's physical radius (a disc when close)
+            from spacesim.colour import bv_to_temperature
+            from spacesim.photometry import stellar_radius_pc
+
+            data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
+        else:
+            data[:, 10] = 0.0
         self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(self.ctx.vertex_array(
             self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
@@ -299,12 +315,13 @@ class GalaxyLayer:
             self._low_size = low
         ty = math.tan(math.radians(r.settings.fov_deg) / 2.0) * bh / h
         tx = ty * bw / bh
-        px = 2.0 * math.tan(math.radians(r.settings.fov_deg) / 2.0) / h  # pixel size on the z = -1 plane
+        # a pixel's share of the surface brightness: the solid angle of a pixel of the reference view (60°
+        # over 720 rows), so the band keeps its surface brightness as the fov or the window changes
         p = self._prog
         p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
         p["buffer_size"].value = (float(low[0]), float(low[1]))
         p["tan_half"].value = (tx, ty)
-        p["gain"].value = float(r.settings.exposure * px * px * self.gain)
+        p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain)
         self._set_map("a", self._map_a)
         self._tex_a.use(1)
         mix_b = self._mix_b if (self._tex_b is not None and self._map_b is not None) else 0.0

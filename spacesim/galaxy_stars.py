@@ -7,7 +7,7 @@ the distance at which a star reaches the same apparent magnitude): level k holds
 distance at which the level's *brightest* star falls to the renderer's limiting magnitude,
 ``D_k = 10^((m_lim − M_lo,k + 5)/5)`` pc. So a star with m < m_lim as seen from the camera is always in
 a loaded cell; a cell comes and goes only while every star in it is below the gate, and each star fades
-in with the renderer's own gate (``√(1 − 10^(0.8(m − m_lim)))`` of its flux): nothing pops.
+in with the renderer's own gate (:func:`spacesim.galaxy_light.gate_fraction`): nothing pops.
 
 **Cells.** A cell's stars are a pure function of ``(seed, level, ix, iy, iz)``: the generator is
 ``numpy.random.default_rng([seed, level, ix, iy, iz, population])`` (offset to non-negative integers) —

@@ -60,6 +60,9 @@ from spacesim.paths import usual_mode
 from spacesim.resources import resource_path
 from spacesim.session import ReplayView, Session, session_for_flight, view_of
 
+#: ``render(camera, stops)``: the simulation's camera and exposure state (``Simulation.view_stops``) → image
+Render = Callable[[Camera, float], np.ndarray]
+
 __all__ = [
     "VIDEO_INSTALL",
     "ReplayView",
@@ -105,7 +108,7 @@ def frame_ticks(end_tick: int, tick_rate: int, fps: int) -> list[int]:
 
 
 # -- replay ------------------------------------------------------------------------------------------
-def replay_frames(session: Session, render: Callable[[Camera], np.ndarray], fps: int) -> Frames:
+def replay_frames(session: Session, render: Render, fps: int) -> Frames:
     """Run the session's flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
 
     ``render`` turns the simulation's camera into an image (a ``HeadlessRenderer.render``). The
@@ -121,7 +124,7 @@ def _flight_of(session: Session) -> Flight:
     return session.flight
 
 
-def frames_at(session: Session, ticks: Sequence[int], render: Callable[[Camera], np.ndarray]) -> Frames:
+def frames_at(session: Session, ticks: Sequence[int], render: Render) -> Frames:
     """``(tick, image)`` for the state after each of ``ticks`` (ascending, repeats allowed, within
     0 … end_tick; 0 is the start pose) of the session's flight."""
     flight = _flight_of(session)
@@ -134,7 +137,8 @@ def frames_at(session: Session, ticks: Sequence[int], render: Callable[[Camera],
         return
     for count, sim in session.replay():
         while i < len(want) and want[i] == count:
-            yield count, render(sim.camera)
+            session.settings.fov_deg = sim.fov_deg  # zoom is flight state (issue 13): the renderer follows
+            yield count, render(sim.camera, sim.view_stops)
             i += 1
         if i == len(want):
             return
@@ -409,8 +413,8 @@ def render_tour(
         renderer.set_stars(session.field)
         stills: list[str] = []
 
-        def render(camera: Camera) -> np.ndarray:
-            return renderer.render(camera)
+        def render(camera: Camera, stops: float = 0.0) -> np.ndarray:
+            return renderer.render(camera, stops)
 
         def frames() -> Frames:
             if want_video:

@@ -19,8 +19,8 @@ replays it: :meth:`Session.replay` feeds its inputs tick by tick into a fresh si
 **The header's view** (opaque to ``flight.py``, interpreted here): ``"stars"`` is a source name
 (``"hipparcos"``/``"procedural"``) or an object ``{"source": "hipparcos"|"procedural"|null,
 "seed": n}``; absent or null, the default sky of :func:`spacesim.stars.load_field` (the real sky
-when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure`` and
-``limiting_mag`` set the :class:`~spacesim.vocabulary.RenderSettings` (other keys, like a window
+when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure``,
+``limiting_mag`` and ``saturation`` set the :class:`~spacesim.vocabulary.RenderSettings` (other keys, like a window
 size, are ignored).
 """
 from __future__ import annotations
@@ -58,7 +58,7 @@ __all__ = [
 
 #: ``fly``'s start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
 START_LOOK = (83.8, -1.0, 0.0)
-VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag"}
+VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag", "saturation": "saturation"}
 
 
 def star_names_for(field: StarField) -> dict[int, str]:
@@ -80,8 +80,10 @@ class SessionOptions:
     camera: str = "quaternion"
     position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     orientation: tuple[float, float, float, float] | None = None
-    look: tuple[float, float, float] | None = None
+    look: tuple[float, float, float] | str | None = None  # a str: a star's name or HIP N (spacesim.resolve)
     config: str | None = None  # --config
+    exposure: float | None = None  # --exposure (a brightness factor); None = the config's [stars] exposure
+    adaptation: bool | None = None  # --adaptation / --no-adaptation; None = the config's [stars] adaptation
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> SessionOptions:
@@ -126,7 +128,7 @@ class Session:
     def simulation(self, on_input: OnInput | None = None) -> Simulation:
         """A fresh simulation at the start pose, flying over this session's field (T and G pick from it)."""
         return Simulation(self.camera(), self.sim_settings, self.tick_rate, on_input=on_input,
-                          field=self.field, names=self.names)
+                          field=self.field, names=self.names, fov_deg=self.settings.fov_deg)
 
     @property
     def stars_header(self) -> dict[str, Any]:
@@ -136,7 +138,8 @@ class Session:
     def flight_header(self, size: tuple[int, int]) -> dict[str, Any]:
         """The header a recording of this session starts with (replays build the same session from it)."""
         s = self.settings
-        view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag, "size": list(size)}
+        view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
+                "saturation": s.saturation, "size": list(size)}
         return make_header(self.position, self.orientation, camera=self.camera_model, tick_rate=self.tick_rate,
                            settings=self.sim_settings, stars=self.stars_header, view=view)
 
@@ -196,17 +199,26 @@ def build_session(
             print(f"spacesim: warning: {warning}", file=sys.stderr)
     if options.camera not in CAMERA_MODELS:
         raise UsageError(f"unknown camera model {options.camera!r}; valid: {', '.join(CAMERA_MODELS)}")
-    settings = config.render_settings(options.fov)  # --fov wins over [view] fov
+    settings = config.render_settings(options.fov, options.exposure)  # --fov/--exposure win over the config
     settings.validate()
     seed = options.seed if options.seed is not None else config.stars.seed
-    orientation = start_orientation(options.orientation, options.look, default_look)
+    look = options.look
+    if not isinstance(look, str):  # a bad orientation is exit 2 before the sky is loaded
+        orientation = start_orientation(options.orientation, look, default_look)
     if field is None:
         source = options.stars if options.stars is not None else config.stars.source
         field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
     position = tuple(float(v) for v in options.position)
+    if isinstance(look, str):  # --look NAME|HIP N (issue 13): aimed at the star from the start position
+        from spacesim.resolve import resolve_look
+
+        orientation = start_orientation(options.orientation, resolve_look(look, field, position), default_look)
+    sim_settings = config.sim
+    if options.adaptation is not None:
+        sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
-                   sim_settings=config.sim, tick_rate=config.tick_rate, seed=seed, config=config)
+                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config)
 
 
 def _number(v: Any) -> bool:

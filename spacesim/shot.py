@@ -1,7 +1,8 @@
 """``spacesim shot OUT.png``: one headless frame, in the format the suffix names (PNG, JPEG, WebP, TIFF).
 
 The pose comes from ``--position`` and ``--orientation`` (a quaternion) or ``--look RA,DEC[,ROLL]``
-(forward at (RA, Dec), up toward the north celestial pole). ``--spin N`` applies N seeded random
+(forward at (RA, Dec), up toward the north celestial pole) or ``--look NAME|HIP N`` (forward at that
+star as seen from ``--position``; resolved by :mod:`spacesim.resolve`). ``--spin N`` applies N seeded random
 ±1° steps about random local axes and then the same steps undone in reverse order: the quaternion
 camera comes back to where it started, the seed's literal matrix camera does not (§2.2.1, the
 "gestauchte oder verzerrte Darstellung"); a matrix that has gone non-finite draws an empty sky and
@@ -13,14 +14,20 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from spacesim.camera import Camera, camera_for
 from spacesim.errors import UsageError
 from spacesim.session import SessionOptions, build_session, start_orientation
+from spacesim.stars import StarField
 
-__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps"]
+if TYPE_CHECKING:
+    from spacesim.skymarks import MarkToggles
+    from spacesim.stars import StarField
+
+__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps", "still_stops"]
 
 SPIN_STEP_DEG = 1.0
 
@@ -37,6 +44,50 @@ def make_camera(
         return camera_for(model, position, q)
     except ValueError as e:
         raise UsageError(str(e)) from None
+
+
+def mark_toggles(args: argparse.Namespace) -> MarkToggles:
+    """The sky marks ``shot`` was asked for (``--labels --lines --names --boundaries --grid --crosshair``)."""
+    from spacesim.skymarks import MarkToggles
+
+    flags = {k: bool(getattr(args, k, False)) for k in vars(MarkToggles()) if k not in ("lines", "only")}
+    lines = getattr(args, "lines", None)
+    return MarkToggles(**flags, lines=lines is not None, only=constellation_ids(lines or ""))
+
+
+def constellation_ids(text: str) -> frozenset[str]:
+    """``Ori,cma,Ursa Major`` → {"Ori", "CMa", "UMa"} (IAU ids or names, any case); empty text → all.
+
+    >>> sorted(constellation_ids("ori, canis major"))
+    ['CMa', 'Ori']
+    """
+    from spacesim.constellations import load_constellations
+
+    cons = load_constellations()
+    by_key = {c.id.casefold(): c.id for c in cons.values()} | {c.name.casefold(): c.id for c in cons.values()}
+    out = set()
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        if part.casefold() not in by_key:
+            raise UsageError(f"--lines: unknown constellation {part!r} (give IAU ids like Ori, CMa, UMa or names)")
+        out.add(by_key[part.casefold()])
+    return frozenset(out)
+
+
+def resolve_target(text: str | None, field: StarField) -> int | None:
+    """``--target NAME|HIP N`` → the star's index in ``field`` (exit 2 with the closest names if unknown)."""
+    if text is None:
+        return None
+    from spacesim.resolve import resolver_for, star_index
+
+    try:
+        t = resolver_for(field).resolve(text)
+        if t.kind != "star" or t.hip is None:
+            raise UsageError(f"{text!r} is not a star")
+        return star_index(field, t.hip)
+    except UsageError as e:
+        raise UsageError(f"--target: {e}") from None
 
 
 def spin_steps(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -60,6 +111,16 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
+def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
+    """The exposure state of a still frame: the eye fully adapted to the pose (``Adaptation.settle``), the
+    level a flight reaches when it stays there; 0 with adaptation off or a non-finite pose."""
+    if not adaptation or not camera.is_finite():
+        return 0.0
+    from spacesim.adaptation import Adaptation
+
+    return Adaptation().settle(field, camera.position)
+
+
 def run(args: argparse.Namespace) -> int:
     from spacesim.headless import HeadlessRenderer, image_format, save_image
 
@@ -70,9 +131,12 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
+    toggles = mark_toggles(args)  # a bad --lines is exit 2 before any work too
     session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
+    target = resolve_target(getattr(args, "target", None), session.field)
     camera = session.camera()
     spin(camera, args.spin, session.seed)
+    stops = still_stops(session.field, camera, session.sim_settings.adaptation)
     with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
         renderer.set_stars(session.field)
         layer = None
@@ -81,7 +145,19 @@ def run(args: argparse.Namespace) -> int:
 
             layer = GalaxyLayer(renderer.renderer, seed=session.seed, fade=False)
         try:
-            image = renderer.render(camera)
+            if toggles.any() or target is not None:  # the sky marks (issue 13), drawn over the stars
+                from spacesim.skymarks import SkyMarks
+
+                marks = SkyMarks(renderer.ctx, session.field, session.names)
+                try:
+                    marks.toggles = toggles
+                    marks.target = target
+                    fov = session.settings.fov_deg
+                    image = renderer.render(camera, stops, overlay=lambda fbo: marks.draw(camera, fbo, fov))
+                finally:
+                    marks.release()
+            else:
+                image = renderer.render(camera, stops)
         finally:
             if layer is not None:
                 layer.release()

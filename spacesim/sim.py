@@ -13,8 +13,8 @@ same inputs at the same ticks is bit-identical.
 
 1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
 2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
-   toggle camera, **target** (T), **autopilot** (G); window commands (quit, screenshot, fullscreen,
-   help) are queued for :meth:`Simulation.take_commands`;
+   toggle camera, **target** (T), **autopilot** (G), exposure ± ½ stop (] / [); window commands (quit,
+   screenshot, fullscreen, help) are queued for :meth:`Simulation.take_commands`;
 3. unless paused, while the autopilot is engaged and no manual control is active, **autopilot
    step** (``Autopilot.step(camera, dt)``) instead of 4 and 5;
 4. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
@@ -29,7 +29,17 @@ same inputs at the same ticks is bit-identical.
    integrated exactly over the tick (so the result does not depend on the tick rate);
 6. :attr:`Simulation.actual_speed` = the distance the camera moved in 4–5, per second (what the HUD
    shows: the autopilot's speed and inertial coasting included; 0 while paused);
-7. ``tick_count += 1``.
+7. the eye's **adaptation** (``spacesim.adaptation``, when ``SimSettings.adaptation``): one step from the
+   pose after the move; with the ] / [ exposure (``exposure_up`` / ``exposure_down``, one-shot
+   presses of step 2) it makes :attr:`Simulation.view_stops`, what the renderer draws with — so a
+   replay draws the very frames of the live run;
+8. ``tick_count += 1``.
+
+**Finding your way** (issue 13), also inputs of the tick and recorded: the field of view
+:attr:`Simulation.fov_deg` (zoom_in / zoom_out presses, :meth:`Simulation.zoom` for Ctrl+wheel: ÷ or ×
+:data:`ZOOM_STEP` within :data:`ZOOM_MIN_FOV` … :data:`ZOOM_MAX_FOV`), a target chosen by name or click
+(:meth:`Simulation.set_target`), a pose recalled from a bookmark (:meth:`Simulation.set_pose`); they are
+applied after the key events of the tick, in the order pose, target, zoom.
 
 **Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
 bit for bit given the same star field (the session builder hands every run's simulation its field):
@@ -75,6 +85,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from spacesim import targeting
+from spacesim.adaptation import Adaptation
 from spacesim.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
 from spacesim.vocabulary import LIMITS, Limit
@@ -89,6 +100,9 @@ __all__ = [
     "MESSAGE_SECONDS",
     "SPEED_MAX",
     "SPEED_MIN",
+    "ZOOM_MAX_FOV",
+    "ZOOM_MIN_FOV",
+    "ZOOM_STEP",
     "SimSettings",
     "Simulation",
     "ticks_due",
@@ -101,6 +115,14 @@ FLIGHT_MODELS = ("direct", "inertial")
 AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
+EXPOSURE_STEP = 0.5  # stops per press of ] / [
+EXPOSURE_MAX_STOPS = 12.0  # the ] / [ exposure stays within ±12 stops
+#: Zoom: the field of view changes by this factor per Page Up/Down press or Ctrl+wheel notch, within limits.
+ZOOM_STEP = 2.0 ** 0.25
+ZOOM_MIN_FOV = 0.1
+ZOOM_MAX_FOV = 150.0
+DEFAULT_FOV = 60.0
+_UNSET = object()
 
 OnInput = Callable[[int, str, Any], None]
 
@@ -121,6 +143,7 @@ class SimSettings:
     step_angle: float = math.radians(5.0)  # rad per press in step mode
     mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
+    adaptation: bool = True  # the eye adapts to the brightest star (spacesim.adaptation; issue 12)
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -131,9 +154,9 @@ class SimSettings:
                 if v not in FLIGHT_MODELS:
                     out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
                 continue
-            if f.name == "step_mode":
+            if f.name in ("step_mode", "adaptation"):
                 if not isinstance(v, bool):
-                    out.append(f"step_mode must be true or false, got {v!r}")
+                    out.append(f"{f.name} must be true or false, got {v!r}")
                 continue
             if isinstance(v, bool) or not isinstance(v, int | float):
                 out.append(f"{f.name} must be a number, got {v!r}")
@@ -242,6 +265,7 @@ class Simulation:
         field: StarField | None,
         names: Mapping[int, str] | None = None,
         autopilot: targeting.Autopilot | None = None,
+        fov_deg: float = DEFAULT_FOV,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
         bad = self.settings.problems()
@@ -282,6 +306,18 @@ class Simulation:
         self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
         self.target: int | None = None  # index into field
         self._message: tuple[str, int] | None = None  # (text, shown until this tick)
+        # -- the view's exposure state (issue 12): owned here so that a replay draws the same frames --
+        #: exposure set with ] / [ (EXPOSURE_STEP stops a press), in stops
+        self.exposure_stops = 0.0
+        #: the eye's adaptation to the brightest star, advanced once per tick from the pose
+        self.adaptation = Adaptation()
+        if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+            raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+        #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
+        self.fov_deg = float(fov_deg)
+        self._pending_zoom = 0.0
+        self._pending_target: Any = _UNSET
+        self._pending_pose: dict[str, Any] | None = None
 
     # -- queued analogue inputs (applied at the next tick) --------------------------------------
     def scroll(self, dy: float) -> None:
@@ -314,6 +350,60 @@ class Simulation:
             vals.append(max(-1.0, min(1.0, f)) if math.isfinite(f) else 0.0)
         self._pending_axes = tuple(vals)
 
+    def zoom(self, notches: float) -> None:
+        """Ctrl+wheel: the field of view ÷ ZOOM_STEP per notch up (× per notch down), at the next tick."""
+        if math.isfinite(notches):
+            self._pending_zoom += float(notches)
+
+    def set_target(self, index: int | None) -> None:
+        """Make star ``index`` of the field the target (a search by name, a click), at the next tick;
+        None clears it. Recorded as a ``target`` input."""
+        if index is not None:
+            if self.field is None or not 0 <= int(index) < len(self.field):
+                raise ValueError(f"no star {index} in this field")
+            index = int(index)
+        self._pending_target = index
+
+    def set_pose(self, position: Any, orientation: Any, fov_deg: float | None = None) -> None:
+        """Jump to a pose (a recalled bookmark) at the next tick: position (pc), orientation quaternion
+        (scalar first), optionally the field of view. Recorded as a ``pose`` input; stops the ship."""
+        pos = [float(v) for v in position]
+        q = [float(v) for v in orientation]
+        if len(pos) != 3 or len(q) != 4 or not all(math.isfinite(v) for v in (*pos, *q)) or not any(q):
+            raise ValueError("a pose needs 3 finite coordinates and a non-zero finite quaternion")
+        pose: dict[str, Any] = {"position": pos, "orientation": q}
+        if fov_deg is not None:
+            if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+                raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+            pose["fov"] = float(fov_deg)
+        self._pending_pose = pose
+
+    def _set_fov(self, fov: float) -> None:
+        if math.isfinite(fov):
+            self.fov_deg = min(ZOOM_MAX_FOV, max(ZOOM_MIN_FOV, fov))
+            self.message = f"field of view {self.fov_deg:.3g}°"
+
+    def _apply_pose(self, pose: Mapping[str, Any]) -> None:
+        from spacesim.quaternion import Quaternion
+
+        self._disengage("autopilot off: pose recalled")
+        q = Quaternion(*pose["orientation"]).normalized()
+        cam = QuaternionCamera(pose["position"], q)
+        if isinstance(self.camera, MatrixCamera):
+            self.camera = MatrixCamera.from_camera(cam)
+        else:
+            self.camera = cam
+        self._remember_good_pose()
+        self.velocity = np.zeros(3)
+        if "fov" in pose:
+            self.fov_deg = float(pose["fov"])
+
+    def _apply_target(self, index: int | None) -> None:
+        if index != self.target:
+            self._disengage(None)
+        self.target = index
+        self.message = "target cleared" if index is None else f"target {self._target_name()}"
+
     # -- window side -----------------------------------------------------------------------------
     def take_commands(self) -> list[str]:
         """Drain the window commands (quit, screenshot, fullscreen, help) in press order."""
@@ -336,6 +426,12 @@ class Simulation:
     def message(self, text: str | None) -> None:
         shown = max(1, round(MESSAGE_SECONDS * self.tick_rate))
         self._message = None if text is None else (text, self.tick_count + shown)
+
+    @property
+    def view_stops(self) -> float:
+        """The exposure state the renderer draws with (``StarRenderer.render(..., stops)``): the ] / [
+        exposure plus the eye's adaptation (0 when adaptation is off)."""
+        return self.exposure_stops + (self.adaptation.level if self.settings.adaptation else 0.0)
 
     @property
     def autopilot_engaged(self) -> bool:
@@ -402,6 +498,18 @@ class Simulation:
             if axes != self._axes:
                 self._axes = axes
                 self._report("axes", list(axes))
+        if self._pending_pose is not None:
+            pose, self._pending_pose = self._pending_pose, None
+            self._report("pose", pose)
+            self._apply_pose(pose)
+        if self._pending_target is not _UNSET:
+            index, self._pending_target = self._pending_target, _UNSET
+            self._report("target", index)
+            self._apply_target(index)
+        if self._pending_zoom:
+            notches, self._pending_zoom = self._pending_zoom, 0.0
+            self._report("zoom", notches)
+            self._set_fov(self.fov_deg / ZOOM_STEP ** max(-64.0, min(64.0, notches)))
         self.boosting = "boost" in self._held
 
         if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
@@ -423,6 +531,8 @@ class Simulation:
                 self.actual_speed = d if math.isfinite(d) else 0.0
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
+        if self.settings.adaptation and self.field is not None and self.camera.is_finite():  # issue 12
+            self.adaptation.step(self.field, self.camera.position, self.dt)
         self.tick_count += 1
 
     def _remember_good_pose(self) -> None:
@@ -455,6 +565,14 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
+        elif action in ("exposure_up", "exposure_down"):  # issue 12
+            step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
+            self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
+            self.message = f"exposure {self.exposure_stops:+.1f} stops (x{2.0 ** self.exposure_stops:.3g})"
+        elif action == "zoom_in":
+            self._set_fov(self.fov_deg / ZOOM_STEP)
+        elif action == "zoom_out":
+            self._set_fov(self.fov_deg * ZOOM_STEP)
         elif action in WINDOW_COMMANDS:
             self._commands.append(action)
 

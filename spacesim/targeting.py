@@ -58,7 +58,9 @@ __all__ = [
     "Autopilot",
     "TargetInfo",
     "apparent_magnitudes",
+    "click_limit",
     "nearest_to_centre",
+    "star_under_cursor",
     "target_info",
 ]
 
@@ -98,6 +100,48 @@ def nearest_to_centre(
     idx = np.flatnonzero(ok)
     ang = np.arccos(np.clip(cosang[idx], -1.0, 1.0))
     score = ang * 10.0 ** (0.1 * m[idx])
+    return int(idx[np.argmin(score)])
+
+
+def click_limit(fov_deg: float) -> float:
+    """Faintest apparent magnitude a click picks: the naked-eye 6.5 at 60°, deeper as you zoom in
+    (2.5 mag per factor 10), so a click means a star you can see.
+
+    >>> click_limit(60.0), click_limit(6.0)
+    (6.5, 9.0)
+    """
+    return 6.5 + 2.5 * math.log10(60.0 / fov_deg)
+
+
+def star_under_cursor(
+    camera: Camera, field: StarField, size: tuple[int, int], fov_deg: float, x: float, y: float,
+    radius_px: float = 10.0, mag_limit: float | None = None,
+) -> int | None:
+    """The star a click at pixel (x, y) (continuous, y down) means: among the stars brighter than
+    ``mag_limit`` whose projected pixel lies within ``radius_px`` of the click, the one with the smallest
+    brightness-weighted distance ``r · 10^(0.1·m)`` (as :func:`nearest_to_centre`); None when there is none.
+    One vectorised pass over the field per click, never per frame. ``mag_limit`` defaults to
+    :func:`click_limit` of the field of view."""
+    from spacesim.projection import perspective
+
+    if mag_limit is None:
+        mag_limit = click_limit(fov_deg)
+    w, h = size
+    rel, dist = _rel_and_dist(camera, field)
+    m = apparent_magnitudes(camera, field)
+    eye = rel @ camera.orientation_matrix().T
+    p = perspective(fov_deg, w / h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wc = -eye[:, 2]
+        px = (p[0, 0] * eye[:, 0] / wc + 1.0) * 0.5 * w
+        py = (1.0 - p[1, 1] * eye[:, 1] / wc) * 0.5 * h
+        r = np.hypot(px - x, py - y)
+    norm = np.where(np.isfinite(dist), dist, np.linalg.norm(rel, axis=1))
+    ok = (wc > 1e-6 * norm) & (m < mag_limit) & np.isfinite(m) & (r <= radius_px)
+    if not ok.any():
+        return None
+    idx = np.flatnonzero(ok)
+    score = (r[idx] + 0.5) * 10.0 ** (0.1 * m[idx])
     return int(idx[np.argmin(score)])
 
 
@@ -200,6 +244,35 @@ class Autopilot:
     def disengage(self) -> None:
         self.target = None
         self.phase = "idle"
+
+    def eta(self, camera: Camera) -> float | None:
+        """Seconds until arrival along the approach law from the current distance (ignoring the turn
+        still to come), 0 when only turning; None when not engaged. The approach runs at ``max_speed``
+        until ``remaining = max_speed·τ``, then decays exponentially (τ·ln) until the speed reaches
+        ``min_speed``, then covers the last ``min_speed·τ`` at ``min_speed`` (τ).
+
+        >>> from spacesim.camera import QuaternionCamera
+        >>> ap = Autopilot(tau=1.0, min_speed=1.0, max_speed=10.0, safe_distance=1.0)
+        >>> ap.engage(QuaternionCamera(), (0.0, 0.0, -101.0))
+        >>> round(ap.eta(QuaternionCamera()), 6)   # 90 pc at 10 pc/s, then 1·ln(10/1), then 1 s
+        12.302585
+        """
+        if self.target is None:
+            return None
+        if not self.approach:
+            return 0.0
+        remaining = float(np.linalg.norm(self.target - camera.position)) - self.safe_distance
+        if remaining <= 0:
+            return 0.0
+        vmax, vmin, tau = self.max_speed, self.min_speed, self.tau
+        t = 0.0
+        if remaining > vmax * tau:
+            t += (remaining - vmax * tau) / vmax
+            remaining = vmax * tau
+        if remaining > vmin * tau:
+            t += tau * math.log(remaining / (vmin * tau))
+            remaining = vmin * tau
+        return t + remaining / vmin
 
     def _finish(self, outcome: str) -> bool:
         self.disengage()

@@ -85,7 +85,7 @@ def test_layer_adds_light_and_releases_everything(ctx: Any, cache: Path) -> None
         b = r.render(cam).astype(float)
         stars = layer.star_count
         layer.release()
-        assert layer.live_objects == 0 and r.renderer.hdr_pass is None
+        assert layer.live_objects == 0 and r.renderer.diffuse_passes == []
         after = r.render(cam).astype(float)
     assert (a == b).all()  # deterministic frames
     assert a.mean() > plain.mean() + 1.0  # the band toward the centre
@@ -104,18 +104,17 @@ def test_search_targets_and_hud_distance() -> None:
 
 
 @pytest.mark.gl
-def test_layer_also_plugs_into_a_diffuse_passes_list(ctx: Any, cache: Path) -> None:
-    """Issue 12's renderer calls ``diffuse_passes`` as (ctx, camera, hdr_fbo, settings): the layer joins the
-    list instead of hdr_pass, draws light into the framebuffer it is given, and leaves the list on release."""
+def test_layer_plugs_into_the_diffuse_passes_list(ctx: Any, cache: Path) -> None:
+    """The renderer calls ``diffuse_passes`` as (ctx, camera, hdr_fbo, settings): the layer joins the list,
+    draws light into the framebuffer it is given, and leaves the list on release."""
     from spacesim.camera import camera_for, look_orientation
     from spacesim.galaxy_render import GalaxyLayer
     from spacesim.render import StarRenderer, release_framebuffer
 
     r = StarRenderer(ctx, (64, 40))
-    r.diffuse_passes = []  # type: ignore[attr-defined]
     layer = GalaxyLayer(r, fade=False, map_size=(20, 40), stars=False)
     try:
-        assert r.diffuse_passes == [layer.diffuse_pass] and r.hdr_pass is None  # type: ignore[attr-defined]
+        assert r.diffuse_passes == [layer.diffuse_pass]
         g_px = r._guard
         tex = ctx.texture((64 + 2 * g_px, 40 + 2 * g_px), 4, dtype="f4")
         fbo = ctx.framebuffer(color_attachments=[tex])
@@ -129,5 +128,5 @@ def test_layer_also_plugs_into_a_diffuse_passes_list(ctx: Any, cache: Path) -> N
         tex.release()
     finally:
         layer.release()
-        assert r.diffuse_passes == [] and layer.live_objects == 0  # type: ignore[attr-defined]
+        assert r.diffuse_passes == [] and layer.live_objects == 0
         r.release()
