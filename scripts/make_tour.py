@@ -18,9 +18,9 @@ Storyline (≈ 46 s at 120 Hz):
 5. arrive at the cluster's near edge and swing around it, looking at its centre: the cluster
    members shift against each other and against the distant background;
 6. a last look back toward Orion from 40 pc out;
-7. (issue 15) out of the galaxy and back: turn to the galactic centre (the Milky Way's band), speed up
-   ×2048 and boost 31 kpc up to 30 kpc above the centre, looking at it all the way — the band becomes
-   a barred spiral below — hold, and come back the same way (best replayed with the galaxy drawn:
+7. (issue 15) out of the galaxy and back: speed up ×2048 and pull back 31 kpc to 30 kpc above the
+   galactic centre, looking back at the Sun's neighbourhood — the barred spiral around it — and come
+   back exactly the way out (best replayed with the galaxy drawn:
    ``spacesim replay … --galaxy``; the bare ``spacesim`` tour draws it).
 
 Run: ``.venv/bin/python scripts/make_tour.py [OUT]`` (default: the asset path);
@@ -238,36 +238,52 @@ def fly(out: Path) -> None:
 
 
 def galaxy_leg(d: Director) -> None:
-    """Leg 7: out of the galaxy to 30 kpc above its centre and back (12 s)."""
+    """Leg 7: a pull-back out of the galaxy to 30 kpc above its centre and back (11 s).
+
+    Turns happen standing still and the moves are straight, without turning, so the way back is the way
+    out exactly reversed: the same stick deflections, negated, in reverse order. The camera returns to
+    where the leg began to rounding (≈ 1e−8 pc), so the tour still ends where it ended before this leg.
+    Out: looking back along the track at the Sun's neighbourhood while backing away from it (everything
+    converges on it) to 30 kpc above the galactic centre, where the barred spiral fills the view with the
+    Sun's place at its centre (the galactic centre 15° off it); a pause, and back. (A turn out there would
+    not be undone exactly: a tick turns about its three local axes one after the other.)
+    """
     from spacesim import galaxy
 
-    gc = galaxy.galactic_centre_position()
     above = galaxy.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
     up = galaxy.galactic_to_icrs(np.array([0.0, 1.0, 0.0]))  # toward l = 90°: never along the line of sight
     p3, a3 = d.pose
+    back_at_sun = look_at(above, p3, up)  # forward from 30 kpc above the centre toward the Sun, = the track
 
-    def face(t: float) -> tuple[np.ndarray, np.ndarray]:
-        return p3, between(a3, look_at(p3, gc, up), t)
-
-    d.follow(2.0, face)
+    d.follow(1.0, lambda t: (p3, between(a3, back_at_sun, t)))
     d.sim.scroll(11.0)  # speed ×2048: 2 kpc/s, 20 kpc/s with the boost
     d.press("boost")
-
-    def rise(t: float) -> tuple[np.ndarray, np.ndarray]:
-        p = p3 + (above - p3) * smooth(t)
-        return p, look_at(p, gc, up)
-
-    d.follow(4.0, rise)
-    d.hold(1.0)
-
-    def fall(t: float) -> tuple[np.ndarray, np.ndarray]:
-        p = above + (p3 - above) * smooth(t)
-        return p, look_at(p, gc, up)
-
-    d.follow(4.0, fall)
+    track = float(np.linalg.norm(above - p3))
+    n = round(3.5 * TICK_RATE / CONTROL_TICKS)
+    record: list[tuple[float, ...]] = []
+    for k in range(n):  # backing out: the forward axis negative, a smootherstep speed profile
+        t0, t1 = k / n, (k + 1) / n
+        dist = track * (smooth(t1) - smooth(t0))
+        speed = dist / (CONTROL_TICKS * DT)
+        d._set_axes((0.0, 0.0, 0.0, 0.0, 0.0, -speed / d.sim.effective_speed))
+        record.append(d.axes)
+        for _ in range(CONTROL_TICKS):
+            d.sim.tick(d.keys)
+    d._set_axes((0.0,) * 6)
+    d.hold(2.0)  # 30 kpc above the centre: the barred spiral, the Sun's place at the centre of the view
+    for axes in reversed(record):  # the way back: the same deflections, negated, in reverse order
+        d._set_axes(tuple(-v for v in axes))
+        for _ in range(CONTROL_TICKS):
+            d.sim.tick(d.keys)
+    d._set_axes((0.0,) * 6)
     d.release("boost")
     d.sim.scroll(-11.0)
-    d.hold(0.5)
+    p4, a4 = d.pose
+    import os
+
+    if os.environ.get("TOUR_DEBUG"):
+        print("leg start", p3, "end", p4, "error (pc)", np.linalg.norm(p4 - p3))
+    d.follow(1.0, lambda t: (p4, between(a4, a3, t)))
 
 
 def fly_galaxy_leg(out: Path) -> None:
