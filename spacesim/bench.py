@@ -114,6 +114,10 @@ TARGETS = {
     "frame_vs_psf": 1.25,
     "startup_warm_s": 0.6,
     "shot_vs_bare_floor": 1.5,
+    # issue 14: frame cost follows the visible stars
+    "frame_1m_vs_hipparcos": 2.0,
+    "frame_10m_vs_hipparcos": 2.0,
+    "python_cpu_ratio_10m_1k": 1.2,
 }
 
 
@@ -307,10 +311,55 @@ def _ratio(a: float | None, b: float | None) -> float | None:
 
 # -- 1 + 2: per-frame Python CPU and frame time ------------------------------------------------------
 def _star_cases(quick: bool) -> list[tuple[str, int | str, int]]:
-    """(label, count or "hipparcos", frames) per case."""
+    """(label, count or "hipparcos", frames) per case: 1k/10k procedural (at infinity), the real sky, and
+    1M/10M :func:`sky_field` (half finite, half at infinity)."""
     if quick:
         return [("1k", 1000, 3), ("10k", 10_000, 3)]
-    return [("1k", 1000, 120), ("10k", 10_000, 120), (HIPPARCOS, HIPPARCOS, 60), ("1M", 1_000_000, 15)]
+    return [("1k", 1000, 120), ("10k", 10_000, 120), (HIPPARCOS, HIPPARCOS, 60), ("1M", 1_000_000, 30),
+            ("10M", 10_000_000, 30)]
+
+
+#: Sky fields above this size are not drawn by the floors (10⁷ points would take ~1 s a frame each).
+FLOOR_MAX_STARS = 1_000_000
+#: Distance (pc) out to which sky_field's finite stars are spread, uniform in volume.
+SKY_FIELD_RADIUS_PC = 2000.0
+
+
+def sky_field(n: int, seed: int = 14) -> Any:
+    """N stars like the real sky in their counts, seeded: half at infinity, half finite.
+
+    Both halves have apparent magnitudes (from the Sun) with cumulative counts N(<m) ∝ 10^(0.48 m), scaled
+    like the real sky (about 9,000 stars brighter than m = 7 in all); the finite half is spread uniform in
+    volume out to :data:`SKY_FIELD_RADIUS_PC` (at least 1 pc), each with M = m − 5·log10(d) + 5. Colours
+    through the real sky's B−V quantiles (a 256-step table: the full colour pipeline on 10⁷ stars would
+    take seconds).
+    """
+    from spacesim.colour import bv_to_rgb
+    from spacesim.stars import BRIGHTEST, DEFAULT_COUNT, LOG_COUNT_SLOPE, StarField, sample_bv
+
+    rng = np.random.default_rng(seed)
+    n_inf = n // 2
+    n_fin = n - n_inf
+    dirs = rng.normal(size=(n, 3))
+    dirs /= np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-300)
+    per_half = DEFAULT_COUNT / 2.0
+    mags = np.empty(n)
+    for a, b in ((0, n_inf), (n_inf, n)):
+        count = b - a
+        m_lim = 7.0 + math.log10(max(count, 1) / per_half) / LOG_COUNT_SLOPE
+        mags[a:b] = np.maximum(m_lim + np.log10(1.0 - rng.random(count)) / LOG_COUNT_SLOPE, BRIGHTEST)
+    d = np.maximum(SKY_FIELD_RADIUS_PC * rng.random(n_fin) ** (1.0 / 3.0), 1.0)
+    positions = dirs
+    positions[n_inf:] *= d[:, None]
+    mags[n_inf:] = mags[n_inf:] - 5.0 * np.log10(d) + 5.0
+    table_bv = np.linspace(-0.4, 2.0, 256)
+    table = bv_to_rgb(table_bv)
+    bv = sample_bv(rng, n)
+    color = table[np.clip(np.rint((bv + 0.4) / 2.4 * 255.0), 0, 255).astype(np.int64)]
+    at_inf = np.zeros(n, dtype=bool)
+    at_inf[:n_inf] = True
+    return StarField(positions=positions, at_infinity=at_inf, magnitude=mags.astype(np.float32), color=color,
+                     hip=np.zeros(n, dtype=np.int32), source="test")
 
 
 def _field(spec: int | str) -> Any:
@@ -318,12 +367,15 @@ def _field(spec: int | str) -> Any:
 
     if spec == HIPPARCOS:
         return load_field(HIPPARCOS)
+    if int(spec) >= 1_000_000:
+        return sky_field(int(spec))
     return procedural_field(seed=1, n=int(spec))
 
 
 def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
     """Per star count: Python CPU per frame, issue time, our frame time and the two floors."""
     from spacesim.render import StarRenderer, release_framebuffer
+    from spacesim.visibility import VisibilityIndex
 
     renderer = StarRenderer(ctx, SIZE)
     rbo = ctx.renderbuffer(SIZE, 4)
@@ -333,10 +385,20 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
     try:
         for label, spec, frames in _star_cases(quick):
             field = _field(spec)
-            renderer.set_stars(field)
-            floor.set_stars(len(field))
-            rows.append(_measure_case(ctx, renderer, target, floor, label, len(field), frames))
-            del field
+            t = time.perf_counter()
+            index = VisibilityIndex.build(field)  # built once per run (the real sky's is also cached on disk)
+            build_s = time.perf_counter() - t
+            renderer.set_stars(field, index)
+            with_floor = len(field) <= FLOOR_MAX_STARS
+            if with_floor:
+                floor.set_stars(len(field))
+            row = _measure_case(ctx, renderer, target, floor if with_floor else None, label, len(field), frames)
+            row["index_build_s"] = round(build_s, 3)
+            row.update(_culling_figures(ctx, renderer, target, quick, full_frames=0 if quick or
+                                        len(field) > FLOOR_MAX_STARS else 5))
+            rows.append(row)
+            renderer.set_stars(_field(1))  # drop the big buffers before the next case
+            del field, index
             gc.collect()
     finally:
         floor.release()
@@ -346,7 +408,47 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
     return rows
 
 
-def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor, label: str, n: int,
+def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_frames: int) -> dict[str, Any]:
+    """What the culling does at the start view: stars and ranges drawn, the cost of one selection when the
+    cache misses (µs, median), and the frame with culling off (``full_frames`` > 0), all at the Sun."""
+    from spacesim.camera import QuaternionCamera
+    from spacesim.visibility import CACHE_ANGLE, CACHE_SLACK_PC, View
+
+    cam = QuaternionCamera()
+    view = renderer.view(cam)
+    tx = math.tan(math.atan(view.tan_x) + CACHE_ANGLE)
+    ty = math.tan(math.atan(view.tan_y) + CACHE_ANGLE)
+    wide = View(view.position, view.rotation, tx, ty, view.limit, view.min_distance)
+    index = renderer.index
+    exact_first, exact_count = index.select(view)
+    reps = 5 if quick else 40
+    ts = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        index.select(wide, slack=CACHE_SLACK_PC)
+        ts.append(time.perf_counter() - t)
+    out: dict[str, Any] = {
+        "drawn_stars": int(exact_count.sum()),
+        "drawn_ranges": len(exact_first),
+        "select_us": summarize(ts, 1e6),
+    }
+    if full_frames:
+        renderer.culling = False
+        try:
+            samples = []
+            for i in range(full_frames + 1):
+                t = time.perf_counter()
+                renderer.render(cam, target)
+                ctx.finish()
+                if i:
+                    samples.append(time.perf_counter() - t)
+        finally:
+            renderer.culling = True
+        out["frame_full_ms"] = summarize(samples, 1e3)
+    return out
+
+
+def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, label: str, n: int,
                   frames: int) -> dict[str, Any]:
     """One star count: ``frames`` rounds of (ours, bare, psf) after two warm-up rounds."""
     from spacesim.camera import QuaternionCamera
@@ -394,8 +496,9 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor, label: str
         for i in range(frames + 2):  # two warm-up rounds, then round-robin
             record = i >= 2
             frame_ours(record)
-            timed(floor.frame_bare, samples["bare"], record)
-            timed(floor.frame_psf, samples["psf"], record)
+            if floor is not None:
+                timed(floor.frame_bare, samples["bare"], record)
+                timed(floor.frame_psf, samples["psf"], record)
     finally:
         _restore(renderer, saved)
     # The same Python with the draws made no-ops: what the frame costs *us*, whatever llvmpipe does.
@@ -424,11 +527,13 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor, label: str
         "python_wall_us": summarize(samples["py_wall"], 1e6),
         "issue_us": summarize(samples["issue"], 1e6),
         "frame_ms": summarize(samples["ours"], 1e3),
-        "bare_ms": summarize(samples["bare"], 1e3),
-        "psf_ms": summarize(samples["psf"], 1e3),
+        "bare_ms": summarize(samples["bare"], 1e3) if floor is not None else None,
+        "psf_ms": summarize(samples["psf"], 1e3) if floor is not None else None,
     }
-    row["vs_psf"] = _ratio(row["frame_ms"]["median"], row["psf_ms"]["median"])
-    row["vs_bare"] = _ratio(row["frame_ms"]["median"], row["bare_ms"]["median"])
+    recomputes = renderer._culler.recomputes if renderer._culler is not None else 0
+    row["select_recompute_share"] = round(recomputes / max(frames + 2 + ISOLATED_FRAMES + 20, 1), 3)
+    row["vs_psf"] = _ratio(row["frame_ms"]["median"], row["psf_ms"]["median"]) if floor is not None else None
+    row["vs_bare"] = _ratio(row["frame_ms"]["median"], row["bare_ms"]["median"]) if floor is not None else None
     return row
 
 
@@ -620,6 +725,14 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
     shot = report["startup"]["shot_vs_bare_floor"]
     t = TARGETS
 
+    def frame_vs(label: str, ref: str) -> float | None:
+        a, b = by.get(label), by.get(ref)
+        return _ratio(a["frame_ms"]["median"], b["frame_ms"]["median"]) if a and b else None
+
+    huge = by.get("10M")
+    ratio10 = (_ratio(huge["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
+               if huge and small else None)
+
     def v(value: float | None, limit: float) -> dict[str, Any]:
         return {"value": value, "target": limit, "met": value is not None and value <= limit}
 
@@ -629,7 +742,14 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
         "frame_vs_psf": v(worst_psf, t["frame_vs_psf"]),
         "startup_warm_s": v(warm, t["startup_warm_s"]),
         "shot_vs_bare_floor": v(shot, t["shot_vs_bare_floor"]),
+        "frame_1m_vs_hipparcos": v(frame_vs("1M", HIPPARCOS), t["frame_1m_vs_hipparcos"]),
+        "frame_10m_vs_hipparcos": v(frame_vs("10M", HIPPARCOS), t["frame_10m_vs_hipparcos"]),
+        "python_cpu_ratio_10m_1k": v(ratio10, t["python_cpu_ratio_10m_1k"]),
     }
+
+
+def _ms(summary: dict[str, float] | None) -> str:
+    return "-" if summary is None else f"{summary['median']:.2f}"
 
 
 def format_table(report: dict[str, Any]) -> str:
@@ -649,8 +769,19 @@ def format_table(report: dict[str, Any]) -> str:
             f" {r['python_us']['median']:>7.1f} {r['python_us']['p95']:>6.1f}"
             f" {r['ticks_us']['median']:>6.1f} {r['render_python_us']['median']:>6.1f}"
             f" {r['issue_us']['median']:>8.0f}  {r['frame_ms']['median']:>7.2f} {r['frame_ms']['p95']:>6.2f}"
-            f" {r['bare_ms']['median']:>6.2f} {r['psf_ms']['median']:>6.2f}"
+            f" {_ms(r['bare_ms']):>6} {_ms(r['psf_ms']):>6}"
             f"  {r['vs_psf'] or float('nan'):>5.2f}  {r['vs_bare'] or float('nan'):>5.2f}"
+        )
+    lines += ["", "culling at the Sun (default view): stars and ranges drawn, one selection on a cache miss,",
+              "share of frames that recomputed it, the index build, the frame with culling off",
+              "stars          n      drawn  ranges  select µs  recompute  build s   full frame ms"]
+    for r in report["frames"]:
+        full = r.get("frame_full_ms")
+        lines.append(
+            f"{r['stars']:<10}{r['n']:>8} {r.get('drawn_stars', 0):>10} {r.get('drawn_ranges', 0):>7}"
+            f" {r['select_us']['median'] if 'select_us' in r else float('nan'):>10.0f}"
+            f" {r.get('select_recompute_share', float('nan')):>10.3f} {r.get('index_build_s', float('nan')):>8.3f}"
+            f"   {_ms(full):>8}"
         )
     s = report["startup"]
     lines += [

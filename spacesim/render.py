@@ -21,6 +21,7 @@ bytes in one place, :func:`gl_bytes`.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any, Protocol
 
 import moderngl
@@ -30,6 +31,7 @@ from spacesim.errors import UsageError
 from spacesim.projection import perspective
 from spacesim.resources import read_text
 from spacesim.stars import StarField
+from spacesim.visibility import Culler, View, VisibilityIndex, index_for
 from spacesim.vocabulary import RenderSettings
 
 __all__ = ["RenderSettings", "StarRenderer", "gl_bytes", "release_framebuffer", "split_hi_lo"]
@@ -91,6 +93,17 @@ _STATIC_UNIFORMS = ("viewport", "guard", "inner", "exposure", "sigma", "glow_gai
                     "glow_radius", "core_k", "inv_glow_r2", "threshold",
                     "max_radius", "min_distance", "gate", "proj")
 _FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
+#: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
+#: frame is tested against); anything else, or unset, culls with the visibility index.
+CULL_ENV = "SPACESIM_CULL"
+#: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
+#: (moderngl steps through the indirect buffer in 20-byte strides).
+_INDIRECT_WORDS = 5
+
+
+def culling_default() -> bool:
+    """Whether a new renderer culls: yes unless ``SPACESIM_CULL`` is ``0``/``off``/``false``/``no``."""
+    return os.environ.get(CULL_ENV, "1").strip().lower() not in ("0", "off", "false", "no")
 
 
 class StarRenderer:
@@ -109,6 +122,18 @@ class StarRenderer:
         self._hdr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
         self._released = False
+        #: draw only what the visibility index says can be seen (False: every star, same order)
+        self.culling = culling_default()
+        self.index: VisibilityIndex | None = None
+        self._culler: Culler | None = None
+        self._indirect: moderngl.Buffer | None = None
+        self._indirect_version: tuple[int, bool] | None = None
+        self._draws = 0
+        self._ranges: list[tuple[int, int]] = []
+        #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
+        self.multi_draw = ctx.version_code >= 430
+        self._view_key: tuple[Any, ...] | None = None
+        self._tans = (1.0, 1.0)
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
         info = ctx.info
@@ -163,9 +188,10 @@ class StarRenderer:
         for obj in reversed(self._objects):
             self._release(obj)
         self._objects.clear()
-        self._star_vao = self._star_buffer = None
+        self._star_vao = self._star_buffer = self._indirect = None
         self._hdr_fbo = self._hdr_tex = None
         self._count = 0
+        self._culler = self.index = None
         self._released = True
 
     # -- configuration -----------------------------------------------------------------------------
@@ -205,15 +231,27 @@ class StarRenderer:
         g = math.ceil(min(self.settings.max_radius_px, 0.5 * self._max_point - 1.0)) + 1
         return max(0, min(g, GUARD_MAX_PX, (mw - w) // 2, (mh - h) // 2))
 
-    def set_stars(self, field: StarField) -> None:
-        """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag)."""
+    def set_stars(self, field: StarField, index: VisibilityIndex | None = None) -> None:
+        """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag), in the
+        order of its visibility index (``index``, or :func:`spacesim.visibility.index_for`, which caches the
+        real sky's on disk), so that every zone and octree node is one contiguous range of the buffer."""
         self._drop(self._star_vao)
         self._drop(self._star_buffer)
-        self._star_vao = self._star_buffer = None
+        self._drop(self._indirect)
+        self._star_vao = self._star_buffer = self._indirect = None
+        self._culler = self.index = None
+        self._indirect_version = None
         n = len(field)
         self._count = n
         if n == 0:
             return
+        if index is None:
+            index = index_for(field)
+        if len(index) != n:
+            raise ValueError(f"the visibility index is for {len(index)} stars, the field has {n}")
+        self.index = index
+        self._culler = Culler(index)
+        field = field.take(index.order)
         hi, lo = split_hi_lo(field.positions)
         inf = np.asarray(field.at_infinity, dtype=bool)
         lo[inf] = 0.0
@@ -229,6 +267,72 @@ class StarRenderer:
         )
 
     # -- drawing -----------------------------------------------------------------------------------
+    def _draw_limit(self) -> float:
+        """The faintest apparent magnitude the star shader draws: a star at or below it is cut by the
+        visibility gate (core peak ≤ :meth:`gate`, i.e. m ≥ limiting_mag, whatever the exposure or σ).
+        The ONE place the culling takes its limit from (re-point it when the brightness model changes)."""
+        return float(self.settings.limiting_mag)
+
+    def _sprite_reach_px(self) -> float:
+        """How far (px) beyond the image a star's centre may lie and still light a pixel: the largest
+        sprite radius (and the guard band, should the GL draw any point whose centre is in it), + 1."""
+        s = self.settings
+        return max(min(s.max_radius_px, 0.5 * self._max_point - 1.0), float(self._guard)) + 1.0
+
+    def view(self, camera: Camera, rot: np.ndarray | None = None) -> View:
+        """What the culling tests against: the image's frustum widened by :meth:`_sprite_reach_px`."""
+        s = self.settings
+        w, h = self.size
+        key = (w, h, s.fov_deg, s.max_radius_px, self._guard)
+        if key != self._view_key:
+            f = 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0)  # pixels per unit tangent
+            r = self._sprite_reach_px()
+            self._tans = ((0.5 * w + r) / f, (0.5 * h + r) / f)
+            self._view_key = key
+        return View(camera.position, camera.orientation_matrix() if rot is None else rot,
+                    self._tans[0], self._tans[1], self._draw_limit(), s.min_distance_pc)
+
+    @property
+    def drawn_ranges(self) -> int:
+        """How many (first, count) ranges the last frame drew (1 with culling off)."""
+        return self._draws
+
+    def _draw_stars(self, camera: Camera, rot: np.ndarray) -> None:
+        vao = self._star_vao
+        assert vao is not None
+        culler = self._culler
+        if not self.culling or culler is None:
+            self._draws = 1
+            vao.render(moderngl.POINTS, vertices=self._count)
+            return
+        first, count = culler.ranges(self.view(camera, rot))
+        k = len(first)
+        self._draws = k
+        if k == 0:
+            return
+        state = (culler.version, self.multi_draw)
+        if state != self._indirect_version:
+            self._indirect_version = state
+            if self.multi_draw:
+                cmd = np.zeros((k, _INDIRECT_WORDS), dtype=np.uint32)
+                cmd[:, 0] = count
+                cmd[:, 1] = 1
+                cmd[:, 2] = first
+                data = cmd.tobytes()
+                if self._indirect is None or self._indirect.size < len(data):
+                    self._drop(self._indirect)
+                    self._indirect = None
+                    self._indirect = self._own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
+                self._indirect.write(data)
+            else:
+                self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
+        if self.multi_draw:
+            assert self._indirect is not None
+            vao.render_indirect(self._indirect, moderngl.POINTS, count=k)
+        else:
+            for f0, c0 in self._ranges:
+                vao.render(moderngl.POINTS, vertices=c0, first=f0)
+
     def gate(self) -> float:
         """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
         s = self.settings
@@ -310,7 +414,7 @@ class StarRenderer:
             ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
-            self._star_vao.render(moderngl.POINTS, vertices=self._count)
+            self._draw_stars(camera, rot)
             ctx.disable(moderngl.BLEND)
         target.use()
         self._hdr_tex.use(0)

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -83,6 +83,24 @@ class StarField:
 
     def __len__(self) -> int:
         return len(self.at_infinity)
+
+    def take(self, order: np.ndarray) -> StarField:
+        """The stars in ``order`` (an index array): EVERY per-star array of the dataclass is permuted alike
+        (found generically, so a field added later is never left behind); the rest is kept.
+
+        >>> f = procedural_field(3, n=4)
+        >>> g = f.take(np.array([3, 2, 1, 0]))
+        >>> bool(np.array_equal(g.magnitude, f.magnitude[::-1]) and np.array_equal(g.color, f.color[::-1]))
+        True
+        """
+        idx = np.asarray(order)
+        n = len(self)
+        changes = {
+            f.name: value[idx]
+            for f in fields(self)
+            if isinstance(value := getattr(self, f.name), np.ndarray) and value.ndim >= 1 and value.shape[0] == n
+        }
+        return replace(self, **changes)
 
 
 # -- fields ----------------------------------------------------------------------------------------

@@ -213,11 +213,13 @@ def test_release_frees_everything_it_created(ctx: Any) -> None:
     fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((64, 48), 4)])
     r.render(QuaternionCamera(), fbo)
     owned = list(r._objects)
-    assert r.live_objects == len(owned) == 7  # 2 programs, tone VAO, HDR texture + FBO, buffer + VAO
-    r.set_stars(procedural_field(2, n=50))  # replacing the stars releases the old buffer and VAO
+    # 2 programs, tone VAO, HDR texture + FBO, star buffer + VAO, and the culling's indirect draw buffer
+    assert r.live_objects == len(owned) == (8 if r.multi_draw else 7)
+    r.set_stars(procedural_field(2, n=50))  # replacing the stars releases the old buffers and VAO
     assert r.live_objects == 7
+    r.render(QuaternionCamera(), fbo)
     r.resize((32, 24))
-    assert r.live_objects == 7
+    assert r.live_objects == (8 if r.multi_draw else 7)
     owned += list(r._objects)
     r.release()
     assert r.live_objects == 0
