@@ -39,6 +39,7 @@ children of a node are one contiguous run of the next level.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
@@ -551,6 +552,9 @@ CACHE_ANGLE = math.radians(6.0)
 CACHE_SLACK_PC = 0.1
 
 
+_VERSIONS = itertools.count()
+
+
 class Culler:
     """The index plus a cache: :meth:`ranges` recomputes the selection only when the view has left the
     widened region the last selection was made for (a rotation beyond :data:`CACHE_ANGLE`, a move beyond
@@ -564,7 +568,7 @@ class Culler:
         self._limit = -math.inf
         self._mind = -1.0
         self._ranges: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
-        self.version = 0  # bumped whenever the ranges change
+        self.version = next(_VERSIONS)  # changes whenever the ranges change (unique across cullers)
         self.recomputes = 0
 
     def _valid(self, view: View) -> bool:
@@ -593,7 +597,7 @@ class Culler:
         self._pos = np.array(view.position, dtype=np.float64)
         self._limit = view.limit
         self._mind = view.min_distance
-        self.version += 1
+        self.version = next(_VERSIONS)
         self.recomputes += 1
         return self._ranges
 
