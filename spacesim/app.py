@@ -29,7 +29,7 @@ from spacesim.camera import Camera, camera_for, look_orientation
 from spacesim.config import Config, load_config
 from spacesim.controls import InputState, actions_for_keys, gamepad_axes
 from spacesim.controls import help_lines as binding_help
-from spacesim.errors import EnvironmentProblem
+from spacesim.errors import EnvironmentProblem, UsageError
 from spacesim.hud import HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
 from spacesim.quaternion import Quaternion
 from spacesim.render import RenderSettings, StarRenderer
@@ -45,6 +45,8 @@ __all__ = ["START_LOOK", "FlyApp", "default", "fly", "start_pose"]
 #: The start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
 START_LOOK = (83.8, -1.0, 0.0)
 MESSAGE_S = 4.0
+#: issue 14: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (peer benchmark)
+QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
 
 
 def start_pose() -> tuple[tuple[float, float, float], Quaternion]:
@@ -80,6 +82,7 @@ class FlyApp:
         stars_header: dict[str, Any] | None = None,
         clock: Callable[[], float] | None = None,
         shots: Path | None = None,
+        start: tuple[tuple[float, float, float], Quaternion] | None = None,
     ) -> None:
         self.window = window
         self.config = config
@@ -89,7 +92,7 @@ class FlyApp:
         self.shots = shots or screenshot_dir()
         self.inputs = InputState()
         self.key_actions = actions_for_keys(config.bindings)
-        position, orientation = start_pose()
+        position, orientation = start if start is not None else start_pose()
         camera = camera_for(camera_model, position, orientation)  # the CLI allows only the two models
         self.settings = settings or config.render_settings()
         self.recorder: FlightRecorder | None = None
@@ -267,10 +270,20 @@ class FlyApp:
         self.window.set_title(f"spacesim - {self.sim.camera.model} camera - {len(self.field):,} stars")
 
     def run(self, max_frames: int | None = None) -> int:
-        """Run until quit (Esc), window close, or ``max_frames``; Ctrl-C ends it cleanly too."""
+        """Run until quit (Esc), window close, or ``max_frames``; Ctrl-C ends it cleanly too. With
+        ``SPACESIM_QUIT_AFTER_S`` set (seconds), it also ends that long after the first frame (benchmarks)."""
+        quit_after = os.environ.get(QUIT_AFTER_ENV)
+        deadline = None
+        if quit_after:
+            try:
+                deadline = time.perf_counter() + float(quit_after)
+            except ValueError:
+                raise UsageError(f"{QUIT_AFTER_ENV} must be a number of seconds, got {quit_after!r}") from None
         try:
             while self.running and (max_frames is None or self.frames < max_frames):
                 self.frame()
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
         finally:
             self.close_recording()
         return 0
@@ -306,8 +319,15 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
+        start = None  # issue 14: --position / --look hold a given start view
+        if getattr(args, "position", None) is not None or getattr(args, "look", None) is not None:
+            default_pos, default_q = start_pose()
+            pos = args.position if args.position is not None else default_pos
+            q = look_orientation(*args.look) if args.look is not None else default_q
+            start = (pos, q)
         app = FlyApp(window, config, field, camera_model=args.camera, settings=settings,
-                     recorder_path=args.record, stars_header={"source": field.source, "seed": seed})
+                     recorder_path=args.record, stars_header={"source": field.source, "seed": seed},
+                     start=start)
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

@@ -164,6 +164,12 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
+    # -- issue 14 (minimal; issue 13 brings the full set): hold a given view, e.g. for the peer benchmark
+    fly.add_argument("--position", type=parse_position, default=None, metavar="X,Y,Z",
+                     help="start position in parsecs (ICRS, Sun at the origin)")
+    fly.add_argument("--look", type=parse_look, default=None, metavar="RA,DEC[,ROLL]",
+                     help="start looking at (RA, Dec) in degrees, up toward the north pole")
+    # -- end issue 14
     fly.set_defaults(handler="spacesim.app:fly")
 
     shot = sub.add_parser("shot", help="render one frame headlessly to a PNG")

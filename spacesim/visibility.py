@@ -77,6 +77,8 @@ SPLIT = 64
 REFERENCE_LIMIT = 8.0
 #: A star goes to the shallowest node whose edge is ≤ (its visibility distance at REFERENCE_LIMIT) / this.
 NODE_FACTOR = 2.0
+#: The octree's top levels are tested in one flat pass while they hold at most this many nodes.
+FLAT_NODES = 1500
 #: Magnitude headroom of the cull for the shader's float32 arithmetic (a star this much fainter than the
 #: gate is certainly not drawn).
 MAG_MARGIN = 0.01
@@ -484,9 +486,15 @@ class VisibilityIndex:
         bright_all = t.sub_brightest
         key = self.key
         base = lim + 5.0
-        ids = np.arange(t.level_start[0], t.level_start[1])
+        # the top levels (up to FLAT_NODES nodes) in one flat pass: a node whose parent fails fails too (its
+        # box is inside the parent's, its brightest star no brighter), so testing them all at once selects
+        # the same nodes as descending level by level; then one level per step below them
+        ls = t.level_start
+        flat_level = max(int(np.searchsorted(ls, FLAT_NODES, side="right")) - 2, 0)
+        ids = np.arange(ls[0], ls[flat_level + 1])
         out_f: list[np.ndarray] = []
         out_c: list[np.ndarray] = []
+        first_pass = True
         while ids.size:
             c = centre_all[ids] - p
             h = half_all[ids] + slack
@@ -502,6 +510,9 @@ class VisibilityIndex:
             # own stars brighter than the node's limit (an empty node's range comes out empty)
             out_f.append(ids)
             out_c.append(np.searchsorted(key, ids + cell0 + (np.minimum(mlim, 50.0) + 50.0) * _F_SCALE))
+            if first_pass:  # only the deepest flat level's nodes have children outside the flat pass
+                ids = ids[ids >= ls[flat_level]]
+                first_pass = False
             cc = t.child_count[ids]
             total = int(cc.sum())
             if not total:

@@ -1,0 +1,154 @@
+#!/usr/bin/env bash
+# Stellarium vs `spacesim fly`: frames per second in the same 1280x720 Xvfb window, same field (Orion at
+# 40°, 60° and 120° vertical fov), stars only, both counted by Mesa's own frame counter
+# (GALLIUM_HUD=fps with GALLIUM_HUD_DUMP_DIR: one value per second). The two programs run one after the
+# other, interleaved (S, s, S, s, … for every field, ROUNDS times), so that the noise of a shared machine
+# hits both alike; the table has the median fps of each over all its seconds and the ratio.
+#
+#   benchmarks/peer_stellarium.sh [ROUNDS] [SECONDS]        (defaults: 3 rounds of 12 s per program)
+#
+# Needs Xvfb and Stellarium (installed from Debian when missing and run as root). The first
+# SKIP_S seconds of each run (startup, Stellarium's zoom) are not counted.
+set -euo pipefail
+
+ROUNDS=${1:-3}
+SECONDS_PER_RUN=${2:-12}
+SKIP_S=${SKIP_S:-3}
+FOVS=${FOVS:-"40 60 120"}
+RA=83.8
+DEC=1
+W=1280
+H=720
+HERE=$(cd "$(dirname "$0")/.." && pwd)
+PY=${PYTHON:-$HERE/.venv/bin/python}
+[ -x "$PY" ] || PY=python3
+
+if ! command -v stellarium >/dev/null 2>&1; then
+    if [ "$(id -u)" = 0 ]; then
+        echo "peer_stellarium: installing stellarium from Debian …" >&2
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -q stellarium >/dev/null
+    else
+        echo "peer_stellarium: stellarium is not installed — run as root, or: sudo apt-get install stellarium" >&2
+        exit 3
+    fi
+fi
+command -v Xvfb >/dev/null 2>&1 || { echo "peer_stellarium: Xvfb is missing — apt-get install xvfb" >&2; exit 3; }
+
+WORK=$(mktemp -d /tmp/peer-stellarium.XXXXXX)
+echo "peer_stellarium: work dir $WORK" >&2
+DISP=:$(( 90 + RANDOM % 100 ))
+Xvfb "$DISP" -screen 0 ${W}x${H}x24 +extension GLX -nolisten tcp >"$WORK/xvfb.log" 2>&1 &
+XVFB=$!
+cleanup() { kill "$XVFB" 2>/dev/null || true; wait "$XVFB" 2>/dev/null || true; [ -n "${KEEP:-}" ] || rm -rf "$WORK"; }
+trap cleanup EXIT
+sleep 1
+
+# -- Stellarium: stars only, equatorial mount, continuous drawing ----------------------------------------
+# (no core.setTimeRate(0) / core.setDate(…): with either, 0.22.2 under Xvfb stopped the frame counter's
+# output, i.e. drew no frames after the script started; the stars at a fixed RA/Dec do not depend on it)
+mkdir -p "$WORK/stel"
+cat >"$WORK/stel/config.ini" <<EOF
+[video]
+fullscreen = false
+screen_w = $W
+screen_h = $H
+[scripts]
+flag_script_allow_write_absolute_path = true
+EOF
+stel_script() {  # $1 fov
+    cat <<EOF
+core.setGuiVisible(false);
+LandscapeMgr.setFlagAtmosphere(false);
+LandscapeMgr.setFlagLandscape(false);
+LandscapeMgr.setFlagFog(false);
+LandscapeMgr.setFlagCardinalPoints(false);
+GridLinesMgr.setFlagGridlines(false);
+ConstellationMgr.setFlagLines(false);
+ConstellationMgr.setFlagLabels(false);
+ConstellationMgr.setFlagArt(false);
+ConstellationMgr.setFlagBoundaries(false);
+SolarSystem.setFlagPlanets(false);
+MilkyWay.setFlagShow(false);
+NebulaMgr.setFlagShow(false);
+StelSkyLayerMgr.setFlagShow(false);
+StarMgr.setFlagLabels(false);
+StelSkyDrawer.setFlagTwinkle(false);
+core.setProjectionMode("ProjectionPerspective");
+core.setMountMode("equatorial");
+core.setMinFps(10000);
+core.setMaxFps(10000);
+StelMovementMgr.zoomTo($1, 0);
+core.moveToRaDecJ2000("${RA}d", "${DEC}d", 0);
+core.wait($SECONDS_PER_RUN);
+core.quitStellarium();
+EOF
+}
+
+# -- spacesim: the same view held without keys, vsync off, quit after the same time --------------------
+mkdir -p "$WORK/cfg"
+cat >"$WORK/cfg/fly.toml" <<EOF
+[view]
+width = $W
+height = $H
+vsync = false
+EOF
+
+hud_env() {  # $1 dump dir
+    echo "GALLIUM_HUD=fps GALLIUM_HUD_VISIBLE=false GALLIUM_HUD_PERIOD=1 GALLIUM_HUD_DUMP_DIR=$1"
+}
+
+run_stellarium() {  # $1 fov $2 out dir
+    mkdir -p "$2"
+    stel_script "$1" >"$WORK/stel/run.ssc"
+    env $(hud_env "$2") DISPLAY="$DISP" timeout $(( SECONDS_PER_RUN + 60 )) \
+        stellarium --user-dir "$WORK/stel" --startup-script "$WORK/stel/run.ssc" >"$2/log" 2>&1 || true
+}
+
+run_spacesim() {  # $1 fov $2 out dir
+    mkdir -p "$2"
+    env $(hud_env "$2") DISPLAY="$DISP" SPACESIM_QUIT_AFTER_S="$SECONDS_PER_RUN" \
+        timeout $(( SECONDS_PER_RUN + 60 )) \
+        "$PY" -m spacesim fly --config "$WORK/cfg/fly.toml" --stars hipparcos \
+        --look "$RA,$DEC" --fov "$1" >"$2/log" 2>&1 || true
+}
+
+med() {  # median of the numbers on stdin ("nan" if none)
+    grep -E '^[0-9.]+$' | sort -n | awk '{a[NR]=$1} END {if (!NR) {print "nan"; exit}
+        printf "%.1f\n", (NR % 2 ? a[(NR+1)/2] : (a[NR/2] + a[NR/2+1]) / 2)}'
+}
+
+samples() {  # $1 dump dir → the fps values after the first SKIP_S seconds, one a line
+    local f="$1/fps"
+    [ -s "$f" ] || { echo "peer_stellarium: no frame counter output in $1 (see $1/log)" >&2; return 0; }
+    awk -v skip="$SKIP_S" 'NR > skip && NF { print $NF }' "$f"
+}
+
+echo "peer_stellarium: $ROUNDS rounds × {$FOVS}° × (Stellarium, spacesim), ${SECONDS_PER_RUN} s each, display $DISP" >&2
+for round in $(seq 1 "$ROUNDS"); do
+    for fov in $FOVS; do
+        run_stellarium "$fov" "$WORK/r$round/stel-$fov"
+        run_spacesim "$fov" "$WORK/r$round/ours-$fov"
+        s=$(samples "$WORK/r$round/stel-$fov" | med)
+        o=$(samples "$WORK/r$round/ours-$fov" | med)
+        echo "  round $round, fov $fov°: Stellarium $s fps, spacesim $o fps" >&2
+    done
+done
+
+echo
+echo "Orion (RA $RA°, Dec $DEC°), ${W}x${H}, stars only, GALLIUM_HUD fps, $ROUNDS interleaved rounds"
+echo "$(uname -n), $(nproc) CPUs, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+printf "%-6s %12s %12s %8s   %s\n" "fov" "Stellarium" "spacesim" "ratio" "per-round ratios"
+for fov in $FOVS; do
+    all_s=$(for r in $(seq 1 "$ROUNDS"); do samples "$WORK/r$r/stel-$fov"; done)
+    all_o=$(for r in $(seq 1 "$ROUNDS"); do samples "$WORK/r$r/ours-$fov"; done)
+    ms=$(echo "$all_s" | med)
+    mo=$(echo "$all_o" | med)
+    per=""
+    for r in $(seq 1 "$ROUNDS"); do
+        a=$(samples "$WORK/r$r/stel-$fov" | med)
+        b=$(samples "$WORK/r$r/ours-$fov" | med)
+        per="$per $(awk -v a="$a" -v b="$b" 'BEGIN { if (a > 0) printf "%.2f", b / a; else printf "nan" }')"
+    done
+    ratio=$(awk -v a="$ms" -v b="$mo" 'BEGIN { if (a > 0) printf "%.2f", b / a; else printf "nan" }')
+    printf "%-6s %12s %12s %8s  %s\n" "${fov}°" "$ms" "$mo" "$ratio" "$per"
+done
