@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from typing import Any, Protocol
 
 import moderngl
@@ -96,6 +97,8 @@ _FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot")
 #: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
 #: frame is tested against); anything else, or unset, culls with the visibility index.
 CULL_ENV = "SPACESIM_CULL"
+#: The sprite tone map (see StarRenderer._tone_map) is used while (stars drawn) × this ≤ the image's pixels.
+SPRITE_TONE_PX = 25
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
@@ -129,6 +132,8 @@ class StarRenderer:
         self._indirect: moderngl.Buffer | None = None
         self._indirect_version: tuple[int, bool] | None = None
         self._draws = 0
+        self._drawn_stars = 0
+        self._frame_bytes: tuple[bytes, bytes, bytes] = (b"", b"", b"")
         self._ranges: list[tuple[int, int]] = []
         #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
         self.multi_draw = ctx.version_code >= 430
@@ -150,10 +155,28 @@ class StarRenderer:
             )
             self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
             self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
+            # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
+            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link
+            self._sprite_tone_prog = self._own(
+                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                            fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag")))
+            )
+            self._sprite_tone_prog["hdr"].value = 0
+            self._sprite_tone_vao: moderngl.VertexArray | None = None
             prog = self._star_prog
             self._uniforms: dict[str, Any] = {
                 name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
             }
+            sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
+            self._sprite_uniforms: dict[str, Any] = {
+                name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
+            }
+            #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
+            self.sprite_tone = True
+            #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
+            self.sprite_tone_px = SPRITE_TONE_PX
+            #: which tone map the last frame used: "sprites" or "full"
+            self.last_tone = "full"
             self._static_key: tuple[Any, ...] | None = None
             self._guard = 0
             self.size = (0, 0)
@@ -188,7 +211,7 @@ class StarRenderer:
         for obj in reversed(self._objects):
             self._release(obj)
         self._objects.clear()
-        self._star_vao = self._star_buffer = self._indirect = None
+        self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._hdr_fbo = self._hdr_tex = None
         self._count = 0
         self._culler = self.index = None
@@ -219,6 +242,7 @@ class StarRenderer:
         self._hdr_tex = tex
         self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
         self._tone_prog["guard"].value = g
+        self._sprite_tone_prog["tone_guard"].value = g
         self.size = (w, h)
         self._guard = g
         self._static_key = None
@@ -235,10 +259,11 @@ class StarRenderer:
         """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag), in the
         order of its visibility index (``index``, or :func:`spacesim.visibility.index_for`, which caches the
         real sky's on disk), so that every zone and octree node is one contiguous range of the buffer."""
+        self._drop(self._sprite_tone_vao)
         self._drop(self._star_vao)
         self._drop(self._star_buffer)
         self._drop(self._indirect)
-        self._star_vao = self._star_buffer = self._indirect = None
+        self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._culler = self.index = None
         self._indirect_version = None
         n = len(field)
@@ -264,6 +289,11 @@ class StarRenderer:
         self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
+        )
+        # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
+        self._sprite_tone_vao = self._own(
+            self.ctx.vertex_array(self._sprite_tone_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)],
+                                  skip_errors=True)
         )
 
     # -- drawing -----------------------------------------------------------------------------------
@@ -303,16 +333,19 @@ class StarRenderer:
         culler = self._culler
         if not self.culling or culler is None:
             self._draws = 1
+            self._drawn_stars = self._count
             vao.render(moderngl.POINTS, vertices=self._count)
             return
         first, count = culler.ranges(self.view(camera, rot))
         k = len(first)
         self._draws = k
         if k == 0:
+            self._drawn_stars = 0
             return
         state = (culler.version, self.multi_draw)
         if state != self._indirect_version:
             self._indirect_version = state
+            self._drawn_stars = int(count.sum())
             if self.multi_draw:
                 cmd = np.zeros((k, _INDIRECT_WORDS), dtype=np.uint32)
                 cmd[:, 0] = count
@@ -326,12 +359,54 @@ class StarRenderer:
                 self._indirect.write(data)
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
-        if self.multi_draw:
+        self._submit(vao)
+
+    def _submit(self, vao: Any) -> None:
+        """Draw the last frame's star ranges (all stars with culling off) with ``vao``."""
+        if not self.culling or self._culler is None:
+            vao.render(moderngl.POINTS, vertices=self._count)
+        elif self._draws == 0:
+            return
+        elif self.multi_draw:
             assert self._indirect is not None
-            vao.render_indirect(self._indirect, moderngl.POINTS, count=k)
+            vao.render_indirect(self._indirect, moderngl.POINTS, count=self._draws)
         else:
             for f0, c0 in self._ranges:
                 vao.render(moderngl.POINTS, vertices=c0, first=f0)
+
+    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool) -> None:
+        """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
+        the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
+        stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
+        shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
+        in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
+        covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
+        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover."""
+        assert self._hdr_tex is not None
+        w, h = self.size
+        g = self._guard
+        sprites = (self.sprite_tone and stars_drawn and self._sprite_tone_vao is not None
+                   and self._drawn_stars * self.sprite_tone_px <= w * h)
+        self.last_tone = "sprites" if sprites else "full"
+        target.use()
+        self._hdr_tex.use(0)
+        if not sprites:
+            self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
+            return
+        su = self._sprite_uniforms
+        cam_hi, cam_lo, rot = self._frame_bytes
+        su["cam_hi"].write(cam_hi)
+        su["cam_lo"].write(cam_lo)
+        su["rot"].write(rot)
+        viewport = target.viewport
+        target.clear(0.0, 0.0, 0.0, 1.0)
+        target.viewport = (-g, -g, w + 2 * g, h + 2 * g)
+        target.use()
+        try:
+            self._submit(self._sprite_tone_vao)
+        finally:
+            target.viewport = viewport
+            target.use()
 
     def gate(self) -> float:
         """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
@@ -380,15 +455,19 @@ class StarRenderer:
         u = self._uniforms
         key = (w, h, *vars(s).values())  # every setting: a new knob can never be left out of the key
         if key != self._static_key:
-            for name, value in self._static_uniforms(target_size).items():
-                if name in u:
-                    u[name].value = value
-            u["proj"].write(gl_bytes(self._guarded_projection(w, h)))
+            proj = gl_bytes(self._guarded_projection(w, h))
+            for uu in (u, self._sprite_uniforms):
+                for name, value in self._static_uniforms(target_size).items():
+                    if name in uu:
+                        uu[name].value = value
+                uu["proj"].write(proj)
             self._static_key = key
         cam_hi, cam_lo = split_hi_lo(camera.position)
-        u["cam_hi"].write(cam_hi.tobytes())
-        u["cam_lo"].write(cam_lo.tobytes())
-        u["rot"].write(gl_bytes(camera.orientation_matrix() if rot is None else rot))
+        frame = (cam_hi.tobytes(), cam_lo.tobytes(), gl_bytes(camera.orientation_matrix() if rot is None else rot))
+        self._frame_bytes = frame
+        u["cam_hi"].write(frame[0])
+        u["cam_lo"].write(frame[1])
+        u["rot"].write(frame[2])
 
     def render(self, camera: Camera, target: moderngl.Framebuffer) -> None:
         """Draw the stars seen from ``camera`` into ``target`` (final sRGB 8-bit colour).
@@ -409,13 +488,12 @@ class StarRenderer:
         ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
-        if finite and self._star_vao is not None:
+        drawn = finite and self._star_vao is not None
+        if drawn:
             self._set_uniforms(camera, self.size, rot)
             ctx.enable(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND)
             ctx.blend_func = moderngl.ONE, moderngl.ONE
             ctx.blend_equation = moderngl.FUNC_ADD  # type: ignore[assignment]
             self._draw_stars(camera, rot)
             ctx.disable(moderngl.BLEND)
-        target.use()
-        self._hdr_tex.use(0)
-        self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
+        self._tone_map(target, drawn)

@@ -324,3 +324,51 @@ def test_culler_cache_limits() -> None:
     turn = look_orientation(0.0, -80.0, 0.0).to_matrix()
     cu.ranges(dataclasses.replace(v, rotation=turn, limit=7.5))
     assert cu.recomputes == 3
+
+
+# -- the sprite tone map (only the pixels the stars cover) ------------------------------------------------
+def test_sprite_tone_map_equals_the_full_screen_pass(headless: Any, hip: StarField, mixed: StarField) -> None:
+    r = headless.renderer
+    lit = 0
+    for field, seed in ((hip, 31), (mixed, 32)):
+        headless.set_stars(field)
+        for settings, cam in _poses(seed, 14, (0.0, 2.0, 200.0, 2000.0)):
+            from spacesim.render import RenderSettings
+
+            r.settings = RenderSettings(**settings)
+            r.sprite_tone = False
+            full = headless.render(cam)
+            assert r.last_tone == "full"
+            r.sprite_tone, r.sprite_tone_px = True, 0  # sprites whatever the count
+            sprites = headless.render(cam)
+            assert r.last_tone == "sprites"
+            assert np.array_equal(full, sprites), settings
+            lit += bool(full.any())
+    assert lit >= 15
+
+
+def test_sprite_tone_map_clears_and_restores_the_target(ctx: Any, hip: StarField) -> None:
+    from spacesim.render import StarRenderer, release_framebuffer
+
+    r = StarRenderer(ctx, (200, 120))
+    rbo = ctx.renderbuffer((200, 120), 4)
+    fbo = ctx.framebuffer(color_attachments=[rbo])
+    try:
+        r.set_stars(hip)
+        cam = QuaternionCamera((0, 0, 0), look_orientation(83.8, -1.0, 0.0))
+        out = []
+        r.sprite_tone_px = 0
+        for sprite in (False, True):
+            r.sprite_tone = sprite
+            fbo.use()
+            fbo.clear(0.5, 0.2, 0.9, 1.0)  # whatever the target held before
+            fbo.viewport = (0, 0, 200, 120)
+            r.render(cam, fbo)
+            assert fbo.viewport == (0, 0, 200, 120)
+            out.append(np.frombuffer(fbo.read(components=4), np.uint8))
+            assert r.last_tone == ("sprites" if sprite else "full")
+        assert out[0].any() and np.array_equal(out[0], out[1])
+    finally:
+        r.release()
+        release_framebuffer(ctx, fbo)
+        rbo.release()
