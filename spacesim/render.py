@@ -133,6 +133,7 @@ class StarRenderer:
         self._indirect_version: tuple[int, bool] | None = None
         self._draws = 0
         self._drawn_stars = 0
+        self._cull_total = 0
         self._frame_bytes: tuple[bytes, bytes, bytes] = (b"", b"", b"")
         self._ranges: list[tuple[int, int]] = []
         #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
@@ -345,7 +346,7 @@ class StarRenderer:
         state = (culler.version, self.multi_draw)
         if state != self._indirect_version:
             self._indirect_version = state
-            self._drawn_stars = int(count.sum())
+            self._cull_total = int(count.sum())
             if self.multi_draw:
                 cmd = np.zeros((k, _INDIRECT_WORDS), dtype=np.uint32)
                 cmd[:, 0] = count
@@ -359,6 +360,7 @@ class StarRenderer:
                 self._indirect.write(data)
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
+        self._drawn_stars = self._cull_total
         self._submit(vao)
 
     def _submit(self, vao: Any) -> None:
