@@ -244,7 +244,7 @@ class _DriverTimer:
         setattr(self._obj, name, value)
 
 
-_TIMED_ATTRS = ("_star_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex")
+_TIMED_ATTRS = ("_star_vao", "_sprite_tone_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex")
 
 
 class _NoDraw:
@@ -381,6 +381,7 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
     rbo = ctx.renderbuffer(SIZE, 4)
     target = ctx.framebuffer(color_attachments=[rbo])
     floor = Floor(ctx, SIZE)
+    hip_renderer: Any = None  # the real sky, drawn interleaved with the big fields (frame_vs_hipparcos)
     rows: list[dict[str, Any]] = []
     try:
         for label, spec, frames in _star_cases(quick):
@@ -396,6 +397,11 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
             row["index_build_s"] = round(build_s, 3)
             row.update(_culling_figures(ctx, renderer, target, quick, full_frames=0 if quick or
                                         len(field) > FLOOR_MAX_STARS else 5))
+            if spec == HIPPARCOS:
+                hip_renderer = StarRenderer(ctx, SIZE)
+                hip_renderer.set_stars(field, index)
+            elif hip_renderer is not None and len(field) >= 1_000_000:
+                row["vs_hipparcos"] = _vs_hipparcos(ctx, renderer, hip_renderer, target, frames)
             rows.append(row)
             renderer.set_stars(_field(1))  # drop the big buffers before the next case
             del field, index
@@ -403,9 +409,31 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
     finally:
         floor.release()
         renderer.release()
+        if hip_renderer is not None:
+            hip_renderer.release()
         release_framebuffer(ctx, target)
         rbo.release()
     return rows
+
+
+def _vs_hipparcos(ctx: Any, big: Any, hip: Any, target: Any, frames: int) -> dict[str, Any]:
+    """Frame (render + finish, ms) of a big field and of the real sky at the Sun, interleaved frame by frame
+    (same camera path: a slow turn from the start pose), and the ratio of the medians."""
+    from spacesim.camera import QuaternionCamera
+
+    cams = [QuaternionCamera(), QuaternionCamera()]
+    out: dict[str, list[float]] = {"big": [], "hip": []}
+    for i in range(frames + 2):
+        for (name, r), cam in zip((("big", big), ("hip", hip)), cams, strict=True):
+            cam.rotate(i % 2, math.radians(1.0))
+            ctx.finish()
+            t = time.perf_counter()
+            r.render(cam, target)
+            ctx.finish()
+            if i >= 2:
+                out[name].append(time.perf_counter() - t)
+    a, b = summarize(out["big"], 1e3), summarize(out["hip"], 1e3)
+    return {"frame_ms": a, "hipparcos_frame_ms": b, "ratio": _ratio(a["median"], b["median"])}
 
 
 def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_frames: int) -> dict[str, Any]:
@@ -725,9 +753,9 @@ def verdicts(report: dict[str, Any]) -> dict[str, Any]:
     shot = report["startup"]["shot_vs_bare_floor"]
     t = TARGETS
 
-    def frame_vs(label: str, ref: str) -> float | None:
-        a, b = by.get(label), by.get(ref)
-        return _ratio(a["frame_ms"]["median"], b["frame_ms"]["median"]) if a and b else None
+    def frame_vs(label: str, ref: str) -> float | None:  # interleaved with the real sky in the same loop
+        a = by.get(label)
+        return a["vs_hipparcos"]["ratio"] if a and "vs_hipparcos" in a else None
 
     huge = by.get("10M")
     ratio10 = (_ratio(huge["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
@@ -783,6 +811,11 @@ def format_table(report: dict[str, Any]) -> str:
             f" {r.get('select_recompute_share', float('nan')):>10.3f} {r.get('index_build_s', float('nan')):>8.3f}"
             f"   {_ms(full):>8}"
         )
+    for r in report["frames"]:
+        if "vs_hipparcos" in r:
+            v = r["vs_hipparcos"]
+            lines.append(f"{r['stars']} vs the real sky at the Sun, interleaved: {v['frame_ms']['median']:.2f} ms"
+                         f" vs {v['hipparcos_frame_ms']['median']:.2f} ms = {v['ratio']}")
     s = report["startup"]
     lines += [
         "",
