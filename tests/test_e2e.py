@@ -181,3 +181,28 @@ def test_fly_without_a_display_exits_3_with_the_fix(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-m", "spacesim", "fly"], env=env, capture_output=True, text=True, timeout=60)
     assert r.returncode == 3
     assert "xvfb" in r.stderr.lower() and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_fly_holds_a_given_view_and_quits_after_n_seconds(display: str, tmp_path: Path) -> None:
+    """issue 14 (the peer benchmark): `fly --position --look --fov` starts at that pose, and
+    SPACESIM_QUIT_AFTER_S ends it by itself; the recording's header shows the pose it flew from."""
+    from spacesim.camera import look_orientation
+
+    env = _env(display, tmp_path)
+    env["SPACESIM_QUIT_AFTER_S"] = "2"
+    rec = tmp_path / "held.jsonl"
+    t = time.monotonic()
+    proc = subprocess.run(
+        [sys.executable, "-m", "spacesim", "fly", "--stars", "procedural", "--size", f"{SIZE[0]}x{SIZE[1]}",
+         "--look", "83.8,1", "--fov", "40", "--position=1,-2,3", "--record", str(rec)],
+        env=env, capture_output=True, text=True, timeout=90,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert time.monotonic() - t >= 2.0
+    header = json.loads(rec.read_text().splitlines()[0])
+    assert header["start"]["position"] == [1.0, -2.0, 3.0]
+    assert np.allclose(header["start"]["orientation"], tuple(look_orientation(83.8, 1.0, 0.0)), atol=1e-12)
+    assert header["view"]["fov"] == 40.0
+    bad = subprocess.run([sys.executable, "-m", "spacesim", "fly", "--look", "1,2,3,4"], env=env,
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "look" in bad.stderr
