@@ -6,6 +6,7 @@
 # hits both alike; the table has the median fps of each over all its seconds and the ratio.
 #
 #   benchmarks/peer_stellarium.sh [ROUNDS] [SECONDS]        (defaults: 3 rounds of 12 s per program)
+#   FOVS="120" PEER_MAGNITUDE_LIMIT=6 benchmarks/peer_stellarium.sh   (other fields; spacesim's limit)
 #
 # Needs Xvfb and Stellarium (installed from Debian when missing and run as root). The first
 # SKIP_S seconds of each run (startup, Stellarium's zoom) are not counted.
@@ -92,6 +93,9 @@ width = $W
 height = $H
 vsync = false
 EOF
+if [ -n "${PEER_MAGNITUDE_LIMIT:-}" ]; then  # a what-if: spacesim with another limiting magnitude
+    printf '[stars]\nmagnitude_limit = %s\n' "$PEER_MAGNITUDE_LIMIT" >>"$WORK/cfg/fly.toml"
+fi
 
 hud_env() {  # $1 dump dir
     echo "GALLIUM_HUD=fps GALLIUM_HUD_VISIBLE=false GALLIUM_HUD_PERIOD=1 GALLIUM_HUD_DUMP_DIR=$1"
