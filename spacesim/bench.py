@@ -396,7 +396,7 @@ def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
             row = _measure_case(ctx, renderer, target, floor if with_floor else None, label, len(field), frames)
             row["index_build_s"] = round(build_s, 3)
             row.update(_culling_figures(ctx, renderer, target, quick, full_frames=0 if quick or
-                                        len(field) > FLOOR_MAX_STARS else 5))
+                                        len(field) > FLOOR_MAX_STARS else 8))
             if spec == HIPPARCOS:
                 hip_renderer = StarRenderer(ctx, SIZE)
                 hip_renderer.set_stars(field, index)
@@ -438,7 +438,8 @@ def _vs_hipparcos(ctx: Any, big: Any, hip: Any, target: Any, frames: int) -> dic
 
 def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_frames: int) -> dict[str, Any]:
     """What the culling does at the start view: stars and ranges drawn, the cost of one selection when the
-    cache misses (µs, median), and the frame with culling off (``full_frames`` > 0), all at the Sun."""
+    cache misses (µs, median), and (``full_frames`` > 0) the frame with culling on and off, interleaved,
+    at the same pose, all at the Sun."""
     from spacesim.camera import QuaternionCamera
     from spacesim.visibility import CACHE_ANGLE, CACHE_SLACK_PC, View
 
@@ -460,19 +461,22 @@ def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_fra
         "drawn_ranges": len(exact_first),
         "select_us": summarize(ts, 1e6),
     }
-    if full_frames:
-        renderer.culling = False
+    if full_frames:  # culled and full frames of the same pose, interleaved
+        samples: dict[bool, list[float]] = {True: [], False: []}
         try:
-            samples = []
             for i in range(full_frames + 1):
-                t = time.perf_counter()
-                renderer.render(cam, target)
-                ctx.finish()
-                if i:
-                    samples.append(time.perf_counter() - t)
+                for cull in (True, False):
+                    renderer.culling = cull
+                    ctx.finish()
+                    t = time.perf_counter()
+                    renderer.render(cam, target)
+                    ctx.finish()
+                    if i:
+                        samples[cull].append(time.perf_counter() - t)
         finally:
             renderer.culling = True
-        out["frame_full_ms"] = summarize(samples, 1e3)
+        out["frame_full_ms"] = summarize(samples[False], 1e3)
+        out["frame_culled_static_ms"] = summarize(samples[True], 1e3)
     return out
 
 
@@ -802,14 +806,14 @@ def format_table(report: dict[str, Any]) -> str:
         )
     lines += ["", "culling at the Sun (default view): stars and ranges drawn, one selection on a cache miss,",
               "share of frames that recomputed it, the index build, the frame with culling off",
-              "stars          n      drawn  ranges  select µs  recompute  build s   full frame ms"]
+              "stars          n      drawn  ranges  select µs  recompute  build s  frame ms: culled   off"]
     for r in report["frames"]:
         full = r.get("frame_full_ms")
         lines.append(
             f"{r['stars']:<10}{r['n']:>8} {r.get('drawn_stars', 0):>10} {r.get('drawn_ranges', 0):>7}"
             f" {r['select_us']['median'] if 'select_us' in r else float('nan'):>10.0f}"
             f" {r.get('select_recompute_share', float('nan')):>10.3f} {r.get('index_build_s', float('nan')):>8.3f}"
-            f"   {_ms(full):>8}"
+            f"   {_ms(r.get('frame_culled_static_ms')):>15} {_ms(full):>6}"
         )
     for r in report["frames"]:
         if "vs_hipparcos" in r:
