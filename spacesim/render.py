@@ -164,6 +164,8 @@ class StarRenderer:
             )
             self._sprite_tone_prog["hdr"].value = 0
             self._sprite_tone_vao: moderngl.VertexArray | None = None
+            self._ldr_rbo: moderngl.Renderbuffer | None = None
+            self._ldr_fbo: moderngl.Framebuffer | None = None
             prog = self._star_prog
             self._uniforms: dict[str, Any] = {
                 name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
@@ -213,7 +215,7 @@ class StarRenderer:
             self._release(obj)
         self._objects.clear()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
-        self._hdr_fbo = self._hdr_tex = None
+        self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
         self._culler = self.index = None
         self._released = True
@@ -400,15 +402,33 @@ class StarRenderer:
         su["cam_hi"].write(cam_hi)
         su["cam_lo"].write(cam_lo)
         su["rot"].write(rot)
-        viewport = target.viewport
-        target.clear(0.0, 0.0, 0.0, 1.0)
-        target.viewport = (-g, -g, w + 2 * g, h + 2 * g)
-        target.use()
+        # A window's own framebuffer is rasterised y-flipped by Mesa, which can round a sprite's edge row
+        # differently from the star pass (an FBO): there the sprites go to an image of our own, then copied.
+        window = target.glo == 0
+        out = self._ldr_target() if window else target
+        viewport = out.viewport
+        out.use()
+        out.clear(0.0, 0.0, 0.0, 1.0)
+        out.viewport = (-g, -g, w + 2 * g, h + 2 * g)
+        out.use()
         try:
             self._submit(self._sprite_tone_vao)
         finally:
-            target.viewport = viewport
+            out.viewport = viewport
+            out.use()
+        if window:
+            self.ctx.copy_framebuffer(target, out)
             target.use()
+
+    def _ldr_target(self) -> moderngl.Framebuffer:
+        """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
+        if self._ldr_fbo is None or self._ldr_fbo.size != self.size:
+            self._drop(self._ldr_fbo)
+            self._drop(self._ldr_rbo)
+            self._ldr_fbo = None
+            self._ldr_rbo = self._own(self.ctx.renderbuffer(self.size, 4))
+            self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
+        return self._ldr_fbo
 
     def gate(self) -> float:
         """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
