@@ -11,8 +11,16 @@ Two passes:
    texture; no depth test, no MSAA. PSF = Gaussian core of fixed σ (faint stars keep their footprint
    and fade in intensity only, so they never flicker) + a soft-clipped glow for bright stars, the
    sprite sized to where the PSF falls below half an 8-bit step (no square halos);
-2. one full-screen triangle: luminance tone map (1 − e^−L), highlight spill to white, sRGB curve,
-   into the caller's RGBA8 target.
+2. the tone map: luminance (1 − e^−L), highlight spill to white, sRGB curve, into the caller's RGBA8
+   target — over the whole image (one full-screen triangle), or, when few stars were drawn, only over
+   the drawn stars' sprites (same image, see :meth:`StarRenderer._tone_map`).
+
+Only what can be seen is drawn (issue 14): the stars are uploaded once in the order of their
+:class:`~spacesim.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
+visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
+(a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
+:meth:`StarRenderer.view`. ``SPACESIM_CULL=0`` (or ``renderer.culling = False``) draws every star of the
+same buffer in the same order: the reference a culled frame equals bit for bit.
 
 The renderer owns every GL object it creates, counts them (:attr:`StarRenderer.live_objects`) and
 releases them in :meth:`StarRenderer.release`. Matrices are converted to GL's column-major float32
