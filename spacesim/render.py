@@ -165,12 +165,16 @@ class StarRenderer:
             self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
             self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
             # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
-            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link
-            self._sprite_tone_prog = self._own(
-                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
-                            fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag")))
-            )
-            self._sprite_tone_prog["hdr"].value = 0
+            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
+            # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
+            self._sprite_tone_prog: Any = None  # moderngl.Program or None
+            try:
+                self._sprite_tone_prog = self._own(ctx.program(
+                    vertex_shader=read_text("shaders", "stars.vert"),
+                    fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
+                self._sprite_tone_prog["hdr"].value = 0
+            except moderngl.Error:
+                self._sprite_tone_prog = None
             self._sprite_tone_vao: moderngl.VertexArray | None = None
             self._ldr_rbo: moderngl.Renderbuffer | None = None
             self._ldr_fbo: moderngl.Framebuffer | None = None
@@ -179,7 +183,7 @@ class StarRenderer:
                 name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
             }
             sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
-            self._sprite_uniforms: dict[str, Any] = {
+            self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
                 name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
             }
             #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
@@ -253,7 +257,8 @@ class StarRenderer:
         self._hdr_tex = tex
         self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
         self._tone_prog["guard"].value = g
-        self._sprite_tone_prog["tone_guard"].value = g
+        if self._sprite_tone_prog is not None:
+            self._sprite_tone_prog["tone_guard"].value = g
         self.size = (w, h)
         self._guard = g
         self._static_key = None
@@ -302,10 +307,11 @@ class StarRenderer:
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
         )
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
-        self._sprite_tone_vao = self._own(
-            self.ctx.vertex_array(self._sprite_tone_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)],
-                                  skip_errors=True)
-        )
+        if self._sprite_tone_prog is not None:
+            self._sprite_tone_vao = self._own(
+                self.ctx.vertex_array(self._sprite_tone_prog,
+                                      [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)], skip_errors=True)
+            )
 
     # -- drawing -----------------------------------------------------------------------------------
     def _draw_limit(self) -> float:
@@ -490,7 +496,8 @@ class StarRenderer:
                 for name, value in self._static_uniforms(target_size).items():
                     if name in uu:
                         uu[name].value = value
-                uu["proj"].write(proj)
+                if "proj" in uu:
+                    uu["proj"].write(proj)
             self._static_key = key
         cam_hi, cam_lo = split_hi_lo(camera.position)
         frame = (cam_hi.tobytes(), cam_lo.tobytes(), gl_bytes(camera.orientation_matrix() if rot is None else rot))

@@ -372,3 +372,35 @@ def test_sprite_tone_map_clears_and_restores_the_target(ctx: Any, hip: StarField
         r.release()
         release_framebuffer(ctx, fbo)
         rbo.release()
+
+
+def test_sprite_tone_map_falls_back_when_the_stages_cannot_link(ctx: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Should tonemap.frag and stars.vert ever not link as one program (here: a uniform both declare with
+    different types), the renderer keeps the full-screen tone map instead of failing."""
+    from spacesim import render
+    from spacesim.render import StarRenderer, release_framebuffer
+
+    real = render.read_text
+
+    def patched(*parts: str) -> str:
+        text = real(*parts)
+        if parts[-1] == "tonemap.frag":
+            text = text.replace("frag = vec4(srgb(t), 1.0);", "frag = vec4(srgb(t), 1.0 + 0.0 * float(rot));")
+            text = text.replace("in vec2 uv;", "in vec2 uv;\nuniform int rot;")
+            assert "uniform int rot;" in text
+        return text
+
+    monkeypatch.setattr(render, "read_text", patched)
+    r = StarRenderer(ctx, (64, 48))
+    rbo = ctx.renderbuffer((64, 48), 4)
+    fbo = ctx.framebuffer(color_attachments=[rbo])
+    try:
+        assert r._sprite_tone_prog is None
+        r.set_stars(single_star((0.0, 0.0, -1.0), 1.0))
+        r.render(QuaternionCamera(), fbo)
+        assert r.last_tone == "full"
+        assert np.frombuffer(fbo.read(components=3), np.uint8).any()
+    finally:
+        r.release()
+        release_framebuffer(ctx, fbo)
+        rbo.release()
