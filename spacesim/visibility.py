@@ -66,7 +66,7 @@ __all__ = [
 ]
 
 #: Bump when the index layout or the build rules change (part of the on-disk cache key).
-INDEX_VERSION = 1
+INDEX_VERSION = 2
 #: Cells per cube-face edge of the sky zones (6 × 8² = 384 zones of ~11°).
 ZONE_SIDE = 8
 #: Deepest octree level (16 bits per axis: 48-bit Morton codes).
@@ -76,7 +76,7 @@ SPLIT = 64
 #: The limiting magnitude the octree's levels are laid out for (any limit works; this one is cheapest).
 REFERENCE_LIMIT = 8.0
 #: A star goes to the shallowest node whose edge is ≤ (its visibility distance at REFERENCE_LIMIT) / this.
-NODE_FACTOR = 2.0
+NODE_FACTOR = 3.0
 #: The octree's top levels are tested in one flat pass while they hold at most this many nodes.
 FLAT_NODES = 1500
 #: Magnitude headroom of the cull for the shader's float32 arithmetic (a star this much fainter than the
