@@ -49,7 +49,7 @@ from spacesim.controls import (
     gamepad_axes,
 )
 from spacesim.controls import help_lines as binding_help
-from spacesim.errors import EnvironmentProblem, SpacesimError
+from spacesim.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.hud import FONT_SIZE, HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
 from spacesim.render import StarRenderer
 from spacesim.resolve import Target, look_at, look_text, resolver_for, star_index
@@ -72,6 +72,8 @@ BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
 #: The window commands that toggle a sky mark → the MarkToggles field.
 MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
                  "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
+#: issue 14: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (peer benchmark)
+QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
 
 
 class _Viewport:
@@ -454,10 +456,20 @@ class FlyApp:
         self.window.set_title(f"spacesim - {self.sim.camera.model} camera - {len(self.field):,} stars")
 
     def run(self, max_frames: int | None = None) -> int:
-        """Run until quit (Esc), window close, or ``max_frames``; Ctrl-C ends it cleanly too."""
+        """Run until quit (Esc), window close, or ``max_frames``; Ctrl-C ends it cleanly too. With
+        ``SPACESIM_QUIT_AFTER_S`` set (seconds), it also ends that long after the first frame (benchmarks)."""
+        quit_after = os.environ.get(QUIT_AFTER_ENV)
+        deadline = None
+        if quit_after:
+            try:
+                deadline = time.perf_counter() + float(quit_after)
+            except ValueError:
+                raise UsageError(f"{QUIT_AFTER_ENV} must be a number of seconds, got {quit_after!r}") from None
         try:
             while self.running and (max_frames is None or self.frames < max_frames):
                 self.frame()
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
         finally:
             self.close_recording()
         return 0

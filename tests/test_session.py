@@ -180,7 +180,7 @@ def test_dead_code_is_gone() -> None:
 
     from spacesim import errors, hud
 
-    assert not hasattr(hud, "LY_PER_PC") and not hasattr(hud.Overlay, "forget")
+    assert not hasattr(hud, "LY_PER_PC")  # (Overlay.forget is alive again: the app drops the search panel's texture)
     assert "extra" not in {f.name for f in dataclasses.fields(hud.HudState)}
     assert not hasattr(errors, "EXIT_OK")
     assert "def key_code" not in (SRC / "window.py").read_text()
