@@ -92,6 +92,7 @@ cat >"$WORK/cfg/fly.toml" <<EOF
 width = $W
 height = $H
 vsync = false
+labels = false
 EOF
 if [ -n "${PEER_MAGNITUDE_LIMIT:-}" ]; then  # a what-if: spacesim with another limiting magnitude
     printf '[stars]\nmagnitude_limit = %s\n' "$PEER_MAGNITUDE_LIMIT" >>"$WORK/cfg/fly.toml"

@@ -152,7 +152,8 @@ class FlyApp:
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
         # finding your way (issue 13): the sky marks, the search prompt, bookmarks, Ctrl chords
         self.marks = SkyMarks(self.ctx, self.field, session.names, scale=self._scale)
-        self.marks.toggles = MarkToggles(labels=True)  # names on from the start; K adds the crosshair
+        # names on from the start unless [view] labels = false; K adds the crosshair
+        self.marks.toggles = MarkToggles(labels=self.config.view.labels)
         self.search = SearchPrompt(resolver_for(self.field))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
         self._ctrl: set[str] = set()

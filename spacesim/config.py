@@ -37,6 +37,7 @@ line naming the file, the entry and the valid choices.
     width = 1280        # window size in pixels, 1 … 16384
     height = 720
     vsync = true
+    labels = true       # star names in the sky at the start of a flight (L toggles them)
 
     [stars]
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
@@ -90,6 +91,7 @@ class ViewConfig:
     width: int = 1280
     height: int = 720
     vsync: bool = True
+    labels: bool = True  # star names in the sky when the flight starts (L toggles them)
 
 
 @dataclass(frozen=True)
@@ -239,6 +241,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "width": (_whole("size"), "view.width", None),
         "height": (_whole("size"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),
+        "labels": (_boolean, "view.labels", None),
     },
     "stars": {
         "source": (_choice(STAR_SOURCES), "stars.source", lambda s: None if s == "auto" else s),

@@ -43,8 +43,9 @@ def make_app(ctx: Any, tmp_path: Path, sky: StarField) -> Iterator[Any]:
 
     made: list[Any] = []
 
-    def make(size: tuple[int, int] = (480, 300), scale: float = 1.0, **kw: Any) -> Any:
-        session = build_session(SessionOptions(), Config(), default_look=START_LOOK, field=sky)
+    def make(size: tuple[int, int] = (480, 300), scale: float = 1.0, config: Config | None = None,
+             **kw: Any) -> Any:
+        session = build_session(SessionOptions(), config or Config(), default_look=START_LOOK, field=sky)
         window = HeadlessWindow(size, ctx=ctx, content_scale=(scale, scale))
         kw.setdefault("bookmarks", Bookmarks(tmp_path / "bookmarks.json"))
         app = FlyApp(window, session, shots=tmp_path / "shots", **kw)
@@ -279,6 +280,18 @@ def test_mark_toggles_and_hiding_the_hud(make_app: Any) -> None:
     press(app, "F2")
     step(app)
     assert app.show_hud and "look 83.80,-1.00   fov 60°" in hud(app)
+
+
+def test_config_can_start_the_flight_without_star_names(make_app: Any) -> None:
+    """[view] labels = false (the peer benchmark's stars-only flight): no names until L is pressed."""
+    from spacesim.config import parse_config
+
+    app = make_app(config=parse_config("[view]\nlabels = false", "test.toml"))
+    step(app)
+    assert app.marks.toggles.labels is False and app.marks.last.labels == []
+    press(app, "L")
+    step(app)
+    assert len(app.marks.last.labels) >= 5
 
 
 def test_hud_text_scales_with_the_content_scale(make_app: Any) -> None:
