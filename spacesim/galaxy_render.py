@@ -171,6 +171,9 @@ class GalaxyLayer:
 
     def _stops(self) -> float:
         """The view's exposure state in stops as the star pass last used it (``]``/``[`` and adaptation)."""
+        stops = getattr(self.renderer, "_stops", None)
+        if isinstance(stops, int | float):
+            return float(stops)
         key = getattr(self.renderer, "_photo_key", None)
         return float(key[1]) if isinstance(key, tuple) and len(key) == 2 else 0.0
 

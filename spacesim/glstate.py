@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import moderngl
 
-__all__ = ["DIFFUSE", "OPAQUE", "OVERLAY", "STARS", "PassState", "gl_pass"]
+__all__ = ["DIFFUSE", "OPAQUE", "OVERLAY", "STARS", "TONE_SPRITES", "PassState", "gl_pass"]
 
 
 @dataclass(frozen=True)
@@ -24,6 +24,8 @@ class PassState:
 
 OPAQUE = PassState(moderngl.NOTHING)
 STARS = PassState(moderngl.PROGRAM_POINT_SIZE | moderngl.BLEND, (moderngl.ONE, moderngl.ONE))
+#: the sprite tone map (render.StarRenderer._tone_map): the stars' sprites again, overwriting, sized by the shader
+TONE_SPRITES = PassState(moderngl.PROGRAM_POINT_SIZE)
 #: diffuse light (the Milky Way) added into the float buffer after the stars: additive, no point size
 DIFFUSE = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE))
 OVERLAY = PassState(moderngl.BLEND, (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA))
