@@ -3,6 +3,11 @@
 // leave the gamut spill toward white, then the sRGB transfer curve (done here, not by the driver).
 uniform sampler2D hdr;
 uniform int guard;   // the HDR buffer has a guard band this wide: output pixel p is HDR texel p + guard
+// issue 15: diffuse light (the galaxy) rendered at low resolution over the guard-banded buffer, added here,
+// bilinearly upsampled and dithered by +-half an output step (a faint gradient shows 8-bit bands otherwise)
+uniform sampler2D diffuse;
+uniform float diffuse_on;      // 1: add it
+uniform vec2 diffuse_extent;   // the guard-banded buffer's size in pixels
 in vec2 uv;
 out vec4 frag;
 
@@ -11,8 +16,22 @@ vec3 srgb(vec3 c) {
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
+float dither_hash(vec2 p) {
+    p = fract(p * vec2(0.1031, 0.1030));
+    p += dot(p, p.yx + 33.33);
+    return fract((p.x + p.y) * p.x);
+}
+
 void main() {
     vec3 c = max(texelFetch(hdr, ivec2(gl_FragCoord.xy) + ivec2(guard), 0).rgb, vec3(0.0));
+    if (diffuse_on > 0.5) {  // issue 15
+        vec3 d = max(textureLod(diffuse, (gl_FragCoord.xy + vec2(guard)) / diffuse_extent, 0.0).rgb, vec3(0.0));
+        float l = dot(d, vec3(0.2126, 0.7152, 0.0722));
+        // linear light of one 8-bit sRGB step near this level (the tone map is ~linear for faint light)
+        float step_lin = l < 0.0031308 ? 1.0 / (255.0 * 12.92) : 2.4 * pow(l, 1.0 - 1.0 / 2.4) / (255.0 * 1.055);
+        float n = dither_hash(gl_FragCoord.xy) - 0.5;
+        c += l > 0.0 ? d * max(0.0, 1.0 + n * step_lin / l) : vec3(0.0);
+    }
     float lum = dot(c, vec3(0.2126, 0.7152, 0.0722));
     vec3 t = vec3(0.0);
     if (lum > 0.0) {

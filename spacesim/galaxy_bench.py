@@ -86,7 +86,7 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
                 if i >= 2:
                     samples[key].append(time.perf_counter() - t)
         for name in GALAXY_VIEWS:
-            stars[name] = views[name][1].star_count
+            stars[name] = views[name][1].loaded_count
     finally:
         for r, layer, _ in views.values():
             layer.release()

@@ -3,7 +3,7 @@
 :class:`GalaxyLayer` plugs into :attr:`spacesim.render.StarRenderer.diffuse_passes` (issue 12's hook): after the
 catalogue's stars and before tone mapping it draws
 
-1. the diffuse light of the unresolved stars: a full-screen pass (``shaders/galaxy.frag``) at a quarter
+1. the diffuse light of the unresolved stars: a full-screen pass (``shaders/galaxy.frag``) at a sixth
    of the resolution sampling the sky map of :mod:`spacesim.galaxy_light` (cross-faded from the previous
    map over a few frames when a new one was made), then added to the HDR buffer bilinearly upsampled
    (``shaders/galaxy_up.frag``) — the map's own texels span ~20 screen pixels, and the per-pixel
@@ -43,7 +43,7 @@ DISPLAY_PER_FLUX = 2.0 * math.pi * 0.75**2 * 0.4 * 10.0 ** (0.4 * 4.8)
 #: solid angle (sr) of a pixel of the reference view: 60° over 720 rows
 OMEGA_REF = (2.0 * math.tan(math.radians(30.0)) / 720.0) ** 2
 #: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
-LOW_RES = 4
+LOW_RES = 6
 
 
 def _cache_path(key: str) -> Any:
@@ -114,7 +114,8 @@ class GalaxyLayer:
         self._sky = gs.ProceduralSky(seed, renderer.settings.limiting_mag) if stars else None
         self._star_buf: moderngl.Buffer | None = None
         self._star_vao: moderngl.VertexArray | None = None
-        self.star_count = 0
+        self.star_count = 0  # procedural stars uploaded (those that can reach the limit before a re-make)
+        self.loaded_count = 0  # procedural stars in the loaded cells
         self.maps_made = 0
         self._attach()
 
@@ -163,6 +164,8 @@ class GalaxyLayer:
         self._low_tex = self._low_fbo = None
         self._star_buf = self._star_vao = None
         self._detach()
+        if getattr(self.renderer, "diffuse_texture", None) is not None:
+            self.renderer.diffuse_texture = None
 
     # -- state ------------------------------------------------------------------------------------------
     @property
@@ -261,11 +264,20 @@ class GalaxyLayer:
         self._drop(self._star_vao)
         self._drop(self._star_buf)
         self._star_vao = self._star_buf = None
+        a_v = sky_map.extinction_to(stars.positions) if len(stars) else np.zeros(0)
+        # upload only the stars that can reach the limit before the set is re-made: seen from anywhere
+        # within the remake distance δ of the map's camera (every loaded star is kept in the cells' cache)
+        delta = 2.0 * self.remake_scale * gl.remake_distance(sky_map.camera)
+        d = np.linalg.norm(stars.positions - sky_map.camera, axis=1)
+        nearest = np.maximum(d - delta, 1e-3)
+        keep = stars.abs_mag + a_v + 5.0 * np.log10(nearest) - 5.0 < sky_map.m_lim
+        stars = gs.CellStars(stars.positions[keep], stars.abs_mag[keep], stars.bv[keep], stars.population[keep])
+        a_v = a_v[keep]
         n = len(stars)
+        self.loaded_count = int(keep.size)
         self.star_count = n
         if n == 0:
             return
-        a_v = sky_map.extinction_to(stars.positions) if n else np.zeros(0)
         hi, lo = split_hi_lo(stars.positions)
         data = np.empty((n, 11), dtype=np.float32)
         data[:, 0:3] = hi
@@ -339,9 +351,13 @@ class GalaxyLayer:
         self._low_fbo.use()
         self.ctx.enable_only(glstate.OPAQUE.flags)  # an overwrite (spacesim.glstate's pass states)
         self._vao.render(moderngl.TRIANGLES, vertices=3)
-        # 2. ... added to the HDR buffer, bilinearly upsampled
+        # 2. ... added in the renderer's tone map pass (bilinear, dithered) — or, for a renderer without that,
+        # added to the HDR buffer by a full-screen pass of our own
         if hdr is not None:
             hdr.use()
+        if hasattr(r, "diffuse_texture"):
+            r.diffuse_texture = self._low_tex
+            return
         self.ctx.enable_only(glstate.STARS.flags)  # back to the star pass's state: additive ONE, ONE
         assert glstate.STARS.blend_func is not None
         self.ctx.blend_func = glstate.STARS.blend_func

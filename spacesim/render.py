@@ -144,6 +144,9 @@ class StarRenderer:
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
+        # --- issue 15: a low-resolution linear-light texture over the guard-banded buffer, added in the tone
+        #: map pass (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
+        self.diffuse_texture: moderngl.Texture | None = None
         #: draw only what the visibility index says can be seen (False: every star, same order)
         self.culling = culling_default()
         self.index: VisibilityIndex | None = None
@@ -424,6 +427,13 @@ class StarRenderer:
         target.use()
         self._hdr_tex.use(0)
         if not sprites:
+            tp = self._tone_prog  # issue 15: the diffuse texture, when there is one
+            if "diffuse_on" in tp:
+                if self.diffuse_texture is not None:
+                    self.diffuse_texture.use(5)
+                    tp["diffuse"].value = 5
+                    tp["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+                tp["diffuse_on"].value = 1.0 if self.diffuse_texture is not None else 0.0
             self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
             return
         su = self._sprite_uniforms

@@ -83,14 +83,15 @@ def test_layer_adds_light_and_releases_everything(ctx: Any, cache: Path) -> None
         layer = GalaxyLayer(r.renderer, fade=False, map_size=(30, 60))
         a = r.render(cam).astype(float)
         b = r.render(cam).astype(float)
-        stars = layer.star_count
+        stars, uploaded = layer.loaded_count, layer.star_count
         layer.release()
         assert layer.live_objects == 0 and r.renderer.diffuse_passes == []
         after = r.render(cam).astype(float)
     assert (a == b).all()  # deterministic frames
     assert a.mean() > plain.mean() + 1.0  # the band toward the centre
     assert (after == plain).all()  # detached cleanly
-    assert stars > 1000  # the procedural stars were loaded around the Sun (all fainter than Hipparcos)
+    assert stars > 1000  # the procedural stars were loaded around the Sun (all fainter than Hipparcos) ...
+    assert uploaded < stars // 10  # ... and only those that can reach the limit nearby are drawn
     # the map and the start pose's stars were cached on disk for the next start
     names = sorted(p.name.split("-")[0] for p in (cache / "spacesim" / "galaxy").iterdir())
     assert names == ["skymap", "stars"]
@@ -106,7 +107,7 @@ def test_search_targets_and_hud_distance() -> None:
 @pytest.mark.gl
 def test_layer_plugs_into_the_diffuse_passes_list(ctx: Any, cache: Path) -> None:
     """The renderer calls ``diffuse_passes`` as (ctx, camera, hdr_fbo, settings): the layer joins the list,
-    draws light into the framebuffer it is given, and leaves the list on release."""
+    renders its light for the tone map (``diffuse_texture``), and leaves both on release."""
     from spacesim.camera import camera_for, look_orientation
     from spacesim.galaxy_render import GalaxyLayer
     from spacesim.render import StarRenderer, release_framebuffer
@@ -122,11 +123,13 @@ def test_layer_plugs_into_the_diffuse_passes_list(ctx: Any, cache: Path) -> None
         fbo.clear(0.0, 0.0, 0.0, 0.0)
         cam = camera_for("quaternion", (0.0, 0.0, 0.0), look_orientation(266.4, -28.9))
         layer.diffuse_pass(ctx, cam, fbo, r.settings)
-        light = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype="f4").reshape(-1, 4)[:, :3]
-        assert float(light.mean()) > 0.0 and np.isfinite(light).all()
+        # the light is left for the renderer's tone map pass to add (no full-screen pass of its own)
+        assert r.diffuse_texture is not None
+        low = np.frombuffer(r.diffuse_texture.read(), dtype="f2").astype(np.float32)
+        assert float(low.mean()) > 0.0 and np.isfinite(low).all()
         release_framebuffer(ctx, fbo)
         tex.release()
     finally:
         layer.release()
-        assert r.diffuse_passes == [] and layer.live_objects == 0
+        assert r.diffuse_passes == [] and layer.live_objects == 0 and r.diffuse_texture is None
         r.release()
