@@ -127,6 +127,7 @@ class Resolver:
         self._hips = None if hips is None else np.sort(np.asarray(hips).ravel())
         self._targets: dict[str, Target] = {}  # folded name -> target
         self._order: dict[str, float] = {}  # folded name -> sort key (V; extra targets first)
+        self._named_stars = bool(names)  # a procedural sky has none (only the places add() brings)
         for hip, name in names.items():
             self._put(name, Target("star", name, hip=int(hip)), self._brightness.get(int(hip), 99.0))
         self._desig: dict[str, Target] = {}
@@ -185,8 +186,10 @@ class Resolver:
             if close:
                 return self._targets[close[0]]
         near = self.suggest(raw)
-        if not near:
-            raise UsageError(f"no star or place named {raw!r}: this sky has no named stars (use HIP N or RA,Dec)")
+        if not self._named_stars:
+            places = f" (places: {', '.join(near)})" if near else ""
+            raise UsageError(f"no star or place named {raw!r}: this sky has no named stars "
+                             f"(use HIP N or RA,Dec){places}")
         raise UsageError(f"no star or place named {raw!r}; closest: {', '.join(near)}")
 
     def suggest(self, text: str, n: int = SUGGESTIONS) -> list[str]:
@@ -268,7 +271,14 @@ def look_at(target: Target, observer: Sequence[float] | np.ndarray,
 #: Functions that add named targets to every resolver :func:`resolver_for` builds — the way other modules
 #: (the galaxy: "Galactic Centre"; "the Sun") make themselves findable by ``--look`` and the search prompt:
 #: ``TARGET_PROVIDERS.append(lambda r: r.add("Galactic Centre", ra_deg=266.405, dec_deg=-28.936))``.
-TARGET_PROVIDERS: list[Callable[[Resolver], None]] = []
+def _galaxy_targets(resolver: Resolver) -> None:
+    """"Galactic Centre" (Sgr A*, at R0 from the Sun) and "the Sun" (the origin), from the galaxy model."""
+    from spacesim.galaxy import add_search_targets  # numpy only; imported when a resolver is built
+
+    add_search_targets(resolver)
+
+
+TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets]
 
 
 def resolver_for(field: StarField) -> Resolver:

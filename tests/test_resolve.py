@@ -212,3 +212,21 @@ def test_shot_look_at_a_provided_target(ctx: Any, tmp_path: Path, monkeypatch: p
     assert main(["shot", str(a), "--size", "64x48", "--look", "test point"]) == 0
     assert main(["shot", str(b), "--size", "64x48", "--look", "83.8,-5.4"]) == 0
     assert np.array_equal(_read(a), _read(b))
+
+
+def test_the_galaxy_s_places_are_search_targets_through_shot(tmp_path: Path) -> None:
+    """Issue 15: "Galactic Centre" and "the Sun" are found by --look (and so by the search prompt)."""
+    from spacesim.cli import main
+    from spacesim.galaxy import galactic_centre_position
+    from spacesim.resolve import resolver_for
+    from spacesim.stars import procedural_field
+
+    r = resolver_for(procedural_field(1, n=10))
+    gc = r.resolve("galactic centre")
+    assert gc.kind == "point" and np.allclose(gc.position, galactic_centre_position())
+    assert r.resolve("sgr a*").label == gc.label
+    assert r.resolve("the sun").position == (0.0, 0.0, 0.0)
+    out = tmp_path / "gc.png"
+    assert main(["shot", str(out), "--stars", "procedural", "--look", "Galactic Centre", "--size", "64x40",
+                 "--position=10,20,30"]) == 0
+    assert out.is_file()
