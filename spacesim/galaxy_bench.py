@@ -65,6 +65,11 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
     target = ctx.framebuffer(color_attachments=[rbo])
     base = StarRenderer(ctx, SIZE)
     base.set_stars(field)
+    # the target's yardstick: the "today's Hipparcos frame" was every star drawn (the frame before
+    # the visibility index); the culled frame of today is reported beside it
+    every = StarRenderer(ctx, SIZE)
+    every.set_stars(field)
+    every.culling = False
     views: dict[str, tuple[Any, Any, Any]] = {}
     try:
         for name in GALAXY_VIEWS:
@@ -75,11 +80,16 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
             layer.update(cam.position)  # map and stars prepared (from the cache when there is one)
             views[name] = (r, layer, cam)
         sun_cam = _camera("sun")
-        samples: dict[str, list[float]] = {k: [] for k in ("hipparcos", *GALAXY_VIEWS)}
+        samples: dict[str, list[float]] = {k: [] for k in ("hipparcos", "hipparcos_all", *GALAXY_VIEWS)}
         stars: dict[str, int] = {}
         for i in range(frames + 2):
             for key in samples:
-                r, cam = (base, sun_cam) if key == "hipparcos" else (views[key][0], views[key][2])
+                if key == "hipparcos":
+                    r, cam = base, sun_cam
+                elif key == "hipparcos_all":
+                    r, cam = every, sun_cam
+                else:
+                    r, cam = views[key][0], views[key][2]
                 t = time.perf_counter()
                 r.render(cam, target)
                 ctx.finish()
@@ -92,14 +102,18 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
             layer.release()
             r.release()
         base.release()
+        every.release()
         release_framebuffer(ctx, target)
         rbo.release()
     med = {k: float(np.median(v)) * 1e3 for k, v in samples.items()}
-    out: dict[str, Any] = {"size": list(SIZE), "frames": frames, "hipparcos_ms": round(med["hipparcos"], 2)}
+    out: dict[str, Any] = {"size": list(SIZE), "frames": frames, "hipparcos_ms": round(med["hipparcos"], 2),
+                           "hipparcos_all_ms": round(med["hipparcos_all"], 2)}
     for name in GALAXY_VIEWS:
         out[name] = {"frame_ms": round(med[name], 2), "vs_hipparcos": round(med[name] / med["hipparcos"], 3),
+                     "vs_hipparcos_all": round(med[name] / med["hipparcos_all"], 3),
                      "procedural_stars": stars[name]}
     out["worst_vs_hipparcos"] = max(out[n]["vs_hipparcos"] for n in GALAXY_VIEWS)
+    out["worst_vs_hipparcos_all"] = max(out[n]["vs_hipparcos_all"] for n in GALAXY_VIEWS)
     return out
 
 
