@@ -168,6 +168,16 @@ def _pair(r: Any, settings: dict[str, float], cam: Any) -> tuple[np.ndarray, np.
     return full, culled
 
 
+def _culled_equals_full(r: Any, poses: Iterator[tuple[dict[str, float], Any]]) -> int:
+    """Assert the culled frame equals the full one at every pose; returns how many frames were lit."""
+    lit = 0
+    for settings, cam in poses:
+        full, culled = _pair(r, settings, cam)
+        assert np.array_equal(full, culled), (settings, cam.position)
+        lit += bool(full.any())
+    return lit
+
+
 @pytest.fixture()
 def headless(ctx: Any) -> Iterator[Any]:
     from spacesim.headless import HeadlessRenderer
@@ -182,11 +192,7 @@ def test_culled_frame_equals_full_frame_real_sky(headless: Any, hip: StarField, 
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     _tighten(monkeypatch, tight)
     headless.set_stars(hip)
-    lit = 0
-    for settings, cam in _poses(14, 40, (0.0, 0.0, 3.0, 30.0, 300.0, 1000.0, 3000.0)):
-        full, culled = _pair(headless, settings, cam)
-        assert np.array_equal(full, culled), (settings, cam.position)
-        lit += bool(full.any())
+    lit = _culled_equals_full(headless, _poses(14, 40, (0.0, 0.0, 3.0, 30.0, 300.0, 1000.0, 3000.0)))
     assert lit >= 25  # the comparisons are of real skies, not of black frames
 
 
@@ -195,11 +201,7 @@ def test_culled_frame_equals_full_frame_mixed_far_field(headless: Any, mixed: St
                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     _tighten(monkeypatch, tight)
     headless.set_stars(mixed)
-    lit = 0
-    for settings, cam in _poses(15, 30, (0.0, 1.0, 100.0, 500.0, 1500.0, 2500.0, 4000.0)):
-        full, culled = _pair(headless, settings, cam)
-        assert np.array_equal(full, culled), (settings, cam.position)
-        lit += bool(full.any())
+    lit = _culled_equals_full(headless, _poses(15, 30, (0.0, 1.0, 100.0, 500.0, 1500.0, 2500.0, 4000.0)))
     assert lit >= 20
 
 
