@@ -544,7 +544,7 @@ def default(args: argparse.Namespace) -> int:
     print(f"spacesim: {len(paths)} images of the tour written to {out.resolve()}/")
     for p in paths[:3]:
         print(f"  {p}")
-    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --out tour.mp4")
+    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --galaxy --out tour.mp4")
     print("  to fly yourself: `spacesim fly` on a desktop, or `xvfb-run -a spacesim fly`")
     return 0
 

@@ -95,7 +95,7 @@ def test_bare_spacesim_headless_renders_the_tour_into_a_fresh_folder_each_time(
     assert [c[0].name for c in calls] == ["spacesim-tour", "spacesim-tour-2"]
     assert not any(video for _, video in calls)  # stills: quick; the video command is printed
     out = capsys.readouterr().out
-    assert "spacesim replay" in out and "tour.mp4" in out and "spacesim-tour-2" in out
+    assert "spacesim replay" in out and "--galaxy --out tour.mp4" in out and "spacesim-tour-2" in out
 
 
 def test_cli_camera_names_are_the_camera_modules() -> None:
