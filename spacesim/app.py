@@ -241,14 +241,17 @@ class FlyApp:
         self._next_hud = 0.0
 
     def _go_to(self, target: Target) -> None:
-        """What Enter in the search does: a star becomes the target (G flies there); a direction or a
-        point is looked at (a recorded pose)."""
+        """What Enter in the search does: a star or a named place (the Galactic Centre, the Sun) becomes the
+        target (G flies there); a direction is looked at (a recorded pose)."""
         cam = self.sim.camera
         if target.kind == "star" and target.hip is not None:
             try:
                 self.sim.set_target(star_index(self.field, target.hip))
             except SpacesimError as e:
                 self.say(str(e))
+            return
+        if target.kind == "point" and target.position is not None:
+            self.sim.set_place(target.label, target.position)
             return
         try:
             ra, dec, roll = look_at(target, cam.position)

@@ -25,6 +25,8 @@ them replays exactly as before, so the version stays 1::
     {"tick": n, "zoom": 1.0}              Ctrl+wheel notches (field of view ÷ 2^¼ each)
     {"tick": n, "target": 1234}           the target chosen by name or click: a star index of the field
                                           (null clears it)
+    {"tick": n, "place": {"name": "Galactic Centre", "position": [x, y, z]}}
+                                          a named place (pc) chosen by the search as the target
     {"tick": n, "pose": {"position": [x, y, z], "orientation": [a, b, c, d], "fov": 40.0}}
                                           a recalled bookmark ("fov" optional)
 
@@ -81,7 +83,7 @@ VERSION = 1
 CAMERA_MODELS = _VOCABULARY_CAMERAS  # the names camera.camera_for accepts (a test keeps them equal)
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
-EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "zoom", "target", "pose", "end")
+EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "zoom", "target", "place", "pose", "end")
 MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
@@ -254,6 +256,11 @@ def _parse_event(obj: Any, where: str) -> Event | int:
     elif kind == "target":
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
             raise UsageError(f"{where}: target must be a star index (a whole number ≥ 0) or null, got {_short(value)}")
+    elif kind == "place":
+        if (not isinstance(value, dict) or set(value) != {"name", "position"} or not isinstance(value["name"], str)
+                or not value["name"] or not _finite_numbers(value["position"], 3)):
+            raise UsageError(f'{where}: place must be {{"name": "…", "position": [x, y, z]}}, got {_short(value)}')
+        value = {"name": value["name"], "position": [float(v) for v in value["position"]]}
     elif kind == "pose":
         if not isinstance(value, dict) or not {"position", "orientation"} <= set(value) <= {
                 "position", "orientation", "fov"}:
@@ -443,6 +450,8 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
                 except ValueError:
                     raise UsageError(f"flight: tick {ev.tick}: target {ev.value} is not a star of this field "
                                      f"(replay it in the sky it was flown in)") from None
+            elif ev.kind == "place":
+                sim.set_place(ev.value["name"], ev.value["position"])
             elif ev.kind == "pose":
                 sim.set_pose(ev.value["position"], ev.value["orientation"], ev.value.get("fov"))
             else:

@@ -305,6 +305,9 @@ class Simulation:
         self.names: Mapping[int, str] = {} if names is None else names
         self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
         self.target: int | None = None  # index into field
+        #: a named place that is the target instead of a star (the Galactic Centre …): (name, position pc)
+        self.place: tuple[str, tuple[float, float, float]] | None = None
+        self._pending_place: tuple[str, tuple[float, float, float]] | None = None
         self._message: tuple[str, int] | None = None  # (text, shown until this tick)
         # -- the view's exposure state (issue 12): owned here so that a replay draws the same frames --
         #: exposure set with ] / [ (EXPOSURE_STEP stops a press), in stops
@@ -364,6 +367,14 @@ class Simulation:
             index = int(index)
         self._pending_target = index
 
+    def set_place(self, name: str, position: Any) -> None:
+        """Make a named place (a point in pc, e.g. the Galactic Centre found by the search) the target at
+        the next tick, instead of a star: G then flies there. Recorded as a ``place`` input."""
+        pos = tuple(float(v) for v in position)
+        if not isinstance(name, str) or not name or len(pos) != 3 or not all(math.isfinite(v) for v in pos):
+            raise ValueError("a place needs a name and 3 finite coordinates (pc)")
+        self._pending_place = (name, (pos[0], pos[1], pos[2]))
+
     def set_pose(self, position: Any, orientation: Any, fov_deg: float | None = None) -> None:
         """Jump to a pose (a recalled bookmark) at the next tick: position (pc), orientation quaternion
         (scalar first), optionally the field of view. Recorded as a ``pose`` input; stops the ship."""
@@ -399,9 +410,10 @@ class Simulation:
             self.fov_deg = float(pose["fov"])
 
     def _apply_target(self, index: int | None) -> None:
-        if index != self.target:
+        if index != self.target or self.place is not None:
             self._disengage(None)
         self.target = index
+        self.place = None
         self.message = "target cleared" if index is None else f"target {self._target_name()}"
 
     # -- window side -----------------------------------------------------------------------------
@@ -445,8 +457,19 @@ class Simulation:
         verb = "flying to" if self.autopilot.approach else "turning to"
         return f"{verb} {self._target_name()}"
 
+    def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None:
+        if place != self.place:
+            self._disengage(None)
+        self.place = place
+        self.target = None
+        self.message = f"target {place[0]}"
+
     def target_info(self) -> targeting.TargetInfo | None:
-        """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude)."""
+        """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude; a
+        place has no magnitude)."""
+        if self.place is not None:
+            d = float(np.linalg.norm(np.asarray(self.place[1]) - self.camera.position))
+            return targeting.TargetInfo(-1, self.place[0], d, math.nan)
         if self.target is None or self.field is None:
             return None
         return targeting.target_info(self.camera, self.field, self.target, self.names)
@@ -506,6 +529,10 @@ class Simulation:
             index, self._pending_target = self._pending_target, _UNSET
             self._report("target", index)
             self._apply_target(index)
+        if self._pending_place is not None:
+            place, self._pending_place = self._pending_place, None
+            self._report("place", {"name": place[0], "position": list(place[1])})
+            self._apply_place(place)
         if self._pending_zoom:
             notches, self._pending_zoom = self._pending_zoom, 0.0
             self._report("zoom", notches)
@@ -599,9 +626,10 @@ class Simulation:
             self.message = "pose lost: press M"
             return
         idx = targeting.nearest_to_centre(self.camera, self.field)
-        if idx != self.target:
+        if idx != self.target or self.place is not None:
             self._disengage(None)
         self.target = idx
+        self.place = None
         self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
 
     def _toggle_autopilot(self) -> None:
@@ -609,7 +637,7 @@ class Simulation:
         if ap.engaged:
             self._disengage("autopilot off")
             return
-        if self.target is None or self.field is None:
+        if self.place is None and (self.target is None or self.field is None):
             self.message = "no target: press T"
             return
         if not isinstance(self.camera, QuaternionCamera):
@@ -617,7 +645,11 @@ class Simulation:
             return
         name = self._target_name()
         cam = self.camera
-        if bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
+        if self.place is not None:  # a named place: fly to its point like to a star's
+            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
+        elif self.field is None or self.target is None:  # pragma: no cover - excluded above
+            return
+        elif bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
             ap.engage(cam, cam.position + self.field.positions[self.target], approach=False)
         else:
             ap.engage(cam, self.field.positions[self.target])

@@ -157,6 +157,8 @@ class TargetInfo:
     def label(self) -> str:
         """One HUD line, e.g. ``Sirius  2.64 pc  m -1.46``."""
         d = "∞" if math.isinf(self.distance_pc) else format_distance(self.distance_pc)
+        if math.isnan(self.apparent_mag):  # a place (the Galactic Centre), not a star
+            return f"{self.name}  {d}"
         return f"{self.name}  {d}  m {self.apparent_mag:+.2f}"
 
 

@@ -117,6 +117,41 @@ def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: Star
     assert not app.search.active and app.running
 
 
+def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
+    """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
+    and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""
+    from spacesim.flight import read_flight, replay_pose
+    from spacesim.galaxy import galactic_centre_position
+
+    path = tmp_path / "place.jsonl"
+    app = make_app(recorder_path=str(path))
+    gc = np.asarray(galactic_centre_position())
+    d0 = float(np.linalg.norm(gc - app.sim.camera.position))
+    type_text(app, "/")
+    step(app)
+    type_text(app, "galactic c")
+    press(app, "ENTER")
+    step(app)
+    assert app.sim.place is not None and app.sim.place[0] == "Galactic Centre" and app.sim.target is None
+    assert "target Galactic Centre  8.18 kpc" in hud(app)
+    press(app, "G")
+    step(app, 6.0)  # ~3.3 s to turn the ~150° from Orion at 45°/s, then up to 2 kpc/s
+    assert app.sim.autopilot.engaged and "AUTOPILOT flying to Galactic Centre" in hud(app)
+    d1 = float(np.linalg.norm(gc - app.sim.camera.position))
+    assert d1 < 0.9 * d0  # it flies there, not just turns
+    fwd = app.sim.camera.forward
+    assert float(np.dot(fwd, (gc - app.sim.camera.position) / d1)) > 0.999  # and faces it
+    press(app, "T")  # a star picked with T replaces the place
+    step(app)
+    assert app.sim.place is None
+    press(app, "ESCAPE")
+    step(app)
+    live = app.sim.camera.view_matrix()
+    app.close_recording()
+    assert '"place": {"name": "Galactic Centre"' in path.read_text()
+    assert np.array_equal(replay_pose(read_flight(path), field=sky).view_matrix(), live)
+
+
 def test_search_for_a_direction_turns_the_view(make_app: Any) -> None:
     from spacesim.resolve import look_of
 
