@@ -18,32 +18,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.camera import Camera, camera_for
+from spacesim.camera import Camera
 from spacesim.errors import UsageError
-from spacesim.session import SessionOptions, build_session, start_orientation
-from spacesim.stars import StarField
+from spacesim.session import SessionOptions, build_session
 
 if TYPE_CHECKING:
     from spacesim.skymarks import MarkToggles
     from spacesim.stars import StarField
 
-__all__ = ["SPIN_STEP_DEG", "make_camera", "run", "spin", "spin_steps", "still_stops"]
+__all__ = ["SPIN_STEP_DEG", "run", "spin", "spin_steps", "still_stops"]
 
 SPIN_STEP_DEG = 1.0
-
-
-def make_camera(
-    model: str,
-    position: tuple[float, float, float] = (0.0, 0.0, 0.0),
-    orientation: tuple[float, float, float, float] | None = None,
-    look: tuple[float, float, float] | None = None,
-) -> Camera:
-    """The camera model ``"quaternion"`` or ``"matrix"`` at a pose given by a quaternion or a look."""
-    q = start_orientation(orientation, look)
-    try:
-        return camera_for(model, position, q)
-    except ValueError as e:
-        raise UsageError(str(e)) from None
 
 
 def mark_toggles(args: argparse.Namespace) -> MarkToggles:

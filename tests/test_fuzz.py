@@ -26,11 +26,12 @@ from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from spacesim import cli
-from spacesim.config import SECTIONS, load_config
+from spacesim.config import SECTIONS, Config, load_config
 from spacesim.controls import ACTIONS
 from spacesim.errors import UsageError
 from spacesim.projection import perspective
-from spacesim.shot import make_camera
+from spacesim.session import SessionOptions, build_session
+from spacesim.stars import procedural_field
 
 ROOT = Path(__file__).resolve().parent.parent
 OPTIONS = ("--size", "--position", "--orientation", "--look", "--fov", "--spin", "--seed", "--stars", "--camera")
@@ -125,7 +126,8 @@ def test_fuzz_shot_option_values(option: str, value: str) -> None:
         except UsageError as e:
             assert_one_line(str(e))
         return
-    cam = make_camera(args.camera, args.position, args.orientation, args.look)
+    # the camera exactly as `spacesim shot` builds it: through the session builder (over a one-star sky)
+    cam = build_session(SessionOptions.from_args(args), Config(), field=procedural_field(1, n=1)).camera()
     a = cam.orientation_matrix()
     assert np.all(np.isfinite(a)) and np.abs(a @ a.T - np.eye(3)).max() < 1e-12
     assert np.all(np.isfinite(cam.view_matrix()))

@@ -11,7 +11,7 @@ from PIL import Image
 from spacesim import session, stars
 from spacesim.cli import main
 from spacesim.errors import EnvironmentProblem
-from spacesim.shot import make_camera, spin, spin_steps
+from spacesim.shot import spin, spin_steps
 
 SMALL = ["--size", "160x100", "--stars", "procedural"]
 
@@ -124,8 +124,15 @@ def test_spin_steps_are_seeded() -> None:
 
 
 def test_spin_returns_the_quaternion_camera_but_not_the_matrix_camera() -> None:
-    q = make_camera("quaternion", look=(30.0, 20.0, 0.0))
-    m = make_camera("matrix", look=(30.0, 20.0, 0.0))
+    from spacesim.config import Config
+    from spacesim.session import SessionOptions, build_session
+    from spacesim.stars import procedural_field
+
+    def camera(model: str) -> Any:  # as `spacesim shot --camera MODEL --look 30,20` builds it
+        opts = SessionOptions(camera=model, look=(30.0, 20.0, 0.0))
+        return build_session(opts, Config(), field=procedural_field(1, n=1)).camera()
+
+    q, m = camera("quaternion"), camera("matrix")
     a0 = q.orientation_matrix()
     spin(q, 20_000, 1)
     spin(m, 20_000, 1)
