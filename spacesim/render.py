@@ -208,7 +208,7 @@ class StarRenderer:
             self.last_tone = "full"
             self._static_key: tuple[Any, ...] | None = None
             self._photo_key: tuple[Any, ...] | None = None
-            self._stops = 0.0  # the exposure stops of the frame being drawn (for the culling's limit)
+            self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
             self._guard = 0
             self.size = (0, 0)
             self.resize(size)
@@ -333,10 +333,10 @@ class StarRenderer:
     def _draw_limit(self) -> float:
         """The faintest apparent magnitude the star shader draws: a star at or below it is cut by the
         shader's ``m < mag_limit`` test (:func:`spacesim.photometry.limiting_magnitude` of the settings, the
-        fov and the frame's exposure stops), plus 1e-4 mag so that float32 rounding on the GPU can never
-        draw a star the culling dropped (one that close to the limit contributes exactly 0 anyway).
-        The ONE place the culling takes its limit from."""
-        return float(photometry.limiting_magnitude(self.settings, None, self._stops)) + 1e-4
+        fov and the frame's exposure stops — the very value last written to that uniform), plus 1e-4 mag so
+        that float32 rounding on the GPU can never draw a star the culling dropped (one that close to the
+        limit contributes exactly 0 anyway). The ONE place the culling takes its limit from."""
+        return self._mag_limit + 1e-4
 
     def _sprite_reach_px(self) -> float:
         """How far (px) beyond the image a star's centre may lie and still light a pixel: the largest
@@ -470,19 +470,12 @@ class StarRenderer:
             self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
         return self._ldr_fbo
 
-    def gate(self) -> float:
-        """Core peak (linear light) of a star at the limiting magnitude: the visibility gate."""
-        return float(photometry.core_peak(self.settings.limiting_mag))
-
-    def limiting_magnitude(self, stops: float = 0.0) -> float:
-        """The faintest apparent magnitude this renderer draws now (``photometry.limiting_magnitude``)."""
-        return photometry.limiting_magnitude(self.settings, None, stops)
-
     def _static_uniforms(self, target_size: tuple[int, int]) -> dict[str, Any]:
         """The uniforms that change only with the settings or the target size."""
         s = self.settings
         w, h = target_size
         g = self._guard
+        photo = photometry.star_uniforms(s)  # gate and glow_flux (mag_shift/mag_limit: per stops, below)
         return {
             "viewport": (float(w + 2 * g), float(h + 2 * g)),
             "guard": float(g),
@@ -491,14 +484,14 @@ class StarRenderer:
             "sigma": s.psf_sigma,
             "glow_gain": s.glow_gain,
             "glow_max": s.glow_max,
-            "glow_flux": 10.0 ** (-0.4 * s.glow_mag),
+            "glow_flux": photo["glow_flux"],
             "glow_radius": s.glow_radius,
             "core_k": -0.5 / s.psf_sigma**2 / math.log(2.0),
             "threshold": THRESHOLD,
             "saturation": s.saturation,
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
-            "gate": self.gate(),
+            "gate": photo["gate"],
         }
 
     def _guarded_projection(self, w: int, h: int) -> np.ndarray:
@@ -536,12 +529,12 @@ class StarRenderer:
         u["cam_lo"].write(frame[1])
         u["rot"].write(frame[2])
         if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
-            shift = photometry.magnitude_shift(s, None, stops)
-            limit = photometry.limiting_magnitude(s, None, stops)
+            photo = photometry.star_uniforms(s, None, stops)
             for uu in (u, self._sprite_uniforms):  # the sprite tone map runs the same vertex stage
                 if "mag_shift" in uu:
-                    uu["mag_shift"].value = shift
-                    uu["mag_limit"].value = limit
+                    uu["mag_shift"].value = photo["mag_shift"]
+                    uu["mag_limit"].value = photo["mag_limit"]
+            self._mag_limit = photo["mag_limit"]
             self._photo_key = (key, stops)
 
     def render(self, camera: Camera, target: moderngl.Framebuffer, stops: float = 0.0) -> None:
@@ -572,7 +565,6 @@ class StarRenderer:
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         drawn = finite and self._star_vao is not None
         if drawn:
-            self._stops = stops
             self._set_uniforms(camera, self.size, rot, stops)
             with glstate.gl_pass(ctx, glstate.STARS):
                 self._draw_stars(camera, rot)
