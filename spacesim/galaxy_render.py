@@ -174,11 +174,7 @@ class GalaxyLayer:
 
     def _stops(self) -> float:
         """The view's exposure state in stops as the star pass last used it (``]``/``[`` and adaptation)."""
-        stops = getattr(self.renderer, "_stops", None)
-        if isinstance(stops, int | float):
-            return float(stops)
-        key = getattr(self.renderer, "_photo_key", None)
-        return float(key[1]) if isinstance(key, tuple) and len(key) == 2 else 0.0
+        return self.renderer.frame_stops
 
     def m_lim(self) -> float:
         """The faintest apparent magnitude the star pass draws now (photometry: fov, exposure, stops),

@@ -209,6 +209,7 @@ class StarRenderer:
             self._static_key: tuple[Any, ...] | None = None
             self._photo_key: tuple[Any, ...] | None = None
             self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
+            self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
             self._guard = 0
             self.size = (0, 0)
             self.resize(size)
@@ -470,6 +471,12 @@ class StarRenderer:
             self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
         return self._ldr_fbo
 
+    @property
+    def frame_stops(self) -> float:
+        """The exposure stops (``]``/``[`` and the eye's adaptation) the last frame was drawn with; 0 before
+        the first. Passes that must match the stars' exposure (the galaxy's diffuse light) read it here."""
+        return self._frame_stops
+
     def _static_uniforms(self, target_size: tuple[int, int]) -> dict[str, Any]:
         """The uniforms that change only with the settings or the target size."""
         s = self.settings
@@ -563,6 +570,7 @@ class StarRenderer:
         ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.glstate
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self._frame_stops = float(stops)  # also when no star is drawn: the diffuse light follows it
         drawn = finite and self._star_vao is not None
         if drawn:
             self._set_uniforms(camera, self.size, rot, stops)

@@ -97,6 +97,29 @@ def test_layer_adds_light_and_releases_everything(ctx: Any, cache: Path) -> None
     assert names == ["skymap", "stars"]
 
 
+def test_diffuse_light_follows_the_frames_exposure_stops(ctx: Any, cache: Path) -> None:
+    """The galaxy's light is drawn at the stars' exposure: brighter with the ] stops the frame is drawn with
+    (StarRenderer.frame_stops), so exposure keys and the eye's adaptation dim or brighten both alike."""
+    from spacesim.camera import camera_for, look_orientation
+    from spacesim.galaxy_render import GalaxyLayer
+    from spacesim.headless import HeadlessRenderer
+    from spacesim.stars import procedural_field
+
+    cam = camera_for("quaternion", (0.0, 0.0, 0.0), look_orientation(266.4, -28.9))
+    with HeadlessRenderer((160, 100), ctx=ctx) as r:
+        r.set_stars(procedural_field(1, n=0))  # no stars: what is left is the diffuse light
+        layer = GalaxyLayer(r.renderer, fade=False, map_size=(30, 60), stars=False)
+        try:
+            assert r.renderer.frame_stops == 0.0
+            dim = r.render(cam, -1.0).astype(float)
+            assert r.renderer.frame_stops == -1.0
+            bright = r.render(cam, 1.0).astype(float)
+            assert r.renderer.frame_stops == 1.0 and layer._stops() == 1.0
+        finally:
+            layer.release()
+    assert dim.mean() > 0.5 and bright.mean() > 1.5 * dim.mean()
+
+
 def test_search_targets_and_hud_distance() -> None:
     t = g.search_targets()
     assert float(np.linalg.norm(t["Galactic Centre"])) == pytest.approx(8178.0, rel=1e-3)
