@@ -1,4 +1,4 @@
-"""Cost of the sky marks per frame (spacesim.skymarks.SkyMarks.draw): CPU time in Python/numpy and the
+"""Cost of the sky marks per frame (spacesim.render.marks.SkyMarks.draw): CPU time in Python/numpy and the
 frame's wall time with and without each mark, on the Hipparcos sky at 1280x720 looking at Orion.
 
     .venv/bin/python benchmarks/bench_marks.py [--frames N] [--json]
@@ -17,11 +17,11 @@ import json
 import statistics
 import time
 
-from spacesim import catalog, stars
-from spacesim.camera import QuaternionCamera, look_orientation
-from spacesim.headless import HeadlessRenderer
-from spacesim.render import RenderSettings
-from spacesim.skymarks import MarkToggles, SkyMarks
+from spacesim.render.marks import MarkToggles, SkyMarks
+from spacesim.render.offscreen import HeadlessRenderer
+from spacesim.render.starfield import RenderSettings
+from spacesim.seed.camera import QuaternionCamera, look_orientation
+from spacesim.sky import catalog, stars
 
 CASES = {
     "none": MarkToggles(),

@@ -28,10 +28,10 @@ CASES = (("1k", 1000, 12), ("10k", 10_000, 12), ("hipparcos", "hipparcos", 8), (
 WORKER = r"""
 import json, sys, time
 import numpy as np
-from spacesim.camera import QuaternionCamera
-from spacesim.headless import create_context
-from spacesim.render import StarRenderer
-from spacesim.stars import load_field, procedural_field
+from spacesim.seed.camera import QuaternionCamera
+from spacesim.gpu.context import create_context
+from spacesim.render.starfield import StarRenderer
+from spacesim.sky.stars import load_field, procedural_field
 cases = json.loads(sys.argv[1])
 ctx = create_context()
 size = (1280, 720)

@@ -1,7 +1,7 @@
 """Soak run: many headless frames with continuous input, checking that nothing accumulates (issue 7).
 
-One EGL context, one :class:`~spacesim.headless.HeadlessRenderer` (64x48 by default) and a
-procedural sky of 1,000 stars; the :class:`~spacesim.sim.Simulation` advances one fixed tick per
+One EGL context, one :class:`~spacesim.render.offscreen.HeadlessRenderer` (64x48 by default) and a
+procedural sky of 1,000 stars; the :class:`~spacesim.flight.simulation.Simulation` advances one fixed tick per
 frame with held rotation and motion actions that change every ``--change-every`` ticks (a seeded
 schedule: one or two rotations, one motion, sometimes boost), and every frame is rendered and read
 back. Measured:
@@ -33,12 +33,13 @@ if __package__ in (None, ""):  # run as a script from a checkout: make `spacesim
 
 import moderngl
 
-from spacesim.camera import QuaternionCamera
-from spacesim.config import Config
-from spacesim.controls import InputState
-from spacesim.headless import HeadlessRenderer, create_context
-from spacesim.session import SessionOptions, build_session
-from spacesim.stars import procedural_field
+from spacesim.app.config import Config
+from spacesim.app.session import SessionOptions, build_session
+from spacesim.flight.controls import InputState
+from spacesim.gpu.context import create_context
+from spacesim.render.offscreen import HeadlessRenderer
+from spacesim.seed.camera import QuaternionCamera
+from spacesim.sky.stars import procedural_field
 
 RSS_BOUND_MB = 5.0
 Q_BOUND = 1e-15

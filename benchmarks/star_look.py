@@ -1,7 +1,7 @@
 """How bright and how big the real sky's stars look in a ``spacesim shot``, per V bin (issue 12).
 
 Renders one frame through the command a user runs (``spacesim shot``; default Orion at 40°,
-1280×720), projects every Hipparcos star onto it in float64 (``spacesim.projection``'s formulas), keeps
+1280×720), projects every Hipparcos star onto it in float64 (``spacesim.seed.projection``'s formulas), keeps
 the *isolated* ones (no other star within 3 magnitudes of it, or brighter, closer than 14 px; nothing
 brighter than V 3 closer than 40 px; 30 px from the edges) and measures, per 1-magnitude bin of
 apparent V:
@@ -40,8 +40,8 @@ BINS = [(-2.0, -1.0), (-1.0, 0.0), (0.0, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, 4.0
 def project(look: tuple[float, float], fov: float, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray,
                                                                                   np.ndarray]:
     """(x, y) pixel positions (x right, y down, continuous) and apparent V of every Hipparcos star."""
-    from spacesim.camera import look_orientation
-    from spacesim.catalog import load_catalog
+    from spacesim.seed.camera import look_orientation
+    from spacesim.sky.catalog import load_catalog
 
     cat = load_catalog()
     a = look_orientation(look[0], look[1], 0.0).to_matrix()

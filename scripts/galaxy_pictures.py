@@ -19,14 +19,14 @@ from pathlib import Path
 import numpy as np
 from PIL import Image, ImageDraw
 
-from spacesim import galaxy as g
-from spacesim.camera import camera_for, look_orientation
-from spacesim.config import load_config
-from spacesim.galaxy_render import GalaxyLayer
-from spacesim.headless import HeadlessRenderer, save_png
-from spacesim.projection import perspective
-from spacesim.quaternion import Quaternion
-from spacesim.stars import load_field
+from spacesim.app.config import load_config
+from spacesim.galaxy import model as g
+from spacesim.render.galaxy import GalaxyLayer
+from spacesim.render.offscreen import HeadlessRenderer, save_png
+from spacesim.seed.camera import camera_for, look_orientation
+from spacesim.seed.projection import perspective
+from spacesim.seed.quaternion import Quaternion
+from spacesim.sky.stars import load_field
 
 SIZE = (960, 540)
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spacesim.cli import main
+from spacesim.app.cli import main
 
 IMG = Path(__file__).resolve().parent.parent / "docs" / "img"
 
@@ -26,12 +26,13 @@ SHOTS = {
 
 
 def window_picture(path: Path) -> None:
-    from spacesim.app import FlyApp
-    from spacesim.bookmarks import Bookmarks
-    from spacesim.config import Config
-    from spacesim.headless import HeadlessWindow, save_png
-    from spacesim.projection import project_to_pixel
-    from spacesim.session import START_LOOK, SessionOptions, build_session
+    from spacesim.app.config import Config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import START_LOOK, SessionOptions, build_session
+    from spacesim.nav.bookmarks import Bookmarks
+    from spacesim.render.offscreen import save_png
+    from spacesim.seed.projection import project_to_pixel
+    from spacesim.window.headless import HeadlessWindow
 
     session = build_session(SessionOptions(), Config(), default_look=START_LOOK)
     window = HeadlessWindow((1280, 720))

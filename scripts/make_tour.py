@@ -1,8 +1,8 @@
 """Generate the bundled tour flight ``assets/flights/tour.jsonl`` (spacesim replay / bare ``spacesim``).
 
-The tour is *flown*, not written: a :class:`~spacesim.sim.Simulation` is driven tick by tick through
+The tour is *flown*, not written: a :class:`~spacesim.flight.simulation.Simulation` is driven tick by tick through
 its ordinary inputs (the boost key and gamepad axes, exactly what a player's pad would send) and a
-:class:`~spacesim.flight.FlightRecorder` records them, so the file is valid by construction and
+:class:`~spacesim.flight.recording.FlightRecorder` records them, so the file is valid by construction and
 replays bit for bit. A small autopilot steers the pad: each segment gives a wanted camera path —
 position p(t) and orientation B(t) — and every ``CONTROL_TICKS`` ticks the stick deflections that
 take the camera there over the next control interval are set (closed loop, so small errors never
@@ -35,11 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
-from spacesim.camera import look_orientation
-from spacesim.controls import InputState
-from spacesim.flight import FlightRecorder, make_header, read_flight, start_camera
-from spacesim.quaternion import Quaternion
-from spacesim.sim import SimSettings, Simulation
+from spacesim.flight.controls import InputState
+from spacesim.flight.recording import FlightRecorder, make_header, read_flight, start_camera
+from spacesim.flight.simulation import SimSettings, Simulation
+from spacesim.seed.camera import look_orientation
+from spacesim.seed.quaternion import Quaternion
 
 TICK_RATE = 120
 CONTROL_TICKS = 6  # the pad is updated at 20 Hz: a small file, still smooth
@@ -167,7 +167,7 @@ class Director:
 def read_flight_header(header: dict[str, object]):  # type: ignore[no-untyped-def]
     import json
 
-    from spacesim.flight import parse_flight
+    from spacesim.flight.recording import parse_flight
 
     return parse_flight((json.dumps(header) + "\n").encode()).header
 
@@ -248,7 +248,7 @@ def galaxy_leg(d: Director) -> None:
     Sun's place at its centre (the galactic centre 15° off it); a pause, and back. (A turn out there would
     not be undone exactly: a tick turns about its three local axes one after the other.)
     """
-    from spacesim import galaxy
+    from spacesim.galaxy import model as galaxy
 
     above = galaxy.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
     up = galaxy.galactic_to_icrs(np.array([0.0, 1.0, 0.0]))  # toward l = 90°: never along the line of sight

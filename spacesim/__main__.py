@@ -1,5 +1,5 @@
 from __future__ import annotations
 
-from spacesim.cli import main
+from spacesim.app.cli import main
 
 raise SystemExit(main())

@@ -1,0 +1,561 @@
+"""``spacesim fly`` and bare ``spacesim``: the flight demo's frame loop.
+
+One plain loop, as in moderngl-window and arcade: **poll → ticks → render → swap**, over a
+:class:`~spacesim.window.base.WindowBackend` — the GLFW window (``window.py``) on a desktop, or the
+headless EGL window (``headless.HeadlessWindow``) that the tests drive with injected input:
+
+- *poll*: the window delivers key, character, wheel, drag, click, resize and focus events to the
+  handlers this app installs; keys become actions in the :class:`~spacesim.flight.controls.InputState`
+  (nothing here sees a GLFW key code); losing the focus releases every held input (a key held during
+  alt-tab would otherwise stay held);
+- *ticks*: :func:`~spacesim.flight.simulation.ticks_due` says how many fixed ticks real time demands; the
+  simulation runs them (held keys polled every tick, design §3) and queues window commands;
+- *render*: the stars through :class:`~spacesim.render.starfield.StarRenderer` into the window's framebuffer
+  at the window's size *now*, then the HUD and help overlay at that size (so text keeps its pixel
+  aspect after any resize or fullscreen);
+- *swap*.
+
+Everything the run flies over — field, names, render settings, start pose, simulation — comes from
+one :class:`~spacesim.app.session.Session`, the same builder ``replay`` uses, so a recorded flight
+replays bit for bit, T (target) and G (autopilot) included.
+
+The clock is the window's (``glfw.get_time``, or the headless window's settable one) unless a test
+hands in its own, and it is read here, never inside the model. ``release()`` frees every GL object
+the app created.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
+from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
+from spacesim.flight.controls import (
+    ACTION_LABELS,
+    BOOKMARK_ACTIONS,
+    MOUSE_HELP,
+    InputState,
+    actions_for_keys,
+    gamepad_axes,
+)
+from spacesim.flight.controls import help_lines as binding_help
+from spacesim.flight.simulation import ticks_due
+from spacesim.nav.bookmarks import Bookmarks
+from spacesim.nav.resolve import Target, look_at, look_text, resolver_for, star_index
+from spacesim.nav.search import SearchPrompt
+from spacesim.nav.targeting import star_under_cursor
+from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
+from spacesim.render.marks import MarkToggles, SkyMarks
+from spacesim.render.starfield import StarRenderer
+from spacesim.seed.camera import QuaternionCamera, look_orientation
+
+if TYPE_CHECKING:
+    from spacesim.flight.recording import FlightRecorder
+    from spacesim.window.base import WindowBackend
+
+__all__ = ["START_LOOK", "FlyApp", "default", "fly"]
+
+MESSAGE_S = 4.0
+CTRL_KEYS = frozenset({"LEFT_CONTROL", "RIGHT_CONTROL"})
+#: Ctrl + these keys saves a bookmark (the keys bound to bookmark_1 … 9 by default).
+BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
+#: The window commands that toggle a sky mark → the MarkToggles field.
+MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
+                 "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
+#: issue 14: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (peer benchmark)
+QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
+
+
+class _Viewport:
+    """The window's framebuffer as the marks see it: its *current* size (a default framebuffer keeps the
+    size it was created with, issue 11's bug 2)."""
+
+    def __init__(self, fbo: Any, size: tuple[int, int]) -> None:
+        self._fbo = fbo
+        self.size = size
+
+    def use(self) -> None:
+        self._fbo.use()
+        self._fbo.viewport = (0, 0, *self.size)
+
+
+def help_table(bindings: Mapping[str, Sequence[str]]) -> list[str]:
+    """The help overlay: every action with its keys, the mouse and the chords (``MOUSE_HELP``), in two
+    side-by-side columns (tab-separated cells, aligned by :class:`~spacesim.render.hud.TextPanel`), the nine
+    bookmark keys folded into one line, so it fits a 720-pixel-high window."""
+    rows = []
+    marks = [(k, label) for k, label in binding_help(bindings)]
+    bookmark_keys = [k for k, label in marks if label.startswith("return to bookmark")]
+    for keys, label in marks:
+        if label.startswith("return to bookmark"):
+            if keys == bookmark_keys[0]:
+                rows.append((f"{bookmark_keys[0]} … {bookmark_keys[-1]}", "return to bookmark 1 … 9"))
+            continue
+        rows.append((keys, label))
+    rows += list(MOUSE_HELP)
+    half = (len(rows) + 1) // 2
+    left, right = rows[:half], rows[half:] + [("", "")] * (2 * half - len(rows))
+    return [f"{a}\t{b}\t{c}\t{d}" for (a, b), (c, d) in zip(left, right, strict=True)]
+
+
+def screenshot_dir() -> Path:
+    """Where F12 writes: ``$SPACESIM_SCREENSHOT_DIR`` or ``./screenshots``."""
+    return Path(os.environ.get("SPACESIM_SCREENSHOT_DIR") or "screenshots")
+
+
+class FlyApp:
+    """The demo: a window, a simulation, a renderer, a HUD. Drive it with :meth:`run` or :meth:`frame`."""
+
+    def __init__(
+        self,
+        window: WindowBackend,
+        session: Session,
+        *,
+        recorder_path: str | None = None,
+        clock: Callable[[], float] | None = None,
+        shots: Path | None = None,
+        galaxy: bool = False,
+        bookmarks: Bookmarks | None = None,
+    ) -> None:
+        self.window = window
+        self.session = session
+        self.config = session.config
+        self.field = session.field
+        self.settings = session.settings
+        self.ctx = window.ctx
+        self.clock = clock or window.time
+        self.shots = shots or screenshot_dir()
+        self.inputs = InputState()
+        self.key_actions = actions_for_keys(self.config.bindings)
+        self.recorder: FlightRecorder | None = None
+        self.sim = session.simulation()
+        if recorder_path is not None:
+            from spacesim.flight.recording import FlightRecorder
+
+            header = session.flight_header(window.framebuffer_size())
+            self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
+        size = window.framebuffer_size()
+        self.renderer = StarRenderer(self.ctx, size, self.settings)
+        self.renderer.set_stars(self.field)
+        self.galaxy: Any = None  # issue 15: diffuse light + procedural stars, maps made in a worker thread
+        if galaxy:
+            from spacesim.render.galaxy import GalaxyLayer
+
+            self.galaxy = GalaxyLayer(self.renderer, seed=session.seed, background=True)
+        self.overlay = Overlay(self.ctx)
+        self._scale = self._content_scale()
+        self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
+        self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
+        # finding your way (issue 13): the sky marks, the search prompt, bookmarks, Ctrl chords
+        self.marks = SkyMarks(self.ctx, self.field, session.names, scale=self._scale)
+        # names on from the start unless [view] labels = false; K adds the crosshair
+        self.marks.toggles = MarkToggles(labels=self.config.view.labels)
+        self.search = SearchPrompt(resolver_for(self.field))
+        self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
+        self._ctrl: set[str] = set()
+        self.show_help = False
+        self.show_hud = True
+        self.message: str | None = None
+        self._message_until = 0.0
+        self._next_hud = 0.0
+        self._frame_ms = 0.0
+        self._frame_interval_ms = 0.0  # between frames, by the app's clock: the HUD's frames per second
+        self._last_frame_at: float | None = None
+        self._last_pad: tuple[float, ...] | None = None
+        self._acc = 0.0
+        self._last = self.clock()
+        self.frames = 0
+        self.running = True
+        self.screenshots: list[Path] = []
+        window.on_key = self.on_key
+        window.on_char = self.on_char
+        window.on_scroll = self.on_scroll
+        window.on_drag = self.sim.look_delta
+        window.on_click = self.on_click
+        window.on_resize = self.on_resize
+        window.on_focus = self.on_focus
+        self.on_resize(*size)
+        self._update_title()
+
+    # -- input -----------------------------------------------------------------------------------
+    def on_key(self, name: str, pressed: bool) -> None:
+        if name in CTRL_KEYS:
+            (self._ctrl.add if pressed else self._ctrl.discard)(name)
+        if pressed and self.search.active:  # the prompt takes the keyboard; releases still reach the flight
+            self._search_key(name)
+            return
+        if pressed and name == "ESCAPE" and self.window.cursor_captured:  # Esc frees the mouse first, never quits
+            self.window.set_cursor_captured(False)
+            self.say("mouse look off")
+            return
+        if pressed and self._ctrl and name in BOOKMARK_KEYS:  # Ctrl+1 … 9: save, not an action
+            self.save_bookmark(BOOKMARK_KEYS[name])
+            return
+        for action in self.key_actions.get(name, ()):
+            if pressed:
+                self.inputs.press(action, source=name)
+            else:
+                self.inputs.release(action, source=name)
+
+    def on_char(self, text: str) -> None:
+        if self.search.active:
+            self.search.type(text)
+            self._next_hud = 0.0
+
+    def on_scroll(self, dy: float) -> None:
+        """The wheel: speed ×2 / ÷2 per notch; with Ctrl held, zoom (recorded as a ``zoom`` input)."""
+        if self._ctrl:
+            self.sim.zoom(dy)
+        else:
+            self.sim.scroll(dy)
+
+    def on_click(self, x: float, y: float, button: int) -> None:
+        """A left click targets the star under the cursor (recorded as a ``target`` input)."""
+        if button != 0 or self.search.active:
+            return
+        idx = star_under_cursor(self.sim.camera, self.field, self.window.framebuffer_size(), self.sim.fov_deg, x, y)
+        if idx is None:
+            self.say("no star there")
+        else:
+            self.sim.set_target(idx)
+
+    def _search_key(self, name: str) -> None:
+        if name in ("ENTER", "KP_ENTER"):
+            target = self.search.accept()
+            if target is not None:
+                self._go_to(target)
+        elif name == "BACKSPACE":
+            self.search.backspace()
+        elif name == "ESCAPE":
+            self.search.cancel()
+        self._next_hud = 0.0
+
+    def _go_to(self, target: Target) -> None:
+        """What Enter in the search does: a star or a named place (the Galactic Centre, the Sun) becomes the
+        target (G flies there); a direction is looked at (a recorded pose)."""
+        cam = self.sim.camera
+        if target.kind == "star" and target.hip is not None:
+            try:
+                self.sim.set_target(star_index(self.field, target.hip))
+            except SpacesimError as e:
+                self.say(str(e))
+            return
+        if target.kind == "point" and target.position is not None:
+            self.sim.set_place(target.label, target.position)
+            return
+        try:
+            ra, dec, roll = look_at(target, cam.position)
+        except SpacesimError as e:
+            self.say(str(e))
+            return
+        self.sim.set_pose(cam.position, tuple(look_orientation(ra, dec, roll)))
+        self.say(f"looking at {target.label}")
+
+    def save_bookmark(self, slot: int) -> None:
+        cam = self.sim.camera
+        try:
+            q = QuaternionCamera.from_camera(cam).orientation
+            self.bookmarks.save(slot, cam.position.tolist(), tuple(q), self.sim.fov_deg)
+        except (ValueError, SpacesimError) as e:
+            self.say(f"bookmark {slot} not saved: {e}")
+            return
+        self.say(f"bookmark {slot} saved")
+
+    def recall_bookmark(self, slot: int) -> None:
+        b = self.bookmarks.get(slot)
+        if b is None:
+            self.say(f"bookmark {slot} is empty: Ctrl+{slot} saves one" + (
+                f" ({self.bookmarks.problem})" if self.bookmarks.problem else ""))
+            return
+        self.sim.set_pose(b.position, b.orientation, b.fov)
+        self.say(f"bookmark {slot}")
+
+    def _content_scale(self) -> float:
+        sx, sy = self.window.content_scale()
+        scale = max(float(sx), float(sy))
+        return min(4.0, max(1.0, scale)) if math.isfinite(scale) else 1.0
+
+    def on_resize(self, width: int, height: int) -> None:
+        if width <= 0 or height <= 0:
+            return
+        self.renderer.resize((width, height))
+        self._next_hud = 0.0
+        scale = self._content_scale()
+        if scale != self._scale and hasattr(self, "marks"):  # moved to a monitor of another scale: re-make the text
+            self._scale = scale
+            for panel in (self.hud, self.help):
+                self.overlay.forget(panel)
+            self.hud = TextPanel(font_size=round(FONT_SIZE * scale))
+            self.help = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 0, 20, 200))
+            self.marks.set_scale(scale)
+
+    def on_focus(self, focused: bool) -> None:
+        """Losing the focus releases every held key (their releases go to the other window)."""
+        if not focused:
+            self.inputs.release_all()
+
+    def _poll_gamepad(self) -> None:
+        pad = self.window.gamepad()
+        if pad is None:
+            return
+        axes = gamepad_axes(*pad)
+        values = tuple(axes.values())
+        if values != self._last_pad:  # only changes are fed (and so recorded)
+            self._last_pad = values
+            self.sim.set_axes(**axes)
+
+    # -- commands ----------------------------------------------------------------------------------
+    def _command(self, command: str) -> None:
+        if command == "quit":
+            self.running = False
+            self.window.close()
+        elif command == "screenshot":
+            try:
+                path = self.screenshot()
+            except (OSError, SpacesimError) as e:  # an unwritable folder, a full disk: say so, fly on
+                reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+                self.say(f"screenshot failed: {reason}")
+                print(f"spacesim: warning: screenshot failed: {reason}", file=sys.stderr, flush=True)
+            else:
+                self.say(f"screenshot saved: {path}")
+                print(f"spacesim: screenshot saved to {path}", flush=True)
+        elif command == "fullscreen":
+            self.window.toggle_fullscreen()
+        elif command == "help":
+            self.show_help = not self.show_help
+        elif command in MARK_COMMANDS:
+            attr = MARK_COMMANDS[command]
+            on = not getattr(self.marks.toggles, attr)
+            setattr(self.marks.toggles, attr, on)
+            self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
+        elif command == "toggle_hud":
+            self.show_hud = not self.show_hud
+        elif command == "search":
+            self.search.open()
+        elif command == "mouse_look":
+            captured = not self.window.cursor_captured
+            self.window.set_cursor_captured(captured)
+            self.say("mouse look: move to look around, Tab to release" if captured else "mouse look off")
+        elif command in BOOKMARK_ACTIONS:
+            self.recall_bookmark(int(command.rsplit("_", 1)[1]))
+        self._next_hud = 0.0
+
+    def say(self, message: str) -> None:
+        self.message = message
+        self._message_until = self.clock() + MESSAGE_S
+        self._next_hud = 0.0
+
+    def capture(self) -> np.ndarray:
+        """The star frame of the current pose, without HUD, as (H, W, 3) uint8 (row 0 at the top)."""
+        from spacesim.gpu.context import ImageTarget
+
+        with ImageTarget(self.ctx, self.renderer.size) as target:
+            assert target.fbo is not None
+            self.renderer.render(self.sim.camera, target.fbo, self.sim.view_stops)
+            return target.read()
+
+    def screenshot(self) -> Path:
+        """F12: the star frame as PNG in the screenshots folder; returns the path."""
+        from spacesim.render.offscreen import save_png
+
+        self.shots.mkdir(parents=True, exist_ok=True)
+        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+        path = self.shots / f"spacesim-{stamp}-tick{self.sim.tick_count:07d}.png"
+        n = 1
+        while path.exists():
+            path = self.shots / f"spacesim-{stamp}-tick{self.sim.tick_count:07d}-{n}.png"
+            n += 1
+        save_png(self.capture(), path)
+        self.screenshots.append(path)
+        return path
+
+    # -- the frame -------------------------------------------------------------------------------
+    def frame(self) -> None:
+        """poll → ticks → render → swap."""
+        self.window.poll()
+        self._poll_gamepad()
+        now = self.clock()
+        n, self._acc = ticks_due(self._acc, now - self._last, self.config.tick_rate)
+        self._last = now
+        for _ in range(n):
+            self.sim.tick(self.inputs)
+            # commands act at the tick that raised them: an F12 image is the state after that very tick,
+            # which is what a replay of the recording shows at the same tick
+            for command in self.sim.take_commands():
+                self._command(command)
+            if not self.running:
+                break
+        t0 = time.perf_counter()
+        self.render(now)
+        self.window.swap()
+        ms = 1000.0 * (time.perf_counter() - t0)
+        self._frame_ms = ms if self.frames == 0 else 0.9 * self._frame_ms + 0.1 * ms
+        interval = 1000.0 * (now - self._last_frame_at) if self._last_frame_at is not None else 0.0
+        self._last_frame_at = now
+        if interval > 0:
+            self._frame_interval_ms = interval if self._frame_interval_ms == 0 else (
+                0.9 * self._frame_interval_ms + 0.1 * interval)
+        self.frames += 1
+        if self.window.should_close():
+            self.running = False
+
+    def render(self, now: float) -> None:
+        screen = self.window.framebuffer()
+        size = self.window.framebuffer_size()
+        if now >= self._next_hud:  # first: the marks keep their labels off the HUD panel of this frame
+            self._refresh_text(now)
+            self._next_hud = now + HUD_REFRESH_S
+        self.settings.fov_deg = self.sim.fov_deg  # zoom is flight state: the projection follows it
+        self.renderer.render(self.sim.camera, screen, self.sim.view_stops)
+        if not self.show_help:  # the help overlay is modal: nothing but the stars beneath it
+            self.marks.target = self.sim.target
+            panel = self.hud.image if (self.show_hud or self.search.active) else None
+            self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
+            self.marks.draw(self.sim.camera, _Viewport(screen, size), self.sim.fov_deg)
+        if (self.show_hud or self.search.active) and not self.show_help:
+            self.overlay.draw(screen, size, self.hud, "top-left")
+        if self.show_help:
+            self.overlay.draw(screen, size, self.help, "center")
+
+    def _refresh_text(self, now: float) -> None:
+        if self.message is not None and now > self._message_until:
+            self.message = None
+        sim = self.sim
+        message = self.message
+        if sim.degenerate:
+            message = "the pose is not finite: empty sky - press M to return to the quaternion camera"
+        info = sim.target_info()
+        target = info.label() if info is not None else None
+        if sim.message and message is None:
+            message = sim.message
+        state = HudState(
+            speed=sim.actual_speed,
+            set_speed=sim.effective_speed,
+            position=sim.camera.position,
+            flight_model=sim.model,
+            camera_model=sim.camera.model,
+            orthonormality_error=sim.camera.orthonormality_error(),
+            frame_ms=self._frame_ms,
+            paused=sim.paused,
+            target=target,
+            autopilot=sim.autopilot_status,
+            message=message,
+            look=look_text(sim.camera.orientation_matrix()) if sim.camera.is_finite() else None,
+            fov=sim.fov_deg,
+            fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
+            eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
+            prompt=self.search.lines(),
+        )
+        lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
+        self.hud.update(lines)
+        notes = [f"note: {w}" for w in self.config.warnings]
+        self.help.update(help_table(self.config.bindings) + notes)
+        self._update_title()
+
+    def _update_title(self) -> None:
+        self.window.set_title(f"spacesim - {self.sim.camera.model} camera - {len(self.field):,} stars")
+
+    def run(self, max_frames: int | None = None) -> int:
+        """Run until quit (Esc), window close, or ``max_frames``; Ctrl-C ends it cleanly too. With
+        ``SPACESIM_QUIT_AFTER_S`` set (seconds), it also ends that long after the first frame (benchmarks)."""
+        quit_after = os.environ.get(QUIT_AFTER_ENV)
+        deadline = None
+        if quit_after:
+            try:
+                deadline = time.perf_counter() + float(quit_after)
+            except ValueError:
+                raise UsageError(f"{QUIT_AFTER_ENV} must be a number of seconds, got {quit_after!r}") from None
+        try:
+            while self.running and (max_frames is None or self.frames < max_frames):
+                self.frame()
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
+        finally:
+            self.close_recording()
+        return 0
+
+    def close_recording(self) -> None:
+        if self.recorder is not None:
+            self.recorder.close()
+
+    def release(self) -> None:
+        """Release every GL object the app created (the window owns the context itself)."""
+        self.close_recording()
+        self.marks.release()
+        self.overlay.release()
+        if self.galaxy is not None:
+            self.galaxy.release()
+        self.renderer.release()
+
+
+# -- commands --------------------------------------------------------------------------------------
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def fly(args: argparse.Namespace) -> int:
+    """``spacesim fly``: the interactive demo (exit 3 without a display, with what to do)."""
+    from spacesim.window.glfw import NO_DISPLAY_FIX, Window, has_display
+
+    session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)  # bad config: exit 2
+    if not has_display():
+        raise EnvironmentProblem(NO_DISPLAY_FIX)
+    config = session.config
+    size = args.size or (config.view.width, config.view.height)
+    window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
+    app: FlyApp | None = None
+    try:
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)))
+        print("spacesim: flying - H for help, Esc to quit", flush=True)
+        previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
+        try:
+            return app.run()
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    finally:
+        if app is not None:
+            app.release()
+        window.destroy()
+
+
+def default(args: argparse.Namespace) -> int:
+    """Bare ``spacesim``: fly where a display exists, else render the bundled tour headlessly.
+
+    Headless, it writes the tour's keyframe stills (quick) into a new ``spacesim-tour`` folder —
+    ``spacesim-tour-2``, ``-3`` … when an earlier run's is there — and prints the command for the video.
+    ``args.fly_args`` (set by the CLI) are ``fly``'s defaults, so this module never imports the CLI.
+    """
+    from spacesim.window.glfw import has_display
+
+    if has_display():
+        return fly(args.fly_args)
+    from spacesim.app import replay
+
+    out = fresh_dir(Path("spacesim-tour"))
+    print("spacesim: no display found - rendering the bundled tour flight headlessly instead", flush=True)
+    paths = replay.render_tour(out, video=False)
+    print(f"spacesim: {len(paths)} images of the tour written to {out.resolve()}/")
+    for p in paths[:3]:
+        print(f"  {p}")
+    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --galaxy --out tour.mp4")
+    print("  to fly yourself: `spacesim fly` on a desktop, or `xvfb-run -a spacesim fly`")
+    return 0
+
+
+def fresh_dir(base: Path) -> Path:
+    """``base`` if it does not exist or is empty, else the first ``base-2``, ``base-3`` … that is free."""
+    candidate, n = base, 1
+    while candidate.exists() and (not candidate.is_dir() or any(candidate.iterdir())):
+        n += 1
+        candidate = base.with_name(f"{base.name}-{n}")
+    return candidate

@@ -1,0 +1,287 @@
+"""The one session builder: options + config (or a flight's header) → everything a run needs.
+
+``fly``, ``shot``, ``replay`` (with and without ``--out``), the bundled tour and the soak benchmark
+all assemble their run here, so none of them can be handed a thing another lacks:
+
+- the **star field** (``--stars``/``--seed``, the config's ``[stars]``, or the flight header's
+  ``stars``) and its **names** (HIP → proper name, the real sky only);
+- the :class:`~spacesim.core.vocabulary.RenderSettings` (the config's ``[view]``/``[stars]``, ``--fov``,
+  or the header's ``view``);
+- the **start pose** and camera model, the flight settings and the tick rate;
+- the :class:`~spacesim.flight.simulation.Simulation`, built only by :meth:`Session.simulation`, always over the
+  session's field and names — which is what makes target (T) and autopilot (G) replay bit for bit:
+  the live flight and its replay pick from the same field (issue 11, bug 1: the replay used to build
+  its simulation without a field, so T and G did nothing there).
+
+A :class:`Session` built from a flight (:func:`session_for_flight`) also carries the flight and
+replays it: :meth:`Session.replay` feeds its inputs tick by tick into a fresh simulation.
+
+**The header's view** (opaque to ``flight.py``, interpreted here): ``"stars"`` is a source name
+(``"hipparcos"``/``"procedural"``) or an object ``{"source": "hipparcos"|"procedural"|null,
+"seed": n}``; absent or null, the default sky of :func:`spacesim.sky.stars.load_field` (the real sky
+when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure``,
+``limiting_mag`` and ``saturation`` set the :class:`~spacesim.core.vocabulary.RenderSettings` (other keys, like a window
+size, are ignored).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from spacesim.app.config import Config, load_config
+from spacesim.core.errors import EnvironmentProblem, UsageError
+from spacesim.core.vocabulary import CAMERA_MODELS, STAR_SOURCES, RenderSettings
+from spacesim.flight.recording import Flight, FlightHeader, iter_ticks, make_header
+from spacesim.flight.simulation import OnInput, SimSettings, Simulation
+from spacesim.seed.camera import Camera, camera_for, look_orientation
+from spacesim.seed.quaternion import Quaternion
+from spacesim.sky.stars import StarField, load_field, procedural_field
+
+if TYPE_CHECKING:
+    import argparse
+
+__all__ = [
+    "START_LOOK",
+    "ReplayView",
+    "Session",
+    "SessionOptions",
+    "build_session",
+    "session_for_flight",
+    "star_names_for",
+    "start_orientation",
+    "view_of",
+]
+
+#: ``fly``'s start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
+START_LOOK = (83.8, -1.0, 0.0)
+VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag", "saturation": "saturation"}
+
+
+def star_names_for(field: StarField) -> dict[int, str]:
+    """HIP → proper name for the real sky (empty for the procedural one)."""
+    if field.source != "hipparcos":
+        return {}
+    from spacesim.sky.catalog import star_names
+
+    return dict(star_names())
+
+
+@dataclass(frozen=True)
+class SessionOptions:
+    """What the command line says about a run (every field optional: the config fills the rest)."""
+
+    stars: str | None = None  # --stars; None = the config's [stars] source (auto: the real sky)
+    seed: int | None = None  # --seed; None = the config's [stars] seed
+    fov: float | None = None  # --fov; None = the config's [view] fov
+    camera: str = "quaternion"
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    orientation: tuple[float, float, float, float] | None = None
+    look: tuple[float, float, float] | str | None = None  # a str: a star's name or HIP N (spacesim.nav.resolve)
+    config: str | None = None  # --config
+    exposure: float | None = None  # --exposure (a brightness factor); None = the config's [stars] exposure
+    adaptation: bool | None = None  # --adaptation / --no-adaptation; None = the config's [stars] adaptation
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> SessionOptions:
+        """The options of a parsed ``fly`` or ``shot`` command line (absent ones keep their default)."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        given = {k: v for k, v in vars(args).items() if k in names and v is not None}
+        return cls(**given)
+
+
+@dataclass(frozen=True)
+class ReplayView:
+    """What a flight header says the flight looked like: star source, seed and render settings."""
+
+    source: str | None  # None = the default sky (hipparcos when installed)
+    seed: int
+    settings: RenderSettings
+
+
+@dataclass(frozen=True)
+class Session:
+    """One run's field, names, render settings, start pose and flight settings; see the module docstring.
+
+    Build it with :func:`build_session` or :func:`session_for_flight`, never by hand.
+    """
+
+    field: StarField
+    names: Mapping[int, str]
+    settings: RenderSettings
+    camera_model: str
+    position: tuple[float, float, float]
+    orientation: Quaternion
+    sim_settings: SimSettings
+    tick_rate: int
+    seed: int
+    config: Config
+    flight: Flight | None = None
+
+    def camera(self) -> Camera:
+        """A fresh camera at the start pose."""
+        return camera_for(self.camera_model, self.position, self.orientation)
+
+    def simulation(self, on_input: OnInput | None = None) -> Simulation:
+        """A fresh simulation at the start pose, flying over this session's field (T and G pick from it)."""
+        return Simulation(self.camera(), self.sim_settings, self.tick_rate, on_input=on_input,
+                          field=self.field, names=self.names, fov_deg=self.settings.fov_deg)
+
+    @property
+    def stars_header(self) -> dict[str, Any]:
+        """The flight header's ``stars``: the source actually used (after any fallback) and the seed."""
+        return {"source": self.field.source, "seed": self.seed}
+
+    def flight_header(self, size: tuple[int, int]) -> dict[str, Any]:
+        """The header a recording of this session starts with (replays build the same session from it)."""
+        s = self.settings
+        view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
+                "saturation": s.saturation, "size": list(size)}
+        return make_header(self.position, self.orientation, camera=self.camera_model, tick_rate=self.tick_rate,
+                           settings=self.sim_settings, stars=self.stars_header, view=view)
+
+    def replay(self) -> Iterator[tuple[int, Simulation]]:
+        """Replay the session's flight: ``(tick_count, sim)`` at the start (tick 0) and after every tick."""
+        if self.flight is None:
+            raise ValueError("this session was not built from a flight")
+        sim = self.simulation()
+        yield 0, sim
+        for count in iter_ticks(self.flight, sim):
+            yield count, sim
+
+    def final_pose(self) -> Camera:
+        """The camera after the flight's last tick (bit-identical to the live run)."""
+        if self.flight is None:
+            raise ValueError("this session was not built from a flight")
+        sim = self.simulation()
+        for _ in iter_ticks(self.flight, sim):
+            pass
+        return sim.camera
+
+
+def start_orientation(
+    orientation: tuple[float, float, float, float] | None,
+    look: tuple[float, float, float] | None,
+    default_look: tuple[float, float, float] | None = None,
+) -> Quaternion:
+    """The start orientation a ``--orientation`` (quaternion) or ``--look`` (RA, Dec[, roll]) names."""
+    if orientation is not None and look is not None:
+        raise UsageError("give either an orientation or a look direction, not both")
+    if look is not None:
+        return look_orientation(*look)
+    if orientation is not None:
+        try:
+            return Quaternion(*orientation).normalized()
+        except ValueError as e:
+            raise UsageError(f"bad orientation {orientation}: {e}") from None
+    return look_orientation(*default_look) if default_look is not None else Quaternion.identity()
+
+
+def build_session(
+    options: SessionOptions,
+    config: Config | None = None,
+    *,
+    default_look: tuple[float, float, float] | None = None,
+    field: StarField | None = None,
+) -> Session:
+    """The session of a ``fly`` or ``shot`` run: ``options`` win over ``config`` (loaded from
+    ``options.config`` when not given). Without a pose option the camera starts at ``options.position``
+    looking at ``default_look`` (RA, Dec, roll in degrees; None = the identity orientation).
+
+    ``field`` replaces the star field the options name (tests fly over a small sky); the session's
+    names and recorded star header follow it."""
+    if config is None:
+        config = load_config(options.config)  # a bad config is exit 2 before any GL work
+        for warning in config.warnings:  # e.g. a key moved from one action to another: one line each
+            print(f"spacesim: warning: {warning}", file=sys.stderr)
+    if options.camera not in CAMERA_MODELS:
+        raise UsageError(f"unknown camera model {options.camera!r}; valid: {', '.join(CAMERA_MODELS)}")
+    settings = config.render_settings(options.fov, options.exposure)  # --fov/--exposure win over the config
+    settings.validate()
+    seed = options.seed if options.seed is not None else config.stars.seed
+    look = options.look
+    if not isinstance(look, str):  # a bad orientation is exit 2 before the sky is loaded
+        orientation = start_orientation(options.orientation, look, default_look)
+    if field is None:
+        source = options.stars if options.stars is not None else config.stars.source
+        field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
+    position = tuple(float(v) for v in options.position)
+    if isinstance(look, str):  # --look NAME|HIP N (issue 13): aimed at the star from the start position
+        from spacesim.nav.resolve import resolve_look
+
+        orientation = start_orientation(options.orientation, resolve_look(look, field, position), default_look)
+    sim_settings = config.sim
+    if options.adaptation is not None:
+        sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
+    return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
+                   position=(position[0], position[1], position[2]), orientation=orientation,
+                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config)
+
+
+def _number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def view_of(header: FlightHeader, where: str = "line 1") -> ReplayView:
+    """Interpret the header's ``stars`` and ``view`` entries; ``UsageError`` naming ``where``."""
+    source: Any = None
+    seed: Any = 1
+    stars = header.stars
+    if isinstance(stars, str) or stars is None:
+        source = stars
+    elif isinstance(stars, dict):
+        unknown = sorted(set(stars) - {"source", "seed"})
+        if unknown:
+            raise UsageError(f"{where}: stars: unknown key {unknown[0]!r}; valid: source, seed")
+        source = stars.get("source")
+        seed = stars.get("seed", 1)
+    else:
+        raise UsageError(f"{where}: stars must be a source name or {{\"source\": ..., \"seed\": n}}, got {stars!r}")
+    if source is not None and source not in STAR_SOURCES:
+        raise UsageError(f"{where}: unknown star source {source!r}; valid: {', '.join(STAR_SOURCES)}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise UsageError(f"{where}: stars seed must be a whole number in 0..2^63-1, got {seed!r}")
+    settings = RenderSettings()
+    view = header.view
+    if view is not None:
+        if not isinstance(view, dict):
+            raise UsageError(f"{where}: view must be a JSON object, got {view!r}")
+        for key, attr in VIEW_KEYS.items():
+            if key in view:
+                if not _number(view[key]):
+                    raise UsageError(f"{where}: view {key} must be a finite number, got {view[key]!r}")
+                setattr(settings, attr, float(view[key]))
+        try:
+            settings.validate()
+        except UsageError as e:
+            raise UsageError(f"{where}: view: {e}") from None
+    return ReplayView(source, seed, settings)
+
+
+def session_for_flight(
+    flight: Flight,
+    where: str = "line 1",
+    *,
+    field: StarField | None = None,
+    fallback: bool = False,
+) -> Session:
+    """The session a flight was recorded in, from its header: the same field (source and seed), the
+    same render settings, start pose, flight settings and tick rate. ``fallback`` (the bundled tour)
+    uses the procedural sky when the real one the header asks for is not installed; ``field``
+    replaces the header's sky (tests)."""
+    header = flight.header
+    view = view_of(header, where)
+    if field is None:
+        try:
+            field = load_field(view.source, view.seed)
+        except EnvironmentProblem:
+            if not fallback:
+                raise
+            field = procedural_field(view.seed)
+    return Session(field=field, names=star_names_for(field), settings=view.settings, camera_model=header.camera,
+                   position=header.position, orientation=Quaternion(*header.orientation),
+                   sim_settings=header.settings or SimSettings(), tick_rate=header.tick_rate, seed=view.seed,
+                   config=Config(), flight=flight)

@@ -1,0 +1,2 @@
+"""``spacesim bench``: the performance figures and their yardsticks.
+"""

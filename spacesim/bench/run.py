@@ -1,0 +1,893 @@
+"""``spacesim bench [--json] [--quick]``: the performance figures of design §6, measured in one run.
+
+What is measured (medians over repeated, warmed-up runs; p95 where a per-frame spread matters):
+
+1. **Python CPU per frame**, two figures. *Isolated* (the one held to the target): the same frame's
+   Python — ticks, uniforms, state, draw-call issue — with the draw calls replaced by no-ops, so
+   nothing the CPU rasteriser does can leak in; it shows directly whether any Python or numpy work
+   grows with the star count. *As run*: the window loop's Python work for one 60 Hz frame: two 120 Hz
+   :meth:`Simulation.tick` calls with keys held (pitch, yaw, forward: rotate and move both run), then
+   :meth:`StarRenderer.render` — uniforms, state, draw calls — **minus the time spent inside the
+   driver's draw/clear/bind calls**. On Mesa llvmpipe a draw call is not a cheap hand-off: the
+   vertex shader runs on the calling thread inside ``glDrawArrays``, and the tone-map pass blocks
+   until the star pass it samples is rasterised, so the plain wall time of ``render()`` grows with
+   the star count even though our Python does not. The driver time is measured by wrapping the
+   renderer's vertex arrays, framebuffers and HDR texture in a timing proxy (:class:`_DriverTimer`);
+   the proxy's own overhead (<1 µs per call) is counted as Python time. The raw ``issue`` time
+   (everything before ``ctx.finish()``) is reported beside it. On llvmpipe the "GPU" is the same two
+   cores, and a frame of 10⁶ stars leaves the caches full of vertex and pixel data, so the as-run
+   figure is 2–4× the isolated one and swings with machine noise; on a real GPU the two coincide.
+2. **Frame time** at 1280×720 — ``render()`` + ``ctx.finish()`` — beside the two yardsticks of
+   ``shared/bench/floor.py``, ``bare`` and ``psf``, in the same process, frames interleaved
+   round-robin (ours, bare, psf, ours, …) so that machine noise hits all three alike.
+3. **Startup** — subprocess wall time (Python with its bytecode cache, as a user's runs it, after one
+   warm-up run of each command): first frame (import, load the real sky, EGL context, one
+   frame, finish) with a cold catalogue cache (``XDG_CACHE_HOME`` = an empty directory) and a warm
+   one; a full-sky ``spacesim shot`` at 1280×720 against the *bare floor* subprocess (import
+   moderngl + numpy + Pillow, EGL context, one draw of the same stars, PNG).
+4. **Camera step** — µs per ``rotate`` of the quaternion camera, the literal matrix camera and the
+   matrix camera re-orthonormalised every step.
+5. **Memory** — peak RSS of this process (``getrusage``) and the ``tracemalloc`` peak of building and
+   uploading the 1 M star field.
+
+The yardstick pipelines are an **embedded copy** of ``shared/bench/floor.py`` (same shaders, same
+star generator, same frame functions) so that an installed ``spacesim bench`` works without the
+repository's ``shared/`` folder. When that file is reachable (``../shared/bench/floor.py`` from the
+repository root), the report says whether its shaders still match the copy (``floor_source``).
+"""
+from __future__ import annotations
+
+import argparse
+import gc
+import importlib.util
+import json
+import math
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "FLOOR_SHADERS",
+    "TARGETS",
+    "floor_source",
+    "format_table",
+    "run",
+    "run_bench",
+    "summarize",
+]
+
+SIZE = (1280, 720)
+ISOLATED_FRAMES = 300  # frames of the draw-free Python measurement per star count
+HIPPARCOS = "hipparcos"
+
+# -- the yardsticks: mirrors shared/bench/floor.py (keep in sync; floor_source() checks) -------------
+BARE_VS = """#version 330
+in vec3 p;
+void main() { gl_Position = vec4(p.xy / max(1e-3, -p.z), 0.5, 1.0); gl_PointSize = 2.0; }"""
+BARE_FS = """#version 330
+out vec4 f;
+void main() { f = vec4(1.0); }"""
+PSF_VS = """#version 330
+in vec3 p; in float m; in vec3 col;
+out float peak; out vec3 c; out float size;
+void main() {
+    gl_Position = vec4(p.xy / max(1e-3, -p.z), 0.5, 1.0);
+    float e = 10.0 * pow(10.0, -0.4 * m);
+    peak = e; c = col;
+    size = clamp(3.0 + 2.0 * log(1.0 + e), 3.0, 15.0);
+    gl_PointSize = size;
+}"""
+PSF_FS = """#version 330
+in float peak; in vec3 c; in float size; out vec4 f;
+void main() {
+    float r = length(gl_PointCoord - 0.5) * size;
+    float core = peak * max(0.0, 1.0 - r / 1.5);
+    float glow = min(peak, pow(0.1 / (r + 0.1), 2.5) * peak);
+    f = vec4(c * (core + glow), 1.0);
+}"""
+TONE_VS = """#version 330
+out vec2 uv;
+void main() { vec2 v = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2); uv = v; gl_Position = vec4(v * 2.0 - 1.0, 0.0, 1.0); }"""  # noqa: E501
+TONE_FS = """#version 330
+uniform sampler2D hdr; in vec2 uv; out vec4 f;
+void main() { vec3 c = 1.0 - exp(-texture(hdr, uv).rgb); f = vec4(pow(c, vec3(1.0 / 2.2)), 1.0); }"""
+
+FLOOR_SHADERS = {
+    "BARE_VS": BARE_VS, "BARE_FS": BARE_FS, "PSF_VS": PSF_VS, "PSF_FS": PSF_FS,
+    "TONE_VS": TONE_VS, "TONE_FS": TONE_FS,
+}
+
+#: The targets of issue 8 (benchmark figures, never timed tests).
+TARGETS = {
+    "python_cpu_median_us": 100.0,
+    "python_cpu_ratio_1m_1k": 1.2,
+    "frame_vs_psf": 1.25,
+    "startup_warm_s": 0.6,
+    "shot_vs_bare_floor": 1.5,
+    # issue 14: frame cost follows the visible stars
+    "frame_1m_vs_hipparcos": 2.0,
+    "frame_10m_vs_hipparcos": 2.0,
+    "python_cpu_ratio_10m_1k": 1.2,
+    # issue 15: the galaxy views within 2× of the Hipparcos frame, and `shot --galaxy` warm start
+    "galaxy_frame_vs_hipparcos": 2.0,
+    "galaxy_shot_warm_s": 0.8,
+}
+
+
+def shared_floor_path() -> Path | None:
+    """``../shared/bench/floor.py`` relative to the repository root, when this is a checkout."""
+    p = Path(__file__).resolve().parents[2] / "shared" / "bench" / "floor.py"
+    return p if p.is_file() else None
+
+
+def floor_source() -> str:
+    """Where the yardstick shaders come from, and whether the copy still matches the shared file."""
+    path = shared_floor_path()
+    if path is None:
+        return "the minimal star pipeline built into spacesim"
+    spec = importlib.util.spec_from_file_location("_spacesim_floor", path)
+    if spec is None or spec.loader is None:  # pragma: no cover
+        return f"the minimal star pipeline built into spacesim ({path} could not be loaded to compare)"
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    differ = [k for k, v in FLOOR_SHADERS.items() if getattr(module, k, None) != v]
+    if differ:
+        return f"the minimal star pipeline built into spacesim — DIFFERS from {path} in {', '.join(differ)}"
+    return f"the minimal star pipeline built into spacesim, identical to {path}"
+
+
+def floor_stars(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The yardstick's stars exactly as floor.py draws them: unit points, faint magnitudes, colours."""
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(n, 3)).astype("f4")
+    pts /= np.linalg.norm(pts, axis=1, keepdims=True)
+    mag = (9 - rng.exponential(1.6, n)).clip(-1.5, 9).astype("f4")
+    col = rng.uniform(0.6, 1.0, (n, 3)).astype("f4")
+    return pts, mag, col
+
+
+class Floor:
+    """floor.py's ``bare`` and ``psf`` pipelines on a given context (one set of targets, any N)."""
+
+    def __init__(self, ctx: Any, size: tuple[int, int]) -> None:
+        import moderngl
+
+        self.ctx = ctx
+        w, h = size
+        self._mgl = moderngl
+        self.out_tex = ctx.texture((w, h), 4)
+        self.out = ctx.framebuffer(color_attachments=[self.out_tex])
+        self.hdr_tex = ctx.texture((w, h), 4, dtype="f2")
+        self.hdr = ctx.framebuffer(color_attachments=[self.hdr_tex])
+        self.bare = ctx.program(vertex_shader=BARE_VS, fragment_shader=BARE_FS)
+        self.psf = ctx.program(vertex_shader=PSF_VS, fragment_shader=PSF_FS)
+        self.tone = ctx.program(vertex_shader=TONE_VS, fragment_shader=TONE_FS)
+        self.tone_vao = ctx.vertex_array(self.tone, [])
+        self._star_objs: list[Any] = []
+
+    def set_stars(self, n: int) -> None:
+        self._drop_stars()
+        pts, mag, col = floor_stars(n)
+        ctx = self.ctx
+        bufs = [ctx.buffer(pts), ctx.buffer(mag), ctx.buffer(col)]
+        self.vb = ctx.vertex_array(self.bare, [(bufs[0], "3f", "p")])
+        self.vp = ctx.vertex_array(
+            self.psf, [(bufs[0], "3f", "p"), (bufs[1], "1f", "m"), (bufs[2], "3f", "col")]
+        )
+        self._star_objs = [self.vb, self.vp, *bufs]
+
+    def _state(self) -> None:
+        # floor.py sets this once for its whole run; our renderer changes GL state, so set it per frame
+        mgl = self._mgl
+        self.ctx.enable(mgl.PROGRAM_POINT_SIZE | mgl.BLEND)
+        self.ctx.blend_func = mgl.ADDITIVE_BLENDING
+
+    def frame_bare(self) -> None:
+        self._state()
+        self.out.use(); self.out.clear(); self.vb.render(self._mgl.POINTS); self.ctx.finish()  # noqa: E702
+
+    def frame_psf(self) -> None:
+        self._state()
+        self.hdr.use(); self.hdr.clear(); self.vp.render(self._mgl.POINTS)  # noqa: E702
+        self.out.use(); self.hdr_tex.use(0)  # noqa: E702
+        self.tone_vao.render(self._mgl.TRIANGLES, vertices=3); self.ctx.finish()  # noqa: E702
+
+    def _drop_stars(self) -> None:
+        for o in self._star_objs:
+            o.release()
+        self._star_objs = []
+
+    def release(self) -> None:
+        from spacesim.gpu.objects import release_framebuffer
+
+        self._drop_stars()
+        for fbo in (self.out, self.hdr):
+            release_framebuffer(self.ctx, fbo)
+        for o in (self.tone_vao, self.tone, self.psf, self.bare, self.hdr_tex, self.out_tex):
+            o.release()
+
+
+# -- driver-time accounting ------------------------------------------------------------------------
+class _DriverTimer:
+    """Timing proxy for a moderngl object: each method call adds its wall time to ``clock[0]`` and its
+    CPU time on this thread to ``clock[1]`` (seconds)."""
+
+    def __init__(self, obj: Any, clock: list[float]) -> None:
+        object.__setattr__(self, "_obj", obj)
+        object.__setattr__(self, "_clock", clock)
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._obj, name)
+        if not callable(attr):
+            return attr
+        clock = self._clock
+
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            t, c = time.perf_counter(), time.thread_time()
+            try:
+                return attr(*args, **kwargs)
+            finally:
+                clock[1] += time.thread_time() - c
+                clock[0] += time.perf_counter() - t
+
+        object.__setattr__(self, name, timed)  # bound once: later look-ups skip __getattr__
+        return timed
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        setattr(self._obj, name, value)
+
+
+_TIMED_ATTRS = ("_star_vao", "_sprite_tone_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex")
+
+
+class _NoDraw:
+    """Stand-in for a moderngl object whose methods do nothing: the frame's Python runs, llvmpipe doesn't."""
+
+    def __init__(self, obj: Any) -> None:
+        object.__setattr__(self, "_obj", obj)
+
+    def __getattr__(self, name: str) -> Any:
+        attr = getattr(self._obj, name)
+        if not callable(attr):
+            return attr
+
+        def nothing(*args: Any, **kwargs: Any) -> None:
+            return None
+
+        object.__setattr__(self, name, nothing)
+        return nothing
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        pass
+
+
+def _stub_draws(renderer: Any) -> dict[str, Any]:
+    """Replace the renderer's vertex arrays, framebuffers and HDR texture by :class:`_NoDraw`."""
+    saved = {name: getattr(renderer, name) for name in _TIMED_ATTRS}
+    for name, obj in saved.items():
+        if obj is not None:
+            setattr(renderer, name, _NoDraw(obj))
+    return saved
+
+
+def _instrument(renderer: Any, clock: list[float]) -> dict[str, Any]:
+    """Wrap the renderer's GL objects in :class:`_DriverTimer`; returns the originals to restore."""
+    saved = {name: getattr(renderer, name) for name in _TIMED_ATTRS}
+    for name, obj in saved.items():
+        if obj is not None:
+            setattr(renderer, name, _DriverTimer(obj, clock))
+    return saved
+
+
+def _restore(renderer: Any, saved: dict[str, Any]) -> None:
+    for name, obj in saved.items():
+        setattr(renderer, name, obj)
+
+
+# -- statistics ------------------------------------------------------------------------------------
+def summarize(samples: Sequence[float] | np.ndarray, scale: float = 1.0) -> dict[str, float]:
+    """Median and p95 of ``samples`` × ``scale``, plus the count.
+
+    >>> summarize([1.0, 2.0, 3.0, 4.0, 100.0])
+    {'median': 3.0, 'p95': 80.8, 'n': 5}
+    """
+    a = np.asarray(samples, dtype=np.float64) * scale
+    return {"median": round(float(np.median(a)), 3), "p95": round(float(np.percentile(a, 95)), 3),
+            "n": len(a)}
+
+
+def _ratio(a: float | None, b: float | None) -> float | None:
+    if a is None or b is None or not b:
+        return None
+    return round(a / b, 3)
+
+
+# -- 1 + 2: per-frame Python CPU and frame time ------------------------------------------------------
+def _star_cases(quick: bool) -> list[tuple[str, int | str, int]]:
+    """(label, count or "hipparcos", frames) per case: 1k/10k procedural (at infinity), the real sky, and
+    1M/10M :func:`sky_field` (half finite, half at infinity)."""
+    if quick:
+        return [("1k", 1000, 3), ("10k", 10_000, 3)]
+    return [("1k", 1000, 120), ("10k", 10_000, 120), (HIPPARCOS, HIPPARCOS, 60), ("1M", 1_000_000, 30),
+            ("10M", 10_000_000, 30)]
+
+
+#: Sky fields above this size are not drawn by the floors (10⁷ points would take ~1 s a frame each).
+FLOOR_MAX_STARS = 1_000_000
+#: Distance (pc) out to which sky_field's finite stars are spread, uniform in volume.
+SKY_FIELD_RADIUS_PC = 2000.0
+
+
+def sky_field(n: int, seed: int = 14) -> Any:
+    """N stars like the real sky in their counts, seeded: half at infinity, half finite.
+
+    Both halves have apparent magnitudes (from the Sun) with cumulative counts N(<m) ∝ 10^(0.48 m), scaled
+    like the real sky (about 9,000 stars brighter than m = 7 in all); the finite half is spread uniform in
+    volume out to :data:`SKY_FIELD_RADIUS_PC` (at least 1 pc), each with M = m − 5·log10(d) + 5. Colours
+    through the real sky's B−V quantiles (a 256-step table: the full colour pipeline on 10⁷ stars would
+    take seconds).
+    """
+    from spacesim.sky.colour import bv_to_rgb
+    from spacesim.sky.stars import BRIGHTEST, DEFAULT_COUNT, LOG_COUNT_SLOPE, StarField, sample_bv
+
+    rng = np.random.default_rng(seed)
+    n_inf = n // 2
+    n_fin = n - n_inf
+    dirs = rng.normal(size=(n, 3))
+    dirs /= np.maximum(np.linalg.norm(dirs, axis=1, keepdims=True), 1e-300)
+    per_half = DEFAULT_COUNT / 2.0
+    mags = np.empty(n)
+    for a, b in ((0, n_inf), (n_inf, n)):
+        count = b - a
+        m_lim = 7.0 + math.log10(max(count, 1) / per_half) / LOG_COUNT_SLOPE
+        mags[a:b] = np.maximum(m_lim + np.log10(1.0 - rng.random(count)) / LOG_COUNT_SLOPE, BRIGHTEST)
+    d = np.maximum(SKY_FIELD_RADIUS_PC * rng.random(n_fin) ** (1.0 / 3.0), 1.0)
+    positions = dirs
+    positions[n_inf:] *= d[:, None]
+    mags[n_inf:] = mags[n_inf:] - 5.0 * np.log10(d) + 5.0
+    table_bv = np.linspace(-0.4, 2.0, 256)
+    table = bv_to_rgb(table_bv)
+    bv = sample_bv(rng, n)
+    color = table[np.clip(np.rint((bv + 0.4) / 2.4 * 255.0), 0, 255).astype(np.int64)]
+    at_inf = np.zeros(n, dtype=bool)
+    at_inf[:n_inf] = True
+    return StarField(positions=positions, at_infinity=at_inf, magnitude=mags.astype(np.float32), color=color,
+                     hip=np.zeros(n, dtype=np.int32), source="test")
+
+
+def _field(spec: int | str) -> Any:
+    from spacesim.sky.stars import load_field, procedural_field
+
+    if spec == HIPPARCOS:
+        return load_field(HIPPARCOS)
+    if int(spec) >= 1_000_000:
+        return sky_field(int(spec))
+    return procedural_field(seed=1, n=int(spec))
+
+
+def frame_benchmarks(ctx: Any, quick: bool) -> list[dict[str, Any]]:
+    """Per star count: Python CPU per frame, issue time, our frame time and the two floors."""
+    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.render.starfield import StarRenderer
+    from spacesim.sky.visibility import VisibilityIndex
+
+    renderer = StarRenderer(ctx, SIZE)
+    rbo = ctx.renderbuffer(SIZE, 4)
+    target = ctx.framebuffer(color_attachments=[rbo])
+    floor = Floor(ctx, SIZE)
+    hip_renderer: Any = None  # the real sky, drawn interleaved with the big fields (frame_vs_hipparcos)
+    rows: list[dict[str, Any]] = []
+    try:
+        for label, spec, frames in _star_cases(quick):
+            field = _field(spec)
+            t = time.perf_counter()
+            index = VisibilityIndex.build(field)  # built once per run (the real sky's is also cached on disk)
+            build_s = time.perf_counter() - t
+            renderer.set_stars(field, index)
+            with_floor = len(field) <= FLOOR_MAX_STARS
+            if with_floor:
+                floor.set_stars(len(field))
+            row = _measure_case(ctx, renderer, target, floor if with_floor else None, label, len(field), frames)
+            row["index_build_s"] = round(build_s, 3)
+            row.update(_culling_figures(ctx, renderer, target, quick, full_frames=0 if quick or
+                                        len(field) > FLOOR_MAX_STARS else 8))
+            if spec == HIPPARCOS:
+                hip_renderer = StarRenderer(ctx, SIZE)
+                hip_renderer.set_stars(field, index)
+            elif hip_renderer is not None and len(field) >= 1_000_000:
+                row["vs_hipparcos"] = _vs_hipparcos(ctx, renderer, hip_renderer, target, frames)
+            rows.append(row)
+            renderer.set_stars(_field(1))  # drop the big buffers before the next case
+            del field, index
+            gc.collect()
+    finally:
+        floor.release()
+        renderer.release()
+        if hip_renderer is not None:
+            hip_renderer.release()
+        release_framebuffer(ctx, target)
+        rbo.release()
+    return rows
+
+
+def _vs_hipparcos(ctx: Any, big: Any, hip: Any, target: Any, frames: int) -> dict[str, Any]:
+    """Frame (render + finish, ms) of a big field and of the real sky at the Sun, interleaved frame by frame
+    (same camera path: a slow turn from the start pose), and the ratio of the medians."""
+    from spacesim.seed.camera import QuaternionCamera
+
+    cams = [QuaternionCamera(), QuaternionCamera()]
+    out: dict[str, list[float]] = {"big": [], "hip": []}
+    for i in range(frames + 2):
+        for (name, r), cam in zip((("big", big), ("hip", hip)), cams, strict=True):
+            cam.rotate(i % 2, math.radians(1.0))
+            ctx.finish()
+            t = time.perf_counter()
+            r.render(cam, target)
+            ctx.finish()
+            if i >= 2:
+                out[name].append(time.perf_counter() - t)
+    a, b = summarize(out["big"], 1e3), summarize(out["hip"], 1e3)
+    return {"frame_ms": a, "hipparcos_frame_ms": b, "ratio": _ratio(a["median"], b["median"])}
+
+
+def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_frames: int) -> dict[str, Any]:
+    """What the culling does at the start view: stars and ranges drawn, the cost of one selection when the
+    cache misses (µs, median), and (``full_frames`` > 0) the frame with culling on and off, interleaved,
+    at the same pose, all at the Sun."""
+    from spacesim.seed.camera import QuaternionCamera
+    from spacesim.sky.visibility import CACHE_ANGLE, CACHE_SLACK_PC, View
+
+    cam = QuaternionCamera()
+    view = renderer.view(cam)
+    tx = math.tan(math.atan(view.tan_x) + CACHE_ANGLE)
+    ty = math.tan(math.atan(view.tan_y) + CACHE_ANGLE)
+    wide = View(view.position, view.rotation, tx, ty, view.limit, view.min_distance)
+    index = renderer.index
+    exact_first, exact_count = index.select(view)
+    reps = 5 if quick else 40
+    ts = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        index.select(wide, slack=CACHE_SLACK_PC)
+        ts.append(time.perf_counter() - t)
+    out: dict[str, Any] = {
+        "drawn_stars": int(exact_count.sum()),
+        "drawn_ranges": len(exact_first),
+        "select_us": summarize(ts, 1e6),
+    }
+    if full_frames:  # culled and full frames of the same pose, interleaved
+        samples: dict[bool, list[float]] = {True: [], False: []}
+        try:
+            for i in range(full_frames + 1):
+                for cull in (True, False):
+                    renderer.culling = cull
+                    ctx.finish()
+                    t = time.perf_counter()
+                    renderer.render(cam, target)
+                    ctx.finish()
+                    if i:
+                        samples[cull].append(time.perf_counter() - t)
+        finally:
+            renderer.culling = True
+        out["frame_full_ms"] = summarize(samples[False], 1e3)
+        out["frame_culled_static_ms"] = summarize(samples[True], 1e3)
+    return out
+
+
+def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, label: str, n: int,
+                  frames: int) -> dict[str, Any]:
+    """One star count: ``frames`` rounds of (ours, bare, psf) after two warm-up rounds."""
+    from spacesim.flight.controls import InputState
+    from spacesim.flight.simulation import Simulation
+    from spacesim.seed.camera import QuaternionCamera
+
+    sim = Simulation(QuaternionCamera(), tick_rate=120, field=None)
+    keys = InputState()
+    for action in ("pitch_up", "yaw_left", "forward"):
+        keys.press(action)
+    clock = [0.0, 0.0]
+    samples: dict[str, list[float]] = {
+        k: [] for k in ("py", "ticks", "render", "py_wall", "issue", "ours", "bare", "psf")
+    }
+
+    def frame_ours(record: bool) -> None:
+        clock[0] = clock[1] = 0.0
+        t0, c0 = time.perf_counter(), time.thread_time()
+        sim.tick(keys)  # one 60 Hz frame's worth of 120 Hz ticks
+        sim.tick(keys)
+        c1 = time.thread_time()
+        t1 = time.perf_counter()
+        renderer.render(sim.camera, timed_target)
+        c2 = time.thread_time()
+        t2 = time.perf_counter()
+        ctx.finish()
+        t3 = time.perf_counter()
+        if record:
+            samples["py"].append(c2 - c0 - clock[1])
+            samples["ticks"].append(c1 - c0)
+            samples["render"].append(c2 - c1 - clock[1])
+            samples["py_wall"].append(t2 - t0 - clock[0])
+            samples["issue"].append(t2 - t0)
+            samples["ours"].append(t3 - t1)
+
+    def timed(fn: Callable[[], None], out: list[float], record: bool) -> None:
+        t = time.perf_counter()
+        fn()
+        if record:
+            out.append(time.perf_counter() - t)
+
+    saved = _instrument(renderer, clock)
+    timed_target = _DriverTimer(target, clock)  # binding it flushes the star pass on llvmpipe
+    try:
+        for i in range(frames + 2):  # two warm-up rounds, then round-robin
+            record = i >= 2
+            frame_ours(record)
+            if floor is not None:
+                timed(floor.frame_bare, samples["bare"], record)
+                timed(floor.frame_psf, samples["psf"], record)
+    finally:
+        _restore(renderer, saved)
+    # The same Python with the draws made no-ops: what the frame costs *us*, whatever llvmpipe does.
+    # (After a real frame the interpreter runs in caches the CPU rasteriser has just evicted — on this
+    # machine the "GPU" is the same two cores — which the as-run figure above includes.)
+    saved = _stub_draws(renderer)
+    stub_target = _NoDraw(target)
+    isolated: list[float] = []
+    try:
+        for i in range(ISOLATED_FRAMES + 20):
+            c0 = time.thread_time()
+            sim.tick(keys)
+            sim.tick(keys)
+            renderer.render(sim.camera, stub_target)
+            if i >= 20:
+                isolated.append(time.thread_time() - c0)
+    finally:
+        _restore(renderer, saved)
+    ctx.finish()
+    row: dict[str, Any] = {
+        "stars": label, "n": n, "frames": frames,
+        "python_us": summarize(samples["py"], 1e6),
+        "python_isolated_us": summarize(isolated, 1e6),
+        "ticks_us": summarize(samples["ticks"], 1e6),
+        "render_python_us": summarize(samples["render"], 1e6),
+        "python_wall_us": summarize(samples["py_wall"], 1e6),
+        "issue_us": summarize(samples["issue"], 1e6),
+        "frame_ms": summarize(samples["ours"], 1e3),
+        "bare_ms": summarize(samples["bare"], 1e3) if floor is not None else None,
+        "psf_ms": summarize(samples["psf"], 1e3) if floor is not None else None,
+    }
+    recomputes = renderer._culler.recomputes if renderer._culler is not None else 0
+    row["select_recompute_share"] = round(recomputes / max(frames + 2 + ISOLATED_FRAMES + 20, 1), 3)
+    row["vs_psf"] = _ratio(row["frame_ms"]["median"], row["psf_ms"]["median"]) if floor is not None else None
+    row["vs_bare"] = _ratio(row["frame_ms"]["median"], row["bare_ms"]["median"]) if floor is not None else None
+    return row
+
+
+# -- 3: startup --------------------------------------------------------------------------------------
+FIRST_FRAME = """
+from spacesim.render.offscreen import HeadlessRenderer
+from spacesim.seed.camera import QuaternionCamera
+from spacesim.sky.stars import load_field
+field = load_field("hipparcos")
+with HeadlessRenderer((1280, 720)) as r:
+    r.set_stars(field)
+    r.render(QuaternionCamera())
+"""
+
+#: The bare floor as a program: import, EGL context, one bare draw of the given stars, PNG.
+BARE_FLOOR_PROGRAM = """
+import sys
+import moderngl, numpy as np
+from PIL import Image
+pts = np.load(sys.argv[1])
+ctx = moderngl.create_standalone_context(backend="egl")
+fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1280, 720), 4)])
+prog = ctx.program(vertex_shader=sys.argv[3], fragment_shader=sys.argv[4])
+vao = ctx.vertex_array(prog, [(ctx.buffer(pts), "3f", "p")])
+ctx.enable(moderngl.PROGRAM_POINT_SIZE)
+fbo.use(); fbo.clear(); vao.render(moderngl.POINTS)
+img = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(720, 1280, 3)[::-1]
+Image.fromarray(np.ascontiguousarray(img)).save(sys.argv[2])
+"""
+
+
+def _wall(cmd: Sequence[str], env: dict[str, str]) -> float:
+    t = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - t
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd[:4])} … failed ({proc.returncode}): {proc.stderr.strip()[-400:]}")
+    return wall
+
+
+def startup_benchmarks(quick: bool) -> dict[str, Any]:
+    """Subprocess wall times (s): first frame cold/warm, full-sky shot warm, the bare floor."""
+    from spacesim.sky.stars import load_field
+
+    repeats = 1 if quick else 3
+    py = sys.executable
+    with tempfile.TemporaryDirectory(prefix="spacesim-bench-") as tmp:
+        tmpd = Path(tmp)
+        env = dict(os.environ)
+        # start Python as a user's would: with its bytecode cache (an installed wheel ships it; the
+        # floor's numpy/moderngl/Pillow have theirs), not recompiling every module on every start
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        src_root = str(Path(__file__).resolve().parents[2])
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (src_root, env.get("PYTHONPATH", "")) if p)
+        first = [py, "-c", FIRST_FRAME]
+
+        cold: list[float] = []
+        for i in range(repeats):
+            env["XDG_CACHE_HOME"] = str(tmpd / f"cold{i}")  # an empty cache each time
+            cold.append(_wall(first, env))
+        env["XDG_CACHE_HOME"] = str(tmpd / "warm")
+        _wall(first, env)  # fills the cache
+        warm = [_wall(first, env) for _ in range(repeats)]
+        shot_png = str(tmpd / "shot.png")
+        shot = [py, "-m", "spacesim", "shot", shot_png, "--size", f"{SIZE[0]}x{SIZE[1]}"]
+        _wall(shot, env)  # warm-up, like the first-frame and floor runs get
+        shots = [_wall(shot, env) for _ in range(repeats)]
+
+        # the bare floor draws the same stars: the full sky's camera-relative unit directions
+        field = load_field(HIPPARCOS)
+        d = np.linalg.norm(field.positions, axis=1, keepdims=True)
+        dirs = np.where(d > 0, field.positions / np.where(d > 0, d, 1.0), 0.0)
+        # the floor's projection looks along −z, as our camera at the identity pose does
+        pts_path = str(tmpd / "stars.npy")
+        np.save(pts_path, dirs.astype("f4"))
+        floor_cmd = [py, "-c", BARE_FLOOR_PROGRAM, pts_path, str(tmpd / "floor.png"), BARE_VS, BARE_FS]
+        _wall(floor_cmd, env)
+        floors = [_wall(floor_cmd, env) for _ in range(repeats)]
+    out: dict[str, Any] = {
+        "repeats": repeats,
+        "first_frame_cold_s": summarize(cold),
+        "first_frame_warm_s": summarize(warm),
+        "shot_warm_s": summarize(shots),
+        "bare_floor_s": summarize(floors),
+    }
+    out["shot_vs_bare_floor"] = _ratio(out["shot_warm_s"]["median"], out["bare_floor_s"]["median"])
+    return out
+
+
+# -- 4: camera steps ---------------------------------------------------------------------------------
+def camera_benchmarks(quick: bool) -> dict[str, Any]:
+    """µs per ``rotate`` for the three camera variants (axes cycling, 0.5° steps)."""
+    from spacesim.seed.camera import MatrixCamera, QuaternionCamera
+
+    steps, repeats = (2000, 3) if quick else (20_000, 7)
+    axes = [i % 3 for i in range(steps)]
+    angle = math.radians(0.5)
+    makers: dict[str, Callable[[], Any]] = {
+        "quaternion": QuaternionCamera,
+        "matrix_literal": MatrixCamera,
+        "matrix_reorthonormalised": lambda: MatrixCamera(reorthonormalize=True),
+    }
+    out: dict[str, Any] = {"steps": steps}
+    for name, make in makers.items():
+        runs = []
+        for _ in range(repeats):
+            cam = make()
+            rotate = cam.rotate
+            t = time.perf_counter()
+            for a in axes:
+                rotate(a, angle)
+            runs.append((time.perf_counter() - t) / steps)
+        out[name] = summarize(runs, 1e6)
+    return out
+
+
+# -- 5: memory ---------------------------------------------------------------------------------------
+def memory_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
+    """tracemalloc peak of building + uploading the largest field; this process's peak RSS."""
+    from spacesim.render.starfield import StarRenderer
+
+    n = 10_000 if quick else 1_000_000
+    gc.collect()
+    tracemalloc.start()
+    try:
+        from spacesim.sky.stars import procedural_field
+
+        field = procedural_field(seed=1, n=n)
+        renderer = StarRenderer(ctx, SIZE)
+        renderer.set_stars(field)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    renderer.release()
+    del field
+    return {"tracemalloc_field_n": n, "tracemalloc_peak_mib": round(peak / 2**20, 1)}
+
+
+def _maxrss_mib() -> float:
+    r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return round(r / (2**20 if sys.platform == "darwin" else 2**10), 1)
+
+
+# -- the whole run -----------------------------------------------------------------------------------
+def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Everything above in one process; returns the JSON-ready report."""
+    from spacesim.gpu.context import create_context
+
+    say = progress or (lambda _msg: None)
+    t_start = time.perf_counter()
+    ctx = create_context()
+    try:
+        info = ctx.info
+        report: dict[str, Any] = {
+            "spacesim_bench": 1,
+            "quick": quick,
+            "size": list(SIZE),
+            "renderer": str(info.get("GL_RENDERER", "?")),
+            "python": platform.python_version(),
+            "machine": f"{platform.machine()}, {os.cpu_count()} CPUs",
+            "floor_source": floor_source(),
+            "targets": TARGETS,
+        }
+        say("frames: Python CPU and frame time vs the floors …")
+        report["frames"] = frame_benchmarks(ctx, quick)
+        say("camera steps …")
+        report["camera_step_us"] = camera_benchmarks(quick)
+        say("memory …")
+        report["memory"] = memory_benchmarks(ctx, quick)
+        # --- issue 15: the galaxy's three views ------------------------------------------------------
+        from spacesim.bench.galaxy import galaxy_benchmarks
+
+        say("galaxy views (at the Sun, 700 pc out, 30 kpc above) …")
+        report["galaxy"] = galaxy_benchmarks(ctx, quick)
+        # --- end issue 15 -------------------------------------------------------------------------
+    finally:
+        ctx.release()
+    say("startup subprocesses …")
+    report["startup"] = startup_benchmarks(quick)
+    from spacesim.bench.galaxy import galaxy_startup  # issue 15
+
+    report["galaxy"]["startup"] = galaxy_startup(quick)
+    report["memory"]["maxrss_mib"] = _maxrss_mib()
+    report["verdicts"] = verdicts(report)
+    report["wall_s"] = round(time.perf_counter() - t_start, 1)
+    return report
+
+
+def verdicts(report: dict[str, Any]) -> dict[str, Any]:
+    """Each target with the measured figure and whether it is met."""
+    rows = report["frames"]
+    by = {r["stars"]: r for r in rows}
+    worst_py = max(r["python_isolated_us"]["median"] for r in rows)
+    small, big = by.get("1k"), by.get("1M")  # a quick run has no 1M case: that target is not measured
+    ratio = (_ratio(big["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
+             if small and big else None)
+    worst_psf = max((r["vs_psf"] for r in rows if r["vs_psf"] is not None), default=None)
+    warm = report["startup"]["first_frame_warm_s"]["median"]
+    shot = report["startup"]["shot_vs_bare_floor"]
+    t = TARGETS
+
+    def frame_vs(label: str, ref: str) -> float | None:  # interleaved with the real sky in the same loop
+        a = by.get(label)
+        return a["vs_hipparcos"]["ratio"] if a and "vs_hipparcos" in a else None
+
+    huge = by.get("10M")
+    ratio10 = (_ratio(huge["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
+               if huge and small else None)
+
+    def v(value: float | None, limit: float) -> dict[str, Any]:
+        """``status``: "met", "missed" or "not measured" (a figure this run did not take is never met)."""
+        met = value is not None and value <= limit
+        status = "not measured" if value is None else ("met" if met else "missed")
+        return {"value": value, "target": limit, "met": met, "status": status}
+
+    return {
+        "python_cpu_median_us": v(worst_py, t["python_cpu_median_us"]),
+        "python_cpu_ratio_1m_1k": v(ratio, t["python_cpu_ratio_1m_1k"]),
+        "frame_vs_psf": v(worst_psf, t["frame_vs_psf"]),
+        "startup_warm_s": v(warm, t["startup_warm_s"]),
+        "shot_vs_bare_floor": v(shot, t["shot_vs_bare_floor"]),
+        "frame_1m_vs_hipparcos": v(frame_vs("1M", HIPPARCOS), t["frame_1m_vs_hipparcos"]),
+        "frame_10m_vs_hipparcos": v(frame_vs("10M", HIPPARCOS), t["frame_10m_vs_hipparcos"]),
+        "python_cpu_ratio_10m_1k": v(ratio10, t["python_cpu_ratio_10m_1k"]),
+        # issue 15: galaxy views within 2× of the Hipparcos frame; `shot --galaxy` warm start
+        # issue 15: "within 2x of today's Hipparcos frame" — the frame of the day it was filed, every star
+        # drawn (no visibility index yet); the ratio to the culled frame is in the table beside it
+        "galaxy_frame_vs_hipparcos": v(report.get("galaxy", {}).get("worst_vs_hipparcos_all"),
+                                       t["galaxy_frame_vs_hipparcos"]),
+        "galaxy_shot_warm_s": v(report.get("galaxy", {}).get("startup", {}).get("shot_galaxy_s"),
+                                t["galaxy_shot_warm_s"]),
+    }
+
+
+def _ms(summary: dict[str, float] | None) -> str:
+    return "-" if summary is None else f"{summary['median']:.2f}"
+
+
+def format_table(report: dict[str, Any]) -> str:
+    """The report as a readable table."""
+    lines = [
+        f"spacesim bench — {report['renderer']}, {report['size'][0]}x{report['size'][1]}, "
+        f"{report['machine']}, Python {report['python']}{' (quick)' if report['quick'] else ''}",
+        f"yardstick: {report['floor_source']}",
+        "",
+        "                   Python CPU µs/frame                 issue µs   frame ms        floor ms        ratio",
+        "                   isolated  as run ( p95  ticks render)",
+        "stars          n     median  median    p95  ticks render   median   median    p95   bare    psf   /psf  /bare",
+    ]
+    for r in report["frames"]:
+        lines.append(
+            f"{r['stars']:<10}{r['n']:>8} {r['python_isolated_us']['median']:>10.1f}"
+            f" {r['python_us']['median']:>7.1f} {r['python_us']['p95']:>6.1f}"
+            f" {r['ticks_us']['median']:>6.1f} {r['render_python_us']['median']:>6.1f}"
+            f" {r['issue_us']['median']:>8.0f}  {r['frame_ms']['median']:>7.2f} {r['frame_ms']['p95']:>6.2f}"
+            f" {_ms(r['bare_ms']):>6} {_ms(r['psf_ms']):>6}"
+            f"  {r['vs_psf'] or float('nan'):>5.2f}  {r['vs_bare'] or float('nan'):>5.2f}"
+        )
+    lines += ["", "culling at the Sun (default view): stars and ranges drawn, one selection on a cache miss,",
+              "share of frames that recomputed it, the index build, the frame with culling off",
+              "stars          n      drawn  ranges  select µs  recompute  build s  frame ms: culled   off"]
+    for r in report["frames"]:
+        full = r.get("frame_full_ms")
+        lines.append(
+            f"{r['stars']:<10}{r['n']:>8} {r.get('drawn_stars', 0):>10} {r.get('drawn_ranges', 0):>7}"
+            f" {r['select_us']['median'] if 'select_us' in r else float('nan'):>10.0f}"
+            f" {r.get('select_recompute_share', float('nan')):>10.3f} {r.get('index_build_s', float('nan')):>8.3f}"
+            f"   {_ms(r.get('frame_culled_static_ms')):>15} {_ms(full):>6}"
+        )
+    for r in report["frames"]:
+        if "vs_hipparcos" in r:
+            v = r["vs_hipparcos"]
+            lines.append(f"{r['stars']} vs the real sky at the Sun, interleaved: {v['frame_ms']['median']:.2f} ms"
+                         f" vs {v['hipparcos_frame_ms']['median']:.2f} ms = {v['ratio']}")
+    s = report["startup"]
+    lines += [
+        "",
+        f"startup (subprocess wall, median of {s['repeats']})",
+        f"  first frame, cold cache   {s['first_frame_cold_s']['median']:.3f} s",
+        f"  first frame, warm cache   {s['first_frame_warm_s']['median']:.3f} s",
+        f"  spacesim shot (full sky)  {s['shot_warm_s']['median']:.3f} s",
+        f"  bare floor (same stars)   {s['bare_floor_s']['median']:.3f} s   shot/floor = {s['shot_vs_bare_floor']}",
+        "",
+        f"camera step (µs, median of runs of {report['camera_step_us']['steps']} steps)",
+    ]
+    for name in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
+        lines.append(f"  {name:<26}{report['camera_step_us'][name]['median']:>7.2f}")
+    if "galaxy" in report:  # issue 15
+        gx = report["galaxy"]
+        lines += ["", f"galaxy views at {gx['size'][0]}x{gx['size'][1]} (median ms of {gx['frames']}; "
+                  f"Hipparcos alone at the Sun {gx['hipparcos_all_ms']:.2f} ms every star drawn, "
+                  f"{gx['hipparcos_ms']:.2f} ms culled)"]
+        for name in ("sun", "700pc", "above30kpc"):
+            r = gx[name]
+            lines.append(f"  {name:<12} {r['frame_ms']:>7.2f} ms  ×{r['vs_hipparcos_all']:.2f} of every star, "
+                         f"×{r['vs_hipparcos']:.2f} of culled  ({r['procedural_stars']:,} procedural stars)")
+        if "startup" in gx:
+            lines.append(f"  warm start: shot {gx['startup']['shot_s']:.3f} s, shot --galaxy "
+                         f"{gx['startup']['shot_galaxy_s']:.3f} s")
+    m = report["memory"]
+    lines += [
+        "",
+        f"memory: peak RSS {m['maxrss_mib']} MiB; tracemalloc peak {m['tracemalloc_peak_mib']} MiB "
+        f"(build + upload {m['tracemalloc_field_n']:,} stars)",
+        "",
+        "targets",
+    ]
+    for name, v in report["verdicts"].items():
+        status = v.get("status") or ("met" if v["met"] else "missed")
+        shown = "-" if v["value"] is None else str(v["value"])
+        lines.append(f"  {name:<24} {shown:>8}  ≤ {v['target']:<6}  {status.upper() if status == 'missed' else status}")
+    lines.append(f"\n(bench wall time {report['wall_s']} s)")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    quick = bool(getattr(args, "quick", False))
+    as_json = bool(getattr(args, "json", False))
+    report = run_bench(quick, progress=None if as_json else lambda m: print(m, file=sys.stderr))
+    print(json.dumps(report) if as_json else format_table(report))
+    return 0

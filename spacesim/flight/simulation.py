@@ -1,0 +1,776 @@
+"""The fixed-tick flight simulation of design §3 — pure and deterministic, no GL, no clock.
+
+:meth:`Simulation.tick` advances exactly one tick of ``dt = 1/tick_rate`` (default 120 Hz); it never
+reads a clock. The window loop asks :func:`ticks_due` how many ticks real time demands, runs them,
+and renders once. Everything a tick uses arrives through the tick: the :class:`InputState` queue
+(key presses/releases), and the mouse wheel, mouse drag and gamepad values handed to
+:meth:`Simulation.scroll`, :meth:`Simulation.look_delta` and :meth:`Simulation.set_axes`, which
+are *queued* and applied at the next tick. Every input a tick applies is reported to
+``on_input(tick, kind, value)`` — that is what the flight recorder writes, so a replay that feeds the
+same inputs at the same ticks is bit-identical.
+
+**One tick**, in this order:
+
+1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
+2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
+   toggle camera, **target** (T), **autopilot** (G), exposure ± ½ stop (] / [); window commands (quit,
+   screenshot, fullscreen, help) are queued for :meth:`Simulation.take_commands`;
+3. unless paused, while the autopilot is engaged and no manual control is active, **autopilot
+   step** (``Autopilot.step(camera, dt)``) instead of 4 and 5;
+4. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
+   pitch (x), yaw (y), roll (z) — each axis's angle is keys·rate·dt + stick·rate·dt + drag; in step
+   mode each press of a rotation key is one step of ``step_angle`` instead of a rate (§2.1.2 "pro
+   Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the other
+   contributions; signs of design §2: pitch_up = rotate(0, +), yaw_left = rotate(1, +),
+   roll_left = rotate(2, +);
+5. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
+   speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
+   thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
+   integrated exactly over the tick (so the result does not depend on the tick rate);
+6. :attr:`Simulation.actual_speed` = the distance the camera moved in 4–5, per second (what the HUD
+   shows: the autopilot's speed and inertial coasting included; 0 while paused);
+7. the eye's **adaptation** (``spacesim.sky.adaptation``, when ``SimSettings.adaptation``): one step from the
+   pose after the move; with the ] / [ exposure (``exposure_up`` / ``exposure_down``, one-shot
+   presses of step 2) it makes :attr:`Simulation.view_stops`, what the renderer draws with — so a
+   replay draws the very frames of the live run;
+8. ``tick_count += 1``.
+
+**Finding your way** (issue 13), also inputs of the tick and recorded: the field of view
+:attr:`Simulation.fov_deg` (zoom_in / zoom_out presses, :meth:`Simulation.zoom` for Ctrl+wheel: ÷ or ×
+:data:`ZOOM_STEP` within :data:`ZOOM_MIN_FOV` … :data:`ZOOM_MAX_FOV`), a target chosen by name or click
+(:meth:`Simulation.set_target`), a pose recalled from a bookmark (:meth:`Simulation.set_pose`); they are
+applied after the key events of the tick, in the order pose, target, zoom.
+
+**Targeting and autopilot** live inside the tick, so a recorded flight (inputs only) replays them
+bit for bit given the same star field (the session builder hands every run's simulation its field):
+
+- *target* selects :func:`spacesim.nav.targeting.nearest_to_centre` of ``field`` from the pose at that
+  moment of the tick and keeps its index as :attr:`Simulation.target`; nothing near the centre
+  clears it. Without a field it does nothing but say so.
+- *autopilot* engages a :class:`~spacesim.nav.targeting.Autopilot` toward the target (a second press
+  disengages it). No target → nothing but :attr:`Simulation.message` "no target: press T". A star at
+  infinity (the procedural sky) is only turned to, never approached. The autopilot flies the
+  quaternion camera only: with the matrix camera (M) it refuses with a message — the literal
+  matrix camera exists to show drift, and the autopilot sets orientations outright (§2.2.6) —
+  and toggling to the matrix camera while engaged disengages it.
+- **Manual control takes over**: any rotation or motion input active in a tick (a held rotation
+  or motion key, a step press, a mouse drag, a gamepad stick outside the dead zone) disengages the
+  autopilot before it steps, and that input flies the camera as usual. So do stop (X) and reset
+  (Home); choosing another target with T disengages it too. Boost, speed changes and pause do not.
+- While engaged the ship flies kinematically: the velocity is zero, so in the inertial model
+  nothing drifts when it lets go. Pause freezes the autopilot with everything else.
+- :attr:`Simulation.message` is a short line for the HUD (what T or G just did, why the autopilot
+  stopped) shown for :data:`MESSAGE_SECONDS` of simulated time; :meth:`Simulation.target_info`
+  describes the target (name or ``HIP n``, distance, apparent magnitude).
+
+Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
+pose (the literal matrix camera after ~10⁵ steps, design §2) is frozen, never crashes anything, and
+switching back to the quaternion camera recovers the last finite pose.
+
+>>> from spacesim.seed.camera import QuaternionCamera
+>>> from spacesim.flight.controls import InputState
+>>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0), field=None), InputState()
+>>> keys.press("forward")
+>>> for _ in range(120): sim.tick(keys)
+>>> sim.tick_count, round(float(sim.camera.position[2]), 9)
+(120, -2.0)
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from spacesim.core.vocabulary import LIMITS, Limit
+from spacesim.flight.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
+from spacesim.nav import targeting
+from spacesim.seed.camera import Camera, MatrixCamera, QuaternionCamera
+from spacesim.sky.adaptation import Adaptation
+
+if TYPE_CHECKING:
+    from spacesim.sky.stars import StarField
+
+__all__ = [
+    "AXIS_NAMES",
+    "FLIGHT_MODELS",
+    "MAX_CATCH_UP",
+    "MESSAGE_SECONDS",
+    "SPEED_MAX",
+    "SPEED_MIN",
+    "ZOOM_MAX_FOV",
+    "ZOOM_MIN_FOV",
+    "ZOOM_STEP",
+    "SimSettings",
+    "Simulation",
+    "ticks_due",
+]
+
+SPEED_MIN = LIMITS["speed"].lo  # pc/s
+SPEED_MAX = LIMITS["speed"].hi  # pc/s
+MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
+FLIGHT_MODELS = ("direct", "inertial")
+AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
+DEFAULT_TICK_RATE = 120
+MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
+EXPOSURE_STEP = 0.5  # stops per press of ] / [
+EXPOSURE_MAX_STOPS = 12.0  # the ] / [ exposure stays within ±12 stops
+#: Zoom: the field of view changes by this factor per Page Up/Down press or Ctrl+wheel notch, within limits.
+ZOOM_STEP = 2.0 ** 0.25
+ZOOM_MIN_FOV = 0.1
+ZOOM_MAX_FOV = 150.0
+DEFAULT_FOV = 60.0
+_UNSET = object()
+
+OnInput = Callable[[int, str, Any], None]
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Flight settings in simulation units (rad, rad/s, pc/s, 1/s). ``config.py`` fills them from TOML."""
+
+    pitch_rate: float = math.radians(45.0)  # rad/s
+    yaw_rate: float = math.radians(45.0)  # rad/s
+    roll_rate: float = math.radians(60.0)  # rad/s
+    speed: float = 1.0  # pc/s at the start
+    boost: float = 10.0  # speed factor while boost is held
+    model: str = "direct"  # "direct" | "inertial" at the start
+    damping: float = 1.0  # 1/s: inertial velocity decays as exp(−damping·t)
+    acceleration: float = 1.0  # 1/s: inertial thrust = acceleration × speed (pc/s²)
+    step_mode: bool = False
+    step_angle: float = math.radians(5.0)  # rad per press in step mode
+    mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
+    dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
+    adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation; issue 12)
+
+    def problems(self) -> list[str]:
+        """What is wrong with these values ("field: problem"), empty when they are usable."""
+        out: list[str] = []
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "model":
+                if v not in FLIGHT_MODELS:
+                    out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
+                continue
+            if f.name in ("step_mode", "adaptation"):
+                if not isinstance(v, bool):
+                    out.append(f"{f.name} must be true or false, got {v!r}")
+                continue
+            if isinstance(v, bool) or not isinstance(v, int | float):
+                out.append(f"{f.name} must be a number, got {v!r}")
+                continue
+            if not math.isfinite(v):
+                out.append(f"{f.name} must be finite, got {v!r}")
+                continue
+            limit = _LIMITS[f.name]
+            if not limit.contains(v):
+                out.append(f"{f.name} must be in {limit.describe()}, got {v!r}")
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        """Plain JSON values (floats round-trip exactly through ``json``)."""
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> SimSettings:
+        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"unknown setting {unknown[0]!r}; valid: {', '.join(sorted(names))}")
+        s = cls(**dict(data))
+        bad = s.problems()
+        if bad:
+            raise ValueError(bad[0])
+        return s
+
+
+# field → its limit in simulation units: the vocabulary's table, angles converted to radians
+_RAD = math.pi / 180.0
+_LIMITS: dict[str, Limit] = {
+    "pitch_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "yaw_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "roll_rate": LIMITS["rate"].scaled(_RAD, "rad/s"),
+    "speed": LIMITS["speed"],
+    "boost": LIMITS["boost"],
+    "damping": LIMITS["damping"],
+    "acceleration": LIMITS["acceleration"],
+    "step_angle": LIMITS["step_angle"].scaled(_RAD, "rad"),
+    "mouse_sensitivity": LIMITS["mouse_sensitivity"].scaled(_RAD, "rad per pixel"),
+    "dead_zone": LIMITS["dead_zone"],
+}
+
+
+def tick_rate_problem(tick_rate: object) -> str | None:
+    """Why ``tick_rate`` is not a usable tick rate (the vocabulary's 10 … 1000 Hz), or None."""
+    limit = LIMITS["tick_rate"]
+    if isinstance(tick_rate, bool) or not isinstance(tick_rate, int) or not limit.contains(tick_rate):
+        return f"tick_rate must be a whole number in {limit.describe()}, got {tick_rate!r}"
+    return None
+
+
+def ticks_due(
+    accumulator: float, elapsed: float, tick_rate: float = DEFAULT_TICK_RATE, max_catch_up: float = MAX_CATCH_UP
+) -> tuple[int, float]:
+    """How many ticks real time demands: ``(n, new_accumulator)``.
+
+    ``accumulator`` is the simulated time owed from earlier frames, ``elapsed`` the real seconds
+    since the last frame. At most ``max_catch_up`` seconds are owed at once (a stalled window drops
+    the rest instead of spiralling). A negative or non-finite ``elapsed`` counts as 0.
+
+    >>> n, owed = ticks_due(0.0, 0.02)   # 20 ms at 120 Hz: 2 ticks, 3.33 ms still owed
+    >>> n, round(owed * 1000, 6)
+    (2, 3.333333)
+    >>> ticks_due(0.0, 10.0)[0]          # a 10 s stall runs 0.25 s of ticks, not 1200
+    30
+    """
+    dt = 1.0 / tick_rate
+    if not math.isfinite(elapsed) or elapsed < 0.0:
+        elapsed = 0.0
+    if not math.isfinite(accumulator) or accumulator < 0.0:
+        accumulator = 0.0
+    owed = min(accumulator + elapsed, max_catch_up)
+    n = int(owed / dt + 1e-9)  # 1e-9 tick of slack: 0.25 s is 30 ticks, not 29.999…
+    return n, max(0.0, owed - n * dt)
+
+
+def _dead(v: float, dz: float) -> float:
+    """Scaled dead zone: 0 inside ``dz``, then linear up to ±1."""
+    if not math.isfinite(v):
+        return 0.0
+    v = max(-1.0, min(1.0, v))
+    m = abs(v)
+    if m <= dz:
+        return 0.0
+    return math.copysign((m - dz) / (1.0 - dz), v)
+
+
+class Simulation:
+    """The camera, the flight state and one fixed tick at a time. See the module docstring.
+
+    ``field`` is required (``None`` only where no sky exists, as in the simulation's own tests): the
+    star field target (T) and autopilot (G) pick from. Commands never build one themselves — the
+    session builder (:meth:`spacesim.app.session.Session.simulation`) does, over the run's field.
+    """
+
+    def __init__(
+        self,
+        camera: Camera,
+        settings: SimSettings | None = None,
+        tick_rate: int = DEFAULT_TICK_RATE,
+        on_input: OnInput | None = None,
+        *,
+        field: StarField | None,
+        names: Mapping[int, str] | None = None,
+        autopilot: targeting.Autopilot | None = None,
+        fov_deg: float = DEFAULT_FOV,
+    ) -> None:
+        self.settings = SimSettings() if settings is None else settings
+        bad = self.settings.problems()
+        if bad:
+            raise ValueError(bad[0])
+        bad_rate = tick_rate_problem(tick_rate)
+        if bad_rate:
+            raise ValueError(bad_rate)
+        if not camera.is_finite():
+            raise ValueError("the start pose must be finite")
+        self.tick_rate = tick_rate
+        self.dt = 1.0 / tick_rate
+        self.camera = camera
+        self.on_input = on_input
+        self.tick_count = 0
+        self.speed = self.settings.speed
+        self.model = self.settings.model
+        self.velocity = np.zeros(3)  # world frame, pc/s
+        #: how fast the camera actually moved in the last tick (pc/s): direct flight, inertial coasting
+        #: and the autopilot alike; 0 while paused (the HUD shows it beside the set speed)
+        self.actual_speed = 0.0
+        self.paused = False
+        self.boosting = False
+        self._start_position = camera.position
+        self._start_orientation = camera.orientation_matrix()
+        self._start_q = (camera.orientation if isinstance(camera, QuaternionCamera)
+                         else QuaternionCamera.from_camera(camera).orientation)
+        self._good_position = camera.position
+        self._good_orientation = camera.orientation_matrix()
+        self._held: set[str] = set()
+        self._commands: list[str] = []
+        self._pending_scroll = 0.0
+        self._pending_look = (0.0, 0.0)
+        self._pending_axes: tuple[float, ...] | None = None
+        self._axes: tuple[float, ...] = (0.0,) * len(AXIS_NAMES)
+        self.field = field
+        self.names: Mapping[int, str] = {} if names is None else names
+        self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
+        self.target: int | None = None  # index into field
+        #: a named place that is the target instead of a star (the Galactic Centre …): (name, position pc)
+        self.place: tuple[str, tuple[float, float, float]] | None = None
+        self._pending_place: tuple[str, tuple[float, float, float]] | None = None
+        self._message: tuple[str, int] | None = None  # (text, shown until this tick)
+        # -- the view's exposure state (issue 12): owned here so that a replay draws the same frames --
+        #: exposure set with ] / [ (EXPOSURE_STEP stops a press), in stops
+        self.exposure_stops = 0.0
+        #: the eye's adaptation to the brightest star, advanced once per tick from the pose
+        self.adaptation = Adaptation()
+        if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+            raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+        #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
+        self.fov_deg = float(fov_deg)
+        self._pending_zoom = 0.0
+        self._pending_target: Any = _UNSET
+        self._pending_pose: dict[str, Any] | None = None
+
+    # -- queued analogue inputs (applied at the next tick) --------------------------------------
+    def scroll(self, dy: float) -> None:
+        """Mouse wheel: speed ×2 per notch up, ÷2 per notch down (applied at the next tick)."""
+        if math.isfinite(dy):
+            self._pending_scroll += float(dy)
+
+    def look_delta(self, dx_px: float, dy_px: float) -> None:
+        """Mouse drag in pixels (x right, y down): the view follows the mouse — right turns right
+        (yaw right), down looks down (pitch down) — by ``mouse_sensitivity`` rad per pixel."""
+        if math.isfinite(dx_px) and math.isfinite(dy_px):
+            x, y = self._pending_look
+            self._pending_look = (x + float(dx_px), y + float(dy_px))
+
+    def set_axes(
+        self,
+        pitch: float = 0.0,
+        yaw: float = 0.0,
+        roll: float = 0.0,
+        strafe: float = 0.0,
+        lift: float = 0.0,
+        thrust: float = 0.0,
+    ) -> None:
+        """Gamepad state, each in −1…1 before the dead zone (see ``controls.gamepad_axes``):
+        +pitch = pitch up, +yaw = yaw left, +roll = roll left, +strafe = right, +lift = up,
+        +thrust = forward. Held until the next call; a value that is not finite counts as 0."""
+        vals = []
+        for v in (pitch, yaw, roll, strafe, lift, thrust):
+            f = float(v)
+            vals.append(max(-1.0, min(1.0, f)) if math.isfinite(f) else 0.0)
+        self._pending_axes = tuple(vals)
+
+    def zoom(self, notches: float) -> None:
+        """Ctrl+wheel: the field of view ÷ ZOOM_STEP per notch up (× per notch down), at the next tick."""
+        if math.isfinite(notches):
+            self._pending_zoom += float(notches)
+
+    def set_target(self, index: int | None) -> None:
+        """Make star ``index`` of the field the target (a search by name, a click), at the next tick;
+        None clears it. Recorded as a ``target`` input."""
+        if index is not None:
+            if self.field is None or not 0 <= int(index) < len(self.field):
+                raise ValueError(f"no star {index} in this field")
+            index = int(index)
+        self._pending_target = index
+
+    def set_place(self, name: str, position: Any) -> None:
+        """Make a named place (a point in pc, e.g. the Galactic Centre found by the search) the target at
+        the next tick, instead of a star: G then flies there. Recorded as a ``place`` input."""
+        pos = tuple(float(v) for v in position)
+        if not isinstance(name, str) or not name or len(pos) != 3 or not all(math.isfinite(v) for v in pos):
+            raise ValueError("a place needs a name and 3 finite coordinates (pc)")
+        self._pending_place = (name, (pos[0], pos[1], pos[2]))
+
+    def set_pose(self, position: Any, orientation: Any, fov_deg: float | None = None) -> None:
+        """Jump to a pose (a recalled bookmark) at the next tick: position (pc), orientation quaternion
+        (scalar first), optionally the field of view. Recorded as a ``pose`` input; stops the ship."""
+        pos = [float(v) for v in position]
+        q = [float(v) for v in orientation]
+        if len(pos) != 3 or len(q) != 4 or not all(math.isfinite(v) for v in (*pos, *q)) or not any(q):
+            raise ValueError("a pose needs 3 finite coordinates and a non-zero finite quaternion")
+        pose: dict[str, Any] = {"position": pos, "orientation": q}
+        if fov_deg is not None:
+            if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
+                raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+            pose["fov"] = float(fov_deg)
+        self._pending_pose = pose
+
+    def _set_fov(self, fov: float) -> None:
+        if math.isfinite(fov):
+            self.fov_deg = min(ZOOM_MAX_FOV, max(ZOOM_MIN_FOV, fov))
+            self.message = f"field of view {self.fov_deg:.3g}°"
+
+    def _apply_pose(self, pose: Mapping[str, Any]) -> None:
+        from spacesim.seed.quaternion import Quaternion
+
+        self._disengage("autopilot off: pose recalled")
+        q = Quaternion(*pose["orientation"]).normalized()
+        cam = QuaternionCamera(pose["position"], q)
+        if isinstance(self.camera, MatrixCamera):
+            self.camera = MatrixCamera.from_camera(cam)
+        else:
+            self.camera = cam
+        self._remember_good_pose()
+        self.velocity = np.zeros(3)
+        if "fov" in pose:
+            self.fov_deg = float(pose["fov"])
+
+    def _apply_target(self, index: int | None) -> None:
+        if index != self.target or self.place is not None:
+            self._disengage(None)
+        self.target = index
+        self.place = None
+        self.message = "target cleared" if index is None else f"target {self._target_name()}"
+
+    # -- window side -----------------------------------------------------------------------------
+    def take_commands(self) -> list[str]:
+        """Drain the window commands (quit, screenshot, fullscreen, help) in press order."""
+        out, self._commands = self._commands, []
+        return out
+
+    @property
+    def degenerate(self) -> bool:
+        """True while the pose is not finite (the HUD says why the sky is empty)."""
+        return not self.camera.is_finite()
+
+    @property
+    def message(self) -> str | None:
+        """A short HUD line about targeting and the autopilot, for MESSAGE_SECONDS after it was set."""
+        if self._message is None or self.tick_count >= self._message[1]:
+            return None
+        return self._message[0]
+
+    @message.setter
+    def message(self, text: str | None) -> None:
+        shown = max(1, round(MESSAGE_SECONDS * self.tick_rate))
+        self._message = None if text is None else (text, self.tick_count + shown)
+
+    @property
+    def view_stops(self) -> float:
+        """The exposure state the renderer draws with (``StarRenderer.render(..., stops)``): the ] / [
+        exposure plus the eye's adaptation (0 when adaptation is off)."""
+        return self.exposure_stops + (self.adaptation.level if self.settings.adaptation else 0.0)
+
+    @property
+    def autopilot_engaged(self) -> bool:
+        return self.autopilot.engaged
+
+    @property
+    def autopilot_status(self) -> str | None:
+        """While the autopilot is engaged, what it does ("flying to Alnilam", "turning to HIP 33"); else None."""
+        if not self.autopilot.engaged:
+            return None
+        verb = "flying to" if self.autopilot.approach else "turning to"
+        return f"{verb} {self._target_name()}"
+
+    def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None:
+        if place != self.place:
+            self._disengage(None)
+        self.place = place
+        self.target = None
+        self.message = f"target {place[0]}"
+
+    def target_info(self) -> targeting.TargetInfo | None:
+        """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude; a
+        place has no magnitude)."""
+        if self.place is not None:
+            d = float(np.linalg.norm(np.asarray(self.place[1]) - self.camera.position))
+            return targeting.TargetInfo(-1, self.place[0], d, math.nan)
+        if self.target is None or self.field is None:
+            return None
+        return targeting.target_info(self.camera, self.field, self.target, self.names)
+
+    def _target_name(self) -> str:
+        info = self.target_info()
+        return info.name if info is not None else "target"
+
+    @property
+    def effective_speed(self) -> float:
+        return self.speed * (self.settings.boost if self.boosting else 1.0)
+
+    @property
+    def axes(self) -> dict[str, float]:
+        return dict(zip(AXIS_NAMES, self._axes, strict=True))
+
+    # -- the tick ------------------------------------------------------------------------------
+    def _report(self, kind: str, value: Any) -> None:
+        if self.on_input is not None:
+            self.on_input(self.tick_count, kind, value)
+
+    def tick(self, inputs: InputState | None = None) -> None:
+        """Advance exactly one tick of ``dt``."""
+        steps: list[tuple[int, int]] = []
+        manual = False  # a rotation or motion input this tick (takes over from the autopilot)
+        for kind, action in inputs.take_events() if inputs is not None else ():
+            self._report(kind, action)
+            if kind == "release":
+                self._held.discard(action)
+                continue
+            if action in ROTATION_ACTIONS or action in MOTION_ACTIONS or action == "boost":
+                self._held.add(action)
+                manual = manual or action != "boost"
+                if self.settings.step_mode and action in ROTATION_ACTIONS:
+                    steps.append(ROTATION_ACTIONS[action])
+            else:
+                self._command(action)
+        if self._pending_scroll:
+            dy, self._pending_scroll = self._pending_scroll, 0.0
+            self._report("scroll", dy)
+            # the whole speed range is ~37 doublings: more notches than 64 mean the same clamp, and no overflow
+            self._set_speed(self.speed * 2.0 ** max(-64.0, min(64.0, dy)))
+        look = self._pending_look
+        if look != (0.0, 0.0):
+            self._pending_look = (0.0, 0.0)
+            self._report("look", [look[0], look[1]])
+        if self._pending_axes is not None:
+            axes, self._pending_axes = self._pending_axes, None
+            if axes != self._axes:
+                self._axes = axes
+                self._report("axes", list(axes))
+        if self._pending_pose is not None:
+            pose, self._pending_pose = self._pending_pose, None
+            self._report("pose", pose)
+            self._apply_pose(pose)
+        if self._pending_target is not _UNSET:
+            index, self._pending_target = self._pending_target, _UNSET
+            self._report("target", index)
+            self._apply_target(index)
+        if self._pending_place is not None:
+            place, self._pending_place = self._pending_place, None
+            self._report("place", {"name": place[0], "position": list(place[1])})
+            self._apply_place(place)
+        if self._pending_zoom:
+            notches, self._pending_zoom = self._pending_zoom, 0.0
+            self._report("zoom", notches)
+            self._set_fov(self.fov_deg / ZOOM_STEP ** max(-64.0, min(64.0, notches)))
+        self.boosting = "boost" in self._held
+
+        if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
+            self._disengage("autopilot off: manual control")
+        self.actual_speed = 0.0
+        if not self.paused and self.camera.is_finite():
+            p0 = self.camera._position  # cameras replace the array on every move, never mutate it
+            if self.autopilot.engaged:
+                self._autopilot_step()
+            else:
+                self._rotate(steps, look)
+                if self.camera.is_finite():
+                    self._move()
+            p1 = self.camera._position
+            if p1 is not p0:  # moved: the distance of this tick, per second (no numpy: ~1 µs)
+                x0, y0, z0 = p0.tolist()
+                x1, y1, z1 = p1.tolist()
+                d = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2) / self.dt
+                self.actual_speed = d if math.isfinite(d) else 0.0
+            if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
+                self._remember_good_pose()  # only the literal matrix camera can lose its pose
+        if self.settings.adaptation and self.field is not None and self.camera.is_finite():  # issue 12
+            self.adaptation.step(self.field, self.camera.position, self.dt)
+        self.tick_count += 1
+
+    def _remember_good_pose(self) -> None:
+        self._good_position = self.camera.position
+        self._good_orientation = self.camera.orientation_matrix()
+
+    def _set_speed(self, v: float) -> None:
+        self.speed = min(SPEED_MAX, max(SPEED_MIN, v)) if math.isfinite(v) else self.speed
+
+    def _command(self, action: str) -> None:
+        if action == "pause":
+            self.paused = not self.paused
+        elif action == "reset":
+            self._disengage(None)
+            self.reset()
+        elif action == "stop":
+            self._disengage("autopilot off: stop")
+            self.velocity = np.zeros(3)
+        elif action == "speed_up":
+            self._set_speed(self.speed * 2.0)
+        elif action == "speed_down":
+            self._set_speed(self.speed / 2.0)
+        elif action == "toggle_inertia":
+            self.model = "inertial" if self.model == "direct" else "direct"
+        elif action == "toggle_camera":
+            self.toggle_camera()
+            if isinstance(self.camera, MatrixCamera):
+                self._disengage("autopilot off: it flies the quaternion camera")
+        elif action == "target":
+            self._select_target()
+        elif action == "autopilot":
+            self._toggle_autopilot()
+        elif action in ("exposure_up", "exposure_down"):  # issue 12
+            step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
+            self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
+            self.message = f"exposure {self.exposure_stops:+.1f} stops (x{2.0 ** self.exposure_stops:.3g})"
+        elif action == "zoom_in":
+            self._set_fov(self.fov_deg / ZOOM_STEP)
+        elif action == "zoom_out":
+            self._set_fov(self.fov_deg * ZOOM_STEP)
+        elif action in WINDOW_COMMANDS:
+            self._commands.append(action)
+
+    # -- targeting and the autopilot (module docstring) ------------------------------------------
+    def _manual_active(self, look: tuple[float, float]) -> bool:
+        if any(a in self._held for a in ROTATION_ACTIONS) or any(a in self._held for a in MOTION_ACTIONS):
+            return True
+        if look != (0.0, 0.0):
+            return True
+        dz = self.settings.dead_zone
+        return any(_dead(v, dz) != 0.0 for v in self._axes)
+
+    def _disengage(self, why: str | None) -> None:
+        if self.autopilot.engaged:
+            self.autopilot.disengage()
+            if why is not None:
+                self.message = why
+
+    def _select_target(self) -> None:
+        if self.field is None:
+            self.message = "no star field to target"
+            return
+        if not self.camera.is_finite():
+            self.message = "pose lost: press M"
+            return
+        idx = targeting.nearest_to_centre(self.camera, self.field)
+        if idx != self.target or self.place is not None:
+            self._disengage(None)
+        self.target = idx
+        self.place = None
+        self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
+
+    def _toggle_autopilot(self) -> None:
+        ap = self.autopilot
+        if ap.engaged:
+            self._disengage("autopilot off")
+            return
+        if self.place is None and (self.target is None or self.field is None):
+            self.message = "no target: press T"
+            return
+        if not isinstance(self.camera, QuaternionCamera):
+            self.message = "autopilot flies the quaternion camera: press M"
+            return
+        name = self._target_name()
+        cam = self.camera
+        if self.place is not None:  # a named place: fly to its point like to a star's
+            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
+        elif self.field is None or self.target is None:  # pragma: no cover - excluded above
+            return
+        elif bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
+            ap.engage(cam, cam.position + self.field.positions[self.target], approach=False)
+        else:
+            ap.engage(cam, self.field.positions[self.target])
+        if not ap.engaged:
+            self.message = f"already at {name}"
+            return
+        self.velocity = np.zeros(3)
+        self.message = f"autopilot: turning to {name}" if not ap.approach else f"autopilot: flying to {name}"
+
+    def _autopilot_step(self) -> None:
+        ap = self.autopilot
+        try:
+            more = ap.step(self.camera, self.dt)
+        except (TypeError, ValueError) as e:  # never crash the flight over the autopilot
+            ap.disengage()
+            self.message = f"autopilot off: {e}"
+            return
+        self.velocity = np.zeros(3)
+        if not more:
+            name = self._target_name()
+            self.message = f"autopilot: aimed at {name}" if ap.outcome == "aimed" else f"autopilot: arrived at {name}"
+
+    def reset(self) -> None:
+        """Back to the start pose (Home), at rest; the camera model and speed stay."""
+        cam: Camera
+        if isinstance(self.camera, MatrixCamera):
+            cam = MatrixCamera(self._start_position, self._start_orientation,
+                               reorthonormalize=self.camera.reorthonormalize)
+        else:
+            cam = QuaternionCamera(self._start_position, self._start_q)
+        self.camera = cam
+        self._remember_good_pose()
+        self.velocity = np.zeros(3)
+
+    def toggle_camera(self) -> None:
+        """Quaternion ↔ matrix camera, keeping the pose; a non-finite matrix camera comes back as a
+        quaternion camera at the last finite pose (repaired to the nearest rotation if it drifted)."""
+        cam = self.camera
+        if isinstance(cam, QuaternionCamera):
+            self.camera = MatrixCamera.from_camera(cam)
+            self._remember_good_pose()
+            return
+        try:
+            self.camera = QuaternionCamera.from_camera(cam)
+        except ValueError:  # non-finite or singular: fall back to the last finite pose
+            try:
+                self.camera = QuaternionCamera.from_camera(
+                    MatrixCamera(self._good_position, self._good_orientation))
+            except ValueError:
+                self.camera = QuaternionCamera(self._start_position, self._start_q)
+        if not np.all(np.isfinite(self.velocity)):
+            self.velocity = np.zeros(3)
+
+    def _rotate(self, steps: list[tuple[int, int]], look: tuple[float, float]) -> None:
+        s, dt = self.settings, self.dt
+        held = self._held
+        angles = [0.0, 0.0, 0.0]
+        if not s.step_mode:
+            for action, (axis, sign) in ROTATION_ACTIONS.items():
+                if action in held:
+                    angles[axis] += sign
+            angles = [angles[0] * s.pitch_rate * dt, angles[1] * s.yaw_rate * dt, angles[2] * s.roll_rate * dt]
+        dz = s.dead_zone
+        ax = self._axes
+        if any(ax[:3]) or look != (0.0, 0.0):  # idle stick and mouse add exactly nothing: skip the arithmetic
+            angles[0] += _dead(ax[0], dz) * s.pitch_rate * dt - look[1] * s.mouse_sensitivity
+            angles[1] += _dead(ax[1], dz) * s.yaw_rate * dt - look[0] * s.mouse_sensitivity
+            angles[2] += _dead(ax[2], dz) * s.roll_rate * dt
+        for axis, sign in steps:
+            self.camera.rotate(axis, sign * s.step_angle)
+        for axis in (0, 1, 2):
+            if angles[axis]:
+                self.camera.rotate(axis, angles[axis])
+
+    def _move(self) -> None:
+        s, dt = self.settings, self.dt
+        d = [0.0, 0.0, 0.0]
+        for action, (axis, sign) in MOTION_ACTIONS.items():
+            if action in self._held:
+                d[axis] += sign
+        dz, ax = s.dead_zone, self._axes
+        if any(ax[3:]):
+            d[0] += _dead(ax[3], dz)
+            d[1] += _dead(ax[4], dz)
+            d[2] -= _dead(ax[5], dz)
+        n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        if n > 1.0:
+            d = [d[0] / n, d[1] / n, d[2] / n]
+        speed = self.effective_speed
+        if self.model == "direct":
+            if not (d[0] or d[1] or d[2]):
+                self.velocity = np.zeros(3)  # = speed·Aᵀ·0, without building A
+                return
+            cam = self.camera
+            vx = vy = vz = 0.0  # velocity = speed·Σ d_k·(local axis k), the axes taken before the move
+            for axis in (0, 1, 2):
+                if d[axis]:
+                    rx, ry, rz = cam._axis_values(axis)
+                    vx, vy, vz = vx + d[axis] * rx, vy + d[axis] * ry, vz + d[axis] * rz
+            for axis in (0, 1, 2):
+                if d[axis]:
+                    cam.move(axis, d[axis] * speed * dt)
+            self.velocity = np.array([speed * vx, speed * vy, speed * vz])
+            return
+        a = self.camera.orientation_matrix()
+        thrust = (s.acceleration * speed) * (a.T @ np.array(d))  # pc/s², world frame
+        k = s.damping
+        if k > 0.0:
+            decay = math.exp(-k * dt)
+            # exact solution of dv/dt = thrust − k·v over the tick, and of dp/dt = v
+            v0 = self.velocity
+            vinf = thrust / k
+            v1 = vinf + (v0 - vinf) * decay
+            dp = vinf * dt + (v0 - vinf) * ((1.0 - decay) / k)
+        else:
+            v0 = self.velocity
+            v1 = v0 + thrust * dt
+            dp = v0 * dt + thrust * (0.5 * dt * dt)
+        p = self.camera.position + dp
+        if np.all(np.isfinite(p)) and np.all(np.isfinite(v1)):
+            self.velocity = v1
+            self.camera.position = p
+        else:
+            self.velocity = np.zeros(3)

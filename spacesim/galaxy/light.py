@@ -1,0 +1,405 @@
+"""The diffuse light of the galaxy's unresolved stars, dimmed and reddened by dust, as a sky map — GL-free.
+
+**Method** (chosen to hold frame rate on llvmpipe): the light is ray-marched *on the CPU, in numpy,
+once per camera position* into a low-resolution sky map, which the renderer draws as one full-screen
+pass into its HDR buffer before tone mapping (``spacesim.render.galaxy``). The map is re-made only when
+the camera has moved far enough for the picture to change (:func:`remake_distance`: 3 % of the
+distance to the nearest structure, 5 pc at least) and old and new maps are cross-faded, so a frame
+never pays for the ray march; the map at the Sun is cached on disk (``paths.cache_dir()``).
+
+**Map projection.** Directions are mapped around the axis ``a`` from the camera toward the galactic
+centre: polar angle θ from ``a`` and azimuth φ about it (zero toward the galactic north pole). The
+rows are uniform in θ inside the galaxy; from outside it (beyond 19 kpc from its centre) 85 % of the
+rows cover the disc's angular radius α uniformly and the rest of the sky is squeezed into the last
+15 % (quadratically, the slope continuous at α, so the disc's edge shows no seam) — from 30 kpc above,
+the barred spiral gets 136 rows (≈ 110 pc each) instead of ~25.
+
+**Ray march.** Along each ray the samples are the union of three sets: log-spaced in distance from
+the camera (local dust clouds, the Sun's neighbourhood), dense around the ray's crossing of the
+galactic plane (thin discs seen face-on) and dense around its closest approach to the galactic centre
+(bulge and bar); trapezoidal integration of ``∫ j(s)·U·e^(−τ(s)) ds`` per colour channel with the
+cumulative optical depth τ of the dust (A_λ/A_V per channel from :data:`galaxy.EXTINCTION_RGB`).
+
+**One light budget.** ``U`` is the fraction of a population's light at that point that is *not* drawn
+as points: a star at distance d behind A_V magnitudes of dust is drawn by the renderer with the flux
+fraction ``g(m) = √(1 − 10^(0.8·p·(m − m_lim)))`` (its visibility gate, p the faint slope of
+``spacesim.sky.photometry``'s core peak, zero for m ≥ m_lim), so the
+diffuse map carries exactly ``1 − g`` of it. With ``μ = m_lim − 5·log10(d) + 5 − A_V`` (the absolute
+magnitude that is just at the limit there), ``U_pop(μ) = 1 − ∫Φ L g(M − μ + m_lim) dM / ∫Φ L dM`` is a
+1-D table per population. The procedural stars (:mod:`spacesim.galaxy.stars`) are drawn with the
+same dust (their magnitudes carry the A_V this map's ray march found toward them), so diffuse + points
+is the model's whole light whatever is loaded; the catalogue stands in for the model's stars where it
+is complete.
+
+**Units.** The map holds surface brightness in "magnitude-0 stars per steradian" (linear sRGB whose
+luminance is the V flux): a star of V = m has flux 10^(−0.4 m), the renderer's unit. A luminosity
+density j (L⊙ pc⁻³) seen through a path ds gives ``1.1695·j·ds`` of it (10^(−0.4·4.83)·100).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from spacesim.galaxy import model as g
+
+__all__ = [
+    "FLUX_PER_LSUN",
+    "MAP_COLS",
+    "MAP_ROWS",
+    "SkyMap",
+    "gate_fraction",
+    "make_sky_map",
+    "remake_distance",
+    "unresolved_fraction",
+]
+
+MAP_ROWS = 160
+MAP_COLS = 320
+#: flux (m = 0 units) of 1 L⊙ (V) at 1 pc: 10^(−0.4·4.83)·100
+FLUX_PER_LSUN = 10.0 ** (-0.4 * 4.83) * 100.0
+#: the galaxy's bounding sphere around its centre (pc): light beyond is ignored
+BOUND_PC = 60_000.0
+#: radius (pc) of the disc used to size the map's row warp from far away
+DISC_RADIUS_PC = 16_000.0
+MODEL_VERSION = 6
+
+_POP_RGB: np.ndarray | None = None
+
+
+def _pop_rgb() -> np.ndarray:
+    """Linear sRGB per population with luminance 1 (so the V flux is the luminance)."""
+    global _POP_RGB
+    if _POP_RGB is None:
+        from spacesim.sky.colour import bv_to_rgb
+
+        rgb = bv_to_rgb(np.array([p.light_bv for p in g.POPULATIONS])).astype(np.float64)
+        lum = rgb @ np.array([0.2126, 0.7152, 0.0722])
+        _POP_RGB = rgb / lum[:, None]
+    return _POP_RGB
+
+
+def gate_fraction(dm: np.ndarray) -> np.ndarray:
+    """Fraction of a star's light drawn as a point, ``dm = m − m_lim`` magnitudes from the limit: the star
+    model's gate ``√(1 − (A(m_lim)/A(m))²)`` with the core peak A ∝ 10^(−0.4·p·m) near the limit
+    (``photometry.CORE_SLOPE_FAINT``), zero at and beyond the limit.
+
+    >>> gate_fraction(np.array([-10.0, 0.0, 1.0])).round(6).tolist()
+    [1.0, 0.0, 0.0]
+    """
+    from spacesim.sky.photometry import CORE_SLOPE_FAINT
+
+    x = 10.0 ** (0.8 * CORE_SLOPE_FAINT * np.minimum(dm, 0.0))
+    return np.sqrt(np.clip(1.0 - x, 0.0, 1.0))
+
+
+_MU = np.linspace(-40.0, 40.0, 1601)
+_U_TABLES: np.ndarray | None = None
+
+
+def _u_tables() -> np.ndarray:
+    global _U_TABLES
+    if _U_TABLES is None:
+        out = np.empty((len(g.POPULATIONS), len(_MU)))
+        m = np.linspace(g.M_MIN, g.M_MAX, 1201)
+        for i, p in enumerate(g.POPULATIONS):
+            w = g.pop_lf(p, m) * g.abs_mag_to_lum(m)
+            tot = np.trapezoid(w, m)
+            drawn = np.trapezoid(w[None, :] * gate_fraction(m[None, :] - _MU[:, None]), m, axis=1)
+            out[i] = 1.0 - drawn / tot
+        _U_TABLES = out
+    return _U_TABLES
+
+
+def _u_groups() -> list[tuple[list[int], np.ndarray]]:
+    """Populations that share a magnitude range share their U table: (member indices, table)."""
+    out: dict[tuple[float, float, bool], list[int]] = {}
+    for i, p in enumerate(g.POPULATIONS):
+        out.setdefault((p.m_lo, p.m_hi, p.old), []).append(i)
+    return [(members, _u_tables()[members[0]]) for members in out.values()]
+
+
+_MU_STEP = float(_MU[1] - _MU[0])
+
+
+def _lookup(table: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """Linear interpolation of a table on the uniform μ grid (clamped at the ends)."""
+    f = np.clip((mu - _MU[0]) / _MU_STEP, 0.0, len(_MU) - 1.000001)
+    i = f.astype(np.int64)
+    w = f - i
+    return table[i] * (1.0 - w) + table[i + 1] * w
+
+
+def unresolved_fraction(pop_index: int, mu: np.ndarray) -> np.ndarray:
+    """``U_pop(μ)``: the fraction of the population's light not drawn as points where a star of M_V = μ is
+    exactly at the limiting magnitude (μ → −∞: nothing is drawn, U = 1)."""
+    return np.interp(mu, _MU, _u_tables()[pop_index])
+
+
+def _lum_per_shape(p: g.Population) -> float:
+    """L⊙ pc⁻³ per unit of ``population_shape``: ∫Φ L over the population's magnitudes."""
+    m = np.linspace(p.m_lo, p.m_hi, 600)
+    return float(np.trapezoid(g.pop_lf(p, m) * g.abs_mag_to_lum(m), m))
+
+
+# -- map geometry -------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MapFrame:
+    """The map's axes in the world frame and its row warp."""
+
+    axis: np.ndarray  # toward the galactic centre
+    e1: np.ndarray  # φ = 0 (toward the galactic north pole, projected)
+    e2: np.ndarray
+    alpha: float  # polar angle (rad) covered linearly by the first s0 of the rows
+    s0: float
+
+    def _outer(self) -> tuple[float, float]:
+        """(b, c) of the outer rows' θ = α + b·u + c·u² (u = s − s0): slope continuous at s0, θ(1) = π."""
+        b = self.alpha / self.s0
+        w = 1.0 - self.s0
+        return b, (math.pi - self.alpha - b * w) / (w * w)
+
+    def theta(self, s: np.ndarray) -> np.ndarray:
+        """Row coordinate s ∈ [0, 1] → polar angle θ from the axis (rad)."""
+        s = np.asarray(s, dtype=np.float64)
+        inner = self.alpha * s / self.s0
+        if self.s0 >= 1.0:
+            return inner
+        b, c = self._outer()
+        u = s - self.s0
+        return np.where(s <= self.s0, inner, self.alpha + b * u + c * u * u)
+
+    def row(self, theta: np.ndarray) -> np.ndarray:
+        """Polar angle θ (rad) → row coordinate s (the inverse of :meth:`theta`).
+
+        >>> f = MapFrame(np.array([1.0, 0, 0]), np.array([0, 1.0, 0]), np.array([0, 0, 1.0]), 0.5, 0.85)
+        >>> bool(np.allclose(f.row(f.theta(np.linspace(0, 1, 11))), np.linspace(0, 1, 11)))
+        True
+        """
+        th = np.asarray(theta, dtype=np.float64)
+        inner = th / self.alpha * self.s0
+        if self.s0 >= 1.0:
+            return inner
+        b, c = self._outer()
+        d = np.maximum(th - self.alpha, 0.0)
+        u = 2.0 * d / (b + np.sqrt(b * b + 4.0 * c * d))  # the quadratic's positive root, stable form
+        return np.where(th <= self.alpha, inner, self.s0 + u)
+
+
+def map_frame(camera: np.ndarray) -> MapFrame:
+    c = np.asarray(camera, dtype=np.float64)
+    to_gc = g.galactic_centre_position() - c
+    dist = float(np.linalg.norm(to_gc))
+    ngp = g.north_galactic_pole()
+    a = to_gc / dist if dist > 1.0 else g.galactic_centre_direction()
+    e1 = ngp - a * float(ngp @ a)
+    if float(np.linalg.norm(e1)) < 1e-6:  # looking straight down the pole: any perpendicular will do
+        e1 = g.galactic_centre_direction() - a * float(g.galactic_centre_direction() @ a)
+    e1 = e1 / np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    alpha, s0 = math.pi, 1.0
+    if dist > DISC_RADIUS_PC * 1.2:
+        alpha, s0 = math.asin(DISC_RADIUS_PC / dist), 0.85
+    return MapFrame(a, e1, e2, alpha, s0)
+
+
+def map_directions(frame: MapFrame, rows: int, cols: int) -> np.ndarray:
+    """World unit vectors of the pixel centres, shape (rows, cols, 3)."""
+    s = (np.arange(rows) + 0.5) / rows
+    phi = (np.arange(cols) + 0.5) / cols * 2.0 * math.pi
+    theta = frame.theta(s)
+    st, ct = np.sin(theta)[:, None, None], np.cos(theta)[:, None, None]
+    cp, sp = np.cos(phi)[None, :, None], np.sin(phi)[None, :, None]
+    return ct * frame.axis + st * (cp * frame.e1 + sp * frame.e2)
+
+
+def direction_to_map(frame: MapFrame, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World unit vectors (..., 3) → map coordinates (u = φ/2π, v = s) in [0, 1)."""
+    ca = np.clip(d @ frame.axis, -1.0, 1.0)
+    theta = np.arccos(ca)
+    phi = np.arctan2(d @ frame.e2, d @ frame.e1) % (2.0 * math.pi)
+    return phi / (2.0 * math.pi), frame.row(theta)
+
+
+# -- the ray march ----------------------------------------------------------------------------------
+_N_LOG, _N_PLANE, _N_CORE = 52, 32, 24
+
+
+def _geom(lo: float, hi: float, n: int) -> np.ndarray:
+    return np.geomspace(lo, hi, n)
+
+
+_PLANE_OFFS = np.concatenate([-_geom(4.0, 6000.0, _N_PLANE // 2)[::-1], _geom(4.0, 6000.0, _N_PLANE // 2)])
+_CORE_OFFS = np.concatenate([-_geom(15.0, 25000.0, _N_CORE // 2)[::-1], _geom(15.0, 25000.0, _N_CORE // 2)])
+
+
+def _samples(c: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sample distances (n_rays, n) sorted along each ray and a validity mask (inside the bound)."""
+    gc = g.galactic_centre_position()
+    w = c - gc
+    bq = u @ w
+    cq = float(w @ w) - BOUND_PC**2
+    disc = bq * bq - cq
+    hit = disc > 0
+    sq = np.sqrt(np.where(hit, disc, 0.0))
+    t_in = np.maximum(-bq - sq, 0.0)
+    t_out = np.maximum(-bq + sq, 0.0)
+    span = np.maximum(t_out - t_in, 1e-3)
+    # uniform in ln(1 + t) from the camera (or the bound's entry point) to the ray's exit
+    t_log = t_in[:, None] + np.expm1(np.linspace(0.0, 1.0, _N_LOG)[None, :] * np.log1p(span[:, None]))
+    ngp = g.north_galactic_pole()
+    zc = float(g.to_galactocentric(c)[2])
+    uz = u @ ngp
+    uz_safe = np.where(np.abs(uz) > 1e-4, uz, 1e-4)
+    t_plane = (-zc / uz_safe)[:, None] + _PLANE_OFFS[None, :] / np.abs(uz_safe)[:, None]
+    t_core = (-bq)[:, None] + _CORE_OFFS[None, :]
+    t = np.concatenate([t_log, t_plane, t_core], axis=1)
+    t = np.clip(t, t_in[:, None], t_out[:, None])
+    t.sort(axis=1)
+    return t, hit
+
+
+class _Evaluator:
+    """Emission (per population) and dust at many points at once, sharing the arm lookup."""
+
+    def __init__(self) -> None:
+        self.lum = np.array([_lum_per_shape(p) * g._norm(p) for p in g.POPULATIONS])
+
+    def __call__(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Galactocentric points (n, 3) → (luminosity density per population (7, n) in L⊙ pc⁻³, the disc's
+        A_V pc⁻¹; the named clouds are added by the caller)."""
+        r = np.hypot(q[:, 0], q[:, 1])
+        az = np.abs(q[:, 2])
+        darm = g.arm_distance_fast(q)
+        armg = np.exp(-0.5 * (darm / g.ARM_WIDTH_PC) ** 2)
+        out = np.empty((len(g.POPULATIONS), len(q)))
+        for i, p in enumerate(g.POPULATIONS):
+            if p.kind == "disc":
+                out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * (1.0 + p.arm_contrast * armg)
+            else:
+                out[i] = g._shape(p, q)
+        out *= self.lum[:, None]
+        dust = g._DUST_NORM * np.exp(-(r - g.R0_PC) / g.DUST_SCALE_LENGTH_PC - az / g.DUST_SCALE_HEIGHT_PC)
+        dust *= (1.0 + g.DUST_ARM_CONTRAST * armg) * (1.0 - 0.7 * np.exp(-((r / 2500.0) ** 2)))
+        return out, dust
+
+
+@dataclass(frozen=True)
+class SkyMap:
+    """Surface brightness around one camera position, and the dust toward every direction and distance."""
+
+    camera: np.ndarray  # (3,) world pc
+    frame: MapFrame
+    m_lim: float
+    radiance: np.ndarray  # (rows, cols, 3) float32: m = 0 stars per steradian, linear sRGB
+    extinction_r: np.ndarray  # (n_r,) distances (pc) of the cumulative-extinction shells
+    extinction: np.ndarray  # (rows, cols, n_r) float32: A_V from the camera to that distance
+
+    def extinction_to(self, points: np.ndarray) -> np.ndarray:
+        """A_V from the map's camera to world points (n, 3) (nearest pixel, linear in log distance)."""
+        rel = np.asarray(points, dtype=np.float64) - self.camera
+        d = np.linalg.norm(rel, axis=1)
+        u, v = direction_to_map(self.frame, rel / np.maximum(d, 1e-9)[:, None])
+        rows, cols = self.radiance.shape[:2]
+        i = np.clip((v * rows).astype(np.int64), 0, rows - 1)
+        j = np.clip((u * cols).astype(np.int64), 0, cols - 1)
+        lr = np.log(self.extinction_r)
+        f = np.interp(np.log(np.maximum(d, self.extinction_r[0])), lr, np.arange(len(lr)))
+        k0 = np.clip(np.floor(f).astype(np.int64), 0, len(lr) - 2)
+        w = f - k0
+        e = self.extinction
+        return (1.0 - w) * e[i, j, k0] + w * e[i, j, k0 + 1]
+
+    def total_flux(self) -> float:
+        """∫ luminance dΩ over the whole sky (m = 0 units): the diffuse part of the light budget."""
+        rows, cols = self.radiance.shape[:2]
+        s_edges = np.linspace(0.0, 1.0, rows + 1)
+        th = self.frame.theta(s_edges)
+        band = (np.cos(th[:-1]) - np.cos(th[1:])) * 2.0 * math.pi / cols  # solid angle per pixel, by row
+        lum = self.radiance @ np.array([0.2126, 0.7152, 0.0722])
+        return float((lum * band[:, None]).sum())
+
+
+EXT_SHELLS = np.geomspace(1.0, 2.0 * BOUND_PC * 1.5, 40)
+
+
+def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, cols: int = MAP_COLS,
+                 chunk: int = 4096) -> SkyMap:
+    """Ray-march the galaxy's diffuse light (minus what is drawn as points) around ``camera``."""
+    c = np.asarray(camera, dtype=np.float64)
+    frame = map_frame(c)
+    dirs = map_directions(frame, rows, cols).reshape(-1, 3)
+    ev = _Evaluator()
+    rgb = _pop_rgb()  # (7, 3)
+    ext = g.EXTINCTION_RGB
+    tau_per_av = 1.0 / (2.5 * math.log10(math.e))
+    n = len(dirs)
+    rad = np.zeros((n, 3))
+    a_shell = np.zeros((n, len(EXT_SHELLS)), dtype=np.float32)
+    clouds = (g._CLOUD_C, g._CLOUD_S, g._CLOUD_P)
+    groups = _u_groups()
+    qc = g.to_galactocentric(c)
+    for s0 in range(0, n, chunk):
+        u = dirs[s0:s0 + chunk]
+        t, hit = _samples(c, u)
+        m = t.shape[1]
+        q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]  # galactocentric samples
+        emis, dust = ev(q.reshape(-1, 3))
+        emis = emis.reshape(len(g.POPULATIONS), len(u), m)
+        dust = dust.reshape(len(u), m)
+        for cc, sig, peak in zip(*clouds, strict=True):
+            w = c - cc
+            bq = u @ w
+            closest2 = float(w @ w) - bq * bq
+            near = closest2 < (4.0 * sig) ** 2
+            if near.any():
+                x = c[None, None, :] + t[near][:, :, None] * u[near][:, None, :]
+                d2 = np.sum((x - cc) ** 2, axis=-1)
+                dust[near] += peak * np.exp(-0.5 * d2 / (sig * sig))
+        dt = np.diff(t, axis=1)
+        a_cum = np.concatenate([np.zeros((len(u), 1)), np.cumsum(0.5 * (dust[:, 1:] + dust[:, :-1]) * dt, axis=1)],
+                               axis=1)
+        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t, 1e-3)) - a_cum
+        src = np.zeros((len(u), m, 3), dtype=np.float32)
+        for members, table in groups:
+            e = emis[members[0]][:, :, None] * rgb[members[0]][None, None, :]
+            for i in members[1:]:
+                e += emis[i][:, :, None] * rgb[i][None, None, :]
+            src += (e * _lookup(table, mu)[:, :, None]).astype(np.float32)
+        src *= np.exp(-(a_cum[:, :, None] * (tau_per_av * ext)[None, None, :])).astype(np.float32)
+        seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
+        rad[s0:s0 + chunk] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
+        for k, r_shell in enumerate(EXT_SHELLS):
+            a_shell[s0:s0 + chunk, k] = _interp_rows(r_shell, t, a_cum)
+    return SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
+                  a_shell.reshape(rows, cols, -1))
+
+
+def _interp_rows(x: float, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Per row, y interpolated at t = x (t sorted per row; beyond the last sample: the last value)."""
+    idx = np.clip((t < x).sum(axis=1), 1, t.shape[1] - 1)
+    r = np.arange(len(t))
+    t0, t1 = t[r, idx - 1], t[r, idx]
+    y0, y1 = y[r, idx - 1], y[r, idx]
+    w = np.clip((x - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
+    return (y0 + w * (y1 - y0)).astype(np.float32)
+
+
+def remake_distance(camera: np.ndarray) -> float:
+    """How far (pc) the camera may move before its sky map is re-made: 3 % of the distance to the nearest
+    structure (a named dust cloud, the galactic plane's dust layer, the galaxy's centre), at least 5 pc."""
+    c = np.asarray(camera, dtype=np.float64)
+    d_cloud = float(np.min(np.linalg.norm(g._CLOUD_C - c, axis=1) - 2.0 * g._CLOUD_S))
+    q = g.to_galactocentric(c)
+    d_plane = abs(float(q[2])) + 100.0
+    d_gc = float(np.linalg.norm(q))
+    return max(5.0, 0.03 * max(min(d_cloud, d_gc), min(d_plane, d_gc)) if d_cloud > 0 else 5.0)
+
+
+def cache_key(camera: np.ndarray, m_lim: float, rows: int, cols: int) -> str:
+    c = np.round(np.asarray(camera, dtype=np.float64), 3)
+    text = f"{MODEL_VERSION}|{g.MODEL_NAME}|{c.tolist()}|{m_lim:.4f}|{rows}|{cols}"
+    h = hashlib.sha256(text.encode()).hexdigest()
+    return h[:20]

@@ -1,0 +1,2 @@
+"""Everything drawn: the starfield, the sky marks, the galaxy, the HUD, and offscreen rendering to images.
+"""

@@ -1,0 +1,367 @@
+"""The galaxy in the renderer: diffuse light and procedural stars added to a StarRenderer's HDR buffer.
+
+:class:`GalaxyLayer` plugs into :attr:`spacesim.render.starfield.StarRenderer.diffuse_passes`: after
+the catalogue's stars and before tone mapping it draws
+
+1. the diffuse light of the unresolved stars: a full-screen pass (``shaders/galaxy.frag``) at a sixth
+   of the resolution sampling the sky map of :mod:`spacesim.galaxy.light` (cross-faded from the previous
+   map over a few frames when a new one was made), then added to the HDR buffer bilinearly upsampled
+   (``shaders/galaxy_up.frag``) — the map's own texels span ~20 screen pixels, and the per-pixel
+   acos/atan of the full-resolution pass cost llvmpipe ~30 ms at 1280×720;
+2. the procedural stars of :mod:`spacesim.galaxy.stars` as an extra star range, through the renderer's
+   own star program (its uniforms are set for the frame), with the dust the map found toward each star
+   baked into its magnitude (A_V) and colour (E(B−V) = A_V/3.1).
+
+Both are rebuilt only when the camera has moved :func:`galaxy_light.remake_distance` from where they
+were made; the map is cached on disk in ``paths.cache_dir()/galaxy`` (a warm start reads it in
+milliseconds; a cold one ray-marches for a few seconds).
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from spacesim.core import paths
+from spacesim.core.resources import read_text
+from spacesim.galaxy import light as gl
+from spacesim.galaxy import stars as gs
+from spacesim.gpu import state as glstate
+from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
+from spacesim.render import starfield as render_mod
+from spacesim.render.starfield import StarRenderer
+
+__all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
+
+FADE_FRAMES = 12
+#: linear display light per unit of flux (m = 0 star = 1) for diffuse light: what the star model draws at its
+#: knee (photometry: a core of peak CORE_PEAK at μ = CORE_KNEE holds 2πσ²·CORE_PEAK), so a field of
+#: unresolved stars there looks as bright as the same stars drawn as points
+DISPLAY_PER_FLUX = 2.0 * math.pi * 0.75**2 * 0.4 * 10.0 ** (0.4 * 4.8)
+#: solid angle (sr) of a pixel of the reference view: 60° over 720 rows
+OMEGA_REF = (2.0 * math.tan(math.radians(30.0)) / 720.0) ** 2
+#: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
+LOW_RES = 6
+
+
+def _cache_path(key: str) -> Any:
+    return paths.cache_dir() / "galaxy" / f"skymap-{key}.npz"
+
+
+def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = gl.MAP_ROWS, cols: int = gl.MAP_COLS,
+                     use_cache: bool = True) -> gl.SkyMap:
+    """The sky map around ``camera``, from the disk cache when there is one (written atomically)."""
+    c = np.asarray(camera, dtype=np.float64)
+    key = gl.cache_key(c, m_lim, rows, cols)
+    path = _cache_path(key)
+    if use_cache and path.is_file():
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                return gl.SkyMap(c, gl.map_frame(c), float(m_lim), z["radiance"], z["shells"], z["extinction"])
+        except (OSError, ValueError, KeyError):
+            pass  # a corrupt cache is rebuilt
+    m = gl.make_sky_map(c, m_lim, rows, cols)
+    if use_cache:
+        with contextlib.suppress(Exception):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            buf = io.BytesIO()
+            np.savez(buf, radiance=m.radiance, shells=m.extinction_r, extinction=m.extinction.astype(np.float16))
+            with paths.atomic_write(path) as f:
+                f.write(buf.getvalue())
+    return m
+
+
+class GalaxyLayer:
+    """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects)."""
+
+    def __init__(self, renderer: StarRenderer, seed: int = 1, stars: bool = True, use_cache: bool = True,
+                 fade: bool = True, map_size: tuple[int, int] | None = None, remake_scale: float = 1.0,
+                 background: bool = False) -> None:
+        self.renderer = renderer
+        #: (rows, cols) of the sky map: the default for stills, smaller for videos and quick runs
+        self.map_size = map_size if map_size is not None else (gl.MAP_ROWS, gl.MAP_COLS)
+        #: multiplies galaxy_light.remake_distance (a video may re-make its map less often)
+        self.remake_scale = remake_scale
+        #: make later maps and star sets in a worker thread (the interactive loop: no frame waits for a
+        #: ray march; the new map is cross-faded in when ready). Off for shot/replay: deterministic frames.
+        self.background = background
+        self._pool: Any = None
+        self._job: Any = None
+        self.ctx: moderngl.Context = renderer.ctx
+        self.seed = seed
+        self.use_cache = use_cache
+        self.fade = fade
+        self._objects: list[Any] = []
+        self._prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                                fragment_shader=read_text("shaders", "galaxy.frag")))
+        self._vao = self._own(self.ctx.vertex_array(self._prog, []))
+        self._prog["sky_a"].value = 1
+        self._prog["sky_b"].value = 2
+        self._up_prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                                   fragment_shader=read_text("shaders", "galaxy_up.frag")))
+        self._up_vao = self._own(self.ctx.vertex_array(self._up_prog, []))
+        self._up_prog["low"].value = 3
+        self._low_tex: moderngl.Texture | None = None
+        self._low_fbo: moderngl.Framebuffer | None = None
+        self._low_size = (0, 0)
+        self._tex_a: moderngl.Texture | None = None
+        self._tex_b: moderngl.Texture | None = None
+        self._map_a: gl.SkyMap | None = None
+        self._map_b: gl.SkyMap | None = None
+        self._mix_b = 0.0
+        self._sky = gs.ProceduralSky(seed, renderer.settings.limiting_mag) if stars else None
+        self._star_buf: moderngl.Buffer | None = None
+        self._star_vao: moderngl.VertexArray | None = None
+        self.star_count = 0  # procedural stars uploaded (those that can reach the limit before a re-make)
+        self.loaded_count = 0  # procedural stars in the loaded cells
+        self.maps_made = 0
+        self._attach()
+
+    # -- the renderer's hook: StarRenderer.diffuse_passes (issue 12's DiffusePass signature) -----------------
+    def _attach(self) -> None:
+        self.renderer.diffuse_passes.append(self.diffuse_pass)
+
+    def _detach(self) -> None:
+        if self.diffuse_pass in self.renderer.diffuse_passes:
+            self.renderer.diffuse_passes.remove(self.diffuse_pass)
+
+    def diffuse_pass(self, ctx: moderngl.Context, camera: Any, hdr_fbo: moderngl.Framebuffer, settings: Any) -> None:
+        """Called by StarRenderer.render after the stars (their program's uniforms set for this frame)."""
+        hdr_fbo.use()
+        self.draw(camera, camera.orientation_matrix())
+
+    # -- ownership ------------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def _drop(self, obj: Any) -> None:
+        if obj is not None:
+            if isinstance(obj, moderngl.Framebuffer):
+                release_framebuffer(self.ctx, obj)
+            else:
+                obj.release()
+            self._objects.remove(obj)
+
+    @property
+    def live_objects(self) -> int:
+        return len(self._objects)
+
+    def release(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+            self._job = None
+        for obj in reversed(self._objects):
+            if isinstance(obj, moderngl.Framebuffer):
+                release_framebuffer(self.ctx, obj)
+            else:
+                obj.release()
+        self._objects.clear()
+        self._tex_a = self._tex_b = None
+        self._low_tex = self._low_fbo = None
+        self._star_buf = self._star_vao = None
+        self._detach()
+        if getattr(self.renderer, "diffuse_texture", None) is not None:
+            self.renderer.diffuse_texture = None
+
+    # -- state ------------------------------------------------------------------------------------------
+    @property
+    def sky_map(self) -> gl.SkyMap | None:
+        return self._map_a
+
+    def _stops(self) -> float:
+        """The view's exposure state in stops as the star pass last used it (``]``/``[`` and adaptation)."""
+        return self.renderer.frame_stops
+
+    def m_lim(self) -> float:
+        """The faintest apparent magnitude the star pass draws now (photometry: fov, exposure, stops),
+        rounded to 0.25 mag so that the eye's adaptation does not re-make the map every frame."""
+        from spacesim.sky import photometry
+
+        m = photometry.limiting_magnitude(self.renderer.settings, None, self._stops())
+        return round(m * 4.0) / 4.0
+
+    def update(self, position: np.ndarray) -> bool:
+        """Re-make the map and the procedural stars if the camera moved far enough; True if a new map
+        was put in place (in background mode: when a finished one was picked up)."""
+        p = np.asarray(position, dtype=np.float64)
+        if not np.isfinite(p).all():
+            return False
+        m_lim = self.m_lim()
+        if self._job is not None:
+            if not self._job.done():
+                return False
+            job, self._job = self._job, None
+            new, stars = job.result()
+            if new.m_lim == m_lim:
+                self._install(new, stars)
+                return True
+        cur = self._map_a
+        if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < (
+                self.remake_scale * gl.remake_distance(cur.camera)):
+            return False
+        if self.background and cur is not None:
+            if self._pool is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="spacesim-galaxy")
+            self._job = self._pool.submit(self._make, p.copy(), m_lim)
+            return False
+        new, stars = self._make(p, m_lim)
+        self._install(new, stars)
+        return True
+
+    def _make(self, p: np.ndarray, m_lim: float) -> tuple[gl.SkyMap, gs.CellStars | None]:
+        """The map and star set at ``p`` (GL-free: may run in the worker thread)."""
+        rows, cols = self.map_size
+        first = self.maps_made == 0 and self._map_a is None
+        new = load_or_make_map(p, m_lim, rows, cols, use_cache=self.use_cache and first)
+        stars = None
+        if self._sky is not None:
+            self._sky.m_lim = m_lim
+            path = paths.cache_dir() / "galaxy" / self._sky.cache_name(p)
+            use = self.use_cache and first
+            if use:
+                self._sky.load(path)
+            stars = self._sky.stars(p)
+            if use and not path.is_file():
+                with contextlib.suppress(Exception):
+                    self._sky.save(path)
+        return new, stars
+
+    def _install(self, new: gl.SkyMap, stars: gs.CellStars | None) -> None:
+        """Upload a made map (and stars) and start the cross-fade from the previous one (GL thread)."""
+        cur = self._map_a
+        self.maps_made += 1
+        tex = self._own(self.ctx.texture(new.radiance.shape[1::-1], 3, new.radiance.astype("f4").tobytes(),
+                                         dtype="f4"))
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        tex.repeat_x, tex.repeat_y = True, False
+        self._drop(self._tex_b)
+        # cross-fade only from a map made nearby: after a jump (a still of a flight, a fast leg) the old map
+        # would show the galaxy from the wrong place for the fade's first frames
+        near = cur is not None and float(np.linalg.norm(new.camera - cur.camera)) <= (
+            2.0 * self.remake_scale * gl.remake_distance(cur.camera))
+        if cur is not None and self.fade and near:
+            self._tex_b, self._map_b, self._mix_b = self._tex_a, cur, 1.0
+        else:
+            self._drop(self._tex_a)
+            self._tex_b, self._map_b, self._mix_b = None, None, 0.0
+        self._tex_a, self._map_a = tex, new
+        if stars is not None:
+            self._upload_stars(new, stars)
+
+    def _upload_stars(self, sky_map: gl.SkyMap, stars: gs.CellStars) -> None:
+        from spacesim.sky.colour import bv_to_rgb
+
+        self._drop(self._star_vao)
+        self._drop(self._star_buf)
+        self._star_vao = self._star_buf = None
+        a_v = sky_map.extinction_to(stars.positions) if len(stars) else np.zeros(0)
+        # upload only the stars that can reach the limit before the set is re-made: seen from anywhere
+        # within the remake distance δ of the map's camera (every loaded star is kept in the cells' cache)
+        delta = 2.0 * self.remake_scale * gl.remake_distance(sky_map.camera)
+        d = np.linalg.norm(stars.positions - sky_map.camera, axis=1)
+        nearest = np.maximum(d - delta, 1e-3)
+        keep = stars.abs_mag + a_v + 5.0 * np.log10(nearest) - 5.0 < sky_map.m_lim
+        stars = gs.CellStars(stars.positions[keep], stars.abs_mag[keep], stars.bv[keep], stars.population[keep])
+        a_v = a_v[keep]
+        n = len(stars)
+        self.loaded_count = int(keep.size)
+        self.star_count = n
+        if n == 0:
+            return
+        hi, lo = split_hi_lo(stars.positions)
+        data = np.empty((n, 11), dtype=np.float32)
+        data[:, 0:3] = hi
+        data[:, 3:6] = lo
+        data[:, 6] = stars.abs_mag + a_v
+        data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
+        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is the star's radius (pc)
+        last = render_mod._ATTRIBUTES[-1]
+        if last == "radius_pc":  # issue 12: the star's physical radius (a disc when close)
+            from spacesim.sky.colour import bv_to_temperature
+            from spacesim.sky.photometry import stellar_radius_pc
+
+            data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
+        else:
+            data[:, 10] = 0.0
+        self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self._own(self.ctx.vertex_array(
+            self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
+
+    # -- drawing ----------------------------------------------------------------------------------------
+    def _set_map(self, suffix: str, m: gl.SkyMap) -> None:
+        f = m.frame
+        self._prog[f"axis_{suffix}"].write(f.axis.astype("f4").tobytes())
+        self._prog[f"e1_{suffix}"].write(f.e1.astype("f4").tobytes())
+        self._prog[f"e2_{suffix}"].write(f.e2.astype("f4").tobytes())
+        self._prog[f"warp_{suffix}"].value = (f.alpha, f.s0)
+
+    def draw(self, camera: Any, rot: np.ndarray) -> None:
+        """The hook: called by StarRenderer.render with the star uniforms set and additive blending on."""
+        self.update(camera.position)
+        r = self.renderer
+        self.ctx.enable_only(glstate.STARS.flags)  # point sizes + additive blending, whoever called us
+        assert glstate.STARS.blend_func is not None
+        self.ctx.blend_func = glstate.STARS.blend_func
+        if self._star_vao is not None:
+            self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
+        if self._map_a is None or self._tex_a is None:
+            return
+        w, h = r.size
+        guard = r._guard
+        bw, bh = w + 2 * guard, h + 2 * guard
+        low = (max(1, -(-bw // LOW_RES)), max(1, -(-bh // LOW_RES)))
+        if low != self._low_size or self._low_fbo is None:
+            self._drop(self._low_fbo)
+            self._drop(self._low_tex)
+            self._low_tex = self._own(self.ctx.texture(low, 4, dtype="f2"))
+            self._low_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._low_tex.repeat_x = self._low_tex.repeat_y = False
+            self._low_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._low_tex]))
+            self._low_size = low
+        ty = math.tan(math.radians(r.settings.fov_deg) / 2.0) * bh / h
+        tx = ty * bw / bh
+        # a pixel's share of the surface brightness: the solid angle of a pixel of the reference view (60°
+        # over 720 rows), so the band keeps its surface brightness as the fov or the window changes
+        p = self._prog
+        p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
+        p["buffer_size"].value = (float(low[0]), float(low[1]))
+        p["tan_half"].value = (tx, ty)
+        p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain)
+        self._set_map("a", self._map_a)
+        self._tex_a.use(1)
+        mix_b = self._mix_b if (self._tex_b is not None and self._map_b is not None) else 0.0
+        p["mix_b"].value = mix_b
+        if mix_b > 0.0 and self._tex_b is not None and self._map_b is not None:
+            self._set_map("b", self._map_b)
+            self._tex_b.use(2)
+            self._mix_b = max(0.0, self._mix_b - 1.0 / FADE_FRAMES)
+        # 1. the diffuse light at 1/LOW_RES of the resolution (it is smooth over many pixels) ...
+        hdr = self.ctx.fbo
+        assert self._low_fbo is not None and self._low_tex is not None
+        self._low_fbo.use()
+        self.ctx.enable_only(glstate.OPAQUE.flags)  # an overwrite (spacesim.gpu.state's pass states)
+        self._vao.render(moderngl.TRIANGLES, vertices=3)
+        # 2. ... added in the renderer's tone map pass (bilinear, dithered) — or, for a renderer without that,
+        # added to the HDR buffer by a full-screen pass of our own
+        if hdr is not None:
+            hdr.use()
+        if hasattr(r, "diffuse_texture"):
+            r.diffuse_texture = self._low_tex
+            return
+        self.ctx.enable_only(glstate.STARS.flags)  # back to the star pass's state: additive ONE, ONE
+        assert glstate.STARS.blend_func is not None
+        self.ctx.blend_func = glstate.STARS.blend_func
+        self._up_prog["buffer_size"].value = (float(bw), float(bh))
+        self._low_tex.use(3)
+        self._up_vao.render(moderngl.TRIANGLES, vertices=3)
+
+    #: brightness multiplier of the diffuse light (1 = physical)
+    gain = 1.0

@@ -1,0 +1,285 @@
+"""Heads-up display and help overlay: text drawn by Pillow into a texture, redrawn only when it changes.
+
+Two layers: ``TextPanel`` (no GL) turns lines of text into a premultiplied RGBA image and remembers the
+last text so an unchanged HUD costs nothing; ``Overlay`` (moderngl, no glfw) uploads such images into
+textures and draws them as screen-aligned quads over the finished frame. The HUD refreshes its numbers a
+few times a second (``HUD_REFRESH_S``), not every frame, so text rendering never shows in frame times.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from spacesim.core.resources import read_text
+from spacesim.core.units import format_distance
+from spacesim.galaxy.model import galactocentric_distance
+
+HUD_REFRESH_S = 0.25
+FONT_SIZE = 14
+PAD = 6
+
+
+#: Fonts with arrows, ×, ÷ and − (DejaVu: Debian's fonts-dejavu-core, or the copy matplotlib ships).
+FONT_CANDIDATES = (
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+)
+#: What to draw instead when only Pillow's built-in font is there (it lacks these glyphs).
+ASCII_FALLBACK = str.maketrans({"↑": "Up", "↓": "Down", "←": "Left", "→": "Right", "×": "x", "÷": "/",
+                                "−": "-", "↔": "<->", "ᵀ": "^T", "—": "-", "…": "..."})
+
+
+def _font_paths() -> list[str]:
+    paths = list(FONT_CANDIDATES)
+    try:
+        import matplotlib
+
+        paths.append(str(Path(matplotlib.__file__).parent / "mpl-data" / "fonts" / "ttf" / "DejaVuSans.ttf"))
+    except ImportError:
+        pass
+    return paths
+
+
+@lru_cache(maxsize=4)
+def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool]:
+    """(font, has the symbols): DejaVu Sans where found, else Pillow's built-in font."""
+    for path in _font_paths():
+        if Path(path).is_file():
+            try:
+                return ImageFont.truetype(path, size), True
+            except OSError:
+                continue
+    return ImageFont.load_default(size=size), False
+
+
+def format_speed(pc_per_s: float) -> str:
+    """Speed in the distance unit of :func:`format_distance`, per second.
+
+    >>> format_speed(0.5), format_speed(2000.0)
+    ('0.5 pc/s', '2.00 kpc/s')
+    """
+    return f"{format_distance(pc_per_s)}/s"
+
+
+@dataclass(frozen=True)
+class HudState:
+    """What the HUD shows; the app fills it from the simulation each refresh."""
+
+    speed: float  # the actual speed, pc/s: how far the camera moved in the last tick, per second
+    position: Sequence[float] | np.ndarray
+    flight_model: str
+    camera_model: str
+    orthonormality_error: float
+    frame_ms: float
+    set_speed: float | None = None  # the speed = / − set (×boost); shown where it differs from the actual one
+    paused: bool = False
+    target: str | None = None
+    autopilot: str | None = None  # while the autopilot flies: "flying to Alnilam" (a lasting indicator)
+    message: str | None = None
+    # finding your way (issue 13): the view centre as `shot --look` takes it, the field of view, frames per
+    # second, the autopilot's time to arrival, and the search prompt's lines
+    look: str | None = None
+    fov: float | None = None
+    fps: float | None = None
+    eta: float | None = None
+    prompt: Sequence[str] = ()
+
+
+def _differs(a: float, b: float) -> bool:
+    return abs(a - b) > 0.005 * max(abs(a), abs(b))
+
+
+def hud_lines(s: HudState) -> list[str]:
+    """The HUD text, one line per fact. A message that repeats a line already shown is not repeated.
+
+    >>> hud_lines(HudState(1.0, (3.0, 4.0, 0.0), "direct", "quaternion", 2.2e-16, 8.3))[:2]
+    ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
+    >>> hud_lines(HudState(680.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, set_speed=1.0))[0]
+    'speed 680 pc/s (set 1 pc/s)   direct flight'
+    """
+    x, y, z = (float(v) for v in s.position)
+    dist = math.sqrt(x * x + y * y + z * z)
+    err = s.orthonormality_error
+    err_text = "NaN — pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
+    speed = f"speed {format_speed(s.speed)}"
+    if s.set_speed is not None and _differs(s.speed, s.set_speed):
+        speed += f" (set {format_speed(s.set_speed)})"
+    lines = [
+        f"{speed}   {s.flight_model} flight",
+        f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
+        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",  # issue 15
+        f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
+        f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),
+    ]
+    if s.look is not None:
+        lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
+    if s.target:
+        lines.append(f"target {s.target}")
+    if s.autopilot:
+        lines.append(f"AUTOPILOT {s.autopilot}")
+        if s.eta:
+            lines.append(f"arrival in {format_duration(s.eta)}")
+    if s.message and not any(line.lower().startswith(s.message.lower()) for line in lines) \
+            and not (s.autopilot and s.message.lower() == f"autopilot: {s.autopilot}".lower()):
+        lines.append(s.message)
+    return [*s.prompt, *lines]
+
+
+def format_duration(seconds: float) -> str:
+    """A time to arrival: ``"42 s"``, ``"3 min 05 s"``, ``"2 h 14 min"``.
+
+    >>> format_duration(41.6), format_duration(185.0), format_duration(8040.0)
+    ('42 s', '3 min 05 s', '2 h 14 min')
+    """
+    t = round(seconds)
+    if t < 60:
+        return f"{t} s"
+    if t < 3600:
+        return f"{t // 60} min {t % 60:02d} s"
+    return f"{t // 3600} h {(t % 3600) // 60} min"
+
+
+class TextPanel:
+    """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change.
+
+    A tab in a line starts a column: columns are aligned across all lines (the help overlay's
+    "keys ⇥ action" table), whatever the font's glyph widths.
+    """
+
+    def __init__(self, font_size: int = FONT_SIZE, background: tuple[int, int, int, int] = (0, 0, 0, 150)) -> None:
+        self.font, self._symbols = _font(font_size)
+        self.background = background
+        self._text: str | None = None
+        self.image: np.ndarray | None = None
+        self.renders = 0  # how many times the text was actually drawn (tests check the caching)
+
+    def update(self, lines: Sequence[str]) -> bool:
+        """Set the text; returns True when it changed (and the image was redrawn)."""
+        text = "\n".join(lines)
+        if text == self._text:
+            return False
+        self._text = text
+        self.image = self._draw(text) if text else None
+        self.renders += 1
+        return True
+
+    def _draw(self, text: str) -> np.ndarray:
+        if not self._symbols:
+            text = text.translate(ASCII_FALLBACK)
+        rows = [line.split("\t") for line in text.split("\n")]
+        ncols = max(len(r) for r in rows)
+        font = self.font
+        ascent, descent = font.getmetrics() if isinstance(font, ImageFont.FreeTypeFont) else (FONT_SIZE, 4)
+        line_h = ascent + descent + 3
+        widths = [0] * ncols
+        for r in rows:
+            for i, cell in enumerate(r):
+                widths[i] = max(widths[i], math.ceil(font.getlength(cell)))
+        gap = 2 * PAD
+        w = sum(widths) + gap * (ncols - 1) + 2 * PAD
+        h = line_h * len(rows) + 2 * PAD
+        img = Image.new("RGBA", (max(w, 1), max(h, 1)), self.background)
+        draw = ImageDraw.Draw(img)
+        for j, r in enumerate(rows):
+            x = PAD
+            for i, cell in enumerate(r):
+                draw.text((x, PAD + j * line_h), cell, font=font, fill=(235, 240, 255, 255))
+                x += widths[i] + gap
+        rgba = np.asarray(img, dtype=np.float32) / 255.0
+        rgba[..., :3] *= rgba[..., 3:4]  # premultiply for GL_ONE, GL_ONE_MINUS_SRC_ALPHA
+        return np.ascontiguousarray(np.round(rgba * 255.0).astype(np.uint8))
+
+
+class Overlay:
+    """Draws TextPanel images over the frame (moderngl; the window and the headless path share it)."""
+
+    def __init__(self, ctx: Any) -> None:
+        import moderngl
+
+        self.ctx = ctx
+        self._moderngl = moderngl
+        self.program = ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
+                                   fragment_shader=read_text("shaders", "overlay.frag"))
+        self.vao = ctx.vertex_array(self.program, [])
+        self._textures: dict[int, Any] = {}  # id(panel) → texture
+        self._versions: dict[int, int] = {}
+
+    @property
+    def live_objects(self) -> int:
+        return sum(1 for o in (self.program, self.vao) if o is not None) + len(self._textures)
+
+    def _texture(self, panel: TextPanel) -> Any:
+        key = id(panel)
+        img = panel.image
+        assert img is not None
+        tex = self._textures.get(key)
+        if tex is not None and (tex.size != (img.shape[1], img.shape[0])):
+            tex.release()
+            tex = None
+        if tex is None:
+            tex = self.ctx.texture((img.shape[1], img.shape[0]), 4)
+            tex.filter = (self._moderngl.NEAREST, self._moderngl.NEAREST)
+            self._textures[key] = tex
+            self._versions[key] = -1
+        if self._versions[key] != panel.renders:
+            tex.write(np.ascontiguousarray(img[::-1]).tobytes())  # GL rows go bottom-up
+            self._versions[key] = panel.renders
+        return tex
+
+    def draw(self, target: Any, size: tuple[int, int], panel: TextPanel, corner: str = "top-left",
+             margin: int = 10) -> None:
+        """Blend ``panel`` onto ``target`` at a corner ("top-left", "top-right", "bottom-left", "center").
+
+        ``size`` is the target's size *now* (the window's framebuffer size), which a default
+        framebuffer object does not know after a resize: one texel lands on one pixel at any size.
+        """
+        if panel.image is None:
+            return
+        from spacesim.gpu import state as glstate
+
+        tex = self._texture(panel)
+        tw, th = tex.size
+        fw, fh = (int(v) for v in size)
+        if fw <= 0 or fh <= 0:
+            return
+        if corner == "top-right":
+            x, y = fw - tw - margin, fh - th - margin
+        elif corner == "bottom-left":
+            x, y = margin, margin
+        elif corner == "center":
+            x, y = (fw - tw) // 2, (fh - th) // 2
+        else:
+            x, y = margin, fh - th - margin
+        target.use()
+        self.ctx.viewport = (0, 0, fw, fh)
+        self.program["rect"].value = (2.0 * x / fw - 1.0, 2.0 * y / fh - 1.0, 2.0 * tw / fw, 2.0 * th / fh)
+        tex.use(0)
+        self.program["panel"].value = 0
+        with glstate.gl_pass(self.ctx, glstate.OVERLAY):
+            self.vao.render(self._moderngl.TRIANGLE_STRIP, vertices=4)
+
+    def forget(self, panel: TextPanel) -> None:
+        """Release the texture of a panel that is being replaced (the HUD re-made for another scale)."""
+        tex = self._textures.pop(id(panel), None)
+        self._versions.pop(id(panel), None)
+        if tex is not None:
+            tex.release()
+
+    def release(self) -> None:
+        for tex in self._textures.values():
+            tex.release()
+        self._textures.clear()
+        self._versions.clear()
+        for name in ("vao", "program"):
+            obj = getattr(self, name)
+            if obj is not None:
+                obj.release()
+                setattr(self, name, None)

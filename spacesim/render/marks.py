@@ -1,0 +1,599 @@
+"""The marks drawn over the stars: names, constellation figures and names, boundaries, the RA/Dec grid,
+the target's bracket and the centre crosshair (moderngl; no glfw).
+
+Drawn after :meth:`StarRenderer.render` onto the same final RGBA8 target, with premultiplied alpha, by
+one program (``shaders/marks.vert`` / ``marks.frag``) from one vertex buffer refilled each frame:
+lines as quads (:func:`spacesim.sky.layout.quads`), glyphs as textured quads from a label atlas that
+Pillow fills once per distinct string. All positions come from :mod:`spacesim.sky.layout` in float64,
+so a label's anchor and a figure's line end are the pixels its stars are drawn on.
+
+**Labels** name the brightest named stars in view — apparent magnitude (from the camera, like the star
+pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
+full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
+overlaps another (:func:`spacesim.sky.layout.place_labels`), after the target's label and before the
+constellation names and grid labels (with ``only`` constellations chosen, their figures' named stars are
+labelled however faint). A constellation's name is written at its label direction (as
+seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
+
+:attr:`SkyMarks.last` describes the last frame (placed labels, projected figure segments): tests read it.
+"""
+from __future__ import annotations
+
+import math
+import string
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Protocol
+
+import moderngl
+import numpy as np
+from PIL import Image, ImageDraw
+
+from spacesim.core.resources import read_text
+from spacesim.gpu.state import OVERLAY, gl_pass
+from spacesim.nav.targeting import target_info
+from spacesim.render.hud import _font
+from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
+from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
+
+if TYPE_CHECKING:
+    from spacesim.seed.camera import Camera
+    from spacesim.sky.stars import StarField
+
+class DrawTarget(Protocol):
+    """Where the marks go: a framebuffer, or the window's screen at its current size."""
+
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+    def use(self) -> None: ...
+
+
+__all__ = ["DrawTarget", "FrameMarks", "MarkToggles", "PlacedLabel", "SkyMarks", "label_limit"]
+
+ATLAS_WIDTH = 1024
+#: Longest grid sample arc (a meridian at ARC_STEP_DEG; a parallel's chord is shorter).
+GRID_ARC_DEG = 1.5 * ARC_STEP_DEG
+FONT_PX = 13
+_FLOATS = 8  # px.xy, uv.xy, rgba
+_NO_UV = (-1.0, -1.0)
+
+# colours (linear-ish sRGB, alpha)
+FIGURE_RGBA = (0.36, 0.56, 0.95, 0.60)
+BOUNDARY_RGBA = (0.80, 0.55, 0.25, 0.45)
+GRID_RGBA = (0.35, 0.65, 0.50, 0.35)
+GRID_MAIN_RGBA = (0.45, 0.80, 0.60, 0.60)
+CROSS_RGBA = (0.90, 0.90, 0.90, 0.55)
+BRACKET_RGBA = (1.00, 0.82, 0.30, 0.95)
+STAR_TEXT = (0.88, 0.92, 1.00)
+CON_TEXT = (0.55, 0.70, 1.00, 0.75)
+GRID_TEXT = (0.55, 0.85, 0.65, 0.85)
+
+
+def label_limit(fov_deg: float) -> float:
+    """Faintest apparent magnitude that gets a name at a field of view.
+
+    >>> label_limit(60.0), round(label_limit(6.0), 2)
+    (3.5, 6.0)
+    """
+    return 3.5 + 2.5 * math.log10(60.0 / fov_deg)
+
+
+@dataclass
+class MarkToggles:
+    """What is drawn (the window's L, C, V, B, Y keys; ``shot --labels --lines …``)."""
+
+    labels: bool = False
+    lines: bool = False
+    names: bool = False
+    boundaries: bool = False
+    grid: bool = False
+    crosshair: bool = False
+    #: constellation ids whose figure and name are drawn (empty: all 88)
+    only: frozenset[str] = frozenset()
+
+    def any(self) -> bool:
+        return any(v for k, v in vars(self).items() if k != "only")
+
+
+@dataclass(frozen=True)
+class PlacedLabel:
+    text: str
+    kind: str  # "target" | "star" | "constellation" | "grid"
+    anchor: tuple[float, float]  # continuous pixels
+    box: tuple[float, float, float, float]  # x0, y0, x1, y1
+    alpha: float
+    index: int  # field index (target, star), constellation order, or -1
+
+
+@dataclass
+class FrameMarks:
+    """What the last :meth:`SkyMarks.draw` put on the image."""
+
+    labels: list[PlacedLabel] = field(default_factory=list)
+    #: figure segments drawn: (N, 2) pixels of both ends (after clipping) and the field indices
+    figure_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    figure_b: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    figure_stars: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    segments: dict[str, int] = field(default_factory=dict)  # kind → segments drawn
+
+
+class _Glyphs:
+    """Every character a label can use, rendered once by Pillow into one RGBA8 texture with one upload.
+
+    A label is laid out from its characters (advance widths from the font, no kerning), so a new string —
+    the target's distance changing as you fly — never writes to the texture (a texture write while the
+    GPU still reads it stalls the frame: ~50-100 ms on llvmpipe). Characters outside the set draw as "?".
+    """
+
+    def __init__(self, ctx: moderngl.Context, font_px: int, extra_chars: str = "") -> None:
+        font, _ = _font(font_px)
+        chars = sorted({c for c in string.printable if c.isprintable()} | set("°∞−×…′″·—") | set(extra_chars))
+        boxes = {c: font.getbbox(c, stroke_width=1, anchor="la") for c in chars}
+        top = min(0, *(int(b[1]) for b in boxes.values()))
+        self.height = max(math.ceil(b[3]) for b in boxes.values()) - top + 2
+        cells = []
+        for c in chars:
+            x0, _, x1, _ = boxes[c]
+            left = min(0, math.floor(x0))
+            cells.append((c, left, math.ceil(x1) - left + 2))
+        width = ATLAS_WIDTH
+        rows, x = 1, 0
+        for _, _, cw in cells:
+            if x + cw > width:
+                rows, x = rows + 1, 0
+            x += cw
+        tex_h = 1 << max(0, (rows * self.height - 1).bit_length())
+        img = Image.new("RGBA", (width, tex_h), (0, 0, 0, 0))
+        draw = ImageDraw.Draw(img)
+        #: char → (atlas x, atlas y, cell width, offset of the cell's left edge from the pen, advance)
+        self.glyphs: dict[str, tuple[int, int, int, float, float]] = {}
+        x = y = 0
+        for c, left, cw in cells:
+            if x + cw > width:
+                x, y = 0, y + self.height
+            draw.text((x + 1 - left, y + 1 - top), c, font=font, anchor="la", fill=(255, 255, 255, 255),
+                      stroke_width=1, stroke_fill=(0, 0, 0, 255))
+            self.glyphs[c] = (x, y, cw, float(left - 1), float(font.getlength(c)))
+            x += cw
+        a = np.asarray(img, dtype=np.float32) / 255.0
+        a[..., :3] *= a[..., 3:4]  # premultiplied
+        self.size = (width, tex_h)
+        data = np.round(a * 255.0).astype(np.uint8).tobytes()
+        self.texture: moderngl.Texture | None = ctx.texture(self.size, 4, data)
+        self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self._layouts: dict[str, tuple[np.ndarray, float]] = {}
+
+    def layout(self, text: str) -> tuple[np.ndarray, float]:
+        """((n, 6) per glyph: x offset, width, u0, v0, u1, v1; the label's width in pixels). Cached."""
+        hit = self._layouts.get(text)
+        if hit is not None:
+            return hit
+        if len(self._layouts) > 4096:
+            self._layouts.clear()
+        tw, th = self.size
+        rows = []
+        pen = 1.0
+        for c in text:
+            gx, gy, cw, off, adv = self.glyphs.get(c, self.glyphs["?"])
+            rows.append((math.floor(pen + off), cw, gx / tw, gy / th, (gx + cw) / tw, (gy + self.height) / th))
+            pen += adv
+        arr = np.array(rows, dtype=np.float64).reshape(-1, 6)
+        out = (arr, float(math.ceil(pen + 1.0)))
+        self._layouts[text] = out
+        return out
+
+    def quads(self, text: str, x0: float, y0: float, rgba: tuple[float, ...]) -> np.ndarray:
+        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0)."""
+        arr, _ = self.layout(text)
+        n = len(arr)
+        out = np.empty((n, 6, _FLOATS), dtype=np.float32)
+        xl = math.floor(x0) + arr[:, 0]
+        xr = xl + arr[:, 1]
+        yt, yb = float(math.floor(y0)), float(math.floor(y0) + self.height)
+        u0, v0, u1, v1 = arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5]
+        # texture row r of the atlas is image row r (uploaded top first): v grows downward like y
+        for k, (x, y, u, v) in enumerate(((xl, yt, u0, v0), (xr, yt, u1, v0), (xr, yb, u1, v1),
+                                           (xl, yt, u0, v0), (xr, yb, u1, v1), (xl, yb, u0, v1))):
+            out[:, k, 0] = x
+            out[:, k, 1] = y
+            out[:, k, 2] = u
+            out[:, k, 3] = v
+        out[:, :, 4:8] = rgba
+        return out.reshape(-1, _FLOATS)
+
+    def release(self) -> None:
+        if self.texture is not None:
+            self.texture.release()
+            self.texture = None
+
+
+class SkyMarks:
+    """Draws the marks for one star field (module docstring)."""
+
+    def __init__(self, ctx: moderngl.Context, stars: StarField, names: Mapping[int, str] | None = None,
+                 *, scale: float = 1.0) -> None:
+        self.ctx = ctx
+        self.toggles = MarkToggles()
+        self.target: int | None = None
+        #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
+        self.avoid: list[tuple[float, float, float, float]] = []
+        self.scale = float(scale)
+        self.last = FrameMarks()
+        self._objects: list[Any] = []
+        self._buffer: moderngl.Buffer | None = None
+        self._vao: moderngl.VertexArray | None = None
+        self._capacity = 0
+        self._atlas: _Glyphs | None = None
+        self._grid_key: tuple[float, float] | None = None
+        self._last_key: tuple[Any, ...] | None = None
+        self._sky_key: tuple[Any, ...] | None = None
+        self._sky_verts: list[np.ndarray] = []
+        self._sky_counts: dict[str, int] = {}
+        self._vertices = 0
+        self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        try:
+            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
+                                               fragment_shader=read_text("shaders", "marks.frag")))
+            from spacesim.sky.constellations import load_constellations as _cons
+
+            chars = "".join(set("".join(names.values()) if names else "") | set("".join(
+                c.name.upper() for c in _cons().values())))
+            self._chars = chars
+            self._atlas = _Glyphs(ctx, max(8, round(FONT_PX * self.scale)), chars)
+        except BaseException:
+            self.release()
+            raise
+        self.set_stars(stars, names)
+
+    def set_scale(self, scale: float) -> None:
+        """Text and line widths for another content scale (the window moved to a HiDPI monitor)."""
+        if scale == self.scale or self._atlas is None:
+            return
+        self.scale = float(scale)
+        self._atlas.release()
+        self._atlas = _Glyphs(self.ctx, max(8, round(FONT_PX * self.scale)), self._chars)
+        self._last_key = self._sky_key = None
+
+    # -- data ------------------------------------------------------------------------------------
+    def set_stars(self, stars: StarField, names: Mapping[int, str] | None = None) -> None:
+        self._last_key = None
+        self.field = stars
+        self.names = dict(names or {})
+        named = list(self.names)
+        where = hip_indices(stars, named)
+        self._lab_idx = where[where >= 0]
+        self._lab_text = [self.names[h] for h, i in zip(named, where.tolist(), strict=True) if i >= 0]
+        a, b, owner = figure_segments(stars)
+        self._fig_a, self._fig_b, self._fig_owner = a, b, owner
+        cons = list(load_constellations().values())
+        self._con_ids = [c.id for c in cons]
+        anchors, texts, con_of = [], [], []
+        for k, con in enumerate(cons):
+            mine = np.concatenate([a[owner == k], b[owner == k]])
+            if len(mine) == 0:
+                continue
+            fin = mine[~stars.at_infinity[mine]]
+            dist = float(np.linalg.norm(stars.positions[fin], axis=1).mean()) if len(fin) else 1.0
+            anchors.append(radec_to_unit(con.label_ra, con.label_dec) * dist)
+            texts.append(con.name)
+            con_of.append(con.id)
+        self._con_anchor = np.array(anchors, dtype=np.float64).reshape(-1, 3)
+        self._con_text = texts
+        self._con_of = con_of
+        self._bound_a, self._bound_b = boundary_arcs()
+
+    # -- GL ownership ------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    @property
+    def live_objects(self) -> int:
+        return len(self._objects) + (1 if self._atlas is not None and self._atlas.texture is not None else 0)
+
+    def release(self) -> None:
+        for obj in reversed(self._objects):
+            obj.release()
+        self._objects.clear()
+        self._buffer = self._vao = None
+        self._capacity = 0
+        if self._atlas is not None:
+            self._atlas.release()
+            self._atlas = None
+
+    def _upload(self, data: np.ndarray) -> None:
+        nbytes = data.nbytes
+        if nbytes > self._capacity or self._buffer is None:
+            for obj in (self._vao, self._buffer):
+                if obj is not None:
+                    obj.release()
+                    self._objects.remove(obj)
+            cap = max(1 << 16, 1 << (nbytes - 1).bit_length())
+            self._buffer = self._own(self.ctx.buffer(reserve=cap, dynamic=True))
+            self._vao = self._own(self.ctx.vertex_array(
+                self._prog, [(self._buffer, "2f 2f 4f", "in_px", "in_uv", "in_color")]))
+            self._capacity = cap
+        assert self._buffer is not None
+        self._buffer.write(data.tobytes())
+
+    # -- per frame -----------------------------------------------------------------------------------
+    def _apparent(self, proj: Projector, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(eye vectors, apparent magnitudes) of field stars ``idx`` seen from the camera."""
+        f = self.field
+        inf = f.at_infinity[idx]
+        pos = f.positions[idx]
+        eye = np.where(inf[:, None], proj.eye_dirs(pos), proj.eye_points(pos))
+        d = np.linalg.norm(pos - proj.position, axis=1)
+        mag = f.magnitude[idx].astype(np.float64)
+        with np.errstate(divide="ignore"):
+            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+        m = np.where(~inf & (d < 1e-9), np.inf, m)
+        return eye, m
+
+    def draw(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+        t = self.toggles
+        if not t.any() and self.target is None:
+            self.last = FrameMarks()
+            return self.last  # nothing asked for: no work at all
+        rot = camera.orientation_matrix()
+        pos = np.asarray(camera.position, dtype=np.float64)
+        key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
+               self.target, self.scale, tuple(self.avoid))
+        if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
+            self._render(target)
+            return self.last
+        frame = FrameMarks()
+        self.last = frame
+        if not (np.isfinite(rot).all() and np.isfinite(pos).all()) or self._atlas is None:
+            return frame
+        w, h = target.size
+        proj = Projector.from_pose(rot, pos, (w, h), fov_deg)
+        s = self.scale
+        verts: list[np.ndarray] = []
+        text_verts: list[np.ndarray] = []
+
+        def lines(p1: np.ndarray, p2: np.ndarray, width: float, rgba: tuple[float, ...], kind: str) -> None:
+            frame.segments[kind] = frame.segments.get(kind, 0) + len(p1)
+            if len(p1):
+                verts.append(_with(quads(p1, p2, width), rgba))
+
+        # the grid and the boundaries are directions: they depend on the rotation only, so flying straight
+        # (the autopilot's approach) reuses their vertices
+        sky_key = (rot.tobytes(), (w, h), float(fov_deg), s, t.grid, t.boundaries)
+        if sky_key != self._sky_key:
+            self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
+            if t.grid:
+                self._sky_verts += self._grid_vertices(proj, fov_deg, s)
+            if t.boundaries:
+                e1, e2 = proj.eye_dirs(self._bound_a), proj.eye_dirs(self._bound_b)
+                near = proj.visible_arcs(e1, e2, ARC_STEP_DEG * 1.5)
+                p1, p2, _ = proj.segments(e1[near], e2[near])
+                self._sky_counts["boundaries"] = len(p1)
+                if len(p1):
+                    self._sky_verts.append(_with(quads(p1, p2, 1.0 * s), BOUNDARY_RGBA))
+        verts += self._sky_verts
+        for kind, n in self._sky_counts.items():
+            frame.segments[kind] = frame.segments.get(kind, 0) + n
+        if t.lines and len(self._fig_a):
+            fa, fb = self._fig_a, self._fig_b
+            if t.only:
+                allowed = [k for k, cid in enumerate(self._con_ids) if cid in t.only]
+                sel = np.isin(self._fig_owner, allowed)
+                fa, fb = fa[sel], fb[sel]
+            ea, _ = self._apparent(proj, fa)
+            eb, _ = self._apparent(proj, fb)
+            p1, p2, front = proj.segments(ea, eb)
+            frame.figure_a, frame.figure_b = p1, p2
+            frame.figure_stars = np.stack([fa[front], fb[front]], axis=1)
+            lines(p1, p2, 1.6 * s, FIGURE_RGBA, "figures")
+        if t.crosshair:
+            cx, cy, r0, r1 = w / 2.0, h / 2.0, 4.0 * s, 12.0 * s
+            c1 = np.array([[cx - r1, cy], [cx + r0, cy], [cx, cy - r1], [cx, cy + r0]])
+            c2 = np.array([[cx - r0, cy], [cx + r1, cy], [cx, cy - r0], [cx, cy + r1]])
+            lines(c1, c2, 1.5 * s, CROSS_RGBA, "crosshair")
+
+        # -- labels, in priority order --------------------------------------------------------------
+        anchors: list[tuple[float, float]] = []
+        texts: list[str] = []
+        kinds_l: list[str] = []
+        alphas: list[float] = []
+        owners: list[int] = []
+        centred: list[bool] = []
+        gaps: list[float] = []
+        if self.target is not None and 0 <= self.target < len(self.field):
+            i = self.target
+            e, _ = self._apparent(proj, np.array([i]))
+            r = 10.0 * s
+            tx = ty = math.nan
+            if proj.in_front(e)[0]:
+                (tx, ty), = proj.pixels(e)
+            info = target_info(camera, self.field, i, self.names)
+            if -r <= tx <= w + r and -r <= ty <= h + r:
+                lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
+                anchors.append((tx, ty))
+                gaps.append(r + 3.0 * s)
+            else:  # off screen or behind: an arrow at the edge, pointing the way to turn
+                (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
+                lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
+                anchors.append((ax, ay))
+                gaps.append(12.0 * s)
+            texts.append(info.label())
+            kinds_l.append("target")
+            alphas.append(1.0)
+            owners.append(i)
+            centred.append(False)
+        if t.labels and len(self._lab_idx):
+            eye, m = self._apparent(proj, self._lab_idx)
+            limit = label_limit(fov_deg)
+            px = proj.pixels(eye)
+            bright = m < limit
+            if t.lines and t.only:  # the stars of the constellations asked for are named however faint
+                bright |= np.isin(self._lab_idx, frame.figure_stars)
+            ok = proj.in_front(eye) & bright & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+            for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
+                if self.target is not None and int(self._lab_idx[k]) == self.target:
+                    continue
+                anchors.append((float(px[k, 0]), float(px[k, 1])))
+                texts.append(self._lab_text[k])
+                kinds_l.append("star")
+                alphas.append(float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0)))
+                owners.append(int(self._lab_idx[k]))
+                centred.append(False)
+                gaps.append(4.0 * s)
+        if t.names and len(self._con_anchor):
+            eye = proj.eye_points(self._con_anchor)
+            px = proj.pixels(eye)
+            ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+            for k in np.flatnonzero(ok).tolist():
+                if t.only and self._con_of[k] not in t.only:
+                    continue
+                anchors.append((float(px[k, 0]), float(px[k, 1])))
+                texts.append(self._con_text[k].upper())
+                kinds_l.append("constellation")
+                alphas.append(CON_TEXT[3])
+                owners.append(int(k))
+                centred.append(True)
+                gaps.append(0.0)
+        if t.grid:
+            for (ax, ay), text in _grid_labels(proj, camera, fov_deg):
+                anchors.append((ax, ay))
+                texts.append(text)
+                kinds_l.append("grid")
+                alphas.append(GRID_TEXT[3])
+                owners.append(-1)
+                centred.append(False)
+                gaps.append(3.0 * s)
+
+        if texts:
+            atlas = self._atlas
+            sizes = np.array([[atlas.layout(x)[1], atlas.height] for x in texts], dtype=np.float64)
+            keep = np.zeros(len(texts), dtype=bool)
+            boxes = np.zeros((len(texts), 4))
+            placed: list[tuple[float, float, float, float]] = list(self.avoid)
+            for i in range(len(texts)):  # greedy, in priority order; each kind has its own gap
+                box = place_one(anchors[i][0], anchors[i][1], float(sizes[i, 0]), float(sizes[i, 1]), (w, h),
+                                placed, gap=gaps[i], centred=centred[i])
+                if box is not None:
+                    keep[i], boxes[i] = True, box
+            for i in np.flatnonzero(keep).tolist():
+                kind = kinds_l[i]
+                rgb = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3],
+                       "grid": GRID_TEXT[:3]}[kind]
+                x0, y0, x1, y1 = boxes[i]
+                text_verts.append(atlas.quads(texts[i], x0, y0, (*rgb, alphas[i])))
+                frame.labels.append(PlacedLabel(texts[i], kind, anchors[i], (x0, y0, x1, y1), alphas[i], owners[i]))
+
+        allv = verts + text_verts
+        self._last_key = key
+        self._vertices = 0
+        if not allv:
+            return frame
+        data = np.concatenate(allv).astype(np.float32)
+        self._upload(data)
+        self._vertices = len(data)
+        self._render(target)
+        return frame
+
+    def _grid_vertices(self, proj: Projector, fov_deg: float, s: float) -> list[np.ndarray]:
+        step = grid_step(fov_deg)
+        if step != self._grid_key:
+            self._grid, self._grid_key = grid_lines(*step), step
+        assert self._grid is not None
+        ga, gb, kinds = self._grid
+        e1, e2 = proj.eye_dirs(ga), proj.eye_dirs(gb)
+        near = proj.visible_arcs(e1, e2, GRID_ARC_DEG)
+        out = []
+        for k, rgba, width in ((0, GRID_RGBA, 1.0), (1, GRID_RGBA, 1.0), (2, GRID_MAIN_RGBA, 1.5)):
+            sel = near & (kinds == k)
+            p1, p2, _ = proj.segments(e1[sel], e2[sel])
+            self._sky_counts["grid"] = self._sky_counts.get("grid", 0) + len(p1)
+            if len(p1):
+                out.append(_with(quads(p1, p2, width * s), rgba))
+        return out
+
+    def _render(self, target: DrawTarget) -> None:
+        assert self._vao is not None and self._atlas is not None and self._atlas.texture is not None
+        w, h = target.size
+        target.use()
+        self._prog["viewport"].value = (float(w), float(h))
+        self._atlas.texture.use(0)
+        self._prog["atlas"].value = 0
+        with gl_pass(self.ctx, OVERLAY):  # premultiplied alpha, like the HUD's panels
+            self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
+
+
+def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
+    out = np.empty((len(px), _FLOATS), dtype=np.float32)
+    out[:, 0:2] = px
+    out[:, 2:4] = _NO_UV
+    out[:, 4:8] = rgba
+    return out
+
+
+def _edge_arrow(eye: np.ndarray, size: tuple[int, int], inset: float, arm: float
+                ) -> tuple[tuple[float, float], tuple[np.ndarray, np.ndarray]]:
+    """Where a target out of view is, as an arrow ``inset`` pixels inside the image edge on the line from
+    the centre toward it (eye x right, y up; for a target behind, the way its direction leans): the
+    arrow's tip and its three segments (the head and a short shaft)."""
+    w, h = size
+    dx, dy = float(eye[0]), -float(eye[1])  # image y points down
+    n = math.hypot(dx, dy)
+    dx, dy = (dx / n, dy / n) if n > 1e-12 else (0.0, 1.0)  # straight behind: point down
+    cx, cy = w / 2.0, h / 2.0
+    hx, hy = max(1.0, cx - inset), max(1.0, cy - inset)
+    t = min(hx / abs(dx) if dx else math.inf, hy / abs(dy) if dy else math.inf)
+    tip = (cx + dx * t, cy + dy * t)
+    back = (tip[0] - dx * arm, tip[1] - dy * arm)
+    side = (-dy * arm * 0.6, dx * arm * 0.6)
+    p1 = np.array([tip, tip, tip])
+    p2 = np.array([(back[0] + side[0], back[1] + side[1]), (back[0] - side[0], back[1] - side[1]),
+                   (tip[0] - dx * 2.5 * arm, tip[1] - dy * 2.5 * arm)])
+    return tip, (p1, p2)
+
+
+def _bracket(x: float, y: float, r: float, arm: float) -> tuple[np.ndarray, np.ndarray]:
+    """Four corner marks around (x, y): 8 segments."""
+    p1, p2 = [], []
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            cx, cy = x + sx * r, y + sy * r
+            p1 += [(cx, cy), (cx, cy)]
+            p2 += [(cx - sx * arm, cy), (cx, cy - sy * arm)]
+    return np.array(p1), np.array(p2)
+
+
+def _fmt_ra(ra: float) -> str:
+    total = round(ra / 15.0 * 60.0)
+    hours, minutes = divmod(total % (24 * 60), 60)
+    return f"{hours}h" if minutes == 0 else f"{hours}h{minutes:02d}m"
+
+
+def _fmt_dec(dec: float) -> str:
+    return f"{dec:+g}°" if dec != 0 else "0°"
+
+
+def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
+    """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
+    the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
+    from spacesim.nav.resolve import direction_radec
+
+    ra_step, dec_step = grid_step(fov_deg)
+    fwd = -camera.orientation_matrix()[2]
+    ra_c, dec_c = direction_radec(fwd)
+    dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
+    ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
+    out: list[tuple[tuple[float, float], str]] = []
+    ras = np.arange(0.0, 360.0, ra_step)
+    decs = np.arange(-90.0 + dec_step, 90.0 - dec_step / 2.0, dec_step)
+    w, h = proj.size
+    for ra_arr, dec_arr, texts in (
+        (ras, np.full_like(ras, dec0), [_fmt_ra(r) for r in ras]),
+        (np.full_like(decs, ra0), decs, [_fmt_dec(d) for d in decs]),
+    ):
+        eye = proj.eye_dirs(radec_to_unit(ra_arr, dec_arr))
+        px = proj.pixels(eye)
+        ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+        out += [((float(px[k, 0]), float(px[k, 1])), texts[k]) for k in np.flatnonzero(ok)]
+    return out

@@ -1,0 +1,160 @@
+"""Offscreen rendering: the starfield into an own RGBA8 framebuffer, read back as numpy, and image files.
+
+:class:`HeadlessRenderer` returns (H, W, 3) uint8 with row 0 at the top; :func:`save_image` writes it in the
+format its suffix names, atomically.
+"""
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from spacesim.core.errors import UsageError
+from spacesim.core.paths import atomic_write
+from spacesim.core.vocabulary import IMAGE_SUFFIXES, format_for_suffix
+from spacesim.gpu.context import ImageTarget, create_context
+from spacesim.render.starfield import Camera, RenderSettings, StarRenderer
+from spacesim.sky.stars import StarField
+
+#: zlib level for PNGs: 3 encodes a 1280x720 sky in ~2/3 of the time of Pillow's default 6 for ~25 % more
+#: bytes — F12 runs inside the frame loop, where a 12 ms shorter hitch matters more than 30 KiB
+PNG_LEVEL = 3
+
+
+class HeadlessRenderer:
+    """``StarRenderer`` into an own RGBA8 framebuffer; ``render`` returns the image as numpy."""
+
+    def __init__(
+        self,
+        size: tuple[int, int],
+        settings: RenderSettings | None = None,
+        ctx: moderngl.Context | None = None,
+    ) -> None:
+        self._owns_ctx = ctx is None
+        self.ctx = create_context() if ctx is None else ctx
+        self._renderer: StarRenderer | None = None
+        self._target: ImageTarget | None = None
+        try:
+            self._renderer = StarRenderer(self.ctx, size, settings)
+            self._make_target(size)
+        except moderngl.Error as e:
+            self.release()
+            detail = " ".join(str(e).split())[:120]
+            if not any(w in detail for w in ("framebuffer", "texture", "renderbuffer", "memory")):
+                raise
+            w, h = size  # e.g. llvmpipe cannot back a 16384x16384 RGBA16F target
+            raise UsageError(f"image size {w}x{h} is too large for this OpenGL ({detail})") from None
+        except BaseException:
+            self.release()
+            raise
+
+    def _make_target(self, size: tuple[int, int]) -> None:
+        if self._target is not None:
+            self._target.release()
+            self._target = None
+        self._target = ImageTarget(self.ctx, size)
+        self.size = self._target.size
+
+    @property
+    def renderer(self) -> StarRenderer:
+        if self._renderer is None:
+            raise RuntimeError("HeadlessRenderer used after release()")
+        return self._renderer
+
+    @property
+    def settings(self) -> RenderSettings:
+        return self.renderer.settings
+
+    @property
+    def empty_reason(self) -> str | None:
+        """Why the last frame is an empty sky (non-finite camera), or None."""
+        return self.renderer.empty_reason
+
+    @property
+    def live_objects(self) -> int:
+        own = self._target.live_objects if self._target is not None else 0
+        return own + (self._renderer.live_objects if self._renderer is not None else 0)
+
+    def set_stars(self, field: StarField) -> None:
+        self.renderer.set_stars(field)
+
+    def resize(self, size: tuple[int, int]) -> None:
+        self.renderer.resize(size)
+        self._make_target(size)
+
+    def render(self, camera: Camera, stops: float = 0.0, *,
+               overlay: Callable[[moderngl.Framebuffer], object] | None = None) -> np.ndarray:
+        """One frame as (H, W, 3) uint8, row 0 = top of the image (``stops``: see StarRenderer.render);
+        ``overlay(fbo)`` draws over the stars (the sky marks) before the read-back."""
+        renderer = self.renderer
+        assert self._target is not None and self._target.fbo is not None
+        renderer.render(camera, self._target.fbo, stops)
+        if overlay is not None:
+            overlay(self._target.fbo)
+        return self._target.read()
+
+    def release(self) -> None:
+        """Release the renderer, the framebuffer and (if we created it) the context; idempotent."""
+        if self._renderer is not None:
+            self._renderer.release()
+            self._renderer = None
+        if self._target is not None:
+            self._target.release()
+            self._target = None
+        if self._owns_ctx and getattr(self, "ctx", None) is not None:
+            self.ctx.release()
+            self._owns_ctx = False
+
+    def __enter__(self) -> HeadlessRenderer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.release()
+
+
+def image_format(path: str | os.PathLike[str]) -> str:
+    """The Pillow format ``path``'s suffix names (PNG, JPEG, WebP, TIFF) if this Pillow can write it,
+    else ``UsageError`` (exit 2) naming the suffixes that work here."""
+    from PIL import Image
+
+    Image.init()
+    usable = {suffix: fmt for suffix, fmt in IMAGE_SUFFIXES.items() if fmt in Image.SAVE}
+    return format_for_suffix(os.fspath(path), usable, "image", default="PNG" if _is_device(path) else None)
+
+
+def _is_device(path: str | os.PathLike[str]) -> bool:
+    """A character device or a pipe (``/dev/stdout``, ``/dev/full``): written in the default format."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return stat.S_ISCHR(mode) or stat.S_ISFIFO(mode)
+
+
+def save_image(image: np.ndarray, path: str | os.PathLike[str], fmt: str | None = None) -> None:
+    """Write an (H, W, 3|4) uint8 image in the format its suffix names (:func:`image_format`), atomically."""
+    save_png(image, path, image_format(path) if fmt is None else fmt)
+
+
+def save_png(image: np.ndarray, path: str | os.PathLike[str], fmt: str = "PNG") -> None:
+    """Write an (H, W, 3|4) uint8 image as PNG (or ``fmt``), atomically (no partial file on any error)."""
+    from PIL import Image
+
+    img = np.asarray(image)
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[2] not in (3, 4):
+        raise ValueError(f"save_png needs an (H, W, 3|4) uint8 image, got {img.dtype} {img.shape}")
+    if img.shape[0] == 0 or img.shape[1] == 0:
+        raise UsageError("cannot write an empty image")
+    pil = Image.fromarray(np.ascontiguousarray(img), "RGB" if img.shape[2] == 3 else "RGBA")
+    by_format: dict[str, dict[str, Any]] = {"PNG": {"compress_level": PNG_LEVEL}, "JPEG": {"quality": 95},
+                                            "WEBP": {"lossless": True}, "TIFF": {"compression": "tiff_deflate"}}
+    options = by_format.get(fmt, {})
+    if fmt == "JPEG" and pil.mode == "RGBA":
+        pil = pil.convert("RGB")
+    with atomic_write(path, "wb") as f:
+        pil.save(f, format=fmt, **options)

@@ -1,0 +1,553 @@
+"""The starfield renderer (moderngl, GL 3.3 core; no glfw): point-sprite PSF → RGBA16F → tone map → RGBA8.
+
+Per frame the CPU only sets a handful of uniforms: the rotation A, the camera position split into
+float32 high and low parts, the projection and the PSF knobs. Everything per star — camera-relative
+position, apparent magnitude for finite stars, flux, sprite size — happens in ``shaders/stars.vert``
+(design §6: Python time per frame independent of the star count; no float32 jitter near the Sun).
+
+Two passes:
+
+1. stars as point sprites (``PROGRAM_POINT_SIZE``), additive blending (ONE, ONE) into an RGBA16F
+   texture; no depth test, no MSAA. Each star's PSF is the one model of ``spacesim.sky.photometry``
+   (peak and size on a perceptual scale of the flux, a limit that deepens with zoom, exposure stops,
+   a limb-darkened disc when resolved): Gaussian core of fixed σ (faint stars keep their footprint
+   and fade in intensity only, so they never flicker) + a glow for bright stars that widens with the
+   log of the flux, the sprite sized to where the PSF falls below half an 8-bit step (no square
+   halos); then the :attr:`StarRenderer.diffuse_passes` (diffuse light, additive, same buffer);
+2. the tone map: luminance (1 − e^−L), highlight spill to white, sRGB curve, into the caller's RGBA8
+   target — over the whole image (one full-screen triangle), or, when few stars were drawn, only over
+   the drawn stars' sprites (same image, see :meth:`StarRenderer._tone_map`).
+
+Only what can be seen is drawn (issue 14): the stars are uploaded once in the order of their
+:class:`~spacesim.sky.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
+visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
+(a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
+:meth:`StarRenderer.view`. ``SPACESIM_CULL=0`` (or ``renderer.culling = False``) draws every star of the
+same buffer in the same order: the reference a culled frame equals bit for bit.
+
+The renderer owns every GL object it creates, counts them (:attr:`StarRenderer.live_objects`) and
+releases them in :meth:`StarRenderer.release`. Matrices are converted to GL's column-major float32
+bytes in one place, :func:`gl_bytes`.
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import moderngl
+import numpy as np
+
+from spacesim.core.errors import UsageError
+from spacesim.core.resources import read_text
+from spacesim.core.vocabulary import RenderSettings
+from spacesim.gpu import state as glstate
+from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
+from spacesim.seed.projection import perspective
+from spacesim.sky import photometry
+from spacesim.sky.stars import StarField
+from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for
+
+__all__ = ["RenderSettings", "StarRenderer"]
+
+#: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
+THRESHOLD = photometry.THRESHOLD
+
+#: A diffuse-light pass (issue 15, the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
+#: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
+DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
+
+
+class Camera(Protocol):
+    @property
+    def position(self) -> np.ndarray: ...
+
+    def orientation_matrix(self) -> np.ndarray: ...
+
+
+#: Widest guard band. Beyond 24 px from its centre even a magnitude −1.5 star's glow is below 11/255 of
+#: display white (only stars brighter than about magnitude 1.8 reach that far at all), and every extra
+#: pixel of band costs memory bandwidth and llvmpipe tiles (a 49 px band made 1 k-star frames ~8 % and
+#: 10⁶-star frames ~4 % slower; 24 px keeps 1280×720 within its 12 tile rows).
+GUARD_MAX_PX = 24
+
+_VERTEX_FORMAT = "3f 3f 1f 3f 1f"
+_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
+_STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
+                    "glow_radius", "core_k", "threshold", "saturation",
+                    "max_radius", "min_distance", "gate", "proj")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit")
+#: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
+#: frame is tested against); anything else, or unset, culls with the visibility index.
+CULL_ENV = "SPACESIM_CULL"
+#: The sprite tone map (see StarRenderer._tone_map) is used while (stars drawn) × this ≤ the image's pixels.
+SPRITE_TONE_PX = 25
+#: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
+#: (moderngl steps through the indirect buffer in 20-byte strides).
+_INDIRECT_WORDS = 5
+
+
+def culling_default() -> bool:
+    """Whether a new renderer culls: yes unless ``SPACESIM_CULL`` is ``0``/``off``/``false``/``no``."""
+    return os.environ.get(CULL_ENV, "1").strip().lower() not in ("0", "off", "false", "no")
+
+
+class StarRenderer:
+    """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
+
+    def __init__(
+        self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
+    ) -> None:
+        self.ctx = ctx
+        self.settings = settings if settings is not None else RenderSettings()
+        self.settings.validate()
+        self._objects: list[Any] = []  # every GL object we created and still own
+        self._star_buffer: moderngl.Buffer | None = None
+        self._star_vao: moderngl.VertexArray | None = None
+        self._hdr_tex: moderngl.Texture | None = None
+        self._hdr_fbo: moderngl.Framebuffer | None = None
+        self._count = 0
+        self._released = False
+        #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
+        self.diffuse_passes: list[DiffusePass] = []
+        # --- issue 15: a low-resolution linear-light texture over the guard-banded buffer, added in the tone
+        #: map pass (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
+        self.diffuse_texture: moderngl.Texture | None = None
+        #: draw only what the visibility index says can be seen (False: every star, same order)
+        self.culling = culling_default()
+        self.index: VisibilityIndex | None = None
+        self._culler: Culler | None = None
+        self._indirect: moderngl.Buffer | None = None
+        self._indirect_version: tuple[int, bool] | None = None
+        self._draws = 0
+        self._drawn_stars = 0
+        self._cull_total = 0
+        self._frame_bytes: tuple[bytes, bytes, bytes] = (b"", b"", b"")
+        self._ranges: list[tuple[int, int]] = []
+        #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
+        self.multi_draw = ctx.version_code >= 430
+        self._view_key: tuple[Any, ...] | None = None
+        self._tans = (1.0, 1.0)
+        #: why the last frame is an empty sky (a non-finite camera pose), or None
+        self.empty_reason: str | None = None
+        info = ctx.info
+        self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
+        self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
+        try:
+            self._star_prog = self._own(
+                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                            fragment_shader=read_text("shaders", "stars.frag"))
+            )
+            self._tone_prog = self._own(
+                ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                            fragment_shader=read_text("shaders", "tonemap.frag"))
+            )
+            self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
+            self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
+            # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
+            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
+            # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
+            self._sprite_tone_prog: Any = None  # moderngl.Program or None
+            try:
+                self._sprite_tone_prog = self._own(ctx.program(
+                    vertex_shader=read_text("shaders", "stars.vert"),
+                    fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
+                self._sprite_tone_prog["hdr"].value = 0
+            except moderngl.Error:
+                self._sprite_tone_prog = None
+            self._sprite_tone_vao: moderngl.VertexArray | None = None
+            self._ldr_rbo: moderngl.Renderbuffer | None = None
+            self._ldr_fbo: moderngl.Framebuffer | None = None
+            prog = self._star_prog
+            self._uniforms: dict[str, Any] = {
+                name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
+            }
+            sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
+            self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
+                name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
+            }
+            #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
+            self.sprite_tone = True
+            #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
+            self.sprite_tone_px = SPRITE_TONE_PX
+            #: which tone map the last frame used: "sprites" or "full"
+            self.last_tone = "full"
+            self._static_key: tuple[Any, ...] | None = None
+            self._photo_key: tuple[Any, ...] | None = None
+            self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
+            self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
+            self._guard = 0
+            self.size = (0, 0)
+            self.resize(size)
+        except BaseException:
+            self.release()
+            raise
+
+    # -- ownership -------------------------------------------------------------------------------
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    def _release(self, obj: Any) -> None:
+        if isinstance(obj, moderngl.Framebuffer):
+            release_framebuffer(self.ctx, obj)
+        else:
+            obj.release()
+
+    def _drop(self, obj: Any) -> None:
+        if obj is not None:
+            self._release(obj)
+            self._objects.remove(obj)
+
+    @property
+    def live_objects(self) -> int:
+        """How many GL objects this renderer currently owns (0 after :meth:`release`)."""
+        return len(self._objects)
+
+    def release(self) -> None:
+        """Release every GL object this renderer created; safe to call twice."""
+        for obj in reversed(self._objects):
+            self._release(obj)
+        self._objects.clear()
+        self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
+        self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
+        self._count = 0
+        self._culler = self.index = None
+        self._released = True
+
+    # -- configuration -----------------------------------------------------------------------------
+    def resize(self, size: tuple[int, int]) -> None:
+        """(Re)create the RGBA16F buffer for a target of ``size`` = (width, height) pixels.
+
+        The buffer is larger than the target by a *guard band* of :meth:`guard_px` on every side, and the
+        star pass projects onto it with the same pixel scale (a proportionally wider fov): a point sprite is
+        clipped by its centre, so without the band a bright star's glow would vanish the moment its centre
+        left the screen. The tone-map pass reads only the inner ``size`` region, pixel for pixel.
+        """
+        w, h = (int(v) for v in size)
+        mw, mh = self._max_dims
+        if not (1 <= w <= mw and 1 <= h <= mh):
+            raise UsageError(f"image size {w}x{h} is outside what this OpenGL allows (1..{mw} x 1..{mh})")
+        g = self.guard_px((w, h))
+        if (w, h) == self.size and g == self._guard and self._hdr_fbo is not None:
+            return
+        self._drop(self._hdr_fbo)
+        self._drop(self._hdr_tex)
+        self._hdr_fbo = self._hdr_tex = None
+        tex = self._own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        tex.repeat_x = tex.repeat_y = False
+        self._hdr_tex = tex
+        self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
+        self._tone_prog["guard"].value = g
+        if self._sprite_tone_prog is not None:
+            self._sprite_tone_prog["tone_guard"].value = g
+        self.size = (w, h)
+        self._guard = g
+        self._static_key = None
+
+    def guard_px(self, size: tuple[int, int]) -> int:
+        """Width of the guard band: the largest sprite radius (+1), at most :data:`GUARD_MAX_PX`, and as far
+        as the GL's limits allow."""
+        w, h = size
+        mw, mh = self._max_dims
+        g = math.ceil(min(self.settings.max_radius_px, 0.5 * self._max_point - 1.0)) + 1
+        return max(0, min(g, GUARD_MAX_PX, (mw - w) // 2, (mh - h) // 2))
+
+    def set_stars(self, field: StarField, index: VisibilityIndex | None = None) -> None:
+        """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag), in the
+        order of its visibility index (``index``, or :func:`spacesim.sky.visibility.index_for`, which caches the
+        real sky's on disk), so that every zone and octree node is one contiguous range of the buffer."""
+        self._drop(self._sprite_tone_vao)
+        self._drop(self._star_vao)
+        self._drop(self._star_buffer)
+        self._drop(self._indirect)
+        self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
+        self._culler = self.index = None
+        self._indirect_version = None
+        n = len(field)
+        self._count = n
+        if n == 0:
+            return
+        if index is None:
+            index = index_for(field)
+        if len(index) != n:
+            raise ValueError(f"the visibility index is for {len(index)} stars, the field has {n}")
+        self.index = index
+        self._culler = Culler(index)
+        field = field.take(index.order)
+        hi, lo = split_hi_lo(field.positions)
+        inf = np.asarray(field.at_infinity, dtype=bool)
+        lo[inf] = 0.0
+        data = np.empty((n, 11), dtype=np.float32)
+        data[:, 0:3] = hi
+        data[:, 3:6] = lo
+        data[:, 6] = field.magnitude
+        data[:, 7:10] = field.color
+        data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
+        self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self._own(
+            self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
+        )
+        # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
+        if self._sprite_tone_prog is not None:
+            self._sprite_tone_vao = self._own(
+                self.ctx.vertex_array(self._sprite_tone_prog,
+                                      [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)], skip_errors=True)
+            )
+
+    # -- drawing -----------------------------------------------------------------------------------
+    def _draw_limit(self) -> float:
+        """The faintest apparent magnitude the star shader draws: a star at or below it is cut by the
+        shader's ``m < mag_limit`` test (:func:`spacesim.sky.photometry.limiting_magnitude` of the settings, the
+        fov and the frame's exposure stops — the very value last written to that uniform), plus 1e-4 mag so
+        that float32 rounding on the GPU can never draw a star the culling dropped (one that close to the
+        limit contributes exactly 0 anyway). The ONE place the culling takes its limit from."""
+        return self._mag_limit + 1e-4
+
+    def _sprite_reach_px(self) -> float:
+        """How far (px) beyond the image a star's centre may lie and still light a pixel: the largest
+        sprite radius (and the guard band, should the GL draw any point whose centre is in it), + 1."""
+        s = self.settings
+        return max(min(s.max_radius_px, 0.5 * self._max_point - 1.0), float(self._guard)) + 1.0
+
+    def view(self, camera: Camera, rot: np.ndarray | None = None) -> View:
+        """What the culling tests against: the image's frustum widened by :meth:`_sprite_reach_px`."""
+        s = self.settings
+        w, h = self.size
+        key = (w, h, s.fov_deg, s.max_radius_px, self._guard)
+        if key != self._view_key:
+            f = 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0)  # pixels per unit tangent
+            r = self._sprite_reach_px()
+            self._tans = ((0.5 * w + r) / f, (0.5 * h + r) / f)
+            self._view_key = key
+        return View(camera.position, camera.orientation_matrix() if rot is None else rot,
+                    self._tans[0], self._tans[1], self._draw_limit(), s.min_distance_pc)
+
+    @property
+    def drawn_ranges(self) -> int:
+        """How many (first, count) ranges the last frame drew (1 with culling off)."""
+        return self._draws
+
+    def _draw_stars(self, camera: Camera, rot: np.ndarray) -> None:
+        vao = self._star_vao
+        assert vao is not None
+        culler = self._culler
+        if not self.culling or culler is None:
+            self._draws = 1
+            self._drawn_stars = self._count
+            vao.render(moderngl.POINTS, vertices=self._count)
+            return
+        first, count = culler.ranges(self.view(camera, rot))
+        k = len(first)
+        self._draws = k
+        if k == 0:
+            self._drawn_stars = 0
+            return
+        state = (culler.version, self.multi_draw)
+        if state != self._indirect_version:
+            self._indirect_version = state
+            self._cull_total = int(count.sum())
+            if self.multi_draw:
+                cmd = np.zeros((k, _INDIRECT_WORDS), dtype=np.uint32)
+                cmd[:, 0] = count
+                cmd[:, 1] = 1
+                cmd[:, 2] = first
+                data = cmd.tobytes()
+                if self._indirect is None or self._indirect.size < len(data):
+                    self._drop(self._indirect)
+                    self._indirect = None
+                    self._indirect = self._own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
+                self._indirect.write(data)
+            else:
+                self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
+        self._drawn_stars = self._cull_total
+        self._submit(vao)
+
+    def _submit(self, vao: Any) -> None:
+        """Draw the last frame's star ranges (all stars with culling off) with ``vao``."""
+        if not self.culling or self._culler is None:
+            vao.render(moderngl.POINTS, vertices=self._count)
+        elif self._draws == 0:
+            return
+        elif self.multi_draw:
+            assert self._indirect is not None
+            vao.render_indirect(self._indirect, moderngl.POINTS, count=self._draws)
+        else:
+            for f0, c0 in self._ranges:
+                vao.render(moderngl.POINTS, vertices=c0, first=f0)
+
+    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool) -> None:
+        """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
+        the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
+        stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
+        shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
+        in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
+        covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
+        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover."""
+        assert self._hdr_tex is not None
+        w, h = self.size
+        g = self._guard
+        sprites = (self.sprite_tone and stars_drawn and self._sprite_tone_vao is not None
+                   and self._drawn_stars * self.sprite_tone_px <= w * h)
+        self.last_tone = "sprites" if sprites else "full"
+        target.use()
+        self._hdr_tex.use(0)
+        if not sprites:
+            tp = self._tone_prog  # issue 15: the diffuse texture, when there is one
+            if "diffuse_on" in tp:
+                if self.diffuse_texture is not None:
+                    self.diffuse_texture.use(5)
+                    tp["diffuse"].value = 5
+                    tp["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+                tp["diffuse_on"].value = 1.0 if self.diffuse_texture is not None else 0.0
+            self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
+            return
+        su = self._sprite_uniforms
+        cam_hi, cam_lo, rot = self._frame_bytes
+        su["cam_hi"].write(cam_hi)
+        su["cam_lo"].write(cam_lo)
+        su["rot"].write(rot)
+        # A window's own framebuffer is rasterised y-flipped by Mesa, which can round a sprite's edge row
+        # differently from the star pass (an FBO): there the sprites go to an image of our own, then copied.
+        window = target.glo == 0
+        out = self._ldr_target() if window else target
+        viewport = out.viewport
+        out.use()
+        out.clear(0.0, 0.0, 0.0, 1.0)
+        out.viewport = (-g, -g, w + 2 * g, h + 2 * g)
+        out.use()
+        try:
+            with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
+                self._submit(self._sprite_tone_vao)
+        finally:
+            out.viewport = viewport
+            out.use()
+        if window:
+            self.ctx.copy_framebuffer(target, out)
+            target.use()
+
+    def _ldr_target(self) -> moderngl.Framebuffer:
+        """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
+        if self._ldr_fbo is None or self._ldr_fbo.size != self.size:
+            self._drop(self._ldr_fbo)
+            self._drop(self._ldr_rbo)
+            self._ldr_fbo = None
+            self._ldr_rbo = self._own(self.ctx.renderbuffer(self.size, 4))
+            self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
+        return self._ldr_fbo
+
+    @property
+    def frame_stops(self) -> float:
+        """The exposure stops (``]``/``[`` and the eye's adaptation) the last frame was drawn with; 0 before
+        the first. Passes that must match the stars' exposure (the galaxy's diffuse light) read it here."""
+        return self._frame_stops
+
+    def _static_uniforms(self, target_size: tuple[int, int]) -> dict[str, Any]:
+        """The uniforms that change only with the settings or the target size."""
+        s = self.settings
+        w, h = target_size
+        g = self._guard
+        photo = photometry.star_uniforms(s)  # gate and glow_flux (mag_shift/mag_limit: per stops, below)
+        return {
+            "viewport": (float(w + 2 * g), float(h + 2 * g)),
+            "guard": float(g),
+            "inner": (float(w), float(h)),
+            "px_per_rad": 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0),
+            "sigma": s.psf_sigma,
+            "glow_gain": s.glow_gain,
+            "glow_max": s.glow_max,
+            "glow_flux": photo["glow_flux"],
+            "glow_radius": s.glow_radius,
+            "core_k": -0.5 / s.psf_sigma**2 / math.log(2.0),
+            "threshold": THRESHOLD,
+            "saturation": s.saturation,
+            "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
+            "min_distance": s.min_distance_pc,
+            "gate": photo["gate"],
+        }
+
+    def _guarded_projection(self, w: int, h: int) -> np.ndarray:
+        """The projection onto the guard-banded buffer: same pixel scale, so the inner ``w × h`` region
+        is exactly the image ``perspective(fov, w / h)`` makes (tan(fov'/2) = tan(fov/2)·(h + 2g)/h)."""
+        g = self._guard
+        half = math.atan(math.tan(math.radians(self.settings.fov_deg) / 2.0) * (h + 2 * g) / h)
+        return perspective(math.degrees(2.0 * half), (w + 2 * g) / (h + 2 * g))
+
+    def _set_uniforms(self, camera: Camera, target_size: tuple[int, int], rot: np.ndarray | None = None,
+                      stops: float = 0.0) -> None:
+        """Per frame: rotation and camera position; the rest only when settings or size changed.
+
+        Uniform handles are looked up once (``name in prog`` walks every member of the program);
+        the static values are compared as one tuple and written only when it differs from the last
+        one written, the projection likewise. Same values, same bits as writing them every frame.
+        """
+        s = self.settings
+        w, h = target_size
+        u = self._uniforms
+        key = (w, h, *vars(s).values())  # every setting: a new knob can never be left out of the key
+        if key != self._static_key:
+            proj = gl_bytes(self._guarded_projection(w, h))
+            for uu in (u, self._sprite_uniforms):
+                for name, value in self._static_uniforms(target_size).items():
+                    if name in uu:
+                        uu[name].value = value
+                if "proj" in uu:
+                    uu["proj"].write(proj)
+            self._static_key = key
+        cam_hi, cam_lo = split_hi_lo(camera.position)
+        frame = (cam_hi.tobytes(), cam_lo.tobytes(), gl_bytes(camera.orientation_matrix() if rot is None else rot))
+        self._frame_bytes = frame  # the sprite tone map writes the same bytes to its program (_tone_map)
+        u["cam_hi"].write(frame[0])
+        u["cam_lo"].write(frame[1])
+        u["rot"].write(frame[2])
+        if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
+            photo = photometry.star_uniforms(s, None, stops)
+            for uu in (u, self._sprite_uniforms):  # the sprite tone map runs the same vertex stage
+                if "mag_shift" in uu:
+                    uu["mag_shift"].value = photo["mag_shift"]
+                    uu["mag_limit"].value = photo["mag_limit"]
+            self._mag_limit = photo["mag_limit"]
+            self._photo_key = (key, stops)
+
+    def render(self, camera: Camera, target: moderngl.Framebuffer, stops: float = 0.0) -> None:
+        """Draw the stars seen from ``camera`` into ``target`` (final sRGB 8-bit colour).
+
+        ``stops`` is the view's exposure state in photographic stops (the ``]``/``[`` keys and the eye's
+        adaptation, ``Simulation.view_stops``): every star is drawn 2^stops times brighter on the
+        perceptual scale of ``spacesim.sky.photometry``, its limit included.
+        A non-finite camera pose draws an empty (black) sky and sets :attr:`empty_reason`.
+
+        Frame order: clear the linear RGBA16F buffer; the stars (additive); each of
+        :attr:`diffuse_passes` (additive, same buffer — the place for diffuse light such as the Milky
+        Way); the tone map into ``target``.
+        """
+        if self._released:
+            raise RuntimeError("StarRenderer.render() after release()")
+        if self.guard_px(self.size) != self._guard:  # max_radius_px was changed since the last frame
+            self.resize(self.size)
+        assert self._hdr_fbo is not None and self._hdr_tex is not None
+        ctx = self.ctx
+        rot = camera.orientation_matrix()
+        finite = bool(np.isfinite(rot).all() and np.isfinite(camera.position).all())
+        self.empty_reason = None if finite else (
+            "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
+        )
+        ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.gpu.state
+        self._hdr_fbo.use()
+        self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
+        self._frame_stops = float(stops)  # also when no star is drawn: the diffuse light follows it
+        drawn = finite and self._star_vao is not None
+        if drawn:
+            self._set_uniforms(camera, self.size, rot, stops)
+            with glstate.gl_pass(ctx, glstate.STARS):
+                self._draw_stars(camera, rot)
+        diffuse = finite and bool(self.diffuse_passes)
+        if diffuse:  # -- diffuse light: additive into the HDR buffer (issue 15)
+            with glstate.gl_pass(ctx, glstate.DIFFUSE):
+                for pass_ in self.diffuse_passes:
+                    pass_(ctx, camera, self._hdr_fbo, self.settings)
+        # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact
+        self._tone_map(target, drawn and not diffuse)

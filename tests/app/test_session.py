@@ -1,0 +1,150 @@
+"""The shared vocabulary (one table of limits) and the one session builder every command uses."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from spacesim.app import cli, config
+from spacesim.app.config import Config, parse_config
+from spacesim.app.session import SessionOptions, build_session, session_for_flight
+from spacesim.core.errors import UsageError
+from spacesim.core.vocabulary import CAMERA_MODELS, LIMITS, STAR_SOURCES
+from spacesim.flight import simulation as sim
+from spacesim.flight.recording import make_header, parse_flight
+from spacesim.sky.stars import procedural_field
+
+SRC = Path(__file__).resolve().parents[2] / "spacesim"
+
+
+# -- one table of limits ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("limit", "toml", "sim_field", "to_sim"), [
+    ("rate", "[rates]\npitch = {v}", "pitch_rate", math.radians),
+    ("rate", "[rates]\nroll = {v}", "roll_rate", math.radians),
+    ("speed", "[flight]\nspeed = {v}", "speed", float),
+    ("boost", "[flight]\nboost = {v}", "boost", float),
+    ("damping", "[flight]\ndamping = {v}", "damping", float),
+    ("step_angle", "[flight]\nstep_angle = {v}", "step_angle", math.radians),
+    ("mouse_sensitivity", "[input]\nmouse_sensitivity = {v}", "mouse_sensitivity", math.radians),
+])
+def test_config_and_simulation_accept_exactly_the_same_range(limit: str, toml: str, sim_field: str,
+                                                             to_sim: object) -> None:
+    """Issue 11: sim.py allowed rates to 100 rad/s while the config allowed 5000 °/s; now one table."""
+    lim = LIMITS[limit]
+    for value, ok in ((lim.hi, True), (lim.hi * 1.0001, False), (lim.lo, not lim.lo_open)):
+        settings = sim.SimSettings(**{sim_field: to_sim(value)})  # type: ignore[operator]
+        assert (settings.problems() == []) is ok, (limit, value, settings.problems())
+        if ok:
+            parse_config(toml.format(v=value), "c.toml")
+        else:
+            with pytest.raises(UsageError):
+                parse_config(toml.format(v=value), "c.toml")
+
+
+def test_tick_rate_range_is_the_same_for_config_simulation_and_flight_files() -> None:
+    from spacesim.seed.camera import QuaternionCamera
+
+    lim = LIMITS["tick_rate"]
+    for rate, ok in ((int(lim.lo), True), (int(lim.hi), True), (int(lim.lo) - 1, False), (int(lim.hi) + 1, False)):
+        if ok:
+            assert parse_config(f"[flight]\ntick_rate = {rate}", "c").tick_rate == rate
+            sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+            make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
+        else:
+            with pytest.raises(UsageError):
+                parse_config(f"[flight]\ntick_rate = {rate}", "c")
+            with pytest.raises(ValueError, match="tick_rate"):
+                sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+            with pytest.raises(UsageError, match="tick_rate"):
+                make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
+
+
+def test_cli_limits_are_the_vocabularys() -> None:
+    assert LIMITS["size"].hi == cli.MAX_SIZE and LIMITS["fov"].lo == cli.MIN_FOV_DEG
+    assert LIMITS["position"].hi == cli.MAX_POSITION_PC and LIMITS["spin"].hi == cli.MAX_SPIN
+    assert cli.CAMERA_MODELS == CAMERA_MODELS and cli.STAR_SOURCES == STAR_SOURCES
+    assert ("auto", *STAR_SOURCES) == config.STAR_SOURCES
+    parser = cli.build_parser()
+    with pytest.raises(SystemExit):
+        parser.parse_args(["shot", "x.png", "--fov", str(LIMITS["fov"].lo / 2)])
+    assert parse_config(f"[view]\nfov = {LIMITS['fov'].lo}", "c").view.fov == LIMITS["fov"].lo
+
+
+
+
+
+def test_only_window_imports_glfw_and_only_glstate_toggles_gl_capabilities() -> None:
+    paths = sorted(SRC.rglob("*.py"))
+    assert len(paths) > 40
+    for path in paths:
+        text = path.read_text()
+        rel = path.relative_to(SRC).as_posix()
+        if rel != "window/glfw.py":
+            assert "import glfw" not in text, rel
+        if rel != "gpu/state.py" and not rel.startswith("bench/"):  # bench's yardstick is its own pipeline
+            assert "ctx.enable(" not in text and "ctx.disable(" not in text, rel
+
+
+# -- the session builder --------------------------------------------------------------------------
+def test_every_command_builds_its_run_through_the_session() -> None:
+    """fly, shot, replay and the tour: no command assembles field, names or simulation itself."""
+    for name in ("fly", "shot", "replay"):
+        text = (SRC / "app" / f"{name}.py").read_text()
+        assert "Simulation(" not in text and "load_field(" not in text, name
+        assert "build_session(" in text or "session_for_flight(" in text, name
+
+
+def test_a_simulation_cannot_be_built_without_naming_its_field() -> None:
+    from spacesim.seed.camera import QuaternionCamera
+
+    with pytest.raises(TypeError, match="field"):
+        sim.Simulation(QuaternionCamera())  # type: ignore[call-arg]
+
+
+def test_session_from_options_and_from_its_own_recording_agree() -> None:
+    field = procedural_field(seed=5, n=50)
+    live = build_session(SessionOptions(camera="matrix", look=(10.0, 20.0, 5.0), fov=33.0),
+                         Config(), field=field)
+    assert live.simulation().field is field and live.settings.fov_deg == 33.0
+    header = live.flight_header((64, 48))
+    import json
+
+    flight = parse_flight((json.dumps(header) + "\n" + '{"tick": 3, "end": true}\n').encode())
+    again = session_for_flight(flight, field=field)
+    assert again.camera_model == "matrix" and again.settings == live.settings
+    assert again.camera().view_matrix().tolist() == live.camera().view_matrix().tolist()
+    assert again.stars_header == live.stars_header == {"source": "procedural", "seed": 1}
+    assert again.simulation().field is field
+
+
+def test_replay_loads_the_field_the_header_names(monkeypatch: pytest.MonkeyPatch) -> None:
+    from spacesim.app import session as session_mod
+
+    asked: list[tuple[object, int]] = []
+    field = procedural_field(seed=9, n=10)
+
+    def fake(source: object, seed: int = 1) -> object:
+        asked.append((source, seed))
+        return field
+
+    monkeypatch.setattr(session_mod, "load_field", fake)
+    import json
+
+    header = make_header((0, 0, 0), (1, 0, 0, 0), stars={"source": "procedural", "seed": 9})
+    flight = parse_flight((json.dumps(header) + "\n" + '{"tick": 1, "end": true}\n').encode())
+    s = session_for_flight(flight)
+    assert asked == [("procedural", 9)] and s.field is field and s.simulation().field is field
+
+
+def test_dead_code_is_gone() -> None:
+    """Issue 11: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and EXIT_OK had no users."""
+    import dataclasses
+
+    from spacesim.core import errors
+    from spacesim.render import hud
+
+    assert not hasattr(hud, "LY_PER_PC")  # (Overlay.forget is alive again: the app drops the search panel's texture)
+    assert "extra" not in {f.name for f in dataclasses.fields(hud.HudState)}
+    assert not hasattr(errors, "EXIT_OK")
+    assert "def key_code" not in (SRC / "window" / "glfw.py").read_text()

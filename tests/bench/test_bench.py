@@ -1,0 +1,140 @@
+"""``spacesim bench``: the structure of a quick run, the yardstick copy, the renderer's uniform cache.
+
+No timed assertions here (speed is measured by the benchmark, never by tests): only that the report
+has the promised shape and sane, finite, positive figures.
+"""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from spacesim.bench import run as bench
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def quick_report() -> dict[str, Any]:
+    pytest.importorskip("moderngl")
+    proc = subprocess.run([sys.executable, "-m", "spacesim", "bench", "--quick", "--json"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120, check=False)
+    if proc.returncode == 3:
+        pytest.skip(f"no headless OpenGL (EGL) here: {proc.stderr.strip()}")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 1, "--json prints exactly one JSON object"
+    return dict(json.loads(lines[0]))
+
+
+def _positive(x: Any) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x) and x > 0
+
+
+def test_quick_json_has_every_section(quick_report: dict[str, Any]) -> None:
+    r = quick_report
+    assert r["quick"] is True and r["size"] == [1280, 720]
+    assert {"frames", "startup", "camera_step_us", "memory", "verdicts", "targets"} <= r.keys()
+    assert [row["n"] for row in r["frames"]] == [1000, 10_000]
+    for row in r["frames"]:
+        for key in ("python_us", "ticks_us", "render_python_us", "issue_us", "frame_ms", "bare_ms", "psf_ms"):
+            s = row[key]
+            assert s["n"] == row["frames"] and _positive(s["median"]) and s["p95"] >= s["median"], key
+        iso = row["python_isolated_us"]  # the draw-free measurement has frames of its own
+        assert iso["n"] >= 100 and _positive(iso["median"]) and iso["p95"] >= iso["median"]
+        # the Python part is a part of the issue time, the issue part of the frame
+        assert row["render_python_us"]["median"] <= row["issue_us"]["median"]
+        assert row["vs_psf"] == pytest.approx(row["frame_ms"]["median"] / row["psf_ms"]["median"], rel=1e-2)
+    st = r["startup"]
+    for key in ("first_frame_cold_s", "first_frame_warm_s", "shot_warm_s", "bare_floor_s"):
+        assert _positive(st[key]["median"]), key
+    for key in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
+        assert _positive(r["camera_step_us"][key]["median"]), key
+    assert _positive(r["memory"]["maxrss_mib"]) and _positive(r["memory"]["tracemalloc_peak_mib"])
+    assert set(r["verdicts"]) == set(bench.TARGETS)
+    for v in r["verdicts"].values():
+        assert isinstance(v["met"], bool) and v["met"] == (v["value"] is not None and v["value"] <= v["target"])
+
+
+def test_table_names_every_target(quick_report: dict[str, Any]) -> None:
+    table = bench.format_table(quick_report)
+    for name in bench.TARGETS:
+        assert name in table
+    assert "10000" in table and "bare floor" in table
+
+
+def test_embedded_floor_matches_shared_file() -> None:
+    path = bench.shared_floor_path()
+    if path is None:
+        pytest.skip("../shared/bench/floor.py is not beside this checkout (installed package)")
+    text = path.read_text(encoding="utf-8")
+    for name, src in bench.FLOOR_SHADERS.items():
+        assert f'{name} = """{src}"""' in text, f"{name} differs from {path}"
+    assert bench.floor_source().startswith("the minimal star pipeline built into spacesim, identical")
+
+
+def test_floor_stars_are_floor_py_stars() -> None:
+    pts, mag, col = bench.floor_stars(500)
+    assert pts.dtype == np.float32 and np.allclose(np.linalg.norm(pts, axis=1), 1.0, atol=1e-6)
+    assert mag.min() >= -1.5 and mag.max() <= 9.0 and col.shape == (500, 3)
+    again = bench.floor_stars(500)
+    assert np.array_equal(pts, again[0]) and np.array_equal(mag, again[1])
+
+
+def test_uniform_cache_follows_settings_changes(ctx: Any) -> None:
+    """render.py writes static uniforms only when settings change: a change must still take effect."""
+    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.render.starfield import RenderSettings, StarRenderer
+    from spacesim.seed.camera import QuaternionCamera
+    from spacesim.sky.stars import procedural_field
+
+    field = procedural_field(3, n=3000)
+    rbo = ctx.renderbuffer((160, 90), 4)
+    fbo = ctx.framebuffer(color_attachments=[rbo])
+    cam = QuaternionCamera()
+
+    def frame(r: StarRenderer) -> np.ndarray:
+        r.render(cam, fbo)
+        return np.frombuffer(fbo.read(components=3), dtype=np.uint8).copy()
+
+    reused = StarRenderer(ctx, (160, 90))
+    fresh = StarRenderer(ctx, (160, 90), RenderSettings(exposure=40.0, fov_deg=35.0))
+    try:
+        reused.set_stars(field)
+        fresh.set_stars(field)
+        before = frame(reused)
+        reused.settings.exposure = 40.0
+        reused.settings.fov_deg = 35.0
+        after = frame(reused)
+        expected = frame(fresh)
+        assert before.sum() > 0 and not np.array_equal(before, after)
+        assert np.array_equal(after, expected)
+    finally:
+        reused.release()
+        fresh.release()
+        release_framebuffer(ctx, fbo)
+        rbo.release()
+
+
+def test_quick_run_marks_the_1m_ratio_not_measured_never_met(quick_report: dict[str, Any]) -> None:
+    """Issue 11, bug 6: --quick never runs 1M stars, so the 1M/1k ratio is "not measured", not "met"."""
+    assert "1M" not in {r["stars"] for r in quick_report["frames"]}
+    v = quick_report["verdicts"]["python_cpu_ratio_1m_1k"]
+    assert v["value"] is None and v["met"] is False and v["status"] == "not measured"
+    line = next(x for x in bench.format_table(quick_report).splitlines() if "python_cpu_ratio_1m_1k" in x)
+    assert line.rstrip().endswith("not measured") and " met" not in line
+    for other in quick_report["verdicts"].values():
+        assert other["status"] in ("met", "missed", "not measured")
+
+
+def test_report_speaks_to_users_not_to_developers(quick_report: dict[str, Any]) -> None:
+    """Issue 11, bug 7: no 'shared/bench/floor.py not found' or design-section talk in what bench prints."""
+    table = bench.format_table(quick_report)
+    assert "not found" not in table and "design §" not in table and "embedded copy" not in table
+    assert table.split("\n")[1].startswith("yardstick: the minimal star pipeline built into spacesim")

@@ -1,0 +1,157 @@
+"""The diffuse sky map (spacesim.galaxy.light) seen from the Sun, from above and edge-on; the GL layer."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from spacesim.galaxy import light as gl
+from spacesim.galaxy import model as g
+
+LUM = np.array([0.2126, 0.7152, 0.0722])
+
+
+def _pixels(m: gl.SkyMap) -> tuple[np.ndarray, np.ndarray]:
+    """(directions (n, 3), luminance × solid angle (n,)) of every map pixel."""
+    rows, cols = m.radiance.shape[:2]
+    from spacesim.galaxy.light import map_directions
+
+    d = map_directions(m.frame, rows, cols).reshape(-1, 3)
+    th = m.frame.theta(np.linspace(0.0, 1.0, rows + 1))
+    omega = (np.cos(th[:-1]) - np.cos(th[1:])) * 2.0 * math.pi / cols
+    w = (m.radiance @ LUM) * omega[:, None]
+    return d, w.reshape(-1)
+
+
+@pytest.fixture(scope="module")
+def sun_map() -> gl.SkyMap:
+    return gl.make_sky_map(np.zeros(3), 7.0, rows=90, cols=180)
+
+
+def test_band_great_circle_from_the_sun(sun_map: gl.SkyMap) -> None:
+    """The great circle with the most light within ±10° of it lies within 2° of b = 0."""
+    d, w = _pixels(sun_map)
+    dg = g.icrs_to_galactic(d)
+    best, best_pole = -1.0, np.zeros(3)
+    for tilt in np.radians(np.arange(0.0, 10.01, 0.5)):
+        for node in np.radians(np.arange(0.0, 360.0, 15.0)):
+            pole = np.array([math.sin(tilt) * math.cos(node), math.sin(tilt) * math.sin(node), math.cos(tilt)])
+            inside = np.abs(dg @ pole) < math.sin(math.radians(10.0))
+            light = float(w[inside].sum())
+            if light > best:
+                best, best_pole = light, pole
+    assert math.degrees(math.acos(float(best_pole[2]))) < 2.0
+    _, b = g.direction_to_lb(d)
+    low, high = np.abs(b) < 10, np.abs(b) > 30
+    # per pixel weight w is light × solid angle: compare surface brightness (light per steradian)
+    w_sb = w
+    rows, cols = sun_map.radiance.shape[:2]
+    th = sun_map.frame.theta(np.linspace(0.0, 1.0, rows + 1))
+    om = np.repeat((np.cos(th[:-1]) - np.cos(th[1:])) * 2.0 * math.pi / cols, cols)
+    sb_low = float(w_sb[low].sum() / om[low].sum())
+    sb_high = float(w_sb[high].sum() / om[high].sum())
+    assert sb_low > 2.5 * sb_high  # the band outshines the high-latitude sky
+
+
+def test_galactic_centre_direction_brightest_along_the_band(sun_map: gl.SkyMap) -> None:
+    """Light within |b| < 10° in 10° bins of longitude: the brightest bin holds l = 0 (Sagittarius) or is
+    its neighbour toward Scorpius."""
+    d, w = _pixels(sun_map)
+    l_deg, b_deg = g.direction_to_lb(d)
+    band = np.abs(b_deg) < 10.0
+    lw = np.where(l_deg > 180.0, l_deg - 360.0, l_deg)
+    hist, edges = np.histogram(lw[band], bins=36, range=(-180.0, 180.0), weights=w[band])
+    k = int(np.argmax(hist))
+    assert edges[k] in (-10.0, 0.0)
+    assert hist[k] > 1.5 * np.median(hist)
+
+
+def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: gl.SkyMap) -> None:
+    def s(l_deg: float, b_deg: float) -> float:
+        u, v = gl.direction_to_map(sun_map.frame, g.lb_to_direction(l_deg, b_deg)[None, :])
+        rows, cols = sun_map.radiance.shape[:2]
+        return float(sun_map.radiance[min(int(v[0] * rows), rows - 1), min(int(u[0] * cols), cols - 1)] @ LUM)
+
+    # the southern inner galaxy (the Sagittarius side, below the rifts) outshines the anticentre
+    inner = np.mean([s(l_deg, b_deg) for l_deg in range(-30, 31, 4) for b_deg in (-8, -6, -4)])
+    outer = np.mean([s(l_deg, b_deg) for l_deg in range(150, 211, 4) for b_deg in (-8, -6, -4)])
+    assert inner > outer
+    # the Cygnus rift: darker at b = +2 than just below the plane
+    assert s(75.0, 2.0) < 0.7 * s(75.0, -6.0)
+    # the light is reddened: toward the dusty centre it is redder than toward the pole
+    r_c = sun_map.radiance[0, 0]
+    assert r_c[0] / r_c[2] > 1.0
+
+
+def test_from_above_barred_spiral_centred_on_the_centre() -> None:
+    cam = g.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
+    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+    d, w = _pixels(m)
+    # project every pixel's direction onto the plane Z = 0: where its light comes from
+    q_cam = g.to_galactocentric(cam)
+    dg = g.icrs_to_galactic(d)
+    down = dg[:, 2] < -1e-6
+    t = -q_cam[2] / dg[down, 2]
+    xy = q_cam[None, :2] + t[:, None] * dg[down, :2]
+    ww = w[down]
+    centroid = (xy * ww[:, None]).sum(axis=0) / ww.sum()
+    assert float(np.hypot(*centroid)) < 300.0
+    r = np.hypot(xy[:, 0], xy[:, 1])
+    assert float(ww[r > 1000.0].sum()) > 0.5 * float(ww.sum())  # most light outside the inner kiloparsec
+    # the Sun is 8.2 kpc from that centre
+    sun_xy = g.to_galactocentric(np.zeros(3))[:2]
+    assert float(np.hypot(*(sun_xy - centroid))) == pytest.approx(8178.0, rel=0.05)
+
+
+def test_edge_on_thin_disc_with_dust_lane() -> None:
+    cam = g.from_galactocentric(np.array([0.0, -30000.0, 0.0]))
+    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+    d, w = _pixels(m)
+    dg = g.icrs_to_galactic(d)
+    # angular coordinates on the sky: along the plane (X) and across it (Z), seen from −Y
+    across = np.degrees(np.arcsin(np.clip(dg[:, 2], -1, 1)))
+    along = np.degrees(np.arctan2(dg[:, 0], dg[:, 1]))
+    sel = w > 0
+
+    def half_light(x: np.ndarray) -> float:  # the |x| that holds half the light
+        o = np.argsort(np.abs(x[sel]))
+        c = np.cumsum(w[sel][o])
+        return float(np.abs(x[sel])[o][np.searchsorted(c, 0.5 * c[-1])])
+
+    assert half_light(across) / half_light(along) < 0.3
+
+    # the dust lane: 6° from the centre along the disc, the mid-plane is darker than 1° above or below it
+    def sb(along_deg: float, across_deg: float) -> float:
+        a, c = math.radians(along_deg), math.radians(across_deg)
+        dg1 = np.array([math.sin(a) * math.cos(c), math.cos(a) * math.cos(c), math.sin(c)])
+        u, v = gl.direction_to_map(m.frame, g.galactic_to_icrs(dg1)[None, :])
+        rows, cols = m.radiance.shape[:2]
+        return float(m.radiance[min(int(v[0] * rows), rows - 1), min(int(u[0] * cols), cols - 1)] @ LUM)
+
+    for along_deg in (-6.0, 6.0):
+        assert sb(along_deg, 0.0) < 0.5 * min(sb(along_deg, 1.0), sb(along_deg, -1.0))
+
+
+def test_shot_with_the_galaxy_shows_the_band(tmp_path: object) -> None:
+    """Through the command a user runs: the band is there, brighter in the plane than 40° off it."""
+    from PIL import Image
+
+    out = str(tmp_path) + "/mw.png"  # type: ignore[operator]
+    env = {"XDG_CACHE_HOME": str(tmp_path)}  # a cold cache: the map is made in this run
+    import os
+
+    subprocess.run([sys.executable, "-m", "spacesim", "shot", out, "--galaxy", "--stars", "procedural",
+                    "--look", "266.4,-28.9", "--fov", "100", "--size", "320x200"],
+                   check=True, env={**os.environ, **env}, capture_output=True)
+    img = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64)
+    plain = str(tmp_path) + "/plain.png"  # type: ignore[operator]
+    subprocess.run([sys.executable, "-m", "spacesim", "shot", plain, "--stars", "procedural",
+                    "--look", "266.4,-28.9", "--fov", "100", "--size", "320x200"],
+                   check=True, env={**os.environ, **env}, capture_output=True)
+    base = np.asarray(Image.open(plain).convert("RGB"), dtype=np.float64)
+    extra = (img - base).mean(axis=2)
+    assert extra.mean() > 1.0  # the galaxy adds light
+    assert float(np.median(extra[80:120, 140:180])) > 2.0 * float(np.median(extra[:30, :30])) + 0.5
