@@ -31,6 +31,8 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
+uniform float face_scale;  // 1: a cube face of a wide projection (render.projected): the PSF grows with the
+                           // face pixel's shrinking solid angle, (1 + t^2)^(3/4), so it keeps its size and light
 
 flat out vec3 v_color;     // linear RGB of the star (saturation applied)
 flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
@@ -82,6 +84,10 @@ void main() {
         nothing();
         return;
     }
+    float grow_px = 1.0;   // the PSF's scale in pixels (1 but on a cube face)
+    if (face_scale > 0.5) {
+        grow_px = pow(1.0 + dot(dir.xy, dir.xy) / (dir.z * dir.z), 0.75);
+    }
     float mu = max(m - mag_shift, -60.0);
     float p = mu <= CORE_KNEE ? CORE_SLOPE_BRIGHT : CORE_SLOPE_FAINT;
     float a = CORE_PEAK * exp2(-0.4 * LOG2_10 * p * (mu - CORE_KNEE));        // core_peak(mu)
@@ -97,7 +103,7 @@ void main() {
 
     // a resolved disc: rho = angular radius in px; the point PSF hands over to it between
     // DISC_START and DISC_FULL px (weight w), so flying in never jumps
-    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad : 0.0;
+    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad * grow_px : 0.0;
     float disc = 0.0, glare = 0.0;
     if (rho > DISC_START) {
         float w = smoothstep(DISC_START, DISC_FULL, rho);
@@ -115,7 +121,7 @@ void main() {
     }
     // the core falls below the threshold at sigma*sqrt(2 ln(core/threshold)); that exceeds the minimum
     // sprite only when core/threshold > exp(MIN_RADIUS_SIGMAS^2 / 2): skip the log for all fainter stars
-    float s = sigma, k = core_k;
+    float s = sigma * grow_px, k = core_k / (grow_px * grow_px);
     if (a > CORE_SAT) {   // a bright star: the core widens with the log of its peak
         float grow = 1.0 + CORE_GROWTH * log(a / CORE_SAT);
         s *= grow;
@@ -128,7 +134,7 @@ void main() {
     }
     float big = max(glow, glare);
     float r_glow = 0.0;
-    float r0 = glow_radius;
+    float r0 = glow_radius * grow_px;
     if (big > cut) {
         r0 *= 1.0 + GLOW_GROWTH * log(1.0 + g / glow_max);   // the glow widens with the log of the flux
         r_glow = r0 * sqrt(pow(big / cut, 2.0 / 3.0) - 1.0);

@@ -77,7 +77,7 @@ _VERTEX_FORMAT = "3f 3f 1f 3f 1f"
 _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
-                    "max_radius", "min_distance", "gate", "proj")
+                    "max_radius", "min_distance", "gate", "proj", "face_scale")
 _FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit")
 #: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
 #: frame is tested against); anything else, or unset, culls with the visibility index.
@@ -132,6 +132,9 @@ class StarRenderer:
         self._tans = (1.0, 1.0)
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
+        #: the frames are cube faces of a wide projection (spacesim.render.projected): each star's PSF is
+        #: scaled by (1 + t²)^¾ at its face tangent t, so that resampled it keeps its size and light
+        self.face_scale = False
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
@@ -467,6 +470,7 @@ class StarRenderer:
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
             "gate": photo["gate"],
+            "face_scale": 1.0 if self.face_scale else 0.0,
         }
 
     def _guarded_projection(self, w: int, h: int) -> np.ndarray:
@@ -487,7 +491,7 @@ class StarRenderer:
         s = self.settings
         w, h = target_size
         u = self._uniforms
-        key = (w, h, *vars(s).values())  # every setting: a new knob can never be left out of the key
+        key = (w, h, self.face_scale, *vars(s).values())  # every setting: a new knob is never left out
         if key != self._static_key:
             proj = gl_bytes(self._guarded_projection(w, h))
             for uu in (u, self._sprite_uniforms):

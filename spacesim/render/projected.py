@@ -1,0 +1,290 @@
+"""The wide projections (fisheye, equirectangular, cube map) drawn through a cube of six perspective faces.
+
+:class:`CubeResampler` renders the whole frame six times — any drawing callable: the stars, the galaxy, the
+sky marks, each face with its own camera and so its own culling — into six square sRGB textures of 90° plus
+a small margin, and resamples them in one full-screen pass (``shaders/resample.frag``) into the projection of
+:mod:`spacesim.seed.projections`, whose float64 functions are that shader's twin. Faces a fisheye cannot see
+(the back face below a fov of 250.5°, the four side faces below 90°) are not drawn.
+
+Seams: every face's star pass draws the sprites of stars up to its guard band beyond its edge, and each
+resampled point reads exactly one face (the face of its direction's largest component), so a star on a seam
+is drawn once with its whole light, and both sides of a seam have the same pixel scale. Within a face the
+perspective pixel shrinks toward the edges (:func:`face_scale`: to 1/2 radially at the middle of an edge, its
+solid angle to 1/√27 at a corner): the faces' star pass therefore scales each star's PSF by (1 + t²)^¾ at its
+face tangent t (``StarRenderer.face_scale``), so a star keeps its light and size on the sky wherever it is
+(the PSF stays round in face pixels: toward a face's corners it is up to √3 : 1 longer radially on the sky).
+Right at one of the cube's eight corners the three faces' quarter-sprites cover the sky around it, so a star
+within its sprite's radius of a corner loses up to a quarter of its light. The face size is chosen so that a
+face's centre pixel is as large as an output pixel at the projection's centre (:func:`default_face_px`).
+
+:class:`WideRenderer` is :class:`spacesim.render.offscreen.HeadlessRenderer` for a wide projection.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from spacesim.core.errors import UsageError
+from spacesim.core.resources import read_text
+from spacesim.gpu import state as glstate
+from spacesim.gpu.context import ImageTarget, create_context
+from spacesim.gpu.objects import release_framebuffer
+from spacesim.render.starfield import Camera, RenderSettings, StarRenderer
+from spacesim.seed.projections import FACE_ROTATIONS, Kind
+from spacesim.sky.stars import StarField
+
+__all__ = ["MARGIN_PX", "TAPS", "CubeResampler", "FaceCamera", "WideRenderer", "default_face_px", "face_scale",
+           "faces_needed"]
+
+#: pixels of each face texture beyond its 90° on every side (bilinear filtering at a seam reads them)
+MARGIN_PX = 2
+#: points per axis averaged into one output pixel (the faces are finer than the output toward their edges)
+TAPS = 2
+_KIND_CODE = {"fisheye": 1, "equirectangular": 2, "cubemap": 3}
+_SRGB8_ALPHA8 = 0x8C43  # GL_SRGB8_ALPHA8: sampled in linear light, filtered after decoding
+
+#: a face drawing callable: (the face's camera, the face's framebuffer, the face's fov in degrees)
+DrawFace = Callable[["FaceCamera", moderngl.Framebuffer, float], object]
+
+
+class FaceCamera:
+    """The camera turned onto one cube face: same position, orientation ``R_face · A``."""
+
+    __slots__ = ("_a", "face", "position")
+
+    def __init__(self, camera: Camera, face: int) -> None:
+        self.face = face
+        self.position = np.asarray(camera.position, dtype=np.float64)
+        self._a = FACE_ROTATIONS[face] @ camera.orientation_matrix()
+
+    def orientation_matrix(self) -> np.ndarray:
+        return self._a
+
+    def is_finite(self) -> bool:
+        return bool(np.isfinite(self._a).all() and np.isfinite(self.position).all())
+
+
+def faces_needed(kind: Kind, fov_deg: float) -> tuple[int, ...]:
+    """The faces a projection reads: all six, or a fisheye's: front, the sides once θ > 45°, the back once
+    θ > 125.26° (the back face's corners).
+
+    >>> [faces_needed("fisheye", f) for f in (80.0, 180.0, 360.0)]
+    [(0,), (0, 1, 3, 4, 5), (0, 1, 2, 3, 4, 5)]
+    """
+    if kind != "fisheye":
+        return tuple(range(6))
+    half = fov_deg / 2.0
+    out = [0]
+    if half > 45.0:
+        out += [1, 3, 4, 5]
+    if half > math.degrees(math.acos(-1.0 / math.sqrt(3.0))):
+        out.append(2)
+    return tuple(sorted(out))
+
+
+def default_face_px(kind: Kind, size: tuple[int, int], fov_deg: float) -> int:
+    """Face size (its 90°, in pixels) whose centre pixel spans what an output pixel spans at the projection's
+    centre, rounded up to a multiple of 8.
+
+    >>> default_face_px("equirectangular", (2048, 1024), 360.0), default_face_px("fisheye", (1024, 1024), 180.0)
+    (656, 656)
+    >>> default_face_px("cubemap", (1536, 1024), 90.0)
+    512
+    """
+    w, h = size
+    if kind == "cubemap":
+        return w // 3
+    # the angle of an output pixel at the centre: the equator's, or the fisheye disc's (θ/r)
+    px_rad = 2.0 * math.pi / w if kind == "equirectangular" else math.radians(fov_deg) / min(w, h)
+    return max(8, math.ceil(2.0 / px_rad / 8.0 - 1e-9) * 8)
+
+
+def face_scale(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(radial, tangential) size of a face pixel at eye direction ``d`` relative to the face's centre pixel:
+    1/(1 + t²) and 1/√(1 + t²), t the tangent of the angle from the face's axis (its product is the solid
+    angle's cos³).
+
+    >>> [round(float(v), 6) for v in face_scale(np.array([1.0, 0.0, -1.0]))]   # the middle of an edge
+    [0.5, 0.707107]
+    """
+    from spacesim.seed.projections import cube_face
+
+    v = np.asarray(d, dtype=np.float64)
+    e = np.einsum("...ij,...j->...i", FACE_ROTATIONS[cube_face(v)], v)
+    t2 = (e[..., 0] ** 2 + e[..., 1] ** 2) / e[..., 2] ** 2
+    return 1.0 / (1.0 + t2), 1.0 / np.sqrt(1.0 + t2)
+
+
+class CubeResampler:
+    """Six face textures and the resampling pass into one wide projection of ``size`` pixels."""
+
+    def __init__(self, ctx: moderngl.Context, size: tuple[int, int], kind: Kind, fov_deg: float = 180.0,
+                 face_px: int | None = None, taps: int = TAPS) -> None:
+        if kind not in _KIND_CODE:
+            raise ValueError(f"not a wide projection: {kind!r}")
+        self.ctx = ctx
+        self.kind = kind
+        self.size = (int(size[0]), int(size[1]))
+        self.fov_deg = float(fov_deg)
+        self.face_px = int(face_px) if face_px is not None else default_face_px(kind, self.size, fov_deg)
+        self.taps = int(taps)
+        n, m = self.face_px, MARGIN_PX
+        #: the face texture's side and the fov it spans (90° and the margin)
+        self.face_size = n + 2 * m
+        self.face_fov_deg = math.degrees(2.0 * math.atan((0.5 * n + m) / (0.5 * n)))
+        self.faces = faces_needed(kind, fov_deg)
+        self._objects: list[Any] = []
+        self._fbos: dict[int, moderngl.Framebuffer] = {}
+        self._textures: dict[int, moderngl.Texture] = {}
+        try:
+            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                               fragment_shader=read_text("shaders", "resample.frag")))
+            self._vao = self._own(ctx.vertex_array(self._prog, []))
+            self._black = self._own(ctx.texture((1, 1), 4, b"\x00\x00\x00\xff", internal_format=_SRGB8_ALPHA8))
+            for f in self.faces:
+                tex = self._own(ctx.texture((self.face_size, self.face_size), 4, internal_format=_SRGB8_ALPHA8))
+                tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+                tex.repeat_x = tex.repeat_y = False
+                self._textures[f] = tex
+                self._fbos[f] = self._own(ctx.framebuffer(color_attachments=[tex]))
+            p = self._prog
+            for f in range(6):
+                p[f"face{f}"].value = f
+            p["kind"].value = _KIND_CODE[kind]
+            p["out_size"].value = (float(self.size[0]), float(self.size[1]))
+            if "half_fov" in p:
+                p["half_fov"].value = math.radians(self.fov_deg) / 2.0
+            p["face_n"].value = float(n)
+            p["margin"].value = float(m)
+            p["taps"].value = self.taps
+        except BaseException:
+            self.release()
+            raise
+
+    def _own(self, obj: Any) -> Any:
+        self._objects.append(obj)
+        return obj
+
+    @property
+    def live_objects(self) -> int:
+        return len(self._objects)
+
+    def release(self) -> None:
+        """Release every GL object made here; idempotent."""
+        for obj in reversed(self._objects):
+            if isinstance(obj, moderngl.Framebuffer):
+                release_framebuffer(self.ctx, obj)
+            else:
+                obj.release()
+        self._objects.clear()
+        self._fbos.clear()
+        self._textures.clear()
+
+    def face_texture(self, face: int) -> moderngl.Texture:
+        return self._textures[face]
+
+    def render(self, camera: Camera, draw: DrawFace, target: moderngl.Framebuffer) -> None:
+        """Draw each needed face with ``draw(face camera, face framebuffer, face fov)``, then resample into
+        ``target`` (``size`` pixels, RGBA8)."""
+        for f in self.faces:
+            fbo = self._fbos[f]
+            fbo.use()
+            draw(FaceCamera(camera, f), fbo, self.face_fov_deg)
+        target.use()
+        for f in range(6):
+            self._textures.get(f, self._black).use(f)
+        with glstate.gl_pass(self.ctx, glstate.OPAQUE):
+            self._vao.render(moderngl.TRIANGLES, vertices=3)
+
+
+class WideRenderer:
+    """A wide projection rendered offscreen: one :class:`StarRenderer` of the face size for all faces, the
+    resampler, an RGBA8 target read back as (H, W, 3) uint8 with row 0 at the top."""
+
+    def __init__(self, size: tuple[int, int], settings: RenderSettings | None, kind: Kind, fov_deg: float = 180.0,
+                 ctx: moderngl.Context | None = None, face_px: int | None = None, taps: int = TAPS) -> None:
+        self._owns_ctx = ctx is None
+        self.ctx = create_context() if ctx is None else ctx
+        self._renderer: StarRenderer | None = None
+        self._resampler: CubeResampler | None = None
+        self._target: ImageTarget | None = None
+        base = settings if settings is not None else RenderSettings()
+        try:
+            self._resampler = CubeResampler(self.ctx, size, kind, fov_deg, face_px, taps)
+            face = self._resampler.face_size
+            face_settings = dataclasses.replace(base, fov_deg=self._resampler.face_fov_deg)
+            self._renderer = StarRenderer(self.ctx, (face, face), face_settings)
+            self._renderer.face_scale = True
+            self._target = ImageTarget(self.ctx, size)
+        except moderngl.Error as e:
+            self.release()
+            w, h = size
+            raise UsageError(f"image size {w}x{h} is too large for this OpenGL ({' '.join(str(e).split())[:120]})"
+                             ) from None
+        except BaseException:
+            self.release()
+            raise
+        self.size = (int(size[0]), int(size[1]))
+
+    @property
+    def renderer(self) -> StarRenderer:
+        if self._renderer is None:
+            raise RuntimeError("WideRenderer used after release()")
+        return self._renderer
+
+    @property
+    def resampler(self) -> CubeResampler:
+        assert self._resampler is not None
+        return self._resampler
+
+    @property
+    def settings(self) -> RenderSettings:
+        return self.renderer.settings
+
+    @property
+    def empty_reason(self) -> str | None:
+        return self.renderer.empty_reason
+
+    @property
+    def live_objects(self) -> int:
+        own = self._target.live_objects if self._target is not None else 0
+        res = self._resampler.live_objects if self._resampler is not None else 0
+        return own + res + (self._renderer.live_objects if self._renderer is not None else 0)
+
+    def set_stars(self, field: StarField) -> None:
+        self.renderer.set_stars(field)
+
+    def render(self, camera: Camera, stops: float = 0.0, *,
+               overlay: Callable[[FaceCamera, moderngl.Framebuffer, float], object] | None = None) -> np.ndarray:
+        """One frame as (H, W, 3) uint8; ``overlay(face camera, fbo, face fov)`` draws over each face's stars
+        (the sky marks), before the resampling."""
+        renderer = self.renderer
+        assert self._target is not None and self._target.fbo is not None
+
+        def draw(cam: FaceCamera, fbo: moderngl.Framebuffer, fov: float) -> None:
+            renderer.render(cam, fbo, stops)
+            if overlay is not None:
+                overlay(cam, fbo, fov)
+
+        self.resampler.render(camera, draw, self._target.fbo)
+        return self._target.read()
+
+    def release(self) -> None:
+        for part in (self._renderer, self._resampler, self._target):
+            if part is not None:
+                part.release()
+        self._renderer = self._resampler = self._target = None
+        if self._owns_ctx and getattr(self, "ctx", None) is not None:
+            self.ctx.release()
+            self._owns_ctx = False
+
+    def __enter__(self) -> WideRenderer:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.release()
