@@ -23,6 +23,10 @@ from spacesim.flight.controls import suggest
 MAX_SIZE = int(LIMITS["size"].hi)  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
 MAX_POSITION_PC = LIMITS["position"].hi
 MIN_FOV_DEG = LIMITS["fov"].lo
+#: a fisheye's fov reaches the whole sphere; a perspective view's stays below 180° (checked by the command)
+MAX_WIDE_FOV_DEG = 360.0
+PROJECTIONS = ("perspective", "fisheye", "equirectangular", "cubemap")
+STEREO_MODES = ("sbs", "tb", "anaglyph")
 MAX_SPIN = int(LIMITS["spin"].hi)
 MAX_DRIFT_STEPS = int(LIMITS["drift_steps"].hi)
 MAX_FPS = int(LIMITS["fps"].hi)
@@ -156,10 +160,26 @@ def parse_fov(text: str) -> float:
         fov = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"fov must be a number of degrees, got {text!r}") from None
-    if not (math.isfinite(fov) and MIN_FOV_DEG <= fov < 180.0):
+    if not (math.isfinite(fov) and MIN_FOV_DEG <= fov <= MAX_WIDE_FOV_DEG):
         raise argparse.ArgumentTypeError(
-            f"fov must be at least {MIN_FOV_DEG:g} and below 180 degrees, got {text!r}")
+            f"fov must be at least {MIN_FOV_DEG:g} and at most {MAX_WIDE_FOV_DEG:g} degrees (below 180 but for "
+            f"--projection fisheye), got {text!r}")
     return fov
+
+
+def parse_eye_separation(text: str) -> float:
+    """The stereo eye separation in parsecs (> 0, finite).
+
+    >>> parse_eye_separation("0.01")
+    0.01
+    """
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"eye separation must be a number of parsecs, got {text!r}") from None
+    if not (math.isfinite(v) and 0.0 < v <= MAX_POSITION_PC):
+        raise argparse.ArgumentTypeError(f"eye separation must be a positive number of parsecs, got {text!r}")
+    return v
 
 
 def parse_exposure(text: str) -> float:
@@ -214,7 +234,8 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--camera", choices=CAMERA_MODELS, default="quaternion", help="camera model")
     p.add_argument("--seed", type=_nonneg_int("seed", int(LIMITS["seed"].hi)), default=None,
                    help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
-    p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
+    p.add_argument("--fov", type=parse_fov, default=None,
+                   help="vertical field of view in degrees (60); a fisheye's whole fov, up to 360 (180)")
     # -- issue 12: the look of the stars --
     p.add_argument("--exposure", type=parse_exposure, default=None, metavar="FACTOR",
                    help="brightness factor of the stars (default: the config's [stars] exposure, 1)")
@@ -229,6 +250,20 @@ def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help:
                         help="camera quaternion, scalar first (normalised)")
     orient.add_argument("--look", type=parse_look_or_name, default=None, metavar="NAME|HIP N|RA,DEC[,ROLL]",
                         help=look_help)
+
+
+def _add_projection_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("projection and stereo")
+    g.add_argument("--projection", choices=PROJECTIONS, default=None,
+                   help="perspective (default); fisheye: azimuthal equidistant, --fov up to 360 (180: a dome "
+                        "master); equirectangular: the whole sphere, 2:1; cubemap: six 90-degree faces in a 3x2 "
+                        "image (left front right / back up down), --size 3Nx2N")
+    g.add_argument("--stereo", choices=STEREO_MODES, default=None,
+                   help="two eyes: side by side, top-bottom (left eye on top; stereo 360 with "
+                        "equirectangular) or a red-cyan anaglyph, packed into --size")
+    g.add_argument("--eye-separation", type=parse_eye_separation, default=None, metavar="PC",
+                   help="distance between the eyes in parsecs (default: 1/30 of the distance to the nearest "
+                        "star, so that nearby stars stand out in depth)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -247,6 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
     fly.add_argument("--galaxy", action="store_true",  # issue 15
                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    _add_projection_options(fly)
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
     shot = sub.add_parser("shot", help="render one frame headlessly to an image file")
@@ -272,6 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     marks.add_argument("--crosshair", action="store_true", help="the centre crosshair")
     marks.add_argument("--target", metavar="NAME|HIP N", default=None,
                        help="bracket a star with its name, distance and apparent magnitude")
+    _add_projection_options(shot)
     shot.set_defaults(handler="spacesim.app.shot:run")
 
     replay = sub.add_parser("replay", help="replay a recorded flight headlessly (video or PNGs)")
@@ -282,6 +319,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
     replay.add_argument("--galaxy", action="store_true",  # issue 15
                         help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--fov", type=parse_fov, default=None,
+                        help="with --projection fisheye: its fov in degrees, up to 360 (180, a dome master)")
+    _add_projection_options(replay)
     replay.set_defaults(handler="spacesim.app.replay:run")
 
     bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")
