@@ -22,7 +22,8 @@ from spacesim.flight.controls import suggest
 # the vocabulary's limits (one table for the CLI, the config, the simulation and flight files)
 MAX_SIZE = int(LIMITS["size"].hi)  # the renderer re-checks against GL_MAX_TEXTURE_SIZE / viewport dims
 MAX_POSITION_PC = LIMITS["position"].hi
-MIN_FOV_DEG = LIMITS["fov"].lo
+MIN_FOV_DEG, MAX_FOV_DEG = LIMITS["fov"].lo, LIMITS["fov"].hi
+MAX_EXPOSURE = LIMITS["exposure"].hi
 MAX_SPIN = int(LIMITS["spin"].hi)
 MAX_DRIFT_STEPS = int(LIMITS["drift_steps"].hi)
 MAX_FPS = int(LIMITS["fps"].hi)
@@ -44,7 +45,8 @@ def one_line(message: str) -> str:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (design §4), not usage text plus a message."""
+    """argparse, but a usage error is one line (docs/design.md, "Exit codes and output files"), not usage text
+    plus a message."""
 
     def error(self, message: str) -> NoReturn:
         # argparse's own "invalid choice: 'flyy' (choose from 'fly', 'shot', ...)", plus the nearest one
@@ -156,14 +158,14 @@ def parse_fov(text: str) -> float:
         fov = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"fov must be a number of degrees, got {text!r}") from None
-    if not (math.isfinite(fov) and MIN_FOV_DEG <= fov < 180.0):
+    if not LIMITS["fov"].contains(fov):
         raise argparse.ArgumentTypeError(
-            f"fov must be at least {MIN_FOV_DEG:g} and below 180 degrees, got {text!r}")
+            f"fov must be at least {MIN_FOV_DEG:g} and below {MAX_FOV_DEG:g} degrees, got {text!r}")
     return fov
 
 
 def parse_exposure(text: str) -> float:
-    """A brightness factor in (0, 1000], as the config's ``[stars] exposure``.
+    """A brightness factor in ``LIMITS["exposure"]`` = (0, 1000], as the config's ``[stars] exposure``.
 
     >>> parse_exposure("2")
     2.0
@@ -172,8 +174,8 @@ def parse_exposure(text: str) -> float:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"exposure must be a number (a brightness factor), got {text!r}") from None
-    if not (math.isfinite(v) and 0.0 < v <= 1000.0):
-        raise argparse.ArgumentTypeError(f"exposure must be a brightness factor in (0, 1000], got {text!r}")
+    if not LIMITS["exposure"].contains(v):
+        raise argparse.ArgumentTypeError(f"exposure must be a brightness factor in (0, {MAX_EXPOSURE:g}], got {text!r}")
     return v
 
 
@@ -215,7 +217,7 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_nonneg_int("seed", int(LIMITS["seed"].hi)), default=None,
                    help="seed of the procedural sky (and of --spin): default the config's [stars] seed, 1")
     p.add_argument("--fov", type=parse_fov, default=None, help="vertical field of view in degrees (60)")
-    # -- issue 12: the look of the stars --
+    # -- the look of the stars --
     p.add_argument("--exposure", type=parse_exposure, default=None, metavar="FACTOR",
                    help="brightness factor of the stars (default: the config's [stars] exposure, 1)")
     p.add_argument("--adaptation", action=argparse.BooleanOptionalAction, default=None,
@@ -245,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
-    fly.add_argument("--galaxy", action="store_true",  # issue 15
+    fly.add_argument("--galaxy", action="store_true",
                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
@@ -259,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
-    shot.add_argument("--galaxy", action="store_true",  # issue 15
+    shot.add_argument("--galaxy", action="store_true",
                       help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
@@ -280,7 +282,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
-    replay.add_argument("--galaxy", action="store_true",  # issue 15
+    replay.add_argument("--galaxy", action="store_true",
                         help="draw the Milky Way (diffuse light and procedural stars) in the frames")
     replay.set_defaults(handler="spacesim.app.replay:run")
 
@@ -326,7 +328,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("spacesim: interrupted", file=sys.stderr)
         return 130
-    except MemoryError as e:  # the machine, not the input: say so in one line (design §4 exit 3)
+    except MemoryError as e:  # the machine, not the input: say so in one line, exit 3
         detail = one_line(str(e))[:160] or "MemoryError"
         print(f"spacesim: error: out of memory ({detail}) — ask for less (a smaller --size, fewer steps)",
               file=sys.stderr)

@@ -175,7 +175,9 @@ class RenderSettings:
         for name in ("limiting_mag", "glow_mag"):
             if not math.isfinite(getattr(self, name)):
                 raise UsageError(f"render setting {name} must be finite, got {getattr(self, name)!r}")
-        if not (math.isfinite(self.saturation) and 0.0 <= self.saturation <= 2.0):
-            raise UsageError(f"render setting saturation must be within 0 … 2, got {self.saturation!r}")
+        saturation = LIMITS["saturation"]
+        if not saturation.contains(self.saturation):
+            raise UsageError(f"render setting saturation must be within {saturation.lo:g} … {saturation.hi:g}, "
+                             f"got {self.saturation!r}")
         if not (math.isfinite(self.glow_gain) and self.glow_gain >= 0):
             raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")

@@ -53,7 +53,6 @@ __all__ = [
     "gate_fraction",
     "make_sky_map",
     "remake_distance",
-    "unresolved_fraction",
 ]
 
 MAP_ROWS = 160
@@ -130,12 +129,6 @@ def _lookup(table: np.ndarray, mu: np.ndarray) -> np.ndarray:
     i = f.astype(np.int64)
     w = f - i
     return table[i] * (1.0 - w) + table[i + 1] * w
-
-
-def unresolved_fraction(pop_index: int, mu: np.ndarray) -> np.ndarray:
-    """``U_pop(μ)``: the fraction of the population's light not drawn as points where a star of M_V = μ is
-    exactly at the limiting magnitude (μ → −∞: nothing is drawn, U = 1)."""
-    return np.interp(mu, _MU, _u_tables()[pop_index])
 
 
 def _lum_per_shape(p: g.Population) -> float:

@@ -1,7 +1,7 @@
 """The Milky Way as a physical model in the world frame (ICRS parsecs, Sun at the origin) — GL-free.
 
-Everything here takes and returns **world** coordinates (design §1). The galactic frame is only a
-rotation and an offset applied inside this module (``shared/notes/galaxy.md``):
+Everything here takes and returns **world** coordinates (docs/design.md, "Frames and units"). The galactic
+frame is only a rotation and an offset applied inside this module (the parameters: docs/galaxy.md):
 
 * ICRS → galactic heliocentric: ``r_gal = N · r_icrs`` with the Hipparcos matrix N (ESA SP-1200 vol. 1
   §1.5.3): x toward the galactic centre (l = 0, b = 0), y toward l = 90°, z toward the north galactic pole;
@@ -25,7 +25,7 @@ long bar                    half-length 5 kpc (``exp(−(x'/5000)⁴ − (y'/600
                             near end at l > 0
 ==========================  =========================================================================
 
-Every component draws on the local luminosity function Φ(M_V) of galaxy.md (Allen's Astrophysical
+Every component draws on the local luminosity function Φ(M_V) (Allen's Astrophysical
 Quantities): the old ones (thick disc, halo, bulge, bar) have no young bright stars (:data:`OLD_LF_NODES`),
 the thin disc supplies the rest, and its young/intermediate/old split is by M_V, so the local total is
 exactly Φ (and its integral, ≈ 0.1 stars pc⁻³, is the local density).
@@ -37,7 +37,7 @@ Hou & Han's galactocentric azimuth (the Sun at θ = 90°, see :func:`azimuth`). 
 The local arm (Orion spur) is not among Hou & Han's four.
 
 **Dust** (extinction density A_V per parsec): a disc of scale height 103 pc and length 3200 pc with arm
-contrast, normalised to A_V = 1 mag/kpc in the plane at the Sun (galaxy.md), plus a handful of the
+contrast, normalised to A_V = 1 mag/kpc in the plane at the Sun, plus a handful of the
 named nearby clouds that make the dark rifts (Aquila Rift, Great Cygnus Rift, ρ Ophiuchi, Taurus,
 Coalsack, Orion, Lupus, Chamaeleon) as Gaussian blobs with rough published distances and columns.
 Extinction in other bands: A_λ/A_V = 0.78, 1.00, 1.30 for the linear-sRGB R, G, B channels (a
@@ -62,6 +62,7 @@ __all__ = [
     "EXTINCTION_RGB",
     "ICRS_TO_GAL",
     "LF_NODES",
+    "PLACE_ALIASES",
     "POPULATIONS",
     "R0_PC",
     "SPIRAL_ARMS",
@@ -82,7 +83,6 @@ __all__ = [
     "icrs_to_galactic",
     "lb_to_direction",
     "lf",
-    "lf_integral",
     "local_density",
     "north_galactic_pole",
     "old_weight",
@@ -91,7 +91,6 @@ __all__ = [
     "pop_weight",
     "population_density",
     "population_shape",
-    "sample_lf",
     "sample_pop_lf",
     "search_targets",
     "star_density",
@@ -168,20 +167,26 @@ def galactocentric_distance(position: np.ndarray | tuple[float, float, float]) -
     return float(np.linalg.norm(to_galactocentric(np.asarray(position, dtype=np.float64))))
 
 
-#: search targets for the resolver (issue 13's spacesim/resolve.py can plug these in): name → world pc
+#: The galaxy's named places: name → the aliases the resolver also knows it by.
+PLACE_ALIASES: dict[str, tuple[str, ...]] = {
+    "Galactic Centre": ("Galactic Center", "Sgr A*", "Sagittarius A*"),
+    "the Sun": ("Sun", "Sol"),
+}
+
+
 def search_targets() -> dict[str, np.ndarray]:
-    """Named places of the galaxy model: "Galactic Centre" (Sgr A*) and "the Sun".
+    """The galaxy's named places (the keys of :data:`PLACE_ALIASES`) → world position in pc.
 
     >>> sorted(search_targets())
-    ['Galactic Centre', 'Sgr A*', 'Sun', 'the Sun']
+    ['Galactic Centre', 'the Sun']
     """
-    gc = galactic_centre_position()
-    return {"Galactic Centre": gc, "Sgr A*": gc.copy(), "the Sun": np.zeros(3), "Sun": np.zeros(3)}
+    return {"Galactic Centre": galactic_centre_position(), "the Sun": np.zeros(3)}
 
 
 def add_search_targets(resolver: Any) -> None:
-    """Add the galaxy's named places to a resolver with ``add(name, position=…, aliases=…)`` (issue 13's
-    ``spacesim.nav.resolve.Resolver``; register with ``resolve.TARGET_PROVIDERS.append(add_search_targets)``).
+    """Add the galaxy's named places, with their aliases, to a resolver with ``add(name, position=…,
+    aliases=…)`` (``spacesim.nav.resolve.Resolver``; it registers this function in
+    ``resolve.TARGET_PROVIDERS``).
 
     >>> class R:
     ...     def __init__(self): self.got = {}
@@ -189,10 +194,8 @@ def add_search_targets(resolver: Any) -> None:
     >>> r = R(); add_search_targets(r); sorted(r.got), r.got["the Sun"]
     (['Galactic Centre', 'the Sun'], ((0.0, 0.0, 0.0), ('Sun', 'Sol')))
     """
-    gc = galactic_centre_position()
-    resolver.add("Galactic Centre", position=tuple(float(v) for v in gc),
-                 aliases=("Galactic Center", "Sgr A*", "Sagittarius A*"))
-    resolver.add("the Sun", position=(0.0, 0.0, 0.0), aliases=("Sun", "Sol"))
+    for name, position in search_targets().items():
+        resolver.add(name, position=tuple(float(v) for v in position), aliases=PLACE_ALIASES[name])
 
 
 def galactic_centre_direction() -> np.ndarray:
@@ -222,7 +225,7 @@ def direction_to_lb(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 # -- luminosity function ------------------------------------------------------------------------------
-#: (M_V, Φ in stars pc⁻³ mag⁻¹): Allen's Astrophysical Quantities via galaxy.md. Between nodes log Φ is
+#: (M_V, Φ in stars pc⁻³ mag⁻¹): Allen's Astrophysical Quantities. Between nodes log Φ is
 #: interpolated linearly; brighter than −2 it continues the −2…0 slope down to M_V = −8; from 14 it stays
 #: flat to M_V = 16, where the table ends (the faint M dwarfs beyond add little light and are never seen).
 LF_NODES = (
@@ -255,27 +258,6 @@ def lf(m_v: np.ndarray | float) -> np.ndarray:
 
 
 _FINE_M = np.linspace(M_MIN, M_MAX, 2401)
-_FINE_PHI = lf(_FINE_M)
-_FINE_CUM = np.concatenate([[0.0], np.cumsum(0.5 * (_FINE_PHI[1:] + _FINE_PHI[:-1]) * np.diff(_FINE_M))])
-
-
-def lf_integral(m_lo: float | np.ndarray, m_hi: float | np.ndarray) -> np.ndarray:
-    """∫ Φ dM between two absolute magnitudes (stars pc⁻³).
-
-    >>> 0.09 < float(lf_integral(-8, 16)) < 0.11     # the local density, ≈ 0.1 stars pc⁻³
-    True
-    """
-    lo = np.interp(m_lo, _FINE_M, _FINE_CUM)
-    hi = np.interp(m_hi, _FINE_M, _FINE_CUM)
-    return np.asarray(hi - lo)
-
-
-def sample_lf(rng: np.random.Generator, n: int, m_lo: float, m_hi: float) -> np.ndarray:
-    """N absolute magnitudes drawn from Φ restricted to [m_lo, m_hi) (inverse CDF on a fine table)."""
-    c_lo = float(np.interp(m_lo, _FINE_M, _FINE_CUM))
-    c_hi = float(np.interp(m_hi, _FINE_M, _FINE_CUM))
-    u = c_lo + rng.random(n) * (c_hi - c_lo)
-    return np.interp(u, _FINE_CUM, _FINE_M)
 
 
 #: share of the local luminosity function an *old* population (thick disc, halo, bulge, bar) has at each

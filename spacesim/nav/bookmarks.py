@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from spacesim.core import paths
+from spacesim.core.vocabulary import LIMITS
 
 __all__ = ["SLOTS", "Bookmark", "Bookmarks", "default_path"]
 
@@ -76,7 +77,7 @@ class Bookmarks:
                 if not any(b["orientation"]):
                     raise ValueError(f"slot {k}: zero quaternion")
                 fov = b.get("fov")
-                if fov is not None and not (isinstance(fov, int | float) and 0 < fov < 180):
+                if fov is not None and not (isinstance(fov, int | float) and LIMITS["fov"].contains(fov)):
                     raise ValueError(f"slot {k}: bad fov {fov!r}")
                 self._slots[k] = Bookmark(tuple(float(v) for v in b["position"]),  # type: ignore[arg-type]
                                           tuple(float(v) for v in b["orientation"]),  # type: ignore[arg-type]

@@ -54,6 +54,7 @@ if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
 
 __all__ = [
+    "CLICK_RADIUS_PX",
     "SAFE_DISTANCE_PC",
     "Autopilot",
     "TargetInfo",
@@ -113,19 +114,22 @@ def click_limit(fov_deg: float) -> float:
     return 6.5 + 2.5 * math.log10(60.0 / fov_deg)
 
 
+#: how far (px) from a star's pixel a click still means that star
+CLICK_RADIUS_PX = 10.0
+
+
 def star_under_cursor(
     camera: Camera, field: StarField, size: tuple[int, int], fov_deg: float, x: float, y: float,
-    radius_px: float = 10.0, mag_limit: float | None = None,
 ) -> int | None:
     """The star a click at pixel (x, y) (continuous, y down) means: among the stars brighter than
-    ``mag_limit`` whose projected pixel lies within ``radius_px`` of the click, the one with the smallest
-    brightness-weighted distance ``r · 10^(0.1·m)`` (as :func:`nearest_to_centre`); None when there is none.
-    One vectorised pass over the field per click, never per frame. ``mag_limit`` defaults to
-    :func:`click_limit` of the field of view."""
+    :func:`click_limit` of the field of view whose projected pixel lies within :data:`CLICK_RADIUS_PX` of
+    the click, the one with the smallest brightness-weighted distance ``r · 10^(0.1·m)`` (as
+    :func:`nearest_to_centre`); None when there is none. One vectorised pass over the field per click,
+    never per frame."""
     from spacesim.seed.projection import perspective
 
-    if mag_limit is None:
-        mag_limit = click_limit(fov_deg)
+    mag_limit = click_limit(fov_deg)
+    radius_px = CLICK_RADIUS_PX
     w, h = size
     rel, dist = _rel_and_dist(camera, field)
     m = apparent_magnitudes(camera, field)
@@ -310,7 +314,7 @@ class Autopilot:
             # land exactly on the safe distance, on the line to the target
             cam.position = self.target - rel / dist * self.safe_distance
             return self._finish("arrived")
-        cam.move(2, -step)  # forward is −z (design §2)
+        cam.move(2, -step)  # forward is −z
         return True
 
     def _turn(self, cam: QuaternionCamera, rel: np.ndarray, dt: float) -> bool:
