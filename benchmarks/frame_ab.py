@@ -1,4 +1,4 @@
-"""A/B frame time of two checkouts of spacesim, interleaved, for a noisy shared machine (issue 12).
+"""A/B frame time of two checkouts of spacesim, interleaved, for a noisy shared machine.
 
 ``spacesim bench`` measures one checkout; comparing two runs of it minutes apart on a machine shared with
 other work mixes the change with the load of the moment. This script alternates the two in short

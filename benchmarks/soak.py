@@ -1,4 +1,4 @@
-"""Soak run: many headless frames with continuous input, checking that nothing accumulates (issue 7).
+"""Soak run: many headless frames with continuous input, checking that nothing accumulates.
 
 One EGL context, one :class:`~spacesim.render.offscreen.HeadlessRenderer` (64x48 by default) and a
 procedural sky of 1,000 stars; the :class:`~spacesim.flight.simulation.Simulation` advances one fixed tick per

@@ -1,4 +1,4 @@
-"""How bright and how big the real sky's stars look in a ``spacesim shot``, per V bin (issue 12).
+"""How bright and how big the real sky's stars look in a ``spacesim shot``, per V bin.
 
 Renders one frame through the command a user runs (``spacesim shot``; default Orion at 40°,
 1280×720), projects every Hipparcos star onto it in float64 (``spacesim.seed.projection``'s formulas), keeps

@@ -1,4 +1,4 @@
-"""Render the README's galaxy pictures (issue 15) into docs/img/ through the real renderer.
+"""Render the README's galaxy pictures into docs/img/ through the real renderer.
 
 * ``milkyway-sun.png``: from the Sun toward Sagittarius and Scorpius (fov 100°), the Hipparcos stars and
   the galaxy's diffuse light — the band, the Great Rift north of it, ρ Ophiuchi's dark cloud by Antares;

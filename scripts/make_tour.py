@@ -18,7 +18,7 @@ Storyline (≈ 46 s at 120 Hz):
 5. arrive at the cluster's near edge and swing around it, looking at its centre: the cluster
    members shift against each other and against the distant background;
 6. a last look back toward Orion from 40 pc out;
-7. (issue 15) out of the galaxy and back: speed up ×2048 and pull back 31 kpc to 30 kpc above the
+7. out of the galaxy and back: speed up ×2048 and pull back 31 kpc to 30 kpc above the
    galactic centre, looking back at the Sun's neighbourhood — the barred spiral around it — and come
    back exactly the way out (best replayed with the galaxy drawn:
    ``spacesim replay … --galaxy``; the bare ``spacesim`` tour draws it).

@@ -1,5 +1,5 @@
 #version 330 core
-// One star -> one point sprite. Everything per star happens here, on the GPU (design §6):
+// One star -> one point sprite. Everything per star happens here, on the GPU (docs/design.md, "Performance rules"):
 // camera-relative position from a double-precision camera carried as a float32 high/low split,
 // apparent magnitude from distance, and the star's PSF from spacesim/photometry.py (the one model:
 // effective magnitude, perceptual core with its gate, glow growing with the log of the flux, disc).
@@ -10,7 +10,7 @@ in float mag;        // finite star: absolute magnitude M_V; at infinity: appare
 in vec3 color;       // linear RGB, max channel 1
 in float radius_pc;  // < 0: a star at infinity; else the star's physical radius in pc (0: unknown)
 
-uniform mat3 rot;          // A: world -> camera (design §1), rotation part of the view only
+uniform mat3 rot;          // A: world -> camera (docs/design.md, "Frames and units"), rotation part of the view only
 uniform vec3 cam_hi;       // float32(camera position)
 uniform vec3 cam_lo;       // float32(camera position - cam_hi)
 uniform mat4 proj;         // perspective for unit directions (spacesim.projection)

@@ -3,7 +3,7 @@
 // leave the gamut spill toward white, then the sRGB transfer curve (done here, not by the driver).
 uniform sampler2D hdr;
 uniform int guard;   // the HDR buffer has a guard band this wide: output pixel p is HDR texel p + guard
-// issue 15: diffuse light (the galaxy) rendered at low resolution over the guard-banded buffer, added here,
+// diffuse light (the galaxy) rendered at low resolution over the guard-banded buffer, added here,
 // bilinearly upsampled and dithered by +-half an output step (a faint gradient shows 8-bit bands otherwise)
 uniform sampler2D diffuse;
 uniform float diffuse_on;      // 1: add it
@@ -24,7 +24,7 @@ float dither_hash(vec2 p) {
 
 void main() {
     vec3 c = max(texelFetch(hdr, ivec2(gl_FragCoord.xy) + ivec2(guard), 0).rgb, vec3(0.0));
-    if (diffuse_on > 0.5) {  // issue 15
+    if (diffuse_on > 0.5) {
         vec3 d = max(textureLod(diffuse, (gl_FragCoord.xy + vec2(guard)) / diffuse_extent, 0.0).rgb, vec3(0.0));
         float l = dot(d, vec3(0.2126, 0.7152, 0.0722));
         // linear light of one 8-bit sRGB step near this level (the tone map is ~linear for faint light)

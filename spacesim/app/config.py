@@ -1,4 +1,4 @@
-"""The user's TOML config (design §3): bindings, rates, speeds, fov, star options.
+"""The user's TOML config (docs/design.md, "Simulation and input"): bindings, rates, speeds, fov, star options.
 
 Read from ``--config PATH`` or else ``<user config dir>/config.toml`` (``$XDG_CONFIG_HOME/spacesim``,
 usually ``~/.config/spacesim``) when it exists; every entry is optional. Data only: parsed with
@@ -100,7 +100,7 @@ class StarsConfig:
     seed: int = 1
     exposure: float = 1.0
     magnitude_limit: float = 7.0  # = RenderSettings().limiting_mag (a test keeps them equal)
-    saturation: float = 0.55  # = RenderSettings().saturation (issue 12)
+    saturation: float = 0.55  # = RenderSettings().saturation
 
 
 def _default_bindings() -> Mapping[str, tuple[str, ...]]:

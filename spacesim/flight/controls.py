@@ -1,4 +1,4 @@
-"""Actions, key names and the default bindings of design §3 — no GLFW in here.
+"""Actions, key names and the default bindings (docs/design.md, "Keys") — no GLFW in here.
 
 Keys map to named **actions**; nothing outside the window layer sees a GLFW key code. Key names are
 GLFW's own names without the ``KEY_`` prefix (``"W"``, ``"UP"``, ``"LEFT_SHIFT"``, ``"EQUAL"``), so the
@@ -8,7 +8,7 @@ window maps a name to a code with ``getattr(glfw, "KEY_" + name)`` and back with
 Actions come in two kinds:
 
 - **held** (:data:`HELD_ACTIONS`): motion, rotation and boost act for as long as they are held; the
-  simulation polls them every tick (design §3: never OS key repeat). In step mode a *press* of a
+  simulation polls them every tick (never OS key repeat). In step mode a *press* of a
   rotation action is one step of the step angle.
 - **pressed** (:data:`PRESSED_ACTIONS`): one-shot commands, acted on once per press.
 
@@ -50,7 +50,7 @@ __all__ = [
     "suggest",
 ]
 
-#: action → (local axis, sign of the camera step) for rotation (design §2 signs).
+#: action → (local axis, sign of the camera step) for rotation (the signs of docs/design.md, "The two cameras").
 ROTATION_ACTIONS: dict[str, tuple[int, int]] = {
     "pitch_up": (0, +1),
     "pitch_down": (0, -1),
@@ -60,7 +60,7 @@ ROTATION_ACTIONS: dict[str, tuple[int, int]] = {
     "roll_right": (2, -1),
 }
 
-#: action → (local axis, sign of the move) for motion: ``move(2, −d)`` is forward (design §2).
+#: action → (local axis, sign of the move) for motion: ``move(2, −d)`` is forward.
 MOTION_ACTIONS: dict[str, tuple[int, int]] = {
     "strafe_right": (0, +1),
     "strafe_left": (0, -1),
@@ -74,7 +74,7 @@ MOTION_ACTIONS: dict[str, tuple[int, int]] = {
 #: (``Simulation.take_commands``). Targeting and the autopilot are not among them: the simulation
 #: owns them (``sim.target``, ``sim.target_info()``, ``sim.message``) so that replays reproduce them.
 WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
-#: Finding your way (issue 13): commands the window acts on (the marks, the HUD, the search prompt, mouse
+#: Finding your way: commands the window acts on (the marks, the HUD, the search prompt, mouse
 #: capture, bookmark recall). What they change in the *flight* — a target chosen by name or click, a pose
 #: recalled — reaches the simulation as its own recorded input (``Simulation.set_target``/``set_pose``).
 #: Zoom (``zoom_in``/``zoom_out``, Page Up/Down) is the simulation's: the field of view is flight state.
@@ -141,7 +141,7 @@ ACTION_LABELS: dict[str, str] = {
     "quit": "quit",
 }
 
-#: Design §3 (three.js FlyControls convention plus a space-sim layer); keypad +/− as extra speed keys.
+#: docs/design.md, "Keys" (three.js FlyControls convention plus a space-sim layer); keypad +/− as extra speed keys.
 DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "forward": ("W",),
     "backward": ("S",),

@@ -237,7 +237,7 @@ def _parse_radec(text: str) -> Target:
 
 
 def direction_radec(v: Sequence[float] | np.ndarray) -> tuple[float, float]:
-    """(RA in [0, 360), Dec) in degrees of a world-frame direction (design §1).
+    """(RA in [0, 360), Dec) in degrees of a world-frame direction (docs/design.md, "Frames and units").
 
     >>> direction_radec((0.0, 1.0, 0.0)), direction_radec((0.0, 0.0, 2.0))
     ((90.0, 0.0), (0.0, 90.0))

@@ -7,8 +7,9 @@ Rotation um x [ist] die erste Zeile von A"). Camera frame = OpenGL eye space: +x
 
 **Sign of a step.** The seed composes ``A' = A · R(r, φ)`` (§2.1.2) and ``q' = q · q_R`` (§2.2.6).
 With v_cam = A·v that rotates every world vector by +φ about r *before* it is taken into the
-camera: the scene turns by +φ, i.e. the camera turns by −φ. Design §2 fixes ``rotate(axis, angle)``
-as "the camera turns by ``angle``", right-hand rule, so we hand the seed's step φ = −angle.
+camera: the scene turns by +φ, i.e. the camera turns by −φ. docs/design.md, "The two cameras", fixes
+``rotate(axis, angle)`` as "the camera turns by ``angle``", right-hand rule, so we hand the seed's
+step φ = −angle.
 Everything else is the seed's step to the letter.
 
 >>> cam = QuaternionCamera()
@@ -108,7 +109,7 @@ def orthonormalize(a: np.ndarray) -> np.ndarray:
 def look_orientation(ra_deg: float, dec_deg: float, roll_deg: float = 0.0) -> Quaternion:
     """Orientation whose forward axis points at (RA, Dec) with up toward the north celestial pole.
 
-    World frame of design §1: direction(ra, dec) = (cos δ cos α, cos δ sin α, sin δ). "Up" is
+    World frame (docs/design.md, "Frames and units"): direction(ra, dec) = (cos δ cos α, cos δ sin α, sin δ). "Up" is
     ∂direction/∂δ = (−sin δ cos α, −sin δ sin α, cos δ): the way toward the pole along the meridian,
     a unit vector perpendicular to forward for every (α, δ) — so the poles need no special case
     (at δ = ±90° it is the limit along the meridian of α). Then ``right = forward × up`` and the

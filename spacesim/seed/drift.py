@@ -25,8 +25,8 @@ would; see below). The float64 variants reproduce the camera classes bit for bit
 **The sequence.** ``numpy.random.default_rng(seed).integers(0, 6, steps)`` draws the whole
 sequence up front, one value v per step: local axis v mod 3, turn −1° for v < 3 and +1° otherwise
 (so the run of N steps is the first N steps of any longer run with the same seed); every step
-turns the camera by ±1° about its local axis — the ±1° steps of ``spacesim shot --spin`` and of design §2
-("≈ 5e-7 after 50,000 steps of 1°, NaN before 100,000").
+turns the camera by ±1° about its local axis — the ±1° steps of ``spacesim shot --spin`` and of the cameras'
+contract (docs/design.md, "The two cameras").
 
 **Measuring.** The error is computed in float64 from the variant's matrix (for a float32 variant:
 its float32 matrix — for the quaternion the T_q it builds in float32 — widened exactly to float64),

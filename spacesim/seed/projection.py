@@ -44,7 +44,7 @@ def perspective(fov_deg: float, aspect: float, near: float = NEAR, far: float = 
     """4×4 float64 perspective matrix in math convention (clip = P @ eye), vertical fov in degrees.
 
     Built by ``pyrr.matrix44.create_perspective_projection``, which returns the row-vector layout;
-    transposing it here is the one boundary where pyrr's layout is converted (design §1).
+    transposing it here is the one boundary where pyrr's layout is converted (docs/design.md, "Quaternions and pyrr").
 
     >>> p = perspective(90.0, 2.0)
     >>> [round(float(v), 12) for v in (p[0, 0], p[1, 1], p[3, 2])]
@@ -61,7 +61,8 @@ def perspective(fov_deg: float, aspect: float, near: float = NEAR, far: float = 
 def eye_direction(
     camera: _Pose, world_point_or_direction: Sequence[float] | np.ndarray, at_infinity: bool = False
 ) -> np.ndarray:
-    """Unit eye-space direction of a star: A·(p − c) for a finite star, A·d at infinity (design §1)."""
+    """Unit eye-space direction of a star: A·(p − c) for a finite star, A·d at infinity (docs/design.md,
+    "The view matrix")."""
     a = camera.orientation_matrix()
     v = np.asarray(world_point_or_direction, dtype=np.float64).reshape(3)
     rel = v if at_infinity else v - camera.position

@@ -1,4 +1,4 @@
-"""The eye's adaptation to the brightest star in view — deterministic, per simulation tick (issue 12).
+"""The eye's adaptation to the brightest star in view — deterministic, per simulation tick.
 
 As the camera approaches a star the star's glare grows and the rest of the sky dims, as an eye
 adapts: the view's exposure state (``Simulation.view_stops``) gets an *adaptation* term in stops,
@@ -19,8 +19,7 @@ which every star shares (``spacesim.sky.photometry``: μ = m − shift, shift �
 
 The brightest star comes from a small spatial index (:class:`BrightIndex`: the most luminous stars always,
 the rest through a uniform grid within the distance where they could still win; exact, numpy only),
-built once per field; issue 14's visibility octree (``spacesim.sky.visibility``) may later serve the same
-function.
+built once per field; the visibility octree (``spacesim.sky.visibility``) could serve the same function.
 
 >>> import numpy as np
 >>> from spacesim.sky.stars import single_star

@@ -70,7 +70,7 @@ __all__ = [
 ]
 
 #: Bump when the parsing, the distance treatment or the cached columns change (part of the cache key).
-#: 3: T_eff (Ballesteros 2012, from B−V) cached for the stars' physical radii (issue 12).
+#: 3: T_eff (Ballesteros 2012, from B−V) cached for the stars' physical radii.
 FORMAT_VERSION = 3
 #: ``spacesim.sky.colour.TABLE_VERSION`` the cached star colours were made with (part of the cache key, so a
 #: warm start needs neither the colour module nor its table; a test keeps the two equal).
@@ -111,7 +111,7 @@ class HipparcosCatalog:
     bv_known: np.ndarray  # (N,) bool: False for the B−V = V−I = 0 placeholder rows
     vmag: np.ndarray  # (N,) float64 Johnson V
     abs_mag: np.ndarray  # (N,) float64 M_V = V − 5 log10(d) + 5
-    positions: np.ndarray  # (N, 3) float64 pc, design §1 world frame
+    positions: np.ndarray  # (N, 3) float64 pc, in the world frame (ICRS, Sun at the origin)
     rgb: np.ndarray  # (N, 3) float32 linear RGB of the star's B−V (DEFAULT_BV where unknown), max channel 1
     teff: np.ndarray  # (N,) float64 K, Ballesteros (2012) from B−V (DEFAULT_BV where unknown)
     radius: np.ndarray  # (N,) float64 pc, R/R☉ = √(L/L☉)·(5772 K/T)² (photometry.stellar_radius_pc)

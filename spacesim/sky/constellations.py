@@ -40,7 +40,7 @@ class Constellation:
 
 
 def radec_to_unit(ra_deg: np.ndarray | float, dec_deg: np.ndarray | float) -> np.ndarray:
-    """World-frame unit vectors of (RA, Dec) in degrees (design §1), shape (..., 3).
+    """World-frame unit vectors of (RA, Dec) in degrees (docs/design.md, "Frames and units"), shape (..., 3).
 
     >>> radec_to_unit(90.0, 0.0).round(12).tolist()
     [0.0, 1.0, 0.0]

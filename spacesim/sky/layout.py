@@ -5,7 +5,7 @@ mark lands on the pixel its star is drawn on (the star pass normalises the camer
 projecting; a point and its direction project to the same pixel).
 
 **Lines** (constellation figures between finite stars, grid and boundary arcs between directions at
-infinity): a segment is taken to eye space (``A·(p − c)``, design §1), clipped against the plane
+infinity): a segment is taken to eye space (``A·(p − c)``, docs/design.md, "The view matrix"), clipped against the plane
 ``z = −NEAR_Z`` (a segment that passes behind the camera keeps its visible part; both ends behind → gone),
 projected to continuous pixels, and widened into a quad of ``width`` pixels — wide GL lines are not
 portable (core profiles cap them at 1 px). A straight segment in space projects to a straight segment

@@ -1,9 +1,9 @@
-"""How a star's light becomes what the screen shows — the one point-source model (GL-free, issue 12).
+"""How a star's light becomes what the screen shows — the one point-source model (GL-free).
 
 The physics stays linear: every star's point-spread function (PSF) is *added* into an RGBA16F buffer and
 one tone map turns the sum into display values (``shaders/tonemap.frag``). What is perceptual is the
 PSF each star is given — its peak and its size grow with the flux on the eye's scale, not linearly,
-the way the planetaria do it (notes/stars.md: Stellarium's r ∝ F^0.56 with a steep fade for faint
+the way the planetaria do it (Stellarium's r ∝ F^0.56 with a steep fade for faint
 stars, Celestia's auto-magnitude). This module is that mapping, written once: the shader
 (``shaders/stars.vert``) evaluates the same formulas from the uniforms :func:`star_uniforms` returns, and
 the tests use the functions here as the oracle. ``shot``, ``fly`` and ``replay`` all draw through it.

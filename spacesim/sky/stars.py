@@ -2,8 +2,8 @@
 
 No GL in here. A :class:`StarField` holds two kinds of star in one set of arrays:
 
-* **finite** stars (the real sky): ``positions`` in parsecs (ICRS, Sun at the origin, design §1) and
-  ``magnitude`` the *absolute* magnitude M_V; the renderer derives the apparent magnitude on the GPU
+* **finite** stars (the real sky): ``positions`` in parsecs (ICRS, Sun at the origin: docs/design.md, "Frames
+  and units") and ``magnitude`` the *absolute* magnitude M_V; the renderer derives the apparent magnitude on the GPU
   from the camera distance, ``m = M + 5·log10(d) − 5``;
 * stars **at infinity** (the procedural sky, test stars): ``positions`` a unit direction and
   ``magnitude`` the *apparent* magnitude m; only the rotation of the view moves them.

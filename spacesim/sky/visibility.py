@@ -30,7 +30,7 @@ the image's frustum widened by the largest sprite radius (a sprite centred just 
 in), the limit is the shader's own gate (stars at or fainter than it are not drawn at all), with a
 margin of :data:`MAG_MARGIN` magnitudes and :data:`ANGLE_MARGIN` radians for float32 rounding.
 
-For other users of the octree (procedural stars per cell, issue 15): :class:`StarOctree` exposes
+For other users of the octree (procedural stars per cell): :class:`StarOctree` exposes
 ``level``, ``ijk`` (integer cell coordinates at that level), :meth:`StarOctree.cell_bounds`, the tight
 ``lo``/``hi`` bounds, the per-node own-star range ``first``/``count`` (in :attr:`VisibilityIndex.order`),
 ``children(i)`` and ``parent``; nodes are stored level by level, Morton-ordered within a level, so the
@@ -95,7 +95,7 @@ def _mag_key(m: np.ndarray | float) -> np.ndarray:
 # -- the view ----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class View:
-    """What a frame can see: camera position (pc), rotation A (world → camera, design §1), the
+    """What a frame can see: camera position (pc), rotation A (world → camera, docs/design.md, "Frames and units"), the
     half-extents of the widened frustum as tangents (x right, y up; forward is −z), the apparent
     magnitude limit, and the shader's minimum distance (pc)."""
 

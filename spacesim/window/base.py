@@ -1,4 +1,4 @@
-"""The window interface the frame loop runs over, with two backends (design §7).
+"""The window interface the frame loop runs over, with two backends (docs/design.md, "The house").
 
 - :class:`spacesim.window.glfw.Window` — the GLFW window on a desktop (or under Xvfb), the only module
   that imports glfw;
@@ -13,7 +13,7 @@ Both deliver the same glfw-free events through the handler attributes of :class:
 handler         called with                 when
 ==============  ==========================  ==============================================================
 ``on_key``      ``(name, pressed)``         a key goes down or up (OS key repeat is dropped: held keys are
-                                            polled per tick, design §3)
+                                            polled per tick, docs/design.md, "Simulation and input")
 ``on_char``     ``(text)``                  a character is typed (text input, e.g. a search prompt)
 ``on_scroll``   ``(dy)``                    mouse-wheel notches (up positive)
 ``on_drag``     ``(dx, dy)``                the mouse moved by (dx, dy) pixels (x right, y down) while the
@@ -31,7 +31,7 @@ prompt listens to ``on_char`` and ignores the key actions while it is open).
 
 The loop draws into :meth:`WindowBackend.framebuffer` at :meth:`WindowBackend.framebuffer_size`: the
 *size* comes from the window, never from the framebuffer object (moderngl's ``ctx.screen`` keeps the
-size the window had when it was created — issue 11, bug 2).
+size the window had when it was created).
 """
 from __future__ import annotations
 

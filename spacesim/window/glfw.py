@@ -1,4 +1,4 @@
-"""The GLFW window: the only module that imports glfw (design §7), one backend of
+"""The GLFW window: the only module that imports glfw (docs/design.md, "The house"), one backend of
 :class:`spacesim.window.base.WindowBackend` (the other is the headless EGL window in ``headless.py``).
 
 It owns the GLFW window and its moderngl context and turns GLFW's callbacks into the plain,
@@ -150,7 +150,7 @@ class Window(WindowEvents):
 
     # -- callbacks (tests call these directly: the null platform delivers no input) -------------
     def _key_callback(self, _win: Any, key: int, _scancode: int, action: int, _mods: int) -> None:
-        if action == glfw.REPEAT:  # held keys are polled per tick; OS key repeat is ignored (design §3)
+        if action == glfw.REPEAT:  # held keys are polled per tick; OS key repeat is ignored
             return
         name = KEY_NAME_BY_CODE.get(key)
         if name is not None:

@@ -23,7 +23,7 @@ class HeadlessWindow(WindowEvents):
 
     The screen behaves like a real default framebuffer: its moderngl object is allocated once at the
     largest size asked so far and a resize only moves its viewport, so ``framebuffer().size`` is *not*
-    the window's size after a shrink — exactly the trap of ``ctx.screen`` (issue 11, bug 2). Read it
+    the window's size after a shrink — exactly the trap of ``ctx.screen``. Read it
     back with :meth:`read_screen`. Fullscreen switches to :attr:`monitor_size` and back.
     """
 

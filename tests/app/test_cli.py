@@ -1,4 +1,4 @@
-"""The command line surface of design §4: parsing, one-line errors, exit codes."""
+"""The command line surface (docs/design.md, "Command line"): parsing, one-line errors, exit codes."""
 from __future__ import annotations
 
 import subprocess
@@ -105,10 +105,10 @@ def test_cli_camera_names_are_the_camera_modules() -> None:
     assert tuple(CAMERA_MODELS) == cli.CAMERA_MODELS
 
 
-# -- issue 11: what a new user meets ------------------------------------------------------------------
+# -- what a new user meets ------------------------------------------------------------------
 @pytest.mark.parametrize("command", [[], ["fly"], ["shot"], ["replay"], ["bench"], ["drift"]])
 def test_help_speaks_to_users(command: list[str]) -> None:
-    """Bug 7: `spacesim --help` said "(design §4)", "(design §6)", "(seed §2.2.1)"."""
+    """The help speaks to users: no cross-references to developer documents, no argparse or reST jargon."""
     r = run_cli(*command, "--help")
     assert r.returncode == 0
     for dev in ("design §", "seed §", "argparse", "dispatch", "``"):

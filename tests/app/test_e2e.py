@@ -185,8 +185,8 @@ def test_fly_without_a_display_exits_3_with_the_fix(tmp_path: Path) -> None:
 
 
 def test_f12_into_an_unwritable_folder_keeps_the_flight_going(display: str, tmp_path: Path) -> None:
-    """Issue 11, bug 3, as a user meets it: the real GLFW window, real X keys, a screenshot folder that
-    cannot be made. One stderr line, no traceback, the flight goes on and Esc ends it normally."""
+    """An unwritable screenshot folder, as a user meets it: the real GLFW window, real X keys, a screenshot
+    folder that cannot be made. One stderr line, no traceback, the flight goes on and Esc ends it normally."""
     blocker = tmp_path / "blocker"
     blocker.write_text("a file where the screenshot folder should be")
     proc, env = _start(display, tmp_path, env_extra={"SPACESIM_SCREENSHOT_DIR": str(blocker / "shots")})
@@ -226,7 +226,7 @@ finally:
 
 
 def test_glfw_window_backend_on_xvfb(display: str, tmp_path: Path) -> None:
-    """The GLFW backend's part of the window interface that issue 13 builds on (cursor capture, content
+    """The GLFW backend's part of the window interface that finding your way builds on (cursor capture, content
     scale, focus and character callbacks), on a real X server."""
     r = subprocess.run([sys.executable, "-c", WINDOW_PROBE], env=_env(display, tmp_path), capture_output=True,
                        text=True, timeout=60)
@@ -234,7 +234,7 @@ def test_glfw_window_backend_on_xvfb(display: str, tmp_path: Path) -> None:
 
 
 def test_fly_holds_a_given_view_and_quits_after_n_seconds(display: str, tmp_path: Path) -> None:
-    """issue 14 (the peer benchmark): `fly --position --look --fov` starts at that pose, and
+    """The peer benchmark's way to fly: `fly --position --look --fov` starts at that pose, and
     SPACESIM_QUIT_AFTER_S ends it by itself; the recording's header shows the pose it flew from."""
     from spacesim.seed.camera import look_orientation
 

@@ -1,4 +1,4 @@
-"""Fuzzing the command line (issue 7): random option values, config files and flight files reach the
+"""Fuzzing the command line: random option values, config files and flight files reach the
 CLI and nothing escapes but the clean error path — exit 0, 2 or 3 with one line, never a traceback.
 
 Parsing is fuzzed in-process through ``cli.build_parser().parse_args`` (fast); whatever parses is

@@ -1,4 +1,4 @@
-"""Issue 7: bad input exits 2 with one line, a missing environment exits 3 with the fix, no partial
+"""Robustness: bad input exits 2 with one line, a missing environment exits 3 with the fix, no partial
 files, user files are data only, and a short soak keeps its invariants (the full one is
 ``benchmarks/soak.py``).
 

@@ -30,7 +30,7 @@ SRC = Path(__file__).resolve().parents[2] / "spacesim"
 ])
 def test_config_and_simulation_accept_exactly_the_same_range(limit: str, toml: str, sim_field: str,
                                                              to_sim: object) -> None:
-    """Issue 11: sim.py allowed rates to 100 rad/s while the config allowed 5000 °/s; now one table."""
+    """The config and the simulation check one table of limits: a rate one accepts the other accepts too."""
     lim = LIMITS[limit]
     for value, ok in ((lim.hi, True), (lim.hi * 1.0001, False), (lim.lo, not lim.lo_open)):
         settings = sim.SimSettings(**{sim_field: to_sim(value)})  # type: ignore[operator]
@@ -138,7 +138,8 @@ def test_replay_loads_the_field_the_header_names(monkeypatch: pytest.MonkeyPatch
 
 
 def test_dead_code_is_gone() -> None:
-    """Issue 11: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and EXIT_OK had no users."""
+    """Code without users stays gone: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and
+    EXIT_OK had no users."""
     import dataclasses
 
     from spacesim.core import errors

@@ -89,7 +89,8 @@ def test_no_procedural_star_brighter_than_the_completeness_limit() -> None:
 
 
 def test_counts_against_xhip() -> None:
-    """The model's counts from the Sun (with its dust) are 75–100 % of XHIP's (galaxy.md: 75–90 %)."""
+    """The model's counts from the Sun (with its dust) are 75–100 % of XHIP's (a simple disc
+    model gives 75–90 %: docs/galaxy.md)."""
     s = gs.ProceduralSky(seed=1, m_lim=8.5, suppress=False).stars(np.zeros(3))
     d = np.linalg.norm(s.positions, axis=1)
     m = s.abs_mag + 5.0 * np.log10(d) - 5.0

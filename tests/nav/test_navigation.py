@@ -300,8 +300,8 @@ def test_star_under_cursor() -> None:
 
 
 def test_the_bundled_version_1_tour_replays_as_before() -> None:
-    """The bundled tour (a version-1 flight, no zoom/target/pose events) ends where it ended before issue 13:
-    the final position computed by the code at 5546bf7 (before issues 11 and 13), pinned here."""
+    """The bundled tour (a version-1 flight, no zoom/target/pose events) ends where it always ended:
+    the final position computed before the zoom, target and pose events existed, pinned here."""
     from spacesim.app import replay
 
     flight = fl.read_flight(replay.tour_path())

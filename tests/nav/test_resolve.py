@@ -71,7 +71,7 @@ def test_unknown_input_lists_the_closest(r: Resolver) -> None:
 
 
 def test_extra_targets_are_found_like_names(r: Resolver) -> None:
-    """Other modules add targets that are not catalogue stars (issue 15: the Galactic Centre, the Sun)."""
+    """Other modules add targets that are not catalogue stars (the galaxy's Galactic Centre and the Sun)."""
     r2 = resolver_for_copy(r)
     r2.add("Galactic Centre", ra_deg=266.405, dec_deg=-28.936, aliases=("Galactic Center", "Sgr A*"))
     r2.add("the Sun", position=(0.0, 0.0, 0.0), aliases=("Sun", "Sol"))
@@ -193,7 +193,7 @@ def test_radec_in_the_resolved_look_matches_math() -> None:
 
 
 def test_target_providers_reach_every_resolver(field: Any, monkeypatch: pytest.MonkeyPatch) -> None:
-    """How issue 15 adds "Galactic Centre" and "the Sun": a provider registered once is in the resolver of
+    """How the galaxy adds "Galactic Centre" and "the Sun": a provider registered once is in the resolver of
     ``shot --look``, ``fly --look`` and the search prompt alike."""
     from spacesim.nav import resolve
 
@@ -215,7 +215,7 @@ def test_shot_look_at_a_provided_target(ctx: Any, tmp_path: Path, monkeypatch: p
 
 
 def test_the_galaxy_s_places_are_search_targets_through_shot(tmp_path: Path) -> None:
-    """Issue 15: "Galactic Centre" and "the Sun" are found by --look (and so by the search prompt)."""
+    """The galaxy's "Galactic Centre" and "the Sun" are found by --look (and so by the search prompt)."""
     from spacesim.app.cli import main
     from spacesim.galaxy.model import galactic_centre_position
     from spacesim.nav.resolve import resolver_for

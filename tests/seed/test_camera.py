@@ -98,7 +98,7 @@ def test_both_cameras_agree_on_short_sequences(seq: list) -> None:
     assert np.max(np.abs(q.view_matrix() - m.view_matrix())) < 1e-12
 
 
-# -- design §2 sign conventions -------------------------------------------------------------------
+# -- the sign conventions of docs/design.md, "The two cameras" -----------------------------------------------
 @pytest.mark.parametrize("cls", CAMERAS)
 def test_pitch_up_tilts_forward_toward_up(cls: type) -> None:
     cam = cls()

@@ -124,7 +124,7 @@ def test_literal_matrix_error_grows_by_orders_of_magnitude() -> None:
     e = r.errors
     assert e[10_000] >= 100 * e[100]
     assert e[1000] > e[100] > 0.0
-    # read literally it breaks down entirely before 100,000 steps of 1° (design §2)
+    # read literally it breaks down entirely before 100,000 steps of 1°
     assert r.nonfinite_at is not None and r.nonfinite_at <= 100_000
     assert math.isnan(e[100_000])
     assert r.steps_run == r.nonfinite_at
@@ -170,7 +170,7 @@ def test_json_output_parses_and_has_the_decades(capsys: pytest.CaptureFixture[st
 
 
 def test_json_uses_null_after_breakdown(capsys: pytest.CaptureFixture[str]) -> None:
-    # design §4 lists no --variant; the study function is the way to run one variant alone
+    # `spacesim drift` has no --variant; the study function is the way to run one variant alone
     report = drift.study(40_000, 0, variants=["matrix-f32"], jobs=1)
     text = json.dumps(report.to_json(), allow_nan=False)
     v = json.loads(text)["variants"]["matrix-f32"]

@@ -1,4 +1,4 @@
-"""Issue 12: the perceptual point-source model — the oracle (spacesim.sky.photometry), the GL frame that must
+"""The perceptual point-source model — the oracle (spacesim.sky.photometry), the GL frame that must
 agree with it, the limit that deepens with zoom, exposure, adaptation, discs and colour."""
 from __future__ import annotations
 
@@ -210,7 +210,7 @@ def test_catalogue_and_procedural_radii() -> None:
 
     f = procedural_field(1, n=10)
     assert f.radius.shape == (10,) and not f.radius.any()  # at infinity: no disc
-    # a generic permutation of every per-star array keeps the field consistent (issue 14's take())
+    # a generic permutation of every per-star array keeps the field consistent (``take()``)
     order = np.arange(10)[::-1]
     arrays = {fl.name: getattr(f, fl.name)[order] for fl in dataclasses.fields(StarField)
               if isinstance(getattr(f, fl.name), np.ndarray)}
