@@ -2,7 +2,7 @@
 
 Each subcommand's work lives in its own module and is imported only when that command runs, so
 ``spacesim drift`` never loads OpenGL and ``spacesim --help`` is instant. Errors the user can fix
-become one line on stderr and exit code 2 (bad input) or 3 (environment); see ``errors.py``.
+become one line on stderr and exit code 2 (bad input) or 3 (environment); see ``spacesim.core.errors``.
 """
 from __future__ import annotations
 
