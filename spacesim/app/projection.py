@@ -17,7 +17,9 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -26,7 +28,7 @@ from spacesim.seed.projections import KINDS, Kind
 from spacesim.sky.stars import StarField
 
 __all__ = ["AUTO_EYE_RATIO", "EyeCamera", "ViewChoice", "auto_eye_separation", "eye_cameras", "eye_size",
-           "pack", "view_choice"]
+           "open_renderer", "pack", "render_view", "spherical_stereo", "view_choice"]
 
 #: the automatic eye separation is the nearest star's distance over this (the 1:30 rule)
 AUTO_EYE_RATIO = 30.0
@@ -156,3 +158,46 @@ def pack(left: np.ndarray, right: np.ndarray, stereo: str) -> np.ndarray:
         out[..., 0] = left[..., 0]
         return out
     raise ValueError(f"unknown stereo packing {stereo!r}")
+
+
+#: draws the sky marks over one image: (camera, framebuffer, fov in degrees)
+DrawMarks = Callable[[Any, Any, float], object]
+
+
+def open_renderer(size: tuple[int, int], settings: Any, choice: ViewChoice, ctx: Any = None) -> Any:
+    """The offscreen renderer of one eye's image: a ``HeadlessRenderer`` (perspective) or a ``WideRenderer``."""
+    if choice.wide:
+        from spacesim.render.projected import WideRenderer
+
+        assert choice.wide_fov_deg is not None
+        return WideRenderer(size, settings, choice.projection, choice.wide_fov_deg, ctx=ctx)
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    return HeadlessRenderer(size, settings, ctx=ctx)
+
+
+def render_view(renderer: Any, camera: Any, stops: float, choice: ViewChoice, field: StarField,
+                marks: DrawMarks | None = None) -> np.ndarray:
+    """One frame of ``choice`` as (H, W, 3) uint8: each eye through ``renderer`` (:func:`open_renderer`), the
+    sky marks over each (every cube face of a wide projection gets its own), packed for stereo."""
+    def one(cam: Any) -> np.ndarray:
+        if marks is None:
+            return np.asarray(renderer.render(cam, stops))
+        if choice.wide:
+            return np.asarray(renderer.render(cam, stops, overlay=lambda c, fbo, fov: marks(c, fbo, fov)))
+        return np.asarray(renderer.render(cam, stops, overlay=lambda fbo: marks(cam, fbo, renderer.settings.fov_deg)))
+
+    if choice.stereo is None:
+        return one(camera)
+    sep = choice.eye_pc if choice.eye_pc is not None else auto_eye_separation(field, camera.position)
+    left, right = eye_cameras(camera, sep)
+    return pack(one(left), one(right), choice.stereo)
+
+
+def spherical_stereo(choice: ViewChoice) -> str:
+    """The Spherical Video ``StereoMode`` of a choice: ``top-bottom``, ``left-right`` or ``mono``.
+
+    >>> spherical_stereo(ViewChoice("equirectangular", 360.0, "tb"))
+    'top-bottom'
+    """
+    return {"tb": "top-bottom", "sbs": "left-right"}.get(choice.stereo or "", "mono")

@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from spacesim.app.projection import ViewChoice, eye_size, view_choice
 from spacesim.app.session import ReplayView, Session, session_for_flight, view_of
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.paths import usual_mode
@@ -212,8 +213,10 @@ def check_output(out: Path, size: tuple[int, int]) -> str:
     return "png"
 
 
-def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int:
-    """Encode ``frames`` into ``out`` via a part file renamed on success; returns the frame count."""
+def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int,
+              finish: Callable[[Path], None] | None = None) -> int:
+    """Encode ``frames`` into ``out`` via a part file renamed on success; returns the frame count.
+    ``finish(part file)`` runs on the complete video before the rename (the 360° metadata)."""
     ffmpeg = _import_ffmpeg()
     parent = _parent_of(out)
     try:
@@ -239,6 +242,8 @@ def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int
                 writer.close()
             raise
         writer.close()  # waits for ffmpeg; raises if it failed
+        if finish is not None:
+            finish(tmp)
         usual_mode(tmp, 0o666)
         os.replace(tmp, out)
     except OSError as e:
@@ -304,21 +309,32 @@ def _render_flight(
     session: Session,
     ctx: Any = None,
     galaxy: bool = False,
+    choice: ViewChoice | None = None,
 ) -> list[Path]:
-    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.app.projection import eye_size, open_renderer, render_view, spherical_stereo
 
+    view = choice if choice is not None else ViewChoice()
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar, \
-            _galaxy(renderer, session.seed, size, galaxy):
+    with open_renderer(eye_size(view, size), session.settings, view, ctx=ctx) as renderer, \
+            _progress(n_frames, "replay") as bar, _galaxy(renderer, session.seed, size, galaxy):
         renderer.set_stars(session.field)
 
+        def render(camera: Camera, stops: float) -> np.ndarray:
+            return render_view(renderer, camera, stops, view, session.field)
+
         def frames() -> Frames:
-            for item in replay_frames(session, renderer.render, fps):
+            for item in replay_frames(session, render, fps):
                 yield item
                 bar.update(1)
 
         if kind == "mp4":
-            write_mp4(out, frames(), size, fps)
+            finish = None
+            if view.projection == "equirectangular":  # a 360° video: the Spherical Video metadata
+                from spacesim.app.spherical import inject_spherical
+
+                stereo = spherical_stereo(view)
+                finish = lambda part: inject_spherical(part, "equirectangular", stereo)  # noqa: E731
+            write_mp4(out, frames(), size, fps, finish)
             return [out]
         return write_png_dir(out, frames())
 
@@ -352,13 +368,18 @@ def run(args: argparse.Namespace) -> int:
         print(f"spacesim: warning: {w}", file=sys.stderr)
     size = (int(args.size[0]), int(args.size[1]))
     fps = int(args.fps)
+    choice = view_choice(args)  # a bad projection, fov or stereo: exit 2 before any work
+    if getattr(args, "fov", None) is not None:
+        raise UsageError("--fov: a perspective replay flies the flight's own field of view (its zoom)")
+    eye_size(choice, size)
     out = Path(args.out) if args.out is not None else None
     kind = check_output(out, size) if out is not None else None  # bad --out: exit 2 before any work
     session = session_for_flight(flight, f"{args.flight}: line 1")  # the field T and G picked from
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(flight, out, kind, size, fps, session, galaxy=bool(getattr(args, "galaxy", False)))
+    written = _render_flight(flight, out, kind, size, fps, session, galaxy=bool(getattr(args, "galaxy", False)),
+                             choice=choice)
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":

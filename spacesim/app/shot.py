@@ -107,7 +107,8 @@ def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spacesim.render.offscreen import HeadlessRenderer, image_format, save_image
+    from spacesim.app.projection import eye_size, open_renderer, render_view, view_choice
+    from spacesim.render.offscreen import image_format, save_image
 
     out = Path(args.out)
     parent = out.parent if str(out.parent) else Path(".")
@@ -116,13 +117,15 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
+    choice = view_choice(args)  # a bad projection, fov or stereo too (a wide projection takes the --fov)
+    size = eye_size(choice, tuple(args.size))
     toggles = mark_toggles(args)  # a bad --lines is exit 2 before any work too
     session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
     target = resolve_target(getattr(args, "target", None), session.field)
     camera = session.camera()
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
-    with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
+    with open_renderer(size, session.settings, choice) as renderer:
         renderer.set_stars(session.field)
         layer = None
         if getattr(args, "galaxy", False):  # issue 15: the galaxy's light and procedural stars
@@ -137,12 +140,11 @@ def run(args: argparse.Namespace) -> int:
                 try:
                     marks.toggles = toggles
                     marks.target = target
-                    fov = session.settings.fov_deg
-                    image = renderer.render(camera, stops, overlay=lambda fbo: marks.draw(camera, fbo, fov))
+                    image = render_view(renderer, camera, stops, choice, session.field, marks.draw)
                 finally:
                     marks.release()
             else:
-                image = renderer.render(camera, stops)
+                image = render_view(renderer, camera, stops, choice, session.field)
         finally:
             if layer is not None:
                 layer.release()

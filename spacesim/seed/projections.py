@@ -1,9 +1,9 @@
 """Wide projections for domes, 360° video and cube maps: eye direction ↔ pixel, both ways, in float64. No GL.
 
-Directions are unit vectors in eye space (design §1: +x right, +y up, −z forward); pixels are continuous as in
-:mod:`spacesim.seed.projection` (x right, y down from the top edge; pixel (col, row) covers
-``[col, col+1) × [row, row+1)``). Every function takes arrays of shape (..., 3) or (..., 2) and is the float64
-twin of ``shaders/resample.frag``.
+Directions are unit vectors in eye space (docs/design.md, "Frames and units": +x right, +y up, −z forward);
+pixels are continuous as in :mod:`spacesim.seed.projection` (x right, y down from the top edge; pixel (col, row)
+covers ``[col, col+1) × [row, row+1)``). Every function takes arrays of shape (..., 3) or (..., 2) and is the
+float64 twin of ``shaders/resample.frag``.
 
 ``fisheye``
     azimuthal equidistant: the distance from the image centre is proportional to θ, the angle from the view
