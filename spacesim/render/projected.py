@@ -1,10 +1,15 @@
 """The wide projections (fisheye, equirectangular, cube map) drawn through a cube of six perspective faces.
 
 :class:`CubeResampler` renders the whole frame six times — any drawing callable: the stars, the galaxy, the
-sky marks, each face with its own camera and so its own culling — into six square sRGB textures of 90° plus
-a small margin, and resamples them in one full-screen pass (``shaders/resample.frag``) into the projection of
-:mod:`spacesim.seed.projections`, whose float64 functions are that shader's twin. Faces a fisheye cannot see
-(the back face below a fov of 250.5°, the four side faces below 90°) are not drawn.
+sky marks, each face with its own camera and so its own culling — into a 3×2 atlas of square faces of 90° plus
+a small margin, and resamples it in one full-screen pass (``shaders/resample.frag``) into the projection of
+:mod:`spacesim.seed.projections`: where each output pixel reads the atlas is computed once from those float64
+functions (:func:`lookup_table`). Faces a fisheye cannot see (the back face below a fov of 250.5°, the four
+side faces below 90°) are not drawn.
+
+Cost (llvmpipe): the resampling pass is one dependent bilinear read per pixel and point, about what a
+full-screen textured pass costs; per-pixel rays would need the stars as rays, which point sprites are not.
+``benchmarks/projections.py`` measures it against the faces and a perspective frame.
 
 Seams: every face's star pass draws the sprites of stars up to its guard band beyond its edge, and each
 resampled point reads exactly one face (the face of its direction's largest component), so a star on a seam
@@ -43,9 +48,10 @@ __all__ = ["MARGIN_PX", "TAPS", "CubeResampler", "FaceCamera", "WideRenderer", "
 
 #: pixels of each face texture beyond its 90° on every side (bilinear filtering at a seam reads them)
 MARGIN_PX = 2
-#: points per axis averaged into one output pixel (the faces are finer than the output toward their edges)
-TAPS = 2
-_KIND_CODE = {"fisheye": 1, "equirectangular": 2, "cubemap": 3}
+#: points per axis averaged into one output pixel: 1, the bilinear filter alone (the faces' stars are as
+#: large on the sky as the output's pixels, see StarRenderer.face_scale); 2 or more supersample
+TAPS = 1
+_KINDS = ("fisheye", "equirectangular", "cubemap")
 _SRGB8_ALPHA8 = 0x8C43  # GL_SRGB8_ALPHA8: sampled in linear light, filtered after decoding
 
 #: a face drawing callable: (the face's camera, the face's framebuffer, the face's fov in degrees)
@@ -120,12 +126,47 @@ def face_scale(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return 1.0 / (1.0 + t2), 1.0 / np.sqrt(1.0 + t2)
 
 
+def lookup_table(kind: Kind, size: tuple[int, int], fov_deg: float, face_px: int, taps: int) -> np.ndarray:
+    """Where each resampled point reads the face atlas: (taps·h, taps·w, 2) float64 atlas coordinates in
+    [0, 1] (GL's: v up), rows from the bottom as GL stores them; NaN outside a fisheye's disc.
+
+    Point (i, j) of output pixel (x, y) — counted from the bottom-left, as GL counts — sits at
+    ``((x + (i + ½)/taps), (y + (j + ½)/taps))``; its direction (:mod:`spacesim.seed.projections`) picks the cube
+    face (:func:`~spacesim.seed.projections.cube_face`) and the face's pixel, which lies in the face's tile of the
+    3×2 atlas (face f at column f mod 3, row f div 3) inside its :data:`MARGIN_PX` margin.
+
+    >>> t = lookup_table("equirectangular", (8, 4), 360.0, 16, 1)
+    >>> t.shape, bool(np.isfinite(t).all()), bool(((t > 0) & (t < 1)).all())
+    ((4, 8, 2), True, True)
+    """
+    from spacesim.seed.projections import cube_face, direction_of_pixel, face_pixel
+
+    w, h = size
+    m, n = MARGIN_PX, face_px
+    big = n + 2 * m
+    gx = (np.arange(w * taps) + 0.5) / taps
+    gy = h - (np.arange(h * taps) + 0.5) / taps   # GL row Y → image y (down from the top)
+    x, y = np.meshgrid(gx, gy)
+    d, covered = direction_of_pixel(kind, x, y, size, fov_deg)
+    face = cube_face(d)
+    fx, fy = face_pixel(d, face, n)
+    u = (face % 3 * big + m + fx) / (3.0 * big)
+    v = (face // 3 * big + m + (n - fy)) / (2.0 * big)
+    out = np.stack([u, v], axis=-1)
+    out[~covered] = np.nan
+    return out
+
+
 class CubeResampler:
-    """Six face textures and the resampling pass into one wide projection of ``size`` pixels."""
+    """Six faces drawn into one 3×2 atlas and the resampling pass into one wide projection of ``size`` pixels.
+
+    The mapping from output points to atlas texels depends only on the projection and the sizes (the faces
+    turn with the camera), so it is computed once, in float64 (:func:`lookup_table`), and stored as a 16-bit
+    normalised texture; the pass reads it and the atlas (an sRGB texture: filtered in linear light)."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], kind: Kind, fov_deg: float = 180.0,
                  face_px: int | None = None, taps: int = TAPS) -> None:
-        if kind not in _KIND_CODE:
+        if kind not in _KINDS:
             raise ValueError(f"not a wide projection: {kind!r}")
         self.ctx = ctx
         self.kind = kind
@@ -139,29 +180,39 @@ class CubeResampler:
         self.face_fov_deg = math.degrees(2.0 * math.atan((0.5 * n + m) / (0.5 * n)))
         self.faces = faces_needed(kind, fov_deg)
         self._objects: list[Any] = []
-        self._fbos: dict[int, moderngl.Framebuffer] = {}
-        self._textures: dict[int, moderngl.Texture] = {}
+        big = self.face_size
         try:
             self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
                                                fragment_shader=read_text("shaders", "resample.frag")))
             self._vao = self._own(ctx.vertex_array(self._prog, []))
-            self._black = self._own(ctx.texture((1, 1), 4, b"\x00\x00\x00\xff", internal_format=_SRGB8_ALPHA8))
-            for f in self.faces:
-                tex = self._own(ctx.texture((self.face_size, self.face_size), 4, internal_format=_SRGB8_ALPHA8))
-                tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-                tex.repeat_x = tex.repeat_y = False
-                self._textures[f] = tex
-                self._fbos[f] = self._own(ctx.framebuffer(color_attachments=[tex]))
+            self._atlas = self._own(ctx.texture((3 * big, 2 * big), 4, internal_format=_SRGB8_ALPHA8))
+            self._atlas.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self._atlas.repeat_x = self._atlas.repeat_y = False
+            self._atlas.write(bytes(3 * big * 2 * big * 4))  # black where a fisheye draws no face
+            self._face_rbo = self._own(ctx.renderbuffer((big, big), 4))
+            self._face_fbo = self._own(ctx.framebuffer(color_attachments=[self._face_rbo]))
+            self._pbo = self._own(ctx.buffer(reserve=big * big * 4))
+            table = lookup_table(kind, self.size, fov_deg, n, self.taps)
+            outside = ~np.isfinite(table[..., 0])
+            q = np.round(np.nan_to_num(table, nan=0.0) * 65535.0).astype(np.uint16)
+            q[outside] = 0
+            lut = self._own(ctx.texture((self.size[0] * self.taps, self.size[1] * self.taps), 2, q.tobytes(),
+                                        dtype="nu2"))
+            lut.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._lut = lut
+            self._mask = None
+            if outside.any():
+                mask = (~outside).astype(np.uint8) * 255
+                self._mask = self._own(ctx.texture(lut.size, 1, mask.tobytes()))
+                self._mask.filter = (moderngl.NEAREST, moderngl.NEAREST)
             p = self._prog
-            for f in range(6):
-                p[f"face{f}"].value = f
-            p["kind"].value = _KIND_CODE[kind]
-            p["out_size"].value = (float(self.size[0]), float(self.size[1]))
-            if "half_fov" in p:
-                p["half_fov"].value = math.radians(self.fov_deg) / 2.0
-            p["face_n"].value = float(n)
-            p["margin"].value = float(m)
+            p["atlas"].value = 0
+            p["lut"].value = 1
+            if "mask" in p:
+                p["mask"].value = 2
             p["taps"].value = self.taps
+            if "masked" in p:
+                p["masked"].value = 1.0 if self._mask is not None else 0.0
         except BaseException:
             self.release()
             raise
@@ -182,22 +233,27 @@ class CubeResampler:
             else:
                 obj.release()
         self._objects.clear()
-        self._fbos.clear()
-        self._textures.clear()
 
-    def face_texture(self, face: int) -> moderngl.Texture:
-        return self._textures[face]
+    @property
+    def atlas(self) -> moderngl.Texture:
+        """The 3×2 atlas of the last frame's faces (face f at column f mod 3, row f div 3 from the bottom)."""
+        return self._atlas
 
     def render(self, camera: Camera, draw: DrawFace, target: moderngl.Framebuffer) -> None:
-        """Draw each needed face with ``draw(face camera, face framebuffer, face fov)``, then resample into
-        ``target`` (``size`` pixels, RGBA8)."""
+        """Draw each needed face with ``draw(face camera, face framebuffer, face fov)`` and copy it into the
+        atlas (through a GL buffer: no trip to Python), then resample into ``target`` (``size``, RGBA8)."""
+        big = self.face_size
         for f in self.faces:
-            fbo = self._fbos[f]
+            fbo = self._face_fbo
             fbo.use()
             draw(FaceCamera(camera, f), fbo, self.face_fov_deg)
+            fbo.read_into(self._pbo, components=4)
+            self._atlas.write(self._pbo, viewport=(f % 3 * big, f // 3 * big, big, big))
         target.use()
-        for f in range(6):
-            self._textures.get(f, self._black).use(f)
+        self._atlas.use(0)
+        self._lut.use(1)
+        if self._mask is not None:
+            self._mask.use(2)
         with glstate.gl_pass(self.ctx, glstate.OPAQUE):
             self._vao.render(moderngl.TRIANGLES, vertices=3)
 

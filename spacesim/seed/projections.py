@@ -2,8 +2,8 @@
 
 Directions are unit vectors in eye space (docs/design.md, "Frames and units": +x right, +y up, −z forward);
 pixels are continuous as in :mod:`spacesim.seed.projection` (x right, y down from the top edge; pixel (col, row)
-covers ``[col, col+1) × [row, row+1)``). Every function takes arrays of shape (..., 3) or (..., 2) and is the
-float64 twin of ``shaders/resample.frag``.
+covers ``[col, col+1) × [row, row+1)``). Every function takes arrays of shape (..., 3) or (..., 2); the wide
+renderer's lookup table (``spacesim.render.projected``) is computed from them.
 
 ``fisheye``
     azimuthal equidistant: the distance from the image centre is proportional to θ, the angle from the view
