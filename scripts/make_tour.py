@@ -113,7 +113,7 @@ class Director:
         )
         self.recorder = FlightRecorder(out, header)
         # the tour presses neither T nor G, so no star field is needed to fly (or replay) it
-        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, field=None)
+        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, sky=None)
         self.recorder.attach(self.sim)
         self.keys = InputState()
         self.axes: tuple[float, ...] = (0.0,) * 6

@@ -2,7 +2,7 @@
 
 The flight is read and validated **completely** before anything is rendered or written (a bad
 file exits 2 naming its line and writes nothing). The simulation then runs at the flight's own
-fixed tick rate, exactly as :func:`spacesim.flight.recording.replay_pose` does, and frames are sampled from
+fixed tick rate, exactly as :meth:`spacesim.app.session.Session.final_pose` does, and frames are sampled from
 the tick clock:
 
 **Frame sampling.** With ``N`` ticks at ``R`` Hz rendered at ``F`` frames per second, frame ``k``

@@ -36,7 +36,7 @@ from spacesim.app.config import Config, load_config
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.vocabulary import CAMERA_MODELS, STAR_SOURCES, RenderSettings
 from spacesim.flight.recording import Flight, FlightHeader, iter_ticks, make_header
-from spacesim.flight.simulation import OnInput, SimSettings, Simulation
+from spacesim.flight.simulation import OnInput, SimSettings, Simulation, Sky
 from spacesim.seed.camera import Camera, camera_for, look_orientation
 from spacesim.seed.quaternion import Quaternion
 from spacesim.sky.stars import StarField, load_field, procedural_field
@@ -128,7 +128,7 @@ class Session:
     def simulation(self, on_input: OnInput | None = None) -> Simulation:
         """A fresh simulation at the start pose, flying over this session's field (T and G pick from it)."""
         return Simulation(self.camera(), self.sim_settings, self.tick_rate, on_input=on_input,
-                          field=self.field, names=self.names, fov_deg=self.settings.fov_deg)
+                          sky=Sky(self.field, self.names), fov_deg=self.settings.fov_deg)
 
     @property
     def stars_header(self) -> dict[str, Any]:

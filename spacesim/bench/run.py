@@ -491,7 +491,7 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
     from spacesim.flight.simulation import Simulation
     from spacesim.seed.camera import QuaternionCamera
 
-    sim = Simulation(QuaternionCamera(), tick_rate=120, field=None)
+    sim = Simulation(QuaternionCamera(), tick_rate=120, sky=None)
     keys = InputState()
     for action in ("pitch_up", "yaw_left", "forward"):
         keys.press(action)

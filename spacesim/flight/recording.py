@@ -1,4 +1,4 @@
-"""Flight files (design §5): JSON Lines, recorded live and replayed bit for bit.
+"""Flight files (docs/design.md, Flight files): JSON Lines, recorded live and replayed bit for bit.
 
 Line 1 is the header::
 
@@ -12,16 +12,13 @@ like the recording; defaults when absent), ``stars`` and ``view`` (opaque to thi
 renderer's options), ``created`` and ``program`` (strings) are optional; any other key is an error.
 
 Then one object per input the simulation applied, with the tick it was applied in (inputs of tick
-``n`` act in tick ``n``, the ``n``-th tick counted from 0)::
+``n`` act in tick ``n``, the ``n``-th tick counted from 0); the kinds are the rows of the one table
+:data:`spacesim.flight.events.EVENTS`, which parses, applies and records each of them::
 
     {"tick": n, "press": "pitch_up"}      {"tick": n, "release": "pitch_up"}     actions, not keys
     {"tick": n, "scroll": 1.0}            mouse-wheel notches (speed ×2 each)
     {"tick": n, "look": [dx, dy]}         mouse drag in pixels, summed over the tick
     {"tick": n, "axes": [p, y, r, s, l, t]}   gamepad axes (−1…1) from this tick on
-
-and, added by issue 13 (finding your way) without changing what a version-1 file means — a file without
-them replays exactly as before, so the version stays 1::
-
     {"tick": n, "zoom": 1.0}              Ctrl+wheel notches (field of view ÷ 2^¼ each)
     {"tick": n, "target": 1234}           the target chosen by name or click: a star index of the field
                                           (null clears it)
@@ -30,7 +27,9 @@ them replays exactly as before, so the version stays 1::
     {"tick": n, "pose": {"position": [x, y, z], "orientation": [a, b, c, d], "fov": 40.0}}
                                           a recalled bookmark ("fov" optional)
 
-(Page Up/Down zoom and the view toggles are presses of their actions, like any key.)
+(Page Up/Down zoom and the view toggles are presses of their actions, like any key.) A kind added to
+the table does not change what a version-1 file means — a file without it replays exactly as before —
+so the version stays 1.
 
 and last ``{"tick": N, "end": true}``: the flight is ``N`` ticks long (ticks 0 … N−1). Ticks never
 go backwards and nothing follows the end line.
@@ -46,23 +45,20 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, Any
 
 from spacesim.core.errors import UsageError
 from spacesim.core.vocabulary import CAMERA_MODELS as _VOCABULARY_CAMERAS
-from spacesim.flight.controls import ACTIONS, InputState, suggest
-from spacesim.flight.simulation import AXIS_NAMES, DEFAULT_TICK_RATE, SimSettings, Simulation, tick_rate_problem
+from spacesim.flight.controls import InputState, suggest
+from spacesim.flight.events import EVENT_KINDS, EVENTS, finite_numbers, short
+from spacesim.flight.simulation import DEFAULT_TICK_RATE, SimSettings, Simulation, tick_rate_problem
 from spacesim.seed.camera import Camera, camera_for
 from spacesim.seed.quaternion import Quaternion
-
-if TYPE_CHECKING:
-    from spacesim.sky.stars import StarField
 
 __all__ = [
     "FORMAT",
@@ -74,7 +70,6 @@ __all__ = [
     "iter_ticks",
     "make_header",
     "read_flight",
-    "replay_pose",
     "start_camera",
 ]
 
@@ -83,7 +78,6 @@ VERSION = 1
 CAMERA_MODELS = _VOCABULARY_CAMERAS  # the names camera.camera_for accepts (a test keeps them equal)
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
 OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
-EVENT_KINDS = ("press", "release", "scroll", "look", "axes", "zoom", "target", "place", "pose", "end")
 MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
@@ -103,8 +97,8 @@ class FlightHeader:
 @dataclass(frozen=True)
 class Event:
     tick: int
-    kind: str  # press | release | scroll | look | axes
-    value: Any  # action name | notches | [dx, dy] | six axes
+    kind: str  # a row of spacesim.flight.events.EVENTS
+    value: Any  # as the row's parse returns it
 
 
 @dataclass(frozen=True)
@@ -145,33 +139,20 @@ def start_camera(header: FlightHeader) -> Camera:
     return camera_for(header.camera, header.position, q)
 
 
-def _finite_numbers(v: Any, n: int) -> bool:
-    return (isinstance(v, list) and len(v) == n
-            and all(isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x) for x in v))
-
-
-def _short(v: Any) -> str:
-    try:
-        text = json.dumps(v, ensure_ascii=True)
-    except (TypeError, ValueError, RecursionError):
-        text = repr(v)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 def _parse_header(obj: Any, where: str) -> FlightHeader:
     if not isinstance(obj, dict):
-        raise UsageError(f"{where}: the header must be a JSON object, got {_short(obj)}")
+        raise UsageError(f"{where}: the header must be a JSON object, got {short(obj)}")
     if "format" not in obj:
         raise UsageError(f'{where}: missing header (the first line must be {{"format": "{FORMAT}", ...}})')
     if obj["format"] != FORMAT:
-        raise UsageError(f"{where}: format must be {FORMAT!r}, got {_short(obj['format'])}")
+        raise UsageError(f"{where}: format must be {FORMAT!r}, got {short(obj['format'])}")
     version = obj.get("version")
     if version != VERSION or isinstance(version, bool):
-        raise UsageError(f"{where}: unsupported version {_short(version)} (this spacesim reads version {VERSION})")
+        raise UsageError(f"{where}: unsupported version {short(version)} (this spacesim reads version {VERSION})")
     for key in obj:
         if key not in REQUIRED_HEADER and key not in OPTIONAL_HEADER:
             valid = (*REQUIRED_HEADER, *OPTIONAL_HEADER)
-            raise UsageError(f"{where}: unknown header key {_short(key)}{suggest(str(key), valid)}; "
+            raise UsageError(f"{where}: unknown header key {short(key)}{suggest(str(key), valid)}; "
                              f"valid: {', '.join(valid)}")
     for key in REQUIRED_HEADER:
         if key not in obj:
@@ -179,32 +160,32 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
     rate = obj["tick_rate"]
     bad_rate = tick_rate_problem(rate)
     if bad_rate:
-        raise UsageError(f"{where}: {bad_rate.rsplit(', got ', 1)[0]}, got {_short(rate)}")
+        raise UsageError(f"{where}: {bad_rate.rsplit(', got ', 1)[0]}, got {short(rate)}")
     if obj["camera"] not in CAMERA_MODELS:
-        raise UsageError(f"{where}: camera must be 'quaternion' or 'matrix', got {_short(obj['camera'])}")
+        raise UsageError(f"{where}: camera must be 'quaternion' or 'matrix', got {short(obj['camera'])}")
     start = obj["start"]
     if not isinstance(start, dict) or set(start) != {"position", "orientation"}:
         raise UsageError(f'{where}: start must be {{"position": [x, y, z], "orientation": [a, b, c, d]}}, '
-                         f"got {_short(start)}")
-    if not _finite_numbers(start["position"], 3):
+                         f"got {short(start)}")
+    if not finite_numbers(start["position"], 3):
         raise UsageError(f"{where}: bad start pose: position must be 3 finite numbers, got "
-                         f"{_short(start['position'])}")
+                         f"{short(start['position'])}")
     o = start["orientation"]
-    if not _finite_numbers(o, 4):
-        raise UsageError(f"{where}: bad start pose: orientation must be 4 finite numbers, got {_short(o)}")
+    if not finite_numbers(o, 4):
+        raise UsageError(f"{where}: bad start pose: orientation must be 4 finite numbers, got {short(o)}")
     if max(abs(float(x)) for x in o) == 0.0:  # any other finite quaternion normalises (Quaternion.normalized)
-        raise UsageError(f"{where}: bad start pose: orientation must not be the zero quaternion, got {_short(o)}")
+        raise UsageError(f"{where}: bad start pose: orientation must not be the zero quaternion, got {short(o)}")
     settings = None
     if "settings" in obj:
         if not isinstance(obj["settings"], dict):
-            raise UsageError(f"{where}: settings must be a JSON object, got {_short(obj['settings'])}")
+            raise UsageError(f"{where}: settings must be a JSON object, got {short(obj['settings'])}")
         try:
             settings = SimSettings.from_json(obj["settings"])
         except (TypeError, ValueError) as e:
             raise UsageError(f"{where}: settings: {e}") from None
     for key in ("created", "program"):
         if key in obj and not isinstance(obj[key], str):
-            raise UsageError(f"{where}: {key} must be a string, got {_short(obj[key])}")
+            raise UsageError(f"{where}: {key} must be a string, got {short(obj[key])}")
     p, q = start["position"], o
     return FlightHeader(
         tick_rate=rate, camera=obj["camera"],
@@ -218,69 +199,29 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
 def _parse_event(obj: Any, where: str) -> Event | int:
     """An input event, or the end tick (an int) for the end line."""
     if not isinstance(obj, dict):
-        raise UsageError(f"{where}: an event must be a JSON object, got {_short(obj)}")
+        raise UsageError(f"{where}: an event must be a JSON object, got {short(obj)}")
     if "tick" not in obj:
-        raise UsageError(f"{where}: an event needs a tick, got {_short(obj)}")
+        raise UsageError(f"{where}: an event needs a tick, got {short(obj)}")
     tick = obj["tick"]
     if isinstance(tick, bool) or not isinstance(tick, int) or not 0 <= tick <= MAX_TICK:
-        raise UsageError(f"{where}: tick must be a whole number in 0..{MAX_TICK}, got {_short(tick)}")
+        raise UsageError(f"{where}: tick must be a whole number in 0..{MAX_TICK}, got {short(tick)}")
     kinds = [k for k in obj if k != "tick"]
     unknown = [k for k in kinds if k not in EVENT_KINDS]
     if unknown:
-        raise UsageError(f"{where}: unknown key {_short(unknown[0])}{suggest(str(unknown[0]), EVENT_KINDS)}; "
+        raise UsageError(f"{where}: unknown key {short(unknown[0])}{suggest(str(unknown[0]), EVENT_KINDS)}; "
                          f"valid: tick, {', '.join(EVENT_KINDS)}")
     if len(kinds) != 1:
-        raise UsageError(f"{where}: an event needs exactly one of {', '.join(EVENT_KINDS)}, got {_short(obj)}")
+        raise UsageError(f"{where}: an event needs exactly one of {', '.join(EVENT_KINDS)}, got {short(obj)}")
     kind = kinds[0]
     value = obj[kind]
     if kind == "end":
         if value is not True:
-            raise UsageError(f"{where}: end must be true, got {_short(value)}")
+            raise UsageError(f"{where}: end must be true, got {short(value)}")
         return tick
-    if kind in ("press", "release"):
-        if not isinstance(value, str) or value not in ACTIONS:
-            raise UsageError(f"{where}: unknown action {_short(value)}{suggest(str(value), ACTIONS)}; "
-                             f"valid: {', '.join(ACTIONS)}")
-    elif kind == "scroll":
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise UsageError(f"{where}: scroll must be a finite number, got {_short(value)}")
-        value = float(value)
-    elif kind == "look":
-        if not _finite_numbers(value, 2):
-            raise UsageError(f"{where}: look must be 2 finite numbers [dx, dy], got {_short(value)}")
-        value = [float(v) for v in value]
-    elif kind == "zoom":
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise UsageError(f"{where}: zoom must be a finite number of notches, got {_short(value)}")
-        value = float(value)
-    elif kind == "target":
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
-            raise UsageError(f"{where}: target must be a star index (a whole number ≥ 0) or null, got {_short(value)}")
-    elif kind == "place":
-        if (not isinstance(value, dict) or set(value) != {"name", "position"} or not isinstance(value["name"], str)
-                or not value["name"] or not _finite_numbers(value["position"], 3)):
-            raise UsageError(f'{where}: place must be {{"name": "…", "position": [x, y, z]}}, got {_short(value)}')
-        value = {"name": value["name"], "position": [float(v) for v in value["position"]]}
-    elif kind == "pose":
-        if not isinstance(value, dict) or not {"position", "orientation"} <= set(value) <= {
-                "position", "orientation", "fov"}:
-            raise UsageError(f'{where}: pose must be {{"position": [x, y, z], "orientation": [a, b, c, d]'
-                             f'[, "fov": deg]}}, got {_short(value)}')
-        if not _finite_numbers(value["position"], 3) or not _finite_numbers(value["orientation"], 4) or not any(
-                value["orientation"]):
-            raise UsageError(f"{where}: pose needs 3 finite coordinates and a non-zero quaternion, got {_short(value)}")
-        fov = value.get("fov")
-        if "fov" in value and (isinstance(fov, bool) or not isinstance(fov, int | float) or not 0 < fov < 180):
-            raise UsageError(f"{where}: pose fov must be between 0 and 180 degrees, got {_short(fov)}")
-        value = {"position": [float(v) for v in value["position"]],
-                 "orientation": [float(v) for v in value["orientation"]],
-                 **({"fov": float(value["fov"])} if "fov" in value else {})}
-    else:  # axes
-        if not _finite_numbers(value, len(AXIS_NAMES)) or not all(-1.0 <= v <= 1.0 for v in value):
-            raise UsageError(f"{where}: axes must be {len(AXIS_NAMES)} numbers in -1..1 "
-                             f"[{', '.join(AXIS_NAMES)}], got {_short(value)}")
-        value = [float(v) for v in value]
-    return Event(tick, kind, value)
+    try:
+        return Event(tick, kind, EVENTS[kind].parse(value))
+    except ValueError as e:
+        raise UsageError(f"{where}: {e}") from None
 
 
 def _reject_constant(name: str) -> None:
@@ -434,40 +375,9 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
     for tick in range(flight.end_tick):
         while i < len(events) and events[i].tick == tick:
             ev = events[i]
-            if ev.kind == "press":
-                keys.press(ev.value, "replay")
-            elif ev.kind == "release":
-                keys.release(ev.value, "replay")
-            elif ev.kind == "scroll":
-                sim.scroll(ev.value)
-            elif ev.kind == "look":
-                sim.look_delta(ev.value[0], ev.value[1])
-            elif ev.kind == "zoom":
-                sim.zoom(ev.value)
-            elif ev.kind == "target":
-                try:
-                    sim.set_target(ev.value)
-                except ValueError:
-                    raise UsageError(f"flight: tick {ev.tick}: target {ev.value} is not a star of this field "
-                                     f"(replay it in the sky it was flown in)") from None
-            elif ev.kind == "place":
-                sim.set_place(ev.value["name"], ev.value["position"])
-            elif ev.kind == "pose":
-                sim.set_pose(ev.value["position"], ev.value["orientation"], ev.value.get("fov"))
-            else:
-                sim.set_axes(*ev.value)
+            EVENTS[ev.kind].feed(sim, keys, ev.tick, ev.kind, ev.value)
             i += 1
         sim.tick(keys)
         sim.take_commands()  # window commands (screenshot, quit, …) mean nothing in a replay
         yield sim.tick_count
 
-
-def replay_pose(flight: Flight, *, field: StarField | None, settings: SimSettings | None = None) -> Camera:
-    """The camera at the end of the flight, replayed over ``field`` — the star field the flight was
-    flown in (T and G pick from it; ``None`` only for a flight known to use neither). Commands use
-    :meth:`spacesim.app.session.Session.final_pose`, which loads that field from the header."""
-    s = settings if settings is not None else (flight.header.settings or SimSettings())
-    sim = Simulation(start_camera(flight.header), s, tick_rate=flight.header.tick_rate, field=field)
-    for _ in iter_ticks(flight, sim):
-        pass
-    return sim.camera

@@ -1,17 +1,20 @@
-"""The fixed-tick flight simulation of design §3 — pure and deterministic, no GL, no clock.
+"""The fixed-tick flight simulation (docs/design.md, Simulation and input) — pure and deterministic, no GL,
+no clock.
 
 :meth:`Simulation.tick` advances exactly one tick of ``dt = 1/tick_rate`` (default 120 Hz); it never
 reads a clock. The window loop asks :func:`ticks_due` how many ticks real time demands, runs them,
 and renders once. Everything a tick uses arrives through the tick: the :class:`InputState` queue
-(key presses/releases), and the mouse wheel, mouse drag and gamepad values handed to
-:meth:`Simulation.scroll`, :meth:`Simulation.look_delta` and :meth:`Simulation.set_axes`, which
-are *queued* and applied at the next tick. Every input a tick applies is reported to
-``on_input(tick, kind, value)`` — that is what the flight recorder writes, so a replay that feeds the
-same inputs at the same ticks is bit-identical.
+(key presses/releases), and the mouse wheel, mouse drag, gamepad, zoom, target, place and pose handed to
+:meth:`Simulation.scroll`, :meth:`Simulation.look_delta`, :meth:`Simulation.set_axes`, … which are
+*queued* (:meth:`Simulation.queue`, one queue) and applied at the next tick. The kinds of input, what
+each does and how it is recorded are the one table :data:`spacesim.flight.events.EVENTS`. Every input a
+tick applies is reported to ``on_input(tick, kind, value)`` — that is what the flight recorder writes,
+so a replay that feeds the same inputs at the same ticks is bit-identical.
 
 **One tick**, in this order:
 
-1. apply the queued inputs (and report them): key events, wheel (speed ×2 per notch), drag, gamepad;
+1. apply the queued inputs (and report them) in the table's order: key events, wheel (speed ×2 per
+   notch), drag, gamepad, pose, target, place, zoom;
 2. act on one-shot presses in the order pressed: pause, reset, stop, speed ×2/÷2, toggle inertia,
    toggle camera, **target** (T), **autopilot** (G), exposure ± ½ stop (] / [); window commands (quit,
    screenshot, fullscreen, help) are queued for :meth:`Simulation.take_commands`;
@@ -19,12 +22,12 @@ same inputs at the same ticks is bit-identical.
    step** (``Autopilot.step(camera, dt)``) instead of 4 and 5;
 4. unless paused, **rotate** about the camera's local axes as separate steps in the fixed order
    pitch (x), yaw (y), roll (z) — each axis's angle is keys·rate·dt + stick·rate·dt + drag; in step
-   mode each press of a rotation key is one step of ``step_angle`` instead of a rate (§2.1.2 "pro
-   Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the other
-   contributions; signs of design §2: pitch_up = rotate(0, +), yaw_left = rotate(1, +),
-   roll_left = rotate(2, +);
+   mode each press of a rotation key is one step of ``step_angle`` instead of a rate (the tutorial's
+   §2.1.2 "pro Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the
+   other contributions; signs of docs/design.md, The seed's two cameras: pitch_up = rotate(0, +),
+   yaw_left = rotate(1, +), roll_left = rotate(2, +);
 5. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
-   speed (×boost while held) through ``camera.move`` (§2.3; forward = move(2, −d)); inertial model —
+   speed (×boost while held) through ``camera.move`` (the tutorial's §2.3; forward = move(2, −d)); inertial model —
    thrust ``acceleration·speed`` along the local axes, velocity decaying by exp(−damping·dt) and
    integrated exactly over the tick (so the result does not depend on the tick rate);
 6. :attr:`Simulation.actual_speed` = the distance the camera moved in 4–5, per second (what the HUD
@@ -35,7 +38,7 @@ same inputs at the same ticks is bit-identical.
    replay draws the very frames of the live run;
 8. ``tick_count += 1``.
 
-**Finding your way** (issue 13), also inputs of the tick and recorded: the field of view
+**Finding your way**, also inputs of the tick and recorded: the field of view
 :attr:`Simulation.fov_deg` (zoom_in / zoom_out presses, :meth:`Simulation.zoom` for Ctrl+wheel: ÷ or ×
 :data:`ZOOM_STEP` within :data:`ZOOM_MIN_FOV` … :data:`ZOOM_MAX_FOV`), a target chosen by name or click
 (:meth:`Simulation.set_target`), a pose recalled from a bookmark (:meth:`Simulation.set_pose`); they are
@@ -51,7 +54,7 @@ bit for bit given the same star field (the session builder hands every run's sim
   disengages it). No target → nothing but :attr:`Simulation.message` "no target: press T". A star at
   infinity (the procedural sky) is only turned to, never approached. The autopilot flies the
   quaternion camera only: with the matrix camera (M) it refuses with a message — the literal
-  matrix camera exists to show drift, and the autopilot sets orientations outright (§2.2.6) —
+  matrix camera exists to show drift, and the autopilot sets orientations outright (the tutorial's §2.2.6) —
   and toggling to the matrix camera while engaged disengages it.
 - **Manual control takes over**: any rotation or motion input active in a tick (a held rotation
   or motion key, a step press, a mouse drag, a gamepad stick outside the dead zone) disengages the
@@ -64,12 +67,12 @@ bit for bit given the same star field (the session builder hands every run's sim
   describes the target (name or ``HIP n``, distance, apparent magnitude).
 
 Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
-pose (the literal matrix camera after ~10⁵ steps, design §2) is frozen, never crashes anything, and
-switching back to the quaternion camera recovers the last finite pose.
+pose (the literal matrix camera after ~10⁵ steps, docs/design.md, The seed's two cameras) is frozen,
+never crashes anything, and switching back to the quaternion camera recovers the last finite pose.
 
 >>> from spacesim.seed.camera import QuaternionCamera
 >>> from spacesim.flight.controls import InputState
->>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0), field=None), InputState()
+>>> sim, keys = Simulation(QuaternionCamera(), SimSettings(speed=2.0), sky=None), InputState()
 >>> keys.press("forward")
 >>> for _ in range(120): sim.tick(keys)
 >>> sim.tick_count, round(float(sim.camera.position[2]), 9)
@@ -79,13 +82,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from spacesim.core.vocabulary import LIMITS, Limit
 from spacesim.flight.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
+from spacesim.flight.events import AXIS_NAMES, EVENTS, TickInputs, fov_problem, pose_problem
 from spacesim.nav import targeting
 from spacesim.seed.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.sky.adaptation import Adaptation
@@ -105,6 +109,7 @@ __all__ = [
     "ZOOM_STEP",
     "SimSettings",
     "Simulation",
+    "Sky",
     "ticks_due",
 ]
 
@@ -112,7 +117,6 @@ SPEED_MIN = LIMITS["speed"].lo  # pc/s
 SPEED_MAX = LIMITS["speed"].hi  # pc/s
 MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
 FLIGHT_MODELS = ("direct", "inertial")
-AXIS_NAMES = ("pitch", "yaw", "roll", "strafe", "lift", "thrust")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
 EXPOSURE_STEP = 0.5  # stops per press of ] / [
@@ -122,7 +126,6 @@ ZOOM_STEP = 2.0 ** 0.25
 ZOOM_MIN_FOV = 0.1
 ZOOM_MAX_FOV = 150.0
 DEFAULT_FOV = 60.0
-_UNSET = object()
 
 OnInput = Callable[[int, str, Any], None]
 
@@ -143,7 +146,7 @@ class SimSettings:
     step_angle: float = math.radians(5.0)  # rad per press in step mode
     mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
-    adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation; issue 12)
+    adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation)
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -247,12 +250,22 @@ def _dead(v: float, dz: float) -> float:
     return math.copysign((m - dz) / (1.0 - dz), v)
 
 
+@dataclass(frozen=True)
+class Sky:
+    """What the target (T) and the autopilot (G) pick from: a star field and the names of its stars
+    (index → name; a star without one is ``HIP n`` or ``star n``)."""
+
+    stars: StarField
+    names: Mapping[int, str] = field(default_factory=dict)
+
+
 class Simulation:
     """The camera, the flight state and one fixed tick at a time. See the module docstring.
 
-    ``field`` is required (``None`` only where no sky exists, as in the simulation's own tests): the
+    ``sky`` is required (``None`` only where no sky exists, as in the simulation's own tests): the
     star field target (T) and autopilot (G) pick from. Commands never build one themselves — the
     session builder (:meth:`spacesim.app.session.Session.simulation`) does, over the run's field.
+    ``fov_deg`` is the start field of view; :attr:`autopilot` may be replaced before the first tick.
     """
 
     def __init__(
@@ -262,9 +275,7 @@ class Simulation:
         tick_rate: int = DEFAULT_TICK_RATE,
         on_input: OnInput | None = None,
         *,
-        field: StarField | None,
-        names: Mapping[int, str] | None = None,
-        autopilot: targeting.Autopilot | None = None,
+        sky: Sky | None,
         fov_deg: float = DEFAULT_FOV,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
@@ -297,43 +308,49 @@ class Simulation:
         self._good_orientation = camera.orientation_matrix()
         self._held: set[str] = set()
         self._commands: list[str] = []
-        self._pending_scroll = 0.0
-        self._pending_look = (0.0, 0.0)
-        self._pending_axes: tuple[float, ...] | None = None
+        #: the inputs waiting for the next tick, (kind, value) of spacesim.flight.events.EVENTS
+        self._queue: list[tuple[str, Any]] = []
         self._axes: tuple[float, ...] = (0.0,) * len(AXIS_NAMES)
-        self.field = field
-        self.names: Mapping[int, str] = {} if names is None else names
-        self.autopilot = targeting.Autopilot() if autopilot is None else autopilot
+        self.field: StarField | None = None if sky is None else sky.stars
+        self.names: Mapping[int, str] = {} if sky is None else sky.names
+        self.autopilot = targeting.Autopilot()
         self.target: int | None = None  # index into field
         #: a named place that is the target instead of a star (the Galactic Centre …): (name, position pc)
         self.place: tuple[str, tuple[float, float, float]] | None = None
-        self._pending_place: tuple[str, tuple[float, float, float]] | None = None
         self._message: tuple[str, int] | None = None  # (text, shown until this tick)
-        # -- the view's exposure state (issue 12): owned here so that a replay draws the same frames --
+        # -- the view's exposure state: owned here so that a replay draws the same frames --
         #: exposure set with ] / [ (EXPOSURE_STEP stops a press), in stops
         self.exposure_stops = 0.0
         #: the eye's adaptation to the brightest star, advanced once per tick from the pose
         self.adaptation = Adaptation()
-        if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
-            raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+        bad_fov = fov_problem(fov_deg)
+        if bad_fov:
+            raise ValueError(bad_fov)
         #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
         self.fov_deg = float(fov_deg)
-        self._pending_zoom = 0.0
-        self._pending_target: Any = _UNSET
-        self._pending_pose: dict[str, Any] | None = None
+
+    def queue(self, kind: str, value: Any) -> None:
+        """Queue an input of ``kind`` (a row of :data:`spacesim.flight.events.EVENTS`, the value as the
+        row's ``parse`` returns it) for the next tick; a second one of a merging kind merges into it."""
+        row = EVENTS[kind]
+        if row.merge is not None:
+            for i, (k, v) in enumerate(self._queue):
+                if k == kind:
+                    self._queue[i] = (kind, row.merge(v, value))
+                    return
+        self._queue.append((kind, value))
 
     # -- queued analogue inputs (applied at the next tick) --------------------------------------
     def scroll(self, dy: float) -> None:
         """Mouse wheel: speed ×2 per notch up, ÷2 per notch down (applied at the next tick)."""
         if math.isfinite(dy):
-            self._pending_scroll += float(dy)
+            self.queue("scroll", 0.0 + float(dy))
 
     def look_delta(self, dx_px: float, dy_px: float) -> None:
         """Mouse drag in pixels (x right, y down): the view follows the mouse — right turns right
         (yaw right), down looks down (pitch down) — by ``mouse_sensitivity`` rad per pixel."""
         if math.isfinite(dx_px) and math.isfinite(dy_px):
-            x, y = self._pending_look
-            self._pending_look = (x + float(dx_px), y + float(dy_px))
+            self.queue("look", [0.0 + float(dx_px), 0.0 + float(dy_px)])
 
     def set_axes(
         self,
@@ -351,12 +368,12 @@ class Simulation:
         for v in (pitch, yaw, roll, strafe, lift, thrust):
             f = float(v)
             vals.append(max(-1.0, min(1.0, f)) if math.isfinite(f) else 0.0)
-        self._pending_axes = tuple(vals)
+        self.queue("axes", vals)
 
     def zoom(self, notches: float) -> None:
         """Ctrl+wheel: the field of view ÷ ZOOM_STEP per notch up (× per notch down), at the next tick."""
         if math.isfinite(notches):
-            self._pending_zoom += float(notches)
+            self.queue("zoom", 0.0 + float(notches))
 
     def set_target(self, index: int | None) -> None:
         """Make star ``index`` of the field the target (a search by name, a click), at the next tick;
@@ -365,7 +382,7 @@ class Simulation:
             if self.field is None or not 0 <= int(index) < len(self.field):
                 raise ValueError(f"no star {index} in this field")
             index = int(index)
-        self._pending_target = index
+        self.queue("target", index)
 
     def set_place(self, name: str, position: Any) -> None:
         """Make a named place (a point in pc, e.g. the Galactic Centre found by the search) the target at
@@ -373,21 +390,30 @@ class Simulation:
         pos = tuple(float(v) for v in position)
         if not isinstance(name, str) or not name or len(pos) != 3 or not all(math.isfinite(v) for v in pos):
             raise ValueError("a place needs a name and 3 finite coordinates (pc)")
-        self._pending_place = (name, (pos[0], pos[1], pos[2]))
+        self.queue("place", {"name": name, "position": list(pos)})
 
     def set_pose(self, position: Any, orientation: Any, fov_deg: float | None = None) -> None:
         """Jump to a pose (a recalled bookmark) at the next tick: position (pc), orientation quaternion
         (scalar first), optionally the field of view. Recorded as a ``pose`` input; stops the ship."""
         pos = [float(v) for v in position]
         q = [float(v) for v in orientation]
-        if len(pos) != 3 or len(q) != 4 or not all(math.isfinite(v) for v in (*pos, *q)) or not any(q):
-            raise ValueError("a pose needs 3 finite coordinates and a non-zero finite quaternion")
+        bad = pose_problem(pos, q)
+        if bad:
+            raise ValueError(bad)
         pose: dict[str, Any] = {"position": pos, "orientation": q}
         if fov_deg is not None:
-            if not (math.isfinite(fov_deg) and 0.0 < fov_deg < 180.0):
-                raise ValueError(f"fov must be between 0 and 180 degrees, got {fov_deg!r}")
+            bad_fov = fov_problem(fov_deg)
+            if bad_fov:
+                raise ValueError(bad_fov)
             pose["fov"] = float(fov_deg)
-        self._pending_pose = pose
+        self.queue("pose", pose)
+
+    def _scroll_speed(self, notches: float) -> None:
+        # the whole speed range is ~37 doublings: more notches than 64 mean the same clamp, and no overflow
+        self._set_speed(self.speed * 2.0 ** max(-64.0, min(64.0, notches)))
+
+    def _zoom_notches(self, notches: float) -> None:
+        self._set_fov(self.fov_deg / ZOOM_STEP ** max(-64.0, min(64.0, notches)))
 
     def _set_fov(self, fov: float) -> None:
         if math.isfinite(fov):
@@ -493,50 +519,19 @@ class Simulation:
 
     def tick(self, inputs: InputState | None = None) -> None:
         """Advance exactly one tick of ``dt``."""
-        steps: list[tuple[int, int]] = []
-        manual = False  # a rotation or motion input this tick (takes over from the autopilot)
-        for kind, action in inputs.take_events() if inputs is not None else ():
-            self._report(kind, action)
-            if kind == "release":
-                self._held.discard(action)
-                continue
-            if action in ROTATION_ACTIONS or action in MOTION_ACTIONS or action == "boost":
-                self._held.add(action)
-                manual = manual or action != "boost"
-                if self.settings.step_mode and action in ROTATION_ACTIONS:
-                    steps.append(ROTATION_ACTIONS[action])
-            else:
-                self._command(action)
-        if self._pending_scroll:
-            dy, self._pending_scroll = self._pending_scroll, 0.0
-            self._report("scroll", dy)
-            # the whole speed range is ~37 doublings: more notches than 64 mean the same clamp, and no overflow
-            self._set_speed(self.speed * 2.0 ** max(-64.0, min(64.0, dy)))
-        look = self._pending_look
-        if look != (0.0, 0.0):
-            self._pending_look = (0.0, 0.0)
-            self._report("look", [look[0], look[1]])
-        if self._pending_axes is not None:
-            axes, self._pending_axes = self._pending_axes, None
-            if axes != self._axes:
-                self._axes = axes
-                self._report("axes", list(axes))
-        if self._pending_pose is not None:
-            pose, self._pending_pose = self._pending_pose, None
-            self._report("pose", pose)
-            self._apply_pose(pose)
-        if self._pending_target is not _UNSET:
-            index, self._pending_target = self._pending_target, _UNSET
-            self._report("target", index)
-            self._apply_target(index)
-        if self._pending_place is not None:
-            place, self._pending_place = self._pending_place, None
-            self._report("place", {"name": place[0], "position": list(place[1])})
-            self._apply_place(place)
-        if self._pending_zoom:
-            notches, self._pending_zoom = self._pending_zoom, 0.0
-            self._report("zoom", notches)
-            self._set_fov(self.fov_deg / ZOOM_STEP ** max(-64.0, min(64.0, notches)))
+        now = TickInputs()
+        if inputs is not None:
+            self._queue.extend(inputs.take_events())  # press / release, in the order they happened
+        if self._queue:
+            pending = sorted(self._queue, key=lambda e: EVENTS[e[0]].stage)  # stable: arrival order in a stage
+            self._queue = []
+            for kind, value in pending:
+                row = EVENTS[kind]
+                if row.idle(self, value):
+                    continue
+                self._report(kind, row.record(value))
+                row.apply(self, value, now)
+        steps, manual, look = now.steps, now.manual, now.look
         self.boosting = "boost" in self._held
 
         if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
@@ -558,7 +553,7 @@ class Simulation:
                 self.actual_speed = d if math.isfinite(d) else 0.0
             if isinstance(self.camera, MatrixCamera) and self.camera.is_finite():
                 self._remember_good_pose()  # only the literal matrix camera can lose its pose
-        if self.settings.adaptation and self.field is not None and self.camera.is_finite():  # issue 12
+        if self.settings.adaptation and self.field is not None and self.camera.is_finite():
             self.adaptation.step(self.field, self.camera.position, self.dt)
         self.tick_count += 1
 
@@ -592,7 +587,7 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
-        elif action in ("exposure_up", "exposure_down"):  # issue 12
+        elif action in ("exposure_up", "exposure_down"):
             step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
             self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
             self.message = f"exposure {self.exposure_stops:+.1f} stops (x{2.0 ** self.exposure_stops:.3g})"

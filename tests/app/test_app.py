@@ -491,7 +491,8 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     """Record through the real loop (injected keys), replay through the CLI, compare."""
     from spacesim.app import session as session_mod
     from spacesim.app.cli import main
-    from spacesim.flight.recording import read_flight, replay_pose
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
 
     record = tmp_path / "flight.jsonl"
     app = make_app(recorder_path=str(record))
@@ -513,7 +514,7 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     app.close_recording()
 
     flight = read_flight(record)
-    replayed = replay_pose(flight, field=sky)
+    replayed = session_for_flight(flight, field=sky).final_pose()
     assert replayed.model == app.sim.camera.model == "matrix"
     assert np.array_equal(replayed.view_matrix(), live_view), "the replay must be bit-identical"
     monkeypatch.setattr(session_mod, "load_field", lambda source, seed=1: sky)  # the small test sky

@@ -120,7 +120,8 @@ def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: Star
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
     """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""
-    from spacesim.flight.recording import read_flight, replay_pose
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
     from spacesim.galaxy.model import galactic_centre_position
 
     path = tmp_path / "place.jsonl"
@@ -149,7 +150,7 @@ def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: St
     live = app.sim.camera.view_matrix()
     app.close_recording()
     assert '"place": {"name": "Galactic Centre"' in path.read_text()
-    assert np.array_equal(replay_pose(read_flight(path), field=sky).view_matrix(), live)
+    assert np.array_equal(session_for_flight(read_flight(path), field=sky).final_pose().view_matrix(), live)
 
 
 def test_search_for_a_direction_turns_the_view(make_app: Any) -> None:

@@ -107,10 +107,11 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     from PIL import Image
 
     from spacesim.app.fly import START_LOOK
-    from spacesim.flight.recording import read_flight, replay_pose
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
     from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.seed.camera import QuaternionCamera, look_orientation
-    from spacesim.sky.stars import load_field
+    from spacesim.sky.stars import load_field, procedural_field
 
     record = tmp_path / "flight.jsonl"
     proc, env = _start(display, tmp_path, "--record", str(record))
@@ -148,7 +149,7 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
         # the screenshot is the state at its tick: replay the recording up to that tick and compare
         tick = next(e.tick for e in flight.events if e.kind == "press" and e.value == "screenshot")
         cut = type(flight)(flight.header, tuple(e for e in flight.events if e.tick <= tick), tick + 1)
-        cam = replay_pose(cut, field=None)
+        cam = session_for_flight(cut, field=procedural_field(1, n=10)).final_pose()
         expected = hr.render(cam)
     assert np.array_equal(shot, expected)
     # and it is turned the way the key says: yaw left turns forward toward −right, stars move right

@@ -16,9 +16,10 @@ from spacesim.app import cli, replay
 from spacesim.app.replay import final_pose_text, frame_ticks, frames_at, replay_frames, tour_path, view_of
 from spacesim.app.session import session_for_flight
 from spacesim.flight.controls import InputState
-from spacesim.flight.recording import FlightRecorder, make_header, parse_flight, read_flight, replay_pose, start_camera
+from spacesim.flight.recording import FlightRecorder, make_header, parse_flight, read_flight, start_camera
 from spacesim.flight.simulation import SimSettings, Simulation
 from spacesim.seed.camera import look_orientation
+from spacesim.sky.stars import procedural_field
 
 SIZE = (160, 96)
 
@@ -28,7 +29,7 @@ def record(path: Path, ticks: int = 96, camera: str = "quaternion") -> Simulatio
     s = SimSettings(speed=0.5)
     header = make_header((0.0, 0.0, 0.0), look_orientation(30.0, 10.0), camera=camera, settings=s,
                          stars={"source": "procedural", "seed": 4}, view={"fov": 50.0})
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=None)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=None)
     keys = InputState()
     with FlightRecorder(path, header) as rec:
         rec.attach(sim)
@@ -85,7 +86,7 @@ def test_frame_ticks_exact_count() -> None:
 def test_no_out_prints_the_final_pose(flight_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert replay_cli(str(flight_file)) == 0
     out = capsys.readouterr().out
-    cam = replay_pose(read_flight(flight_file), field=None)
+    cam = session_for_flight(read_flight(flight_file), field=procedural_field(1, n=10)).final_pose()
     assert "ticks: 96 at 120 Hz" in out
     pos = [float(v) for v in out.split("position: ")[1].splitlines()[0].split(", ")]
     assert pos == cam.position.tolist()  # repr floats: bit for bit
@@ -98,7 +99,7 @@ def test_final_pose_text_matrix_camera(tmp_path: Path) -> None:
     path = tmp_path / "m.jsonl"
     record(path, camera="matrix")
     flight = read_flight(path)
-    text = final_pose_text(flight, replay_pose(flight, field=None))
+    text = final_pose_text(flight, session_for_flight(flight, field=procedural_field(1, n=10)).final_pose())
     assert "camera: matrix" in text and "not finite" not in text
 
 
@@ -207,7 +208,7 @@ def test_replay_is_deterministic_and_ends_on_the_final_pose(ctx: Any, flight_fil
     assert [t for t, _ in a] == frame_ticks(96, 120, 10)
     assert all(np.array_equal(x, y) for (_, x), (_, y) in zip(a, b, strict=True))
     flight = read_flight(flight_file)
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     v = view_of(flight.header)
     with HeadlessRenderer(SIZE, v.settings, ctx=ctx) as r:
         r.set_stars(load_field(v.source, v.seed))
@@ -309,7 +310,7 @@ def test_tour_flight_is_valid() -> None:
     assert view_of(h).source == "hipparcos"
     kinds = {e.kind for e in flight.events}
     assert {"press", "release", "axes"} <= kinds
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     assert 20.0 < float(np.linalg.norm(cam.position)) < 100.0  # it flew out some parsecs
     assert cam.orthonormality_error() < 1e-12
 

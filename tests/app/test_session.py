@@ -49,13 +49,13 @@ def test_tick_rate_range_is_the_same_for_config_simulation_and_flight_files() ->
     for rate, ok in ((int(lim.lo), True), (int(lim.hi), True), (int(lim.lo) - 1, False), (int(lim.hi) + 1, False)):
         if ok:
             assert parse_config(f"[flight]\ntick_rate = {rate}", "c").tick_rate == rate
-            sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+            sim.Simulation(QuaternionCamera(), tick_rate=rate, sky=None)
             make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
         else:
             with pytest.raises(UsageError):
                 parse_config(f"[flight]\ntick_rate = {rate}", "c")
             with pytest.raises(ValueError, match="tick_rate"):
-                sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+                sim.Simulation(QuaternionCamera(), tick_rate=rate, sky=None)
             with pytest.raises(UsageError, match="tick_rate"):
                 make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
 
@@ -95,10 +95,10 @@ def test_every_command_builds_its_run_through_the_session() -> None:
         assert "build_session(" in text or "session_for_flight(" in text, name
 
 
-def test_a_simulation_cannot_be_built_without_naming_its_field() -> None:
+def test_a_simulation_cannot_be_built_without_naming_its_sky() -> None:
     from spacesim.seed.camera import QuaternionCamera
 
-    with pytest.raises(TypeError, match="field"):
+    with pytest.raises(TypeError, match="sky"):
         sim.Simulation(QuaternionCamera())  # type: ignore[call-arg]
 
 

@@ -19,10 +19,9 @@ from spacesim.flight.recording import (
     make_header,
     parse_flight,
     read_flight,
-    replay_pose,
     start_camera,
 )
-from spacesim.flight.simulation import SimSettings, Simulation
+from spacesim.flight.simulation import SimSettings, Simulation, Sky
 from spacesim.seed.camera import Camera
 from spacesim.seed.quaternion import Quaternion
 from spacesim.sky.stars import StarField, procedural_field
@@ -43,7 +42,7 @@ def live_flight(path: Path, camera: str = "quaternion", seed: int = 3, ticks: in
                          settings=s, stars={"source": "procedural", "seed": 1}, created="test")
     rng = random.Random(seed)
     rec = FlightRecorder(path, header)
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=None)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=None)
     rec.attach(sim)
     keys = InputState()
     held = sorted(HELD_ACTIONS)
@@ -76,7 +75,7 @@ def test_round_trip_is_bit_identical(tmp_path: Path, camera: str) -> None:
     assert flight.end_tick == sim.tick_count == 900
     assert len(flight.events) > 50
     assert {e.kind for e in flight.events} >= {"press", "release", "look", "scroll", "axes"}
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     assert pose(cam) == pose(sim.camera)  # bit for bit, not approximately
     assert type(cam) is type(sim.camera)
     lines = path.read_text().splitlines()
@@ -97,7 +96,7 @@ def test_iter_ticks_yields_every_tick(tmp_path: Path) -> None:
 
 def test_recorder_flushes_line_by_line(tmp_path: Path) -> None:
     path = tmp_path / "f.jsonl"
-    sim = Simulation(start_camera(parse_flight((HEADER + "\n").encode()).header), field=None)
+    sim = Simulation(start_camera(parse_flight((HEADER + "\n").encode()).header), sky=None)
     with FlightRecorder(path, json.loads(HEADER)) as rec:
         rec.attach(sim)
         assert path.read_text().count("\n") == 1  # the header is on disk at once
@@ -136,7 +135,7 @@ def test_truncated_last_line_is_skipped_with_one_warning(tmp_path: Path) -> None
     assert "no end line" in flight.warnings[1]
     last = json.loads(lines[-3])["tick"]
     assert flight.end_tick == last + 1
-    replay_pose(flight, field=None)  # replays up to the last complete line
+    session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()  # replays up to the last complete line
     # cut off only the end line: one warning
     path.write_text("".join(lines[:-1]) + lines[-1][:5])
     flight = read_flight(path)
@@ -198,7 +197,7 @@ def test_blank_lines_and_trailing_newline_ok(tmp_path: Path) -> None:
     p.write_text(HEADER + "\n\n" + '{"tick": 0, "press": "pitch_up"}\n' + '{"tick": 60, "end": true}\n')
     f = read_flight(p)
     assert f.end_tick == 60 and len(f.events) == 1 and f.warnings == ()
-    cam = replay_pose(f, field=None)
+    cam = session_for_flight(f, field=procedural_field(1, n=10)).final_pose()
     assert math.degrees(math.acos(-cam.forward[2])) == pytest.approx(45.0 * 60 / 120, abs=1e-9)
 
 
@@ -228,7 +227,7 @@ def test_fuzz_flight_lines_only_usage_errors(header: str, lines: list[str], newl
     except UsageError as e:
         assert "\n" not in str(e) and str(e).startswith("fuzz.jsonl")
         return
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     assert np.all(np.isfinite(cam.position))
 
 
@@ -255,10 +254,10 @@ def test_targeting_and_autopilot_replay_bit_identically(tmp_path: Path) -> None:
     field flies the same autopilot — target pick, slerp turn, approach, takeover — bit for bit."""
     field = _three_stars()
     s = SimSettings(model="inertial")
-    header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "test"})
+    header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "procedural", "seed": 1})
     path = tmp_path / "ap.jsonl"
     rec = FlightRecorder(path, header)
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=field)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=Sky(field))
     rec.attach(sim)
     keys = InputState()
     script = {5: ("press", "target"), 6: ("press", "autopilot"),  # to star 0, just off the centre
@@ -280,15 +279,15 @@ def test_targeting_and_autopilot_replay_bit_identically(tmp_path: Path) -> None:
     flight = read_flight(path)
     kinds = [e.value for e in flight.events if e.kind == "press"]
     assert kinds.count("target") == 2 and kinds.count("autopilot") == 2
-    cam = replay_pose(flight, field=field)
+    cam = session_for_flight(flight, field=field).final_pose()
     assert pose(cam) == pose(sim.camera)  # bit for bit
     replayed = Simulation(start_camera(flight.header), flight.header.settings, flight.header.tick_rate,
-                          field=field, names={8: "Octo"})
+                          sky=Sky(field, {8: "Octo"}))
     for _ in iter_ticks(flight, replayed):
         pass
     assert replayed.target == 1 and replayed.target_info().name == "Octo"  # type: ignore[union-attr]
     # without the field, T finds nothing and G does nothing: a different flight
-    assert pose(replay_pose(flight, field=None)) != pose(sim.camera)
+    assert pose(session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()) != pose(sim.camera)
 
 
 def test_huge_and_tiny_start_quaternions_are_valid_rotations() -> None:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from spacesim.flight.controls import InputState
-from spacesim.flight.simulation import MESSAGE_SECONDS, SPEED_MAX, SPEED_MIN, SimSettings, Simulation, ticks_due
+from spacesim.flight.simulation import MESSAGE_SECONDS, SPEED_MAX, SPEED_MIN, SimSettings, Simulation, Sky, ticks_due
 from spacesim.nav import targeting
 from spacesim.seed.camera import MatrixCamera, QuaternionCamera, look_orientation
 from spacesim.seed.quaternion import Quaternion
@@ -29,7 +29,7 @@ def run(sim: Simulation, keys: InputState, n: int) -> None:
 )
 def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
     rate = math.radians(40.0)
-    sim = Simulation(QuaternionCamera(), SimSettings(pitch_rate=rate, yaw_rate=rate), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(pitch_rate=rate, yaw_rate=rate), sky=None)
     f0, up0, right0 = sim.camera.forward, sim.camera.up, sim.camera.right
     keys = InputState()
     keys.press(action, "K")
@@ -39,11 +39,11 @@ def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
     f = sim.camera.forward
     assert abs(angle(f0, f) - rate * 0.5) <= rate / 120
     target = {"up": up0, "-up": -up0, "right": right0, "-right": -right0}[toward]
-    assert float(np.dot(f, target)) > 0.3  # turned the way the action says (design §2 signs)
+    assert float(np.dot(f, target)) > 0.3  # turned the way the action says (docs/design.md, The seed's two cameras)
 
 
 def test_roll_left_turns_up_toward_left() -> None:
-    sim = Simulation(QuaternionCamera(), field=None)
+    sim = Simulation(QuaternionCamera(), sky=None)
     keys = InputState()
     keys.press("roll_left")
     run(sim, keys, 30)
@@ -53,7 +53,7 @@ def test_roll_left_turns_up_toward_left() -> None:
 
 def test_combined_pitch_and_yaw_fixed_order() -> None:
     s = SimSettings()
-    sim = Simulation(QuaternionCamera(), s, field=None)
+    sim = Simulation(QuaternionCamera(), s, sky=None)
     keys = InputState()
     keys.press("pitch_up")
     keys.press("yaw_left")
@@ -66,7 +66,7 @@ def test_combined_pitch_and_yaw_fixed_order() -> None:
 
 def test_step_mode_one_step_per_press() -> None:
     step = math.radians(5.0)
-    sim = Simulation(QuaternionCamera(), SimSettings(step_mode=True, step_angle=step), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(step_mode=True, step_angle=step), sky=None)
     keys = InputState()
     f0 = sim.camera.forward
     keys.press("pitch_up", "UP")
@@ -83,7 +83,7 @@ def test_step_mode_one_step_per_press() -> None:
 
 
 def test_pause_freezes_pose_but_counts_ticks() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial"), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial"), sky=None)
     keys = InputState()
     keys.press("forward")
     keys.press("yaw_left")
@@ -106,7 +106,7 @@ def test_pause_freezes_pose_but_counts_ticks() -> None:
 
 def test_direct_motion_along_local_axes() -> None:
     cam = QuaternionCamera(orientation=Quaternion.from_axis_angle((0, 1, 0), math.pi / 2))
-    sim = Simulation(cam, SimSettings(speed=3.0), field=None)
+    sim = Simulation(cam, SimSettings(speed=3.0), sky=None)
     keys = InputState()
     keys.press("forward")
     run(sim, keys, 120)
@@ -120,7 +120,7 @@ def test_direct_motion_along_local_axes() -> None:
 
 
 def test_boost_and_speed_keys_and_scroll() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, boost=10.0), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, boost=10.0), sky=None)
     keys = InputState()
     keys.press("speed_up")
     keys.press("speed_up")
@@ -153,7 +153,7 @@ def test_inertial_is_frame_rate_independent(damping: float) -> None:
     result = []
     for rate in (60, 120, 240):
         sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=damping, acceleration=2.0),
-                         tick_rate=rate, field=None)
+                         tick_rate=rate, sky=None)
         keys = InputState()
         keys.press("forward")
         run(sim, keys, rate)  # 1 s of thrust
@@ -168,7 +168,7 @@ def test_inertial_is_frame_rate_independent(damping: float) -> None:
 
 
 def test_inertia_keeps_velocity_after_turning_and_stop_zeroes_it() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=0.0), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(model="inertial", damping=0.0), sky=None)
     keys = InputState()
     keys.press("forward")
     run(sim, keys, 60)
@@ -187,7 +187,7 @@ def test_inertia_keeps_velocity_after_turning_and_stop_zeroes_it() -> None:
 
 
 def test_toggle_inertia() -> None:
-    sim = Simulation(QuaternionCamera(), field=None)
+    sim = Simulation(QuaternionCamera(), sky=None)
     keys = InputState()
     assert sim.model == "direct"
     keys.press("toggle_inertia")
@@ -202,7 +202,7 @@ def test_toggle_inertia() -> None:
 
 def test_reset_to_start_pose() -> None:
     q0 = Quaternion(1.0, 0.2, -0.3, 0.1).normalized()
-    sim = Simulation(QuaternionCamera((1.0, 2.0, 3.0), q0), SimSettings(model="inertial"), field=None)
+    sim = Simulation(QuaternionCamera((1.0, 2.0, 3.0), q0), SimSettings(model="inertial"), sky=None)
     keys = InputState()
     keys.press("forward")
     keys.press("roll_right")
@@ -217,7 +217,7 @@ def test_reset_to_start_pose() -> None:
 
 
 def test_toggle_camera_keeps_pose() -> None:
-    sim = Simulation(QuaternionCamera((5.0, -1.0, 0.5)), field=None)
+    sim = Simulation(QuaternionCamera((5.0, -1.0, 0.5)), sky=None)
     keys = InputState()
     keys.press("yaw_left")
     keys.press("pitch_up")
@@ -243,7 +243,7 @@ def test_toggle_camera_keeps_pose() -> None:
 
 
 def test_toggle_camera_recovers_from_nan() -> None:
-    sim = Simulation(MatrixCamera((1.0, 0.0, 0.0)), field=None)
+    sim = Simulation(MatrixCamera((1.0, 0.0, 0.0)), sky=None)
     keys = InputState()
     keys.press("yaw_right")
     run(sim, keys, 10)
@@ -263,7 +263,7 @@ def test_toggle_camera_recovers_from_nan() -> None:
 
 
 def test_window_commands_are_queued() -> None:
-    sim = Simulation(QuaternionCamera(), field=None)
+    sim = Simulation(QuaternionCamera(), sky=None)
     keys = InputState()
     for a in ("screenshot", "quit", "help", "fullscreen", "target", "autopilot", "pause"):
         keys.press(a)
@@ -277,7 +277,7 @@ def test_window_commands_are_queued() -> None:
 
 def test_mouse_look_and_gamepad() -> None:
     s = SimSettings(mouse_sensitivity=math.radians(0.1), dead_zone=0.2)
-    sim = Simulation(QuaternionCamera(), s, field=None)
+    sim = Simulation(QuaternionCamera(), s, sky=None)
     sim.look_delta(100.0, 0.0)  # drag right: turn right by 10°
     sim.tick()
     assert angle(sim.camera.forward, np.array([0.0, 0.0, -1.0])) == pytest.approx(math.radians(10), abs=1e-12)
@@ -285,7 +285,7 @@ def test_mouse_look_and_gamepad() -> None:
     sim.look_delta(0.0, 50.0)  # drag down: look down
     sim.tick()
     assert sim.camera.forward[1] < 0
-    sim2 = Simulation(QuaternionCamera(), s, field=None)
+    sim2 = Simulation(QuaternionCamera(), s, sky=None)
     sim2.set_axes(pitch=0.1, strafe=-0.15)  # inside the dead zone: nothing
     run(sim2, InputState(), 10)
     assert tuple(sim2.camera.orientation) == (1.0, 0.0, 0.0, 0.0)  # type: ignore[attr-defined]
@@ -302,7 +302,7 @@ def test_mouse_look_and_gamepad() -> None:
 
 def test_input_hook_sees_every_applied_input() -> None:
     seen: list[tuple[int, str, object]] = []
-    sim = Simulation(QuaternionCamera(), on_input=lambda t, k, v: seen.append((t, k, v)), field=None)
+    sim = Simulation(QuaternionCamera(), on_input=lambda t, k, v: seen.append((t, k, v)), sky=None)
     keys = InputState()
     sim.tick(keys)
     keys.press("forward")
@@ -338,9 +338,9 @@ def test_settings_validation() -> None:
     assert "model must be one of direct, inertial" in SimSettings(model="warp").problems()[0]
     assert "must be a number" in SimSettings(boost=True).problems()[0]
     with pytest.raises(ValueError):
-        Simulation(QuaternionCamera(), SimSettings(damping=-1.0), field=None)
+        Simulation(QuaternionCamera(), SimSettings(damping=-1.0), sky=None)
     with pytest.raises(ValueError, match="tick_rate"):
-        Simulation(QuaternionCamera(), tick_rate=0, field=None)
+        Simulation(QuaternionCamera(), tick_rate=0, sky=None)
     s = SimSettings(pitch_rate=0.1 + 0.2, model="inertial")
     assert SimSettings.from_json(s.to_json()) == s
     with pytest.raises(ValueError, match="unknown setting 'warp'"):
@@ -374,7 +374,7 @@ def centre_angle(sim: Simulation, star: np.ndarray) -> float:
 
 def test_target_picks_the_star_at_the_centre_and_clears_on_empty_sky() -> None:
     f = small_field()
-    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), field=f, names={11: "Alpha"})
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), sky=Sky(f, {11: "Alpha"}))
     keys = InputState()
     assert sim.target is None and sim.target_info() is None
     press(sim, keys, "target")
@@ -397,7 +397,7 @@ def test_target_picks_the_star_at_the_centre_and_clears_on_empty_sky() -> None:
 
 def test_target_acts_in_press_order_within_a_tick() -> None:
     f = small_field()
-    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), field=f)
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(31.0, 9.0)), sky=Sky(f))
     keys = InputState()
     keys.press("autopilot")  # before T in the same tick: no target yet
     keys.press("target")
@@ -423,7 +423,7 @@ def fly_to(sim: Simulation, keys: InputState, star: np.ndarray, max_ticks: int =
 def test_autopilot_flies_to_the_safe_distance_without_overshoot(model: str) -> None:
     f = small_field()
     star = f.positions[2]
-    sim = Simulation(QuaternionCamera(orientation=look_orientation(105.0, 4.0)), SimSettings(model=model), field=f)
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(105.0, 4.0)), SimSettings(model=model), sky=Sky(f))
     keys = InputState()
     keys.press("forward")
     run(sim, keys, 30)  # some momentum in the inertial model
@@ -462,7 +462,7 @@ def test_second_press_disengages_and_manual_input_takes_over() -> None:
     keys = InputState()
 
     def engaged_sim() -> Simulation:
-        sim = Simulation(QuaternionCamera(orientation=look_orientation(25.0, 12.0)), field=f)  # 5.3° off
+        sim = Simulation(QuaternionCamera(orientation=look_orientation(25.0, 12.0)), sky=Sky(f))  # 5.3° off
         press(sim, keys, "target")
         press(sim, keys, "autopilot")
         run(sim, keys, 5)
@@ -514,7 +514,7 @@ def test_second_press_disengages_and_manual_input_takes_over() -> None:
 def test_pause_freezes_the_autopilot() -> None:
     f = small_field()
     star = f.positions[1]
-    sim = Simulation(QuaternionCamera(orientation=look_orientation(190.0, -35.0)), field=f)
+    sim = Simulation(QuaternionCamera(orientation=look_orientation(190.0, -35.0)), sky=Sky(f))
     keys = InputState()
     press(sim, keys, "target")
     assert sim.target == 1
@@ -533,7 +533,7 @@ def test_pause_freezes_the_autopilot() -> None:
 
 def test_autopilot_and_the_matrix_camera() -> None:
     f = small_field()
-    sim = Simulation(MatrixCamera(orientation=look_orientation(31.0, 9.0)), field=f)
+    sim = Simulation(MatrixCamera(orientation=look_orientation(31.0, 9.0)), sky=Sky(f))
     keys = InputState()
     press(sim, keys, "target")  # targeting works with either camera
     assert sim.target == 0
@@ -558,7 +558,7 @@ def test_autopilot_and_the_matrix_camera() -> None:
 
 def test_a_star_at_infinity_is_turned_to_not_approached() -> None:
     f = single_star(_dir(50.0, 20.0), 1.0)  # at infinity, like the procedural sky
-    sim = Simulation(QuaternionCamera((0.3, -0.2, 0.1), look_orientation(55.0, 22.0)), field=f)
+    sim = Simulation(QuaternionCamera((0.3, -0.2, 0.1), look_orientation(55.0, 22.0)), sky=Sky(f))
     keys = InputState()
     press(sim, keys, "target")
     assert sim.target == 0 and sim.target_info().distance_pc == math.inf  # type: ignore[union-attr]
@@ -574,8 +574,8 @@ def test_autopilot_is_deterministic_across_runs() -> None:
     f = small_field()
     poses = []
     for _ in range(2):
-        sim = Simulation(QuaternionCamera(orientation=look_orientation(98.0, 3.0)), field=f,
-                         autopilot=targeting.Autopilot(tau=0.5))
+        sim = Simulation(QuaternionCamera(orientation=look_orientation(98.0, 3.0)), sky=Sky(f))
+        sim.autopilot = targeting.Autopilot(tau=0.5)
         keys = InputState()
         press(sim, keys, "target")
         press(sim, keys, "autopilot")
@@ -588,7 +588,7 @@ def test_huge_wheel_values_clamp_the_speed_instead_of_overflowing() -> None:
     from spacesim.flight.simulation import SPEED_MAX, SPEED_MIN, Simulation
     from spacesim.seed.camera import QuaternionCamera
 
-    sim = Simulation(QuaternionCamera(), field=None)
+    sim = Simulation(QuaternionCamera(), sky=None)
     sim.scroll(1030.0)
     sim.tick()
     assert sim.speed == SPEED_MAX

@@ -14,7 +14,7 @@ from spacesim.app.session import session_for_flight
 from spacesim.core.errors import UsageError
 from spacesim.flight import recording as fl
 from spacesim.flight.controls import DEFAULT_BINDINGS, MOUSE_HELP, InputState, help_lines
-from spacesim.flight.simulation import ZOOM_MAX_FOV, ZOOM_MIN_FOV, ZOOM_STEP, SimSettings, Simulation
+from spacesim.flight.simulation import ZOOM_MAX_FOV, ZOOM_MIN_FOV, ZOOM_STEP, SimSettings, Simulation, Sky
 from spacesim.nav.bookmarks import Bookmarks
 from spacesim.seed.camera import QuaternionCamera, look_orientation
 from spacesim.sky.stars import procedural_field
@@ -29,7 +29,7 @@ def _fly(field: object, path: Path) -> tuple[Simulation, Path]:
     """A recorded flight with every new kind of input: zoom keys and notches, a target set (by name or
     click: the same call), a bookmark recalled, and ordinary flying in between."""
     cam = QuaternionCamera(orientation=look_orientation(83.8, -1.0))
-    sim = Simulation(cam, SimSettings(speed=3.0), field=field, fov_deg=50.0)  # type: ignore[arg-type]
+    sim = Simulation(cam, SimSettings(speed=3.0), sky=Sky(field), fov_deg=50.0)  # type: ignore[arg-type]
     header = fl.make_header(cam.position, cam.orientation, settings=sim.settings, view={"fov": 50.0})
     keys = InputState()
     with fl.FlightRecorder(path, header) as rec:
@@ -60,7 +60,7 @@ def _fly(field: object, path: Path) -> tuple[Simulation, Path]:
 
 
 def test_zoom_keys_and_notches(field: object) -> None:
-    sim = Simulation(QuaternionCamera(), field=None, fov_deg=60.0)
+    sim = Simulation(QuaternionCamera(), sky=None, fov_deg=60.0)
     keys = InputState()
     keys.press("zoom_in")
     sim.tick(keys)
@@ -98,7 +98,7 @@ def test_new_events_are_recorded_and_replay_bit_identically(field: object, tmp_p
 
 
 def test_pose_recall_jumps_and_stops(field: object) -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, model="inertial"), field=field)  # type: ignore[arg-type]
+    sim = Simulation(QuaternionCamera(), SimSettings(speed=1.0, model="inertial"), sky=Sky(field))  # type: ignore[arg-type]
     keys = InputState()
     keys.press("forward")
     for _ in range(30):
@@ -124,7 +124,7 @@ def test_target_by_index_and_the_autopilot_eta_and_actual_speed(field: object) -
     star = type(one)(positions=np.array([[0.0, 0.0, -50.0]]), at_infinity=np.array([False]),
                      magnitude=np.array([1.0], dtype=np.float32), color=np.ones((1, 3), dtype=np.float32),
                      hip=np.array([7], dtype=np.int32), source="test")
-    sim = Simulation(QuaternionCamera(), field=star)
+    sim = Simulation(QuaternionCamera(), sky=Sky(star))
     keys = InputState()
     sim.set_target(0)
     sim.tick(keys)
@@ -155,7 +155,7 @@ def test_a_version_1_file_without_the_new_kinds_replays_as_before(field: object,
     sim = session_for_flight(flight, field=procedural_field(1, n=10)).simulation()
     for _ in fl.iter_ticks(flight, sim):
         pass
-    by_hand = Simulation(fl.start_camera(flight.header), flight.header.settings, field=None)
+    by_hand = Simulation(fl.start_camera(flight.header), flight.header.settings, sky=None)
     keys = InputState()
     for t in range(40):
         if t == 3:

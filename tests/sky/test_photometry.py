@@ -18,7 +18,7 @@ import pytest
 from spacesim.core.errors import UsageError
 from spacesim.core.resources import read_text
 from spacesim.flight.controls import InputState
-from spacesim.flight.simulation import SimSettings, Simulation
+from spacesim.flight.simulation import SimSettings, Simulation, Sky
 from spacesim.render.offscreen import HeadlessRenderer
 from spacesim.render.starfield import RenderSettings
 from spacesim.seed.camera import QuaternionCamera
@@ -237,7 +237,7 @@ def _sky_with_a_near_star(direction: tuple[float, float, float] = (0.0, 0.0, -1.
 
 
 def test_exposure_keys_are_actions_of_the_simulation() -> None:
-    sim = Simulation(QuaternionCamera(), SimSettings(), field=None)
+    sim = Simulation(QuaternionCamera(), SimSettings(), sky=None)
     keys = InputState()
     for _ in range(3):
         keys.press("exposure_up")
@@ -251,7 +251,7 @@ def test_exposure_keys_are_actions_of_the_simulation() -> None:
 
 def test_adaptation_dims_the_sky_near_a_star_by_at_most_a_set_fraction_per_frame() -> None:
     sky = _sky_with_a_near_star()
-    sim = Simulation(QuaternionCamera(), SimSettings(speed=0.01), field=sky)  # straight at the star
+    sim = Simulation(QuaternionCamera(), SimSettings(speed=0.01), sky=Sky(sky))  # straight at the star
     keys = InputState()
     keys.press("forward")
     levels = []
@@ -268,7 +268,7 @@ def test_adaptation_dims_the_sky_near_a_star_by_at_most_a_set_fraction_per_frame
     mus = [m_b - photometry.STOP_MAG * levels[-1]]
     assert mus[0] > m_b
     # off: no adaptation at all
-    off = Simulation(QuaternionCamera(), SimSettings(speed=0.01, adaptation=False), field=sky)
+    off = Simulation(QuaternionCamera(), SimSettings(speed=0.01, adaptation=False), sky=Sky(sky))
     for _ in range(600):
         off.tick(keys)
     assert off.view_stops == 0.0
