@@ -2,8 +2,9 @@
 
 One place for the names and values every command agrees on: the star sources, the camera models,
 the :class:`RenderSettings` a frame is drawn with, and **one table of limits** (:data:`LIMITS`) that
-the command line (``cli.py``), the TOML config (``config.py``), the simulation (``sim.py``) and flight
-files (``flight.py``) all check against, so a value one of them accepts is never refused by another.
+the command line (``app/cli.py``), the TOML config (``app/config.py``), the simulation
+(``flight/simulation.py``), flight files (``flight/recording.py``) and bookmarks all check against, so a
+value one of them accepts is never refused by another.
 ``spacesim.render.starfield`` (GL) imports these; nothing here imports GL.
 
 The limits, in the units the user writes (the simulation stores rates and angles in radians and
@@ -175,7 +176,9 @@ class RenderSettings:
         for name in ("limiting_mag", "glow_mag"):
             if not math.isfinite(getattr(self, name)):
                 raise UsageError(f"render setting {name} must be finite, got {getattr(self, name)!r}")
-        if not (math.isfinite(self.saturation) and 0.0 <= self.saturation <= 2.0):
-            raise UsageError(f"render setting saturation must be within 0 … 2, got {self.saturation!r}")
+        saturation = LIMITS["saturation"]
+        if not saturation.contains(self.saturation):
+            raise UsageError(f"render setting saturation must be within {saturation.lo:g} … {saturation.hi:g}, "
+                             f"got {self.saturation!r}")
         if not (math.isfinite(self.glow_gain) and self.glow_gain >= 0):
             raise UsageError(f"render setting glow_gain must be >= 0, got {self.glow_gain!r}")
