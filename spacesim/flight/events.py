@@ -1,5 +1,5 @@
 """The one table of flight input events: every kind of input a tick applies, a flight file records and
-a replay feeds back (docs/design.md, Flight files).
+a replay feeds back (docs/design.md, "Flight files").
 
 Each row of :data:`EVENTS` is an :class:`EventKind`:
 

@@ -1,4 +1,4 @@
-"""Flight files (docs/design.md, Flight files): JSON Lines, recorded live and replayed bit for bit.
+"""Flight files (docs/design.md, "Flight files"): JSON Lines, recorded live and replayed bit for bit.
 
 Line 1 is the header::
 

@@ -1,4 +1,4 @@
-"""The fixed-tick flight simulation (docs/design.md, Simulation and input) — pure and deterministic, no GL,
+"""The fixed-tick flight simulation (docs/design.md, "Simulation and input") — pure and deterministic, no GL,
 no clock.
 
 :meth:`Simulation.tick` advances exactly one tick of ``dt = 1/tick_rate`` (default 120 Hz); it never
@@ -24,7 +24,7 @@ so a replay that feeds the same inputs at the same ticks is bit-identical.
    pitch (x), yaw (y), roll (z) — each axis's angle is keys·rate·dt + stick·rate·dt + drag; in step
    mode each press of a rotation key is one step of ``step_angle`` instead of a rate (the tutorial's
    §2.1.2 "pro Rotationsschritt, wenn eine Taste gedrückt wird"), applied in press order before the
-   other contributions; signs of docs/design.md, The seed's two cameras: pitch_up = rotate(0, +),
+   other contributions; signs of docs/design.md, "The two cameras": pitch_up = rotate(0, +),
    yaw_left = rotate(1, +), roll_left = rotate(2, +);
 5. unless paused, **move**: direct model — the held direction (local axes, length clipped to 1) at
    speed (×boost while held) through ``camera.move`` (the tutorial's §2.3; forward = move(2, −d)); inertial model —
@@ -67,7 +67,7 @@ bit for bit given the same star field (the session builder hands every run's sim
   describes the target (name or ``HIP n``, distance, apparent magnitude).
 
 Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
-pose (the literal matrix camera after ~10⁵ steps, docs/design.md, The seed's two cameras) is frozen,
+pose (the literal matrix camera after ~10⁵ steps, docs/design.md, "The two cameras") is frozen,
 never crashes anything, and switching back to the quaternion camera recovers the last finite pose.
 
 >>> from spacesim.seed.camera import QuaternionCamera

@@ -39,7 +39,7 @@ def test_holding_rotates_by_rate_times_time(action: str, toward: str) -> None:
     f = sim.camera.forward
     assert abs(angle(f0, f) - rate * 0.5) <= rate / 120
     target = {"up": up0, "-up": -up0, "right": right0, "-right": -right0}[toward]
-    assert float(np.dot(f, target)) > 0.3  # turned the way the action says (docs/design.md, The seed's two cameras)
+    assert float(np.dot(f, target)) > 0.3  # turned the way the action says (docs/design.md, "The two cameras")
 
 
 def test_roll_left_turns_up_toward_left() -> None:

@@ -1,4 +1,4 @@
-"""The seed's two cameras against independent oracles (scipy, pyrr) and the design's sign conventions."""
+"""The two cameras against independent oracles (scipy, pyrr) and the design's sign conventions."""
 from __future__ import annotations
 
 import math
