@@ -1,8 +1,9 @@
 """``spacesim bench``'s galaxy views: frame time at the Sun, 700 pc out and 30 kpc above, at 1280×720.
 
 Each view draws the Hipparcos catalogue plus the galaxy layer (diffuse light + procedural stars) from a
-fixed pose; the baseline is today's Hipparcos frame (the catalogue alone, camera at the Sun) measured in
-the same process, in the same rounds, so the ratio holds on a noisy machine. The sky maps come from the
+fixed pose; the baseline is the Hipparcos frame (the catalogue alone, camera at the Sun, every star drawn:
+culling off) measured in the same process, in the same rounds, so the ratio holds on a noisy machine; the
+ratio to the culled Hipparcos frame is reported beside it. The sky maps come from the
 cache (made first if missing: the ray march is not a frame cost); the target is ≤ 2× the baseline.
 Warm startup is the wall time of ``spacesim shot --galaxy`` at the Sun in a fresh process with a warm
 cache (target ≤ 0.8 s, as for the plain first frame).
@@ -66,8 +67,7 @@ def galaxy_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
     target = ctx.framebuffer(color_attachments=[rbo])
     base = StarRenderer(ctx, SIZE)
     base.set_stars(field)
-    # the target's yardstick: the issue's "today's Hipparcos frame" was every star drawn (the frame before
-    # the visibility index); the culled frame of today is reported beside it
+    # the target's yardstick is the Hipparcos frame with every star drawn; the culled frame is reported beside it
     every = StarRenderer(ctx, SIZE)
     every.set_stars(field)
     every.culling = False

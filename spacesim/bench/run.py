@@ -1,4 +1,4 @@
-"""``spacesim bench [--json] [--quick]``: the performance figures of design §6, measured in one run.
+"""``spacesim bench [--json] [--quick]``: the performance figures (docs/design.md, Performance), in one run.
 
 What is measured (medians over repeated, warmed-up runs; p95 where a per-frame spread matters):
 
@@ -12,13 +12,14 @@ What is measured (medians over repeated, warmed-up runs; p95 where a per-frame s
    vertex shader runs on the calling thread inside ``glDrawArrays``, and the tone-map pass blocks
    until the star pass it samples is rasterised, so the plain wall time of ``render()`` grows with
    the star count even though our Python does not. The driver time is measured by wrapping the
-   renderer's vertex arrays, framebuffers and HDR texture in a timing proxy (:class:`_DriverTimer`);
-   the proxy's own overhead (<1 µs per call) is counted as Python time. The raw ``issue`` time
-   (everything before ``ctx.finish()``) is reported beside it. On llvmpipe the "GPU" is the same two
-   cores, and a frame of 10⁶ stars leaves the caches full of vertex and pixel data, so the as-run
-   figure is 2–4× the isolated one and swings with machine noise; on a real GPU the two coincide.
+   renderer's vertex arrays, framebuffers and HDR texture in a timing proxy
+   (:class:`spacesim.bench.instrument.DriverTimer`); the proxy's own overhead (<1 µs per call) is
+   counted as Python time. The raw ``issue`` time (everything before ``ctx.finish()``) is reported
+   beside it. On llvmpipe the "GPU" is the same two cores, and a frame of 10⁶ stars leaves the caches
+   full of vertex and pixel data, so the as-run figure is 2–4× the isolated one and swings with
+   machine noise; on a real GPU the two coincide.
 2. **Frame time** at 1280×720 — ``render()`` + ``ctx.finish()`` — beside the two yardsticks of
-   ``shared/bench/floor.py``, ``bare`` and ``psf``, in the same process, frames interleaved
+   :mod:`spacesim.bench.floor`, ``bare`` and ``psf``, in the same process, frames interleaved
    round-robin (ours, bare, psf, ours, …) so that machine noise hits all three alike.
 3. **Startup** — subprocess wall time (Python with its bytecode cache, as a user's runs it, after one
    warm-up run of each command): first frame (import, load the real sky, EGL context, one
@@ -29,17 +30,14 @@ What is measured (medians over repeated, warmed-up runs; p95 where a per-frame s
    matrix camera re-orthonormalised every step.
 5. **Memory** — peak RSS of this process (``getrusage``) and the ``tracemalloc`` peak of building and
    uploading the 1 M star field.
+6. **Galaxy views** — :mod:`spacesim.bench.galaxy`.
 
-The yardstick pipelines are an **embedded copy** of ``shared/bench/floor.py`` (same shaders, same
-star generator, same frame functions) so that an installed ``spacesim bench`` works without the
-repository's ``shared/`` folder. When that file is reachable (``../shared/bench/floor.py`` from the
-repository root), the report says whether its shaders still match the copy (``floor_source``).
+The summaries, targets, verdicts and the table are in :mod:`spacesim.bench.report`.
 """
 from __future__ import annotations
 
 import argparse
 import gc
-import importlib.util
 import json
 import math
 import os
@@ -56,260 +54,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = [
-    "FLOOR_SHADERS",
-    "TARGETS",
-    "floor_source",
-    "format_table",
-    "run",
-    "run_bench",
-    "summarize",
-]
+from spacesim.bench.floor import BARE_FLOOR_PROGRAM, BARE_FS, BARE_VS, FLOOR_SOURCE, Floor
+from spacesim.bench.instrument import DriverTimer, NoDraw, instrument, restore, stub_draws
+from spacesim.bench.report import TARGETS, format_table, ratio, summarize, verdicts
+
+__all__ = ["run", "run_bench", "sky_field"]
 
 SIZE = (1280, 720)
 ISOLATED_FRAMES = 300  # frames of the draw-free Python measurement per star count
 HIPPARCOS = "hipparcos"
-
-# -- the yardsticks: mirrors shared/bench/floor.py (keep in sync; floor_source() checks) -------------
-BARE_VS = """#version 330
-in vec3 p;
-void main() { gl_Position = vec4(p.xy / max(1e-3, -p.z), 0.5, 1.0); gl_PointSize = 2.0; }"""
-BARE_FS = """#version 330
-out vec4 f;
-void main() { f = vec4(1.0); }"""
-PSF_VS = """#version 330
-in vec3 p; in float m; in vec3 col;
-out float peak; out vec3 c; out float size;
-void main() {
-    gl_Position = vec4(p.xy / max(1e-3, -p.z), 0.5, 1.0);
-    float e = 10.0 * pow(10.0, -0.4 * m);
-    peak = e; c = col;
-    size = clamp(3.0 + 2.0 * log(1.0 + e), 3.0, 15.0);
-    gl_PointSize = size;
-}"""
-PSF_FS = """#version 330
-in float peak; in vec3 c; in float size; out vec4 f;
-void main() {
-    float r = length(gl_PointCoord - 0.5) * size;
-    float core = peak * max(0.0, 1.0 - r / 1.5);
-    float glow = min(peak, pow(0.1 / (r + 0.1), 2.5) * peak);
-    f = vec4(c * (core + glow), 1.0);
-}"""
-TONE_VS = """#version 330
-out vec2 uv;
-void main() { vec2 v = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2); uv = v; gl_Position = vec4(v * 2.0 - 1.0, 0.0, 1.0); }"""  # noqa: E501
-TONE_FS = """#version 330
-uniform sampler2D hdr; in vec2 uv; out vec4 f;
-void main() { vec3 c = 1.0 - exp(-texture(hdr, uv).rgb); f = vec4(pow(c, vec3(1.0 / 2.2)), 1.0); }"""
-
-FLOOR_SHADERS = {
-    "BARE_VS": BARE_VS, "BARE_FS": BARE_FS, "PSF_VS": PSF_VS, "PSF_FS": PSF_FS,
-    "TONE_VS": TONE_VS, "TONE_FS": TONE_FS,
-}
-
-#: The targets of issue 8 (benchmark figures, never timed tests).
-TARGETS = {
-    "python_cpu_median_us": 100.0,
-    "python_cpu_ratio_1m_1k": 1.2,
-    "frame_vs_psf": 1.25,
-    "startup_warm_s": 0.6,
-    "shot_vs_bare_floor": 1.5,
-    # issue 14: frame cost follows the visible stars
-    "frame_1m_vs_hipparcos": 2.0,
-    "frame_10m_vs_hipparcos": 2.0,
-    "python_cpu_ratio_10m_1k": 1.2,
-    # issue 15: the galaxy views within 2× of the Hipparcos frame, and `shot --galaxy` warm start
-    "galaxy_frame_vs_hipparcos": 2.0,
-    "galaxy_shot_warm_s": 0.8,
-}
-
-
-def shared_floor_path() -> Path | None:
-    """``../shared/bench/floor.py`` relative to the repository root, when this is a checkout."""
-    p = Path(__file__).resolve().parents[2] / "shared" / "bench" / "floor.py"
-    return p if p.is_file() else None
-
-
-def floor_source() -> str:
-    """Where the yardstick shaders come from, and whether the copy still matches the shared file."""
-    path = shared_floor_path()
-    if path is None:
-        return "the minimal star pipeline built into spacesim"
-    spec = importlib.util.spec_from_file_location("_spacesim_floor", path)
-    if spec is None or spec.loader is None:  # pragma: no cover
-        return f"the minimal star pipeline built into spacesim ({path} could not be loaded to compare)"
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    differ = [k for k, v in FLOOR_SHADERS.items() if getattr(module, k, None) != v]
-    if differ:
-        return f"the minimal star pipeline built into spacesim — DIFFERS from {path} in {', '.join(differ)}"
-    return f"the minimal star pipeline built into spacesim, identical to {path}"
-
-
-def floor_stars(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The yardstick's stars exactly as floor.py draws them: unit points, faint magnitudes, colours."""
-    rng = np.random.default_rng(seed)
-    pts = rng.normal(size=(n, 3)).astype("f4")
-    pts /= np.linalg.norm(pts, axis=1, keepdims=True)
-    mag = (9 - rng.exponential(1.6, n)).clip(-1.5, 9).astype("f4")
-    col = rng.uniform(0.6, 1.0, (n, 3)).astype("f4")
-    return pts, mag, col
-
-
-class Floor:
-    """floor.py's ``bare`` and ``psf`` pipelines on a given context (one set of targets, any N)."""
-
-    def __init__(self, ctx: Any, size: tuple[int, int]) -> None:
-        import moderngl
-
-        self.ctx = ctx
-        w, h = size
-        self._mgl = moderngl
-        self.out_tex = ctx.texture((w, h), 4)
-        self.out = ctx.framebuffer(color_attachments=[self.out_tex])
-        self.hdr_tex = ctx.texture((w, h), 4, dtype="f2")
-        self.hdr = ctx.framebuffer(color_attachments=[self.hdr_tex])
-        self.bare = ctx.program(vertex_shader=BARE_VS, fragment_shader=BARE_FS)
-        self.psf = ctx.program(vertex_shader=PSF_VS, fragment_shader=PSF_FS)
-        self.tone = ctx.program(vertex_shader=TONE_VS, fragment_shader=TONE_FS)
-        self.tone_vao = ctx.vertex_array(self.tone, [])
-        self._star_objs: list[Any] = []
-
-    def set_stars(self, n: int) -> None:
-        self._drop_stars()
-        pts, mag, col = floor_stars(n)
-        ctx = self.ctx
-        bufs = [ctx.buffer(pts), ctx.buffer(mag), ctx.buffer(col)]
-        self.vb = ctx.vertex_array(self.bare, [(bufs[0], "3f", "p")])
-        self.vp = ctx.vertex_array(
-            self.psf, [(bufs[0], "3f", "p"), (bufs[1], "1f", "m"), (bufs[2], "3f", "col")]
-        )
-        self._star_objs = [self.vb, self.vp, *bufs]
-
-    def _state(self) -> None:
-        # floor.py sets this once for its whole run; our renderer changes GL state, so set it per frame
-        mgl = self._mgl
-        self.ctx.enable(mgl.PROGRAM_POINT_SIZE | mgl.BLEND)
-        self.ctx.blend_func = mgl.ADDITIVE_BLENDING
-
-    def frame_bare(self) -> None:
-        self._state()
-        self.out.use(); self.out.clear(); self.vb.render(self._mgl.POINTS); self.ctx.finish()  # noqa: E702
-
-    def frame_psf(self) -> None:
-        self._state()
-        self.hdr.use(); self.hdr.clear(); self.vp.render(self._mgl.POINTS)  # noqa: E702
-        self.out.use(); self.hdr_tex.use(0)  # noqa: E702
-        self.tone_vao.render(self._mgl.TRIANGLES, vertices=3); self.ctx.finish()  # noqa: E702
-
-    def _drop_stars(self) -> None:
-        for o in self._star_objs:
-            o.release()
-        self._star_objs = []
-
-    def release(self) -> None:
-        from spacesim.gpu.objects import release_framebuffer
-
-        self._drop_stars()
-        for fbo in (self.out, self.hdr):
-            release_framebuffer(self.ctx, fbo)
-        for o in (self.tone_vao, self.tone, self.psf, self.bare, self.hdr_tex, self.out_tex):
-            o.release()
-
-
-# -- driver-time accounting ------------------------------------------------------------------------
-class _DriverTimer:
-    """Timing proxy for a moderngl object: each method call adds its wall time to ``clock[0]`` and its
-    CPU time on this thread to ``clock[1]`` (seconds)."""
-
-    def __init__(self, obj: Any, clock: list[float]) -> None:
-        object.__setattr__(self, "_obj", obj)
-        object.__setattr__(self, "_clock", clock)
-
-    def __getattr__(self, name: str) -> Any:
-        attr = getattr(self._obj, name)
-        if not callable(attr):
-            return attr
-        clock = self._clock
-
-        def timed(*args: Any, **kwargs: Any) -> Any:
-            t, c = time.perf_counter(), time.thread_time()
-            try:
-                return attr(*args, **kwargs)
-            finally:
-                clock[1] += time.thread_time() - c
-                clock[0] += time.perf_counter() - t
-
-        object.__setattr__(self, name, timed)  # bound once: later look-ups skip __getattr__
-        return timed
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        setattr(self._obj, name, value)
-
-
-_TIMED_ATTRS = ("_star_vao", "_sprite_tone_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex")
-
-
-class _NoDraw:
-    """Stand-in for a moderngl object whose methods do nothing: the frame's Python runs, llvmpipe doesn't."""
-
-    def __init__(self, obj: Any) -> None:
-        object.__setattr__(self, "_obj", obj)
-
-    def __getattr__(self, name: str) -> Any:
-        attr = getattr(self._obj, name)
-        if not callable(attr):
-            return attr
-
-        def nothing(*args: Any, **kwargs: Any) -> None:
-            return None
-
-        object.__setattr__(self, name, nothing)
-        return nothing
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        pass
-
-
-def _stub_draws(renderer: Any) -> dict[str, Any]:
-    """Replace the renderer's vertex arrays, framebuffers and HDR texture by :class:`_NoDraw`."""
-    saved = {name: getattr(renderer, name) for name in _TIMED_ATTRS}
-    for name, obj in saved.items():
-        if obj is not None:
-            setattr(renderer, name, _NoDraw(obj))
-    return saved
-
-
-def _instrument(renderer: Any, clock: list[float]) -> dict[str, Any]:
-    """Wrap the renderer's GL objects in :class:`_DriverTimer`; returns the originals to restore."""
-    saved = {name: getattr(renderer, name) for name in _TIMED_ATTRS}
-    for name, obj in saved.items():
-        if obj is not None:
-            setattr(renderer, name, _DriverTimer(obj, clock))
-    return saved
-
-
-def _restore(renderer: Any, saved: dict[str, Any]) -> None:
-    for name, obj in saved.items():
-        setattr(renderer, name, obj)
-
-
-# -- statistics ------------------------------------------------------------------------------------
-def summarize(samples: Sequence[float] | np.ndarray, scale: float = 1.0) -> dict[str, float]:
-    """Median and p95 of ``samples`` × ``scale``, plus the count.
-
-    >>> summarize([1.0, 2.0, 3.0, 4.0, 100.0])
-    {'median': 3.0, 'p95': 80.8, 'n': 5}
-    """
-    a = np.asarray(samples, dtype=np.float64) * scale
-    return {"median": round(float(np.median(a)), 3), "p95": round(float(np.percentile(a, 95)), 3),
-            "n": len(a)}
-
-
-def _ratio(a: float | None, b: float | None) -> float | None:
-    if a is None or b is None or not b:
-        return None
-    return round(a / b, 3)
 
 
 # -- 1 + 2: per-frame Python CPU and frame time ------------------------------------------------------
@@ -437,7 +190,7 @@ def _vs_hipparcos(ctx: Any, big: Any, hip: Any, target: Any, frames: int) -> dic
             if i >= 2:
                 out[name].append(time.perf_counter() - t)
     a, b = summarize(out["big"], 1e3), summarize(out["hip"], 1e3)
-    return {"frame_ms": a, "hipparcos_frame_ms": b, "ratio": _ratio(a["median"], b["median"])}
+    return {"frame_ms": a, "hipparcos_frame_ms": b, "ratio": ratio(a["median"], b["median"])}
 
 
 def _culling_figures(ctx: Any, renderer: Any, target: Any, quick: bool, full_frames: int) -> dict[str, Any]:
@@ -526,8 +279,8 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
         if record:
             out.append(time.perf_counter() - t)
 
-    saved = _instrument(renderer, clock)
-    timed_target = _DriverTimer(target, clock)  # binding it flushes the star pass on llvmpipe
+    saved = instrument(renderer, clock)
+    timed_target = DriverTimer(target, clock)  # binding it flushes the star pass on llvmpipe
     try:
         for i in range(frames + 2):  # two warm-up rounds, then round-robin
             record = i >= 2
@@ -536,12 +289,12 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
                 timed(floor.frame_bare, samples["bare"], record)
                 timed(floor.frame_psf, samples["psf"], record)
     finally:
-        _restore(renderer, saved)
+        restore(renderer, saved)
     # The same Python with the draws made no-ops: what the frame costs *us*, whatever llvmpipe does.
     # (After a real frame the interpreter runs in caches the CPU rasteriser has just evicted — on this
     # machine the "GPU" is the same two cores — which the as-run figure above includes.)
-    saved = _stub_draws(renderer)
-    stub_target = _NoDraw(target)
+    saved = stub_draws(renderer)
+    stub_target = NoDraw(target)
     isolated: list[float] = []
     try:
         for i in range(ISOLATED_FRAMES + 20):
@@ -552,7 +305,7 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
             if i >= 20:
                 isolated.append(time.thread_time() - c0)
     finally:
-        _restore(renderer, saved)
+        restore(renderer, saved)
     ctx.finish()
     row: dict[str, Any] = {
         "stars": label, "n": n, "frames": frames,
@@ -568,8 +321,8 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
     }
     recomputes = renderer._culler.recomputes if renderer._culler is not None else 0
     row["select_recompute_share"] = round(recomputes / max(frames + 2 + ISOLATED_FRAMES + 20, 1), 3)
-    row["vs_psf"] = _ratio(row["frame_ms"]["median"], row["psf_ms"]["median"]) if floor is not None else None
-    row["vs_bare"] = _ratio(row["frame_ms"]["median"], row["bare_ms"]["median"]) if floor is not None else None
+    row["vs_psf"] = ratio(row["frame_ms"]["median"], row["psf_ms"]["median"]) if floor is not None else None
+    row["vs_bare"] = ratio(row["frame_ms"]["median"], row["bare_ms"]["median"]) if floor is not None else None
     return row
 
 
@@ -584,21 +337,6 @@ with HeadlessRenderer((1280, 720)) as r:
     r.render(QuaternionCamera())
 """
 
-#: The bare floor as a program: import, EGL context, one bare draw of the given stars, PNG.
-BARE_FLOOR_PROGRAM = """
-import sys
-import moderngl, numpy as np
-from PIL import Image
-pts = np.load(sys.argv[1])
-ctx = moderngl.create_standalone_context(backend="egl")
-fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((1280, 720), 4)])
-prog = ctx.program(vertex_shader=sys.argv[3], fragment_shader=sys.argv[4])
-vao = ctx.vertex_array(prog, [(ctx.buffer(pts), "3f", "p")])
-ctx.enable(moderngl.PROGRAM_POINT_SIZE)
-fbo.use(); fbo.clear(); vao.render(moderngl.POINTS)
-img = np.frombuffer(fbo.read(components=3), dtype=np.uint8).reshape(720, 1280, 3)[::-1]
-Image.fromarray(np.ascontiguousarray(img)).save(sys.argv[2])
-"""
 
 
 def _wall(cmd: Sequence[str], env: dict[str, str]) -> float:
@@ -655,7 +393,7 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
         "shot_warm_s": summarize(shots),
         "bare_floor_s": summarize(floors),
     }
-    out["shot_vs_bare_floor"] = _ratio(out["shot_warm_s"]["median"], out["bare_floor_s"]["median"])
+    out["shot_vs_bare_floor"] = ratio(out["shot_warm_s"]["median"], out["bare_floor_s"]["median"])
     return out
 
 
@@ -730,7 +468,7 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
             "renderer": str(info.get("GL_RENDERER", "?")),
             "python": platform.python_version(),
             "machine": f"{platform.machine()}, {os.cpu_count()} CPUs",
-            "floor_source": floor_source(),
+            "floor_source": FLOOR_SOURCE,
             "targets": TARGETS,
         }
         say("frames: Python CPU and frame time vs the floors …")
@@ -739,17 +477,15 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
         report["camera_step_us"] = camera_benchmarks(quick)
         say("memory …")
         report["memory"] = memory_benchmarks(ctx, quick)
-        # --- issue 15: the galaxy's three views ------------------------------------------------------
         from spacesim.bench.galaxy import galaxy_benchmarks
 
         say("galaxy views (at the Sun, 700 pc out, 30 kpc above) …")
         report["galaxy"] = galaxy_benchmarks(ctx, quick)
-        # --- end issue 15 -------------------------------------------------------------------------
     finally:
         ctx.release()
     say("startup subprocesses …")
     report["startup"] = startup_benchmarks(quick)
-    from spacesim.bench.galaxy import galaxy_startup  # issue 15
+    from spacesim.bench.galaxy import galaxy_startup
 
     report["galaxy"]["startup"] = galaxy_startup(quick)
     report["memory"]["maxrss_mib"] = _maxrss_mib()
@@ -757,132 +493,6 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
     report["wall_s"] = round(time.perf_counter() - t_start, 1)
     return report
 
-
-def verdicts(report: dict[str, Any]) -> dict[str, Any]:
-    """Each target with the measured figure and whether it is met."""
-    rows = report["frames"]
-    by = {r["stars"]: r for r in rows}
-    worst_py = max(r["python_isolated_us"]["median"] for r in rows)
-    small, big = by.get("1k"), by.get("1M")  # a quick run has no 1M case: that target is not measured
-    ratio = (_ratio(big["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
-             if small and big else None)
-    worst_psf = max((r["vs_psf"] for r in rows if r["vs_psf"] is not None), default=None)
-    warm = report["startup"]["first_frame_warm_s"]["median"]
-    shot = report["startup"]["shot_vs_bare_floor"]
-    t = TARGETS
-
-    def frame_vs(label: str, ref: str) -> float | None:  # interleaved with the real sky in the same loop
-        a = by.get(label)
-        return a["vs_hipparcos"]["ratio"] if a and "vs_hipparcos" in a else None
-
-    huge = by.get("10M")
-    ratio10 = (_ratio(huge["python_isolated_us"]["median"], small["python_isolated_us"]["median"])
-               if huge and small else None)
-
-    def v(value: float | None, limit: float) -> dict[str, Any]:
-        """``status``: "met", "missed" or "not measured" (a figure this run did not take is never met)."""
-        met = value is not None and value <= limit
-        status = "not measured" if value is None else ("met" if met else "missed")
-        return {"value": value, "target": limit, "met": met, "status": status}
-
-    return {
-        "python_cpu_median_us": v(worst_py, t["python_cpu_median_us"]),
-        "python_cpu_ratio_1m_1k": v(ratio, t["python_cpu_ratio_1m_1k"]),
-        "frame_vs_psf": v(worst_psf, t["frame_vs_psf"]),
-        "startup_warm_s": v(warm, t["startup_warm_s"]),
-        "shot_vs_bare_floor": v(shot, t["shot_vs_bare_floor"]),
-        "frame_1m_vs_hipparcos": v(frame_vs("1M", HIPPARCOS), t["frame_1m_vs_hipparcos"]),
-        "frame_10m_vs_hipparcos": v(frame_vs("10M", HIPPARCOS), t["frame_10m_vs_hipparcos"]),
-        "python_cpu_ratio_10m_1k": v(ratio10, t["python_cpu_ratio_10m_1k"]),
-        # issue 15: galaxy views within 2× of the Hipparcos frame; `shot --galaxy` warm start
-        # issue 15: "within 2x of today's Hipparcos frame" — the frame of the day it was filed, every star
-        # drawn (no visibility index yet); the ratio to the culled frame is in the table beside it
-        "galaxy_frame_vs_hipparcos": v(report.get("galaxy", {}).get("worst_vs_hipparcos_all"),
-                                       t["galaxy_frame_vs_hipparcos"]),
-        "galaxy_shot_warm_s": v(report.get("galaxy", {}).get("startup", {}).get("shot_galaxy_s"),
-                                t["galaxy_shot_warm_s"]),
-    }
-
-
-def _ms(summary: dict[str, float] | None) -> str:
-    return "-" if summary is None else f"{summary['median']:.2f}"
-
-
-def format_table(report: dict[str, Any]) -> str:
-    """The report as a readable table."""
-    lines = [
-        f"spacesim bench — {report['renderer']}, {report['size'][0]}x{report['size'][1]}, "
-        f"{report['machine']}, Python {report['python']}{' (quick)' if report['quick'] else ''}",
-        f"yardstick: {report['floor_source']}",
-        "",
-        "                   Python CPU µs/frame                 issue µs   frame ms        floor ms        ratio",
-        "                   isolated  as run ( p95  ticks render)",
-        "stars          n     median  median    p95  ticks render   median   median    p95   bare    psf   /psf  /bare",
-    ]
-    for r in report["frames"]:
-        lines.append(
-            f"{r['stars']:<10}{r['n']:>8} {r['python_isolated_us']['median']:>10.1f}"
-            f" {r['python_us']['median']:>7.1f} {r['python_us']['p95']:>6.1f}"
-            f" {r['ticks_us']['median']:>6.1f} {r['render_python_us']['median']:>6.1f}"
-            f" {r['issue_us']['median']:>8.0f}  {r['frame_ms']['median']:>7.2f} {r['frame_ms']['p95']:>6.2f}"
-            f" {_ms(r['bare_ms']):>6} {_ms(r['psf_ms']):>6}"
-            f"  {r['vs_psf'] or float('nan'):>5.2f}  {r['vs_bare'] or float('nan'):>5.2f}"
-        )
-    lines += ["", "culling at the Sun (default view): stars and ranges drawn, one selection on a cache miss,",
-              "share of frames that recomputed it, the index build, the frame with culling off",
-              "stars          n      drawn  ranges  select µs  recompute  build s  frame ms: culled   off"]
-    for r in report["frames"]:
-        full = r.get("frame_full_ms")
-        lines.append(
-            f"{r['stars']:<10}{r['n']:>8} {r.get('drawn_stars', 0):>10} {r.get('drawn_ranges', 0):>7}"
-            f" {r['select_us']['median'] if 'select_us' in r else float('nan'):>10.0f}"
-            f" {r.get('select_recompute_share', float('nan')):>10.3f} {r.get('index_build_s', float('nan')):>8.3f}"
-            f"   {_ms(r.get('frame_culled_static_ms')):>15} {_ms(full):>6}"
-        )
-    for r in report["frames"]:
-        if "vs_hipparcos" in r:
-            v = r["vs_hipparcos"]
-            lines.append(f"{r['stars']} vs the real sky at the Sun, interleaved: {v['frame_ms']['median']:.2f} ms"
-                         f" vs {v['hipparcos_frame_ms']['median']:.2f} ms = {v['ratio']}")
-    s = report["startup"]
-    lines += [
-        "",
-        f"startup (subprocess wall, median of {s['repeats']})",
-        f"  first frame, cold cache   {s['first_frame_cold_s']['median']:.3f} s",
-        f"  first frame, warm cache   {s['first_frame_warm_s']['median']:.3f} s",
-        f"  spacesim shot (full sky)  {s['shot_warm_s']['median']:.3f} s",
-        f"  bare floor (same stars)   {s['bare_floor_s']['median']:.3f} s   shot/floor = {s['shot_vs_bare_floor']}",
-        "",
-        f"camera step (µs, median of runs of {report['camera_step_us']['steps']} steps)",
-    ]
-    for name in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
-        lines.append(f"  {name:<26}{report['camera_step_us'][name]['median']:>7.2f}")
-    if "galaxy" in report:  # issue 15
-        gx = report["galaxy"]
-        lines += ["", f"galaxy views at {gx['size'][0]}x{gx['size'][1]} (median ms of {gx['frames']}; "
-                  f"Hipparcos alone at the Sun {gx['hipparcos_all_ms']:.2f} ms every star drawn, "
-                  f"{gx['hipparcos_ms']:.2f} ms culled)"]
-        for name in ("sun", "700pc", "above30kpc"):
-            r = gx[name]
-            lines.append(f"  {name:<12} {r['frame_ms']:>7.2f} ms  ×{r['vs_hipparcos_all']:.2f} of every star, "
-                         f"×{r['vs_hipparcos']:.2f} of culled  ({r['procedural_stars']:,} procedural stars)")
-        if "startup" in gx:
-            lines.append(f"  warm start: shot {gx['startup']['shot_s']:.3f} s, shot --galaxy "
-                         f"{gx['startup']['shot_galaxy_s']:.3f} s")
-    m = report["memory"]
-    lines += [
-        "",
-        f"memory: peak RSS {m['maxrss_mib']} MiB; tracemalloc peak {m['tracemalloc_peak_mib']} MiB "
-        f"(build + upload {m['tracemalloc_field_n']:,} stars)",
-        "",
-        "targets",
-    ]
-    for name, v in report["verdicts"].items():
-        status = v.get("status") or ("met" if v["met"] else "missed")
-        shown = "-" if v["value"] is None else str(v["value"])
-        lines.append(f"  {name:<24} {shown:>8}  ≤ {v['target']:<6}  {status.upper() if status == 'missed' else status}")
-    lines.append(f"\n(bench wall time {report['wall_s']} s)")
-    return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:

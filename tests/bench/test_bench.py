@@ -1,4 +1,4 @@
-"""``spacesim bench``: the structure of a quick run, the yardstick copy, the renderer's uniform cache.
+"""``spacesim bench``: the structure of a quick run, the yardstick, the renderer's uniform cache.
 
 No timed assertions here (speed is measured by the benchmark, never by tests): only that the report
 has the promised shape and sane, finite, positive figures.
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from spacesim.bench import run as bench
+from spacesim.bench import floor, report
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -57,33 +57,34 @@ def test_quick_json_has_every_section(quick_report: dict[str, Any]) -> None:
     for key in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
         assert _positive(r["camera_step_us"][key]["median"]), key
     assert _positive(r["memory"]["maxrss_mib"]) and _positive(r["memory"]["tracemalloc_peak_mib"])
-    assert set(r["verdicts"]) == set(bench.TARGETS)
+    assert set(r["verdicts"]) == set(report.TARGETS)
     for v in r["verdicts"].values():
         assert isinstance(v["met"], bool) and v["met"] == (v["value"] is not None and v["value"] <= v["target"])
 
 
 def test_table_names_every_target(quick_report: dict[str, Any]) -> None:
-    table = bench.format_table(quick_report)
-    for name in bench.TARGETS:
+    table = report.format_table(quick_report)
+    for name in report.TARGETS:
         assert name in table
     assert "10000" in table and "bare floor" in table
 
 
-def test_embedded_floor_matches_shared_file() -> None:
-    path = bench.shared_floor_path()
-    if path is None:
-        pytest.skip("../shared/bench/floor.py is not beside this checkout (installed package)")
-    text = path.read_text(encoding="utf-8")
-    for name, src in bench.FLOOR_SHADERS.items():
-        assert f'{name} = """{src}"""' in text, f"{name} differs from {path}"
-    assert bench.floor_source().startswith("the minimal star pipeline built into spacesim, identical")
+def test_floor_reads_no_file() -> None:
+    """The yardstick is ours: its shaders are written in the module, and it names no path outside it."""
+    import inspect
+
+    text = inspect.getsource(floor)
+    for name, src in floor.FLOOR_SHADERS.items():
+        assert src.startswith("#version 330") and f'{name} = """{src}"""' in text, name
+    assert "open(" not in text and "Path(" not in text and "importlib" not in text
+    assert floor.FLOOR_SOURCE == "the minimal star pipeline built into spacesim"
 
 
-def test_floor_stars_are_floor_py_stars() -> None:
-    pts, mag, col = bench.floor_stars(500)
+def test_floor_stars_are_seeded_unit_points() -> None:
+    pts, mag, col = floor.floor_stars(500)
     assert pts.dtype == np.float32 and np.allclose(np.linalg.norm(pts, axis=1), 1.0, atol=1e-6)
     assert mag.min() >= -1.5 and mag.max() <= 9.0 and col.shape == (500, 3)
-    again = bench.floor_stars(500)
+    again = floor.floor_stars(500)
     assert np.array_equal(pts, again[0]) and np.array_equal(mag, again[1])
 
 
@@ -123,18 +124,56 @@ def test_uniform_cache_follows_settings_changes(ctx: Any) -> None:
 
 
 def test_quick_run_marks_the_1m_ratio_not_measured_never_met(quick_report: dict[str, Any]) -> None:
-    """Issue 11, bug 6: --quick never runs 1M stars, so the 1M/1k ratio is "not measured", not "met"."""
+    """--quick never runs 1M stars, so the 1M/1k ratio is "not measured", not "met"."""
     assert "1M" not in {r["stars"] for r in quick_report["frames"]}
     v = quick_report["verdicts"]["python_cpu_ratio_1m_1k"]
     assert v["value"] is None and v["met"] is False and v["status"] == "not measured"
-    line = next(x for x in bench.format_table(quick_report).splitlines() if "python_cpu_ratio_1m_1k" in x)
+    line = next(x for x in report.format_table(quick_report).splitlines() if "python_cpu_ratio_1m_1k" in x)
     assert line.rstrip().endswith("not measured") and " met" not in line
     for other in quick_report["verdicts"].values():
         assert other["status"] in ("met", "missed", "not measured")
 
 
 def test_report_speaks_to_users_not_to_developers(quick_report: dict[str, Any]) -> None:
-    """Issue 11, bug 7: no 'shared/bench/floor.py not found' or design-section talk in what bench prints."""
-    table = bench.format_table(quick_report)
-    assert "not found" not in table and "design §" not in table and "embedded copy" not in table
+    """What bench prints names no missing file, no design-document section, no copied yardstick."""
+    table = report.format_table(quick_report)
+    assert "not found" not in table and "§" not in table and "embedded copy" not in table
     assert table.split("\n")[1].startswith("yardstick: the minimal star pipeline built into spacesim")
+
+
+def test_driver_timer_counts_the_wrapped_calls_and_no_draw_calls_nothing() -> None:
+    from spacesim.bench.instrument import DriverTimer, NoDraw, instrument, restore, stub_draws
+
+    class Obj:
+        def __init__(self) -> None:
+            self.calls = 0
+            self.size = (4, 2)
+
+        def render(self) -> int:
+            self.calls += 1
+            sum(range(20_000))  # some time inside the "driver"
+            return 7
+
+    clock = [0.0, 0.0]
+    obj = Obj()
+    timed = DriverTimer(obj, clock)
+    assert timed.render() == 7 and timed.render() == 7 and obj.calls == 2
+    assert clock[0] > 0 and clock[1] >= 0 and timed.size == (4, 2)  # attributes pass through untimed
+    assert NoDraw(obj).render() is None and obj.calls == 2
+
+    class Renderer:
+        _star_vao: Any = Obj()
+        _sprite_tone_vao: Any = None
+        _tone_vao: Any = Obj()
+        _hdr_fbo: Any = Obj()
+        _hdr_tex: Any = Obj()
+
+    r = Renderer()
+    originals = {k: getattr(r, k) for k in ("_star_vao", "_sprite_tone_vao", "_tone_vao")}
+    saved = instrument(r, clock)
+    assert isinstance(r._star_vao, DriverTimer) and r._sprite_tone_vao is None
+    restore(r, saved)
+    saved = stub_draws(r)
+    assert isinstance(r._tone_vao, NoDraw) and r._tone_vao.render() is None
+    restore(r, saved)
+    assert {k: getattr(r, k) for k in originals} == originals
