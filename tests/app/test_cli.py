@@ -5,13 +5,10 @@ import subprocess
 import sys
 
 import pytest
+from helpers import run_cli
 
 from spacesim.app import cli
 from spacesim.core.errors import EnvironmentProblem, UsageError
-
-
-def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "spacesim", *args], capture_output=True, text=True, timeout=60)
 
 
 def test_version_and_help() -> None:

@@ -154,11 +154,6 @@ def test_fuzz_option_combinations_parse_or_exit_2(opts: list[tuple[str, str]], c
         assert args.command == command
 
 
-@pytest.fixture()
-def gl(ctx: Any) -> Any:
-    return ctx
-
-
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.sampled_from(["--position", "--orientation", "--look", "--fov", "--size"]), _values)
 def test_fuzz_whole_shot_command(gl: Any, option: str, value: str) -> None:

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers import part_files
 from PIL import Image
 
 from spacesim.app import cli, replay
@@ -48,10 +49,6 @@ def record(path: Path, ticks: int = 96, camera: str = "quaternion") -> Simulatio
 
 def replay_cli(*argv: str) -> int:
     return cli.main(["replay", *argv])
-
-
-def leftovers(directory: Path) -> list[str]:
-    return sorted(p.name for p in directory.iterdir() if ".part" in p.name)
 
 
 @pytest.fixture()
@@ -141,7 +138,7 @@ def test_bad_flight_exits_2_with_line_and_writes_nothing(
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"line {line}" in err and words in err, err
     assert not out.exists()
-    assert leftovers(tmp_path) == []
+    assert part_files(tmp_path) == []
 
 
 def test_missing_and_empty_flight(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -163,7 +160,7 @@ def test_bad_out_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], fli
     target = tmp_path / out
     assert replay_cli(str(flight_file), "--out", str(target), "--size", size) == 2
     assert words in capsys.readouterr().err
-    assert not target.exists() and leftovers(tmp_path) == []
+    assert not target.exists() and part_files(tmp_path) == []
 
 
 def test_non_empty_dir_and_existing_file_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
@@ -185,7 +182,7 @@ def test_missing_imageio_ffmpeg_exits_3(tmp_path: Path, capsys: pytest.CaptureFi
     assert replay_cli(str(flight_file), "--out", str(out)) == 3
     err = capsys.readouterr().err
     assert "pip install 'spacesim[video]'" in err and err.count("\n") == 1
-    assert not out.exists() and leftovers(tmp_path) == []
+    assert not out.exists() and part_files(tmp_path) == []
 
 
 # -- rendering (GL) -----------------------------------------------------------------------------------------
@@ -233,7 +230,7 @@ def test_replay_to_png_dir(ctx: Any, tmp_path: Path, flight_file: Path, capsys: 
         assert img.shape == (96, 160, 3)
         assert np.array_equal(img, expected[k][1])  # the files are the deterministic frames
         assert img.max() > 100
-    assert leftovers(tmp_path) == []
+    assert part_files(tmp_path) == []
     empty = tmp_path / "empty"
     empty.mkdir()  # an empty existing directory is filled
     assert replay_cli(str(flight_file), "--out", str(empty), "--size", "32x32", "--fps", "1") == 0
@@ -245,7 +242,7 @@ def test_replay_to_mp4(ctx: Any, tmp_path: Path, flight_file: Path) -> None:
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="MP4 output needs the video extra")
     out = tmp_path / "flight.MP4"
     assert replay_cli(str(flight_file), "--out", str(out), "--size", "160x96", "--fps", "10") == 0
-    assert out.is_file() and leftovers(tmp_path) == []
+    assert out.is_file() and part_files(tmp_path) == []
     reader = imageio_ffmpeg.read_frames(str(out))
     meta = next(reader)
     assert tuple(meta["size"]) == SIZE and meta["fps"] == 10
@@ -280,7 +277,7 @@ def test_interrupt_leaves_nothing(tmp_path: Path, flight_file: Path, monkeypatch
     out = tmp_path / suffix
     assert replay_cli(str(flight_file), "--out", str(out), "--size", "32x32", "--fps", "30") == 130
     assert calls == 4
-    assert not out.exists() and leftovers(tmp_path) == []
+    assert not out.exists() and part_files(tmp_path) == []
 
 
 @pytest.mark.gl
@@ -321,7 +318,7 @@ def test_render_tour(ctx: Any, tmp_path: Path) -> None:
     names = [p.name for p in paths]
     stills = [n for n in names if n.endswith(".png")]
     assert stills == [f"tour_{k:02d}.png" for k in range(4)]
-    assert all(p.is_file() for p in paths) and leftovers(tmp_path) == []
+    assert all(p.is_file() for p in paths) and part_files(tmp_path) == []
     for p in paths:
         if p.suffix == ".png":
             assert np.asarray(Image.open(p)).max() > 80

@@ -12,7 +12,6 @@ import importlib.util
 import json
 import os
 import stat
-import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
+from helpers import leftovers, run_cli
 
 from spacesim.app import cli
 from spacesim.core.errors import EnvironmentProblem
@@ -42,14 +42,6 @@ def call(argv: Sequence[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, 
     return rc, out, err
 
 
-def run_cli(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None,
-            timeout: float = 60) -> subprocess.CompletedProcess[str]:
-    base = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    base["PYTHONPATH"] = str(ROOT) + os.pathsep + base.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, "-m", "spacesim", *args], capture_output=True, text=True,
-                          timeout=timeout, env={**base, **(env or {})}, cwd=cwd)
-
-
 def one_line(err: str) -> str:
     """The single line of an error report (asserts there is exactly one and no traceback)."""
     assert "Traceback" not in err, err
@@ -59,22 +51,12 @@ def one_line(err: str) -> str:
     return lines[0]
 
 
-def leftovers(directory: Path, keep: Sequence[str] = ()) -> list[str]:
-    return sorted(p.name for p in directory.iterdir() if p.name not in keep)
-
-
 @pytest.fixture(autouse=True)
 def _isolated(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     """No display, and no user config leaking in (the cache stays: the catalogue's cache is shared)."""
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "xdg-config"))
-
-
-@pytest.fixture()
-def gl(ctx: Any) -> Any:
-    """The commands make their own EGL context; this only checks that EGL works here (else skip)."""
-    return ctx
 
 
 # -- 1. bad command-line values: exit 2, one line naming the option -------------------------------

@@ -17,12 +17,6 @@ from spacesim.sky import stars
 SMALL = ["--size", "160x100", "--stars", "procedural"]
 
 
-@pytest.fixture()
-def gl(ctx: Any) -> Any:
-    """The shot command makes its own EGL context; this only checks that EGL works (else skip)."""
-    return ctx
-
-
 def read(path: Path) -> np.ndarray:
     with Image.open(path) as im:
         assert im.format == "PNG"

@@ -22,13 +22,8 @@ ORION = {  # the seven main stars
 }
 
 
-@pytest.fixture(scope="module")
-def field(tmp_path_factory: pytest.TempPathFactory) -> object:
-    return stars.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
-
-
-def _index(field: object, hip: int) -> int:
-    return int(np.flatnonzero(field.hip == hip)[0])  # type: ignore[attr-defined]
+def _index(hipparcos_field: object, hip: int) -> int:
+    return int(np.flatnonzero(hipparcos_field.hip == hip)[0])  # type: ignore[attr-defined]
 
 
 def _linear(img: np.ndarray) -> np.ndarray:
@@ -60,26 +55,26 @@ def _look_at(p: np.ndarray) -> tuple[float, float]:
     return math.degrees(math.atan2(u[1], u[0])) % 360.0, math.degrees(math.asin(u[2]))
 
 
-def test_look_at_a_bright_star_centres_it(ctx: object, field: object) -> None:
+def test_look_at_a_bright_star_centres_it(ctx: object, hipparcos_field: object) -> None:
     size = (320, 200)
     with headless.HeadlessRenderer(size, RenderSettings(fov_deg=30.0), ctx=ctx) as r:
-        r.set_stars(field)
+        r.set_stars(hipparcos_field)
         for hip in (32349, 91262, 24436):  # Sirius, Vega, Rigel
-            ra, dec = _look_at(field.positions[_index(field, hip)])  # type: ignore[attr-defined]
+            ra, dec = _look_at(hipparcos_field.positions[_index(hipparcos_field, hip)])  # type: ignore[attr-defined]
             img = r.render(QuaternionCamera(orientation=look_orientation(ra, dec)))
             cx, cy, _ = _centroid(_linear(img), 160.0, 100.0)
             assert math.hypot(cx - 160.0, cy - 100.0) < 1.0, (hip, cx, cy)
 
 
-def test_orion_matches_the_catalogue_projection(ctx: object, field: object) -> None:
+def test_orion_matches_the_catalogue_projection(ctx: object, hipparcos_field: object) -> None:
     size, fov = (640, 400), 40.0
     cam = QuaternionCamera(orientation=look_orientation(83.8, 1.0))
     with headless.HeadlessRenderer(size, RenderSettings(fov_deg=fov), ctx=ctx) as r:
-        r.set_stars(field)
+        r.set_stars(hipparcos_field)
         lin = _linear(r.render(cam))
     where = {}
     for name, hip in ORION.items():
-        pred = project_to_pixel(cam, field.positions[_index(field, hip)], size, fov)  # type: ignore[attr-defined]
+        pred = project_to_pixel(cam, hipparcos_field.positions[_index(hipparcos_field, hip)], size, fov)  # type: ignore[attr-defined]
         assert pred is not None and 0 < pred[0] < size[0] and 0 < pred[1] < size[1]
         cx, cy, _ = _centroid(lin, *pred)
         assert math.hypot(cx - pred[0], cy - pred[1]) < 1.0, (name, pred, (cx, cy))
@@ -91,15 +86,15 @@ def test_orion_matches_the_catalogue_projection(ctx: object, field: object) -> N
     assert where["Alnitak"][0] < where["Alnilam"][0] < where["Mintaka"][0]
 
 
-def test_a_red_star_renders_redder_than_a_blue_one(ctx: object, field: object) -> None:
+def test_a_red_star_renders_redder_than_a_blue_one(ctx: object, hipparcos_field: object) -> None:
     size, fov = (640, 400), 40.0
     cam = QuaternionCamera(orientation=look_orientation(83.8, 1.0))
     with headless.HeadlessRenderer(size, RenderSettings(fov_deg=fov), ctx=ctx) as r:
-        r.set_stars(field)
+        r.set_stars(hipparcos_field)
         lin = _linear(r.render(cam))
 
     def rb(hip: int) -> float:
-        x, y = project_to_pixel(cam, field.positions[_index(field, hip)], size, fov)  # type: ignore[arg-type,attr-defined,misc]
+        x, y = project_to_pixel(cam, hipparcos_field.positions[_index(hipparcos_field, hip)], size, fov)  # type: ignore[arg-type,attr-defined,misc]
         c0, r0 = int(x), int(y)
         patch = lin[r0 - 3 : r0 + 4, c0 - 3 : c0 + 4].reshape(-1, 3).sum(axis=0)
         return float(patch[0] / patch[2])
@@ -108,9 +103,9 @@ def test_a_red_star_renders_redder_than_a_blue_one(ctx: object, field: object) -
     assert betelgeuse > 2.0 * rigel, (betelgeuse, rigel)
 
 
-def test_sirius_follows_the_inverse_square_law(ctx: object, field: object) -> None:
-    i = _index(field, 32349)
-    p, m_abs = field.positions[i], float(field.magnitude[i])  # type: ignore[attr-defined]
+def test_sirius_follows_the_inverse_square_law(ctx: object, hipparcos_field: object) -> None:
+    i = _index(hipparcos_field, 32349)
+    p, m_abs = hipparcos_field.positions[i], float(hipparcos_field.magnitude[i])  # type: ignore[attr-defined]
     sirius = stars.single_star(p, m_abs, color=(1.0, 1.0, 1.0), at_infinity=False)
     u = p / np.linalg.norm(p)
     # core only, gate far, exposure low enough that no pixel saturates the 8-bit image

@@ -27,16 +27,11 @@ pytestmark = pytest.mark.gl
 SIZE = (640, 400)
 
 
-@pytest.fixture(scope="module")
-def field(tmp_path_factory: pytest.TempPathFactory) -> stars.StarField:
-    return stars.load_hipparcos_field(cache_dir=tmp_path_factory.mktemp("cache"))
-
-
 @pytest.fixture()
-def scene(ctx: Any, field: stars.StarField) -> Any:
+def scene(ctx: Any, hipparcos_field: stars.StarField) -> Any:
     renderer = headless.HeadlessRenderer(SIZE, RenderSettings(fov_deg=40.0), ctx=ctx)
-    renderer.set_stars(field)
-    marks = skymarks.SkyMarks(ctx, field, catalog.star_names())
+    renderer.set_stars(hipparcos_field)
+    marks = skymarks.SkyMarks(ctx, hipparcos_field, catalog.star_names())
     yield renderer, marks
     marks.release()
     assert marks.live_objects == 0
@@ -61,7 +56,7 @@ def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
 
 
 @pytest.mark.parametrize("where", [(0.0, 0.0, 0.0), (5.0, -30.0, 2.0)])
-def test_labels_never_overlap_and_sit_on_their_stars(scene: Any, field: stars.StarField,
+def test_labels_never_overlap_and_sit_on_their_stars(scene: Any, hipparcos_field: stars.StarField,
                                                       where: tuple[float, float, float]) -> None:
     cam = _orion(where)
     _, marks = scene
@@ -77,10 +72,10 @@ def test_labels_never_overlap_and_sit_on_their_stars(scene: Any, field: stars.St
         x0, y0, x1, y1 = lab.box
         assert 0 <= x0 < x1 <= SIZE[0] and 0 <= y0 < y1 <= SIZE[1]
     for lab in [*stars_l, *(la for la in frame.labels if la.kind == "target")]:
-        want = project_to_pixel(cam, field.positions[lab.index], SIZE, 40.0)
+        want = project_to_pixel(cam, hipparcos_field.positions[lab.index], SIZE, 40.0)
         assert want is not None
         assert math.dist(lab.anchor, want) <= 1.0, lab.text
-        assert lab.text.startswith(catalog.star_names()[int(field.hip[lab.index])])
+        assert lab.text.startswith(catalog.star_names()[int(hipparcos_field.hip[lab.index])])
     # the brightest are named first: every named star brighter than the faintest label got one, unless
     # its box had no free place (which cannot happen for the brightest)
     assert stars_l[0].alpha >= stars_l[-1].alpha
@@ -115,7 +110,7 @@ def test_labels_fade_with_magnitude(scene: Any) -> None:
     assert faint, "some fainter named stars are drawn dimmer"
 
 
-def test_figure_lines_pass_through_their_stars_pixels(scene: Any, field: stars.StarField) -> None:
+def test_figure_lines_pass_through_their_stars_pixels(scene: Any, hipparcos_field: stars.StarField) -> None:
     """From the Sun and from 200 pc away: every figure segment ends on its stars' projected pixels, and
     the drawn line covers the pixels between them."""
     for where in [(0.0, 0.0, 0.0), (198.86, -21.32, 0.0)]:
@@ -127,8 +122,8 @@ def test_figure_lines_pass_through_their_stars_pixels(scene: Any, field: stars.S
         assert len(frame.figure_stars) >= 10
         checked = 0
         for (ia, ib), pa, pb in zip(frame.figure_stars, frame.figure_a, frame.figure_b, strict=True):
-            wa = project_to_pixel(cam, field.positions[ia], SIZE, 40.0)
-            wb = project_to_pixel(cam, field.positions[ib], SIZE, 40.0)
+            wa = project_to_pixel(cam, hipparcos_field.positions[ia], SIZE, 40.0)
+            wb = project_to_pixel(cam, hipparcos_field.positions[ib], SIZE, 40.0)
             assert wa is not None and wb is not None  # Orion is in front here
             assert math.dist(pa, wa) < 1e-6 and math.dist(pb, wb) < 1e-6
             if math.dist(wa, wb) > 40 and all(0 <= p[0] < SIZE[0] and 0 <= p[1] < SIZE[1] for p in (wa, wb)):
@@ -282,7 +277,7 @@ def test_a_static_view_is_drawn_again_without_rebuilding(scene: Any, monkeypatch
     assert len(uploads) == 2
 
 
-def test_a_target_out_of_view_gets_an_arrow_at_the_edge(scene: Any, field: stars.StarField) -> None:
+def test_a_target_out_of_view_gets_an_arrow_at_the_edge(scene: Any, hipparcos_field: stars.StarField) -> None:
     """Sirius targeted while looking at Orion's far side (behind, then off to the left): an arrow and the
     target's line of text inside the image, on the side toward the star."""
     _, marks = scene
