@@ -17,11 +17,9 @@ TOP_FILES = ("README.md", "pyproject.toml")
 SUFFIXES = {".py", ".md", ".vert", ".frag", ".glsl", ".sh", ".toml"}
 #: files still being rewritten elsewhere while this test was written; empty this tuple once they are merged
 NOT_YET: tuple[str, ...] = (
-    "spacesim/flight/simulation.py", "spacesim/flight/recording.py",
-    "spacesim/render/*", "spacesim/gpu/*", "spacesim/bench/*",
+    "spacesim/render/*", "spacesim/gpu/*",
     "spacesim/app/fly.py", "spacesim/app/shot.py", "spacesim/app/replay.py", "spacesim/app/session.py",
-    "tests/flight/*", "tests/render/*", "tests/bench/*", "tests/conftest.py",
-    "tests/app/test_app*.py", "tests/app/test_shot.py", "tests/app/test_replay.py",
+    "tests/render/*", "tests/app/test_app*.py", "tests/app/test_shot.py", "tests/app/test_replay.py",
 )
 HISTORY = {
     "an issue number": re.compile(r"\bissues? #?[0-9]+\b", re.IGNORECASE),
