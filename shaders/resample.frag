@@ -6,11 +6,19 @@
 // The atlas is an sRGB texture, so the bilinear filter and the mean of the points are in linear light;
 // the mean is encoded to sRGB again. A star's sprite is drawn by every face it reaches into (their guard
 // bands), and each point reads exactly one face: a star on a seam comes out once, with its whole light.
+// TAPS (points per axis and output pixel) and MASKED (1: read the mask) are compile-time constants the
+// renderer defines before compiling (a loop with a uniform bound and a uniform branch cost llvmpipe ~3x).
+#ifndef TAPS
+#define TAPS 1
+#endif
+#ifndef MASKED
+#define MASKED 0
+#endif
 uniform sampler2D atlas;   // the faces (sRGB), face f at column f mod 3, row f div 3
-uniform sampler2D lut;     // (taps * width) x (taps * height): atlas coordinates of every point
+uniform sampler2D lut;     // (TAPS * width) x (TAPS * height): atlas coordinates of every point
+#if MASKED
 uniform sampler2D mask;    // same size: 1 where the point is inside the image (a fisheye's disc)
-uniform float masked;      // 1: read the mask
-uniform int taps;          // points per axis and output pixel
+#endif
 out vec4 frag;
 
 vec3 srgb(vec3 c) {
@@ -18,16 +26,26 @@ vec3 srgb(vec3 c) {
     return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
 }
 
+vec3 point(ivec2 at) {
+    vec3 c = texture(atlas, texelFetch(lut, at, 0).xy).rgb;
+#if MASKED
+    c *= texelFetch(mask, at, 0).r;
+#endif
+    return c;
+}
+
 void main() {
-    ivec2 base = ivec2(gl_FragCoord.xy) * taps;
+#if TAPS == 1
+    vec3 mean = point(ivec2(gl_FragCoord.xy));
+#else
+    ivec2 base = ivec2(gl_FragCoord.xy) * TAPS;
     vec3 sum = vec3(0.0);
-    for (int j = 0; j < taps; ++j) {
-        for (int i = 0; i < taps; ++i) {
-            ivec2 at = base + ivec2(i, j);
-            vec3 c = texture(atlas, texelFetch(lut, at, 0).xy).rgb;
-            if (masked > 0.5) c *= texelFetch(mask, at, 0).r;
-            sum += c;
+    for (int j = 0; j < TAPS; ++j) {
+        for (int i = 0; i < TAPS; ++i) {
+            sum += point(base + ivec2(i, j));
         }
     }
-    frag = vec4(srgb(sum / float(taps * taps)), 1.0);
+    vec3 mean = sum / float(TAPS * TAPS);
+#endif
+    frag = vec4(srgb(mean), 1.0);
 }

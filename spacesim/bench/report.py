@@ -159,6 +159,17 @@ def format_table(report: dict[str, Any]) -> str:
         if "startup" in gx:
             lines.append(f"  warm start: shot {gx['startup']['shot_s']:.3f} s, shot --galaxy "
                          f"{gx['startup']['shot_galaxy_s']:.3f} s")
+    if "projections" in report:
+        pj = report["projections"]
+        lines += ["", f"wide projections at {pj['size'][0]}x{pj['size'][1]} (median / p95 ms of {pj['frames']}; "
+                  f"default faces {pj['face_px']} px, {pj['taps']} point a pixel)"]
+        for name, label in (("equirect", "equirectangular"), ("equirect_faces1024", "equirect., 1024² faces"),
+                            ("six_faces_1024", "six 1024² faces"), ("perspective", "perspective 60°"),
+                            ("resample_only", "resampling pass")):
+            r = pj[f"{name}_ms"]
+            lines.append(f"  {label:<24} {r['median']:>8.1f} {r['p95']:>8.1f}")
+        lines.append(f"  equirect / six 1024² faces ×{pj['equirect_vs_six_faces_1024']}, / perspective "
+                     f"×{pj['equirect_vs_perspective']}")
     m = report["memory"]
     lines += [
         "",

@@ -31,6 +31,7 @@ What is measured (medians over repeated, warmed-up runs; p95 where a per-frame s
 5. **Memory** — peak RSS of this process (``getrusage``) and the ``tracemalloc`` peak of building and
    uploading the 1 M star field.
 6. **Galaxy views** — :mod:`spacesim.bench.galaxy`.
+7. **Wide projections** — :mod:`spacesim.bench.projections`.
 
 The summaries, targets, verdicts and the table are in :mod:`spacesim.bench.report`.
 """
@@ -481,6 +482,10 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
 
         say("galaxy views (at the Sun, 700 pc out, 30 kpc above) …")
         report["galaxy"] = galaxy_benchmarks(ctx, quick)
+        from spacesim.bench.projections import projection_benchmarks
+
+        say("wide projections (2048x1024 equirectangular vs its faces and a perspective frame) …")
+        report["projections"] = projection_benchmarks(ctx, quick)
     finally:
         ctx.release()
     say("startup subprocesses …")

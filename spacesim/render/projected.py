@@ -182,9 +182,6 @@ class CubeResampler:
         self._objects: list[Any] = []
         big = self.face_size
         try:
-            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
-                                               fragment_shader=read_text("shaders", "resample.frag")))
-            self._vao = self._own(ctx.vertex_array(self._prog, []))
             self._atlas = self._own(ctx.texture((3 * big, 2 * big), 4, internal_format=_SRGB8_ALPHA8))
             self._atlas.filter = (moderngl.LINEAR, moderngl.LINEAR)
             self._atlas.repeat_x = self._atlas.repeat_y = False
@@ -205,14 +202,17 @@ class CubeResampler:
                 mask = (~outside).astype(np.uint8) * 255
                 self._mask = self._own(ctx.texture(lut.size, 1, mask.tobytes()))
                 self._mask.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            src = read_text("shaders", "resample.frag")
+            head, _, rest = src.partition("\n")  # the #version line, then the constants
+            defines = f"#define TAPS {self.taps}\n#define MASKED {int(self._mask is not None)}\n"
+            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                                               fragment_shader=f"{head}\n{defines}{rest}"))
+            self._vao = self._own(ctx.vertex_array(self._prog, []))
             p = self._prog
             p["atlas"].value = 0
             p["lut"].value = 1
-            if "mask" in p:
+            if self._mask is not None:
                 p["mask"].value = 2
-            p["taps"].value = self.taps
-            if "masked" in p:
-                p["masked"].value = 1.0 if self._mask is not None else 0.0
         except BaseException:
             self.release()
             raise
@@ -239,11 +239,14 @@ class CubeResampler:
         """The 3×2 atlas of the last frame's faces (face f at column f mod 3, row f div 3 from the bottom)."""
         return self._atlas
 
-    def render(self, camera: Camera, draw: DrawFace, target: moderngl.Framebuffer) -> None:
+    def render(self, camera: Camera, draw: DrawFace | None, target: moderngl.Framebuffer) -> None:
         """Draw each needed face with ``draw(face camera, face framebuffer, face fov)`` and copy it into the
-        atlas (through a GL buffer: no trip to Python), then resample into ``target`` (``size``, RGBA8)."""
+        atlas (through a GL buffer: no trip to Python), then resample into ``target`` (``size``, RGBA8).
+        ``draw=None`` resamples the faces as last drawn."""
         big = self.face_size
         for f in self.faces:
+            if draw is None:
+                break
             fbo = self._face_fbo
             fbo.use()
             draw(FaceCamera(camera, f), fbo, self.face_fov_deg)
@@ -316,9 +319,11 @@ class WideRenderer:
         self.renderer.set_stars(field)
 
     def render(self, camera: Camera, stops: float = 0.0, *,
-               overlay: Callable[[FaceCamera, moderngl.Framebuffer, float], object] | None = None) -> np.ndarray:
+               overlay: Callable[[FaceCamera, moderngl.Framebuffer, float], object] | None = None,
+               draw_faces: bool = True) -> np.ndarray:
         """One frame as (H, W, 3) uint8; ``overlay(face camera, fbo, face fov)`` draws over each face's stars
-        (the sky marks), before the resampling."""
+        (the sky marks), before the resampling. ``draw_faces=False`` resamples the last frame's faces again
+        (the resampling's own cost)."""
         renderer = self.renderer
         assert self._target is not None and self._target.fbo is not None
 
@@ -327,7 +332,7 @@ class WideRenderer:
             if overlay is not None:
                 overlay(cam, fbo, fov)
 
-        self.resampler.render(camera, draw, self._target.fbo)
+        self.resampler.render(camera, draw if draw_faces else None, self._target.fbo)
         return self._target.read()
 
     def release(self) -> None:
