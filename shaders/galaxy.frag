@@ -10,6 +10,8 @@ uniform mat3 cam_to_world;   // transpose of the camera rotation A
 uniform vec2 buffer_size;    // HDR buffer (with guard band) in pixels
 uniform vec2 tan_half;       // tan of half the buffer's fov, x and y
 uniform float gain;          // exposure * solid angle of a pixel at the centre of the view
+uniform float face_scale;    // 1: a cube face of a wide projection (render.projected): every pixel gets the
+                             // centre's solid angle, so that resampled the light is surface brightness
 uniform vec3 axis_a; uniform vec3 e1_a; uniform vec3 e2_a; uniform vec2 warp_a;  // (alpha, s0)
 uniform vec3 axis_b; uniform vec3 e1_b; uniform vec3 e2_b; uniform vec2 warp_b;
 out vec4 frag;
@@ -40,6 +42,6 @@ void main() {
     if (mix_b > 0.0) {
         c = mix(c, sample_map(sky_b, d, axis_b, e1_b, e2_b, warp_b), mix_b);
     }
-    float cos3 = inv_len * inv_len * inv_len;    // a pixel's solid angle falls as cos^3 off-axis
+    float cos3 = face_scale > 0.5 ? 1.0 : inv_len * inv_len * inv_len;  // a pixel's solid angle: cos^3 off-axis
     frag = vec4(max(c, vec3(0.0)) * (gain * cos3), 1.0);
 }

@@ -9,6 +9,8 @@ flat in vec3 v_color;       // linear RGB, max channel 1
 flat in vec4 v_psf;         // core peak, glow amplitude (0: none), 1/r0^2, sprite radius R
 flat in vec4 v_disc;        // disc radius rho (0: none), disc peak, glare amplitude at the limb, and
                             // k = -0.5 / sigma'^2 * log2(e) of the core: it is exp2(k * r^2)
+flat in vec4 v_shape;       // radial direction, 1/radial and 1/tangential scale: (1, 0, 1, 1) but on a cube
+                            // face, where the sprite is the PSF stretched by the face's scales at the star
 
 out vec4 frag;
 
@@ -18,7 +20,8 @@ void main() {
     // (gl_PointCoord - 0.5) * side is exactly pixel centre - star centre (the PSF is radial, so the
     // sprite's y-down convention does not matter)
     float R = v_psf.w;
-    vec2 d = (gl_PointCoord - 0.5) * (2.0 * R);
+    vec2 q = (gl_PointCoord - 0.5) * (2.0 * R / v_shape.z);   // pixels of the image from the star's centre
+    vec2 d = vec2(dot(q, v_shape.xy) * v_shape.z, (q.y * v_shape.x - q.x * v_shape.y) * v_shape.w);
     float r2 = dot(d, d);
     float u = r2 / (R * R);                                // (r / R)^2
     if (u >= 1.0) discard;

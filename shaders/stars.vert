@@ -31,12 +31,16 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
-uniform float face_scale;  // 1: a cube face of a wide projection (render.projected): the PSF grows with the
-                           // face pixel's shrinking solid angle, (1 + t^2)^(3/4), so it keeps its size and light
+uniform float face_scale;  // > 0: a cube face of a wide projection (render.projected), this many face pixels per
+                           // output pixel at its centre: the PSF is drawn in output pixels, stretched by the
+                           // face's own scale at the star (radially 1 + t^2, tangentially sqrt(1 + t^2)), so
+                           // resampled it is round and keeps its light; 0: an ordinary frame
 
 flat out vec3 v_color;     // linear RGB of the star (saturation applied)
 flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
 flat out vec4 v_disc;      // disc radius rho (0: no disc), disc peak, glare amplitude at the limb, core_k of sigma'
+flat out vec4 v_shape;     // the sprite's radial direction (point-sprite coordinates), 1/radial and
+                           // 1/tangential scale (face pixels per PSF pixel): (1, 0, 1, 1) but on a cube face
 
 // photometry.py constants (a test keeps them equal)
 const float CORE_PEAK = 0.4;
@@ -63,7 +67,7 @@ const float CORE_WIDE = 22.7598950; // exp(MIN_RADIUS_SIGMAS^2 / 2)
 void nothing() {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);   // outside the clip volume: nothing drawn
     gl_PointSize = 1.0;
-    v_color = vec3(0.0); v_psf = vec4(0.0); v_disc = vec4(0.0);
+    v_color = vec3(0.0); v_psf = vec4(0.0); v_disc = vec4(0.0); v_shape = vec4(1.0, 0.0, 1.0, 1.0);
 }
 
 void main() {
@@ -84,10 +88,6 @@ void main() {
         nothing();
         return;
     }
-    float grow_px = 1.0;   // the PSF's scale in pixels (1 but on a cube face)
-    if (face_scale > 0.5) {
-        grow_px = pow(1.0 + dot(dir.xy, dir.xy) / (dir.z * dir.z), 0.75);
-    }
     float mu = max(m - mag_shift, -60.0);
     float p = mu <= CORE_KNEE ? CORE_SLOPE_BRIGHT : CORE_SLOPE_FAINT;
     float a = CORE_PEAK * exp2(-0.4 * LOG2_10 * p * (mu - CORE_KNEE));        // core_peak(mu)
@@ -103,7 +103,20 @@ void main() {
 
     // a resolved disc: rho = angular radius in px; the point PSF hands over to it between
     // DISC_START and DISC_FULL px (weight w), so flying in never jumps
-    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad * grow_px : 0.0;
+    // on a cube face the PSF's pixels are output pixels: face_scale face pixels at the centre, stretched
+    // radially by s_r and tangentially by s_t at the star (the gnomonic projection's scales)
+    float s_r = 1.0, s_t = 1.0;
+    vec2 e_r = vec2(1.0, 0.0);
+    float psf_px_per_rad = px_per_rad;
+    if (face_scale > 0.0) {
+        vec2 t = dir.xy / -dir.z;
+        float t2 = dot(t, t);
+        s_t = face_scale * sqrt(1.0 + t2);
+        s_r = face_scale * (1.0 + t2);
+        if (t2 > 1e-12) e_r = vec2(t.x, -t.y) * inversesqrt(t2);   // gl_PointCoord's y runs down
+        psf_px_per_rad = px_per_rad / face_scale;
+    }
+    float rho = radius_pc > 0.0 ? radius_pc / d * psf_px_per_rad : 0.0;
     float disc = 0.0, glare = 0.0;
     if (rho > DISC_START) {
         float w = smoothstep(DISC_START, DISC_FULL, rho);
@@ -121,7 +134,7 @@ void main() {
     }
     // the core falls below the threshold at sigma*sqrt(2 ln(core/threshold)); that exceeds the minimum
     // sprite only when core/threshold > exp(MIN_RADIUS_SIGMAS^2 / 2): skip the log for all fainter stars
-    float s = sigma * grow_px, k = core_k / (grow_px * grow_px);
+    float s = sigma, k = core_k;
     if (a > CORE_SAT) {   // a bright star: the core widens with the log of its peak
         float grow = 1.0 + CORE_GROWTH * log(a / CORE_SAT);
         s *= grow;
@@ -134,7 +147,7 @@ void main() {
     }
     float big = max(glow, glare);
     float r_glow = 0.0;
-    float r0 = glow_radius * grow_px;
+    float r0 = glow_radius;
     if (big > cut) {
         r0 *= 1.0 + GLOW_GROWTH * log(1.0 + g / glow_max);   // the glow widens with the log of the flux
         r_glow = r0 * sqrt(pow(big / cut, 2.0 / 3.0) - 1.0);
@@ -144,8 +157,13 @@ void main() {
     float r = max(max(r_core, r_glow + rho), MIN_RADIUS_SIGMAS * s);
     if (rho > 0.0) r = max(r, rho + 1.0);
     r = clamp(r, 1.0, max_radius);
+    float half_side = r;     // the sprite's half side in pixels of this image
+    if (face_scale > 0.0) {
+        half_side = min(r * s_r, max_radius);
+        r = half_side / s_r;
+    }
     // in the guard band only sprites that reach into the image are drawn (so its cost stays small)
-    if (any(lessThan(centre + r, vec2(guard))) || any(greaterThan(centre - r, vec2(guard) + inner))) {
+    if (any(lessThan(centre + half_side, vec2(guard))) || any(greaterThan(centre - half_side, vec2(guard) + inner))) {
         nothing();
         return;
     }
@@ -155,7 +173,8 @@ void main() {
     v_color = c / max(max(c.r, c.g), max(c.b, 1e-6));
     v_psf = vec4(core, glow, 1.0 / (r0 * r0), r);
     v_disc = vec4(rho, disc, glare, k);
+    v_shape = vec4(e_r, 1.0 / s_r, 1.0 / s_t);
     // a pixel centre within r of the star is within r along each axis: a square of side 2r holds every
     // fragment the PSF keeps (the fragment shader discards the corners beyond r)
-    gl_PointSize = 2.0 * r;
+    gl_PointSize = 2.0 * half_side;
 }

@@ -9,18 +9,18 @@ side faces below 90°) are not drawn.
 
 Cost (llvmpipe): the resampling pass is one dependent bilinear read per pixel and point, about what a
 full-screen textured pass costs; per-pixel rays would need the stars as rays, which point sprites are not.
-``benchmarks/projections.py`` measures it against the faces and a perspective frame.
+``spacesim bench`` ("wide projections") measures it against the faces and a perspective frame.
 
 Seams: every face's star pass draws the sprites of stars up to its guard band beyond its edge, and each
 resampled point reads exactly one face (the face of its direction's largest component), so a star on a seam
-is drawn once with its whole light, and both sides of a seam have the same pixel scale. Within a face the
-perspective pixel shrinks toward the edges (:func:`face_scale`: to 1/2 radially at the middle of an edge, its
-solid angle to 1/√27 at a corner): the faces' star pass therefore scales each star's PSF by (1 + t²)^¾ at its
-face tangent t (``StarRenderer.face_scale``), so a star keeps its light and size on the sky wherever it is
-(the PSF stays round in face pixels: toward a face's corners it is up to √3 : 1 longer radially on the sky).
-Right at one of the cube's eight corners the three faces' quarter-sprites cover the sky around it, so a star
-within its sprite's radius of a corner loses up to a quarter of its light. The face size is chosen so that a
-face's centre pixel is as large as an output pixel at the projection's centre (:func:`default_face_px`).
+is drawn once with its whole light. Within a face the perspective pixel shrinks toward the edges
+(:func:`face_scale`: to 1/2 radially and 1/√2 tangentially at the middle of an edge, to 1/3 and 1/√3 at a
+corner): the faces' star pass draws each star's PSF in output pixels, stretched by the face's radial and
+tangential scale at the star (``StarRenderer.face_scale``), so that resampled it is round on the sky and keeps
+its light wherever it is — across a face, across a seam, and on a corner, where each of the three faces holds
+exactly its sector of the star. The face size is chosen so that a face's centre pixel is as large as an output
+pixel at the projection's centre (:func:`default_face_px`); ``oversample`` makes the faces finer and reads as
+many points per axis (an area filter).
 
 :class:`WideRenderer` is :class:`spacesim.render.offscreen.HeadlessRenderer` for a wide projection.
 """
@@ -165,15 +165,19 @@ class CubeResampler:
     normalised texture; the pass reads it and the atlas (an sRGB texture: filtered in linear light)."""
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int], kind: Kind, fov_deg: float = 180.0,
-                 face_px: int | None = None, taps: int = TAPS) -> None:
+                 face_px: int | None = None, taps: int | None = None, oversample: int = 1) -> None:
         if kind not in _KINDS:
             raise ValueError(f"not a wide projection: {kind!r}")
         self.ctx = ctx
         self.kind = kind
         self.size = (int(size[0]), int(size[1]))
         self.fov_deg = float(fov_deg)
-        self.face_px = int(face_px) if face_px is not None else default_face_px(kind, self.size, fov_deg)
-        self.taps = int(taps)
+        #: faces this many times finer than the output (their stars' PSF as many times larger), read with as
+        #: many points per axis: an area filter instead of the bilinear one (no moiré between the grids)
+        self.oversample = max(1, int(oversample))
+        base = int(face_px) if face_px is not None else default_face_px(kind, self.size, fov_deg)
+        self.face_px = base * self.oversample
+        self.taps = int(taps) if taps is not None else max(TAPS, self.oversample)
         n, m = self.face_px, MARGIN_PX
         #: the face texture's side and the fov it spans (90° and the margin)
         self.face_size = n + 2 * m
@@ -266,7 +270,8 @@ class WideRenderer:
     resampler, an RGBA8 target read back as (H, W, 3) uint8 with row 0 at the top."""
 
     def __init__(self, size: tuple[int, int], settings: RenderSettings | None, kind: Kind, fov_deg: float = 180.0,
-                 ctx: moderngl.Context | None = None, face_px: int | None = None, taps: int = TAPS) -> None:
+                 ctx: moderngl.Context | None = None, face_px: int | None = None, taps: int | None = None,
+                 oversample: int = 1) -> None:
         self._owns_ctx = ctx is None
         self.ctx = create_context() if ctx is None else ctx
         self._renderer: StarRenderer | None = None
@@ -274,11 +279,11 @@ class WideRenderer:
         self._target: ImageTarget | None = None
         base = settings if settings is not None else RenderSettings()
         try:
-            self._resampler = CubeResampler(self.ctx, size, kind, fov_deg, face_px, taps)
+            self._resampler = CubeResampler(self.ctx, size, kind, fov_deg, face_px, taps, oversample)
             face = self._resampler.face_size
             face_settings = dataclasses.replace(base, fov_deg=self._resampler.face_fov_deg)
             self._renderer = StarRenderer(self.ctx, (face, face), face_settings)
-            self._renderer.face_scale = True
+            self._renderer.face_scale = float(self._resampler.oversample)
             self._target = ImageTarget(self.ctx, size)
         except moderngl.Error as e:
             self.release()

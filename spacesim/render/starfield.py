@@ -132,9 +132,10 @@ class StarRenderer:
         self._tans = (1.0, 1.0)
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
-        #: the frames are cube faces of a wide projection (spacesim.render.projected): each star's PSF is
-        #: scaled by (1 + t²)^¾ at its face tangent t, so that resampled it keeps its size and light
-        self.face_scale = False
+        #: > 0: the frames are cube faces of a wide projection (spacesim.render.projected): each star's PSF is
+        #: scaled by this × (1 + t²)^¾ at its face tangent t, so that resampled it keeps its size and light
+        #: (the factor: face pixels per output pixel at the face's centre); 0: an ordinary frame
+        self.face_scale = 0.0
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
@@ -470,7 +471,7 @@ class StarRenderer:
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
             "gate": photo["gate"],
-            "face_scale": 1.0 if self.face_scale else 0.0,
+            "face_scale": float(self.face_scale),
         }
 
     def _guarded_projection(self, w: int, h: int) -> np.ndarray:

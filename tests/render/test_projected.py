@@ -221,16 +221,41 @@ def test_a_star_on_a_seam_is_drawn_once_with_its_whole_light(ctx: Any, seam: tup
     assert on == pytest.approx(centre, rel=0.08)
 
 
-def test_a_star_on_a_cube_corner_is_drawn_once(ctx: Any) -> None:
-    """Where three faces meet, each face holds a quarter of the round sprite and the three quarters cover the
-    sky around the corner: the star is drawn once, with at least 3/4 of its light (a known limit of sprites
-    drawn on the faces; it concerns a few pixels around each of the cube's eight corners)."""
+def test_a_star_on_a_cube_corner_is_drawn_once_with_its_whole_light(ctx: Any) -> None:
+    """Where three faces meet each holds its sector of the star (the sprite is stretched by each face's own
+    scales), so a star on a corner, or beside it, has the light of a star at a face's centre."""
     pytest.importorskip("scipy")
-    d = np.array([1.0, 1.0, -1.0]) / math.sqrt(3.0)
-    on, blobs, _ = _star_flux(ctx, d)
     centre, _, _ = _star_flux(ctx, np.array([0.0, 0.02, -1.0]))
-    assert blobs == 1
-    assert 0.7 * centre < on < 1.05 * centre
+    for corner in ((1.0, 1.0, -1.0), (0.98, 1.0, -1.01), (-1.0, -1.0, 1.0)):
+        on, blobs, _ = _star_flux(ctx, np.array(corner) / np.linalg.norm(corner))
+        assert blobs == 1
+        assert on == pytest.approx(centre, rel=0.06), corner
+
+
+def test_a_star_is_round_on_the_sky_across_a_face_and_its_seams(ctx: Any) -> None:
+    """The same star at the same latitude on a face's centre, across a seam and near a corner: the same
+    width and height on the equirectangular image (its own stretch, 1/cos β, aside)."""
+    def widths(lam: float, beta: float) -> tuple[float, float]:
+        """(rms width × cos β, rms height) in pixels, the mean over three sub-pixel places of the star."""
+        out = []
+        for k in range(3):
+            lo, la = math.radians(lam + 0.1 * k), math.radians(beta + 0.07 * k)
+            d = np.array([math.cos(la) * math.sin(lo), math.sin(la), -math.cos(la) * math.cos(lo)])
+            img = render(ctx, "equirectangular", (1024, 512), single_star(d, 4.0), QuaternionCamera())
+            w = linear(img)
+            yy, xx = np.indices(w.shape)
+            t = w.sum()
+            cx, cy = (w * xx).sum() / t, (w * yy).sum() / t
+            out.append((math.sqrt((w * (xx - cx) ** 2).sum() / t) * math.cos(la),
+                        math.sqrt((w * (yy - cy) ** 2).sum() / t)))
+        return float(np.mean([o[0] for o in out])), float(np.mean([o[1] for o in out]))
+    # (the bilinear read blurs by up to a texel depending on where the output grid falls on the face's: the
+    # width along one axis varies by ~±10 %; the star's area does not)
+    ref = widths(0.0, 10.0)
+    for lam, beta in ((45.0, 10.0), (44.0, 30.0), (45.0, 35.0), (20.0, -46.0), (170.0, 0.0)):
+        sx, sy = widths(lam, beta)
+        assert math.sqrt(sx * sy) == pytest.approx(math.sqrt(ref[0] * ref[1]), rel=0.06), (lam, beta)
+        assert 0.8 < sx / sy < 1.25, (lam, beta)   # round: not the 2:1 or √3:1 of a sprite left round on a face
 
 
 def test_the_equirectangular_edges_join(ctx: Any) -> None:
