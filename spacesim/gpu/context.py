@@ -13,7 +13,7 @@ import moderngl
 import numpy as np
 
 from spacesim.core.errors import EnvironmentProblem
-from spacesim.gpu.objects import release_framebuffer
+from spacesim.gpu.objects import GLOwner
 
 GL_FIX = "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri"
 
@@ -54,26 +54,22 @@ def create_context() -> moderngl.Context:
     return ctx
 
 
-class ImageTarget:
+class ImageTarget(GLOwner):
     """An RGBA8 framebuffer to render into and read back as (H, W, 3) uint8 with row 0 at the top.
 
     The headless backend keeps one; the window's F12 makes one for the screenshot and drops it.
     """
 
     def __init__(self, ctx: moderngl.Context, size: tuple[int, int]) -> None:
-        self.ctx = ctx
+        self._init_owner(ctx)
         w, h = (int(v) for v in size)
         self.size = (w, h)
-        self._rbo: moderngl.Renderbuffer | None = ctx.renderbuffer((w, h), 4)
+        self._rbo: moderngl.Renderbuffer | None = self.own(ctx.renderbuffer((w, h), 4))
         try:
-            self.fbo: moderngl.Framebuffer | None = ctx.framebuffer(color_attachments=[self._rbo])
+            self.fbo: moderngl.Framebuffer | None = self.own(ctx.framebuffer(color_attachments=[self._rbo]))
         except BaseException:
-            self._rbo.release()
+            self.release()
             raise
-
-    @property
-    def live_objects(self) -> int:
-        return sum(o is not None for o in (self.fbo, self._rbo))
 
     def read(self) -> np.ndarray:
         assert self.fbo is not None
@@ -82,11 +78,9 @@ class ImageTarget:
         return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)[::-1].copy()  # GL rows go bottom-up
 
     def release(self) -> None:
-        """Unbind-then-release (see ``render.release_framebuffer``); idempotent."""
-        if self.fbo is not None:
-            release_framebuffer(self.ctx, self.fbo)
-        if self._rbo is not None:
-            self._rbo.release()
+        """Release the framebuffer (unbound first: ``gpu.objects.release_framebuffer``), then its
+        renderbuffer; idempotent."""
+        self.release_owned()
         self.fbo = self._rbo = None
 
     def __enter__(self) -> ImageTarget:

@@ -1,9 +1,12 @@
-"""The thin GL layer's helpers: matrices and positions to GL bytes, and releasing framebuffers safely.
+"""The thin GL layer's helpers: matrices and positions to GL bytes, releasing framebuffers safely, and
+:class:`GLOwner`, the one record of the GL objects a drawing thing owns.
 
 Matrices are numpy float64 in math convention (column vectors); :func:`gl_bytes` is the one place they become
 GL's column-major float32.
 """
 from __future__ import annotations
+
+from typing import Any
 
 import moderngl
 import numpy as np
@@ -41,3 +44,53 @@ def release_framebuffer(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> Non
     if current is fbo or (current is not None and current.glo == fbo.glo):
         ctx.detect_framebuffer(0).use()
     fbo.release()
+
+
+class GLOwner:
+    """The GL objects one drawing thing created and still owns, released in reverse order of creation.
+
+    A subclass calls ``self._init_owner(ctx)`` before its first :meth:`own`; :meth:`own` records an object
+    and returns it, :meth:`drop` releases one early (a re-made buffer), :meth:`release` all of them (safe to
+    call twice). A framebuffer is released through :func:`release_framebuffer`.
+    """
+
+    ctx: moderngl.Context
+    _objects: list[Any]
+
+    def _init_owner(self, ctx: moderngl.Context) -> None:
+        self.ctx = ctx
+        self._objects = []
+
+    def own(self, obj: Any) -> Any:
+        """Record ``obj`` as owned (released by :meth:`release`) and return it (typed ``Any``, like moderngl's
+        uniform look-ups the callers make on it)."""
+        self._objects.append(obj)
+        return obj
+
+    def drop(self, obj: Any) -> None:
+        """Release ``obj`` now and forget it (nothing for None)."""
+        if obj is not None:
+            self._release_one(obj)
+            self._objects.remove(obj)
+
+    def _release_one(self, obj: Any) -> None:
+        if isinstance(obj, moderngl.Framebuffer):
+            release_framebuffer(self.ctx, obj)
+        else:
+            obj.release()
+
+    @property
+    def live_objects(self) -> int:
+        """How many GL objects are owned now (0 after :meth:`release`)."""
+        return len(getattr(self, "_objects", ()))
+
+    def release_owned(self) -> None:
+        """Release every owned object, newest first; idempotent."""
+        objects = getattr(self, "_objects", [])
+        for obj in reversed(objects):
+            self._release_one(obj)
+        objects.clear()
+
+    def release(self) -> None:
+        """Release every GL object this owner created; safe to call twice."""
+        self.release_owned()

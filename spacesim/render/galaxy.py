@@ -28,10 +28,10 @@ import numpy as np
 
 from spacesim.core import paths
 from spacesim.core.resources import read_text
-from spacesim.galaxy import light as gl
+from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import stars as gs
 from spacesim.gpu import state as glstate
-from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
+from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render import starfield as render_mod
 from spacesim.render.starfield import StarRenderer
 
@@ -52,19 +52,20 @@ def _cache_path(key: str) -> Any:
     return paths.cache_dir() / "galaxy" / f"skymap-{key}.npz"
 
 
-def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = gl.MAP_ROWS, cols: int = gl.MAP_COLS,
-                     use_cache: bool = True) -> gl.SkyMap:
+def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = galaxy_light.MAP_ROWS,
+                     cols: int = galaxy_light.MAP_COLS, use_cache: bool = True) -> galaxy_light.SkyMap:
     """The sky map around ``camera``, from the disk cache when there is one (written atomically)."""
     c = np.asarray(camera, dtype=np.float64)
-    key = gl.cache_key(c, m_lim, rows, cols)
+    key = galaxy_light.cache_key(c, m_lim, rows, cols)
     path = _cache_path(key)
     if use_cache and path.is_file():
         try:
             with np.load(path, allow_pickle=False) as z:
-                return gl.SkyMap(c, gl.map_frame(c), float(m_lim), z["radiance"], z["shells"], z["extinction"])
+                return galaxy_light.SkyMap(c, galaxy_light.map_frame(c), float(m_lim), z["radiance"], z["shells"],
+                                           z["extinction"])
         except (OSError, ValueError, KeyError):
             pass  # a corrupt cache is rebuilt
-    m = gl.make_sky_map(c, m_lim, rows, cols)
+    m = galaxy_light.make_sky_map(c, m_lim, rows, cols)
     if use_cache:
         with contextlib.suppress(Exception):
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -75,7 +76,7 @@ def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = gl.MAP_ROWS, 
     return m
 
 
-class GalaxyLayer:
+class GalaxyLayer(GLOwner):
     """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects)."""
 
     def __init__(self, renderer: StarRenderer, seed: int = 1, stars: bool = True, use_cache: bool = True,
@@ -83,7 +84,7 @@ class GalaxyLayer:
                  background: bool = False) -> None:
         self.renderer = renderer
         #: (rows, cols) of the sky map: the default for stills, smaller for videos and quick runs
-        self.map_size = map_size if map_size is not None else (gl.MAP_ROWS, gl.MAP_COLS)
+        self.map_size = map_size if map_size is not None else (galaxy_light.MAP_ROWS, galaxy_light.MAP_COLS)
         #: multiplies galaxy_light.remake_distance (a video may re-make its map less often)
         self.remake_scale = remake_scale
         #: make later maps and star sets in a worker thread (the interactive loop: no frame waits for a
@@ -91,27 +92,26 @@ class GalaxyLayer:
         self.background = background
         self._pool: Any = None
         self._job: Any = None
-        self.ctx: moderngl.Context = renderer.ctx
+        self._init_owner(renderer.ctx)
         self.seed = seed
         self.use_cache = use_cache
         self.fade = fade
-        self._objects: list[Any] = []
-        self._prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+        self._prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
                                                 fragment_shader=read_text("shaders", "galaxy.frag")))
-        self._vao = self._own(self.ctx.vertex_array(self._prog, []))
+        self._vao = self.own(self.ctx.vertex_array(self._prog, []))
         self._prog["sky_a"].value = 1
         self._prog["sky_b"].value = 2
-        self._up_prog = self._own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+        self._up_prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
                                                    fragment_shader=read_text("shaders", "galaxy_up.frag")))
-        self._up_vao = self._own(self.ctx.vertex_array(self._up_prog, []))
+        self._up_vao = self.own(self.ctx.vertex_array(self._up_prog, []))
         self._up_prog["low"].value = 3
         self._low_tex: moderngl.Texture | None = None
         self._low_fbo: moderngl.Framebuffer | None = None
         self._low_size = (0, 0)
         self._tex_a: moderngl.Texture | None = None
         self._tex_b: moderngl.Texture | None = None
-        self._map_a: gl.SkyMap | None = None
-        self._map_b: gl.SkyMap | None = None
+        self._map_a: galaxy_light.SkyMap | None = None
+        self._map_b: galaxy_light.SkyMap | None = None
         self._mix_b = 0.0
         self._sky = gs.ProceduralSky(seed, renderer.settings.limiting_mag) if stars else None
         self._star_buf: moderngl.Buffer | None = None
@@ -134,34 +134,12 @@ class GalaxyLayer:
         hdr_fbo.use()
         self.draw(camera, camera.orientation_matrix())
 
-    # -- ownership ------------------------------------------------------------------------------------
-    def _own(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
-
-    def _drop(self, obj: Any) -> None:
-        if obj is not None:
-            if isinstance(obj, moderngl.Framebuffer):
-                release_framebuffer(self.ctx, obj)
-            else:
-                obj.release()
-            self._objects.remove(obj)
-
-    @property
-    def live_objects(self) -> int:
-        return len(self._objects)
-
     def release(self) -> None:
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
             self._job = None
-        for obj in reversed(self._objects):
-            if isinstance(obj, moderngl.Framebuffer):
-                release_framebuffer(self.ctx, obj)
-            else:
-                obj.release()
-        self._objects.clear()
+        self.release_owned()
         self._tex_a = self._tex_b = None
         self._low_tex = self._low_fbo = None
         self._star_buf = self._star_vao = None
@@ -171,7 +149,7 @@ class GalaxyLayer:
 
     # -- state ------------------------------------------------------------------------------------------
     @property
-    def sky_map(self) -> gl.SkyMap | None:
+    def sky_map(self) -> galaxy_light.SkyMap | None:
         return self._map_a
 
     def _stops(self) -> float:
@@ -203,7 +181,7 @@ class GalaxyLayer:
                 return True
         cur = self._map_a
         if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < (
-                self.remake_scale * gl.remake_distance(cur.camera)):
+                self.remake_scale * galaxy_light.remake_distance(cur.camera)):
             return False
         if self.background and cur is not None:
             if self._pool is None:
@@ -216,7 +194,7 @@ class GalaxyLayer:
         self._install(new, stars)
         return True
 
-    def _make(self, p: np.ndarray, m_lim: float) -> tuple[gl.SkyMap, gs.CellStars | None]:
+    def _make(self, p: np.ndarray, m_lim: float) -> tuple[galaxy_light.SkyMap, gs.CellStars | None]:
         """The map and star set at ``p`` (GL-free: may run in the worker thread)."""
         rows, cols = self.map_size
         first = self.maps_made == 0 and self._map_a is None
@@ -234,38 +212,38 @@ class GalaxyLayer:
                     self._sky.save(path)
         return new, stars
 
-    def _install(self, new: gl.SkyMap, stars: gs.CellStars | None) -> None:
+    def _install(self, new: galaxy_light.SkyMap, stars: gs.CellStars | None) -> None:
         """Upload a made map (and stars) and start the cross-fade from the previous one (GL thread)."""
         cur = self._map_a
         self.maps_made += 1
-        tex = self._own(self.ctx.texture(new.radiance.shape[1::-1], 3, new.radiance.astype("f4").tobytes(),
+        tex = self.own(self.ctx.texture(new.radiance.shape[1::-1], 3, new.radiance.astype("f4").tobytes(),
                                          dtype="f4"))
         tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
         tex.repeat_x, tex.repeat_y = True, False
-        self._drop(self._tex_b)
+        self.drop(self._tex_b)
         # cross-fade only from a map made nearby: after a jump (a still of a flight, a fast leg) the old map
         # would show the galaxy from the wrong place for the fade's first frames
         near = cur is not None and float(np.linalg.norm(new.camera - cur.camera)) <= (
-            2.0 * self.remake_scale * gl.remake_distance(cur.camera))
+            2.0 * self.remake_scale * galaxy_light.remake_distance(cur.camera))
         if cur is not None and self.fade and near:
             self._tex_b, self._map_b, self._mix_b = self._tex_a, cur, 1.0
         else:
-            self._drop(self._tex_a)
+            self.drop(self._tex_a)
             self._tex_b, self._map_b, self._mix_b = None, None, 0.0
         self._tex_a, self._map_a = tex, new
         if stars is not None:
             self._upload_stars(new, stars)
 
-    def _upload_stars(self, sky_map: gl.SkyMap, stars: gs.CellStars) -> None:
+    def _upload_stars(self, sky_map: galaxy_light.SkyMap, stars: gs.CellStars) -> None:
         from spacesim.sky.colour import bv_to_rgb
 
-        self._drop(self._star_vao)
-        self._drop(self._star_buf)
+        self.drop(self._star_vao)
+        self.drop(self._star_buf)
         self._star_vao = self._star_buf = None
         a_v = sky_map.extinction_to(stars.positions) if len(stars) else np.zeros(0)
         # upload only the stars that can reach the limit before the set is re-made: seen from anywhere
         # within the remake distance δ of the map's camera (every loaded star is kept in the cells' cache)
-        delta = 2.0 * self.remake_scale * gl.remake_distance(sky_map.camera)
+        delta = 2.0 * self.remake_scale * galaxy_light.remake_distance(sky_map.camera)
         d = np.linalg.norm(stars.positions - sky_map.camera, axis=1)
         nearest = np.maximum(d - delta, 1e-3)
         keep = stars.abs_mag + a_v + 5.0 * np.log10(nearest) - 5.0 < sky_map.m_lim
@@ -291,12 +269,12 @@ class GalaxyLayer:
             data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
         else:
             data[:, 10] = 0.0
-        self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
-        self._star_vao = self._own(self.ctx.vertex_array(
+        self._star_buf = self.own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self.own(self.ctx.vertex_array(
             self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
 
     # -- drawing ----------------------------------------------------------------------------------------
-    def _set_map(self, suffix: str, m: gl.SkyMap) -> None:
+    def _set_map(self, suffix: str, m: galaxy_light.SkyMap) -> None:
         f = m.frame
         self._prog[f"axis_{suffix}"].write(f.axis.astype("f4").tobytes())
         self._prog[f"e1_{suffix}"].write(f.e1.astype("f4").tobytes())
@@ -319,12 +297,12 @@ class GalaxyLayer:
         bw, bh = w + 2 * guard, h + 2 * guard
         low = (max(1, -(-bw // LOW_RES)), max(1, -(-bh // LOW_RES)))
         if low != self._low_size or self._low_fbo is None:
-            self._drop(self._low_fbo)
-            self._drop(self._low_tex)
-            self._low_tex = self._own(self.ctx.texture(low, 4, dtype="f2"))
+            self.drop(self._low_fbo)
+            self.drop(self._low_tex)
+            self._low_tex = self.own(self.ctx.texture(low, 4, dtype="f2"))
             self._low_tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             self._low_tex.repeat_x = self._low_tex.repeat_y = False
-            self._low_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._low_tex]))
+            self._low_fbo = self.own(self.ctx.framebuffer(color_attachments=[self._low_tex]))
             self._low_size = low
         ty = math.tan(math.radians(r.settings.fov_deg) / 2.0) * bh / h
         tx = ty * bw / bh

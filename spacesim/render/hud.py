@@ -20,6 +20,7 @@ from PIL import Image, ImageDraw, ImageFont
 from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
 from spacesim.galaxy.model import galactocentric_distance
+from spacesim.gpu.objects import GLOwner
 
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
@@ -198,23 +199,19 @@ class TextPanel:
         return np.ascontiguousarray(np.round(rgba * 255.0).astype(np.uint8))
 
 
-class Overlay:
+class Overlay(GLOwner):
     """Draws TextPanel images over the frame (moderngl; the window and the headless path share it)."""
 
     def __init__(self, ctx: Any) -> None:
         import moderngl
 
-        self.ctx = ctx
+        self._init_owner(ctx)
         self._moderngl = moderngl
-        self.program = ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
-                                   fragment_shader=read_text("shaders", "overlay.frag"))
-        self.vao = ctx.vertex_array(self.program, [])
+        self.program: Any = self.own(ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
+                                                 fragment_shader=read_text("shaders", "overlay.frag")))
+        self.vao: Any = self.own(ctx.vertex_array(self.program, []))
         self._textures: dict[int, Any] = {}  # id(panel) → texture
         self._versions: dict[int, int] = {}
-
-    @property
-    def live_objects(self) -> int:
-        return sum(1 for o in (self.program, self.vao) if o is not None) + len(self._textures)
 
     def _texture(self, panel: TextPanel) -> Any:
         key = id(panel)
@@ -222,10 +219,10 @@ class Overlay:
         assert img is not None
         tex = self._textures.get(key)
         if tex is not None and (tex.size != (img.shape[1], img.shape[0])):
-            tex.release()
+            self.drop(tex)
             tex = None
         if tex is None:
-            tex = self.ctx.texture((img.shape[1], img.shape[0]), 4)
+            tex = self.own(self.ctx.texture((img.shape[1], img.shape[0]), 4))
             tex.filter = (self._moderngl.NEAREST, self._moderngl.NEAREST)
             self._textures[key] = tex
             self._versions[key] = -1
@@ -270,16 +267,10 @@ class Overlay:
         """Release the texture of a panel that is being replaced (the HUD re-made for another scale)."""
         tex = self._textures.pop(id(panel), None)
         self._versions.pop(id(panel), None)
-        if tex is not None:
-            tex.release()
+        self.drop(tex)
 
     def release(self) -> None:
-        for tex in self._textures.values():
-            tex.release()
+        self.release_owned()
         self._textures.clear()
         self._versions.clear()
-        for name in ("vao", "program"):
-            obj = getattr(self, name)
-            if obj is not None:
-                obj.release()
-                setattr(self, name, None)
+        self.program = self.vao = None

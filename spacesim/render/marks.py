@@ -30,6 +30,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from spacesim.core.resources import read_text
+from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
@@ -208,19 +209,18 @@ class _Glyphs:
             self.texture = None
 
 
-class SkyMarks:
+class SkyMarks(GLOwner):
     """Draws the marks for one star field (module docstring)."""
 
     def __init__(self, ctx: moderngl.Context, stars: StarField, names: Mapping[int, str] | None = None,
                  *, scale: float = 1.0) -> None:
-        self.ctx = ctx
+        self._init_owner(ctx)
         self.toggles = MarkToggles()
         self.target: int | None = None
         #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
         self.avoid: list[tuple[float, float, float, float]] = []
         self.scale = float(scale)
         self.last = FrameMarks()
-        self._objects: list[Any] = []
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
         self._capacity = 0
@@ -233,7 +233,7 @@ class SkyMarks:
         self._vertices = 0
         self._grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         try:
-            self._prog = self._own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
+            self._prog = self.own(ctx.program(vertex_shader=read_text("shaders", "marks.vert"),
                                                fragment_shader=read_text("shaders", "marks.frag")))
             from spacesim.sky.constellations import load_constellations as _cons
 
@@ -283,19 +283,18 @@ class SkyMarks:
         self._con_of = con_of
         self._bound_a, self._bound_b = boundary_arcs()
 
-    # -- GL ownership ------------------------------------------------------------------------------
-    def _own(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
-
+    # -- GL ownership: GLOwner (own, drop), plus the label atlas's texture -------------------------
     @property
     def live_objects(self) -> int:
         return len(self._objects) + (1 if self._atlas is not None and self._atlas.texture is not None else 0)
 
+    @property
+    def atlas_texture(self) -> moderngl.Texture | None:
+        """The label atlas's texture (None after :meth:`release`)."""
+        return self._atlas.texture if self._atlas is not None else None
+
     def release(self) -> None:
-        for obj in reversed(self._objects):
-            obj.release()
-        self._objects.clear()
+        self.release_owned()
         self._buffer = self._vao = None
         self._capacity = 0
         if self._atlas is not None:
@@ -305,13 +304,11 @@ class SkyMarks:
     def _upload(self, data: np.ndarray) -> None:
         nbytes = data.nbytes
         if nbytes > self._capacity or self._buffer is None:
-            for obj in (self._vao, self._buffer):
-                if obj is not None:
-                    obj.release()
-                    self._objects.remove(obj)
+            self.drop(self._vao)
+            self.drop(self._buffer)
             cap = max(1 << 16, 1 << (nbytes - 1).bit_length())
-            self._buffer = self._own(self.ctx.buffer(reserve=cap, dynamic=True))
-            self._vao = self._own(self.ctx.vertex_array(
+            self._buffer = self.own(self.ctx.buffer(reserve=cap, dynamic=True))
+            self._vao = self.own(self.ctx.vertex_array(
                 self._prog, [(self._buffer, "2f 2f 4f", "in_px", "in_uv", "in_color")]))
             self._capacity = cap
         assert self._buffer is not None

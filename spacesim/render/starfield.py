@@ -44,7 +44,7 @@ from spacesim.core.errors import UsageError
 from spacesim.core.resources import read_text
 from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
-from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
+from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.seed.projection import perspective
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
@@ -94,16 +94,15 @@ def culling_default() -> bool:
     return os.environ.get(CULL_ENV, "1").strip().lower() not in ("0", "off", "false", "no")
 
 
-class StarRenderer:
+class StarRenderer(GLOwner):
     """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
 
     def __init__(
         self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
     ) -> None:
-        self.ctx = ctx
+        self._init_owner(ctx)  # every GL object we create and still own
         self.settings = settings if settings is not None else RenderSettings()
         self.settings.validate()
-        self._objects: list[Any] = []  # every GL object we created and still own
         self._star_buffer: moderngl.Buffer | None = None
         self._star_vao: moderngl.VertexArray | None = None
         self._hdr_tex: moderngl.Texture | None = None
@@ -136,22 +135,22 @@ class StarRenderer:
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
         try:
-            self._star_prog = self._own(
+            self._star_prog = self.own(
                 ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
                             fragment_shader=read_text("shaders", "stars.frag"))
             )
-            self._tone_prog = self._own(
+            self._tone_prog = self.own(
                 ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
                             fragment_shader=read_text("shaders", "tonemap.frag"))
             )
-            self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
+            self._tone_vao = self.own(ctx.vertex_array(self._tone_prog, []))
             self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
             # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
             # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
             # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
             self._sprite_tone_prog: Any = None  # moderngl.Program or None
             try:
-                self._sprite_tone_prog = self._own(ctx.program(
+                self._sprite_tone_prog = self.own(ctx.program(
                     vertex_shader=read_text("shaders", "stars.vert"),
                     fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
                 self._sprite_tone_prog["hdr"].value = 0
@@ -185,32 +184,10 @@ class StarRenderer:
             self.release()
             raise
 
-    # -- ownership -------------------------------------------------------------------------------
-    def _own(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
-
-    def _release(self, obj: Any) -> None:
-        if isinstance(obj, moderngl.Framebuffer):
-            release_framebuffer(self.ctx, obj)
-        else:
-            obj.release()
-
-    def _drop(self, obj: Any) -> None:
-        if obj is not None:
-            self._release(obj)
-            self._objects.remove(obj)
-
-    @property
-    def live_objects(self) -> int:
-        """How many GL objects this renderer currently owns (0 after :meth:`release`)."""
-        return len(self._objects)
-
+    # -- ownership: GLOwner (own, drop, live_objects) -------------------------------------------
     def release(self) -> None:
         """Release every GL object this renderer created; safe to call twice."""
-        for obj in reversed(self._objects):
-            self._release(obj)
-        self._objects.clear()
+        self.release_owned()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
@@ -233,14 +210,14 @@ class StarRenderer:
         g = self.guard_px((w, h))
         if (w, h) == self.size and g == self._guard and self._hdr_fbo is not None:
             return
-        self._drop(self._hdr_fbo)
-        self._drop(self._hdr_tex)
+        self.drop(self._hdr_fbo)
+        self.drop(self._hdr_tex)
         self._hdr_fbo = self._hdr_tex = None
-        tex = self._own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
+        tex = self.own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.repeat_x = tex.repeat_y = False
         self._hdr_tex = tex
-        self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
+        self._hdr_fbo = self.own(self.ctx.framebuffer(color_attachments=[tex]))
         self._tone_prog["guard"].value = g
         if self._sprite_tone_prog is not None:
             self._sprite_tone_prog["tone_guard"].value = g
@@ -260,10 +237,10 @@ class StarRenderer:
         """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag), in the
         order of its visibility index (``index``, or :func:`spacesim.sky.visibility.index_for`, which caches the
         real sky's on disk), so that every zone and octree node is one contiguous range of the buffer."""
-        self._drop(self._sprite_tone_vao)
-        self._drop(self._star_vao)
-        self._drop(self._star_buffer)
-        self._drop(self._indirect)
+        self.drop(self._sprite_tone_vao)
+        self.drop(self._star_vao)
+        self.drop(self._star_buffer)
+        self.drop(self._indirect)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._culler = self.index = None
         self._indirect_version = None
@@ -287,13 +264,13 @@ class StarRenderer:
         data[:, 6] = field.magnitude
         data[:, 7:10] = field.color
         data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
-        self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
-        self._star_vao = self._own(
+        self._star_buffer = self.own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self.own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
         )
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
-            self._sprite_tone_vao = self._own(
+            self._sprite_tone_vao = self.own(
                 self.ctx.vertex_array(self._sprite_tone_prog,
                                       [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)], skip_errors=True)
             )
@@ -357,9 +334,9 @@ class StarRenderer:
                 cmd[:, 2] = first
                 data = cmd.tobytes()
                 if self._indirect is None or self._indirect.size < len(data):
-                    self._drop(self._indirect)
+                    self.drop(self._indirect)
                     self._indirect = None
-                    self._indirect = self._own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
+                    self._indirect = self.own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
                 self._indirect.write(data)
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
@@ -432,11 +409,11 @@ class StarRenderer:
     def _ldr_target(self) -> moderngl.Framebuffer:
         """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
         if self._ldr_fbo is None or self._ldr_fbo.size != self.size:
-            self._drop(self._ldr_fbo)
-            self._drop(self._ldr_rbo)
+            self.drop(self._ldr_fbo)
+            self.drop(self._ldr_rbo)
             self._ldr_fbo = None
-            self._ldr_rbo = self._own(self.ctx.renderbuffer(self.size, 4))
-            self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
+            self._ldr_rbo = self.own(self.ctx.renderbuffer(self.size, 4))
+            self._ldr_fbo = self.own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
         return self._ldr_fbo
 
     @property

@@ -8,13 +8,13 @@ import sys
 import numpy as np
 import pytest
 
-from spacesim.galaxy import light as gl
+from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 
 LUM = np.array([0.2126, 0.7152, 0.0722])
 
 
-def _pixels(m: gl.SkyMap) -> tuple[np.ndarray, np.ndarray]:
+def _pixels(m: galaxy_light.SkyMap) -> tuple[np.ndarray, np.ndarray]:
     """(directions (n, 3), luminance × solid angle (n,)) of every map pixel."""
     rows, cols = m.radiance.shape[:2]
     from spacesim.galaxy.light import map_directions
@@ -27,11 +27,11 @@ def _pixels(m: gl.SkyMap) -> tuple[np.ndarray, np.ndarray]:
 
 
 @pytest.fixture(scope="module")
-def sun_map() -> gl.SkyMap:
-    return gl.make_sky_map(np.zeros(3), 7.0, rows=90, cols=180)
+def sun_map() -> galaxy_light.SkyMap:
+    return galaxy_light.make_sky_map(np.zeros(3), 7.0, rows=90, cols=180)
 
 
-def test_band_great_circle_from_the_sun(sun_map: gl.SkyMap) -> None:
+def test_band_great_circle_from_the_sun(sun_map: galaxy_light.SkyMap) -> None:
     """The great circle with the most light within ±10° of it lies within 2° of b = 0."""
     d, w = _pixels(sun_map)
     dg = g.icrs_to_galactic(d)
@@ -56,7 +56,7 @@ def test_band_great_circle_from_the_sun(sun_map: gl.SkyMap) -> None:
     assert sb_low > 2.5 * sb_high  # the band outshines the high-latitude sky
 
 
-def test_galactic_centre_direction_brightest_along_the_band(sun_map: gl.SkyMap) -> None:
+def test_galactic_centre_direction_brightest_along_the_band(sun_map: galaxy_light.SkyMap) -> None:
     """Light within |b| < 10° in 10° bins of longitude: the brightest bin holds l = 0 (Sagittarius) or is
     its neighbour toward Scorpius."""
     d, w = _pixels(sun_map)
@@ -69,9 +69,9 @@ def test_galactic_centre_direction_brightest_along_the_band(sun_map: gl.SkyMap) 
     assert hist[k] > 1.5 * np.median(hist)
 
 
-def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: gl.SkyMap) -> None:
+def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: galaxy_light.SkyMap) -> None:
     def s(l_deg: float, b_deg: float) -> float:
-        u, v = gl.direction_to_map(sun_map.frame, g.lb_to_direction(l_deg, b_deg)[None, :])
+        u, v = galaxy_light.direction_to_map(sun_map.frame, g.lb_to_direction(l_deg, b_deg)[None, :])
         rows, cols = sun_map.radiance.shape[:2]
         return float(sun_map.radiance[min(int(v[0] * rows), rows - 1), min(int(u[0] * cols), cols - 1)] @ LUM)
 
@@ -88,7 +88,7 @@ def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: gl.Sk
 
 def test_from_above_barred_spiral_centred_on_the_centre() -> None:
     cam = g.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
-    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+    m = galaxy_light.make_sky_map(cam, 7.0, rows=100, cols=160)
     d, w = _pixels(m)
     # project every pixel's direction onto the plane Z = 0: where its light comes from
     q_cam = g.to_galactocentric(cam)
@@ -108,7 +108,7 @@ def test_from_above_barred_spiral_centred_on_the_centre() -> None:
 
 def test_edge_on_thin_disc_with_dust_lane() -> None:
     cam = g.from_galactocentric(np.array([0.0, -30000.0, 0.0]))
-    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+    m = galaxy_light.make_sky_map(cam, 7.0, rows=100, cols=160)
     d, w = _pixels(m)
     dg = g.icrs_to_galactic(d)
     # angular coordinates on the sky: along the plane (X) and across it (Z), seen from −Y
@@ -127,7 +127,7 @@ def test_edge_on_thin_disc_with_dust_lane() -> None:
     def sb(along_deg: float, across_deg: float) -> float:
         a, c = math.radians(along_deg), math.radians(across_deg)
         dg1 = np.array([math.sin(a) * math.cos(c), math.cos(a) * math.cos(c), math.sin(c)])
-        u, v = gl.direction_to_map(m.frame, g.galactic_to_icrs(dg1)[None, :])
+        u, v = galaxy_light.direction_to_map(m.frame, g.galactic_to_icrs(dg1)[None, :])
         rows, cols = m.radiance.shape[:2]
         return float(m.radiance[min(int(v[0] * rows), rows - 1), min(int(u[0] * cols), cols - 1)] @ LUM)
 

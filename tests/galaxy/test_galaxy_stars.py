@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from spacesim.galaxy import light as gl
+from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 from spacesim.galaxy import stars as gs
 
@@ -94,7 +94,7 @@ def test_counts_against_xhip() -> None:
     d = np.linalg.norm(s.positions, axis=1)
     m = s.abs_mag + 5.0 * np.log10(d) - 5.0
     sel = m < 8.5
-    sky = gl.make_sky_map(np.zeros(3), 8.5, rows=90, cols=180)
+    sky = galaxy_light.make_sky_map(np.zeros(3), 8.5, rows=90, cols=180)
     a = np.zeros(len(d))
     a[sel] = sky.extinction_to(s.positions[sel])
     for lim, observed in [(4.0, 519), (6.0, 5044), (6.5, 8874), (8.0, 41411)]:
@@ -119,19 +119,19 @@ def test_new_cells_hold_only_stars_below_the_gate() -> None:
             assert (m >= 7.0).all()
 
 
-def _points_flux(stars: gs.CellStars, cam: np.ndarray, sky: gl.SkyMap, m_lim: float) -> float:
+def _points_flux(stars: gs.CellStars, cam: np.ndarray, sky: galaxy_light.SkyMap, m_lim: float) -> float:
     a = sky.extinction_to(stars.positions)
     m = stars.abs_mag + a + 5.0 * np.log10(np.linalg.norm(stars.positions - cam, axis=1)) - 5.0
-    return float((10.0 ** (-0.4 * m) * gl.gate_fraction(m - m_lim)).sum())
+    return float((10.0 ** (-0.4 * m) * galaxy_light.gate_fraction(m - m_lim)).sum())
 
 
 def test_light_conserved_across_lod_and_cell_boundaries() -> None:
     """diffuse + points = the model's whole light (within 5 %), whatever is resolved, and continuous."""
     cam = g.lb_to_direction(120.0, 0.0) * 3000.0
-    whole = gl.make_sky_map(cam, -40.0, rows=60, cols=120).total_flux()  # nothing resolved: all diffuse
+    whole = galaxy_light.make_sky_map(cam, -40.0, rows=60, cols=120).total_flux()  # nothing resolved: all diffuse
     for m_lim in (5.0, 7.0):
         stars = gs.ProceduralSky(seed=1, m_lim=m_lim, suppress=False).stars(cam)
-        diffuse = gl.make_sky_map(cam, m_lim, rows=60, cols=120)
+        diffuse = galaxy_light.make_sky_map(cam, m_lim, rows=60, cols=120)
         pts = _points_flux(stars, cam, diffuse, m_lim)
         assert pts > 0.05 * whole  # a real share of the light is in points
         assert diffuse.total_flux() + pts == pytest.approx(whole, rel=0.05), m_lim
@@ -141,9 +141,9 @@ def test_light_conserved_across_lod_and_cell_boundaries() -> None:
     a = edge + np.array([-0.5, 0.3, 0.2])
     b = edge + np.array([0.5, 0.3, 0.2])
     sky = gs.ProceduralSky(seed=1, m_lim=7.0, suppress=False)
-    ma = gl.make_sky_map(a, 7.0, rows=40, cols=80)
+    ma = galaxy_light.make_sky_map(a, 7.0, rows=40, cols=80)
     fa = _points_flux(sky.stars(a), a, ma, 7.0) + ma.total_flux()
-    mb = gl.make_sky_map(b, 7.0, rows=40, cols=80)
+    mb = galaxy_light.make_sky_map(b, 7.0, rows=40, cols=80)
     fb = _points_flux(sky.stars(b), b, mb, 7.0) + mb.total_flux()
     assert fb == pytest.approx(fa, rel=0.01)
 
@@ -160,7 +160,7 @@ def test_700_pc_out_the_drawn_sky_has_the_counts_an_observer_there_would_see() -
     fin = ~field.at_infinity
     dc = np.linalg.norm(field.positions[fin] - pos, axis=1)
     m_cat = field.magnitude[fin] + 5.0 * np.log10(np.maximum(dc, 1e-6)) - 5.0
-    sky = gl.make_sky_map(pos, 7.0, rows=90, cols=180)
+    sky = galaxy_light.make_sky_map(pos, 7.0, rows=90, cols=180)
 
     def apparent(s: gs.CellStars) -> np.ndarray:
         d = np.linalg.norm(s.positions - pos, axis=1)
