@@ -34,10 +34,11 @@ import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from spacesim.app.layers import LayerChoice, build_layers, frame_of
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.flight.controls import (
@@ -54,12 +55,14 @@ from spacesim.nav.bookmarks import Bookmarks
 from spacesim.nav.resolve import Target, look_at, look_text, resolver_for, star_index
 from spacesim.nav.search import SearchPrompt
 from spacesim.nav.targeting import star_under_cursor
-from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudState, Overlay, TextPanel, hud_lines
-from spacesim.render.marks import MarkToggles, SkyMarks
+from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudLayer, HudState, TextPanel, hud_lines
+from spacesim.render.layer import Frame, RenderTarget
+from spacesim.render.marks import SkyMarks
 from spacesim.render.starfield import StarRenderer
 from spacesim.seed.camera import QuaternionCamera, look_orientation
 
 if TYPE_CHECKING:
+    from spacesim.core.vocabulary import RenderSettings
     from spacesim.flight.recording import FlightRecorder
     from spacesim.window.base import WindowBackend
 
@@ -74,19 +77,6 @@ MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_nam
                  "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
 #: issue 14: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (peer benchmark)
 QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
-
-
-class _Viewport:
-    """The window's framebuffer as the marks see it: its *current* size (a default framebuffer keeps the
-    size it was created with, issue 11's bug 2)."""
-
-    def __init__(self, fbo: Any, size: tuple[int, int]) -> None:
-        self._fbo = fbo
-        self.size = size
-
-    def use(self) -> None:
-        self._fbo.use()
-        self._fbo.viewport = (0, 0, *self.size)
 
 
 def help_table(bindings: Mapping[str, Sequence[str]]) -> list[str]:
@@ -131,7 +121,6 @@ class FlyApp:
         self.session = session
         self.config = session.config
         self.field = session.field
-        self.settings = session.settings
         self.ctx = window.ctx
         self.clock = clock or window.time
         self.shots = shots or screenshot_dir()
@@ -145,21 +134,22 @@ class FlyApp:
             header = session.flight_header(window.framebuffer_size())
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
         size = window.framebuffer_size()
-        self.renderer = StarRenderer(self.ctx, size, self.settings)
-        self.renderer.set_stars(self.field)
-        self.galaxy: Any = None  # issue 15: diffuse light + procedural stars, maps made in a worker thread
-        if galaxy:
-            from spacesim.render.galaxy import GalaxyLayer
-
-            self.galaxy = GalaxyLayer(self.renderer, seed=session.seed, background=True)
-        self.overlay = Overlay(self.ctx)
         self._scale = self._content_scale()
+        self.renderer = StarRenderer(self.ctx, size, session.settings)
+        try:
+            self.layers = build_layers(session, self.renderer, LayerChoice.fly(session, galaxy=galaxy,
+                                                                               scale=self._scale))
+        except BaseException:
+            self.renderer.release()
+            raise
+        self.galaxy = self.layers.galaxy  # diffuse light + procedural stars, later maps made in a worker thread
+        assert self.layers.marks is not None and self.layers.hud is not None
+        self.marks: SkyMarks = self.layers.marks  # names on from the start unless [view] labels = false
+        self.hud_layer: HudLayer = self.layers.hud
+        self.overlay = self.hud_layer.overlay
         self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
-        # finding your way (issue 13): the sky marks, the search prompt, bookmarks, Ctrl chords
-        self.marks = SkyMarks(self.ctx, self.field, session.names, scale=self._scale)
-        # names on from the start unless [view] labels = false; K adds the crosshair
-        self.marks.toggles = MarkToggles(labels=self.config.view.labels)
+        # finding your way: the sky marks, the search prompt, bookmarks, Ctrl chords
         self.search = SearchPrompt(resolver_for(self.field))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
         self._ctrl: set[str] = set()
@@ -356,12 +346,15 @@ class FlyApp:
         self._next_hud = 0.0
 
     def capture(self) -> np.ndarray:
-        """The star frame of the current pose, without HUD, as (H, W, 3) uint8 (row 0 at the top)."""
+        """The star frame of the current pose and zoom, without marks and HUD, as (H, W, 3) uint8 (row 0 at
+        the top)."""
         from spacesim.gpu.context import ImageTarget
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
-            self.renderer.render(self.sim.camera, target.fbo, self.sim.view_stops)
+            frame = frame_of(self.sim, self.renderer.size)
+            self.renderer.prepare(frame)
+            self.renderer.draw(frame, RenderTarget(target.fbo))
             return target.read()
 
     def screenshot(self) -> Path:
@@ -409,23 +402,30 @@ class FlyApp:
         if self.window.should_close():
             self.running = False
 
+    @property
+    def settings(self) -> RenderSettings:
+        """The render settings the last frame was drawn with: the session's, at the frame's fov (the zoom)."""
+        return self.renderer.settings
+
+    def frame_state(self) -> Frame:
+        """The frame the simulation shows now, at the window's framebuffer size."""
+        return frame_of(self.sim, self.window.framebuffer_size())
+
     def render(self, now: float) -> None:
         screen = self.window.framebuffer()
         size = self.window.framebuffer_size()
         if now >= self._next_hud:  # first: the marks keep their labels off the HUD panel of this frame
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
-        self.settings.fov_deg = self.sim.fov_deg  # zoom is flight state: the projection follows it
-        self.renderer.render(self.sim.camera, screen, self.sim.view_stops)
-        if not self.show_help:  # the help overlay is modal: nothing but the stars beneath it
-            self.marks.target = self.sim.target
-            panel = self.hud.image if (self.show_hud or self.search.active) else None
-            self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
-            self.marks.draw(self.sim.camera, _Viewport(screen, size), self.sim.fov_deg)
-        if (self.show_hud or self.search.active) and not self.show_help:
-            self.overlay.draw(screen, size, self.hud, "top-left")
-        if self.show_help:
-            self.overlay.draw(screen, size, self.help, "center")
+        frame = frame_of(self.sim, size)
+        text = self.show_hud or self.search.active
+        # the help overlay is modal: nothing but the stars beneath it
+        self.marks.shown = not self.show_help
+        self.marks.target = self.sim.target
+        panel = self.hud.image if text else None
+        self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
+        self.hud_layer.panels = [(self.help, "center")] if self.show_help else [(self.hud, "top-left")] if text else []
+        self.layers.stack.draw(frame, RenderTarget(screen, size))
 
     def _refresh_text(self, now: float) -> None:
         if self.message is not None and now > self._message_until:
@@ -491,11 +491,7 @@ class FlyApp:
     def release(self) -> None:
         """Release every GL object the app created (the window owns the context itself)."""
         self.close_recording()
-        self.marks.release()
-        self.overlay.release()
-        if self.galaxy is not None:
-            self.galaxy.release()
-        self.renderer.release()
+        self.layers.stack.release()
 
 
 # -- commands --------------------------------------------------------------------------------------

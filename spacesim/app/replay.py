@@ -47,26 +47,37 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
+from spacesim.app.layers import LayerChoice, frame_of, offscreen_layers
 from spacesim.app.session import ReplayView, Session, session_for_flight, view_of
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.paths import usual_mode
 from spacesim.core.resources import resource_path
 from spacesim.flight.recording import Flight, read_flight
+from spacesim.render.layer import Frame
 from spacesim.seed.camera import Camera, QuaternionCamera
 
-#: ``render(camera, stops)``: the simulation's camera and exposure state (``Simulation.view_stops``) → image
-Render = Callable[[Camera, float], np.ndarray]
+
+class FrameRenderer(Protocol):
+    """What draws a replay's frames: a :class:`~spacesim.render.offscreen.HeadlessRenderer` (its layers)."""
+
+    @property
+    def size(self) -> tuple[int, int]: ...
+
+    def render_frame(self, frame: Frame) -> np.ndarray: ...
 
 __all__ = [
     "VIDEO_INSTALL",
+    "FrameRenderer",
     "ReplayView",
     "Session",
+    "VideoOutput",
     "final_pose_text",
     "frame_ticks",
     "frames_at",
@@ -108,14 +119,15 @@ def frame_ticks(end_tick: int, tick_rate: int, fps: int) -> list[int]:
 
 
 # -- replay ------------------------------------------------------------------------------------------
-def replay_frames(session: Session, render: Render, fps: int) -> Frames:
+def replay_frames(session: Session, renderer: FrameRenderer, fps: int) -> Frames:
     """Run the session's flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
 
-    ``render`` turns the simulation's camera into an image (a ``HeadlessRenderer.render``). The
-    last frame shows the final pose — the same camera :meth:`Session.final_pose` returns.
+    ``renderer`` draws the simulation's frame (:func:`spacesim.app.layers.frame_of`: camera, zoom,
+    exposure stops, time) into an image. The last frame shows the final pose — the same camera
+    :meth:`Session.final_pose` returns.
     """
     flight = _flight_of(session)
-    return frames_at(session, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), render)
+    return frames_at(session, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), renderer)
 
 
 def _flight_of(session: Session) -> Flight:
@@ -124,7 +136,7 @@ def _flight_of(session: Session) -> Flight:
     return session.flight
 
 
-def frames_at(session: Session, ticks: Sequence[int], render: Render) -> Frames:
+def frames_at(session: Session, ticks: Sequence[int], renderer: FrameRenderer) -> Frames:
     """``(tick, image)`` for the state after each of ``ticks`` (ascending, repeats allowed, within
     0 … end_tick; 0 is the start pose) of the session's flight."""
     flight = _flight_of(session)
@@ -137,8 +149,7 @@ def frames_at(session: Session, ticks: Sequence[int], render: Render) -> Frames:
         return
     for count, sim in session.replay():
         while i < len(want) and want[i] == count:
-            session.settings.fov_deg = sim.fov_deg  # zoom is flight state (issue 13): the renderer follows
-            yield count, render(sim.camera, sim.view_stops)
+            yield count, renderer.render_frame(frame_of(sim, renderer.size))  # the zoom travels in the frame
             i += 1
         if i == len(want):
             return
@@ -295,53 +306,36 @@ def _progress(total: int, desc: str) -> Any:
                 disable=not sys.stderr.isatty(), dynamic_ncols=True)
 
 
-def _render_flight(
-    flight: Flight,
-    out: Path,
-    kind: str,
-    size: tuple[int, int],
-    fps: int,
-    session: Session,
-    ctx: Any = None,
-    galaxy: bool = False,
-) -> list[Path]:
+@dataclass(frozen=True)
+class VideoOutput:
+    """Where and how ``replay --out`` writes: the path, "mp4" or "png" (:func:`check_output`), the frame
+    size, the frame rate and whether the galaxy is drawn."""
+
+    out: Path
+    kind: str
+    size: tuple[int, int]
+    fps: int
+    galaxy: bool = False
+
+
+def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> list[Path]:
     from spacesim.render.offscreen import HeadlessRenderer
 
+    flight = _flight_of(session)
+    out, size, fps = output.out, output.size, output.fps
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar, \
-            _galaxy(renderer, session.seed, size, galaxy):
-        renderer.set_stars(session.field)
+    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
+        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy))
 
         def frames() -> Frames:
-            for item in replay_frames(session, renderer.render, fps):
+            for item in replay_frames(session, renderer, fps):
                 yield item
                 bar.update(1)
 
-        if kind == "mp4":
+        if output.kind == "mp4":
             write_mp4(out, frames(), size, fps)
             return [out]
         return write_png_dir(out, frames())
-
-
-@contextlib.contextmanager
-def _galaxy(renderer: Any, seed: int, size: tuple[int, int], on: bool) -> Iterator[None]:
-    """Issue 15: the galaxy layer (diffuse light + procedural stars) for a video, released at the end.
-
-    A video re-makes the sky map as the camera moves, so it uses a map sized to the frame (at most the
-    stills' 160 × 320) and re-makes it 3× less often than a still would; new maps are cross-faded in
-    over a fixed number of frames, so the frames stay a pure function of the flight.
-    """
-    if not on:
-        yield
-        return
-    from spacesim.render.galaxy import GalaxyLayer
-
-    rows = max(40, min(160, size[1] // 3))
-    layer = GalaxyLayer(renderer.renderer, seed=seed, map_size=(rows, 2 * rows), remake_scale=3.0)
-    try:
-        yield
-    finally:
-        layer.release()
 
 
 # -- the command ---------------------------------------------------------------------------------------
@@ -358,7 +352,7 @@ def run(args: argparse.Namespace) -> int:
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(flight, out, kind, size, fps, session, galaxy=bool(getattr(args, "galaxy", False)))
+    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False))))
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":
@@ -408,19 +402,15 @@ def render_tour(
     k = max(1, min(keyframes, len(ticks)))  # stills are frames of the video: evenly spaced, last = end
     key_ticks = {ticks[round(i * (len(ticks) - 1) / (k - 1))] if k > 1 else ticks[-1] for i in range(k)}
     names: list[str] = []
-    with _part_dir(out) as tmp, HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, \
-            _galaxy(renderer, session.seed, size, galaxy):
-        renderer.set_stars(session.field)
+    with _part_dir(out) as tmp, HeadlessRenderer(size, session.settings, ctx=ctx) as renderer:
+        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=galaxy))
         stills: list[str] = []
-
-        def render(camera: Camera, stops: float = 0.0) -> np.ndarray:
-            return renderer.render(camera, stops)
 
         def frames() -> Frames:
             if want_video:
-                src: Iterator[tuple[int, np.ndarray]] = replay_frames(session, render, fps)
+                src: Iterator[tuple[int, np.ndarray]] = replay_frames(session, renderer, fps)
             else:  # stills only: render just the key ticks
-                src = frames_at(session, sorted(key_ticks), render)
+                src = frames_at(session, sorted(key_ticks), renderer)
             done: set[int] = set()
             for tick, image in src:
                 if tick in key_ticks and tick not in done:

@@ -249,11 +249,13 @@ def view_of(header: FlightHeader, where: str = "line 1") -> ReplayView:
     if view is not None:
         if not isinstance(view, dict):
             raise UsageError(f"{where}: view must be a JSON object, got {view!r}")
+        given: dict[str, float] = {}
         for key, attr in VIEW_KEYS.items():
             if key in view:
                 if not _number(view[key]):
                     raise UsageError(f"{where}: view {key} must be a finite number, got {view[key]!r}")
-                setattr(settings, attr, float(view[key]))
+                given[attr] = float(view[key])
+        settings = dataclasses.replace(settings, **given)
         try:
             settings.validate()
         except UsageError as e:

@@ -107,6 +107,8 @@ def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.render.layer import Frame
     from spacesim.render.offscreen import HeadlessRenderer, image_format, save_image
 
     out = Path(args.out)
@@ -122,30 +124,11 @@ def run(args: argparse.Namespace) -> int:
     camera = session.camera()
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
-    with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
-        renderer.set_stars(session.field)
-        layer = None
-        if getattr(args, "galaxy", False):  # issue 15: the galaxy's light and procedural stars
-            from spacesim.render.galaxy import GalaxyLayer
-
-            layer = GalaxyLayer(renderer.renderer, seed=session.seed, fade=False)
-        try:
-            if toggles.any() or target is not None:  # the sky marks (issue 13), drawn over the stars
-                from spacesim.render.marks import SkyMarks
-
-                marks = SkyMarks(renderer.ctx, session.field, session.names)
-                try:
-                    marks.toggles = toggles
-                    marks.target = target
-                    fov = session.settings.fov_deg
-                    image = renderer.render(camera, stops, overlay=lambda fbo: marks.draw(camera, fbo, fov))
-                finally:
-                    marks.release()
-            else:
-                image = renderer.render(camera, stops)
-        finally:
-            if layer is not None:
-                layer.release()
+    choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)))
+    size = (int(args.size[0]), int(args.size[1]))
+    with HeadlessRenderer(size, session.settings) as renderer:
+        offscreen_layers(session, renderer, choice)
+        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

@@ -135,9 +135,11 @@ LIMITS: dict[str, Limit] = {
 }
 
 
-@dataclass
+@dataclass(frozen=True)
 class RenderSettings:
-    """What a frame looks like. The PSF knobs are in pixels, so a star looks the same at any fov."""
+    """What a frame looks like (immutable: ``dataclasses.replace`` makes a changed copy). The PSF knobs are
+    in pixels, so a star looks the same at any fov. ``fov_deg`` is the field of view a run starts with; the
+    fov of each frame (the flight's zoom) travels in ``spacesim.render.layer.Frame``."""
 
     fov_deg: float = 60.0
     #: brightness factor (config ``[stars] exposure``, ``--exposure``): every star is drawn as if

@@ -19,8 +19,10 @@ milliseconds; a cold one ray-marches for a few seconds).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import moderngl
@@ -33,9 +35,10 @@ from spacesim.galaxy import stars as gs
 from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render import starfield as render_mod
+from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.render.starfield import StarRenderer
 
-__all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
+__all__ = ["FADE_FRAMES", "GalaxyLayer", "GalaxyOptions", "load_or_make_map"]
 
 FADE_FRAMES = 12
 #: linear display light per unit of flux (m = 0 star = 1) for diffuse light: what the star model draws at its
@@ -76,26 +79,70 @@ def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = galaxy_light.
     return m
 
 
-class GalaxyLayer(GLOwner):
-    """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects)."""
+@dataclass(frozen=True)
+class GalaxyOptions:
+    """How a :class:`GalaxyLayer` makes its sky map and procedural stars (the presets below name the uses).
 
-    def __init__(self, renderer: StarRenderer, seed: int = 1, stars: bool = True, use_cache: bool = True,
-                 fade: bool = True, map_size: tuple[int, int] | None = None, remake_scale: float = 1.0,
-                 background: bool = False) -> None:
+    >>> GalaxyOptions.video((640, 360)).map_size, GalaxyOptions.still().fade
+    ((120, 240), False)
+    """
+
+    #: draw the procedural stars as well as the diffuse light
+    stars: bool = True
+    #: read and write the map and the star cells in ``paths.cache_dir()/galaxy``
+    use_cache: bool = True
+    #: cross-fade a new map in from the previous one over :data:`FADE_FRAMES` frames
+    fade: bool = True
+    #: (rows, cols) of the sky map; None: the default for stills (galaxy_light.MAP_ROWS × MAP_COLS)
+    map_size: tuple[int, int] | None = None
+    #: multiplies galaxy_light.remake_distance (a video may re-make its map less often)
+    remake_scale: float = 1.0
+    #: make later maps and star sets in a worker thread (the interactive loop: no frame waits for a
+    #: ray march; the new map is cross-faded in when ready). Off for shot/replay: deterministic frames.
+    background: bool = False
+
+    @classmethod
+    def interactive(cls) -> GalaxyOptions:
+        """``fly``: later maps made in the background, cross-faded in."""
+        return cls(background=True)
+
+    @classmethod
+    def still(cls) -> GalaxyOptions:
+        """``shot``: one map, no cross-fade."""
+        return cls(fade=False)
+
+    @classmethod
+    def video(cls, size: tuple[int, int]) -> GalaxyOptions:
+        """``replay --out`` and the tour: the camera moves, so the map is sized to the frame (at most the
+        stills' 160 × 320) and re-made 3× less often than a still's; new maps are cross-faded in over a
+        fixed number of frames, so the frames stay a pure function of the flight."""
+        rows = max(40, min(160, size[1] // 3))
+        return cls(map_size=(rows, 2 * rows), remake_scale=3.0)
+
+
+class GalaxyLayer(GLOwner):
+    """Diffuse galaxy light and procedural stars for one :class:`StarRenderer` (owns its GL objects).
+
+    ``options`` (default :class:`GalaxyOptions`) say how the map is made; keyword ``changes`` replace
+    single fields of it (``GalaxyLayer(r, fade=False, map_size=(40, 80))``)."""
+
+    def __init__(self, renderer: StarRenderer, seed: int = 1, options: GalaxyOptions | None = None,
+                 **changes: Any) -> None:
+        opts = dataclasses.replace(options if options is not None else GalaxyOptions(), **changes)
+        self.options = opts
         self.renderer = renderer
         #: (rows, cols) of the sky map: the default for stills, smaller for videos and quick runs
-        self.map_size = map_size if map_size is not None else (galaxy_light.MAP_ROWS, galaxy_light.MAP_COLS)
-        #: multiplies galaxy_light.remake_distance (a video may re-make its map less often)
-        self.remake_scale = remake_scale
-        #: make later maps and star sets in a worker thread (the interactive loop: no frame waits for a
-        #: ray march; the new map is cross-faded in when ready). Off for shot/replay: deterministic frames.
-        self.background = background
+        self.map_size = opts.map_size if opts.map_size is not None else (galaxy_light.MAP_ROWS,
+                                                                           galaxy_light.MAP_COLS)
+        self.remake_scale = opts.remake_scale
+        self.background = opts.background
         self._pool: Any = None
         self._job: Any = None
         self._init_owner(renderer.ctx)
         self.seed = seed
-        self.use_cache = use_cache
-        self.fade = fade
+        self.use_cache = opts.use_cache
+        self.fade = opts.fade
+        stars = opts.stars
         self._prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
                                                 fragment_shader=read_text("shaders", "galaxy.frag")))
         self._vao = self.own(self.ctx.vertex_array(self._prog, []))
@@ -132,7 +179,20 @@ class GalaxyLayer(GLOwner):
     def diffuse_pass(self, ctx: moderngl.Context, camera: Any, hdr_fbo: moderngl.Framebuffer, settings: Any) -> None:
         """Called by StarRenderer.render after the stars (their program's uniforms set for this frame)."""
         hdr_fbo.use()
-        self.draw(camera, camera.orientation_matrix())
+        self._draw_light(camera, camera.orientation_matrix())
+
+    # -- the Layer interface (spacesim.render.layer): a light layer, drawn by the star renderer ---------
+    #: diffuse light into the star renderer's linear buffer (its diffuse pass), before the tone map
+    stage: Stage = "light"
+
+    def prepare(self, frame: Frame) -> None:
+        """Nothing to take: the fov and the stops are read from the star renderer the light is added to,
+        which is prepared for the same frame."""
+
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        """Add the light of ``frame`` into ``target``, a linear-light buffer (what :meth:`diffuse_pass` does)."""
+        target.fbo.use()
+        self._draw_light(frame.camera, frame.rotation())
 
     def release(self) -> None:
         if self._pool is not None:
@@ -281,8 +341,8 @@ class GalaxyLayer(GLOwner):
         self._prog[f"e2_{suffix}"].write(f.e2.astype("f4").tobytes())
         self._prog[f"warp_{suffix}"].value = (f.alpha, f.s0)
 
-    def draw(self, camera: Any, rot: np.ndarray) -> None:
-        """The hook: called by StarRenderer.render with the star uniforms set and additive blending on."""
+    def _draw_light(self, camera: Any, rot: np.ndarray) -> None:
+        """The procedural stars and the diffuse light, with the star uniforms set and additive blending on."""
         self.update(camera.position)
         r = self.renderer
         self.ctx.enable_only(glstate.STARS.flags)  # point sizes + additive blending, whoever called us

@@ -21,6 +21,7 @@ from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
 from spacesim.galaxy.model import galactocentric_distance
 from spacesim.gpu.objects import GLOwner
+from spacesim.render.layer import Frame, RenderTarget, Stage
 
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
@@ -274,3 +275,30 @@ class Overlay(GLOwner):
         self._textures.clear()
         self._versions.clear()
         self.program = self.vao = None
+
+
+class HudLayer:
+    """The HUD as a layer (spacesim.render.layer): the :class:`TextPanel` images :attr:`panels` names, each
+    at its corner, blended over the final image by one :class:`Overlay`."""
+
+    #: drawn over the final image
+    stage: Stage = "overlay"
+
+    def __init__(self, overlay: Overlay) -> None:
+        self.overlay = overlay
+        #: what the next frame shows: (panel, corner) pairs, drawn in order
+        self.panels: list[tuple[TextPanel, str]] = []
+
+    def prepare(self, frame: Frame) -> None:
+        """Nothing to take: the panels are set by the app (they change only when their text does)."""
+
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        for panel, corner in self.panels:
+            self.overlay.draw(target.fbo, target.size, panel, corner)
+
+    @property
+    def live_objects(self) -> int:
+        return self.overlay.live_objects
+
+    def release(self) -> None:
+        self.overlay.release()

@@ -34,6 +34,7 @@ from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
+from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
 from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
 
@@ -220,6 +221,8 @@ class SkyMarks(GLOwner):
         #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
         self.avoid: list[tuple[float, float, float, float]] = []
         self.scale = float(scale)
+        #: False: :meth:`draw` draws nothing (the help overlay is modal)
+        self.shown = True
         self.last = FrameMarks()
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
@@ -328,7 +331,22 @@ class SkyMarks(GLOwner):
         m = np.where(~inf & (d < 1e-9), np.inf, m)
         return eye, m
 
-    def draw(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
+    # -- the Layer interface (spacesim.render.layer) --------------------------------------------------
+    #: drawn over the final image
+    stage: Stage = "overlay"
+
+    def prepare(self, frame: Frame) -> None:
+        """Nothing to take: the frame's camera, size and fov are the arguments of :meth:`draw_marks`."""
+
+    def draw(self, frame: Frame, target: RenderTarget) -> FrameMarks:
+        """:meth:`draw_marks` for the frame's camera and fov, unless :attr:`shown` is off (then no marks:
+        :attr:`last` is empty)."""
+        if not self.shown:
+            self.last = FrameMarks()
+            return self.last
+        return self.draw_marks(frame.camera, target, frame.fov_deg)
+
+    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
         """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
         t = self.toggles
         if not t.any() and self.target is None:

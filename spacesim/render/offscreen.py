@@ -16,6 +16,7 @@ from spacesim.core.errors import UsageError
 from spacesim.core.paths import atomic_write
 from spacesim.core.vocabulary import IMAGE_SUFFIXES, format_for_suffix
 from spacesim.gpu.context import ImageTarget, create_context
+from spacesim.render.layer import Frame, LayerStack, RenderTarget
 from spacesim.render.starfield import Camera, RenderSettings, StarRenderer
 from spacesim.sky.stars import StarField
 
@@ -37,6 +38,8 @@ class HeadlessRenderer:
         self.ctx = create_context() if ctx is None else ctx
         self._renderer: StarRenderer | None = None
         self._target: ImageTarget | None = None
+        #: the layers :meth:`render_frame` draws (their first is :attr:`renderer`); None: the stars alone
+        self.layers: LayerStack | None = None
         try:
             self._renderer = StarRenderer(self.ctx, size, settings)
             self._make_target(size)
@@ -75,7 +78,10 @@ class HeadlessRenderer:
 
     @property
     def live_objects(self) -> int:
+        """GL objects of the framebuffer and of the layers (the renderer's alone without :attr:`layers`)."""
         own = self._target.live_objects if self._target is not None else 0
+        if self.layers is not None:
+            return own + self.layers.live_objects
         return own + (self._renderer.live_objects if self._renderer is not None else 0)
 
     def set_stars(self, field: StarField) -> None:
@@ -96,8 +102,19 @@ class HeadlessRenderer:
             overlay(self._target.fbo)
         return self._target.read()
 
+    def render_frame(self, frame: Frame) -> np.ndarray:
+        """``frame`` drawn by :attr:`layers` (the stars alone when None), as (H, W, 3) uint8, row 0 at the
+        top: the frame's fov, exposure stops and camera, whatever the settings the renderer was made with."""
+        assert self._target is not None and self._target.fbo is not None
+        stack = self.layers if self.layers is not None else LayerStack([self.renderer])
+        stack.draw(frame, RenderTarget(self._target.fbo))
+        return self._target.read()
+
     def release(self) -> None:
-        """Release the renderer, the framebuffer and (if we created it) the context; idempotent."""
+        """Release the layers, the renderer, the framebuffer and (if we created it) the context; idempotent."""
+        if self.layers is not None:
+            self.layers.release()
+            self.layers = None
         if self._renderer is not None:
             self._renderer.release()
             self._renderer = None

@@ -31,6 +31,7 @@ bytes in one place, :func:`gl_bytes`.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -45,6 +46,7 @@ from spacesim.core.resources import read_text
 from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
+from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.projection import perspective
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
@@ -184,7 +186,20 @@ class StarRenderer(GLOwner):
             self.release()
             raise
 
-    # -- ownership: GLOwner (own, drop, live_objects) -------------------------------------------
+    # -- the Layer interface (spacesim.render.layer); ownership: GLOwner (own, drop, live_objects) ---------
+    #: the sky layer: stars (and the light layers among :attr:`diffuse_passes`) tone-mapped into the target
+    stage: Stage = "sky"
+
+    def prepare(self, frame: Frame) -> None:
+        """The frame's field of view becomes the projection's: the renderer's own (immutable) settings are
+        replaced by a copy with that fov; the caller's settings object is never changed."""
+        if frame.fov_deg != self.settings.fov_deg:
+            self.settings = dataclasses.replace(self.settings, fov_deg=frame.fov_deg)
+
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        """:meth:`render` the frame's camera at its exposure stops into ``target``'s framebuffer."""
+        self.render(frame.camera, target.fbo, frame.stops)
+
     def release(self) -> None:
         """Release every GL object this renderer created; safe to call twice."""
         self.release_owned()

@@ -411,7 +411,7 @@ def test_a_flight_with_every_new_input_replays_bit_for_bit(make_app: Any, sky: S
     assert sim.fov_deg == live_fov and sim.target == index_of(sky, BETELGEUSE)
     with HeadlessRenderer(app.window.framebuffer_size(), session.settings, ctx=ctx) as hr:
         hr.set_stars(sky)
-        (_, last), = frames_at(session, [flight.end_tick], hr.render)
+        (_, last), = frames_at(session, [flight.end_tick], hr)
     assert np.array_equal(last, live_frame)  # the same frame, at the zoomed fov
 
 

@@ -195,7 +195,7 @@ def _frames(flight_path: Path, ctx: Any, fps: int = 10) -> list[tuple[int, np.nd
     session = session_for_flight(read_flight(flight_path))
     with HeadlessRenderer(SIZE, session.settings, ctx=ctx) as r:
         r.set_stars(session.field)
-        return list(replay_frames(session, r.render, fps))
+        return list(replay_frames(session, r, fps))
 
 
 @pytest.mark.gl
@@ -212,7 +212,7 @@ def test_replay_is_deterministic_and_ends_on_the_final_pose(ctx: Any, flight_fil
     with HeadlessRenderer(SIZE, v.settings, ctx=ctx) as r:
         r.set_stars(load_field(v.source, v.seed))
         screenshot = r.render(cam)  # what a screenshot at the end shows
-        [(t_end, last)] = list(frames_at(session_for_flight(flight), [96], r.render))
+        [(t_end, last)] = list(frames_at(session_for_flight(flight), [96], r))
     assert t_end == 96
     assert np.array_equal(a[-1][1], screenshot) and np.array_equal(last, screenshot)
     assert a[0][1].max() > 100 and screenshot.max() > 100  # stars, not black

@@ -5,6 +5,7 @@ has the promised shape and sane, finite, positive figures.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -109,8 +110,7 @@ def test_uniform_cache_follows_settings_changes(ctx: Any) -> None:
         reused.set_stars(field)
         fresh.set_stars(field)
         before = frame(reused)
-        reused.settings.exposure = 40.0
-        reused.settings.fov_deg = 35.0
+        reused.settings = dataclasses.replace(reused.settings, exposure=40.0, fov_deg=35.0)
         after = frame(reused)
         expected = frame(fresh)
         assert before.sum() > 0 and not np.array_equal(before, after)

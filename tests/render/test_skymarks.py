@@ -2,6 +2,7 @@
 grid where the projection puts it, toggles, the ``shot`` flags, and nothing left allocated."""
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from pathlib import Path
@@ -46,9 +47,9 @@ def scene(ctx: Any, field: stars.StarField) -> Any:
 
 def _shoot(scene: Any, camera: Any, fov: float = 40.0, **toggles: Any) -> tuple[np.ndarray, Any]:
     renderer, marks = scene
-    renderer.settings.fov_deg = fov
+    renderer.renderer.settings = dataclasses.replace(renderer.settings, fov_deg=fov)
     marks.toggles = skymarks.MarkToggles(**toggles)
-    image = renderer.render(camera, overlay=lambda fbo: marks.draw(camera, fbo, fov))
+    image = renderer.render(camera, overlay=lambda fbo: marks.draw_marks(camera, fbo, fov))
     return image, marks.last
 
 
@@ -152,7 +153,7 @@ def test_grid_zero_meridian_and_equator_land_where_the_projection_says(ctx: Any)
     try:
         renderer.set_stars(empty)
         marks.toggles = skymarks.MarkToggles(grid=True)
-        img = renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 60.0)).astype(int)
+        img = renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 60.0)).astype(int)
     finally:
         marks.release()
         renderer.release()
@@ -272,13 +273,13 @@ def test_a_static_view_is_drawn_again_without_rebuilding(scene: Any, monkeypatch
     real = marks._upload
     monkeypatch.setattr(marks, "_upload", lambda data: uploads.append(len(data)) or real(data))
     renderer, _ = scene
-    again = renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
+    again = renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 40.0))
     assert np.array_equal(first, again) and uploads == []
     cam.rotate(1, 0.001)
-    renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
+    renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 40.0))
     assert len(uploads) == 1
     marks.toggles.grid = True  # a toggle flipped in place is seen too
-    renderer.render(cam, overlay=lambda fbo: marks.draw(cam, fbo, 40.0))
+    renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 40.0))
     assert len(uploads) == 2
 
 

@@ -1,0 +1,113 @@
+"""The one place a run's drawn layers are built from its session, and its frames from its simulation.
+
+``fly``, ``shot``, ``replay --out`` and the bundled tour each say *what* they draw in a
+:class:`LayerChoice` (its presets name the four uses) and get the layers from :func:`build_layers`:
+the stars of the session's field (always first), the galaxy's light, the sky marks over the
+session's field and names, and the HUD — in that order, one :class:`~spacesim.render.layer.LayerStack`.
+The per-frame state comes from :func:`frame_of` (a flight's simulation) or is built from a still
+pose; the session's render settings are never changed by a frame.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
+from spacesim.render.hud import HudLayer, Overlay
+from spacesim.render.layer import Frame, Layer, LayerStack
+from spacesim.render.marks import MarkToggles, SkyMarks
+
+if TYPE_CHECKING:
+    from spacesim.app.session import Session
+    from spacesim.flight.simulation import Simulation
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.render.starfield import StarRenderer
+
+__all__ = ["LayerChoice", "Layers", "build_layers", "frame_of", "offscreen_layers"]
+
+
+@dataclass(frozen=True)
+class LayerChoice:
+    """What a run draws over its stars."""
+
+    #: the galaxy's diffuse light and procedural stars, made as these options say; None: no galaxy
+    galaxy: GalaxyOptions | None = None
+    #: the sky marks shown from the start; None: no marks layer at all
+    marks: MarkToggles | None = None
+    #: the star (field index) the marks bracket
+    target: int | None = None
+    #: a HUD layer (text panels over the image)
+    hud: bool = False
+    #: the content scale of text and line widths (a HiDPI window)
+    scale: float = 1.0
+
+    @classmethod
+    def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
+        """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
+        galaxy's later maps made in the background."""
+        return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
+                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
+
+    @classmethod
+    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool) -> LayerChoice:
+        """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade."""
+        wanted = toggles.any() or target is not None
+        return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
+                   target=target)
+
+    @classmethod
+    def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
+        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame."""
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None)
+
+
+@dataclass(frozen=True)
+class Layers:
+    """The layers :func:`build_layers` made, by name, and all of them in drawing order (:attr:`stack`)."""
+
+    stars: StarRenderer
+    galaxy: GalaxyLayer | None
+    marks: SkyMarks | None
+    hud: HudLayer | None
+    stack: LayerStack
+
+
+def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> Layers:
+    """The layers of a run over ``stars`` (a renderer made for the session's settings), which is given the
+    session's field. On an error the layers made so far are released."""
+    stars.set_stars(session.field)
+    made: list[Layer] = [stars]
+    try:
+        galaxy = None
+        if choice.galaxy is not None:
+            galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
+            made.append(galaxy)
+        marks = None
+        if choice.marks is not None:
+            marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
+            marks.toggles = choice.marks
+            marks.target = choice.target
+            made.append(marks)
+        hud = None
+        if choice.hud:
+            hud = HudLayer(Overlay(stars.ctx))
+            made.append(hud)
+    except BaseException:
+        for layer in reversed(made[1:]):
+            layer.release()
+        raise
+    return Layers(stars=stars, galaxy=galaxy, marks=marks, hud=hud, stack=LayerStack(made))
+
+
+def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: LayerChoice) -> Layers:
+    """:func:`build_layers` over a headless renderer's stars; its :meth:`render_frame` then draws them all
+    and its ``release`` releases them."""
+    layers = build_layers(session, renderer.renderer, choice)
+    renderer.layers = layers.stack
+    return layers
+
+
+def frame_of(sim: Simulation, size: tuple[int, int]) -> Frame:
+    """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops and its time."""
+    return Frame(camera=sim.camera, size=size, fov_deg=sim.fov_deg, stops=sim.view_stops,
+                 time_s=sim.tick_count * sim.dt)
