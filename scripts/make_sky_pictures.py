@@ -61,7 +61,7 @@ def window_picture(path: Path) -> None:
             window.inject_key(ch.upper(), True)
             window.inject_char(ch)
             window.inject_key(ch.upper(), False)
-        app._next_hud = 0.0
+        app.refresh_hud()
         step(2)
         save_png(window.read_screen(), path)
     finally:

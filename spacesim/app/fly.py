@@ -1,18 +1,21 @@
 """``spacesim fly`` and bare ``spacesim``: the flight demo's frame loop.
 
 One plain loop, as in moderngl-window and arcade: **poll → ticks → render → swap**, over a
-:class:`~spacesim.window.base.WindowBackend` — the GLFW window (``window.py``) on a desktop, or the
-headless EGL window (``headless.HeadlessWindow``) that the tests drive with injected input:
+:class:`~spacesim.window.base.WindowBackend` — the GLFW window (``spacesim.window.glfw``) on a desktop,
+or the headless EGL window (``spacesim.window.headless.HeadlessWindow``) that the tests drive with
+injected input:
 
 - *poll*: the window delivers key, character, wheel, drag, click, resize and focus events to the
   handlers this app installs; keys become actions in the :class:`~spacesim.flight.controls.InputState`
   (nothing here sees a GLFW key code); losing the focus releases every held input (a key held during
   alt-tab would otherwise stay held);
 - *ticks*: :func:`~spacesim.flight.simulation.ticks_due` says how many fixed ticks real time demands; the
-  simulation runs them (held keys polled every tick, design §3) and queues window commands;
-- *render*: the stars through :class:`~spacesim.render.starfield.StarRenderer` into the window's framebuffer
-  at the window's size *now*, then the HUD and help overlay at that size (so text keeps its pixel
-  aspect after any resize or fullscreen);
+  simulation runs them (held keys polled every tick: docs/design.md, "Simulation and input") and queues
+  window commands;
+- *render*: the simulation's :class:`~spacesim.render.layer.Frame` (camera, zoom, exposure stops, time)
+  drawn by the layers :func:`spacesim.app.layers.build_layers` made from the session — the stars (and
+  the galaxy's light), the sky marks, the HUD or the help overlay — into the window's framebuffer at
+  the window's size *now* (so text keeps its pixel aspect after any resize or fullscreen);
 - *swap*.
 
 Everything the run flies over — field, names, render settings, start pose, simulation — comes from
@@ -75,7 +78,7 @@ BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
 #: The window commands that toggle a sky mark → the MarkToggles field.
 MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
                  "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
-#: issue 14: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (peer benchmark)
+#: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (the peer benchmark)
 QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
 
 
@@ -338,6 +341,10 @@ class FlyApp:
             self.say("mouse look: move to look around, Tab to release" if captured else "mouse look off")
         elif command in BOOKMARK_ACTIONS:
             self.recall_bookmark(int(command.rsplit("_", 1)[1]))
+        self._next_hud = 0.0
+
+    def refresh_hud(self) -> None:
+        """Redraw the HUD's and the help's text at the next frame (rather than at the next refresh time)."""
         self._next_hud = 0.0
 
     def say(self, message: str) -> None:

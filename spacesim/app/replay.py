@@ -1,8 +1,9 @@
-"""``spacesim replay FLIGHT``: a recorded flight, replayed headlessly and bit for bit (design §4, §5).
+"""``spacesim replay FLIGHT``: a recorded flight, replayed headlessly and bit for bit (docs/design.md,
+"Command line" and "Flight files").
 
 The flight is read and validated **completely** before anything is rendered or written (a bad
 file exits 2 naming its line and writes nothing). The simulation then runs at the flight's own
-fixed tick rate, exactly as :func:`spacesim.flight.recording.replay_pose` does, and frames are sampled from
+fixed tick rate, exactly as the live run did, and frames are sampled from
 the tick clock:
 
 **Frame sampling.** With ``N`` ticks at ``R`` Hz rendered at ``F`` frames per second, frame ``k``
@@ -376,7 +377,7 @@ def render_tour(
     """Render the bundled tour into ``out_dir`` (created if needed; must be new or empty).
 
     The tour flies out of the galaxy and back (its last leg), so the galaxy is drawn unless ``galaxy`` is
-    False (issue 15).
+    False.
 
     Writes ``keyframes`` stills ``tour_00.png`` … evenly spaced over the flight (the last is the
     final pose) and, when ``video`` and imageio-ffmpeg is installed, ``tour.mp4`` at ``fps``. The

@@ -10,13 +10,13 @@ all assemble their run here, so none of them can be handed a thing another lacks
 - the **start pose** and camera model, the flight settings and the tick rate;
 - the :class:`~spacesim.flight.simulation.Simulation`, built only by :meth:`Session.simulation`, always over the
   session's field and names — which is what makes target (T) and autopilot (G) replay bit for bit:
-  the live flight and its replay pick from the same field (issue 11, bug 1: the replay used to build
-  its simulation without a field, so T and G did nothing there).
+  the live flight and its replay pick from the same field (a simulation without the field would
+  find no star for T and G).
 
 A :class:`Session` built from a flight (:func:`session_for_flight`) also carries the flight and
 replays it: :meth:`Session.replay` feeds its inputs tick by tick into a fresh simulation.
 
-**The header's view** (opaque to ``flight.py``, interpreted here): ``"stars"`` is a source name
+**The header's view** (opaque to ``spacesim.flight.recording``, interpreted here): ``"stars"`` is a source name
 (``"hipparcos"``/``"procedural"``) or an object ``{"source": "hipparcos"|"procedural"|null,
 "seed": n}``; absent or null, the default sky of :func:`spacesim.sky.stars.load_field` (the real sky
 when installed). ``"view"`` is an object whose keys ``fov`` (degrees), ``exposure``,
@@ -209,7 +209,7 @@ def build_session(
         source = options.stars if options.stars is not None else config.stars.source
         field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
     position = tuple(float(v) for v in options.position)
-    if isinstance(look, str):  # --look NAME|HIP N (issue 13): aimed at the star from the start position
+    if isinstance(look, str):  # --look NAME|HIP N: aimed at the star from the start position
         from spacesim.nav.resolve import resolve_look
 
         orientation = start_orientation(options.orientation, resolve_look(look, field, position), default_look)

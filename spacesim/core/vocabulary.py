@@ -2,8 +2,8 @@
 
 One place for the names and values every command agrees on: the star sources, the camera models,
 the :class:`RenderSettings` a frame is drawn with, and **one table of limits** (:data:`LIMITS`) that
-the command line (``cli.py``), the TOML config (``config.py``), the simulation (``sim.py``) and flight
-files (``flight.py``) all check against, so a value one of them accepts is never refused by another.
+the command line (``app.cli``), the TOML config (``app.config``), the simulation (``flight.simulation``)
+and flight files (``flight.recording``) all check against, so a value one of them accepts is never refused by another.
 ``spacesim.render.starfield`` (GL) imports these; nothing here imports GL.
 
 The limits, in the units the user writes (the simulation stores rates and angles in radians and

@@ -168,7 +168,7 @@ class GalaxyLayer(GLOwner):
         self.maps_made = 0
         self._attach()
 
-    # -- the renderer's hook: StarRenderer.diffuse_passes (issue 12's DiffusePass signature) -----------------
+    # -- the renderer's hook: StarRenderer.diffuse_passes (a DiffusePass) ------------------------------------
     def _attach(self) -> None:
         self.renderer.diffuse_passes.append(self.diffuse_pass)
 
@@ -320,9 +320,9 @@ class GalaxyLayer(GLOwner):
         data[:, 3:6] = lo
         data[:, 6] = stars.abs_mag + a_v
         data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
-        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is the star's radius (pc)
+        # the star program's vertex layout (starfield._ATTRIBUTES): the 11th float is the star's radius (pc)
         last = render_mod._ATTRIBUTES[-1]
-        if last == "radius_pc":  # issue 12: the star's physical radius (a disc when close)
+        if last == "radius_pc":  # the star's physical radius (a disc when close)
             from spacesim.sky.colour import bv_to_temperature
             from spacesim.sky.photometry import stellar_radius_pc
 

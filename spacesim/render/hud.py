@@ -86,7 +86,7 @@ class HudState:
     target: str | None = None
     autopilot: str | None = None  # while the autopilot flies: "flying to Alnilam" (a lasting indicator)
     message: str | None = None
-    # finding your way (issue 13): the view centre as `shot --look` takes it, the field of view, frames per
+    # finding your way: the view centre as `shot --look` takes it, the field of view, frames per
     # second, the autopilot's time to arrival, and the search prompt's lines
     look: str | None = None
     fov: float | None = None
@@ -117,7 +117,7 @@ def hud_lines(s: HudState) -> list[str]:
     lines = [
         f"{speed}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
-        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",  # issue 15
+        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),
     ]
@@ -162,6 +162,11 @@ class TextPanel:
         self._text: str | None = None
         self.image: np.ndarray | None = None
         self.renders = 0  # how many times the text was actually drawn (tests check the caching)
+
+    @property
+    def text(self) -> str:
+        """The text shown now (lines joined by newlines; empty before the first :meth:`update`)."""
+        return self._text or ""
 
     def update(self, lines: Sequence[str]) -> bool:
         """Set the text; returns True when it changed (and the image was redrawn)."""

@@ -210,6 +210,39 @@ class _Glyphs:
             self.texture = None
 
 
+@dataclass(frozen=True)
+class _Label:
+    """A label that asks for a place: where its anchor is, what it says, how it is drawn."""
+
+    anchor: tuple[float, float]
+    text: str
+    kind: str  # "target" | "star" | "constellation" | "grid"
+    alpha: float
+    owner: int  # PlacedLabel.index
+    gap: float  # pixels kept free between the anchor and the box
+    centred: bool = False
+
+
+#: the colour of each kind of label
+LABEL_RGB = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3], "grid": GRID_TEXT[:3]}
+
+
+class _Shapes:
+    """The line vertices of one frame of marks, and how many segments of each kind (``frame.segments``)."""
+
+    def __init__(self, frame: FrameMarks) -> None:
+        self.frame = frame
+        self.verts: list[np.ndarray] = []
+
+    def count(self, kind: str, n: int) -> None:
+        self.frame.segments[kind] = self.frame.segments.get(kind, 0) + n
+
+    def lines(self, p1: np.ndarray, p2: np.ndarray, width: float, rgba: tuple[float, ...], kind: str) -> None:
+        self.count(kind, len(p1))
+        if len(p1):
+            self.verts.append(_with(quads(p1, p2, width), rgba))
+
+
 class SkyMarks(GLOwner):
     """Draws the marks for one star field (module docstring)."""
 
@@ -292,9 +325,9 @@ class SkyMarks(GLOwner):
         return len(self._objects) + (1 if self._atlas is not None and self._atlas.texture is not None else 0)
 
     @property
-    def atlas_texture(self) -> moderngl.Texture | None:
-        """The label atlas's texture (None after :meth:`release`)."""
-        return self._atlas.texture if self._atlas is not None else None
+    def glyphs(self) -> _Glyphs | None:
+        """The label atlas: every glyph the labels use, laid out once (None after :meth:`release`)."""
+        return self._atlas
 
     def release(self) -> None:
         self.release_owned()
@@ -364,19 +397,41 @@ class SkyMarks(GLOwner):
         if not (np.isfinite(rot).all() and np.isfinite(pos).all()) or self._atlas is None:
             return frame
         w, h = target.size
-        proj = Projector.from_pose(rot, pos, (w, h), fov_deg)
-        s = self.scale
-        verts: list[np.ndarray] = []
-        text_verts: list[np.ndarray] = []
+        size = (w, h)
+        proj = Projector.from_pose(rot, pos, size, fov_deg)
+        shapes = _Shapes(frame)
+        self._sky_shapes(shapes, proj, rot, fov_deg)
+        self._figure_shapes(shapes, proj)
+        if t.crosshair:
+            self._crosshair(shapes, size)
+        # the labels, in priority order: the target's, the stars', the constellations', the grid's
+        labels: list[_Label] = []
+        if self.target is not None and 0 <= self.target < len(self.field):
+            labels.append(self._target_label(shapes, proj, camera, self.target))
+        if t.labels and len(self._lab_idx):
+            labels += self._star_labels(proj, fov_deg, frame.figure_stars)
+        if t.names and len(self._con_anchor):
+            labels += self._constellation_labels(proj)
+        if t.grid:
+            labels += [_Label(anchor, text, "grid", GRID_TEXT[3], -1, 3.0 * self.scale)
+                       for anchor, text in _grid_labels(proj, camera, fov_deg)]
+        text_verts = self._place(labels, size, frame)
+        allv = shapes.verts + text_verts
+        self._last_key = key
+        self._vertices = 0
+        if not allv:
+            return frame
+        data = np.concatenate(allv).astype(np.float32)
+        self._upload(data)
+        self._vertices = len(data)
+        self._render(target)
+        return frame
 
-        def lines(p1: np.ndarray, p2: np.ndarray, width: float, rgba: tuple[float, ...], kind: str) -> None:
-            frame.segments[kind] = frame.segments.get(kind, 0) + len(p1)
-            if len(p1):
-                verts.append(_with(quads(p1, p2, width), rgba))
-
-        # the grid and the boundaries are directions: they depend on the rotation only, so flying straight
-        # (the autopilot's approach) reuses their vertices
-        sky_key = (rot.tobytes(), (w, h), float(fov_deg), s, t.grid, t.boundaries)
+    def _sky_shapes(self, shapes: _Shapes, proj: Projector, rot: np.ndarray, fov_deg: float) -> None:
+        """The grid and the boundaries. They are directions: they depend on the rotation only, so flying
+        straight (the autopilot's approach) reuses their vertices."""
+        t, s = self.toggles, self.scale
+        sky_key = (rot.tobytes(), proj.size, float(fov_deg), s, t.grid, t.boundaries)
         if sky_key != self._sky_key:
             self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
             if t.grid:
@@ -388,128 +443,106 @@ class SkyMarks(GLOwner):
                 self._sky_counts["boundaries"] = len(p1)
                 if len(p1):
                     self._sky_verts.append(_with(quads(p1, p2, 1.0 * s), BOUNDARY_RGBA))
-        verts += self._sky_verts
+        shapes.verts += self._sky_verts
         for kind, n in self._sky_counts.items():
-            frame.segments[kind] = frame.segments.get(kind, 0) + n
-        if t.lines and len(self._fig_a):
-            fa, fb = self._fig_a, self._fig_b
-            if t.only:
-                allowed = [k for k, cid in enumerate(self._con_ids) if cid in t.only]
-                sel = np.isin(self._fig_owner, allowed)
-                fa, fb = fa[sel], fb[sel]
-            ea, _ = self._apparent(proj, fa)
-            eb, _ = self._apparent(proj, fb)
-            p1, p2, front = proj.segments(ea, eb)
-            frame.figure_a, frame.figure_b = p1, p2
-            frame.figure_stars = np.stack([fa[front], fb[front]], axis=1)
-            lines(p1, p2, 1.6 * s, FIGURE_RGBA, "figures")
-        if t.crosshair:
-            cx, cy, r0, r1 = w / 2.0, h / 2.0, 4.0 * s, 12.0 * s
-            c1 = np.array([[cx - r1, cy], [cx + r0, cy], [cx, cy - r1], [cx, cy + r0]])
-            c2 = np.array([[cx - r0, cy], [cx + r1, cy], [cx, cy - r0], [cx, cy + r1]])
-            lines(c1, c2, 1.5 * s, CROSS_RGBA, "crosshair")
+            shapes.count(kind, n)
 
-        # -- labels, in priority order --------------------------------------------------------------
-        anchors: list[tuple[float, float]] = []
-        texts: list[str] = []
-        kinds_l: list[str] = []
-        alphas: list[float] = []
-        owners: list[int] = []
-        centred: list[bool] = []
-        gaps: list[float] = []
-        if self.target is not None and 0 <= self.target < len(self.field):
-            i = self.target
-            e, _ = self._apparent(proj, np.array([i]))
-            r = 10.0 * s
-            tx = ty = math.nan
-            if proj.in_front(e)[0]:
-                (tx, ty), = proj.pixels(e)
-            info = target_info(camera, self.field, i, self.names)
-            if -r <= tx <= w + r and -r <= ty <= h + r:
-                lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
-                anchors.append((tx, ty))
-                gaps.append(r + 3.0 * s)
-            else:  # off screen or behind: an arrow at the edge, pointing the way to turn
-                (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
-                lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
-                anchors.append((ax, ay))
-                gaps.append(12.0 * s)
-            texts.append(info.label())
-            kinds_l.append("target")
-            alphas.append(1.0)
-            owners.append(i)
-            centred.append(False)
-        if t.labels and len(self._lab_idx):
-            eye, m = self._apparent(proj, self._lab_idx)
-            limit = label_limit(fov_deg)
-            px = proj.pixels(eye)
-            bright = m < limit
-            if t.lines and t.only:  # the stars of the constellations asked for are named however faint
-                bright |= np.isin(self._lab_idx, frame.figure_stars)
-            ok = proj.in_front(eye) & bright & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
-            for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
-                if self.target is not None and int(self._lab_idx[k]) == self.target:
-                    continue
-                anchors.append((float(px[k, 0]), float(px[k, 1])))
-                texts.append(self._lab_text[k])
-                kinds_l.append("star")
-                alphas.append(float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0)))
-                owners.append(int(self._lab_idx[k]))
-                centred.append(False)
-                gaps.append(4.0 * s)
-        if t.names and len(self._con_anchor):
-            eye = proj.eye_points(self._con_anchor)
-            px = proj.pixels(eye)
-            ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
-            for k in np.flatnonzero(ok).tolist():
-                if t.only and self._con_of[k] not in t.only:
-                    continue
-                anchors.append((float(px[k, 0]), float(px[k, 1])))
-                texts.append(self._con_text[k].upper())
-                kinds_l.append("constellation")
-                alphas.append(CON_TEXT[3])
-                owners.append(int(k))
-                centred.append(True)
-                gaps.append(0.0)
-        if t.grid:
-            for (ax, ay), text in _grid_labels(proj, camera, fov_deg):
-                anchors.append((ax, ay))
-                texts.append(text)
-                kinds_l.append("grid")
-                alphas.append(GRID_TEXT[3])
-                owners.append(-1)
-                centred.append(False)
-                gaps.append(3.0 * s)
+    def _figure_shapes(self, shapes: _Shapes, proj: Projector) -> None:
+        """The constellation figures (only those of :attr:`MarkToggles.only`, when some are named)."""
+        t = self.toggles
+        if not (t.lines and len(self._fig_a)):
+            return
+        fa, fb = self._fig_a, self._fig_b
+        if t.only:
+            allowed = [k for k, cid in enumerate(self._con_ids) if cid in t.only]
+            sel = np.isin(self._fig_owner, allowed)
+            fa, fb = fa[sel], fb[sel]
+        ea, _ = self._apparent(proj, fa)
+        eb, _ = self._apparent(proj, fb)
+        p1, p2, front = proj.segments(ea, eb)
+        frame = shapes.frame
+        frame.figure_a, frame.figure_b = p1, p2
+        frame.figure_stars = np.stack([fa[front], fb[front]], axis=1)
+        shapes.lines(p1, p2, 1.6 * self.scale, FIGURE_RGBA, "figures")
 
-        if texts:
-            atlas = self._atlas
-            sizes = np.array([[atlas.layout(x)[1], atlas.height] for x in texts], dtype=np.float64)
-            keep = np.zeros(len(texts), dtype=bool)
-            boxes = np.zeros((len(texts), 4))
-            placed: list[tuple[float, float, float, float]] = list(self.avoid)
-            for i in range(len(texts)):  # greedy, in priority order; each kind has its own gap
-                box = place_one(anchors[i][0], anchors[i][1], float(sizes[i, 0]), float(sizes[i, 1]), (w, h),
-                                placed, gap=gaps[i], centred=centred[i])
-                if box is not None:
-                    keep[i], boxes[i] = True, box
-            for i in np.flatnonzero(keep).tolist():
-                kind = kinds_l[i]
-                rgb = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3],
-                       "grid": GRID_TEXT[:3]}[kind]
-                x0, y0, x1, y1 = boxes[i]
-                text_verts.append(atlas.quads(texts[i], x0, y0, (*rgb, alphas[i])))
-                frame.labels.append(PlacedLabel(texts[i], kind, anchors[i], (x0, y0, x1, y1), alphas[i], owners[i]))
+    def _crosshair(self, shapes: _Shapes, size: tuple[int, int]) -> None:
+        s = self.scale
+        w, h = size
+        cx, cy, r0, r1 = w / 2.0, h / 2.0, 4.0 * s, 12.0 * s
+        c1 = np.array([[cx - r1, cy], [cx + r0, cy], [cx, cy - r1], [cx, cy + r0]])
+        c2 = np.array([[cx - r0, cy], [cx + r1, cy], [cx, cy - r0], [cx, cy + r1]])
+        shapes.lines(c1, c2, 1.5 * s, CROSS_RGBA, "crosshair")
 
-        allv = verts + text_verts
-        self._last_key = key
-        self._vertices = 0
-        if not allv:
-            return frame
-        data = np.concatenate(allv).astype(np.float32)
-        self._upload(data)
-        self._vertices = len(data)
-        self._render(target)
-        return frame
+    def _target_label(self, shapes: _Shapes, proj: Projector, camera: Camera, i: int) -> _Label:
+        """The target's bracket (or, out of view, an arrow at the edge pointing the way to turn) and label."""
+        s = self.scale
+        w, h = proj.size
+        e, _ = self._apparent(proj, np.array([i]))
+        r = 10.0 * s
+        tx = ty = math.nan
+        if proj.in_front(e)[0]:
+            (tx, ty), = proj.pixels(e)
+        info = target_info(camera, self.field, i, self.names)
+        if -r <= tx <= w + r and -r <= ty <= h + r:
+            shapes.lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
+            anchor, gap = (tx, ty), r + 3.0 * s
+        else:
+            (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
+            shapes.lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
+            anchor, gap = (ax, ay), 12.0 * s
+        return _Label(anchor, info.label(), "target", 1.0, i, gap)
+
+    def _star_labels(self, proj: Projector, fov_deg: float, figure_stars: np.ndarray) -> list[_Label]:
+        """The named stars in view brighter than :func:`label_limit`, brightest first (fading toward it)."""
+        t = self.toggles
+        w, h = proj.size
+        eye, m = self._apparent(proj, self._lab_idx)
+        limit = label_limit(fov_deg)
+        px = proj.pixels(eye)
+        bright = m < limit
+        if t.lines and t.only:  # the stars of the constellations asked for are named however faint
+            bright |= np.isin(self._lab_idx, figure_stars)
+        ok = proj.in_front(eye) & bright & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+        out = []
+        for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
+            if self.target is not None and int(self._lab_idx[k]) == self.target:
+                continue
+            alpha = float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0))
+            out.append(_Label((float(px[k, 0]), float(px[k, 1])), self._lab_text[k], "star", alpha,
+                              int(self._lab_idx[k]), 4.0 * self.scale))
+        return out
+
+    def _constellation_labels(self, proj: Projector) -> list[_Label]:
+        """The constellations' names in view (of :attr:`MarkToggles.only`, when some are named), centred."""
+        only = self.toggles.only
+        w, h = proj.size
+        eye = proj.eye_points(self._con_anchor)
+        px = proj.pixels(eye)
+        ok = proj.in_front(eye) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+        return [_Label((float(px[k, 0]), float(px[k, 1])), self._con_text[k].upper(), "constellation", CON_TEXT[3],
+                       int(k), 0.0, centred=True)
+                for k in np.flatnonzero(ok).tolist() if not (only and self._con_of[k] not in only)]
+
+    def _place(self, labels: list[_Label], size: tuple[int, int], frame: FrameMarks) -> list[np.ndarray]:
+        """Place ``labels`` greedily in priority order, none over another nor over :attr:`avoid`; the glyph
+        vertices of those placed (recorded in ``frame.labels``)."""
+        if not labels:
+            return []
+        atlas = self._atlas
+        assert atlas is not None
+        placed: list[tuple[float, float, float, float]] = list(self.avoid)
+        out: list[np.ndarray] = []
+        kept: list[tuple[_Label, tuple[float, float, float, float]]] = []
+        for label in labels:  # each kind has its own gap
+            box = place_one(label.anchor[0], label.anchor[1], float(atlas.layout(label.text)[1]),
+                            float(atlas.height), size, placed, gap=label.gap, centred=label.centred)
+            if box is not None:
+                kept.append((label, box))
+        for label, (x0, y0, x1, y1) in kept:
+            out.append(atlas.quads(label.text, x0, y0, (*LABEL_RGB[label.kind], label.alpha)))
+            frame.labels.append(PlacedLabel(label.text, label.kind, label.anchor, (x0, y0, x1, y1), label.alpha,
+                                            label.owner))
+        return out
 
     def _grid_vertices(self, proj: Projector, fov_deg: float, s: float) -> list[np.ndarray]:
         step = grid_step(fov_deg)

@@ -3,7 +3,8 @@
 Per frame the CPU only sets a handful of uniforms: the rotation A, the camera position split into
 float32 high and low parts, the projection and the PSF knobs. Everything per star — camera-relative
 position, apparent magnitude for finite stars, flux, sprite size — happens in ``shaders/stars.vert``
-(design §6: Python time per frame independent of the star count; no float32 jitter near the Sun).
+(docs/design.md, "Performance to design for": Python time per frame independent of the star count; no
+float32 jitter near the Sun).
 
 Two passes:
 
@@ -18,7 +19,7 @@ Two passes:
    target — over the whole image (one full-screen triangle), or, when few stars were drawn, only over
    the drawn stars' sprites (same image, see :meth:`StarRenderer._tone_map`).
 
-Only what can be seen is drawn (issue 14): the stars are uploaded once in the order of their
+Only what can be seen is drawn: the stars are uploaded once in the order of their
 :class:`~spacesim.sky.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
 visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
 (a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
@@ -57,7 +58,7 @@ __all__ = ["RenderSettings", "StarRenderer"]
 #: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
 THRESHOLD = photometry.THRESHOLD
 
-#: A diffuse-light pass (issue 15, the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
+#: A diffuse-light pass (the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
 #: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
 DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
 
@@ -105,16 +106,30 @@ class StarRenderer(GLOwner):
         self._init_owner(ctx)  # every GL object we create and still own
         self.settings = settings if settings is not None else RenderSettings()
         self.settings.validate()
+        self._init_state(ctx)
+        try:
+            self._make_programs(ctx)
+            self.resize(size)
+        except BaseException:
+            self.release()
+            raise
+
+    def _init_state(self, ctx: moderngl.Context) -> None:
+        """Everything but the GL objects: the public knobs, the culling's and the caches' state."""
         self._star_buffer: moderngl.Buffer | None = None
         self._star_vao: moderngl.VertexArray | None = None
         self._hdr_tex: moderngl.Texture | None = None
         self._hdr_fbo: moderngl.Framebuffer | None = None
+        self._sprite_tone_prog: Any = None  # moderngl.Program or None
+        self._sprite_tone_vao: moderngl.VertexArray | None = None
+        self._ldr_rbo: moderngl.Renderbuffer | None = None
+        self._ldr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
-        # --- issue 15: a low-resolution linear-light texture over the guard-banded buffer, added in the tone
-        #: map pass (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
+        #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
+        #: (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
         self.diffuse_texture: moderngl.Texture | None = None
         #: draw only what the visibility index says can be seen (False: every star, same order)
         self.culling = culling_default()
@@ -136,55 +151,49 @@ class StarRenderer(GLOwner):
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
+        #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
+        self.sprite_tone = True
+        #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
+        self.sprite_tone_px = SPRITE_TONE_PX
+        #: which tone map the last frame used: "sprites" or "full"
+        self.last_tone = "full"
+        self._static_key: tuple[Any, ...] | None = None
+        self._photo_key: tuple[Any, ...] | None = None
+        self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
+        self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
+        self._guard = 0
+        self.size = (0, 0)
+
+    def _make_programs(self, ctx: moderngl.Context) -> None:
+        """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
+        self._star_prog = self.own(
+            ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                        fragment_shader=read_text("shaders", "stars.frag"))
+        )
+        self._tone_prog = self.own(
+            ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                        fragment_shader=read_text("shaders", "tonemap.frag"))
+        )
+        self._tone_vao = self.own(ctx.vertex_array(self._tone_prog, []))
+        self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
+        # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
+        # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
+        # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
         try:
-            self._star_prog = self.own(
-                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
-                            fragment_shader=read_text("shaders", "stars.frag"))
-            )
-            self._tone_prog = self.own(
-                ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
-                            fragment_shader=read_text("shaders", "tonemap.frag"))
-            )
-            self._tone_vao = self.own(ctx.vertex_array(self._tone_prog, []))
-            self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
-            # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
-            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
-            # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
-            self._sprite_tone_prog: Any = None  # moderngl.Program or None
-            try:
-                self._sprite_tone_prog = self.own(ctx.program(
-                    vertex_shader=read_text("shaders", "stars.vert"),
-                    fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
-                self._sprite_tone_prog["hdr"].value = 0
-            except moderngl.Error:
-                self._sprite_tone_prog = None
-            self._sprite_tone_vao: moderngl.VertexArray | None = None
-            self._ldr_rbo: moderngl.Renderbuffer | None = None
-            self._ldr_fbo: moderngl.Framebuffer | None = None
-            prog = self._star_prog
-            self._uniforms: dict[str, Any] = {
-                name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
-            }
-            sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
-            self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
-                name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
-            }
-            #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
-            self.sprite_tone = True
-            #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
-            self.sprite_tone_px = SPRITE_TONE_PX
-            #: which tone map the last frame used: "sprites" or "full"
-            self.last_tone = "full"
-            self._static_key: tuple[Any, ...] | None = None
-            self._photo_key: tuple[Any, ...] | None = None
-            self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
-            self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
-            self._guard = 0
-            self.size = (0, 0)
-            self.resize(size)
-        except BaseException:
-            self.release()
-            raise
+            self._sprite_tone_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "stars.vert"),
+                fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
+            self._sprite_tone_prog["hdr"].value = 0
+        except moderngl.Error:
+            self._sprite_tone_prog = None
+        prog = self._star_prog
+        self._uniforms: dict[str, Any] = {
+            name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
+        }
+        sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
+        self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
+            name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
+        }
 
     # -- the Layer interface (spacesim.render.layer); ownership: GLOwner (own, drop, live_objects) ---------
     #: the sky layer: stars (and the light layers among :attr:`diffuse_passes`) tone-mapped into the target
@@ -319,6 +328,11 @@ class StarRenderer(GLOwner):
                     self._tans[0], self._tans[1], self._draw_limit(), s.min_distance_pc)
 
     @property
+    def culler(self) -> Culler | None:
+        """What picks the star ranges each frame draws (None before :meth:`set_stars` of a non-empty field)."""
+        return self._culler
+
+    @property
     def drawn_ranges(self) -> int:
         """How many (first, count) ranges the last frame drew (1 with culling off)."""
         return self._draws
@@ -388,7 +402,7 @@ class StarRenderer(GLOwner):
         target.use()
         self._hdr_tex.use(0)
         if not sprites:
-            tp = self._tone_prog  # issue 15: the diffuse texture, when there is one
+            tp = self._tone_prog  # the diffuse texture, when there is one
             if "diffuse_on" in tp:
                 if self.diffuse_texture is not None:
                     self.diffuse_texture.use(5)
@@ -537,7 +551,7 @@ class StarRenderer(GLOwner):
             with glstate.gl_pass(ctx, glstate.STARS):
                 self._draw_stars(camera, rot)
         diffuse = finite and bool(self.diffuse_passes)
-        if diffuse:  # -- diffuse light: additive into the HDR buffer (issue 15)
+        if diffuse:  # -- diffuse light: additive into the HDR buffer
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for pass_ in self.diffuse_passes:
                     pass_(ctx, camera, self._hdr_fbo, self.settings)

@@ -23,8 +23,8 @@ class HeadlessWindow(WindowEvents):
 
     The screen behaves like a real default framebuffer: its moderngl object is allocated once at the
     largest size asked so far and a resize only moves its viewport, so ``framebuffer().size`` is *not*
-    the window's size after a shrink — exactly the trap of ``ctx.screen`` (issue 11, bug 2). Read it
-    back with :meth:`read_screen`. Fullscreen switches to :attr:`monitor_size` and back.
+    the window's size after a shrink — exactly the trap of ``ctx.screen`` (it squashes a HUD drawn at its
+    size after a resize). Read it back with :meth:`read_screen`. Fullscreen switches to :attr:`monitor_size` and back.
     """
 
     def __init__(

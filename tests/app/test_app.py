@@ -88,9 +88,9 @@ def angle(u: np.ndarray, v: np.ndarray) -> float:
 
 def fresh_hud(app: Any) -> str:
     """Run one more frame with the HUD refresh due, and return its text."""
-    app._next_hud = 0.0
+    app.refresh_hud()
     step(app, 1 / FPS)
-    return str(app.hud._text or "")
+    return app.hud.text
 
 
 # -- flying ------------------------------------------------------------------------------------------
@@ -205,7 +205,7 @@ def test_mouse_wheel_doubles_the_speed_and_drag_looks_around(make_app: Any) -> N
 
 
 def test_window_interface_delivers_chars_clicks_and_captured_motion(ctx: Any) -> None:
-    """What issue 13 builds on: on_char, on_click (no drag), captured motion as on_drag, content scale."""
+    """What navigation builds on: on_char, on_click (no drag), captured motion as on_drag, content scale."""
     from spacesim.window.headless import HeadlessWindow
 
     w = HeadlessWindow((200, 100), ctx=ctx, content_scale=(2.0, 2.0))
@@ -260,8 +260,8 @@ def test_resize_updates_viewport_and_projection(make_app: Any) -> None:
 
 @pytest.mark.parametrize("resize", ["narrow", "shrink", "fullscreen"])
 def test_hud_text_keeps_its_pixel_aspect_after_resize_and_fullscreen(make_app: Any, resize: str) -> None:
-    """Issue 11, bug 2: the overlay used the size the screen had at creation, squashing or stretching the
-    text after any resize (640x700: half width) or F11. Each HUD texel must land on one pixel."""
+    """The overlay draws at the window's size now, not the size its screen had at creation (which would
+    squash or stretch the text after any resize, 640x700: half width, or F11): each HUD texel lands on one pixel."""
     app = make_app(size=(960, 600))
     step(app, 0.1)
     if resize == "fullscreen":
@@ -347,7 +347,7 @@ def test_f12_writes_the_same_png_as_a_headless_shot(make_app: Any, sky: StarFiel
 
 def test_failed_screenshot_is_a_hud_message_and_one_stderr_line(make_app: Any, tmp_path: Path,
                                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    """Issue 11, bug 3: F12 where the folder cannot be written ended the flight with a traceback."""
+    """F12 where the folder cannot be written is a HUD message and one stderr line; the flight goes on."""
     blocker = tmp_path / "not-a-dir"
     blocker.write_text("a file where the screenshot folder should be")  # fails for root too
     app = make_app(shots=blocker / "screenshots")
@@ -365,7 +365,7 @@ def test_failed_screenshot_is_a_hud_message_and_one_stderr_line(make_app: Any, t
 
 
 def test_f12_files_get_the_users_umask(make_app: Any) -> None:
-    """Issue 11, bug 9: F12 files were 0600 whatever the umask (mkstemp); now 0644 under 022."""
+    """F12 files follow the umask like any file the user writes (0644 under 022), not mkstemp's 0600."""
     old = os.umask(0o022)
     try:
         app = make_app()
@@ -383,7 +383,7 @@ def test_f12_files_get_the_users_umask(make_app: Any) -> None:
 
 # -- focus, HUD facts, bindings --------------------------------------------------------------------
 def test_losing_focus_releases_held_keys(make_app: Any) -> None:
-    """Issue 11, bug 4: a key held during alt-tab stayed held (its release went to the other window)."""
+    """A key held during alt-tab is released when the focus goes (its release goes to the other window)."""
     app = make_app()
     app.window.inject_key("LEFT", True)
     app.window.inject_key("W", True)
@@ -406,7 +406,7 @@ def _speeds(hud: str) -> tuple[str, str | None]:
 
 
 def test_hud_shows_the_actual_speed_when_coasting(make_app: Any) -> None:
-    """Issue 11, bug 5: the HUD showed the set speed, unchanged while coasting in inertial flight."""
+    """The HUD shows the actual speed (and the set one beside it), also while coasting in inertial flight."""
     from spacesim.render.hud import format_speed
 
     app = make_app()
@@ -425,8 +425,8 @@ def test_hud_shows_the_actual_speed_when_coasting(make_app: Any) -> None:
 
 def test_hud_shows_the_autopilots_speed_and_one_lasting_indicator(ctx: Any, real_sky: StarField,
                                                                     tmp_path: Path) -> None:
-    """Issue 11, bug 5: 'speed 1 pc/s' while the autopilot covered hundreds of pc/s; 'target X' twice; and
-    nothing said the autopilot was on once its first message faded."""
+    """Under the autopilot the HUD shows the speed it flies at (hundreds of pc/s, not the set 1 pc/s), names
+    the target once, and says the autopilot is on after its first message has faded."""
     app = new_app(ctx, real_sky, shots=tmp_path)
     try:
         step(app, 0.1)
@@ -452,7 +452,7 @@ def test_hud_shows_the_autopilots_speed_and_one_lasting_indicator(ctx: Any, real
 
 def test_a_key_moved_by_the_config_is_said_on_stderr_and_in_the_help(
         make_app: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Issue 11, bug 10: ``forward = "Q"`` silently took Q from roll left. The key moves (the user's
+    """``forward = "Q"`` takes Q from roll left, never silently: the key moves (the user's
     binding wins) and one line says which action lost it, on stderr and in the help overlay."""
     from spacesim.app.session import SessionOptions, build_session
 
@@ -465,7 +465,7 @@ def test_a_key_moved_by_the_config_is_said_on_stderr_and_in_the_help(
     app = make_app(session.config)
     press(app, "H")
     step(app, 1 / FPS)
-    help_text = str(app.help._text)
+    help_text = app.help.text
     assert "forward takes Q from roll_left" in help_text and "(unbound)\troll left" in help_text
     app.window.inject_key("Q", True)
     step(app, 0.5)
@@ -536,9 +536,8 @@ def _pose_lines(text: str) -> tuple[str, str]:
 
 def test_a_flight_with_target_and_autopilot_replays_through_the_cli(
         ctx: Any, real_sky: StarField, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Issue 11, bug 1: ``fly --record``, T, G, wait, Esc; ``spacesim replay`` printed position 0, 0, 0 and
-    its ``--out`` frames never left the start (the replay built its simulation without the star field).
-    Now: the same final pose bit for bit, with and without ``--out``, and the last frame is the F12 shot."""
+    """``fly --record``, T, G, wait, Esc: ``spacesim replay`` gives the same final pose bit for bit, with and
+    without ``--out`` (its simulation flies over the same star field), and the last frame is the F12 shot."""
     from spacesim.app.cli import main
     from spacesim.flight.recording import read_flight
 

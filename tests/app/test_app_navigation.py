@@ -81,9 +81,9 @@ def type_text(app: Any, text: str) -> None:
 
 
 def hud(app: Any) -> str:
-    app._next_hud = 0.0
+    app.refresh_hud()
     step(app)
-    return str(app.hud._text or "")
+    return app.hud.text
 
 
 def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: StarField) -> None:
@@ -118,7 +118,7 @@ def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: Star
 
 
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
-    """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
+    """A named place (the "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""
     from spacesim.flight.recording import read_flight, replay_pose
     from spacesim.galaxy.model import galactic_centre_position
@@ -340,14 +340,14 @@ def test_hud_text_scales_with_the_content_scale(make_app: Any) -> None:
     small.window.inject_resize(480, 300)
     step(small)
     assert small.hud.image.shape[0] > 1.7 * h_small and small.marks.scale == 2.0
-    assert small.marks._atlas.height > 1.7 * make_app(scale=1.0).marks._atlas.height
+    assert small.marks.glyphs.height > 1.7 * make_app(scale=1.0).marks.glyphs.height
 
 
 def test_help_lists_everything(make_app: Any) -> None:
     app = make_app(size=(960, 600))
     press(app, "H")
     step(app)
-    text = str(app.help._text)
+    text = app.help.text
     for needle in ("Page Up", "Page Down", "Ctrl+wheel", "left click", "left drag", "wheel", "Tab",
                    "1 … 9", "Ctrl+1 … Ctrl+9", "find a star", "star names", "constellation lines", "F2"):
         assert needle in text, needle

@@ -35,10 +35,10 @@ def test_fly_with_the_galaxy_remakes_its_map_in_the_background(ctx: Any, cache: 
         app.frame()
         assert layer.maps_made == 1 and layer.sky_map is not None
         first = layer.sky_map.camera.copy()
-        app._next_hud = 0.0
+        app.refresh_hud()
         window.advance(1 / 60)
         app.frame()
-        assert "from the galactic centre 8.18 kpc" in str(app.hud._text)
+        assert "from the galactic centre 8.18 kpc" in app.hud.text
         # a short move (8 pc, past the 5 pc remake distance): the next frame does not wait for the new map,
         # a later one picks it up and cross-fades to it
         app.sim.camera.move(2, -8.0)

@@ -200,8 +200,8 @@ def test_glyphs_are_uploaded_once(ctx: Any, scene: Any, monkeypatch: pytest.Monk
     frame) never writes a texture, which would stall the frame while the GPU reads it."""
     _renderer, marks = scene
     writes: list[object] = []
-    real = type(marks._atlas.texture).write
-    monkeypatch.setattr(type(marks._atlas.texture), "write",
+    real = type(marks.glyphs.texture).write
+    monkeypatch.setattr(type(marks.glyphs.texture), "write",
                         lambda self, *a, **k: writes.append(a) or real(self, *a, **k))
     marks.target = 1 + catalog.load_catalog().index_of(32349)
     for k in range(5):
@@ -211,7 +211,7 @@ def test_glyphs_are_uploaded_once(ctx: Any, scene: Any, monkeypatch: pytest.Monk
         texts = {lab.text for lab in marks.last.labels}
         assert any(t.startswith("Sirius  ") for t in texts)
     assert writes == []
-    g = marks._atlas
+    g = marks.glyphs
     arr, w = g.layout("Betelgeuse")
     assert len(arr) == 10 and w > 40 and g.layout("Betelgeuse")[0] is arr  # cached
     assert g.layout("Bélénos")[1] > 0 and g.layout("Ωmega")[1] > 0  # a character outside the set: "?"

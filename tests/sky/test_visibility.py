@@ -209,7 +209,7 @@ def test_culled_equals_full_in_a_flight_and_with_the_fallback_loop(headless: Any
     """A sequence of small turns and moves (the cached selection is reused between recomputes), once with
     the one-call multi-draw and once with the per-range loop of GL < 4.3."""
     headless.set_stars(hip)
-    culler = headless.renderer._culler
+    culler = headless.renderer.culler
     for multi in (True, False):
         headless.renderer.multi_draw = multi
         cam = QuaternionCamera((2.0, -1.0, 0.5), look_orientation(83.8, -1.0, 0.0))
