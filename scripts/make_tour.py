@@ -18,7 +18,7 @@ Storyline (≈ 46 s at 120 Hz):
 5. arrive at the cluster's near edge and swing around it, looking at its centre: the cluster
    members shift against each other and against the distant background;
 6. a last look back toward Orion from 40 pc out;
-7. (issue 15) out of the galaxy and back: speed up ×2048 and pull back 31 kpc to 30 kpc above the
+7. out of the galaxy and back: speed up ×2048 and pull back 31 kpc to 30 kpc above the
    galactic centre, looking back at the Sun's neighbourhood — the barred spiral around it — and come
    back exactly the way out (best replayed with the galaxy drawn:
    ``spacesim replay … --galaxy``; the bare ``spacesim`` tour draws it).
@@ -113,7 +113,7 @@ class Director:
         )
         self.recorder = FlightRecorder(out, header)
         # the tour presses neither T nor G, so no star field is needed to fly (or replay) it
-        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, field=None)
+        self.sim = Simulation(start_camera(read_flight_header(header)), SETTINGS, tick_rate=TICK_RATE, sky=None)
         self.recorder.attach(self.sim)
         self.keys = InputState()
         self.axes: tuple[float, ...] = (0.0,) * 6

@@ -1,4 +1,4 @@
-"""Fuzzing the command line (issue 7): random option values, config files and flight files reach the
+"""Fuzzing the command line: random option values, config files and flight files reach the
 CLI and nothing escapes but the clean error path — exit 0, 2 or 3 with one line, never a traceback.
 
 Parsing is fuzzed in-process through ``cli.build_parser().parse_args`` (fast); whatever parses is
@@ -152,11 +152,6 @@ def test_fuzz_option_combinations_parse_or_exit_2(opts: list[tuple[str, str]], c
         assert_one_line(err)
     else:
         assert args.command == command
-
-
-@pytest.fixture()
-def gl(ctx: Any) -> Any:
-    return ctx
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

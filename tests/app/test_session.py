@@ -30,7 +30,7 @@ SRC = Path(__file__).resolve().parents[2] / "spacesim"
 ])
 def test_config_and_simulation_accept_exactly_the_same_range(limit: str, toml: str, sim_field: str,
                                                              to_sim: object) -> None:
-    """Issue 11: sim.py allowed rates to 100 rad/s while the config allowed 5000 °/s; now one table."""
+    """The config and the simulation check one table of limits: a rate one accepts the other accepts too."""
     lim = LIMITS[limit]
     for value, ok in ((lim.hi, True), (lim.hi * 1.0001, False), (lim.lo, not lim.lo_open)):
         settings = sim.SimSettings(**{sim_field: to_sim(value)})  # type: ignore[operator]
@@ -49,13 +49,13 @@ def test_tick_rate_range_is_the_same_for_config_simulation_and_flight_files() ->
     for rate, ok in ((int(lim.lo), True), (int(lim.hi), True), (int(lim.lo) - 1, False), (int(lim.hi) + 1, False)):
         if ok:
             assert parse_config(f"[flight]\ntick_rate = {rate}", "c").tick_rate == rate
-            sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+            sim.Simulation(QuaternionCamera(), tick_rate=rate, sky=None)
             make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
         else:
             with pytest.raises(UsageError):
                 parse_config(f"[flight]\ntick_rate = {rate}", "c")
             with pytest.raises(ValueError, match="tick_rate"):
-                sim.Simulation(QuaternionCamera(), tick_rate=rate, field=None)
+                sim.Simulation(QuaternionCamera(), tick_rate=rate, sky=None)
             with pytest.raises(UsageError, match="tick_rate"):
                 make_header((0, 0, 0), (1, 0, 0, 0), tick_rate=rate)
 
@@ -95,10 +95,10 @@ def test_every_command_builds_its_run_through_the_session() -> None:
         assert "build_session(" in text or "session_for_flight(" in text, name
 
 
-def test_a_simulation_cannot_be_built_without_naming_its_field() -> None:
+def test_a_simulation_cannot_be_built_without_naming_its_sky() -> None:
     from spacesim.seed.camera import QuaternionCamera
 
-    with pytest.raises(TypeError, match="field"):
+    with pytest.raises(TypeError, match="sky"):
         sim.Simulation(QuaternionCamera())  # type: ignore[call-arg]
 
 
@@ -138,7 +138,8 @@ def test_replay_loads_the_field_the_header_names(monkeypatch: pytest.MonkeyPatch
 
 
 def test_dead_code_is_gone() -> None:
-    """Issue 11: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and EXIT_OK had no users."""
+    """Code without users stays gone: hud.LY_PER_PC, Overlay.forget, HudState.extra, window.key_code and
+    EXIT_OK had no users."""
     import dataclasses
 
     from spacesim.core import errors
