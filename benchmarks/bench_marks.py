@@ -60,7 +60,7 @@ def main() -> None:
                     t0 = time.perf_counter()
                     r.renderer.render(cam, r._target.fbo)  # type: ignore[union-attr]
                     c0 = time.thread_time()
-                    marks.draw(cam, r._target.fbo, 60.0)  # type: ignore[union-attr, arg-type]
+                    marks.draw_marks(cam, r._target.fbo, 60.0)  # type: ignore[union-attr, arg-type]
                     c1 = time.thread_time()
                     r.ctx.finish()
                     t1 = time.perf_counter()

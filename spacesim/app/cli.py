@@ -356,6 +356,10 @@ def _dispatch(target: str, args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    fov = getattr(args, "fov", None)
+    if fov is not None and fov >= MAX_FOV_DEG and (getattr(args, "projection", None) or "perspective") == "perspective":
+        parser.error(f"argument --fov: a perspective view needs less than {MAX_FOV_DEG:g} degrees, got {fov:g} "
+                     "(--projection fisheye takes up to 360)")
     target = getattr(args, "handler", None)
     if target is None:  # bare `spacesim`: fly with fly's defaults (the app never imports this module)
         target = "spacesim.app.fly:default"

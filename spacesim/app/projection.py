@@ -17,18 +17,34 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from spacesim.core.errors import UsageError
+from spacesim.seed.camera import Camera
 from spacesim.seed.projections import KINDS, Kind
 from spacesim.sky.stars import StarField
 
-__all__ = ["AUTO_EYE_RATIO", "EyeCamera", "ViewChoice", "auto_eye_separation", "eye_cameras", "eye_size",
-           "open_renderer", "pack", "render_view", "spherical_stereo", "view_choice"]
+if TYPE_CHECKING:
+    from spacesim.render.layer import Frame
+
+__all__ = [
+    "AUTO_EYE_RATIO",
+    "EyeCamera",
+    "ViewChoice",
+    "ViewRenderer",
+    "auto_eye_separation",
+    "eye_cameras",
+    "eye_size",
+    "open_renderer",
+    "pack",
+    "render_view",
+    "spherical_stereo",
+    "view_choice",
+]
 
 #: the automatic eye separation is the nearest star's distance over this (the 1:30 rule)
 AUTO_EYE_RATIO = 30.0
@@ -103,22 +119,21 @@ def eye_size(choice: ViewChoice, size: tuple[int, int]) -> tuple[int, int]:
     return (w, h)
 
 
-class EyeCamera:
-    """A camera moved along its own right axis (one eye): same orientation."""
+class EyeCamera(Camera):
+    """A camera moved along its own right axis (one eye): same orientation (a fixed pose)."""
 
-    __slots__ = ("_a", "model", "position")
-
-    def __init__(self, camera: object, offset_pc: float) -> None:
-        a = camera.orientation_matrix()  # type: ignore[attr-defined]
+    def __init__(self, camera: Camera, offset_pc: float) -> None:
+        a = camera.orientation_matrix()
+        right = a[0] if np.isfinite(a).all() else np.zeros(3)
+        super().__init__(np.asarray(camera.position, dtype=np.float64) + offset_pc * right)
         self._a = a
-        self.position = np.asarray(camera.position, dtype=np.float64) + offset_pc * a[0]  # type: ignore[attr-defined]
-        self.model = getattr(camera, "model", "quaternion")
+        self.model = camera.model
 
     def orientation_matrix(self) -> np.ndarray:
         return self._a
 
-    def is_finite(self) -> bool:
-        return bool(np.isfinite(self._a).all() and np.isfinite(self.position).all())
+    def rotate(self, axis: int, angle: float) -> None:
+        raise TypeError("an eye follows its frame's camera; turn that one")
 
 
 def auto_eye_separation(field: StarField, position: np.ndarray) -> float:
@@ -136,7 +151,7 @@ def auto_eye_separation(field: StarField, position: np.ndarray) -> float:
     return float(d.min()) / AUTO_EYE_RATIO if d.size else FALLBACK_EYE_PC
 
 
-def eye_cameras(camera: object, separation_pc: float) -> tuple[EyeCamera, EyeCamera]:
+def eye_cameras(camera: Camera, separation_pc: float) -> tuple[EyeCamera, EyeCamera]:
     """(left, right): the camera moved by ∓½ ``separation_pc`` along its right axis."""
     return EyeCamera(camera, -0.5 * separation_pc), EyeCamera(camera, 0.5 * separation_pc)
 
@@ -160,12 +175,9 @@ def pack(left: np.ndarray, right: np.ndarray, stereo: str) -> np.ndarray:
     raise ValueError(f"unknown stereo packing {stereo!r}")
 
 
-#: draws the sky marks over one image: (camera, framebuffer, fov in degrees)
-DrawMarks = Callable[[Any, Any, float], object]
-
-
 def open_renderer(size: tuple[int, int], settings: Any, choice: ViewChoice, ctx: Any = None) -> Any:
-    """The offscreen renderer of one eye's image: a ``HeadlessRenderer`` (perspective) or a ``WideRenderer``."""
+    """The offscreen renderer of one eye's image: a ``HeadlessRenderer`` (perspective) or a ``WideRenderer``
+    (both take their layers from ``app.layers.offscreen_layers`` and draw a frame with ``render_frame``)."""
     if choice.wide:
         from spacesim.render.projected import WideRenderer
 
@@ -176,22 +188,33 @@ def open_renderer(size: tuple[int, int], settings: Any, choice: ViewChoice, ctx:
     return HeadlessRenderer(size, settings, ctx=ctx)
 
 
-def render_view(renderer: Any, camera: Any, stops: float, choice: ViewChoice, field: StarField,
-                marks: DrawMarks | None = None) -> np.ndarray:
-    """One frame of ``choice`` as (H, W, 3) uint8: each eye through ``renderer`` (:func:`open_renderer`), the
-    sky marks over each (every cube face of a wide projection gets its own), packed for stereo."""
-    def one(cam: Any) -> np.ndarray:
-        if marks is None:
-            return np.asarray(renderer.render(cam, stops))
-        if choice.wide:
-            return np.asarray(renderer.render(cam, stops, overlay=lambda c, fbo, fov: marks(c, fbo, fov)))
-        return np.asarray(renderer.render(cam, stops, overlay=lambda fbo: marks(cam, fbo, renderer.settings.fov_deg)))
-
+def render_view(renderer: Any, frame: Frame, choice: ViewChoice, field: StarField) -> np.ndarray:
+    """``frame`` as (H, W, 3) uint8 through ``renderer`` (:func:`open_renderer`): once, or once per eye (the
+    frame's camera moved along its right axis) and packed."""
     if choice.stereo is None:
-        return one(camera)
-    sep = choice.eye_pc if choice.eye_pc is not None else auto_eye_separation(field, camera.position)
-    left, right = eye_cameras(camera, sep)
-    return pack(one(left), one(right), choice.stereo)
+        return np.asarray(renderer.render_frame(frame))
+    sep = choice.eye_pc if choice.eye_pc is not None else auto_eye_separation(field, frame.camera.position)
+    left, right = eye_cameras(frame.camera, sep)
+    images = [np.asarray(renderer.render_frame(dataclasses.replace(frame, camera=eye))) for eye in (left, right)]
+    return pack(images[0], images[1], choice.stereo)
+
+
+class ViewRenderer:
+    """A frame renderer (``size``, ``render_frame``) for a view choice: :func:`render_view` through
+    ``renderer``; ``size`` is the packed image's."""
+
+    def __init__(self, renderer: Any, choice: ViewChoice, field: StarField) -> None:
+        self.renderer = renderer
+        self.choice = choice
+        self.field = field
+
+    @property
+    def size(self) -> tuple[int, int]:
+        w, h = self.renderer.size
+        return (2 * w, h) if self.choice.stereo == "sbs" else (w, 2 * h) if self.choice.stereo == "tb" else (w, h)
+
+    def render_frame(self, frame: Frame) -> np.ndarray:
+        return render_view(self.renderer, frame, self.choice, self.field)
 
 
 def spherical_stereo(choice: ViewChoice) -> str:

@@ -107,7 +107,9 @@ def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
-    from spacesim.app.projection import eye_size, open_renderer, render_view, view_choice
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.projection import ViewRenderer, eye_size, open_renderer, view_choice
+    from spacesim.render.layer import Frame
     from spacesim.render.offscreen import image_format, save_image
 
     out = Path(args.out)
@@ -117,37 +119,19 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
-    choice = view_choice(args)  # a bad projection, fov or stereo too (a wide projection takes the --fov)
-    size = eye_size(choice, tuple(args.size))
+    view = view_choice(args)  # a bad projection, fov or stereo too (a wide projection takes the --fov)
+    size = eye_size(view, (int(args.size[0]), int(args.size[1])))
     toggles = mark_toggles(args)  # a bad --lines is exit 2 before any work too
     session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
     target = resolve_target(getattr(args, "target", None), session.field)
     camera = session.camera()
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
-    with open_renderer(size, session.settings, choice) as renderer:
-        renderer.set_stars(session.field)
-        layer = None
-        if getattr(args, "galaxy", False):  # issue 15: the galaxy's light and procedural stars
-            from spacesim.render.galaxy import GalaxyLayer
-
-            layer = GalaxyLayer(renderer.renderer, seed=session.seed, fade=False)
-        try:
-            if toggles.any() or target is not None:  # the sky marks (issue 13), drawn over the stars
-                from spacesim.render.marks import SkyMarks
-
-                marks = SkyMarks(renderer.ctx, session.field, session.names)
-                try:
-                    marks.toggles = toggles
-                    marks.target = target
-                    image = render_view(renderer, camera, stops, choice, session.field, marks.draw)
-                finally:
-                    marks.release()
-            else:
-                image = render_view(renderer, camera, stops, choice, session.field)
-        finally:
-            if layer is not None:
-                layer.release()
+    choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)))
+    with open_renderer(size, session.settings, view) as renderer:
+        offscreen_layers(session, renderer, choice)
+        frames = ViewRenderer(renderer, view, session.field)
+        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

@@ -39,7 +39,9 @@ from spacesim.core.resources import read_text
 from spacesim.gpu import state as glstate
 from spacesim.gpu.context import ImageTarget, create_context
 from spacesim.gpu.objects import release_framebuffer
+from spacesim.render.layer import Frame, LayerStack, RenderTarget
 from spacesim.render.starfield import Camera, RenderSettings, StarRenderer
+from spacesim.seed.camera import Camera as SeedCamera
 from spacesim.seed.projections import FACE_ROTATIONS, Kind
 from spacesim.sky.stars import StarField
 
@@ -58,21 +60,20 @@ _SRGB8_ALPHA8 = 0x8C43  # GL_SRGB8_ALPHA8: sampled in linear light, filtered aft
 DrawFace = Callable[["FaceCamera", moderngl.Framebuffer, float], object]
 
 
-class FaceCamera:
-    """The camera turned onto one cube face: same position, orientation ``R_face · A``."""
-
-    __slots__ = ("_a", "face", "position")
+class FaceCamera(SeedCamera):
+    """The camera turned onto one cube face: same position, orientation ``R_face · A`` (a fixed pose)."""
 
     def __init__(self, camera: Camera, face: int) -> None:
+        super().__init__(camera.position)
         self.face = face
-        self.position = np.asarray(camera.position, dtype=np.float64)
+        self.model = getattr(camera, "model", SeedCamera.model)
         self._a = FACE_ROTATIONS[face] @ camera.orientation_matrix()
 
     def orientation_matrix(self) -> np.ndarray:
         return self._a
 
-    def is_finite(self) -> bool:
-        return bool(np.isfinite(self._a).all() and np.isfinite(self.position).all())
+    def rotate(self, axis: int, angle: float) -> None:
+        raise TypeError("a cube face's camera follows its frame's camera; turn that one")
 
 
 def faces_needed(kind: Kind, fov_deg: float) -> tuple[int, ...]:
@@ -266,8 +267,11 @@ class CubeResampler:
 
 
 class WideRenderer:
-    """A wide projection rendered offscreen: one :class:`StarRenderer` of the face size for all faces, the
-    resampler, an RGBA8 target read back as (H, W, 3) uint8 with row 0 at the top."""
+    """A wide projection rendered offscreen, as :class:`spacesim.render.offscreen.HeadlessRenderer` renders a
+    perspective one: one :class:`StarRenderer` of the face size for all faces (:attr:`renderer`, the first of
+    :attr:`layers`), the resampler, an RGBA8 target read back as (H, W, 3) uint8 with row 0 at the top.
+    :meth:`render_frame` draws every layer once per face — the face's frame: its camera, its size and fov,
+    the frame's exposure and time — and resamples."""
 
     def __init__(self, size: tuple[int, int], settings: RenderSettings | None, kind: Kind, fov_deg: float = 180.0,
                  ctx: moderngl.Context | None = None, face_px: int | None = None, taps: int | None = None,
@@ -277,6 +281,8 @@ class WideRenderer:
         self._renderer: StarRenderer | None = None
         self._resampler: CubeResampler | None = None
         self._target: ImageTarget | None = None
+        #: the layers :meth:`render_frame` draws on every face (their first is :attr:`renderer`); None: the stars
+        self.layers: LayerStack | None = None
         base = settings if settings is not None else RenderSettings()
         try:
             self._resampler = CubeResampler(self.ctx, size, kind, fov_deg, face_px, taps, oversample)
@@ -318,29 +324,41 @@ class WideRenderer:
     def live_objects(self) -> int:
         own = self._target.live_objects if self._target is not None else 0
         res = self._resampler.live_objects if self._resampler is not None else 0
+        if self.layers is not None:
+            return own + res + self.layers.live_objects
         return own + res + (self._renderer.live_objects if self._renderer is not None else 0)
 
     def set_stars(self, field: StarField) -> None:
         self.renderer.set_stars(field)
 
-    def render(self, camera: Camera, stops: float = 0.0, *,
-               overlay: Callable[[FaceCamera, moderngl.Framebuffer, float], object] | None = None,
-               draw_faces: bool = True) -> np.ndarray:
-        """One frame as (H, W, 3) uint8; ``overlay(face camera, fbo, face fov)`` draws over each face's stars
-        (the sky marks), before the resampling. ``draw_faces=False`` resamples the last frame's faces again
-        (the resampling's own cost)."""
-        renderer = self.renderer
+    def face_frame(self, frame: Frame, face: int) -> Frame:
+        """The frame one face is drawn with: the face's camera, size and fov; the frame's stops and time."""
+        r = self.resampler
+        return dataclasses.replace(frame, camera=FaceCamera(frame.camera, face), size=(r.face_size, r.face_size),
+                                   fov_deg=r.face_fov_deg)
+
+    def render_frame(self, frame: Frame, *, draw_faces: bool = True) -> np.ndarray:
+        """``frame`` (its camera, stops and time; its size and fov are the projection's) through the cube, as
+        (H, W, 3) uint8, row 0 at the top. ``draw_faces=False`` resamples the last frame's faces again (the
+        resampling's own cost)."""
         assert self._target is not None and self._target.fbo is not None
+        stack = self.layers if self.layers is not None else LayerStack([self.renderer])
 
         def draw(cam: FaceCamera, fbo: moderngl.Framebuffer, fov: float) -> None:
-            renderer.render(cam, fbo, stops)
-            if overlay is not None:
-                overlay(cam, fbo, fov)
+            stack.draw(self.face_frame(frame, cam.face), RenderTarget(fbo))
 
-        self.resampler.render(camera, draw if draw_faces else None, self._target.fbo)
+        self.resampler.render(frame.camera, draw if draw_faces else None, self._target.fbo)
         return self._target.read()
 
+    def render(self, camera: SeedCamera, stops: float = 0.0, *, draw_faces: bool = True) -> np.ndarray:
+        """:meth:`render_frame` of a frame of ``camera`` at ``stops``."""
+        return self.render_frame(Frame(camera, self.size, self.resampler.face_fov_deg, stops), draw_faces=draw_faces)
+
     def release(self) -> None:
+        """Release the layers, the renderer, the resampler, the target and (if made here) the context."""
+        if self.layers is not None:
+            self.layers.release()
+            self.layers = None
         for part in (self._renderer, self._resampler, self._target):
             if part is not None:
                 part.release()
