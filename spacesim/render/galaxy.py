@@ -373,6 +373,8 @@ class GalaxyLayer(GLOwner):
         p["buffer_size"].value = (float(low[0]), float(low[1]))
         p["tan_half"].value = (tx, ty)
         p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain)
+        if "face_scale" in p:  # a cube face of a wide projection: surface brightness, no cos³ falloff
+            p["face_scale"].value = 1.0 if r.face_scale > 0.0 else 0.0
         self._set_map("a", self._map_a)
         self._tex_a.use(1)
         mix_b = self._mix_b if (self._tex_b is not None and self._map_b is not None) else 0.0
