@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.app.layers import LayerChoice, build_layers, frame_of
+from spacesim.app.layers import LayerChoice, Layers, build_layers, frame_of
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.flight.controls import (
@@ -58,6 +58,7 @@ from spacesim.nav.bookmarks import Bookmarks
 from spacesim.nav.resolve import Target, look_at, look_text, resolver_for, star_index
 from spacesim.nav.search import SearchPrompt
 from spacesim.nav.targeting import star_under_cursor
+from spacesim.render.galaxy import GalaxyOptions
 from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudLayer, HudState, TextPanel, hud_lines
 from spacesim.render.layer import Frame, RenderTarget
 from spacesim.render.marks import SkyMarks
@@ -67,6 +68,8 @@ from spacesim.seed.camera import QuaternionCamera, look_orientation
 if TYPE_CHECKING:
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.flight.recording import FlightRecorder
+    from spacesim.render.projected import WideRenderer
+    from spacesim.seed.projections import Kind
     from spacesim.window.base import WindowBackend
 
 __all__ = ["START_LOOK", "FlyApp", "default", "fly"]
@@ -80,6 +83,10 @@ MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_nam
                  "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
 #: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (the peer benchmark)
 QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
+
+
+#: what F4 cycles through in the window (a cube map's 3×2 image does not fit a window)
+FLY_PROJECTIONS: tuple[Kind, ...] = ("perspective", "fisheye", "equirectangular")
 
 
 def help_table(bindings: Mapping[str, Sequence[str]]) -> list[str]:
@@ -119,6 +126,7 @@ class FlyApp:
         shots: Path | None = None,
         galaxy: bool = False,
         bookmarks: Bookmarks | None = None,
+        projection: Kind = "perspective",
     ) -> None:
         self.window = window
         self.session = session
@@ -158,6 +166,11 @@ class FlyApp:
         self._ctrl: set[str] = set()
         self.show_help = False
         self.show_hud = True
+        #: the projection the window shows (F4 cycles FLY_PROJECTIONS); the wide ones through _wide_view
+        self.projection: Kind = projection if projection in FLY_PROJECTIONS else "perspective"
+        self._galaxy_on = galaxy
+        self._wide: WideRenderer | None = None
+        self._wide_layers: Layers | None = None
         self.message: str | None = None
         self._message_until = 0.0
         self._next_hud = 0.0
@@ -333,6 +346,9 @@ class FlyApp:
             self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
         elif command == "toggle_hud":
             self.show_hud = not self.show_hud
+        elif command == "cycle_projection":
+            self.projection = FLY_PROJECTIONS[(FLY_PROJECTIONS.index(self.projection) + 1) % len(FLY_PROJECTIONS)]
+            self.say(f"projection: {self.projection}")
         elif command == "search":
             self.search.open()
         elif command == "mouse_look":
@@ -432,7 +448,46 @@ class FlyApp:
         panel = self.hud.image if text else None
         self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
         self.hud_layer.panels = [(self.help, "center")] if self.show_help else [(self.hud, "top-left")] if text else []
-        self.layers.stack.draw(frame, RenderTarget(screen, size))
+        if self.projection == "perspective":
+            self.layers.stack.draw(frame, RenderTarget(screen, size))
+            return
+        # a wide projection: every layer but the HUD on each cube face, resampled into the window, the HUD over it
+        wide, layers = self._wide_view(size)
+        if layers.marks is not None:
+            layers.marks.toggles = self.marks.toggles
+            layers.marks.target = self.marks.target
+            layers.marks.shown = self.marks.shown
+        wide.draw_into(frame, screen)
+        self.hud_layer.prepare(frame)
+        self.hud_layer.draw(frame, RenderTarget(screen, size))
+
+    def _wide_view(self, size: tuple[int, int]) -> tuple[WideRenderer, Layers]:
+        """The renderer and layers of the current wide projection at the window's size (made on first use and
+        again when the window or the projection changes)."""
+        from spacesim.render.projected import WideRenderer
+
+        w = self._wide
+        if w is None or w.size != size or w.resampler.kind != self.projection:
+            self._drop_wide()
+            fov = 180.0 if self.projection == "fisheye" else 360.0
+            w = WideRenderer(size, self.session.settings, self.projection, fov, ctx=self.ctx)
+            try:
+                choice = LayerChoice(galaxy=GalaxyOptions.interactive() if self._galaxy_on else None,
+                                     marks=self.marks.toggles, scale=self._scale)
+                self._wide_layers = build_layers(self.session, w.renderer, choice)
+            except BaseException:
+                w.release()
+                raise
+            w.layers = self._wide_layers.stack
+            self._wide = w
+        assert self._wide_layers is not None
+        return w, self._wide_layers
+
+    def _drop_wide(self) -> None:
+        if self._wide is not None:
+            self._wide.release()  # its layers too
+        self._wide = None
+        self._wide_layers = None
 
     def _refresh_text(self, now: float) -> None:
         if self.message is not None and now > self._message_until:
@@ -498,6 +553,7 @@ class FlyApp:
     def release(self) -> None:
         """Release every GL object the app created (the window owns the context itself)."""
         self.close_recording()
+        self._drop_wide()
         self.layers.stack.release()
 
 
@@ -508,8 +564,16 @@ def _terminate(signum: int, frame: object) -> None:
 
 def fly(args: argparse.Namespace) -> int:
     """``spacesim fly``: the interactive demo (exit 3 without a display, with what to do)."""
+    from spacesim.app.projection import view_choice
     from spacesim.window.glfw import NO_DISPLAY_FIX, Window, has_display
 
+    view = view_choice(args)  # a bad projection or fov: exit 2 (a fisheye's --fov is its own)
+    if view.stereo is not None:
+        raise UsageError("--stereo: the flight window shows one eye (use shot or replay for stereo)")
+    if view.projection not in FLY_PROJECTIONS:
+        raise UsageError(f"--projection {view.projection}: the flight window shows "
+                         f"{', '.join(FLY_PROJECTIONS)} (F4 cycles them)")
+    projection = view.projection
     session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)  # bad config: exit 2
     if not has_display():
         raise EnvironmentProblem(NO_DISPLAY_FIX)
@@ -518,7 +582,8 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)))
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)),
+                     projection=projection)
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

@@ -81,7 +81,7 @@ WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
 BOOKMARK_ACTIONS: tuple[str, ...] = tuple(f"bookmark_{k}" for k in range(1, 10))
 VIEW_COMMANDS: tuple[str, ...] = (
     "search", "toggle_labels", "toggle_lines", "toggle_names", "toggle_boundaries", "toggle_grid",
-    "toggle_crosshair", "toggle_hud", "mouse_look", *BOOKMARK_ACTIONS,
+    "toggle_crosshair", "toggle_hud", "mouse_look", "cycle_projection", *BOOKMARK_ACTIONS,
 )
 WINDOW_COMMANDS = WINDOW_COMMANDS + VIEW_COMMANDS
 
@@ -132,6 +132,7 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_crosshair": "centre crosshair",
     "toggle_hud": "hide the HUD",
     "mouse_look": "captured-mouse look (Esc frees)",
+    "cycle_projection": "cycle the projection",
     **{f"bookmark_{k}": f"return to bookmark {k}" for k in range(1, 10)},
     "help": "help overlay",
     "screenshot": "screenshot",
@@ -176,6 +177,7 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_crosshair": ("K",),
     "toggle_hud": ("F2",),
     "mouse_look": ("TAB",),
+    "cycle_projection": ("F4",),
     **{f"bookmark_{k}": (str(k),) for k in range(1, 10)},
     "help": ("H", "F1"),
     "screenshot": ("F12",),

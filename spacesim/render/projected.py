@@ -350,6 +350,15 @@ class WideRenderer:
         self.resampler.render(frame.camera, draw if draw_faces else None, self._target.fbo)
         return self._target.read()
 
+    def draw_into(self, frame: Frame, target: moderngl.Framebuffer) -> None:
+        """``frame`` through the cube into ``target`` (a window's framebuffer of :attr:`size`), not read back."""
+        stack = self.layers if self.layers is not None else LayerStack([self.renderer])
+
+        def draw(cam: FaceCamera, fbo: moderngl.Framebuffer, fov: float) -> None:
+            stack.draw(self.face_frame(frame, cam.face), RenderTarget(fbo))
+
+        self.resampler.render(frame.camera, draw, target)
+
     def render(self, camera: SeedCamera, stops: float = 0.0, *, draw_faces: bool = True) -> np.ndarray:
         """:meth:`render_frame` of a frame of ``camera`` at ``stops``."""
         return self.render_frame(Frame(camera, self.size, self.resampler.face_fov_deg, stops), draw_faces=draw_faces)

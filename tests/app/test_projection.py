@@ -164,3 +164,39 @@ def test_bad_combinations_are_exit_2_and_write_nothing(gl: Any, tmp_path: Path, 
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+# -- the flight window: F4 --------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def sky() -> stars.StarField:
+    return stars.procedural_field(seed=3, n=3000)
+
+
+@pytest.fixture()
+def app_defaults() -> Any:
+    return dict
+
+
+def test_f4_cycles_the_window_through_fisheye_and_equirectangular(make_app: Any) -> None:
+    from helpers import press, step
+
+    app = make_app(size=(320, 200))
+    app.show_hud = False
+    step(app, 0.05)
+    perspective = app.window.read_screen()
+    press(app, "F4")
+    step(app, 0.05)
+    assert app.projection == "fisheye"
+    dome = app.window.read_screen()
+    assert dome[:20, :20].max() == 0 and dome[:20, -20:].max() == 0   # the corners: outside the disc
+    assert np.count_nonzero(dome[50:150, 110:210].max(axis=2) > 40) > 10
+    assert not np.array_equal(dome, perspective)
+    press(app, "F4")
+    step(app, 0.05)
+    assert app.projection == "equirectangular"
+    sphere = app.window.read_screen()
+    assert sphere[:20, :20].max() > 0 or sphere[-20:, -20:].max() > 0  # the whole sphere: no black corners
+    press(app, "F4")
+    step(app, 0.05)
+    assert app.projection == "perspective"
+    assert np.array_equal(app.window.read_screen(), perspective)   # back to the same picture, bit for bit
