@@ -382,7 +382,8 @@ class GalaxyLayer(GLOwner):
         if mix_b > 0.0 and self._tex_b is not None and self._map_b is not None:
             self._set_map("b", self._map_b)
             self._tex_b.use(2)
-            self._mix_b = max(0.0, self._mix_b - 1.0 / FADE_FRAMES)
+            if getattr(camera, "face", 0) == 0:  # once a frame: a wide projection's faces share one fade step
+                self._mix_b = max(0.0, self._mix_b - 1.0 / FADE_FRAMES)
         # 1. the diffuse light at 1/LOW_RES of the resolution (it is smooth over many pixels) ...
         hdr = self.ctx.fbo
         assert self._low_fbo is not None and self._low_tex is not None

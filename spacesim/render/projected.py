@@ -247,7 +247,8 @@ class CubeResampler:
     def render(self, camera: Camera, draw: DrawFace | None, target: moderngl.Framebuffer) -> None:
         """Draw each needed face with ``draw(face camera, face framebuffer, face fov)`` and copy it into the
         atlas (through a GL buffer: no trip to Python), then resample into ``target`` (``size``, RGBA8).
-        ``draw=None`` resamples the faces as last drawn."""
+        ``draw=None`` resamples the faces as last drawn. The front face is always drawn first (a layer with
+        per-frame state, the galaxy's cross-fade, steps it there)."""
         big = self.face_size
         for f in self.faces:
             if draw is None:
