@@ -319,7 +319,7 @@ def _measure_case(ctx: Any, renderer: Any, target: Any, floor: Floor | None, lab
         "bare_ms": summarize(samples["bare"], 1e3) if floor is not None else None,
         "psf_ms": summarize(samples["psf"], 1e3) if floor is not None else None,
     }
-    recomputes = renderer._culler.recomputes if renderer._culler is not None else 0
+    recomputes = renderer.culler.recomputes if renderer.culler is not None else 0
     row["select_recompute_share"] = round(recomputes / max(frames + 2 + ISOLATED_FRAMES + 20, 1), 3)
     row["vs_psf"] = ratio(row["frame_ms"]["median"], row["psf_ms"]["median"]) if floor is not None else None
     row["vs_bare"] = ratio(row["frame_ms"]["median"], row["bare_ms"]["median"]) if floor is not None else None

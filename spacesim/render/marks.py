@@ -10,7 +10,7 @@ so a label's anchor and a figure's line end are the pixels its stars are drawn o
 **Labels** name the brightest named stars in view — apparent magnitude (from the camera, like the star
 pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
 full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
-overlaps another (:func:`spacesim.sky.layout.place_labels`), after the target's label and before the
+overlaps another (:func:`spacesim.sky.layout.place_one`), after the target's label and before the
 constellation names and grid labels (with ``only`` constellations chosen, their figures' named stars are
 labelled however faint). A constellation's name is written at its label direction (as
 seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
@@ -36,7 +36,7 @@ from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
-from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
+from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
 
 if TYPE_CHECKING:
     from spacesim.seed.camera import Camera
@@ -534,8 +534,8 @@ class SkyMarks(GLOwner):
         out: list[np.ndarray] = []
         kept: list[tuple[_Label, tuple[float, float, float, float]]] = []
         for label in labels:  # each kind has its own gap
-            box = place_one(label.anchor[0], label.anchor[1], float(atlas.layout(label.text)[1]),
-                            float(atlas.height), size, placed, gap=label.gap, centred=label.centred)
+            box = place_one(LabelBox(label.anchor, float(atlas.layout(label.text)[1]), float(atlas.height),
+                                     gap=label.gap, centred=label.centred), size, placed)
             if box is not None:
                 kept.append((label, box))
         for label, (x0, y0, x1, y1) in kept:

@@ -14,7 +14,7 @@ directions is drawn as the chord between their unit vectors, which spans the sam
 eye and so projects onto the same line as the great-circle arc; small circles (the grid's parallels,
 boundaries along them) are sampled finely enough (:data:`ARC_STEP_DEG`) that the chords do not show.
 
-**Labels** (:func:`place_labels`): greedy by priority (the target first, then stars by brightness,
+**Labels** (:func:`place_one`): greedy by priority (the target first, then stars by brightness,
 then constellation names, then grid labels): each label tries a few boxes around its anchor and takes
 the first that lies inside the image and overlaps no box already placed, else it is dropped. So no
 two labels ever overlap, and the brightest stars win the space.
@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,11 +36,11 @@ from spacesim.seed.projection import perspective
 __all__ = [
     "ARC_STEP_DEG",
     "NEAR_Z",
+    "LabelBox",
     "Projector",
     "densify",
     "grid_lines",
     "grid_step",
-    "place_labels",
     "place_one",
     "quads",
 ]
@@ -198,46 +197,36 @@ def _unit(ra_deg: np.ndarray, dec_deg: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], axis=1)
 
 
-def place_labels(
-    anchors: np.ndarray,
-    sizes: np.ndarray,
-    size: tuple[int, int],
-    *,
-    gap: float = 5.0,
-    centred: np.ndarray | None = None,
-    taken: Sequence[tuple[float, float, float, float]] = (),
-) -> tuple[np.ndarray, np.ndarray]:
-    """Greedy placement, in the given order (priority first): (kept mask, (N, 4) boxes x0, y0, x1, y1).
+@dataclass(frozen=True)
+class LabelBox:
+    """A label to place: its anchor pixel (the star), its box's width and height in pixels, the gap to keep
+    from the anchor, and whether it is centred on the anchor (constellation names) or sits beside it."""
 
-    ``anchors`` (N, 2) pixels, ``sizes`` (N, 2) label width/height; a label with ``centred[i]`` is centred
-    on its anchor (constellation names), the others sit beside it, ``gap`` pixels away, trying right,
-    left, above, below. ``taken`` are boxes already occupied (the HUD). A box must lie inside the image.
+    anchor: tuple[float, float]
+    width: float
+    height: float
+    gap: float = 5.0
+    centred: bool = False
 
-    >>> keep, boxes = place_labels(np.array([[50.0, 50.0], [52.0, 50.0]]), np.array([[20.0, 10.0]] * 2), (200, 100))
-    >>> keep.tolist(), boxes[0].tolist()
-    ([True, True], [55.0, 45.0, 75.0, 55.0])
+
+def place_one(label: LabelBox, size: tuple[int, int],
+              placed: list[tuple[float, float, float, float]]) -> tuple[float, float, float, float] | None:
+    """The first free box (x0, y0, x1, y1) for ``label`` inside an image of ``size``, appended to ``placed``;
+    None (and ``placed`` unchanged) when every candidate overlaps a placed box or leaves the image.
+
+    Called once per label in priority order, it is a greedy placement: a label beside its star tries right,
+    left, above, below; a centred one only its centre.
+
+    >>> taken = []
+    >>> place_one(LabelBox((50.0, 50.0), 20.0, 10.0), (200, 100), taken)
+    (55.0, 45.0, 75.0, 55.0)
+    >>> place_one(LabelBox((52.0, 50.0), 20.0, 10.0), (200, 100), taken)
+    (27.0, 45.0, 47.0, 55.0)
     """
-    n = len(anchors)
-    keep = np.zeros(n, dtype=bool)
-    boxes = np.zeros((n, 4), dtype=np.float64)
-    placed: list[tuple[float, float, float, float]] = list(taken)
-    for i in range(n):
-        box = place_one(float(anchors[i, 0]), float(anchors[i, 1]), float(sizes[i, 0]), float(sizes[i, 1]),
-                        size, placed, gap=gap, centred=bool(centred is not None and centred[i]))
-        if box is not None:
-            boxes[i] = box
-            keep[i] = True
-    return keep, boxes
-
-
-def place_one(
-    ax: float, ay: float, bw: float, bh: float, size: tuple[int, int],
-    placed: list[tuple[float, float, float, float]], *, gap: float = 5.0, centred: bool = False,
-) -> tuple[float, float, float, float] | None:
-    """One step of :func:`place_labels`: the first free box for a label at anchor (ax, ay), appended to
-    ``placed``; None (and ``placed`` unchanged) when every candidate overlaps or leaves the image."""
+    ax, ay = label.anchor
+    bw, bh, gap = label.width, label.height, label.gap
     w_img, h_img = size
-    if centred:
+    if label.centred:
         options = [(ax - bw / 2.0, ay - bh / 2.0)]
     else:  # right of the anchor, left, above, below
         options = [(ax + gap, ay - bh / 2.0), (ax - gap - bw, ay - bh / 2.0),

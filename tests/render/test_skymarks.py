@@ -233,20 +233,21 @@ def test_shot_flags(ctx: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 
 
 def test_placement_is_greedy_by_priority() -> None:
-    anchors = np.array([[100.0, 100.0], [104.0, 100.0], [100.0, 104.0], [300.0, 100.0]])
-    sizes = np.array([[60.0, 14.0]] * 4)
-    keep, boxes = skylayout.place_labels(anchors, sizes, (400, 200))
-    placed = [tuple(b) for b, k in zip(boxes, keep, strict=True) if k]
+    def place(anchors: list[tuple[float, float]], w: float, h: float) -> list[tuple[float, ...] | None]:
+        taken: list[tuple[float, float, float, float]] = []
+        return [skylayout.place_one(skylayout.LabelBox(a, w, h), (400, 200), taken) for a in anchors]
+
+    boxes = place([(100.0, 100.0), (104.0, 100.0), (100.0, 104.0), (300.0, 100.0)], 60.0, 14.0)
+    placed = [b for b in boxes if b is not None]
     for a, b in itertools.combinations(placed, 2):
         assert not _overlap(a, b)
-    assert keep[0] and keep[3]
-    assert tuple(boxes[0]) == (105.0, 93.0, 165.0, 107.0)  # the first one takes the place right of its star
-    crowded = np.array([[200.0, 100.0]] * 6)
-    keep2, _ = skylayout.place_labels(crowded, np.array([[60.0, 14.0]] * 6), (400, 200))
+    assert boxes[0] is not None and boxes[3] is not None
+    assert boxes[0] == (105.0, 93.0, 165.0, 107.0)  # the first one takes the place right of its star
+    crowded = [(200.0, 100.0)] * 6
     # right and left of the point; above and below would overlap those (a label is wider than the gap)
-    assert keep2.tolist() == [True, True, False, False, False, False]
-    keep3, _ = skylayout.place_labels(crowded, np.array([[6.0, 6.0]] * 6), (400, 200))
-    assert keep3.tolist() == [True, True, True, True, False, False]  # small ones fit all four places
+    assert [b is not None for b in place(crowded, 60.0, 14.0)] == [True, True, False, False, False, False]
+    # small ones fit all four places
+    assert [b is not None for b in place(crowded, 6.0, 6.0)] == [True, True, True, True, False, False]
 
 
 def test_segments_clip_behind_the_camera() -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 
-from spacesim.sky.layout import place_one
+from spacesim.sky.layout import LabelBox, place_one
 
 Box = tuple[float, float, float, float]
 
@@ -17,7 +17,7 @@ def _place_all(anchors: list[tuple[float, float]], size: tuple[float, float], im
                placed: list[Box] | None = None, gap: float = 5.0) -> list[Box | None]:
     """The marks' loop: one ``place_one`` per label, in priority order, sharing ``placed``."""
     taken: list[Box] = [] if placed is None else placed
-    return [place_one(ax, ay, size[0], size[1], image, taken, gap=gap) for ax, ay in anchors]
+    return [place_one(LabelBox((ax, ay), size[0], size[1], gap=gap), image, taken) for ax, ay in anchors]
 
 
 def test_placement_is_greedy_by_priority() -> None:
@@ -42,15 +42,16 @@ def test_a_crowded_point_takes_right_left_above_below_then_nothing() -> None:
 
 def test_occupied_boxes_and_the_image_edge_are_avoided_and_a_refusal_changes_nothing() -> None:
     hud: list[Box] = [(100.0, 0.0, 400.0, 200.0)]  # the right of the image is taken
-    box = place_one(100.0, 100.0, 60.0, 14.0, (400, 200), hud, gap=5.0)
+    box = place_one(LabelBox((100.0, 100.0), 60.0, 14.0, gap=5.0), (400, 200), hud)
     assert box == (35.0, 93.0, 95.0, 107.0)  # left of the anchor
     assert hud[-1] == box and len(hud) == 2  # appended to the occupied boxes
     edge: list[Box] = []
-    assert place_one(2.0, 2.0, 60.0, 14.0, (40, 10), edge) is None and edge == []
+    assert place_one(LabelBox((2.0, 2.0), 60.0, 14.0), (40, 10), edge) is None and edge == []
 
 
 def test_a_centred_label_sits_on_its_anchor_or_nowhere() -> None:
     placed: list[Box] = []
-    assert place_one(50.0, 50.0, 20.0, 10.0, (200, 100), placed, centred=True) == (40.0, 45.0, 60.0, 55.0)
-    assert place_one(52.0, 50.0, 20.0, 10.0, (200, 100), placed, centred=True) is None  # no other place tried
+    assert place_one(LabelBox((50.0, 50.0), 20.0, 10.0, centred=True), (200, 100), placed) == (40.0, 45.0, 60.0, 55.0)
+    # no other place is tried for a centred label
+    assert place_one(LabelBox((52.0, 50.0), 20.0, 10.0, centred=True), (200, 100), placed) is None
     assert len(placed) == 1
