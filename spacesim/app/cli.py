@@ -71,6 +71,12 @@ class _Parser(argparse.ArgumentParser):
             hint = next((h for h in hints if h), "")
             what = "argument" if len(extras) == 1 else "arguments"
             parser.error(f"unrecognized {what}: {' '.join(extras)}{hint}")
+        fov = getattr(ns, "fov", None)
+        perspective = (getattr(ns, "projection", None) or "perspective") == "perspective"
+        if fov is not None and fov >= MAX_FOV_DEG and perspective:  # a fisheye's --fov reaches 360
+            self._subparser_for(ns).error(
+                f"argument --fov: a perspective view needs less than {MAX_FOV_DEG:g} degrees, got {fov:g} "
+                "(--projection fisheye takes up to 360)")
         return ns
 
     def _subparser_for(self, ns: argparse.Namespace) -> argparse.ArgumentParser:
@@ -356,10 +362,6 @@ def _dispatch(target: str, args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    fov = getattr(args, "fov", None)
-    if fov is not None and fov >= MAX_FOV_DEG and (getattr(args, "projection", None) or "perspective") == "perspective":
-        parser.error(f"argument --fov: a perspective view needs less than {MAX_FOV_DEG:g} degrees, got {fov:g} "
-                     "(--projection fisheye takes up to 360)")
     target = getattr(args, "handler", None)
     if target is None:  # bare `spacesim`: fly with fly's defaults (the app never imports this module)
         target = "spacesim.app.fly:default"
