@@ -31,6 +31,8 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
+uniform vec4 hide;         // xyz: the centre of a sphere relative to the camera (pc), w: its radius; finite stars
+                           // inside it are not drawn (the star an observer sits at, seen from a stereo eye)
 uniform float face_scale;  // > 0: a cube face of a wide projection (render.projected), this many face pixels per
                            // output pixel at its centre: the PSF is drawn in output pixels, stretched by the
                            // face's own scale at the star (radially 1 + t^2, tangentially sqrt(1 + t^2)), so
@@ -79,6 +81,10 @@ void main() {
     } else {
         // (hi - hi) is exact for nearby values (Sterbenz), (lo - lo) keeps the rest: no float32 jitter
         rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
+        if (hide.w > 0.0 && length(rel - hide.xyz) < hide.w) {
+            nothing();
+            return;
+        }
         d = max(length(rel), min_distance);
         m = mag + 5.0 * LOG10 * log(d) - 5.0;
     }

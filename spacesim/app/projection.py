@@ -10,6 +10,8 @@
   layout of VR players) or a red-cyan anaglyph (red from the left eye, green and blue from the right).
   Stereo 360 here moves the eyes along the camera's right axis for the whole sphere (not an
   omnidirectional-stereo camera): depth is right ahead and behind, and fades toward the sides.
+* The star the observer sits at (within :data:`AT_STAR_PC`: the Sun at the start) is not drawn, mono or in
+  either eye (``StarRenderer.hide``): the eyes beside it would otherwise see a blinding star between them.
 * ``--eye-separation PC``; without it, 1/30 of the distance to the nearest star (the stereographers'
   1:30 rule, and what Celestia and Gaia Sky do in spirit: the separation follows the scene's scale, so a
   star a few parsecs away stands out while the sky at large stays at infinity).
@@ -195,7 +197,16 @@ def render_view(renderer: Any, frame: Frame, choice: ViewChoice, field: StarFiel
         return np.asarray(renderer.render_frame(frame))
     sep = choice.eye_pc if choice.eye_pc is not None else auto_eye_separation(field, frame.camera.position)
     left, right = eye_cameras(frame.camera, sep)
-    images = [np.asarray(renderer.render_frame(dataclasses.replace(frame, camera=eye))) for eye in (left, right)]
+    stars = renderer.renderer
+    images = []
+    try:
+        for eye in (left, right):
+            # the star the observer sits at (within AT_STAR_PC) stays unseen, as it is from the observer's place
+            off = np.asarray(frame.camera.position, dtype=np.float64) - eye.position
+            stars.hide = (*off.tolist(), AT_STAR_PC)
+            images.append(np.asarray(renderer.render_frame(dataclasses.replace(frame, camera=eye))))
+    finally:
+        stars.hide = (0.0, 0.0, 0.0, 0.0)
     return pack(images[0], images[1], choice.stereo)
 
 

@@ -81,7 +81,7 @@ _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
                     "max_radius", "min_distance", "gate", "proj", "face_scale")
-_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit", "hide")
 #: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
 #: frame is tested against); anything else, or unset, culls with the visibility index.
 CULL_ENV = "SPACESIM_CULL"
@@ -152,6 +152,9 @@ class StarRenderer(GLOwner):
         #: scaled by this × (1 + t²)^¾ at its face tangent t, so that resampled it keeps its size and light
         #: (the factor: face pixels per output pixel at the face's centre); 0: an ordinary frame
         self.face_scale = 0.0
+        #: (x, y, z, r): finite stars within r pc of camera + (x, y, z) are not drawn — the star a stereo pair's
+        #: observer sits at, which the eyes beside it would otherwise see (r = 0: none)
+        self.hide = (0.0, 0.0, 0.0, 0.0)
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
@@ -514,6 +517,9 @@ class StarRenderer(GLOwner):
         u["cam_hi"].write(frame[0])
         u["cam_lo"].write(frame[1])
         u["rot"].write(frame[2])
+        for uu in (u, self._sprite_uniforms):
+            if "hide" in uu:
+                uu["hide"].value = tuple(float(v) for v in self.hide)
         if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
             photo = photometry.star_uniforms(s, None, stops)
             for uu in (u, self._sprite_uniforms):  # the sprite tone map runs the same vertex stage

@@ -200,3 +200,21 @@ def test_f4_cycles_the_window_through_fisheye_and_equirectangular(make_app: Any)
     step(app, 0.05)
     assert app.projection == "perspective"
     assert np.array_equal(app.window.read_screen(), perspective)   # back to the same picture, bit for bit
+
+
+def test_stereo_at_a_star_does_not_show_that_star(gl: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The observer sits at a star (the Sun at the start): mono it is not drawn, and the two eyes beside it do
+    not see it either (it would be a blinding star between the eyes); a star 2 pc ahead still is."""
+    field = stars.StarField(
+        positions=np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -2.0]]), at_infinity=np.array([False, False]),
+        magnitude=np.array([4.8, 1.0], np.float32), color=np.ones((2, 3), np.float32),
+        hip=np.zeros(2, np.int32), source="test", radius=np.array([2.25e-8, 0.0], np.float32))
+    monkeypatch.setattr(session, "load_field", lambda source, seed=1: field)
+    out = tmp_path / "tb.png"
+    assert main(["shot", str(out), "--size", "256x256", "--projection", "equirectangular", "--stereo", "tb",
+                 "--eye-separation", "0.05", "--orientation", "1,0,0,0", "--no-adaptation"]) == 0
+    img = read(out)
+    lit = img.max(axis=2) > 30
+    for eye in (lit[:128], lit[128:]):
+        ys, xs = np.nonzero(eye)
+        assert len(xs) > 0 and np.all(np.abs(xs - 128) < 20) and np.all(np.abs(ys - 64) < 20)  # the star ahead
