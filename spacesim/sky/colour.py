@@ -20,6 +20,9 @@ No GL in here and no borrowed tables. The chain:
 
 Because there are ~118k stars, ``temperature_to_rgb`` interpolates (in log T) a table of 1024
 temperatures from 1000 K to 40 000 K computed once at import; outside it T is clamped.
+:func:`wide_table` is the same chain over 300 K … 10⁶ K, for black bodies seen Doppler-shifted
+(a star at T seen at D·T, :mod:`spacesim.sky.relativity`); :func:`rgb_to_temperature` recovers a star's
+temperature from a colour of the 1000 … 40 000 K table.
 
 >>> round(float(bv_to_temperature(0.65)))
 5778
@@ -31,6 +34,7 @@ temperatures from 1000 K to 40 000 K computed once at import; outside it T is cl
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -41,8 +45,10 @@ __all__ = [
     "bv_to_rgb",
     "bv_to_temperature",
     "planck_xyz",
+    "rgb_to_temperature",
     "saturate",
     "temperature_to_rgb",
+    "wide_table",
 ]
 
 #: Effective temperature of the Sun (IAU 2015 nominal value), the white point of star colours.
@@ -136,6 +142,52 @@ def _rgb_direct(temperature: np.ndarray) -> np.ndarray:
 # log-spaced, with the solar temperature as an exact node so the Sun comes out exactly white
 _TABLE_LOG_T = np.union1d(np.linspace(np.log(T_MIN), np.log(T_MAX), _TABLE_SIZE), [np.log(SOLAR_TEMPERATURE)])
 _TABLE_RGB = _rgb_direct(np.exp(_TABLE_LOG_T))
+
+
+#: The wide table's range (K): the colour of a black body seen Doppler-shifted (``spacesim.sky.relativity``).
+T_WIDE_MIN, T_WIDE_MAX = 300.0, 1.0e6
+_WIDE_SIZE = 1024
+
+
+def wide_table(size: int = _WIDE_SIZE) -> tuple[np.ndarray, np.ndarray]:
+    """(ln T, linear sRGB with max channel 1) of black bodies from :data:`T_WIDE_MIN` to :data:`T_WIDE_MAX`,
+    ``size`` nodes evenly spaced in ln T: the chain of this module over a wider range.
+
+    Below the temperature where green is least (≈ 490 K) the table holds that colour: there the visible
+    light is the far-red tail of the spectrum, beyond the range the analytic colour-matching functions
+    were fitted to, whose tails would turn the colour back toward yellow; the spectral locus ends at
+    deep red. (Such a star is also some 20 magnitudes fainter in V than at 1000 K.)
+
+    >>> logt, rgb = wide_table()
+    >>> bool(np.allclose(rgb.max(axis=1), 1.0)), bool(np.allclose(rgb[-1], rgb[-2], atol=1e-3))
+    (True, True)
+    """
+    logt = np.linspace(math.log(T_WIDE_MIN), math.log(T_WIDE_MAX), int(size))
+    rgb = _rgb_direct(np.exp(logt))
+    k = int(np.argmin(rgb[:, 1]))
+    rgb[:k] = rgb[k]
+    return logt, rgb
+
+
+def rgb_to_temperature(rgb: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The black-body temperature (K) whose colour (:func:`temperature_to_rgb`, 1000 … 40 000 K) is ``rgb``,
+    (N, 3) → (N,): the inverse along the table. Below the solar white the red channel is 1 and green grows
+    with T; above it blue is 1 and red falls with T: one key strictly increasing along the table.
+
+    >>> rgb_to_temperature(temperature_to_rgb([3000.0, 5772.0, 20000.0])).round(1).tolist()
+    [3000.0, 5772.0, 20000.0]
+    """
+    c = np.asarray(rgb, dtype=np.float64).reshape(-1, 3)
+    c = c / np.maximum(c.max(axis=1, keepdims=True), 1e-12)
+    logt = np.interp(_key(c), _TABLE_KEY, _TABLE_LOG_T)
+    return np.asarray(np.exp(logt))
+
+
+def _key(c: np.ndarray) -> np.ndarray:
+    return np.where(c[:, 0] >= c[:, 2], c[:, 1], 2.0 - c[:, 0])
+
+
+_TABLE_KEY = _key(_TABLE_RGB)
 
 
 def bv_to_temperature(bv: float | Sequence[float] | np.ndarray) -> np.ndarray:
