@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacesim.seed.projection import perspective
+from spacesim.sky.relativity import aberrate
 
 __all__ = [
     "ARC_STEP_DEG",
@@ -54,27 +55,50 @@ ARC_STEP_DEG = 1.0
 
 @dataclass(frozen=True)
 class Projector:
-    """Eye-space to continuous pixels for one frame (x right, y down from the top edge)."""
+    """Eye-space to continuous pixels for one frame (x right, y down from the top edge). With a velocity
+    ``beta`` (world vector, fraction of c) every world point and direction is seen where the star pass
+    draws it: aberrated (:func:`spacesim.sky.relativity.aberrate`), at its galaxy-frame distance."""
 
     rot: np.ndarray  # A, world → eye
     position: np.ndarray  # camera position (pc)
     size: tuple[int, int]
     fov_deg: float
     proj: np.ndarray  # 4×4
+    beta: np.ndarray | None = None  # the observer's velocity (fraction of c), None or 0: at rest
 
     @classmethod
-    def from_pose(cls, rot: np.ndarray, position: np.ndarray, size: tuple[int, int], fov_deg: float) -> Projector:
+    def from_pose(cls, rot: np.ndarray, position: np.ndarray, size: tuple[int, int], fov_deg: float,
+                  beta: np.ndarray | None = None) -> Projector:
         w, h = size
+        b = None if beta is None or not np.any(beta) else np.asarray(beta, dtype=np.float64).reshape(3)
         return cls(np.asarray(rot, dtype=np.float64), np.asarray(position, dtype=np.float64), (int(w), int(h)),
-                   float(fov_deg), perspective(fov_deg, w / h))
+                   float(fov_deg), perspective(fov_deg, w / h), b)
+
+    @property
+    def arc_stretch(self) -> float:
+        """The most an arc on the sky can lengthen when seen: 1/D_min = γ(1 + β) (1 at rest)."""
+        if self.beta is None:
+            return 1.0
+        b = float(np.linalg.norm(self.beta))
+        return math.sqrt((1.0 + b) / (1.0 - b))
 
     def eye_points(self, world: np.ndarray) -> np.ndarray:
-        """Eye-space vectors of world points (pc): A·(p − c)."""
-        return (np.asarray(world, dtype=np.float64) - self.position) @ self.rot.T
+        """Eye-space vectors of world points (pc): A·(p − c) (aberrated, same length, when moving)."""
+        rel = np.asarray(world, dtype=np.float64) - self.position
+        if self.beta is not None:
+            d = np.linalg.norm(rel, axis=-1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rel = np.where(d > 0.0, aberrate(rel / d, self.beta) * d, rel)
+        return rel @ self.rot.T
 
     def eye_dirs(self, world_dirs: np.ndarray) -> np.ndarray:
-        """Eye-space vectors of world directions (at infinity): A·d."""
-        return np.asarray(world_dirs, dtype=np.float64) @ self.rot.T
+        """Eye-space vectors of world directions (at infinity): A·d (aberrated when moving)."""
+        d = np.asarray(world_dirs, dtype=np.float64)
+        if self.beta is not None:
+            n = np.linalg.norm(d, axis=-1, keepdims=True)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d = np.where(n > 0.0, aberrate(d / n, self.beta) * n, d)
+        return d @ self.rot.T
 
     def in_front(self, eye: np.ndarray) -> np.ndarray:
         return np.asarray(-eye[..., 2] > NEAR_Z * np.linalg.norm(eye, axis=-1))
@@ -97,7 +121,7 @@ class Projector:
         length. Cheap culling before clipping, exact in the sense that no visible arc is dropped."""
         w, h = self.size
         half = math.atan(math.tan(math.radians(self.fov_deg) / 2.0) * math.hypot(1.0, w / h))
-        cos_lim = math.cos(min(math.pi, half + math.radians(max_arc_deg) + 1e-6))
+        cos_lim = math.cos(min(math.pi, half + math.radians(max_arc_deg) * self.arc_stretch + 1e-6))
         return np.asarray((-e1[:, 2] >= cos_lim) | (-e2[:, 2] >= cos_lim))
 
     def segments(self, e1: np.ndarray, e2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -63,6 +63,7 @@ __all__ = [
     "frustum_planes",
     "index_for",
     "merge_ranges",
+    "relativistic_view",
 ]
 
 #: Bump when the index layout or the build rules change (part of the on-disk cache key).
@@ -105,6 +106,8 @@ class View:
     tan_y: float
     limit: float
     min_distance: float = 1e-6
+    #: every direction can be seen (a relativistic view whose galaxy-frame cone is wider than a frustum)
+    all_sky: bool = False
 
 
 def frustum_planes(rotation: np.ndarray, tan_x: float, tan_y: float) -> np.ndarray:
@@ -118,6 +121,45 @@ def frustum_planes(rotation: np.ndarray, tan_x: float, tan_y: float) -> np.ndarr
     eye = np.array([[-1.0, 0.0, -tan_x], [1.0, 0.0, -tan_x], [0.0, -1.0, -tan_y], [0.0, 1.0, -tan_y]])
     eye /= np.linalg.norm(eye, axis=1, keepdims=True)
     return np.asarray(eye @ np.asarray(rotation, dtype=np.float64))  # n_eye · (A d) = (n_eye A) · d
+
+
+def relativistic_view(view: View, beta: np.ndarray, t_lo: float, t_hi: float) -> View:
+    """The galaxy-frame view that holds every star an observer moving at ``beta`` (world vector, fraction of c)
+    can see in ``view`` (the ship-frame frustum): the cone circumscribing the frustum, taken back by the
+    inverse aberration (:func:`spacesim.sky.relativity.galaxy_cone`, exact for a cone), as a square frustum
+    around it — or every direction (``all_sky``) once it is wider than 89° — and the limit deepened by the
+    most a black body with T in [t_lo, t_hi] can brighten in V at the Doppler factors of that cone
+    (:func:`spacesim.sky.relativity.brightening_bound`). β = 0 returns ``view`` itself.
+
+    >>> v = View(np.zeros(3), np.eye(3), 0.5, 0.5, 6.0)
+    >>> w = relativistic_view(v, np.array([0.0, 0.0, -0.5]), 3000.0, 3000.0)   # flying toward the view
+    >>> bool(w.tan_x > 0.5 and w.limit > 6.0), relativistic_view(v, np.zeros(3), 3000.0, 3000.0) is v
+    (True, True)
+    """
+    from spacesim.sky.relativity import brightening_bound, galaxy_cone  # (sky.relativity imports sky.colour)
+
+    b = np.asarray(beta, dtype=np.float64).reshape(3)
+    speed = float(np.linalg.norm(b))
+    if speed == 0.0:
+        return view
+    rot = np.asarray(view.rotation, dtype=np.float64)
+    half = math.atan(math.hypot(view.tan_x, view.tan_y)) + ANGLE_MARGIN
+    centre, radius = galaxy_cone(-rot[2], min(half, math.pi - 1e-9), b)
+    psi = math.acos(max(-1.0, min(1.0, float(centre @ b) / speed)))
+    g = 1.0 / math.sqrt((1.0 - speed) * (1.0 + speed))
+    d_hi = g * (1.0 + speed * math.cos(max(psi - radius, 0.0)))
+    d_lo = g * (1.0 + speed * math.cos(min(psi + radius, math.pi)))
+    limit = view.limit + brightening_bound(d_lo, d_hi, t_lo, t_hi)
+    wide = radius + ANGLE_MARGIN
+    if wide >= math.radians(89.0):
+        return View(view.position, rot, view.tan_x, view.tan_y, limit, view.min_distance, all_sky=True)
+    # a rotation whose forward (−row 2) is the cone's axis
+    z = -centre
+    x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    t = math.tan(wide)
+    return View(view.position, np.stack([x, y, z]), t, t, limit, view.min_distance)
 
 
 def merge_ranges(first: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -448,7 +490,7 @@ class VisibilityIndex:
         # the planes of a cone ANGLE_MARGIN wider: room for the float32 rounding of the shader's clip test
         tx = math.tan(min(math.atan(view.tan_x) + ANGLE_MARGIN, 0.5 * math.pi - 1e-6))
         ty = math.tan(min(math.atan(view.tan_y) + ANGLE_MARGIN, 0.5 * math.pi - 1e-6))
-        planes = frustum_planes(view.rotation, tx, ty)
+        planes = np.zeros((0, 3)) if view.all_sky else frustum_planes(view.rotation, tx, ty)
         lim = view.limit + MAG_MARGIN
         parts_f: list[np.ndarray] = []
         parts_c: list[np.ndarray] = []
@@ -578,6 +620,7 @@ class Culler:
         self._pos = np.zeros(3)
         self._limit = -math.inf
         self._mind = -1.0
+        self._all_sky = False
         self._ranges: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self.version = next(_VERSIONS)  # changes whenever the ranges change (unique across cullers)
         self.recomputes = 0
@@ -585,6 +628,8 @@ class Culler:
     def _valid(self, view: View) -> bool:
         planes = self._planes
         if planes is None or view.limit > self._limit or view.min_distance != self._mind:
+            return False
+        if view.all_sky and not self._all_sky:
             return False
         d = view.position - self._pos
         if float(d @ d) > CACHE_SLACK_PC * CACHE_SLACK_PC:
@@ -600,11 +645,12 @@ class Culler:
         widen = CACHE_ANGLE
         tx = math.tan(min(math.atan(view.tan_x) + widen, 0.5 * math.pi - 1e-3))
         ty = math.tan(min(math.atan(view.tan_y) + widen, 0.5 * math.pi - 1e-3))
-        wide = View(view.position, view.rotation, tx, ty, view.limit, view.min_distance)
+        wide = View(view.position, view.rotation, tx, ty, view.limit, view.min_distance, view.all_sky)
         self._ranges = self.index.select(wide, slack=CACHE_SLACK_PC)
         # the planes of the cached cone, shrunk by the angular margin the selection allowed for nothing:
         # containment is tested against the exact planes the selection used
-        self._planes = frustum_planes(view.rotation, tx, ty)
+        self._planes = np.zeros((0, 3)) if view.all_sky else frustum_planes(view.rotation, tx, ty)
+        self._all_sky = view.all_sky
         self._pos = np.array(view.position, dtype=np.float64)
         self._limit = view.limit
         self._mind = view.min_distance

@@ -234,3 +234,23 @@ def test_brightening_bound_is_never_exceeded() -> None:
                                                    np.array([d_lo, d_hi, d_lo, d_hi])))
         assert corners.max() <= bound + 1e-9
         assert bound - max(float(got.max()), float(corners.max())) < 0.1  # and not loose
+
+
+def test_the_marks_projector_sees_what_the_stars_see() -> None:
+    from spacesim.sky.layout import Projector
+
+    rng = np.random.default_rng(8)
+    rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    pos = np.array([1.0, -2.0, 3.0])
+    b = np.array([0.3, 0.5, -0.6])
+    still = Projector.from_pose(rot, pos, (320, 200), 60.0)
+    zero = Projector.from_pose(rot, pos, (320, 200), 60.0, np.zeros(3))
+    moving = Projector.from_pose(rot, pos, (320, 200), 60.0, b)
+    pts = rng.normal(size=(50, 3)) * 10.0
+    dirs = _unit(rng, 50)
+    assert np.array_equal(zero.eye_points(pts), still.eye_points(pts)) and zero.beta is None
+    rel_ = pts - pos
+    d = np.linalg.norm(rel_, axis=1, keepdims=True)
+    assert np.allclose(moving.eye_points(pts), (rel.aberrate(rel_ / d, b) * d) @ rot.T)
+    assert np.allclose(moving.eye_dirs(dirs), rel.aberrate(dirs, b) @ rot.T)
+    assert math.isclose(moving.arc_stretch, 1.0 / float(rel.doppler_factor(-b / np.linalg.norm(b), b)))

@@ -408,3 +408,73 @@ def test_sprite_tone_map_falls_back_when_the_stages_cannot_link(ctx: Any, monkey
         r.release()
         release_framebuffer(ctx, fbo)
         rbo.release()
+
+
+# -- under aberration -------------------------------------------------------------------------------------
+def _seen_mask(field: StarField, view: View, beta: np.ndarray) -> np.ndarray:
+    """Which stars an observer moving at ``beta`` can see in ``view`` (ship frame): the star shader's rules,
+    evaluated here in float64 (aberrated direction in the frustum, V magnitude shifted by the Doppler factor
+    below the limit)."""
+    from spacesim.sky import colour, relativity
+
+    pos = np.asarray(field.positions, dtype=np.float64)
+    inf = np.asarray(field.at_infinity, dtype=bool)
+    rel = np.where(inf[:, None], pos, pos - view.position)
+    d = np.maximum(np.linalg.norm(rel, axis=1), view.min_distance)
+    n = rel / np.linalg.norm(rel, axis=1, keepdims=True)
+    m = np.where(inf, field.magnitude, field.magnitude + 5.0 * np.log10(d) - 5.0)
+    dop = relativity.doppler_factor(n, beta)
+    t = colour.rgb_to_temperature(field.color)
+    m = m - 2.5 * (relativity.log10_v_band_flux(t * dop) - relativity.log10_v_band_flux(t)) + 5.0 * np.log10(dop)
+    eye = relativity.aberrate(n, beta) @ view.rotation.T
+    z = -eye[:, 2]
+    inside = (z > 0) & (np.abs(eye[:, 0]) <= view.tan_x * z) & (np.abs(eye[:, 1]) <= view.tan_y * z)
+    return np.asarray(inside & (m < view.limit))
+
+
+@pytest.mark.parametrize("beta", [0.3, 0.9, 0.99])
+def test_relativistic_view_keeps_every_star_that_can_be_seen(beta: float) -> None:
+    from spacesim.sky import colour
+
+    field = sky_field(60_000, seed=5)
+    ix = VisibilityIndex.build(field)
+    ordered = field.take(ix.order)
+    rng = np.random.default_rng(int(beta * 1000))
+    t = colour.rgb_to_temperature(field.color)
+    total_drawn = total_seen = 0
+    for k in range(12):
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        v = rng.normal(size=3)
+        # half the poses fly into the view (a wide galaxy-frame cone), half away from it
+        b = beta * (v / np.linalg.norm(v)) if k % 2 else beta * rot[2] * (1.0 if k % 4 else -1.0)
+        pos = rng.normal(size=3) * 50.0
+        view = View(pos, rot, 0.6, 0.4, 7.0, 1e-6)
+        wide = visibility.relativistic_view(view, b, float(t.min()), float(t.max()))
+        first, count = ix.select(wide)
+        drawn = np.zeros(len(field), dtype=bool)
+        for f0, c0 in zip(first.tolist(), count.tolist(), strict=True):
+            drawn[f0:f0 + c0] = True
+        seen = _seen_mask(ordered, view, b)
+        total_seen += int(seen.sum())
+        assert not (seen & ~drawn).any(), f"pose {k}: {int((seen & ~drawn).sum())} seen stars culled"
+        total_drawn += int(drawn.sum())
+        # without the widening the same poses lose stars (the control: the check can fail)
+        if k == 0:
+            plain = np.zeros(len(field), dtype=bool)
+            for f0, c0 in zip(*ix.select(view), strict=True):
+                plain[int(f0):int(f0) + int(c0)] = True
+            assert (seen & ~plain).any()
+    assert total_seen > 100
+    assert total_drawn < 12 * len(field)  # it still culls something
+
+
+def test_relativistic_view_all_sky_and_culler() -> None:
+    field = sky_field(20_000, seed=6)
+    ix = VisibilityIndex.build(field)
+    view = View(np.zeros(3), np.eye(3), 0.6, 0.4, 7.0, 1e-6)
+    wide = visibility.relativistic_view(view, np.array([0.0, 0.0, -0.99]), 1500.0, 22000.0)
+    assert wide.all_sky
+    c = Culler(ix)
+    narrow = c.ranges(view)
+    assert c.ranges(wide) is not narrow and c.recomputes == 2  # an all-sky view is never served from a cone
+    assert c.ranges(wide)[1].sum() >= narrow[1].sum()
