@@ -9,6 +9,7 @@ in vec3 pos_lo;      // finite star: float32(p - pos_hi); at infinity: 0
 in float mag;        // finite star: absolute magnitude M_V; at infinity: apparent magnitude m
 in vec3 color;       // linear RGB, max channel 1
 in float radius_pc;  // < 0: a star at infinity; else the star's physical radius in pc (0: unknown)
+in float temp_k;     // the star's black-body temperature (K): its colour and V flux when seen Doppler-shifted
 
 uniform mat3 rot;          // A: world -> camera (docs/design.md, "Frames and units"), rotation part of the view only
 uniform vec3 cam_hi;       // float32(camera position)
@@ -31,6 +32,13 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
+// the relativistic view (spacesim.sky.relativity; Weiskopf, Kraus & Ruder 1999): beta_len == 0 is at rest
+uniform vec3 beta_v;       // the observer's velocity / c, world frame
+uniform float beta_len;    // |beta_v|
+uniform float beta_gamma;  // gamma
+uniform float beta_k;      // (gamma - 1) / beta^2
+uniform sampler2D doppler_lut;  // N x 1: rgb (max channel 1) and log10 g_V(T) at ln T (relativity.doppler_table)
+uniform vec3 lut_range;    // ln T of the first and last texel, texel count
 
 flat out vec3 v_color;     // linear RGB of the star (saturation applied)
 flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
@@ -64,6 +72,11 @@ void nothing() {
     v_color = vec3(0.0); v_psf = vec4(0.0); v_disc = vec4(0.0);
 }
 
+vec4 doppler_lookup(float lnt) {    // linear in ln T between texel centres, clamped at the ends
+    float x = clamp((lnt - lut_range.x) / (lut_range.y - lut_range.x), 0.0, 1.0);
+    return texture(doppler_lut, vec2((x * (lut_range.z - 1.0) + 0.5) / lut_range.z, 0.5));
+}
+
 void main() {
     vec3 rel;
     float m = mag;
@@ -75,6 +88,26 @@ void main() {
         rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
         d = max(length(rel), min_distance);
         m = mag + 5.0 * LOG10 * log(d) - 5.0;
+    }
+    vec3 col = color;
+    float dop = 1.0;
+    if (beta_len > 0.0) {
+        // aberration: n' = [n + ((gamma - 1)(n.v) + gamma beta) v] / [gamma (1 + beta n.v)]; D = gamma (1 + beta n.v)
+        vec3 n = rel * inversesqrt(max(dot(rel, rel), 1e-60));
+        float c = dot(n, beta_v);
+        dop = beta_gamma * (1.0 + c);
+        rel = (n + (beta_k * c + beta_gamma) * beta_v) / dop;
+        // a black body at T is seen at D T: its colour there, and its V flux g(D T) / (D^2 g(T))
+        float lnt = log(max(temp_k, 1.0));
+        float lns = lnt + log(dop);
+        if (!(lns >= lut_range.x)) {   // colder than the table (300 K): nothing in V (or NaN)
+            nothing();
+            return;
+        }
+        vec4 shifted = doppler_lookup(lns);
+        float lg = shifted.a + max(lns - lut_range.y, 0.0) * LOG10;   // Rayleigh-Jeans above the table
+        m += -2.5 * (lg - doppler_lookup(lnt).a) + 5.0 * LOG10 * log(dop);
+        col = shifted.rgb;
     }
     vec3 eye = rot * rel;
     vec3 dir = eye * inversesqrt(max(dot(eye, eye), 1e-60));
@@ -97,7 +130,7 @@ void main() {
 
     // a resolved disc: rho = angular radius in px; the point PSF hands over to it between
     // DISC_START and DISC_FULL px (weight w), so flying in never jumps
-    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad : 0.0;
+    float rho = radius_pc > 0.0 ? radius_pc / d * px_per_rad / dop : 0.0;   // solid angle x D^-2
     float disc = 0.0, glare = 0.0;
     if (rho > DISC_START) {
         float w = smoothstep(DISC_START, DISC_FULL, rho);
@@ -144,7 +177,7 @@ void main() {
         return;
     }
     // saturation: toward the star's own luminance, then max channel 1 again (colour.saturate)
-    vec3 c = mix(vec3(dot(color, vec3(0.2126, 0.7152, 0.0722))), color, saturation);
+    vec3 c = mix(vec3(dot(col, vec3(0.2126, 0.7152, 0.0722))), col, saturation);
     c = max(c, vec3(0.0));
     v_color = c / max(max(c.r, c.g), max(c.b, 1e-6));
     v_psf = vec4(core, glow, 1.0 / (r0 * r0), r);

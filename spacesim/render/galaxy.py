@@ -34,6 +34,7 @@ from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
 from spacesim.render import starfield as render_mod
 from spacesim.render.starfield import StarRenderer
+from spacesim.sky.colour import bv_to_temperature
 
 __all__ = ["FADE_FRAMES", "GalaxyLayer", "load_or_make_map"]
 
@@ -44,6 +45,9 @@ FADE_FRAMES = 12
 DISPLAY_PER_FLUX = 2.0 * math.pi * 0.75**2 * 0.4 * 10.0 ** (0.4 * 4.8)
 #: solid angle (sr) of a pixel of the reference view: 60° over 720 rows
 OMEGA_REF = (2.0 * math.tan(math.radians(30.0)) / 720.0) ** 2
+#: ln of the black-body temperature the diffuse light is Doppler-shifted as (B−V = 0.8, the disc's integrated
+#: light; the map holds colours, not spectra)
+DIFFUSE_LN_T = math.log(float(bv_to_temperature(0.8)))
 #: the diffuse light is rendered at 1/LOW_RES of the HDR buffer's width and height, then upsampled
 LOW_RES = 6
 
@@ -277,20 +281,16 @@ class GalaxyLayer:
         if n == 0:
             return
         hi, lo = split_hi_lo(stars.positions)
-        data = np.empty((n, 11), dtype=np.float32)
+        from spacesim.sky.photometry import stellar_radius_pc
+
+        data = np.empty((n, render_mod.VERTEX_FLOATS), dtype=np.float32)
         data[:, 0:3] = hi
         data[:, 3:6] = lo
         data[:, 6] = stars.abs_mag + a_v
         data[:, 7:10] = bv_to_rgb(stars.bv + a_v / 3.1)
-        # the star program's vertex layout (render._ATTRIBUTES): the 11th float is the star's radius (pc)
-        last = render_mod._ATTRIBUTES[-1]
-        if last == "radius_pc":  # issue 12: the star's physical radius (a disc when close)
-            from spacesim.sky.colour import bv_to_temperature
-            from spacesim.sky.photometry import stellar_radius_pc
-
-            data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
-        else:
-            data[:, 10] = 0.0
+        # the star program's vertex layout (render._ATTRIBUTES): the star's radius (pc), its temperature (K)
+        data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
+        data[:, 11] = bv_to_temperature(stars.bv + a_v / 3.1)  # the black body of its (reddened) colour
         self._star_buf = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(self.ctx.vertex_array(
             self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
@@ -332,6 +332,12 @@ class GalaxyLayer:
         # over 720 rows), so the band keeps its surface brightness as the fov or the window changes
         p = self._prog
         p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
+        if "beta_len" in p:  # the relativistic view: the map sampled at the galaxy-frame direction, shifted
+            for name, value in render_mod.relativity_uniforms(getattr(r, "velocity", None)).items():
+                p[name].value = value
+            p["doppler_lut"].value = render_mod.DOPPLER_UNIT
+            p["lut_range"].value = r.doppler_range
+            p["diffuse_lnt"].value = DIFFUSE_LN_T
         p["buffer_size"].value = (float(low[0]), float(low[1]))
         p["tan_half"].value = (tx, ty)
         p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain)

@@ -46,9 +46,10 @@ from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
 from spacesim.seed.projection import perspective
-from spacesim.sky import photometry
+from spacesim.sky import photometry, relativity
+from spacesim.sky.colour import rgb_to_temperature
 from spacesim.sky.stars import StarField
-from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for
+from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for, relativistic_view
 
 __all__ = ["RenderSettings", "StarRenderer"]
 
@@ -73,8 +74,12 @@ class Camera(Protocol):
 #: 10⁶-star frames ~4 % slower; 24 px keeps 1280×720 within its 12 tile rows).
 GUARD_MAX_PX = 24
 
-_VERTEX_FORMAT = "3f 3f 1f 3f 1f"
-_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
+_VERTEX_FORMAT = "3f 3f 1f 3f 1f 1f"
+_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc", "temp_k")
+#: floats per star in the vertex buffer
+VERTEX_FLOATS = 12
+#: the texture unit of the Doppler table (colour and V flux per ln T) the star and galaxy shaders sample
+DOPPLER_UNIT = 6
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
                     "max_radius", "min_distance", "gate", "proj")
@@ -87,6 +92,21 @@ SPRITE_TONE_PX = 25
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
+
+
+def relativity_uniforms(velocity: np.ndarray | None) -> dict[str, Any]:
+    """The relativistic view's uniforms of stars.vert and galaxy.frag for an observer moving at ``velocity``
+    (world vector, fraction of c; None or 0: at rest, and the shaders skip the relativistic code)."""
+    b = np.zeros(3) if velocity is None else np.asarray(velocity, dtype=np.float64).reshape(3)
+    speed = float(np.linalg.norm(b))
+    if speed == 0.0:
+        return {"beta_v": (0.0, 0.0, 0.0), "beta_len": 0.0, "beta_gamma": 1.0, "beta_k": 0.5}
+    g = 1.0 / math.sqrt((1.0 - speed) * (1.0 + speed))
+    # (γ − 1)/β² = γ²/(γ + 1), without the cancellation of γ − 1 at small β
+    return {"beta_v": tuple(float(x) for x in b), "beta_len": speed, "beta_gamma": g, "beta_k": g * g / (g + 1.0)}
+
+
+_REL_UNIFORMS = ("beta_v", "beta_len", "beta_gamma", "beta_k")
 
 
 def culling_default() -> bool:
@@ -179,11 +199,42 @@ class StarRenderer:
             self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
             self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
             self._guard = 0
+            #: the observer's velocity (world vector, fraction of c) the next frames are seen with; None: at rest
+            self.velocity: np.ndarray | None = None
+            self._velocity_key: bytes | None = b"unwritten"
+            self._t_range = (1000.0, 40000.0)  # the stars' temperatures (K), from set_stars
+            lo, hi, table = relativity.doppler_table()
+            self.doppler_texture = self._own(ctx.texture((len(table), 1), 4, data=table.tobytes(), dtype="f4"))
+            self.doppler_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+            self.doppler_texture.repeat_x = self.doppler_texture.repeat_y = False
+            #: (ln T of the first and last texel, texel count) of :attr:`doppler_texture`
+            self.doppler_range = (lo, hi, float(len(table)))
+            for prog_ in (self._star_prog, self._sprite_tone_prog):
+                if prog_ is not None and "doppler_lut" in prog_:
+                    prog_["doppler_lut"].value = DOPPLER_UNIT
+                    prog_["lut_range"].value = self.doppler_range
+            self._rel_uniforms = {n: self._star_prog[n] for n in _REL_UNIFORMS if n in self._star_prog}
+            self._sprite_rel_uniforms: dict[str, Any] = {} if sprog is None else {
+                n: sprog[n] for n in _REL_UNIFORMS if n in sprog}
+            self._write_velocity(None)
             self.size = (0, 0)
             self.resize(size)
         except BaseException:
             self.release()
             raise
+
+    def _write_velocity(self, velocity: np.ndarray | None) -> None:
+        """Write the relativistic uniforms to the star program and the sprite tone map's (same vertex stage)
+        when the velocity differs from the one last written."""
+        key = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).tobytes()
+        if key == self._velocity_key:
+            return
+        values = relativity_uniforms(velocity)
+        for uu in (self._rel_uniforms, self._sprite_rel_uniforms):
+            for name, value in values.items():
+                if name in uu:
+                    uu[name].value = value
+        self._velocity_key = key
 
     # -- ownership -------------------------------------------------------------------------------
     def _own(self, obj: Any) -> Any:
@@ -281,12 +332,15 @@ class StarRenderer:
         hi, lo = split_hi_lo(field.positions)
         inf = np.asarray(field.at_infinity, dtype=bool)
         lo[inf] = 0.0
-        data = np.empty((n, 11), dtype=np.float32)
+        data = np.empty((n, VERTEX_FLOATS), dtype=np.float32)
         data[:, 0:3] = hi
         data[:, 3:6] = lo
         data[:, 6] = field.magnitude
         data[:, 7:10] = field.color
         data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
+        temp = rgb_to_temperature(field.color)  # the black body of the star's colour: its Doppler shift
+        data[:, 11] = temp
+        self._t_range = (float(temp.min()), float(temp.max()))
         self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self._own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
@@ -340,7 +394,10 @@ class StarRenderer:
             self._drawn_stars = self._count
             vao.render(moderngl.POINTS, vertices=self._count)
             return
-        first, count = culler.ranges(self.view(camera, rot))
+        view = self.view(camera, rot)
+        if self._velocity_key is not None and self.velocity is not None:
+            view = relativistic_view(view, self.velocity, *self._t_range)  # the light seen in the view
+        first, count = culler.ranges(view)
         k = len(first)
         self._draws = k
         if k == 0:
@@ -540,6 +597,8 @@ class StarRenderer:
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         self._frame_stops = float(stops)  # also when no star is drawn: the diffuse light follows it
         drawn = finite and self._star_vao is not None
+        self._write_velocity(self.velocity)
+        self.doppler_texture.use(DOPPLER_UNIT)
         if drawn:
             self._set_uniforms(camera, self.size, rot, stops)
             with glstate.gl_pass(ctx, glstate.STARS):
