@@ -120,6 +120,20 @@ def parse_position(text: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
+def parse_velocity(text: str) -> tuple[float, float, float]:
+    """``VX,VY,VZ`` (fractions of c, world frame) → the velocity; its length must be below 1.
+
+    >>> parse_velocity("0,0.6,-0.7")
+    (0.0, 0.6, -0.7)
+    """
+    v = _floats(text, 3, 3, "velocity")
+    if math.fsum(c * c for c in v) >= 1.0:
+        raise argparse.ArgumentTypeError(
+            f"velocity is a fraction of the speed of light and must be below 1 in length, got {text!r}")
+    x, y, z = v
+    return (x, y, z)
+
+
 def parse_orientation(text: str) -> tuple[float, float, float, float]:
     q = _floats(text, 4, 4, "orientation")
     if all(v == 0.0 for v in q):
@@ -263,6 +277,9 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
     shot.add_argument("--galaxy", action="store_true",
                       help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    shot.add_argument("--velocity", type=parse_velocity, default=None, metavar="VX,VY,VZ",
+                      help="the view of an observer moving at this velocity (fractions of c, world frame; "
+                           "its length below 1): aberration, Doppler colour and brightness")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
     marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",

@@ -122,8 +122,11 @@ def run(args: argparse.Namespace) -> int:
     camera = session.camera()
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
+    velocity = getattr(args, "velocity", None)
+    beta = None if velocity is None else np.asarray(velocity, dtype=np.float64)
     with HeadlessRenderer(tuple(args.size), session.settings) as renderer:
         renderer.set_stars(session.field)
+        renderer.renderer.velocity = beta
         layer = None
         if getattr(args, "galaxy", False):  # issue 15: the galaxy's light and procedural stars
             from spacesim.render.galaxy import GalaxyLayer
@@ -138,7 +141,8 @@ def run(args: argparse.Namespace) -> int:
                     marks.toggles = toggles
                     marks.target = target
                     fov = session.settings.fov_deg
-                    image = renderer.render(camera, stops, overlay=lambda fbo: marks.draw(camera, fbo, fov))
+                    image = renderer.render(camera, stops,
+                                            overlay=lambda fbo: marks.draw(camera, fbo, fov, beta))
                 finally:
                     marks.release()
             else:

@@ -331,16 +331,19 @@ class SkyMarks:
         m = np.where(~inf & (d < 1e-9), np.inf, m)
         return eye, m
 
-    def draw(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
-        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+    def draw(self, camera: Camera, target: DrawTarget, fov_deg: float,
+             velocity: np.ndarray | None = None) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``; with a
+        ``velocity`` (fraction of c, world frame) where an observer moving so sees their stars."""
         t = self.toggles
         if not t.any() and self.target is None:
             self.last = FrameMarks()
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
+        vel = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).reshape(3)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid))
+               self.target, self.scale, tuple(self.avoid), None if vel is None else vel.tobytes())
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -349,7 +352,7 @@ class SkyMarks:
         if not (np.isfinite(rot).all() and np.isfinite(pos).all()) or self._atlas is None:
             return frame
         w, h = target.size
-        proj = Projector.from_pose(rot, pos, (w, h), fov_deg)
+        proj = Projector.from_pose(rot, pos, (w, h), fov_deg, vel)
         s = self.scale
         verts: list[np.ndarray] = []
         text_verts: list[np.ndarray] = []
@@ -361,7 +364,8 @@ class SkyMarks:
 
         # the grid and the boundaries are directions: they depend on the rotation only, so flying straight
         # (the autopilot's approach) reuses their vertices
-        sky_key = (rot.tobytes(), (w, h), float(fov_deg), s, t.grid, t.boundaries)
+        sky_key = (rot.tobytes(), (w, h), float(fov_deg), s, t.grid, t.boundaries,
+                   None if vel is None else vel.tobytes())
         if sky_key != self._sky_key:
             self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
             if t.grid:
