@@ -10,15 +10,17 @@ from typing import Any
 
 import numpy as np
 import pytest
+from helpers import part_files
 from PIL import Image
 
 from spacesim.app import cli, replay
 from spacesim.app.replay import final_pose_text, frame_ticks, frames_at, replay_frames, tour_path, view_of
 from spacesim.app.session import session_for_flight
 from spacesim.flight.controls import InputState
-from spacesim.flight.recording import FlightRecorder, make_header, parse_flight, read_flight, replay_pose, start_camera
+from spacesim.flight.recording import FlightRecorder, make_header, parse_flight, read_flight, start_camera
 from spacesim.flight.simulation import SimSettings, Simulation
 from spacesim.seed.camera import look_orientation
+from spacesim.sky.stars import procedural_field
 
 SIZE = (160, 96)
 
@@ -28,7 +30,7 @@ def record(path: Path, ticks: int = 96, camera: str = "quaternion") -> Simulatio
     s = SimSettings(speed=0.5)
     header = make_header((0.0, 0.0, 0.0), look_orientation(30.0, 10.0), camera=camera, settings=s,
                          stars={"source": "procedural", "seed": 4}, view={"fov": 50.0})
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, field=None)
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=None)
     keys = InputState()
     with FlightRecorder(path, header) as rec:
         rec.attach(sim)
@@ -48,10 +50,6 @@ def record(path: Path, ticks: int = 96, camera: str = "quaternion") -> Simulatio
 
 def replay_cli(*argv: str) -> int:
     return cli.main(["replay", *argv])
-
-
-def leftovers(directory: Path) -> list[str]:
-    return sorted(p.name for p in directory.iterdir() if ".part" in p.name)
 
 
 @pytest.fixture()
@@ -85,7 +83,7 @@ def test_frame_ticks_exact_count() -> None:
 def test_no_out_prints_the_final_pose(flight_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert replay_cli(str(flight_file)) == 0
     out = capsys.readouterr().out
-    cam = replay_pose(read_flight(flight_file), field=None)
+    cam = session_for_flight(read_flight(flight_file), field=procedural_field(1, n=10)).final_pose()
     assert "ticks: 96 at 120 Hz" in out
     pos = [float(v) for v in out.split("position: ")[1].splitlines()[0].split(", ")]
     assert pos == cam.position.tolist()  # repr floats: bit for bit
@@ -98,7 +96,7 @@ def test_final_pose_text_matrix_camera(tmp_path: Path) -> None:
     path = tmp_path / "m.jsonl"
     record(path, camera="matrix")
     flight = read_flight(path)
-    text = final_pose_text(flight, replay_pose(flight, field=None))
+    text = final_pose_text(flight, session_for_flight(flight, field=procedural_field(1, n=10)).final_pose())
     assert "camera: matrix" in text and "not finite" not in text
 
 
@@ -141,7 +139,7 @@ def test_bad_flight_exits_2_with_line_and_writes_nothing(
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"line {line}" in err and words in err, err
     assert not out.exists()
-    assert leftovers(tmp_path) == []
+    assert part_files(tmp_path) == []
 
 
 def test_missing_and_empty_flight(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -163,7 +161,7 @@ def test_bad_out_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], fli
     target = tmp_path / out
     assert replay_cli(str(flight_file), "--out", str(target), "--size", size) == 2
     assert words in capsys.readouterr().err
-    assert not target.exists() and leftovers(tmp_path) == []
+    assert not target.exists() and part_files(tmp_path) == []
 
 
 def test_non_empty_dir_and_existing_file_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
@@ -185,7 +183,7 @@ def test_missing_imageio_ffmpeg_exits_3(tmp_path: Path, capsys: pytest.CaptureFi
     assert replay_cli(str(flight_file), "--out", str(out)) == 3
     err = capsys.readouterr().err
     assert "pip install 'spacesim[video]'" in err and err.count("\n") == 1
-    assert not out.exists() and leftovers(tmp_path) == []
+    assert not out.exists() and part_files(tmp_path) == []
 
 
 # -- rendering (GL) -----------------------------------------------------------------------------------------
@@ -207,7 +205,7 @@ def test_replay_is_deterministic_and_ends_on_the_final_pose(ctx: Any, flight_fil
     assert [t for t, _ in a] == frame_ticks(96, 120, 10)
     assert all(np.array_equal(x, y) for (_, x), (_, y) in zip(a, b, strict=True))
     flight = read_flight(flight_file)
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     v = view_of(flight.header)
     with HeadlessRenderer(SIZE, v.settings, ctx=ctx) as r:
         r.set_stars(load_field(v.source, v.seed))
@@ -233,7 +231,7 @@ def test_replay_to_png_dir(ctx: Any, tmp_path: Path, flight_file: Path, capsys: 
         assert img.shape == (96, 160, 3)
         assert np.array_equal(img, expected[k][1])  # the files are the deterministic frames
         assert img.max() > 100
-    assert leftovers(tmp_path) == []
+    assert part_files(tmp_path) == []
     empty = tmp_path / "empty"
     empty.mkdir()  # an empty existing directory is filled
     assert replay_cli(str(flight_file), "--out", str(empty), "--size", "32x32", "--fps", "1") == 0
@@ -245,7 +243,7 @@ def test_replay_to_mp4(ctx: Any, tmp_path: Path, flight_file: Path) -> None:
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg", reason="MP4 output needs the video extra")
     out = tmp_path / "flight.MP4"
     assert replay_cli(str(flight_file), "--out", str(out), "--size", "160x96", "--fps", "10") == 0
-    assert out.is_file() and leftovers(tmp_path) == []
+    assert out.is_file() and part_files(tmp_path) == []
     reader = imageio_ffmpeg.read_frames(str(out))
     meta = next(reader)
     assert tuple(meta["size"]) == SIZE and meta["fps"] == 10
@@ -280,7 +278,7 @@ def test_interrupt_leaves_nothing(tmp_path: Path, flight_file: Path, monkeypatch
     out = tmp_path / suffix
     assert replay_cli(str(flight_file), "--out", str(out), "--size", "32x32", "--fps", "30") == 130
     assert calls == 4
-    assert not out.exists() and leftovers(tmp_path) == []
+    assert not out.exists() and part_files(tmp_path) == []
 
 
 @pytest.mark.gl
@@ -309,7 +307,7 @@ def test_tour_flight_is_valid() -> None:
     assert view_of(h).source == "hipparcos"
     kinds = {e.kind for e in flight.events}
     assert {"press", "release", "axes"} <= kinds
-    cam = replay_pose(flight, field=None)
+    cam = session_for_flight(flight, field=procedural_field(1, n=10)).final_pose()
     assert 20.0 < float(np.linalg.norm(cam.position)) < 100.0  # it flew out some parsecs
     assert cam.orthonormality_error() < 1e-12
 
@@ -321,7 +319,7 @@ def test_render_tour(ctx: Any, tmp_path: Path) -> None:
     names = [p.name for p in paths]
     stills = [n for n in names if n.endswith(".png")]
     assert stills == [f"tour_{k:02d}.png" for k in range(4)]
-    assert all(p.is_file() for p in paths) and leftovers(tmp_path) == []
+    assert all(p.is_file() for p in paths) and part_files(tmp_path) == []
     for p in paths:
         if p.suffix == ".png":
             assert np.asarray(Image.open(p)).max() > 80
