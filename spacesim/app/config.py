@@ -27,6 +27,9 @@ line naming the file, the entry and the valid choices.
     step_mode = false   # true: each press of a rotation key turns by step_angle (seed §2.1.2)
     step_angle = 5.0    # degrees, (0, 180]
     tick_rate = 120     # Hz, whole number 10 … 1000
+    relativistic = false  # relativistic flight at the start (F3 toggles it): thrust is a proper
+                        # acceleration (acceleration × speed), the view aberrated and Doppler-shifted
+    light_speed = 9.7156e-9  # pc/s, c in relativistic flight: the real one by default, slower to see it
 
     [input]
     mouse_sensitivity = 0.15   # degrees per pixel of drag, 0 … 50
@@ -231,6 +234,8 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "step_mode": (_boolean, "sim.step_mode", None),
         "step_angle": (_number("step_angle"), "sim.step_angle", math.radians),
         "tick_rate": (_whole("tick_rate"), "tick_rate", None),
+        "relativistic": (_boolean, "sim.relativistic", None),
+        "light_speed": (_number("light_speed"), "sim.light_speed", None),
     },
     "input": {
         "mouse_sensitivity": (_number("mouse_sensitivity"), "sim.mouse_sensitivity", math.radians),

@@ -21,6 +21,7 @@ acceleration        [0, 1e6] 1/s                thrust = acceleration × speed
 step_angle          (0, 180] °                  step mode (Hofmann 2009, §2.1.2)
 mouse_sensitivity   [0, 50] ° per pixel
 dead_zone           [0, 0.99]                   gamepad stick
+light_speed         [1e-9, 1e9] pc/s            relativistic flight's c (the real one ≈ 9.72e-9)
 tick_rate           10 … 1000 Hz                below 10 Hz motion is visibly stepped; above
                                                 1000 Hz a 0.25 s catch-up is 250+ ticks a frame
 fov                 [0.001, 180) °              below 0.001° 1/tan(fov/2) leaves float32
@@ -122,6 +123,7 @@ LIMITS: dict[str, Limit] = {
     "step_angle": Limit(0.0, 180.0, "degrees", lo_open=True),
     "mouse_sensitivity": Limit(0.0, 50.0, "degrees per pixel"),
     "dead_zone": Limit(0.0, 0.99, "fraction of the stick's travel"),
+    "light_speed": Limit(1e-9, 1e9, "pc/s, the speed of light in relativistic flight"),
     "tick_rate": Limit(10, 1000, "Hz", whole=True),
     "fov": Limit(1e-3, 180.0, "degrees", hi_open=True),
     "size": Limit(1, 16384, "pixels", whole=True),

@@ -89,6 +89,9 @@ class FlightState(Protocol):
     def _apply_pose(self, pose: Mapping[str, Any]) -> None: ...
     def _apply_target(self, index: int | None) -> None: ...
     def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None: ...
+    def _apply_relativistic(self, on: bool) -> None: ...
+    @property
+    def relativistic(self) -> bool: ...
 
 
 @dataclass
@@ -314,6 +317,22 @@ def _copy(v: Any) -> Any:
     return v
 
 
+def _parse_on(what: str) -> Callable[[Any], bool]:
+    def parse(v: Any) -> bool:
+        if not isinstance(v, bool):
+            raise ValueError(f"{what} must be true or false, got {short(v)}")
+        return v
+    return parse
+
+
+def _apply_relativistic(sim: FlightState, on: bool, now: TickInputs) -> None:
+    sim._apply_relativistic(on)
+
+
+def _relativistic_idle(sim: FlightState, on: bool) -> bool:
+    return on == sim.relativistic
+
+
 _ROWS = (
     EventKind("press", 0, _parse_action, _apply_press, feed=_feed_press),
     EventKind("release", 0, _parse_action, _apply_release, feed=_feed_release),
@@ -327,6 +346,10 @@ _ROWS = (
     EventKind("place", 6, _parse_place, _apply_place, _copy, merge=_last),
     EventKind("zoom", 7, _parse_notches("zoom must be a finite number of notches"), _apply_zoom, merge=_sum,
               idle=_zero, feed=_feed_sum),
+    # relativistic flight on/off (F3 queues the other state; a replay's press queues the same value, which
+    # merges with the recorded row: applied once)
+    EventKind("relativistic", 8, _parse_on("relativistic"), _apply_relativistic, merge=_last,
+              idle=_relativistic_idle),
 )
 
 #: kind → its row, in the order a tick applies them.

@@ -90,9 +90,11 @@ import numpy as np
 from spacesim.core.vocabulary import LIMITS, Limit
 from spacesim.flight.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
 from spacesim.flight.events import AXIS_NAMES, EVENTS, TickInputs, fov_problem, pose_problem
+from spacesim.flight.relativistic import Ship
 from spacesim.nav import targeting
 from spacesim.seed.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.sky.adaptation import Adaptation
+from spacesim.sky.relativity import LIGHT_SPEED_PC_S
 
 if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
@@ -147,6 +149,8 @@ class SimSettings:
     mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
     adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation)
+    relativistic: bool = False  # relativistic flight at the start (F3 toggles it)
+    light_speed: float = LIGHT_SPEED_PC_S  # pc/s: c in relativistic flight (the real one, or slower)
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -157,7 +161,7 @@ class SimSettings:
                 if v not in FLIGHT_MODELS:
                     out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
                 continue
-            if f.name in ("step_mode", "adaptation"):
+            if f.name in ("step_mode", "adaptation", "relativistic"):
                 if not isinstance(v, bool):
                     out.append(f"{f.name} must be true or false, got {v!r}")
                 continue
@@ -203,6 +207,7 @@ _LIMITS: dict[str, Limit] = {
     "step_angle": LIMITS["step_angle"].scaled(_RAD, "rad"),
     "mouse_sensitivity": LIMITS["mouse_sensitivity"].scaled(_RAD, "rad per pixel"),
     "dead_zone": LIMITS["dead_zone"],
+    "light_speed": LIMITS["light_speed"],
 }
 
 
@@ -328,6 +333,11 @@ class Simulation:
             raise ValueError(bad_fov)
         #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
         self.fov_deg = float(fov_deg)
+        #: relativistic flight (F3): the ship keeps a velocity below c, thrust is a proper acceleration
+        self.relativistic = self.settings.relativistic
+        self.ship = Ship()
+        #: X in relativistic flight: braking at the thrust's proper acceleration until at rest
+        self.braking = False
 
     def queue(self, kind: str, value: Any) -> None:
         """Queue an input of ``kind`` (a row of :data:`spacesim.flight.events.EVENTS`, the value as the
@@ -432,6 +442,7 @@ class Simulation:
             self.camera = cam
         self._remember_good_pose()
         self.velocity = np.zeros(3)
+        self.ship.stop()
         if "fov" in pose:
             self.fov_deg = float(pose["fov"])
 
@@ -572,7 +583,12 @@ class Simulation:
             self.reset()
         elif action == "stop":
             self._disengage("autopilot off: stop")
-            self.velocity = np.zeros(3)
+            if self.relativistic:  # relativistic flight brakes to rest (a proper deceleration) ...
+                self.braking = True  # ... until it is at rest or thrust is given
+            else:
+                self.velocity = np.zeros(3)
+        elif action == "relativistic":
+            self.queue("relativistic", not self.relativistic)
         elif action == "speed_up":
             self._set_speed(self.speed * 2.0)
         elif action == "speed_down":
@@ -652,6 +668,7 @@ class Simulation:
             self.message = f"already at {name}"
             return
         self.velocity = np.zeros(3)
+        self.ship.stop()
         self.message = f"autopilot: turning to {name}" if not ap.approach else f"autopilot: flying to {name}"
 
     def _autopilot_step(self) -> None:
@@ -678,6 +695,7 @@ class Simulation:
         self.camera = cam
         self._remember_good_pose()
         self.velocity = np.zeros(3)
+        self.ship.stop()
 
     def toggle_camera(self) -> None:
         """Quaternion ↔ matrix camera, keeping the pose; a non-finite matrix camera comes back as a
@@ -719,6 +737,49 @@ class Simulation:
             if angles[axis]:
                 self.camera.rotate(axis, angles[axis])
 
+    # -- relativistic flight --------------------------------------------------------------------
+    def set_relativistic(self, on: bool) -> None:
+        """Relativistic flight on or off from the next tick (a recorded input); the ship starts at rest."""
+        self.queue("relativistic", bool(on))
+
+    def _apply_relativistic(self, on: bool) -> None:
+        self.relativistic = bool(on)
+        self.ship.stop()
+        self.braking = False
+        self.velocity = np.zeros(3)
+        c = self.settings.light_speed
+        real = c == LIGHT_SPEED_PC_S
+        self.message = (f"relativistic flight (c = {c:.3g} pc/s{', the real one' if real else ''})" if on
+                        else "relativistic flight off")
+
+    @property
+    def beta(self) -> np.ndarray | None:
+        """The ship's velocity over c (world frame) in relativistic flight, else None: what the view is seen at."""
+        if not self.relativistic or not self.ship.celerity.any():
+            return None
+        return self.ship.beta_vector
+
+    def _move_relativistic(self, d: list[float]) -> None:
+        s = self.settings
+        thrust = None
+        if d[0] or d[1] or d[2]:
+            thrust = self.camera.orientation_matrix().T @ np.array(d)  # world frame, length ≤ 1
+            self.braking = False
+        accel = s.acceleration * self.effective_speed  # proper acceleration, pc/s²
+        ship = self.ship
+        saved = (ship.celerity, ship.ship_time, ship.galaxy_time)
+        dp = ship.step(self.dt, thrust, accel, s.light_speed, brake=self.braking)
+        if self.braking and not ship.celerity.any():
+            self.braking = False
+        p = self.camera.position + dp
+        if np.all(np.isfinite(p)) and np.all(np.isfinite(ship.celerity)):
+            self.camera.position = p
+            self.velocity = ship.beta_vector * s.light_speed
+        else:
+            ship.celerity, ship.ship_time, ship.galaxy_time = saved
+            ship.stop()
+            self.velocity = np.zeros(3)
+
     def _move(self) -> None:
         s, dt = self.settings, self.dt
         d = [0.0, 0.0, 0.0]
@@ -733,6 +794,9 @@ class Simulation:
         n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         if n > 1.0:
             d = [d[0] / n, d[1] / n, d[2] / n]
+        if self.relativistic:
+            self._move_relativistic(d)
+            return
         speed = self.effective_speed
         if self.model == "direct":
             if not (d[0] or d[1] or d[2]):

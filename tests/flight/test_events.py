@@ -36,13 +36,14 @@ def _state(sim: Simulation) -> dict[str, Any]:
         "velocity": sim.velocity.tobytes(), "speed": sim.speed, "fov": sim.fov_deg, "target": sim.target,
         "place": sim.place, "axes": sim.axes, "boosting": sim.boosting, "model": sim.model,
         "exposure": sim.exposure_stops, "message": sim.message, "autopilot": sim.autopilot_engaged,
-        "tick": sim.tick_count,
+        "tick": sim.tick_count, "relativistic": sim.relativistic, "braking": sim.braking,
+        "ship": (sim.ship.celerity.tobytes(), sim.ship.ship_time, sim.ship.galaxy_time),
     }
 
 
 def _fly_every_kind(path: Path, field: StarField) -> Simulation:
     """A live run that hands the simulation every kind of input, recorded through the hook."""
-    s = SimSettings(model="inertial", damping=0.5)
+    s = SimSettings(model="inertial", damping=0.5, light_speed=0.5)
     header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "procedural", "seed": 1})
     rec = FlightRecorder(path, header)
     sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=Sky(field))
@@ -59,8 +60,13 @@ def _fly_every_kind(path: Path, field: StarField) -> Simulation:
         61: [lambda: keys.press("autopilot", "K")],
         90: [lambda: sim.set_pose((0.5, 0.25, -1.0), (0.9, 0.1, -0.3, 0.2), 42.0), lambda: sim.set_target(None)],
         95: [lambda: keys.press("exposure_up", "K")],
+        100: [lambda: keys.press("relativistic", "K")],  # F3: on from the next tick
+        102: [lambda: keys.press("forward", "K"), lambda: keys.press("boost", "K")],
+        130: [lambda: keys.release("forward", "K"), lambda: keys.press("stop", "K")],  # X: brake to rest
+        150: [lambda: sim.set_relativistic(False), lambda: sim.set_relativistic(True)],  # the last one wins
+        151: [lambda: keys.press("forward", "K")],
     }
-    for tick in range(140):
+    for tick in range(170):
         for act in script.get(tick, []):
             act()
         sim.tick(keys)
@@ -81,6 +87,7 @@ def test_every_kind_round_trips_record_parse_apply(tmp_path: Path) -> None:
     for _ in iter_ticks(flight, replayed):
         pass
     assert _state(replayed) == _state(live)
+    assert live.relativistic and live.ship.beta > 0.0 and live.ship.galaxy_time > live.ship.ship_time
     # and re-recording the replay writes the very same event lines
     seen: list[dict[str, Any]] = []
     again = Simulation(start_camera(flight.header), flight.header.settings, sky=Sky(field),
@@ -119,6 +126,7 @@ BAD: dict[str, tuple[Any, str]] = {
     "target": (-1, "target must be a star index"),
     "place": ({"name": "", "position": [0, 0, 0]}, "place must be"),
     "zoom": (True, "zoom must be a finite number of notches"),
+    "relativistic": (1, "relativistic must be true or false"),
 }
 
 

@@ -66,3 +66,31 @@ def test_the_same_inputs_give_the_same_bits() -> None:
             s.step(1 / 120, thrust=t, accel=2.0, light_speed=0.5, brake=k % 300 > 250)
         return s.celerity.tobytes(), s.ship_time, s.galaxy_time
     assert fly() == fly()
+
+
+def test_the_simulation_flies_relativistically_and_brakes() -> None:
+    from spacesim.flight.controls import InputState
+    from spacesim.flight.simulation import SimSettings, Simulation
+    from spacesim.seed.camera import QuaternionCamera
+
+    sim = Simulation(QuaternionCamera(), SimSettings(relativistic=True, light_speed=1.0, speed=1.0), sky=None)
+    assert sim.relativistic and sim.beta is None
+    keys = InputState()
+    keys.press("forward", "W")
+    for _ in range(120 * 3):  # 3 ship seconds at a = 1 pc/s², c = 1 pc/s: rapidity 3
+        sim.tick(keys)
+    b = sim.beta
+    assert b is not None and math.isclose(float(np.linalg.norm(b)), math.tanh(3.0), rel_tol=1e-9)
+    assert np.allclose(b / np.linalg.norm(b), sim.camera.forward)  # along the thrust
+    assert math.isclose(sim.ship.ship_time, 3.0) and math.isclose(sim.ship.galaxy_time, math.sinh(3.0), rel_tol=1e-2)
+    assert math.isclose(float(np.linalg.norm(sim.velocity)), math.tanh(3.0), rel_tol=1e-9)  # pc/s = β c
+    keys.release("forward", "W")
+    keys.press("stop", "X")
+    for _ in range(120 * 3 + 2):
+        sim.tick(keys)
+    assert sim.beta is None and not sim.braking
+    # F3 off: back to flight at rest, the view at rest
+    keys.press("relativistic", "F3")
+    sim.tick(keys)
+    sim.tick(keys)
+    assert not sim.relativistic and sim.beta is None and sim.message == "relativistic flight off"
