@@ -629,7 +629,7 @@ class Culler:
         planes = self._planes
         if planes is None or view.limit > self._limit or view.min_distance != self._mind:
             return False
-        if view.all_sky and not self._all_sky:
+        if view.all_sky != self._all_sky:  # an all-sky selection is no cheap superset of a cone's
             return False
         d = view.position - self._pos
         if float(d @ d) > CACHE_SLACK_PC * CACHE_SLACK_PC:
