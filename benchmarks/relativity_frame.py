@@ -87,7 +87,8 @@ def main() -> int:
               f"median of {args.frames} interleaved frames")
         print(f"  at rest      {out['rest_ms']:7.2f} ms   {out['rest_stars']:7d} stars drawn")
         for key, m in out["moving"].items():
-            print(f"  β = {key:<6}   {m['ms']:7.2f} ms   {m['stars']:7d} stars drawn   ×{m['ratio']:.2f} (median ratio)")
+            print(f"  β = {key:<6}   {m['ms']:7.2f} ms   {m['stars']:7d} stars drawn   "
+                  f"×{m['ratio']:.2f} (median ratio)")
     return 0
 
 
