@@ -29,7 +29,8 @@ line naming the file, the entry and the valid choices.
     tick_rate = 120     # Hz, whole number 10 … 1000
     relativistic = false  # relativistic flight at the start (F3 toggles it): thrust is a proper
                         # acceleration (acceleration × speed), the view aberrated and Doppler-shifted
-    light_speed = 9.7156e-9  # pc/s, c in relativistic flight: the real one by default, slower to see it
+    light_speed = 9.7156e-9  # pc/s, c in relativistic flight: the real one by default; near the flight
+                        # speed (= / −, 1 pc/s at the start) the effects build up as you accelerate
 
     [input]
     mouse_sensitivity = 0.15   # degrees per pixel of drag, 0 … 50

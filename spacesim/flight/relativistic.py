@@ -14,8 +14,9 @@ of *ship* time (what the pilot's clock and the window's frames measure):
   where the next step toward c would be 1;
 * the ship moves u·c·dτ (= β c dt) and the galaxy clock advances γ dτ (dτ = dt/γ).
 
-``light_speed`` (pc/s) is c: the real one (:data:`spacesim.sky.relativity.LIGHT_SPEED_PC_S`) by default, or a
-slower one so the effects show at the speeds one flies between stars.
+``light_speed`` (pc/s) is c: the real one (:data:`spacesim.sky.relativity.LIGHT_SPEED_PC_S`, 9.7·10⁻⁹ pc/s,
+far below the parsecs per second one flies between stars, so any thrust is at once near c) by default, or
+one near the flight speeds so the effects build up as the ship accelerates.
 
 >>> s = Ship()
 >>> for _ in range(120):

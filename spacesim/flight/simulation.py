@@ -150,7 +150,7 @@ class SimSettings:
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
     adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation)
     relativistic: bool = False  # relativistic flight at the start (F3 toggles it)
-    light_speed: float = LIGHT_SPEED_PC_S  # pc/s: c in relativistic flight (the real one, or slower)
+    light_speed: float = LIGHT_SPEED_PC_S  # pc/s: c in relativistic flight (the real one, or another)
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""

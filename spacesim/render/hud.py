@@ -91,6 +91,43 @@ class HudState:
     fps: float | None = None
     eta: float | None = None
     prompt: Sequence[str] = ()
+    #: relativistic flight: (β, ship time s, galaxy time s, the speed of light pc/s), else None
+    relativity: tuple[float, float, float, float] | None = None
+
+
+def format_clock(seconds: float) -> str:
+    """A clock reading for ship and galaxy time: seconds up to a minute, then min/h, days, years.
+
+    >>> format_clock(12.34), format_clock(185.0), format_clock(3.0 * 86400), format_clock(4.2e9)
+    ('12.3 s', '3 min 05 s', '3.00 d', '133 yr')
+    """
+    if not math.isfinite(seconds):
+        return "n/a"
+    if seconds < 60.0:
+        return f"{seconds:.1f} s"
+    if seconds < 86400.0:
+        return format_duration(seconds)
+    if seconds < 365.25 * 86400.0:
+        return f"{seconds / 86400.0:.2f} d"
+    return f"{seconds / (365.25 * 86400.0):.3g} yr"
+
+
+def relativity_line(beta: float, ship_s: float, galaxy_s: float, light_speed: float) -> str:
+    """The HUD's relativistic flight line: β, γ, ship time, galaxy time, and which speed of light.
+
+    >>> from spacesim.sky.relativity import LIGHT_SPEED_PC_S
+    >>> relativity_line(0.9, 10.0, 22.9, LIGHT_SPEED_PC_S)
+    'β 0.9000   γ 2.294   ship 10.0 s   galaxy 22.9 s   c real'
+    >>> relativity_line(0.0, 0.0, 0.0, 0.5).endswith("c = 0.5 pc/s (not the real one)")
+    True
+    """
+    from spacesim.sky.relativity import LIGHT_SPEED_PC_S, gamma
+
+    b = f"{beta:.4f}" if beta < 0.9999 else f"1 − {1.0 - beta:.2e}"
+    real = math.isclose(light_speed, LIGHT_SPEED_PC_S, rel_tol=1e-12)
+    c = "c real" if real else f"c = {format_speed(light_speed)} (not the real one)"
+    return (f"β {b}   γ {float(gamma(min(beta, 1.0 - 1e-16))):.4g}   ship {format_clock(ship_s)}   "
+            f"galaxy {format_clock(galaxy_s)}   {c}")
 
 
 def _differs(a: float, b: float) -> bool:
@@ -121,6 +158,8 @@ def hud_lines(s: HudState) -> list[str]:
     ]
     if s.look is not None:
         lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
+    if s.relativity is not None:
+        lines.insert(1, relativity_line(*s.relativity))
     if s.target:
         lines.append(f"target {s.target}")
     if s.autopilot:
