@@ -116,7 +116,7 @@ ACTION_LABELS: dict[str, str] = {
     "speed_down": "speed ÷2",
     "stop": "stop",
     "toggle_inertia": "toggle inertial flight",
-    "relativistic": "relativistic flight (speed of light, aberration, Doppler)",
+    "relativistic": "relativistic flight",
     "toggle_camera": "toggle camera model (quaternion ↔ matrix)",
     "target": "target star",
     "autopilot": "autopilot to target",
