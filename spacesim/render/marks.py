@@ -329,6 +329,13 @@ class SkyMarks:
         with np.errstate(divide="ignore"):
             m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
         m = np.where(~inf & (d < 1e-9), np.inf, m)
+        if proj.beta is not None and len(idx):  # as bright as the star pass draws them when moving
+            from spacesim.sky.colour import rgb_to_temperature
+            from spacesim.sky.relativity import magnitude_shift
+
+            rel = np.where(inf[:, None], pos, pos - proj.position)
+            n = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-300)
+            m = m + magnitude_shift(n, rgb_to_temperature(f.color[idx]), proj.beta)
         return eye, m
 
     def draw(self, camera: Camera, target: DrawTarget, fov_deg: float,

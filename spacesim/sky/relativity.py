@@ -58,6 +58,7 @@ __all__ = [
     "galaxy_cone",
     "gamma",
     "log10_v_band_flux",
+    "magnitude_shift",
     "planck_nu",
     "radiance_factor",
     "rapidity",
@@ -347,6 +348,21 @@ def log10_v_band_flux(temperature: float | np.ndarray) -> np.ndarray:
     x = np.log(np.maximum(np.asarray(temperature, dtype=np.float64), 1e-300))
     out = np.interp(x, lnt, lg) + np.maximum(x - lnt[-1], 0.0) / math.log(10.0)
     return np.asarray(np.where(x < lnt[0], -np.inf, out))
+
+
+def magnitude_shift(n: np.ndarray, temperature: np.ndarray, beta: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Δm in V of black-body point sources at galaxy-frame directions ``n`` ((N, 3) unit) and temperatures
+    (K) seen by an observer moving at ``beta``, as the star shader computes it: −2.5·log10 of
+    g(DT)/(D² g(T)) from the GPU's table (+∞ where D·T is below it: nothing seen).
+
+    >>> magnitude_shift(np.array([[0.0, 0.0, 1.0]]), np.array([5800.0]), [0.0, 0.0, 0.0]).tolist()
+    [0.0]
+    """
+    t = np.asarray(temperature, dtype=np.float64)
+    d = doppler_factor(np.asarray(n, dtype=np.float64), beta)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dm = -2.5 * (log10_v_band_flux(t * d) - log10_v_band_flux(t)) + 5.0 * np.log10(d)
+    return np.asarray(np.where(np.isfinite(dm), dm, np.inf))
 
 
 def brightening_bound(d_lo: float, d_hi: float, t_lo: float, t_hi: float, steps: int = 128) -> float:
