@@ -20,6 +20,8 @@ from PIL import Image, ImageDraw, ImageFont
 from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
 from spacesim.galaxy.model import galactocentric_distance
+from spacesim.gpu.objects import GLOwner
+from spacesim.render.layer import Frame, RenderTarget, Stage
 
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
@@ -84,7 +86,7 @@ class HudState:
     target: str | None = None
     autopilot: str | None = None  # while the autopilot flies: "flying to Alnilam" (a lasting indicator)
     message: str | None = None
-    # finding your way (issue 13): the view centre as `shot --look` takes it, the field of view, frames per
+    # finding your way: the view centre as `shot --look` takes it, the field of view, frames per
     # second, the autopilot's time to arrival, and the search prompt's lines
     look: str | None = None
     fov: float | None = None
@@ -152,7 +154,7 @@ def hud_lines(s: HudState) -> list[str]:
     lines = [
         f"{speed}   {s.flight_model} flight",
         f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
-        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",  # issue 15
+        f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),
     ]
@@ -200,6 +202,11 @@ class TextPanel:
         self.image: np.ndarray | None = None
         self.renders = 0  # how many times the text was actually drawn (tests check the caching)
 
+    @property
+    def text(self) -> str:
+        """The text shown now (lines joined by newlines; empty before the first :meth:`update`)."""
+        return self._text or ""
+
     def update(self, lines: Sequence[str]) -> bool:
         """Set the text; returns True when it changed (and the image was redrawn)."""
         text = "\n".join(lines)
@@ -237,23 +244,19 @@ class TextPanel:
         return np.ascontiguousarray(np.round(rgba * 255.0).astype(np.uint8))
 
 
-class Overlay:
+class Overlay(GLOwner):
     """Draws TextPanel images over the frame (moderngl; the window and the headless path share it)."""
 
     def __init__(self, ctx: Any) -> None:
         import moderngl
 
-        self.ctx = ctx
+        self._init_owner(ctx)
         self._moderngl = moderngl
-        self.program = ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
-                                   fragment_shader=read_text("shaders", "overlay.frag"))
-        self.vao = ctx.vertex_array(self.program, [])
+        self.program: Any = self.own(ctx.program(vertex_shader=read_text("shaders", "overlay.vert"),
+                                                 fragment_shader=read_text("shaders", "overlay.frag")))
+        self.vao: Any = self.own(ctx.vertex_array(self.program, []))
         self._textures: dict[int, Any] = {}  # id(panel) → texture
         self._versions: dict[int, int] = {}
-
-    @property
-    def live_objects(self) -> int:
-        return sum(1 for o in (self.program, self.vao) if o is not None) + len(self._textures)
 
     def _texture(self, panel: TextPanel) -> Any:
         key = id(panel)
@@ -261,10 +264,10 @@ class Overlay:
         assert img is not None
         tex = self._textures.get(key)
         if tex is not None and (tex.size != (img.shape[1], img.shape[0])):
-            tex.release()
+            self.drop(tex)
             tex = None
         if tex is None:
-            tex = self.ctx.texture((img.shape[1], img.shape[0]), 4)
+            tex = self.own(self.ctx.texture((img.shape[1], img.shape[0]), 4))
             tex.filter = (self._moderngl.NEAREST, self._moderngl.NEAREST)
             self._textures[key] = tex
             self._versions[key] = -1
@@ -309,16 +312,37 @@ class Overlay:
         """Release the texture of a panel that is being replaced (the HUD re-made for another scale)."""
         tex = self._textures.pop(id(panel), None)
         self._versions.pop(id(panel), None)
-        if tex is not None:
-            tex.release()
+        self.drop(tex)
 
     def release(self) -> None:
-        for tex in self._textures.values():
-            tex.release()
+        self.release_owned()
         self._textures.clear()
         self._versions.clear()
-        for name in ("vao", "program"):
-            obj = getattr(self, name)
-            if obj is not None:
-                obj.release()
-                setattr(self, name, None)
+        self.program = self.vao = None
+
+
+class HudLayer:
+    """The HUD as a layer (spacesim.render.layer): the :class:`TextPanel` images :attr:`panels` names, each
+    at its corner, blended over the final image by one :class:`Overlay`."""
+
+    #: drawn over the final image
+    stage: Stage = "overlay"
+
+    def __init__(self, overlay: Overlay) -> None:
+        self.overlay = overlay
+        #: what the next frame shows: (panel, corner) pairs, drawn in order
+        self.panels: list[tuple[TextPanel, str]] = []
+
+    def prepare(self, frame: Frame) -> None:
+        """Nothing to take: the panels are set by the app (they change only when their text does)."""
+
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        for panel, corner in self.panels:
+            self.overlay.draw(target.fbo, target.size, panel, corner)
+
+    @property
+    def live_objects(self) -> int:
+        return self.overlay.live_objects
+
+    def release(self) -> None:
+        self.overlay.release()

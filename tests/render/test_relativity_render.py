@@ -134,7 +134,7 @@ def test_labels_and_lines_follow_their_stars(ctx: Any) -> None:
         m = skymarks.SkyMarks(ctx, field, catalog.star_names())
         try:
             m.toggles = skymarks.MarkToggles(labels=True, lines=True)
-            r.render(cam, overlay=lambda fbo: m.draw(cam, fbo, 60.0, beta))
+            r.render(cam, overlay=lambda fbo: m.draw_marks(cam, fbo, 60.0, beta))
             last = m.last
         finally:
             m.release()
