@@ -152,3 +152,32 @@ def test_labels_and_lines_follow_their_stars(ctx: Any) -> None:
                               size, 60.0, at_infinity=True)
         if pa is not None and 0 <= pa[0] <= size[0] and 0 <= pa[1] <= size[1]:
             assert min(math.dist(a, pa), math.dist(b, pa)) < 1e-6
+
+
+GOLDEN = {
+    "procedural-identity": (None, 60.0),
+    "procedural-ra120-dec40": ((120.0, 40.0, 0.0), 60.0),
+    "procedural-south-wide": ((250.0, -60.0, 30.0), 90.0),
+}
+
+
+@pytest.mark.parametrize("name", list(GOLDEN))
+def test_a_frame_at_rest_is_the_golden_image(ctx: Any, name: str) -> None:
+    """A frame with a zero velocity, through the layer interface's Frame, matches the reference images and
+    equals the frame without a velocity bit for bit."""
+    from pathlib import Path
+
+    from imagecmp import assert_matches_golden
+
+    from spacesim.render.layer import Frame
+
+    if "llvmpipe" not in ctx.info["GL_RENDERER"]:
+        pytest.skip(f"reference images are from Mesa llvmpipe, this is {ctx.info['GL_RENDERER']}")
+    pose, fov = GOLDEN[name]
+    cam = QuaternionCamera(orientation=None if pose is None else look_orientation(*pose))
+    with HeadlessRenderer(SIZE, RenderSettings(fov_deg=fov), ctx=ctx) as r:
+        r.set_stars(procedural_field(1))
+        moving0 = r.render_frame(Frame(cam, SIZE, fov, velocity=np.zeros(3)))
+        rest = r.render_frame(Frame(cam, SIZE, fov))
+    assert np.array_equal(moving0, rest)
+    assert_matches_golden(moving0, Path(__file__).resolve().parents[1] / "golden", name, False)
