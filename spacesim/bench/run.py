@@ -57,6 +57,7 @@ import numpy as np
 from spacesim.bench.floor import BARE_FLOOR_PROGRAM, BARE_FS, BARE_VS, FLOOR_SOURCE, Floor
 from spacesim.bench.instrument import DriverTimer, NoDraw, instrument, restore, stub_draws
 from spacesim.bench.report import TARGETS, format_table, ratio, summarize, verdicts
+from spacesim.seed.coords import absolute_magnitude
 
 __all__ = ["run", "run_bench", "sky_field"]
 
@@ -107,7 +108,7 @@ def sky_field(n: int, seed: int = 14) -> Any:
     d = np.maximum(SKY_FIELD_RADIUS_PC * rng.random(n_fin) ** (1.0 / 3.0), 1.0)
     positions = dirs
     positions[n_inf:] *= d[:, None]
-    mags[n_inf:] = mags[n_inf:] - 5.0 * np.log10(d) + 5.0
+    mags[n_inf:] = absolute_magnitude(mags[n_inf:], d)
     table_bv = np.linspace(-0.4, 2.0, 256)
     table = bv_to_rgb(table_bv)
     bv = sample_bv(rng, n)

@@ -56,6 +56,8 @@ from typing import Any
 
 import numpy as np
 
+from spacesim.seed.coords import ICRS_TO_GAL, galactic_to_icrs, icrs_to_galactic
+
 __all__ = [
     "BAR_ANGLE_DEG",
     "DUST_CLOUDS",
@@ -101,40 +103,10 @@ __all__ = [
 MODEL_NAME = "mw-2026-12-b"
 
 # -- frames ---------------------------------------------------------------------------------------------
-#: ICRS → galactic rotation (Hipparcos, ESA SP-1200 vol. 1 §1.5.3): rows = galactic x, y, z in ICRS.
-#: The published 10-digit values are orthonormal to 1e-10; the nearest exact rotation (polar factor) is
-#: used so that round trips are exact to rounding (it differs from the table by < 1e-10).
-_ICRS_TO_GAL_PUBLISHED = np.array(
-    [
-        [-0.0548755604, -0.8734370902, -0.4838350155],
-        [+0.4941094279, -0.4448296300, +0.7469822445],
-        [-0.8676661490, -0.1980763734, +0.4559837762],
-    ]
-)
-_u, _s, _vt = np.linalg.svd(_ICRS_TO_GAL_PUBLISHED)
-ICRS_TO_GAL = _u @ _vt
 #: Sun–galactic-centre distance (GRAVITY 2019), pc.
 R0_PC = 8178.0
 #: Sun's height above the plane (Bennett & Bovy 2019), pc.
 Z_SUN_PC = 20.8
-
-
-def icrs_to_galactic(v: np.ndarray) -> np.ndarray:
-    """World (ICRS) vectors (..., 3) → galactic heliocentric vectors (x to l = 0, z to the NGP)."""
-    return _rotate(np.asarray(v, dtype=np.float64), ICRS_TO_GAL)
-
-
-def galactic_to_icrs(v: np.ndarray) -> np.ndarray:
-    """Galactic heliocentric vectors (..., 3) → world (ICRS); the inverse of :func:`icrs_to_galactic`."""
-    return _rotate(np.asarray(v, dtype=np.float64), ICRS_TO_GAL.T)
-
-
-def _rotate(v: np.ndarray, m: np.ndarray) -> np.ndarray:
-    """``m @ v`` for every vector of v (..., 3), as three multiply-adds (numpy's matmul with an inner
-    dimension of 3 is ~10× slower on millions of points)."""
-    if v.ndim == 1:
-        return m @ v
-    return v[..., 0:1] * m[:, 0] + v[..., 1:2] * m[:, 1] + v[..., 2:3] * m[:, 2]
 
 
 def to_galactocentric(p: np.ndarray) -> np.ndarray:

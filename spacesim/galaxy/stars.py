@@ -40,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from spacesim.galaxy import model as g
+from spacesim.seed.coords import apparent_magnitude
 
 __all__ = [
     "CELL0_PC",
@@ -248,7 +249,7 @@ def suppress_catalogued(stars: CellStars) -> CellStars:
     if not len(stars):
         return stars
     d = np.maximum(np.linalg.norm(stars.positions, axis=1), 1e-6)
-    v = stars.abs_mag + 5.0 * np.log10(d) - 5.0
+    v = apparent_magnitude(stars.abs_mag, d)
     _, b = g.direction_to_lb(stars.positions)
     keep = v > completeness_limit(b, stars.bv)
     return CellStars(stars.positions[keep], stars.abs_mag[keep], stars.bv[keep], stars.population[keep])

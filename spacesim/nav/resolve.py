@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from spacesim.core.errors import UsageError
+from spacesim.seed.coords import apparent_magnitude, unit_to_radec
 
 if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
@@ -48,7 +49,6 @@ __all__ = [
     "TYPO_CUTOFF",
     "Resolver",
     "Target",
-    "direction_radec",
     "fold",
     "look_at",
     "look_of",
@@ -236,20 +236,6 @@ def _parse_radec(text: str) -> Target:
     return Target("direction", f"RA {ra:g}° Dec {dec:+g}°", ra_deg=ra, dec_deg=dec, roll_deg=roll)
 
 
-def direction_radec(v: Sequence[float] | np.ndarray) -> tuple[float, float]:
-    """(RA in [0, 360), Dec) in degrees of a world-frame direction (docs/design.md, "Frames and units").
-
-    >>> direction_radec((0.0, 1.0, 0.0)), direction_radec((0.0, 0.0, 2.0))
-    ((90.0, 0.0), (0.0, 90.0))
-    """
-    x, y, z = (float(c) for c in v)
-    r = math.sqrt(x * x + y * y + z * z)
-    if r == 0.0 or not math.isfinite(r):
-        raise ValueError("no direction: zero or non-finite vector")
-    ra = math.degrees(math.atan2(y, x)) % 360.0
-    return (ra + 0.0 if ra < 360.0 else 0.0, math.degrees(math.asin(max(-1.0, min(1.0, z / r)))))
-
-
 def look_at(target: Target, observer: Sequence[float] | np.ndarray,
             star_position: Sequence[float] | np.ndarray | None = None) -> tuple[float, float, float]:
     """(RA, Dec, roll) in degrees to look at ``target`` from ``observer`` (pc): a direction as given; a
@@ -262,7 +248,7 @@ def look_at(target: Target, observer: Sequence[float] | np.ndarray,
         raise ValueError(f"{target.label}: no position to look at")
     rel = np.asarray(where, dtype=np.float64) - np.asarray(observer, dtype=np.float64)
     try:
-        ra, dec = direction_radec(rel)
+        ra, dec = unit_to_radec(rel)
     except ValueError:
         raise UsageError(f"cannot look at {target.label}: the camera is at its position") from None
     return (ra, dec, target.roll_deg)
@@ -298,7 +284,7 @@ def _star_resolver(field: StarField) -> Resolver:
 
     with np.errstate(divide="ignore"):
         d = np.linalg.norm(field.positions, axis=1)
-        v = field.magnitude.astype(np.float64) + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0
+        v = apparent_magnitude(field.magnitude.astype(np.float64), np.maximum(d, 1e-300))
     from spacesim.sky.constellations import hip_indices
 
     all_names = star_names()
@@ -328,7 +314,7 @@ def look_of(rotation: np.ndarray) -> tuple[float, float, float]:
     """
     a = np.asarray(rotation, dtype=np.float64)
     fwd, up = -a[2], a[1]
-    ra, dec = direction_radec(fwd)
+    ra, dec = unit_to_radec(fwd)
     r, d = math.radians(ra), math.radians(dec)
     north = np.array([-math.sin(d) * math.cos(r), -math.sin(d) * math.sin(r), math.cos(d)])
     if abs(dec) > 90.0 - 1e-9:  # at a pole every meridian leads "north": take the one up points along

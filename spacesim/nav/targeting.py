@@ -48,6 +48,7 @@ import numpy as np
 
 from spacesim.core.units import format_distance
 from spacesim.seed.camera import Camera, QuaternionCamera
+from spacesim.seed.coords import apparent_magnitude
 from spacesim.seed.quaternion import Quaternion
 
 if TYPE_CHECKING:
@@ -82,7 +83,7 @@ def apparent_magnitudes(camera: Camera, field: StarField) -> np.ndarray:
     _, dist = _rel_and_dist(camera, field)
     mag = field.magnitude.astype(np.float64)
     with np.errstate(divide="ignore"):
-        m = np.where(field.at_infinity, mag, mag + 5.0 * np.log10(np.maximum(dist, 1e-300)) - 5.0)
+        m = np.where(field.at_infinity, mag, apparent_magnitude(mag, np.maximum(dist, 1e-300)))
     return np.where(~field.at_infinity & (dist < MIN_DISTANCE_PC), np.inf, m)
 
 

@@ -37,6 +37,7 @@ from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render import starfield as render_mod
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.render.starfield import StarRenderer
+from spacesim.seed.coords import apparent_magnitude
 
 __all__ = ["FADE_FRAMES", "GalaxyLayer", "GalaxyOptions", "load_or_make_map"]
 
@@ -306,7 +307,7 @@ class GalaxyLayer(GLOwner):
         delta = 2.0 * self.remake_scale * galaxy_light.remake_distance(sky_map.camera)
         d = np.linalg.norm(stars.positions - sky_map.camera, axis=1)
         nearest = np.maximum(d - delta, 1e-3)
-        keep = stars.abs_mag + a_v + 5.0 * np.log10(nearest) - 5.0 < sky_map.m_lim
+        keep = apparent_magnitude(stars.abs_mag + a_v, nearest) < sky_map.m_lim
         stars = gs.CellStars(stars.positions[keep], stars.abs_mag[keep], stars.bv[keep], stars.population[keep])
         a_v = a_v[keep]
         n = len(stars)

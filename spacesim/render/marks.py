@@ -35,7 +35,8 @@ from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
-from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
+from spacesim.seed.coords import apparent_magnitude, radec_to_unit, unit_to_radec
+from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations
 from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
 
 if TYPE_CHECKING:
@@ -360,7 +361,7 @@ class SkyMarks(GLOwner):
         d = np.linalg.norm(pos - proj.position, axis=1)
         mag = f.magnitude[idx].astype(np.float64)
         with np.errstate(divide="ignore"):
-            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+            m = np.where(inf, mag, apparent_magnitude(mag, np.maximum(d, 1e-300)))
         m = np.where(~inf & (d < 1e-9), np.inf, m)
         return eye, m
 
@@ -625,11 +626,10 @@ def _fmt_dec(dec: float) -> str:
 def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
     """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
     the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
-    from spacesim.nav.resolve import direction_radec
 
     ra_step, dec_step = grid_step(fov_deg)
     fwd = -camera.orientation_matrix()[2]
-    ra_c, dec_c = direction_radec(fwd)
+    ra_c, dec_c = unit_to_radec(fwd)
     dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
     ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
     out: list[tuple[tuple[float, float], str]] = []

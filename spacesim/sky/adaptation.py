@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from spacesim.seed.coords import apparent_magnitude
 from spacesim.sky.photometry import STOP_MAG
 
 if TYPE_CHECKING:
@@ -137,7 +138,7 @@ class BrightIndex:
         d = np.sqrt(((pos - p) ** 2).sum(axis=1))
         seen = d > MIN_SEEN_PC
         if seen.any():
-            best = min(best, float((mag[seen] + 5.0 * np.log10(d[seen]) - 5.0).min()))
+            best = min(best, float(apparent_magnitude(mag[seen], d[seen]).min()))
         return best
 
     def brightest(self, position: Sequence[float] | np.ndarray) -> float:

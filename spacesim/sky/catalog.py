@@ -51,6 +51,7 @@ import numpy as np
 
 from spacesim.core import paths, resources
 from spacesim.core.errors import EnvironmentProblem, SpacesimError
+from spacesim.seed.coords import absolute_magnitude, apparent_magnitude, radians_to_unit
 
 __all__ = [
     "DEFAULT_BV",
@@ -129,7 +130,7 @@ class HipparcosCatalog:
     def apparent_mag(self, observer: np.ndarray | tuple[float, float, float] = (0.0, 0.0, 0.0)) -> np.ndarray:
         """Apparent V of every star from ``observer`` (pc): ``m = M + 5·log10(d) − 5``."""
         d = np.linalg.norm(self.positions - np.asarray(observer, dtype=np.float64), axis=1)
-        return np.asarray(self.abs_mag + 5.0 * np.log10(d) - 5.0)
+        return apparent_magnitude(self.abs_mag, d)
 
 
 # -- the pieces ------------------------------------------------------------------------------------
@@ -327,10 +328,8 @@ def _derive(data: dict[str, np.ndarray]) -> HipparcosCatalog:
         ok = data["hip"][idx] == hips
         vmag[idx[ok]] = np.fromiter(ref.values(), dtype=np.float64)[ok]
     d = data["distance"]
-    abs_mag = vmag - 5.0 * np.log10(d) + 5.0
-    ra, dec = data["ra"], data["dec"]
-    cd = np.cos(dec)
-    unit = np.stack([cd * np.cos(ra), cd * np.sin(ra), np.sin(dec)], axis=1)
+    abs_mag = absolute_magnitude(vmag, d)
+    unit = radians_to_unit(data["ra"], data["dec"])
     positions = unit * d[:, None]
     from spacesim.sky.photometry import stellar_radius_pc
 

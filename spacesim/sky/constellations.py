@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
 
 __all__ = ["Constellation", "boundary_arcs", "figure_segments", "hip_indices", "load_boundaries", "load_constellations",
-           "radec_to_unit"]
+           ]
 
 
 @dataclass(frozen=True)
@@ -37,16 +37,6 @@ class Constellation:
     label_dec: float
     rank: int  # 1 = most prominent … 3
     figure: tuple[tuple[int, ...], ...]  # polylines of HIP numbers
-
-
-def radec_to_unit(ra_deg: np.ndarray | float, dec_deg: np.ndarray | float) -> np.ndarray:
-    """World-frame unit vectors of (RA, Dec) in degrees (docs/design.md, "Frames and units"), shape (..., 3).
-
-    >>> radec_to_unit(90.0, 0.0).round(12).tolist()
-    [0.0, 1.0, 0.0]
-    """
-    ra, dec = np.radians(ra_deg), np.radians(dec_deg)
-    return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], axis=-1) + 0.0
 
 
 def _rows(name: str) -> list[list[str]]:

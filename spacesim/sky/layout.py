@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from spacesim.seed.coords import radec_to_unit
 from spacesim.seed.projection import perspective
 
 __all__ = [
@@ -149,8 +150,7 @@ def densify(radec_deg: np.ndarray, step_deg: float = ARC_STEP_DEG) -> np.ndarray
         t = np.arange(1, k + 1) / k
         out.append(np.stack([ra1 + dra * t, d1 + (d2 - d1) * t], axis=1))
     radec = np.vstack(out)
-    ra, dec = np.radians(radec[:, 0]), np.radians(radec[:, 1])
-    return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], axis=1)
+    return radec_to_unit(radec[:, 0], radec[:, 1])
 
 
 def grid_step(fov_deg: float) -> tuple[float, float]:
@@ -176,7 +176,7 @@ def grid_lines(ra_step: float, dec_step: float, sample_deg: float = ARC_STEP_DEG
     decs = np.linspace(-90.0, 90.0, math.ceil(180.0 / s) + 1)
     for i in range(n_ra):
         ra = i * ra_step
-        v = _unit(np.full_like(decs, ra), decs)
+        v = radec_to_unit(np.full_like(decs, ra), decs)
         starts.append(v[:-1])
         ends.append(v[1:])
         kinds.append(np.full(len(v) - 1, 2 if i == 0 else 0))
@@ -185,16 +185,11 @@ def grid_lines(ra_step: float, dec_step: float, sample_deg: float = ARC_STEP_DEG
         dec = j * dec_step
         k = math.ceil(360.0 * math.cos(math.radians(dec)) / min(sample_deg, ra_step / 2.0)) + 1
         ras = np.linspace(0.0, 360.0, max(k, 8))
-        v = _unit(ras, np.full_like(ras, dec))
+        v = radec_to_unit(ras, np.full_like(ras, dec))
         starts.append(v[:-1])
         ends.append(v[1:])
         kinds.append(np.full(len(v) - 1, 2 if j == 0 else 1))
     return np.vstack(starts), np.vstack(ends), np.concatenate(kinds)
-
-
-def _unit(ra_deg: np.ndarray, dec_deg: np.ndarray) -> np.ndarray:
-    ra, dec = np.radians(ra_deg), np.radians(dec_deg)
-    return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], axis=1)
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from spacesim.app.cli import main
 from spacesim.app.config import Config
 from spacesim.flight.simulation import ZOOM_STEP
 from spacesim.nav.bookmarks import Bookmarks
+from spacesim.seed.coords import unit_to_radec
 from spacesim.seed.projection import project_to_pixel
 from spacesim.sky.layout import Projector
 from spacesim.sky.stars import StarField
@@ -390,12 +391,12 @@ def test_fly_look_by_name_and_unknown_name(tmp_path: Path, capsys: pytest.Captur
     """``fly --look NAME`` goes through the same session builder as ``shot``: an unknown name is exit 2
     (before any display is looked for), a known one aims the start pose at the star from --position."""
     from spacesim.app.session import SessionOptions, build_session
-    from spacesim.nav.resolve import direction_radec, look_of
+    from spacesim.nav.resolve import look_of
 
     assert main(["fly", "--look", "Xyzzyqq"]) == 2
     assert "--look: no star or place named 'Xyzzyqq'; closest:" in capsys.readouterr().err
     s = build_session(SessionOptions(look="Rigel", position=(1.0, 2.0, 3.0), fov=20.0), Config(), field=sky)
     ra, dec, _ = look_of(s.orientation.to_matrix())
-    want = direction_radec(sky.positions[index_of(sky, RIGEL)] - np.array([1.0, 2.0, 3.0]))
+    want = unit_to_radec(sky.positions[index_of(sky, RIGEL)] - np.array([1.0, 2.0, 3.0]))
     assert (ra, dec) == pytest.approx(want, abs=1e-9)
     assert s.simulation().fov_deg == 20.0

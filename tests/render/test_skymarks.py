@@ -17,6 +17,7 @@ from spacesim.render import marks as skymarks
 from spacesim.render import offscreen as headless
 from spacesim.render.starfield import RenderSettings
 from spacesim.seed.camera import QuaternionCamera, look_orientation
+from spacesim.seed.coords import radec_to_unit
 from spacesim.seed.projection import project_to_pixel
 from spacesim.sky import catalog, stars
 from spacesim.sky import layout as skylayout
@@ -160,7 +161,7 @@ def test_grid_zero_meridian_and_equator_land_where_the_projection_says(ctx: Any)
 
     checked = 0
     for ra, dec in [(0.0, d) for d in (-5.0, 5.0, 15.0, 25.0)] + [(r, 0.0) for r in (5.0, 25.0, 35.0, 345.0)]:
-        v = skylayout._unit(np.array([ra]), np.array([dec]))[0]
+        v = radec_to_unit(np.array([ra]), np.array([dec]))[0]
         p = project_to_pixel(cam, v, SIZE, 60.0, at_infinity=True)
         assert p is not None
         x, y = p
