@@ -10,7 +10,7 @@ so a label's anchor and a figure's line end are the pixels its stars are drawn o
 **Labels** name the brightest named stars in view — apparent magnitude (from the camera, like the star
 pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
 full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
-overlaps another (:func:`spacesim.sky.layout.place_labels`), after the target's label and before the
+overlaps another (:func:`spacesim.sky.layout.place_one`), after the target's label and before the
 constellation names and grid labels (with ``only`` constellations chosen, their figures' named stars are
 labelled however faint). A constellation's name is written at its label direction (as
 seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
@@ -35,8 +35,9 @@ from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
-from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
-from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
+from spacesim.seed.coords import apparent_magnitude, radec_to_unit, unit_to_radec
+from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations
+from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
 
 if TYPE_CHECKING:
     from spacesim.seed.camera import Camera
@@ -360,7 +361,7 @@ class SkyMarks(GLOwner):
         d = np.linalg.norm(pos - proj.position, axis=1)
         mag = f.magnitude[idx].astype(np.float64)
         with np.errstate(divide="ignore"):
-            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+            m = np.where(inf, mag, apparent_magnitude(mag, np.maximum(d, 1e-300)))
         m = np.where(~inf & (d < 1e-9), np.inf, m)
         if proj.beta is not None and len(idx):  # as bright as the star pass draws them when moving
             from spacesim.sky.colour import rgb_to_temperature
@@ -545,8 +546,8 @@ class SkyMarks(GLOwner):
         out: list[np.ndarray] = []
         kept: list[tuple[_Label, tuple[float, float, float, float]]] = []
         for label in labels:  # each kind has its own gap
-            box = place_one(label.anchor[0], label.anchor[1], float(atlas.layout(label.text)[1]),
-                            float(atlas.height), size, placed, gap=label.gap, centred=label.centred)
+            box = place_one(LabelBox(label.anchor, float(atlas.layout(label.text)[1]), float(atlas.height),
+                                     gap=label.gap, centred=label.centred), size, placed)
             if box is not None:
                 kept.append((label, box))
         for label, (x0, y0, x1, y1) in kept:
@@ -636,11 +637,10 @@ def _fmt_dec(dec: float) -> str:
 def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
     """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
     the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
-    from spacesim.nav.resolve import direction_radec
 
     ra_step, dec_step = grid_step(fov_deg)
     fwd = -camera.orientation_matrix()[2]
-    ra_c, dec_c = direction_radec(fwd)
+    ra_c, dec_c = unit_to_radec(fwd)
     dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
     ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
     out: list[tuple[tuple[float, float], str]] = []
