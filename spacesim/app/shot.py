@@ -128,10 +128,12 @@ def run(args: argparse.Namespace) -> int:
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
     choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)))
+    velocity = getattr(args, "velocity", None)
+    beta = None if velocity is None else np.asarray(velocity, dtype=np.float64)
     with open_renderer(size, session.settings, view) as renderer:
         offscreen_layers(session, renderer, choice)
         frames = ViewRenderer(renderer, view, session.field)
-        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops))
+        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",
