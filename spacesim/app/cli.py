@@ -118,6 +118,32 @@ def parse_position(text: str) -> tuple[float, float, float]:
     return (x, y, z)
 
 
+def parse_position_or_name(text: str) -> tuple[float, float, float] | str:
+    """``X,Y,Z`` in parsecs (anything with a comma), else a name (a body's centre at the date, a place, a
+    star), kept as text for the session to resolve.
+
+    >>> parse_position_or_name("1,2,3"), parse_position_or_name(" Earth ")
+    ((1.0, 2.0, 3.0), 'Earth')
+    """
+    if "," in text:
+        return parse_position(text)
+    name = text.strip()
+    if not name or not name.isprintable():
+        raise argparse.ArgumentTypeError(f"position needs X,Y,Z in parsecs or a body's name, got {text!r}")
+    return name
+
+
+def parse_date_option(text: str) -> str:
+    """``--date``: an ISO 8601 UTC date, checked here (exit 2 naming the format), passed on as text."""
+    from spacesim.solar.clock import parse_date
+
+    try:
+        parse_date(text)
+    except SpacesimError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+    return text.strip()
+
+
 def parse_orientation(text: str) -> tuple[float, float, float, float]:
     q = _floats(text, 4, 4, "orientation")
     if all(v == 0.0 for v in q):
@@ -223,7 +249,8 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help: str) -> None:
-    p.add_argument("--position", type=parse_position, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help=position_help)
+    p.add_argument("--position", type=parse_position_or_name, default=(0.0, 0.0, 0.0), metavar="X,Y,Z|NAME",
+                   help=position_help + "; or a body's name: its centre at --date (--position Earth)")
     orient = p.add_mutually_exclusive_group()
     orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
                         help="camera quaternion, scalar first (normalised)")
@@ -256,6 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_pose_options(shot, "camera position in parsecs (ICRS, Sun at the origin)",
                       "point forward at a star (name, prefix or HIP number) or at (RA, Dec) in degrees, "
                       "up toward the north pole")
+    shot.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                      help="the date and time, ISO 8601 UTC (2026-12-16T00:00:00Z; a date alone is 00:00): "
+                           "where the bodies of the Solar System are (default 2000-01-01T12:00:00Z, J2000)")
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
@@ -283,6 +313,19 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--galaxy", action="store_true",  # issue 15
                         help="draw the Milky Way (diffuse light and procedural stars) in the frames")
     replay.set_defaults(handler="spacesim.app.replay:run")
+
+    info = sub.add_parser(
+        "info", help="where a body or star is seen: RA/Dec, distance, magnitude, phase, size",
+        description="A body's (or star's) astrometric ICRS RA and Dec in degrees as seen from --from, light-time "
+                    "corrected; distance (au); apparent magnitude; phase angle and illuminated fraction; angular "
+                    "diameter (degrees).")
+    info.add_argument("name", metavar="NAME", help="a body (Saturn, Titan, the Moon, …) or a star (name, HIP N)")
+    info.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                      help="ISO 8601 UTC (2026-12-16T00:00:00Z; a date alone is 00:00 UTC); default: now")
+    info.add_argument("--from", dest="observer", type=parse_position_or_name, default=None, metavar="NAME|X,Y,Z",
+                      help="the observer: a body's centre or X,Y,Z in parsecs (default: the Earth's centre)")
+    info.add_argument("--json", action="store_true", help="machine-readable output")
+    info.set_defaults(handler="spacesim.app.info:run")
 
     bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")
     bench.add_argument("--json", action="store_true", help="machine-readable output")

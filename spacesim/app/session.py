@@ -40,11 +40,13 @@ from spacesim.flight.simulation import OnInput, SimSettings, Simulation
 from spacesim.seed.camera import Camera, camera_for, look_orientation
 from spacesim.seed.quaternion import Quaternion
 from spacesim.sky.stars import StarField, load_field, procedural_field
+from spacesim.solar.clock import parse_date, utc_to_tt
 
 if TYPE_CHECKING:
     import argparse
 
 __all__ = [
+    "DEFAULT_DATE",
     "START_LOOK",
     "ReplayView",
     "Session",
@@ -56,6 +58,10 @@ __all__ = [
     "view_of",
 ]
 
+#: The date a run shows unless told (``--date``): J2000.0, 2000-01-01T12:00:00 UTC — fixed, so that a
+#: shot is the same picture whenever it is taken.
+DEFAULT_DATE = "2000-01-01T12:00:00Z"
+J2000_TT = utc_to_tt(parse_date(DEFAULT_DATE))
 #: ``fly``'s start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
 START_LOOK = (83.8, -1.0, 0.0)
 VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag", "saturation": "saturation"}
@@ -78,12 +84,13 @@ class SessionOptions:
     seed: int | None = None  # --seed; None = the config's [stars] seed
     fov: float | None = None  # --fov; None = the config's [view] fov
     camera: str = "quaternion"
-    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    position: tuple[float, float, float] | str = (0.0, 0.0, 0.0)  # a str: a body's (or place's) name
     orientation: tuple[float, float, float, float] | None = None
     look: tuple[float, float, float] | str | None = None  # a str: a star's name or HIP N (spacesim.nav.resolve)
     config: str | None = None  # --config
     exposure: float | None = None  # --exposure (a brightness factor); None = the config's [stars] exposure
     adaptation: bool | None = None  # --adaptation / --no-adaptation; None = the config's [stars] adaptation
+    date: str | None = None  # --date (ISO 8601 UTC); None = the command's default (DEFAULT_DATE for shot)
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> SessionOptions:
@@ -120,6 +127,7 @@ class Session:
     seed: int
     config: Config
     flight: Flight | None = None
+    jd_tt: float = J2000_TT  # the clock's start: TT Julian Date (DEFAULT_DATE unless told)
 
     def camera(self) -> Camera:
         """A fresh camera at the start pose."""
@@ -208,17 +216,42 @@ def build_session(
     if field is None:
         source = options.stars if options.stars is not None else config.stars.source
         field = load_field(source, seed)  # the real sky by default; procedural with one warning if missing
-    position = tuple(float(v) for v in options.position)
-    if isinstance(look, str):  # --look NAME|HIP N (issue 13): aimed at the star from the start position
+    jd_tt = utc_to_tt(parse_date(options.date if options.date is not None else DEFAULT_DATE))
+    if isinstance(options.position, str) or isinstance(look, str):
+        from spacesim.solar.ephemeris import ephemeris
+
+        ephemeris().check(jd_tt)  # a date outside every ephemeris is exit 2 naming the range
+    position = _position(options.position, field, jd_tt)
+    if isinstance(look, str):  # --look NAME|HIP N|BODY: aimed from the start position
         from spacesim.nav.resolve import resolve_look
 
-        orientation = start_orientation(options.orientation, resolve_look(look, field, position), default_look)
+        orientation = start_orientation(options.orientation, resolve_look(look, field, position, jd_tt),
+                                        default_look)
     sim_settings = config.sim
     if options.adaptation is not None:
         sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
-                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config)
+                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config, jd_tt=jd_tt)
+
+
+def _position(position: tuple[float, float, float] | str, field: StarField, jd_tt: float) -> tuple[float, ...]:
+    """``--position``: X,Y,Z as given, or a name: a body's centre at the date, a place, a finite star."""
+    if not isinstance(position, str):
+        return tuple(float(v) for v in position)
+    from spacesim.nav.resolve import resolver_for, star_index
+
+    try:
+        t = resolver_for(field, jd_tt).resolve(position)
+    except UsageError as e:
+        raise UsageError(f"--position: {e}") from None
+    if t.kind == "point" and t.position is not None:
+        return t.position
+    if t.kind == "star" and t.hip is not None:
+        i = star_index(field, t.hip)
+        if not bool(field.at_infinity[i]):
+            return tuple(float(v) for v in field.positions[i])
+    raise UsageError(f"--position: {t.label} has no position to go to (give X,Y,Z, a body or a star)")
 
 
 def _number(v: Any) -> bool:

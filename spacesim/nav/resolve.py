@@ -20,6 +20,12 @@ Anything else is a :class:`~spacesim.core.errors.UsageError` (exit 2) that lists
 Other modules may add their own named targets (the Galactic Centre, the Sun) with :meth:`Resolver.add`:
 a point (pc, world frame) or a direction; they are matched like star names.
 
+**Bodies of the Solar System** (``resolver_for(field, jd_tt=…)``): the Sun, the planets, Pluto and the
+major moons, each a point at its centre at that date (``Target.body`` names it), ordered among the
+prefix matches by a typical apparent magnitude from the Earth ("ve" → Venus, −4.4, before Vega; "ca" →
+Capella before Callisto). :func:`resolve_look` aims at a body where an observer at the camera sees it
+(light-time corrected).
+
 >>> r = Resolver({27989: "Betelgeuse", 24436: "Rigel", 32349: "Sirius"}, brightness={27989: 0.45})
 >>> r.resolve("betel").label, r.resolve("HIP 24436").hip, r.resolve("83.8, -5.4").ra_deg
 ('Betelgeuse', 24436, 83.8)
@@ -44,10 +50,12 @@ if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
 
 __all__ = [
+    "BODY_ORDER",
     "TARGET_PROVIDERS",
     "TYPO_CUTOFF",
     "Resolver",
     "Target",
+    "add_bodies",
     "direction_radec",
     "fold",
     "look_at",
@@ -98,7 +106,8 @@ class Target:
     """What a text resolved to: a catalogue star, a point in space, or a direction on the sky.
 
     ``kind`` is ``"star"`` (``hip`` set), ``"point"`` (``position`` in pc, world frame) or
-    ``"direction"`` (``ra_deg``/``dec_deg``); ``roll_deg`` is the roll asked for (RA,Dec,roll only).
+    ``"direction"`` (``ra_deg``/``dec_deg``); ``roll_deg`` is the roll asked for (RA,Dec,roll only);
+    ``body`` names the body of the Solar System a point is (its centre at the resolver's date).
     """
 
     kind: str
@@ -108,6 +117,7 @@ class Target:
     ra_deg: float | None = None
     dec_deg: float | None = None
     roll_deg: float = 0.0
+    body: str | None = None
 
 
 class Resolver:
@@ -142,17 +152,20 @@ class Resolver:
             self._order[key] = order
 
     def add(self, name: str, *, position: Sequence[float] | None = None,
-            ra_deg: float | None = None, dec_deg: float | None = None, aliases: Sequence[str] = ()) -> None:
-        """A named target that is not a catalogue star: a point (pc) or a direction (degrees)."""
+            ra_deg: float | None = None, dec_deg: float | None = None, aliases: Sequence[str] = (),
+            body: str | None = None, order: float = -99.0) -> None:
+        """A named target that is not a catalogue star: a point (pc) or a direction (degrees). ``order``
+        ranks it among prefix matches like a star's V (default: before every star); ``body`` marks a
+        body of the Solar System."""
         if (position is None) == (ra_deg is None or dec_deg is None):
             raise ValueError("give either a position or both ra_deg and dec_deg")
         pos = None if position is None else tuple(float(v) for v in position)
         t = Target("point" if pos is not None else "direction", name, position=pos,  # type: ignore[arg-type]
-                   ra_deg=ra_deg, dec_deg=dec_deg)
+                   ra_deg=ra_deg, dec_deg=dec_deg, body=body)
         for n in (name, *aliases):
             key = fold(n)
             self._targets[key] = t
-            self._order[key] = -99.0
+            self._order[key] = order
 
     @property
     def names(self) -> list[str]:
@@ -281,12 +294,34 @@ def _galaxy_targets(resolver: Resolver) -> None:
 TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets]
 
 
-def resolver_for(field: StarField) -> Resolver:
+#: A typical apparent magnitude of each body from the Earth: its rank among prefix matches.
+BODY_ORDER = {
+    "Sun": -26.7, "Moon": -12.7, "Venus": -4.4, "Earth": -3.9, "Jupiter": -2.5, "Mars": -1.0, "Mercury": -0.4,
+    "Saturn": 0.5, "Ganymede": 4.6, "Io": 5.0, "Europa": 5.3, "Callisto": 5.6, "Uranus": 5.7, "Neptune": 7.8,
+    "Titan": 8.4, "Rhea": 9.7, "Tethys": 10.2, "Dione": 10.4, "Iapetus": 11.0, "Phobos": 11.4, "Enceladus": 11.7,
+    "Deimos": 12.4, "Mimas": 12.9, "Triton": 13.5, "Pluto": 14.4, "Charon": 16.8,
+}
+
+
+def add_bodies(resolver: Resolver, jd_tt: float) -> None:
+    """The Sun, the planets, Pluto and the major moons as points at their centres at ``jd_tt`` (TT JD)."""
+    from spacesim.solar.ephemeris import BODIES, ephemeris
+
+    where = ephemeris().world_pc(jd_tt)
+    for i, name in enumerate(BODIES):
+        aliases = {"Sun": ("the Sun", "Sol"), "Moon": ("Luna", "the Moon")}.get(name, ())
+        resolver.add(name, position=where[i], aliases=aliases, body=name, order=BODY_ORDER[name])
+
+
+def resolver_for(field: StarField, jd_tt: float | None = None) -> Resolver:
     """The resolver for a star field: the catalogue's names and designations for the Hipparcos sky
-    (ordered by V seen from the Sun), none for a procedural one; ``HIP N`` only for stars it holds."""
+    (ordered by V seen from the Sun), none for a procedural one; ``HIP N`` only for stars it holds; with a
+    date (TT Julian Date) also the bodies of the Solar System (:func:`add_bodies`)."""
     r = _star_resolver(field)
     for provide in TARGET_PROVIDERS:
         provide(r)
+    if jd_tt is not None:
+        add_bodies(r, jd_tt)
     return r
 
 
@@ -353,14 +388,23 @@ def look_text(rotation: np.ndarray) -> str:
 
 
 def resolve_look(
-    look: tuple[float, float, float] | str | None, field: StarField, position: Sequence[float]
+    look: tuple[float, float, float] | str | None, field: StarField, position: Sequence[float],
+    jd_tt: float | None = None,
 ) -> tuple[float, float, float] | None:
     """``--look`` as (RA, Dec, roll): numbers as given; a name or ``HIP N`` resolved against ``field`` and
-    aimed from ``position`` at the star (exit 2 with the closest names when it names nothing)."""
+    aimed from ``position`` at the star, or with a date at a body where it is seen from ``position``
+    (light-time corrected); exit 2 with the closest names when it names nothing."""
     if look is None or not isinstance(look, str):
         return look
     try:
-        target = resolver_for(field).resolve(look)
+        target = resolver_for(field, jd_tt).resolve(look)
+        if target.body is not None and jd_tt is not None:
+            from spacesim.solar.ephemeris import ephemeris
+
+            e = ephemeris()
+            seen = e.apparent_world_pc(np.asarray(position, dtype=np.float64), jd_tt)[e.index[target.body]]
+            target = Target("point", target.label, position=(float(seen[0]), float(seen[1]), float(seen[2])),
+                            body=target.body)
         star = None
         if target.kind == "star" and target.hip is not None:
             i = star_index(field, target.hip)

@@ -1,0 +1,102 @@
+"""``spacesim info NAME [--date ISO] [--from NAME|X,Y,Z] [--json]``: a headless ephemeris for scripts.
+
+For a body of the Solar System (:data:`spacesim.solar.ephemeris.BODIES`): its astrometric ICRS RA and Dec
+seen from ``--from`` (default the Earth's centre), light-time corrected; its distance (au); apparent V
+magnitude; phase angle and illuminated fraction; angular diameter (degrees, the equatorial one). For a
+star of the catalogue (a name, a prefix or ``HIP N``, as ``--look`` takes them): its direction, distance
+and apparent magnitude from the observer (phase, fraction and diameter are null where unknown). The date
+defaults to now (the computer's clock, UTC).
+
+JSON keys: ``name``, ``ra_deg``, ``dec_deg``, ``distance_au``, ``magnitude``, ``phase_angle_deg``,
+``illuminated_fraction``, ``angular_diameter_deg``, ``date_utc``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from spacesim.core.errors import UsageError
+
+__all__ = ["info_record", "run"]
+
+
+def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -> dict[str, Any]:
+    """A star by name (or a body by a prefix or typo of its name: "jupiterr", "gany")."""
+    from spacesim.nav.resolve import resolver_for, star_index
+    from spacesim.sky.stars import load_field
+    from spacesim.solar.ephemeris import AU_KM, KM_PER_PC
+    from spacesim.solar.observe import observe
+
+    field = load_field("hipparcos", 1)
+    resolver = resolver_for(field, jd_tt=jd_tt)
+    target = resolver.resolve(name)
+    if target.body is not None:
+        return observe(target.body, jd_tt, observer).as_json()
+    if target.kind != "star" or target.hip is None:
+        raise UsageError(f"{name!r} is {target.label}, not a star or a body of the Solar System")
+    i = star_index(field, target.hip)
+    p = np.asarray(field.positions[i], dtype=np.float64)
+    if bool(field.at_infinity[i]):
+        rel, dist_pc, mag = p, math.inf, float(field.magnitude[i])
+    else:
+        rel = p - observer
+        dist_pc = float(np.linalg.norm(rel))
+        mag = float(field.magnitude[i]) + 5.0 * math.log10(dist_pc) - 5.0
+    u = rel / np.linalg.norm(rel)
+    radius = float(field.radius[i])
+    diameter = 2.0 * math.degrees(math.asin(min(1.0, radius / dist_pc))) if radius > 0 and dist_pc < math.inf else None
+    return {"name": target.label, "ra_deg": math.degrees(math.atan2(u[1], u[0])) % 360.0,
+            "dec_deg": math.degrees(math.asin(max(-1.0, min(1.0, float(u[2]))))),
+            "distance_au": dist_pc * KM_PER_PC / AU_KM if dist_pc < math.inf else None,
+            "magnitude": mag, "phase_angle_deg": None, "illuminated_fraction": None,
+            "angular_diameter_deg": diameter, "date_utc": date_utc}
+
+
+def info_record(name: str, date: str | None = None,
+                observer: str | tuple[float, float, float] | None = None) -> dict[str, Any]:
+    """What ``spacesim info`` prints, as a dict (the JSON keys of the module docstring)."""
+    from spacesim.solar.clock import format_date, now_utc, parse_date, utc_to_tt
+    from spacesim.solar.ephemeris import ephemeris
+    from spacesim.solar.observe import body_named, observe, observer_position
+
+    jd_utc = now_utc() if date is None else parse_date(date)
+    jd_tt = utc_to_tt(jd_utc)
+    ephemeris().check(jd_tt)
+    where = observer_position(observer, jd_tt)
+    body = body_named(name)
+    if body is not None:
+        return observe(body, jd_tt, where).as_json()
+    return _star_record(name, jd_tt, where, format_date(jd_utc))
+
+
+def _text(rec: dict[str, Any]) -> str:
+    def num(key: str, fmt: str, unit: str = "") -> str:
+        v = rec[key]
+        return "n/a" if v is None else f"{v:{fmt}}{unit}"
+
+    ra_h = rec["ra_deg"] / 15.0
+    h = int(ra_h)
+    m = (ra_h - h) * 60.0
+    dec = rec["dec_deg"]
+    sign = "-" if dec < 0 else "+"
+    d = abs(dec)
+    lines = [
+        f"{rec['name']} at {rec['date_utc']}",
+        f"  RA  {rec['ra_deg']:11.6f}°  ({h:02d}h {m:07.4f}m)",
+        f"  Dec {dec:+11.6f}°  ({sign}{int(d):02d}° {(d - int(d)) * 60:06.3f}′)",
+        f"  distance {num('distance_au', '.9g', ' au')}",
+        f"  magnitude {num('magnitude', '+.2f')}",
+        f"  phase angle {num('phase_angle_deg', '.3f', '°')}, illuminated {num('illuminated_fraction', '.4f')}",
+        f"  angular diameter {num('angular_diameter_deg', '.6g', '°')}",
+    ]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    rec = info_record(args.name, args.date, getattr(args, "observer", None))
+    print(json.dumps(rec) if args.json else _text(rec))
+    return 0

@@ -1,0 +1,107 @@
+"""``spacesim info`` as a planetarium's check would use it: the command's JSON against independent sources
+(astronomy-engine for the planets, PyEphem for the moons), and its errors."""
+from __future__ import annotations
+
+import json
+import math
+
+import astronomy as ae
+import ephem
+import pytest
+
+from spacesim.app.cli import main
+from spacesim.solar.clock import J2000, parse_date, utc_to_tt
+
+KEYS = {"name", "ra_deg", "dec_deg", "distance_au", "magnitude", "phase_angle_deg", "illuminated_fraction",
+        "angular_diameter_deg", "date_utc"}
+
+
+def _info(capsys: pytest.CaptureFixture[str], *args: str) -> dict[str, object]:
+    assert main(["info", *args, "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert set(rec) == KEYS
+    return rec
+
+
+def _sep_arcsec(ra1: float, dec1: float, ra2: float, dec2: float) -> float:
+    r1, d1, r2, d2 = map(math.radians, (ra1, dec1, ra2, dec2))
+    c = math.sin(d1) * math.sin(d2) + math.cos(d1) * math.cos(d2) * math.cos(r1 - r2)
+    return math.degrees(math.acos(max(-1.0, min(1.0, c)))) * 3600.0
+
+
+@pytest.mark.parametrize("date", ["1911-03-05T06:00:00Z", "1987-08-21", "2026-12-16T00:00:00Z", "2044-02-29T23:30"])
+@pytest.mark.parametrize("body", ["Jupiter", "Saturn", "Mars", "Venus", "Moon"])
+def test_info_against_astronomy_engine(capsys: pytest.CaptureFixture[str], date: str, body: str) -> None:
+    """Astrometric RA/Dec within astronomy-engine's stated ±1′, distance to 3e-4, phase to 0.1°, the
+    magnitude within 0.3 of its Almanac formulas, the diameter from its distance and the IAU radius."""
+    rec = _info(capsys, body, "--date", date)
+    t = ae.Time.FromTerrestrialTime(utc_to_tt(parse_date(date)) - J2000)
+    eq = ae.EquatorFromVector(ae.GeoVector(getattr(ae.Body, body), t, False))
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], eq.ra * 15.0, eq.dec) < 60.0  # type: ignore[arg-type]
+    ill = ae.Illumination(getattr(ae.Body, body), t)
+    assert rec["distance_au"] == pytest.approx(eq.dist, rel=3e-4)
+    assert rec["phase_angle_deg"] == pytest.approx(ill.phase_angle, abs=0.1)
+    assert rec["illuminated_fraction"] == pytest.approx(ill.phase_fraction, abs=2e-3)
+    assert rec["magnitude"] == pytest.approx(ill.mag, abs=0.3 if body != "Moon" else 0.4)
+    radius_km = {"Jupiter": 71492.0, "Saturn": 60268.0, "Mars": 3396.19, "Venus": 6051.8, "Moon": 1737.4}[body]
+    diameter = 2.0 * math.degrees(math.asin(radius_km / (eq.dist * 149597870.7)))
+    assert rec["angular_diameter_deg"] == pytest.approx(diameter, rel=1e-3)
+
+
+@pytest.mark.parametrize("date", ["2003-05-01T03:00:00", "2026-12-16", "2038-10-10T10:10:10Z"])
+def test_galilean_moons_through_the_command_against_pyephem(capsys: pytest.CaptureFixture[str], date: str) -> None:
+    """Each moon's offset from Jupiter on the sky (what a telescope shows) within 4″ of PyEphem's."""
+    jup = _info(capsys, "Jupiter", "--date", date)
+    when = ephem.Date(parse_date(date) - 2415020.0)
+    pj = ephem.Jupiter(when)
+    for moon in ("Io", "Europa", "Ganymede", "Callisto"):
+        rec = _info(capsys, moon, "--date", date)
+        ours_e = (rec["ra_deg"] - jup["ra_deg"]) * math.cos(math.radians(jup["dec_deg"])) * 3600  # type: ignore[operator]
+        ours_n = (rec["dec_deg"] - jup["dec_deg"]) * 3600  # type: ignore[operator]
+        m = getattr(ephem, moon)(when)
+        scale = 71492.0 / (pj.earth_distance * 149597870.7) * 206264.806  # PyEphem's x, y: Jupiter radii
+        assert math.hypot(ours_e - m.x * scale, ours_n + m.y * scale) < 4.0, moon
+
+
+def test_info_from_another_body_and_from_a_point(capsys: pytest.CaptureFixture[str]) -> None:
+    """The Earth from the Moon (a quarter of a million miles, nearly 2° wide), and the Sun from 1 au
+    straight above the ecliptic pole... of the ICRS: a point given as X,Y,Z in parsecs."""
+    earth = _info(capsys, "Earth", "--from", "Moon", "--date", "2026-12-16")
+    assert 0.0023 < earth["distance_au"] < 0.0028  # type: ignore[operator]
+    assert 1.6 < earth["angular_diameter_deg"] < 2.1  # type: ignore[operator]
+    au_pc = 1.0 / 206264.806
+    sun = _info(capsys, "Sun", f"--from=0,0,{au_pc!r}", "--date", "2000-01-01T12:00:00")
+    assert sun["dec_deg"] < -89.9  # type: ignore[operator]
+    assert sun["magnitude"] == pytest.approx(-26.76, abs=0.02)
+
+
+def test_stars_by_name(capsys: pytest.CaptureFixture[str]) -> None:
+    rec = _info(capsys, "Sirius", "--date", "2026-12-16")
+    # Hipparcos-2 at J1991.25: RA 101.289°, Dec −16.713°, 2.64 pc, V −1.46 (the proper motion is not applied)
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], 101.2888, -16.7131) < 60.0  # type: ignore[arg-type]
+    assert rec["distance_au"] == pytest.approx(2.64 * 206264.806, rel=0.01)
+    assert rec["magnitude"] == pytest.approx(-1.46, abs=0.05)
+    assert rec["phase_angle_deg"] is None
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["Xyzzyqq"], "closest"),
+    (["Mars", "--date", "2026-13-01"], "2026-12-16T00:00:00Z"),
+    (["Mars", "--date", "5000-01-01"], "0002-01-01 … 3998-01-01"),
+    (["Earth"], "inside Earth"),
+    (["Mars", "--from", "Vulcan"], "Vulcan"),
+])
+def test_info_errors_are_one_line_and_exit_2(capsys: pytest.CaptureFixture[str], args: list[str], says: str) -> None:
+    try:
+        code = main(["info", *args])
+    except SystemExit as e:  # argparse's own errors (a bad --date) exit from the parser
+        code = e.code  # type: ignore[assignment]
+    assert code == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1
+
+
+def test_text_output_names_the_date(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["info", "Saturn", "--date", "2026-12-16"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("Saturn at 2026-12-16T00:00:00Z") and "magnitude" in out
