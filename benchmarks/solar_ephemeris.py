@@ -1,5 +1,6 @@
 """The Solar System's per-frame cost: all bodies for one date, geometric and as an observer sees them
-(light-time corrected), and DE421's vectorised Chebyshev pass alone. Median over many dates, microseconds
+(light-time corrected), the whole per-frame scene (with rotation, lighting and magnitudes), and DE421's
+vectorised Chebyshev pass alone. Median over many dates, microseconds
 of Python (process CPU time would hide nothing here: it is all Python and numpy on one thread).
 
     PYTHONPATH=. python benchmarks/solar_ephemeris.py [--n 2000] [--json]
@@ -15,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from spacesim.solar.ephemeris import ephemeris
+from spacesim.solar.scene import solar_system
 
 
 def _median_us(f: Callable[[int], object], n: int) -> float:
@@ -40,6 +42,7 @@ def main() -> None:
         "de421_chebyshev_us": _median_us(lambda i: e.de421.primaries_km(np.full(11, jd0 + i * 0.013)), args.n),
         "geometric_all_bodies_us": _median_us(lambda i: e.world_pc(jd0 + i * 0.013), args.n),
         "light_time_all_bodies_us": _median_us(lambda i: e.apparent_world_pc(observer, jd0 + i * 0.013), args.n),
+        "scene_all_bodies_us": _median_us(lambda i: solar_system(observer, jd0 + i * 0.013), max(100, args.n // 4)),
         "fallback_geometric_us": _median_us(lambda i: e.world_pc(2269052.5 + i * 0.013), max(50, args.n // 10)),
     }
     if args.json:

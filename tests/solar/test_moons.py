@@ -87,3 +87,16 @@ def test_triton_goes_round_backwards_and_charon_in_plutos_equator() -> None:
     ra, dec = math.radians(132.993), math.radians(-6.163)  # Pluto's pole, IAU 2015
     pluto_pole = np.array([math.cos(dec) * math.cos(ra), math.cos(dec) * math.sin(ra), math.sin(dec)])
     assert abs(np.dot(a[k], pluto_pole)) / np.linalg.norm(a[k]) < 1e-9
+
+
+def test_the_galilean_moons_face_jupiter_as_their_iau_rotation_says() -> None:
+    """Two independent things agree: L1.2's positions and the IAU 2015 prime meridians (longitude 0 faces
+    Jupiter) — within 3°, the moons' eccentricities and forced librations."""
+    from spacesim.solar.moons import _angles, prime_meridian
+
+    for jd in (2451545.0, 2461390.5, 2440000.5, 2470000.5):
+        off = moon_offsets_km(jd)
+        for moon in ("Io", "Europa", "Ganymede", "Callisto"):
+            v = off[MOONS.index(moon)]
+            u = -prime_meridian(*_angles(moon, jd - 2451545.0))
+            assert math.degrees(math.acos(np.dot(u, v) / np.linalg.norm(v))) < 3.0, moon
