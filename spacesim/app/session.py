@@ -128,6 +128,9 @@ class Session:
     config: Config
     flight: Flight | None = None
     jd_tt: float = J2000_TT  # the clock's start: TT Julian Date (DEFAULT_DATE unless told)
+    #: whether the run shows the Solar System: a date was given, or a body named (--position, --look);
+    #: without, the sky of the stars alone, as every run before the Solar System drew it
+    solar: bool = False
 
     def camera(self) -> Camera:
         """A fresh camera at the start pose."""
@@ -222,6 +225,7 @@ def build_session(
 
         ephemeris().check(jd_tt)  # a date outside every ephemeris is exit 2 naming the range
     position = _position(options.position, field, jd_tt)
+    solar = options.date is not None or _names_a_body(options.position) or _names_a_body(look)
     if isinstance(look, str):  # --look NAME|HIP N|BODY: aimed from the start position
         from spacesim.nav.resolve import resolve_look
 
@@ -232,7 +236,16 @@ def build_session(
         sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
-                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config, jd_tt=jd_tt)
+                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config, jd_tt=jd_tt,
+                   solar=solar)
+
+
+def _names_a_body(value: object) -> bool:
+    if not isinstance(value, str):
+        return False
+    from spacesim.solar.observe import body_named
+
+    return body_named(value) is not None
 
 
 def _position(position: tuple[float, float, float] | str, field: StarField, jd_tt: float) -> tuple[float, ...]:

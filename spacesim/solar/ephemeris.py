@@ -216,6 +216,9 @@ class Ephemeris:
         return _smoothstep(np.minimum(jd_tt - lo, hi - jd_tt) / BLEND_DAYS)
 
     def _primaries_km(self, jd: np.ndarray) -> np.ndarray:
+        lo, hi = float(jd.min()), float(jd.max())
+        if DE421_RANGE[0] + BLEND_DAYS <= lo and hi <= DE421_RANGE[1] - BLEND_DAYS:
+            return self.de421.primaries_km(jd)  # the common case, without the blend's arithmetic
         w = self.de421_weight(jd)
         if np.all(w >= 1.0):
             return self.de421.primaries_km(jd)
@@ -232,8 +235,10 @@ class Ephemeris:
         ``jd_tt``: one TT Julian Date, or one per primary (len(PRIMARIES),; the moons take their planet's).
         """
         jd = np.broadcast_to(np.asarray(jd_tt, dtype=np.float64), (len(PRIMARIES),))
-        for v in (float(jd.min()), float(jd.max())):
-            self.check(v)
+        lo, hi = float(jd.min()), float(jd.max())
+        if not (RANGE[0] <= lo and hi <= RANGE[1]):
+            self.check(lo)
+            self.check(hi)
         prim = self._primaries_km(jd)
         when = {name: float(jd[i]) for i, name in enumerate(PRIMARIES)}
         moons = moon_offsets_km(when) + prim[self._parent_rows]

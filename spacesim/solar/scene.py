@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from spacesim.solar.bodies import BODY, magnitude
-from spacesim.solar.clock import decimal_year
+from spacesim.solar.clock import J2000, decimal_year
 from spacesim.solar.ephemeris import AU_KM, BODIES, KM_PER_PC, ephemeris
+from spacesim.solar.moons import MOONS, _angles
 
-__all__ = ["BodyStates", "SolarSystem", "solar_system"]
+__all__ = ["BodyStates", "SolarSystem", "rotations", "solar_system"]
 
 _RADIUS_PC = np.array([BODY[n].radius_km for n in BODIES]) / KM_PER_PC
 _POLAR_PC = np.array([BODY[n].polar_radius_km for n in BODIES]) / KM_PER_PC
@@ -57,6 +58,24 @@ class BodyStates:
         return i, float(d[i])
 
 
+def rotations(jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
+    """((N, 3) unit north poles, (N,) prime-meridian angles W in degrees) of every body at ``jd_tt``
+    (IAU WGCCRE 2015: :meth:`spacesim.solar.bodies.Body.rotation`, one astronomy-engine time for all)."""
+    import astronomy as ae
+
+    t = ae.Time.FromTerrestrialTime(jd_tt - J2000)
+    ang = np.empty((len(BODIES), 3))
+    for i, name in enumerate(BODIES):
+        if name in MOONS:
+            ang[i] = _angles(name, jd_tt - J2000)
+        else:
+            axis = ae.RotationAxis(getattr(ae.Body, name), t)
+            ang[i] = (axis.ra * 15.0, axis.dec, axis.spin)
+    a, d = np.radians(ang[:, 0]), np.radians(ang[:, 1])
+    poles = np.stack([np.cos(d) * np.cos(a), np.cos(d) * np.sin(a), np.sin(d)], axis=1)
+    return poles, ang[:, 2]
+
+
 def solar_system(observer_pc: np.ndarray, jd_tt: float) -> BodyStates:
     """Every body as seen from ``observer_pc`` (world pc) at ``jd_tt`` (TT Julian Date)."""
     e = ephemeris()
@@ -73,21 +92,18 @@ def solar_system(observer_pc: np.ndarray, jd_tt: float) -> BodyStates:
     cos_phase = np.clip(np.sum(sun_dir * to_obs, axis=1), -1.0, 1.0)
     phase = np.degrees(np.arccos(cos_phase))
     phase[0] = 0.0
-    poles = np.empty((len(BODIES), 3))
-    w = np.empty(len(BODIES))
-    for i, name in enumerate(BODIES):
-        a, d, w[i] = BODY[name].rotation(jd_tt)
-        a, d = math.radians(a), math.radians(d)
-        poles[i] = (math.cos(d) * math.cos(a), math.cos(d) * math.sin(a), math.sin(d))
+    poles, w = rotations(jd_tt)
     mags = np.empty(len(BODIES))
     year = decimal_year(jd_tt)
+    dist_au = (dist * (KM_PER_PC / AU_KM)).tolist()
+    r_au = (r_sun * (KM_PER_PC / AU_KM)).tolist()
+    phases = phase.tolist()
     for i, name in enumerate(BODIES):
-        delta = max(float(dist[i]) * KM_PER_PC / AU_KM, 1e-12)
         sun_lat = obs_lat = 0.0
         if name in ("Saturn", "Uranus"):
-            sun_lat = math.degrees(math.asin(float(np.clip(np.dot(poles[i], sun_dir[i]), -1, 1))))
-            obs_lat = math.degrees(math.asin(float(np.clip(np.dot(poles[i], to_obs[i]), -1, 1))))
-        mags[i] = magnitude(name, float(r_sun[i]) * KM_PER_PC / AU_KM, delta, float(phase[i]),
+            sun_lat = math.degrees(math.asin(max(-1.0, min(1.0, float(np.dot(poles[i], sun_dir[i]))))))
+            obs_lat = math.degrees(math.asin(max(-1.0, min(1.0, float(np.dot(poles[i], to_obs[i]))))))
+        mags[i] = magnitude(name, r_au[i], max(dist_au[i], 1e-12), phases[i],
                             sun_lat_deg=sun_lat, observer_lat_deg=obs_lat, year=year)
     return BodyStates(jd_tt=jd_tt, observer_pc=obs, position_pc=pos, distance_pc=dist, radius_pc=_RADIUS_PC,
                       polar_radius_pc=_POLAR_PC, pole=poles, prime_meridian_deg=w, sun_direction=sun_dir,

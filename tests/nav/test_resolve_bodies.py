@@ -52,7 +52,7 @@ def test_session_at_earth_looking_at_jupiter_where_info_sees_it() -> None:
                       field=procedural_field(1))
     jd = utc_to_tt(parse_date(date))
     e = ephemeris()
-    assert s.jd_tt == jd
+    assert s.jd_tt == jd and s.solar
     assert np.array_equal(np.asarray(s.position), e.world_pc(jd)[e.index["Earth"]])
     ra, dec, roll = look_of(s.orientation.to_matrix())
     seen = observe("Jupiter", jd, np.asarray(s.position))
@@ -63,6 +63,8 @@ def test_session_at_earth_looking_at_jupiter_where_info_sees_it() -> None:
 def test_session_date_defaults_to_j2000_and_bad_positions_say_why() -> None:
     s = build_session(SessionOptions(stars="procedural"), Config(), field=procedural_field(1))
     assert s.jd_tt == utc_to_tt(parse_date(DEFAULT_DATE))
+    assert not s.solar  # no date, no body named: the stars alone, as before
+    assert build_session(SessionOptions(stars="procedural", look="Saturn"), Config(), field=procedural_field(1)).solar
     with pytest.raises(UsageError, match="--position"):
         build_session(SessionOptions(position="Vulcan", stars="procedural"), Config(), field=procedural_field(1))
     with pytest.raises(UsageError, match="outside the Solar System's ephemerides"):
