@@ -2,8 +2,8 @@
 
 ``fly``, ``shot``, ``replay --out`` and the bundled tour each say *what* they draw in a
 :class:`LayerChoice` (its presets name the four uses) and get the layers from :func:`build_layers`:
-the stars of the session's field (always first), the galaxy's light, the sky marks over the
-session's field and names, and the HUD — in that order, one :class:`~spacesim.render.layer.LayerStack`.
+the stars of the session's field (always first), the galaxy's light, the Solar System's bodies, the sky
+marks over the session's field and names, and the HUD — in that order, one :class:`~spacesim.render.layer.LayerStack`.
 The per-frame state comes from :func:`frame_of` (a flight's simulation) or is built from a still
 pose; the session's render settings are never changed by a frame.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from spacesim.render.bodies import BodyLayer
 from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
 from spacesim.render.hud import HudLayer, Overlay
 from spacesim.render.layer import Frame, Layer, LayerStack
@@ -40,6 +41,8 @@ class LayerChoice:
     hud: bool = False
     #: the content scale of text and line widths (a HiDPI window)
     scale: float = 1.0
+    #: the Solar System's bodies at this date (TT Julian Date; a frame's own date replaces it); None: none
+    bodies: float | None = None
 
     @classmethod
     def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
@@ -49,11 +52,13 @@ class LayerChoice:
                    marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
 
     @classmethod
-    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool) -> LayerChoice:
-        """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade."""
+    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool,
+             bodies: float | None = None) -> LayerChoice:
+        """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade, the
+        Solar System at ``bodies`` (a TT Julian Date) when the session shows it."""
         wanted = toggles.any() or target is not None
         return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
-                   target=target)
+                   target=target, bodies=bodies)
 
     @classmethod
     def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
@@ -67,6 +72,7 @@ class Layers:
 
     stars: StarRenderer
     galaxy: GalaxyLayer | None
+    bodies: BodyLayer | None
     marks: SkyMarks | None
     hud: HudLayer | None
     stack: LayerStack
@@ -82,6 +88,10 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         if choice.galaxy is not None:
             galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
             made.append(galaxy)
+        bodies = None
+        if choice.bodies is not None:  # after the galaxy: its diffuse pass draws over the galaxy's light
+            bodies = BodyLayer(stars, choice.bodies)
+            made.append(bodies)
         marks = None
         if choice.marks is not None:
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
@@ -96,7 +106,7 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         for layer in reversed(made[1:]):
             layer.release()
         raise
-    return Layers(stars=stars, galaxy=galaxy, marks=marks, hud=hud, stack=LayerStack(made))
+    return Layers(stars=stars, galaxy=galaxy, bodies=bodies, marks=marks, hud=hud, stack=LayerStack(made))
 
 
 def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: LayerChoice) -> Layers:

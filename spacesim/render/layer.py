@@ -56,6 +56,8 @@ class Frame:
     stops: float = 0.0
     #: the simulated time of the frame (seconds since the flight started)
     time_s: float = 0.0
+    #: the Solar System's clock: the frame's date as a TT Julian Date (None: the body layer keeps its own)
+    jd_tt: float | None = None
 
     @property
     def aspect(self) -> float:

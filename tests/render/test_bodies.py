@@ -1,0 +1,169 @@
+"""The bodies as drawn by ``spacesim shot``: Jupiter's disc and the Galilean moons where ``spacesim info``
+puts them, the Sun's limb-darkened disc, the Moon's phase, the camera inside a body, the hand-over."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from spacesim.app.cli import main
+from spacesim.solar.ephemeris import BODIES
+
+BODIES_INDEX = {n: i for i, n in enumerate(BODIES)}
+
+SIZE = (480, 360)
+
+
+@pytest.fixture()
+def gl(ctx: Any) -> Any:
+    """The shot command makes its own EGL context; this only checks that EGL works (else skip)."""
+    return ctx
+
+
+def _shot(tmp_path: Path, *args: str, name: str = "s.png") -> np.ndarray:
+    out = tmp_path / name
+    assert main(["shot", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}", "--stars", "procedural", "--no-adaptation",
+                 *args]) == 0
+    with Image.open(out) as im:
+        return np.asarray(im.convert("RGB")).astype(np.float64)
+
+
+def _info(capsys: pytest.CaptureFixture[str], name: str, *args: str) -> dict[str, Any]:
+    capsys.readouterr()
+    assert main(["info", name, *args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def _pixel_of(rec: dict[str, Any], centre: dict[str, Any], fov_deg: float) -> tuple[float, float]:
+    """Where a body lands in a frame looking at ``centre`` with north up (east to the left): (x, y) px."""
+    ppr = 0.5 * SIZE[1] / math.tan(math.radians(fov_deg) / 2.0)
+    d0, r0 = math.radians(centre["dec_deg"]), math.radians(centre["ra_deg"])
+    d, r = math.radians(rec["dec_deg"]), math.radians(rec["ra_deg"])
+    # gnomonic projection about the centre
+    cosc = math.sin(d0) * math.sin(d) + math.cos(d0) * math.cos(d) * math.cos(r - r0)
+    east = math.cos(d) * math.sin(r - r0) / cosc
+    north = (math.cos(d0) * math.sin(d) - math.sin(d0) * math.cos(d) * math.cos(r - r0)) / cosc
+    return (SIZE[0] / 2 - east * ppr - 0.5, SIZE[1] / 2 - north * ppr - 0.5)
+
+
+def test_jupiter_and_the_galilean_moons_where_info_puts_them(gl: Any, tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    date = "2026-12-16T00:00:00Z"
+    fov = 0.1
+    img = _shot(tmp_path, "--date", date, "--position", "Earth", "--look", "Jupiter", "--fov", str(fov))
+    lum = img.mean(axis=2)
+    jup = _info(capsys, "Jupiter", "--date", date)
+    ppr = 0.5 * SIZE[1] / math.tan(math.radians(fov) / 2.0)
+    rho = math.radians(jup["angular_diameter_deg"] / 2) * ppr  # ~20 px
+    ys, xs = np.nonzero(lum > 60)
+    cx, cy = SIZE[0] / 2 - 0.5, SIZE[1] / 2 - 0.5
+    near = np.hypot(xs - cx, ys - cy) < rho + 3
+    assert near.sum() > 0.8 * math.pi * rho * rho  # the disc, lit (phase 9°: nearly full)
+    # oblate (0.065): the disc's second moments (its glare left out) differ along its two axes
+    dy, dx = np.nonzero((lum > 150) & (np.hypot(*np.meshgrid(np.arange(SIZE[0]) - cx, np.arange(SIZE[1]) - cy))
+                                       < rho + 3))
+    dx, dy = dx - dx.mean(), dy - dy.mean()
+    axes = np.sqrt(np.linalg.eigvalsh(np.cov(np.stack([dx, dy]))))
+    assert 1.03 < axes[1] / axes[0] < 1.10
+    for moon in ("Io", "Europa", "Ganymede", "Callisto"):
+        rec = _info(capsys, moon, "--date", date)
+        x, y = _pixel_of(rec, jup, fov)
+        if not (3 < x < SIZE[0] - 3 and 3 < y < SIZE[1] - 3):
+            continue  # outside this frame (Callisto can be)
+        if math.hypot(x - cx, y - cy) < rho + 2:
+            continue  # in front of or behind the disc
+        xi, yi = round(x), round(y)
+        patch = lum[yi - 3:yi + 4, xi - 3:xi + 4]
+        assert patch.max() > 80, moon
+        ys, xs = np.mgrid[yi - 3:yi + 4, xi - 3:xi + 4]
+        wgt = patch**2
+        bx, by = (xs * wgt).sum() / wgt.sum(), (ys * wgt).sum() / wgt.sum()  # the blob's centre
+        assert math.hypot(bx - x, by - y) < 0.5, moon  # 0.5″ at this scale
+
+
+def test_the_sun_is_a_limb_darkened_disc_of_its_size(gl: Any, tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    date = "2026-12-16T12:00:00Z"
+    fov = 1.0
+    img = _shot(tmp_path, "--date", date, "--position", "Earth", "--look", "Sun", "--fov", str(fov))
+    lum = img.mean(axis=2)
+    sun = _info(capsys, "Sun", "--date", date)
+    ppr = 0.5 * SIZE[1] / math.tan(math.radians(fov) / 2.0)
+    rho = math.radians(sun["angular_diameter_deg"] / 2) * ppr  # ~97 px
+    cx, cy = SIZE[0] / 2 - 0.5, SIZE[1] / 2 - 0.5
+    row = lum[int(cy)]
+    lit = np.nonzero(row > 150)[0]
+    assert lit.size > 0 and abs((lit.max() - lit.min()) / 2 - rho) < 2.0  # its radius, to 2 px
+    assert row[int(cx)] > row[int(cx + 0.95 * rho)] + 20  # darker toward the limb
+    assert row[int(cx + rho + 10)] > 50 and row[int(cx + rho + 30)] > 10  # the glare beyond the limb
+    assert row[int(cx)] == lum.max()  # nothing brighter in the frame
+
+
+def test_inside_a_body_draws_its_sky_not_the_body(gl: Any, tmp_path: Path) -> None:
+    """From the geocentre, looking anywhere, the Earth is not drawn (the frame is not filled)."""
+    img = _shot(tmp_path, "--date", "2026-12-16", "--position", "Earth", "--look", "10,10", "--fov", "60")
+    assert (img.mean(axis=2) > 100).mean() < 0.05
+
+
+def test_the_moon_shows_its_phase(gl: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A crescent: its lit side faces the Sun, its illuminated fraction as info says (±0.1)."""
+    date = "2026-12-13T00:00:00Z"  # a few days after new moon
+    moon = _info(capsys, "Moon", "--date", date)
+    img = _shot(tmp_path, "--date", date, "--position", "Earth", "--look", "Moon", "--fov", "1.5")
+    lum = img.mean(axis=2)
+    ppr = 0.5 * SIZE[1] / math.tan(math.radians(1.5) / 2.0)
+    rho = math.radians(moon["angular_diameter_deg"] / 2) * ppr
+    lit = (lum > 40).sum() / (math.pi * rho * rho)
+    assert lit == pytest.approx(moon["illuminated_fraction"], abs=0.1)
+    sun = _info(capsys, "Sun", "--date", date)
+    sx, sy = _pixel_of(sun, moon, 1.5)  # the Sun's direction on the image, far off the frame
+    ys, xs = np.nonzero(lum > 40)
+    cx, cy = SIZE[0] / 2 - 0.5, SIZE[1] / 2 - 0.5
+    toward = np.array([sx - cx, sy - cy])
+    centroid = np.array([xs.mean() - cx, ys.mean() - cy])
+    assert np.dot(toward, centroid) > 0
+
+
+def test_flying_in_the_point_becomes_a_disc_without_a_jump(gl: Any) -> None:
+    """Closing in on Mars on its day side through the hand-over (0.5 to 1.5 px of angular radius) in steps
+    of 0.05 px, the frame's displayed light changes smoothly: each step follows its neighbours' trend to
+    5% of the brightest frame (its second difference; a jump would stand out as one large step — the
+    light does fall by a factor ~4 over the hand-over, as a star's glow gives way to its disc's glare)."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.seed.camera import QuaternionCamera, look_orientation
+    from spacesim.sky.stars import procedural_field
+    from spacesim.solar.clock import parse_date, utc_to_tt
+    from spacesim.solar.ephemeris import KM_PER_PC, ephemeris
+    from spacesim.solar.observe import observe
+
+    size = (160, 120)
+    fov = 4.0
+    session = build_session(SessionOptions(stars="procedural", date="2026-12-16", fov=fov), Config(),
+                            field=procedural_field(1, 0))
+    jd = utc_to_tt(parse_date("2026-12-16"))
+    w = ephemeris().world_pc(jd)
+    mars, sun = w[BODIES_INDEX["Mars"]], w[BODIES_INDEX["Sun"]]
+    axis = (sun - mars) / np.linalg.norm(sun - mars)
+    ppr = 0.5 * size[1] / math.tan(math.radians(fov) / 2.0)
+    totals = []
+    with HeadlessRenderer(size, session.settings) as renderer:
+        offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False, bodies=jd))
+        for rho in np.arange(0.3, 1.8, 0.05):
+            p = mars + axis * (3396.19 / math.sin(rho / ppr)) / KM_PER_PC
+            o = observe("Mars", jd, p)
+            cam = QuaternionCamera(tuple(p), look_orientation(o.ra_deg, o.dec_deg, 0.0))
+            img = renderer.render_frame(Frame(cam, size, fov, 0.0, jd_tt=jd))
+            totals.append(float(np.asarray(img, dtype=np.float64)[..., :3].sum()))
+    t = np.array(totals)
+    assert t.min() > 0
+    assert np.abs(np.diff(t, 2)).max() < 0.05 * t.max()
