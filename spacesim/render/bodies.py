@@ -1,6 +1,7 @@
 """The bodies of the Solar System drawn into the stars' linear-light buffer: a light layer.
 
-Each frame (:meth:`BodyLayer.draw_into`, one of the star renderer's ``diffuse_passes``) the layer takes
+Each frame (:meth:`BodyLayer.draw_into`, one of the star renderer's ``local_passes``: light over known
+rectangles, which its cheap sprite tone map covers too) the layer takes
 every body as the camera sees it at the layer's date (:func:`spacesim.solar.scene.solar_system`: light-time
 corrected, float64, camera-relative) and draws it, farthest first, with ``shaders/body.frag``:
 
@@ -65,7 +66,7 @@ class BodyLayer(GLOwner):
         #: what the last frame drew: body name → ("point" | "sphere" | "both", centre_px, rho_px)
         self.drawn: dict[str, tuple[str, tuple[float, float], float]] = {}
         try:
-            self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "body.vert"),
+            self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
                                                     fragment_shader=read_text("shaders", "body.frag")))
             self._vao = self.own(stars.ctx.vertex_array(self._prog, []))
         except BaseException:
@@ -74,7 +75,9 @@ class BodyLayer(GLOwner):
         self._u: dict[str, Any] = {n: self._prog[n] for n in (
             "rect", "inv_proj", "viewport", "centre_px", "centre", "pole", "polar", "sun", "color", "point", "disc",
             "sprite", "is_sun") if n in self._prog}
-        stars.diffuse_passes.append(self.draw_into)
+        self._rects: list[tuple[float, float, float, float]] = []
+        self._view_half = math.pi
+        stars.local_passes.append(self)
 
     # -- the Layer interface ------------------------------------------------------------------------------
     def prepare(self, frame: Frame) -> None:
@@ -84,12 +87,16 @@ class BodyLayer(GLOwner):
             self.jd_tt = float(jd)
 
     def draw(self, frame: Frame, target: RenderTarget) -> None:
-        """Nothing of its own: the star renderer draws it into its linear buffer (``diffuse_passes``)."""
+        """Nothing of its own: the star renderer draws it into its linear buffer (``local_passes``)."""
 
     def release(self) -> None:
-        if self.draw_into in self.stars.diffuse_passes:
-            self.stars.diffuse_passes.remove(self.draw_into)
+        if self in self.stars.local_passes:
+            self.stars.local_passes.remove(self)
         GLOwner.release(self)
+
+    def regions(self) -> list[tuple[float, float, float, float]]:
+        """The rectangles (guard-banded NDC) the last frame drew into: the star renderer tone-maps them."""
+        return list(self._rects)
 
     # -- drawing --------------------------------------------------------------------------------------------
     def states(self, position: np.ndarray) -> BodyStates:
@@ -111,10 +118,12 @@ class BodyLayer(GLOwner):
         u["inv_proj"].write(gl_bytes(np.linalg.inv(proj)))
         u["viewport"].value = (float(vw), float(vh))
         ppr = 0.5 * h_img / math.tan(math.radians(fov) / 2.0)
+        self._view_half = math.atan(math.hypot(0.5 * vw, 0.5 * vh) / ppr)  # the centre to a buffer corner
         cam = np.asarray(camera.position, dtype=np.float64)
         rot = np.asarray(camera.orientation_matrix(), dtype=np.float64)
         st = self.states(cam)
         self.drawn = {}
+        self._rects = []
         ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         try:
             for i in np.argsort(-st.distance_pc, kind="stable"):
@@ -133,6 +142,11 @@ class BodyLayer(GLOwner):
         radius = float(st.radius_pc[i])
         ang = math.asin(min(1.0, radius / dist))
         rho = ang * ppr
+        vw, vh = view
+        # outside the view by more than its disc and the widest sprite: not even its glow reaches the image
+        off = math.acos(max(-1.0, min(1.0, -eye[2] / dist)))
+        if off > self._view_half + ang + settings.max_radius_px / ppr:
+            return
         look = photometry.star_look(float(st.magnitude[i]), settings, fov, stops, disc_radius_px=rho)
         if look is None:
             return
@@ -140,7 +154,6 @@ class BodyLayer(GLOwner):
         huge = ang > 0.3 or eye[2] >= 0.0
         if eye[2] >= 0.0 and ang < 0.5:
             return  # behind the camera
-        vw, vh = view
         if huge:
             centre_px = (0.5 * vw, 0.5 * vh)
             rect = (-1.0, -1.0, 1.0, 1.0)
@@ -178,6 +191,7 @@ class BodyLayer(GLOwner):
         u["sprite"].value = max(look.radius, rho + reach_glare if w > 0.0 else 0.0, 1.0)
         u["is_sun"].value = 1.0 if is_sun else 0.0
         self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self._rects.append(rect)
         kind = "sphere" if w >= 1.0 else ("both" if w > 0.0 else "point")
         self.drawn[name] = (kind, centre_px, rho)
 

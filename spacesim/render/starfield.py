@@ -63,6 +63,18 @@ THRESHOLD = photometry.THRESHOLD
 DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
 
 
+class LocalPass(Protocol):
+    """Light drawn into the linear buffer after the diffuse passes, but only inside rectangles it names (the
+    Solar System's bodies): so the cheap sprite tone map, which covers those rectangles too, stays exact."""
+
+    def draw_into(self, ctx: moderngl.Context, camera: Camera, hdr_fbo: moderngl.Framebuffer,
+                  settings: RenderSettings) -> None: ...
+
+    def regions(self) -> list[tuple[float, float, float, float]]:
+        """The (x0, y0, x1, y1) rectangles, in the guard-banded buffer's NDC, of the last :meth:`draw_into`."""
+        ...
+
+
 class Camera(Protocol):
     @property
     def position(self) -> np.ndarray: ...
@@ -121,6 +133,8 @@ class StarRenderer(GLOwner):
         self._hdr_tex: moderngl.Texture | None = None
         self._hdr_fbo: moderngl.Framebuffer | None = None
         self._sprite_tone_prog: Any = None  # moderngl.Program or None
+        self._rect_tone_prog: Any = None  # the tone map over a local pass's rectangles (made on first use)
+        self._rect_tone_vao: moderngl.VertexArray | None = None
         self._sprite_tone_vao: moderngl.VertexArray | None = None
         self._ldr_rbo: moderngl.Renderbuffer | None = None
         self._ldr_fbo: moderngl.Framebuffer | None = None
@@ -128,6 +142,8 @@ class StarRenderer(GLOwner):
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
+        #: light over known rectangles only, drawn after the diffuse passes (see :class:`LocalPass`)
+        self.local_passes: list[LocalPass] = []
         #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
         #: (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
         self.diffuse_texture: moderngl.Texture | None = None
@@ -385,19 +401,23 @@ class StarRenderer(GLOwner):
             for f0, c0 in self._ranges:
                 vao.render(moderngl.POINTS, vertices=c0, first=f0)
 
-    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool) -> None:
+    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool,
+                  regions: list[tuple[float, float, float, float]] | None = None) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
         stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
         shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
         in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
         covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
-        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover."""
+        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover. The
+        ``regions`` the local passes lit (:class:`LocalPass`) are tone-mapped the same way, as rectangles."""
         assert self._hdr_tex is not None
         w, h = self.size
         g = self._guard
+        rects = regions or []
+        area = sum(0.25 * (x1 - x0) * (y1 - y0) * (w + 2 * g) * (h + 2 * g) for x0, y0, x1, y1 in rects)
         sprites = (self.sprite_tone and stars_drawn and self._sprite_tone_vao is not None
-                   and self._drawn_stars * self.sprite_tone_px <= w * h)
+                   and self._drawn_stars * self.sprite_tone_px + area <= w * h)
         self.last_tone = "sprites" if sprites else "full"
         target.use()
         self._hdr_tex.use(0)
@@ -428,12 +448,31 @@ class StarRenderer(GLOwner):
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
                 self._submit(self._sprite_tone_vao)
+                if rects:
+                    rp = self._rect_tone()
+                    if "guard" in rp:
+                        rp["guard"].value = g
+                    if "diffuse_on" in rp:
+                        rp["diffuse_on"].value = 0.0
+                    for rect in rects:
+                        rp["rect"].value = rect
+                        self._rect_tone_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)  # type: ignore[union-attr]
         finally:
             out.viewport = viewport
             out.use()
         if window:
             self.ctx.copy_framebuffer(target, out)
             target.use()
+
+    def _rect_tone(self) -> Any:
+        """The tone map over a rectangle (a local pass's region): rect.vert + tonemap.frag, made on first use."""
+        if self._rect_tone_vao is None:
+            prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
+                                             fragment_shader=read_text("shaders", "tonemap.frag")))
+            prog["hdr"].value = 0
+            self._rect_tone_prog = prog
+            self._rect_tone_vao = self.own(self.ctx.vertex_array(prog, []))
+        return self._rect_tone_prog
 
     def _ldr_target(self) -> moderngl.Framebuffer:
         """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
@@ -555,5 +594,11 @@ class StarRenderer(GLOwner):
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for pass_ in self.diffuse_passes:
                     pass_(ctx, camera, self._hdr_fbo, self.settings)
+        regions: list[tuple[float, float, float, float]] = []
+        if finite and self.local_passes:  # -- light over known rectangles (the Solar System's bodies)
+            with glstate.gl_pass(ctx, glstate.DIFFUSE):
+                for local in self.local_passes:
+                    local.draw_into(ctx, camera, self._hdr_fbo, self.settings)
+                    regions.extend(local.regions())
         # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact
-        self._tone_map(target, drawn and not diffuse)
+        self._tone_map(target, drawn and not diffuse, regions)

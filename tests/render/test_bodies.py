@@ -167,3 +167,28 @@ def test_flying_in_the_point_becomes_a_disc_without_a_jump(gl: Any) -> None:
     t = np.array(totals)
     assert t.min() > 0
     assert np.abs(np.diff(t, 2)).max() < 0.05 * t.max()
+
+
+def test_the_bodies_keep_the_sprite_tone_map_exact(gl: Any) -> None:
+    """The star renderer tone-maps only its sprites and the bodies' rectangles: the same image, pixel for
+    pixel, as the full-screen tone map — with Jupiter's disc, its moons and the stars in one frame."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    session = build_session(SessionOptions(stars="procedural", date="2026-12-16", position="Earth", look="Jupiter",
+                                           fov=0.2), Config())
+    images = []
+    for sprite_tone in (True, False):
+        with HeadlessRenderer((320, 200), session.settings) as renderer:
+            layers = offscreen_layers(session, renderer,
+                                      LayerChoice.shot(MarkToggles(), None, galaxy=False, bodies=session.jd_tt))
+            layers.stars.sprite_tone = sprite_tone
+            images.append(renderer.render_frame(Frame(session.camera(), (320, 200), 0.2, 0.0)))
+            assert layers.stars.last_tone == ("sprites" if sprite_tone else "full")
+            assert layers.bodies is not None and "Jupiter" in layers.bodies.drawn
+    assert np.array_equal(images[0], images[1])
+    assert (np.asarray(images[0])[..., :3].max(axis=2) > 100).sum() > 100  # Jupiter's disc is in it

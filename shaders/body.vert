@@ -1,8 +1,0 @@
-#version 330 core
-// One body of the Solar System: a screen-aligned quad (no vertex buffer: gl_VertexID 0..3 as a strip)
-// over its sprite, in the normalised device coordinates of the stars' guard-banded buffer.
-uniform vec4 rect;  // x0, y0, x1, y1 (NDC)
-void main() {
-    vec2 corner = vec2(gl_VertexID & 1, (gl_VertexID >> 1) & 1);
-    gl_Position = vec4(mix(rect.xy, rect.zw, corner), 0.0, 1.0);
-}
