@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.render.starfield import StarRenderer
 
-__all__ = ["BODY_COLOR", "BodyLayer"]
+__all__ = ["BODY_COLOR", "SUN_DISC_PEAK", "BodyLayer"]
 
 #: Linear RGB (max channel 1) of each body in sunlight, the Sun being white in the stars' colour model:
 #: rough reflectance tints (the look up close is a later layer's).
@@ -49,6 +49,9 @@ BODY_COLOR: dict[str, tuple[float, float, float]] = {
     "Io": (1.0, 0.95, 0.6), "Titan": (1.0, 0.78, 0.45), "Triton": (1.0, 0.92, 0.86),
 }
 _GREY = (1.0, 0.97, 0.93)
+#: The Sun's disc may be brighter than a star's (photometry.DISC_PEAK, 1.2): nearly white at its centre
+#: after the tone map, its limb (× 0.4) still distinguishable — the brightest thing in the sky
+SUN_DISC_PEAK = 3.0
 
 
 class BodyLayer(GLOwner):
@@ -173,7 +176,7 @@ class BodyLayer(GLOwner):
         is_sun = name == "Sun"
         frac = 1.0 if is_sun else 0.5 * (1.0 + math.cos(math.radians(float(st.phase_deg[i]))))
         dpk = min(float(photometry.core_peak(float(st.magnitude[i]) - photometry.magnitude_shift(
-            settings, fov, stops))), photometry.DISC_PEAK)
+            settings, fov, stops))), SUN_DISC_PEAK if is_sun else photometry.DISC_PEAK)
         u = self._u
         u["rect"].value = tuple(float(v) for v in rect)
         u["centre_px"].value = centre_px

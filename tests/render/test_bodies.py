@@ -16,7 +16,7 @@ from spacesim.solar.ephemeris import BODIES
 
 BODIES_INDEX = {n: i for i, n in enumerate(BODIES)}
 
-SIZE = (480, 360)
+SIZE = (640, 360)
 
 
 @pytest.fixture()
@@ -53,9 +53,10 @@ def _pixel_of(rec: dict[str, Any], centre: dict[str, Any], fov_deg: float) -> tu
 
 def test_jupiter_and_the_galilean_moons_where_info_puts_them(gl: Any, tmp_path: Path,
                                                              capsys: pytest.CaptureFixture[str]) -> None:
-    date = "2026-12-16T00:00:00Z"
+    date = "2026-12-12T18:00:00Z"  # all four moons within the frame, none on the disc
     fov = 0.1
     img = _shot(tmp_path, "--date", date, "--position", "Earth", "--look", "Jupiter", "--fov", str(fov))
+    seen = 0
     lum = img.mean(axis=2)
     jup = _info(capsys, "Jupiter", "--date", date)
     ppr = 0.5 * SIZE[1] / math.tan(math.radians(fov) / 2.0)
@@ -84,6 +85,8 @@ def test_jupiter_and_the_galilean_moons_where_info_puts_them(gl: Any, tmp_path: 
         wgt = patch**2
         bx, by = (xs * wgt).sum() / wgt.sum(), (ys * wgt).sum() / wgt.sum()  # the blob's centre
         assert math.hypot(bx - x, by - y) < 0.5, moon  # 0.5″ at this scale
+        seen += 1
+    assert seen == 4
 
 
 def test_the_sun_is_a_limb_darkened_disc_of_its_size(gl: Any, tmp_path: Path,
@@ -99,7 +102,7 @@ def test_the_sun_is_a_limb_darkened_disc_of_its_size(gl: Any, tmp_path: Path,
     row = lum[int(cy)]
     lit = np.nonzero(row > 150)[0]
     assert lit.size > 0 and abs((lit.max() - lit.min()) / 2 - rho) < 2.0  # its radius, to 2 px
-    assert row[int(cx)] > row[int(cx + 0.95 * rho)] + 20  # darker toward the limb
+    assert row[int(cx)] > row[int(cx + 0.95 * rho)] + 10 > row[int(cx + 0.99 * rho)] + 5  # darker toward the limb
     assert row[int(cx + rho + 10)] > 50 and row[int(cx + rho + 30)] > 10  # the glare beyond the limb
     assert row[int(cx)] == lum.max()  # nothing brighter in the frame
 
