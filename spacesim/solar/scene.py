@@ -37,6 +37,7 @@ class BodyStates:
 
     jd_tt: float
     observer_pc: np.ndarray
+    light_time_days: np.ndarray  # (len(PRIMARIES),): the retarded times are jd_tt minus these
     position_pc: np.ndarray
     distance_pc: np.ndarray
     radius_pc: np.ndarray
@@ -76,11 +77,14 @@ def rotations(jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
     return poles, ang[:, 2]
 
 
-def solar_system(observer_pc: np.ndarray, jd_tt: float) -> BodyStates:
-    """Every body as seen from ``observer_pc`` (world pc) at ``jd_tt`` (TT Julian Date)."""
+def solar_system(observer_pc: np.ndarray, jd_tt: float, light_time_days: np.ndarray | None = None) -> BodyStates:
+    """Every body as seen from ``observer_pc`` (world pc) at ``jd_tt`` (TT Julian Date); ``light_time_days``
+    (per primary) replaces the iteration for the retarded times where the caller knows them."""
     e = ephemeris()
     obs = np.asarray(observer_pc, dtype=np.float64)
-    pos = e.apparent_world_pc(obs, jd_tt)
+    e.check(jd_tt)
+    tau = e.light_time_days(obs, jd_tt) if light_time_days is None else light_time_days
+    pos = e.world_pc(jd_tt - tau)
     rel = pos - obs
     dist = np.linalg.norm(rel, axis=1)
     sun = pos[0]  # the Sun's retarded position stands in for the Sun each body saw (light time to it: < 0.2″)
@@ -105,13 +109,22 @@ def solar_system(observer_pc: np.ndarray, jd_tt: float) -> BodyStates:
             obs_lat = math.degrees(math.asin(max(-1.0, min(1.0, float(np.dot(poles[i], to_obs[i]))))))
         mags[i] = magnitude(name, r_au[i], max(dist_au[i], 1e-12), phases[i],
                             sun_lat_deg=sun_lat, observer_lat_deg=obs_lat, year=year)
-    return BodyStates(jd_tt=jd_tt, observer_pc=obs, position_pc=pos, distance_pc=dist, radius_pc=_RADIUS_PC,
+    return BodyStates(jd_tt=jd_tt, observer_pc=obs, light_time_days=np.asarray(tau), position_pc=pos,
+                      distance_pc=dist, radius_pc=_RADIUS_PC,
                       polar_radius_pc=_POLAR_PC, pole=poles, prime_meridian_deg=w, sun_direction=sun_dir,
                       phase_deg=phase, magnitude=mags, inside=dist < _RADIUS_PC)
 
 
+#: :class:`SolarSystem` keeps the last light times while the date moves less than this (days) and the
+#: observer less than :data:`REUSE_KM`: the light time then changes by under 0.05 s, the drawn position by
+#: under 2 km (at 30 km/s) — frames in a flight at everyday time rates pay no light-time iteration
+REUSE_DAYS = 1e-3
+REUSE_KM = 1.0e4
+
+
 class SolarSystem:
-    """:func:`solar_system` with a one-entry cache on (observer, date)."""
+    """:func:`solar_system` for frames: a one-entry cache on (observer, date), and the last light times
+    reused for small steps (:data:`REUSE_DAYS`, :data:`REUSE_KM`)."""
 
     def __init__(self) -> None:
         self._key: tuple[float, float, float, float] | None = None
@@ -120,7 +133,13 @@ class SolarSystem:
     def at(self, observer_pc: np.ndarray, jd_tt: float) -> BodyStates:
         o = np.asarray(observer_pc, dtype=np.float64)
         key = (float(o[0]), float(o[1]), float(o[2]), float(jd_tt))
-        if key != self._key or self._last is None:
-            self._last = solar_system(o, jd_tt)
-            self._key = key
+        last = self._last
+        if key == self._key and last is not None:
+            return last
+        tau = None
+        if (last is not None and abs(jd_tt - last.jd_tt) < REUSE_DAYS
+                and float(np.linalg.norm(o - last.observer_pc)) * KM_PER_PC < REUSE_KM):
+            tau = last.light_time_days
+        self._last = solar_system(o, jd_tt, tau)
+        self._key = key
         return self._last

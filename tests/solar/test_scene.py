@@ -48,3 +48,18 @@ def test_inside_a_body_and_the_cache() -> None:
     sun_dir = s.position_pc[0] - s.position_pc[BODIES.index("Earth")]
     sun_dir /= np.linalg.norm(sun_dir)
     assert np.dot(sun_dir, s.sun_direction[BODIES.index("Earth")]) > 1 - 1e-12
+
+
+def test_the_cache_reuses_light_times_for_small_steps_only() -> None:
+    """A step of 10 s keeps the light times (the positions move by under 2 km from the exact ones); a day
+    or a jump of the observer recomputes them."""
+    jd = utc_to_tt(parse_date("2026-12-16"))
+    earth = ephemeris().world_pc(jd)[BODIES.index("Earth")]
+    cache = SolarSystem()
+    a = cache.at(earth, jd)
+    b = cache.at(earth, jd + 10.0 / 86400.0)
+    assert b.light_time_days is a.light_time_days
+    exact = solar_system(earth, jd + 10.0 / 86400.0)
+    assert np.abs(b.position_pc - exact.position_pc).max() * KM_PER_PC < 2.0
+    c = cache.at(earth, jd + 1.0)
+    assert c.light_time_days is not b.light_time_days
