@@ -105,3 +105,26 @@ def test_text_output_names_the_date(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["info", "Saturn", "--date", "2026-12-16"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("Saturn at 2026-12-16T00:00:00Z") and "magnitude" in out
+
+
+@pytest.mark.filterwarnings("ignore:ERFA function")  # epv00 warns outside 1900–2100
+@pytest.mark.parametrize("date", ["1500-06-01", "2500-03-15T12:00:00Z"])
+@pytest.mark.parametrize("body", ["Mars", "Jupiter", "Saturn"])
+def test_info_in_the_fallback_era_against_pyerfa(capsys: pytest.CaptureFixture[str], date: str, body: str) -> None:
+    """Outside DE421 the command draws on astronomy-engine (±1′); pyerfa's plan94 and epv00, light-time
+    corrected, agree within that plus plan94's stated error (×1.5 for 1000–3000)."""
+    import erfa
+    import numpy as np
+
+    rec = _info(capsys, body, "--date", date)
+    jd = utc_to_tt(parse_date(date))
+    k = {"Mars": 4, "Jupiter": 5, "Saturn": 6}[body]
+    earth = erfa.epv00(2400000.5, jd - 2400000.5)[0][0]
+    tau = 0.0
+    for _ in range(3):
+        planet = erfa.plan94(2400000.5, jd - tau - 2400000.5, k)[0]
+        tau = float(np.linalg.norm(planet - earth)) * 499.004784 / 86400.0  # au → days of light
+    v = planet - earth
+    ra, dec = math.degrees(math.atan2(v[1], v[0])) % 360.0, math.degrees(math.asin(v[2] / np.linalg.norm(v)))
+    tol = 60.0 + 1.5 * {"Mars": 18, "Jupiter": 76, "Saturn": 94}[body]
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], ra, dec) < tol  # type: ignore[arg-type]
