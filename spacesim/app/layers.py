@@ -97,6 +97,9 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
             marks.toggles = choice.marks
             marks.target = choice.target
+            if bodies is not None:
+                anchors = bodies
+                marks.extra_labels = lambda: anchors.label_anchors
             made.append(marks)
         hud = None
         if choice.hud:

@@ -66,8 +66,12 @@ class BodyLayer(GLOwner):
         self.jd_tt = float(jd_tt)
         self.system = SolarSystem()
         self._frame: Frame | None = None
-        #: what the last frame drew: body name → ("point" | "sphere" | "both", centre_px, rho_px)
+        #: what the last frame drew: body name → ("point" | "sphere" | "both", centre_px, rho_px), the centre
+        #: in the guard-banded buffer's pixels (GL's lower-left origin)
         self.drawn: dict[str, tuple[str, tuple[float, float], float]] = {}
+        #: the last frame's bodies for the sky marks' names: (x, y) in image pixels (y down), name, apparent
+        #: magnitude, disc radius (px)
+        self.label_anchors: list[tuple[float, float, str, float, float]] = []
         try:
             self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
                                                     fragment_shader=read_text("shaders", "body.frag")))
@@ -80,6 +84,8 @@ class BodyLayer(GLOwner):
             "sprite", "is_sun") if n in self._prog}
         self._rects: list[tuple[float, float, float, float]] = []
         self._view_half = math.pi
+        self._guard_px = 0
+        self._image_h = 0
         stars.local_passes.append(self)
 
     # -- the Layer interface ------------------------------------------------------------------------------
@@ -127,6 +133,9 @@ class BodyLayer(GLOwner):
         st = self.states(cam)
         self.drawn = {}
         self._rects = []
+        self.label_anchors = []
+        self._guard_px = g
+        self._image_h = h_img
         ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         try:
             for i in np.argsort(-st.distance_pc, kind="stable"):
@@ -195,6 +204,9 @@ class BodyLayer(GLOwner):
         u["is_sun"].value = 1.0 if is_sun else 0.0
         self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
         self._rects.append(rect)
+        if not huge:
+            self.label_anchors.append((centre_px[0] - self._guard_px, self._image_h - (centre_px[1] - self._guard_px),
+                                       name, float(st.magnitude[i]), rho))
         kind = "sphere" if w >= 1.0 else ("both" if w > 0.0 else "point")
         self.drawn[name] = (kind, centre_px, rho)
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import string
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -256,6 +256,9 @@ class SkyMarks(GLOwner):
         self.scale = float(scale)
         #: False: :meth:`draw` draws nothing (the help overlay is modal)
         self.shown = True
+        #: more named points for the star labels, asked for each frame (the Solar System's bodies, drawn
+        #: before the marks): (x, y) image pixels, the name, the apparent magnitude, the disc radius in px
+        self.extra_labels: Callable[[], list[tuple[float, float, str, float, float]]] | None = None
         self.last = FrameMarks()
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
@@ -387,8 +390,9 @@ class SkyMarks(GLOwner):
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
+        extra = self.extra_labels() if (t.labels and self.extra_labels is not None) else []
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid))
+               self.target, self.scale, tuple(self.avoid), tuple(extra))
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -408,6 +412,8 @@ class SkyMarks(GLOwner):
         labels: list[_Label] = []
         if self.target is not None and 0 <= self.target < len(self.field):
             labels.append(self._target_label(shapes, proj, camera, self.target))
+        if extra:  # the bodies first: a planet's name wins over a star's
+            labels += self._extra_labels(extra, size, fov_deg)
         if t.labels and len(self._lab_idx):
             labels += self._star_labels(proj, fov_deg, frame.figure_stars)
         if t.names and len(self._con_anchor):
@@ -510,6 +516,19 @@ class SkyMarks(GLOwner):
             alpha = float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0))
             out.append(_Label((float(px[k, 0]), float(px[k, 1])), self._lab_text[k], "star", alpha,
                               int(self._lab_idx[k]), 4.0 * self.scale))
+        return out
+
+    def _extra_labels(self, extra: list[tuple[float, float, str, float, float]], size: tuple[int, int],
+                      fov_deg: float) -> list[_Label]:
+        """:attr:`extra_labels` in view, named like the stars (a resolved disc however faint), brightest first."""
+        w, h = size
+        limit = label_limit(fov_deg)
+        out = []
+        for x, y, text, m, rho in sorted(extra, key=lambda e: e[3]):
+            if not (0 <= x < w and 0 <= y < h) or not (m < limit or rho > 1.0):
+                continue
+            alpha = float(np.clip(0.35 + 0.65 * (limit - m) / 2.0, 0.35, 1.0))
+            out.append(_Label((x, y), text, "star", alpha, -1, 4.0 * self.scale + rho))
         return out
 
     def _constellation_labels(self, proj: Projector) -> list[_Label]:

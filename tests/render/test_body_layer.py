@@ -195,3 +195,27 @@ def test_the_bodies_keep_the_sprite_tone_map_exact(gl: Any) -> None:
             assert layers.bodies is not None and "Jupiter" in layers.bodies.drawn
     assert np.array_equal(images[0], images[1])
     assert (np.asarray(images[0])[..., :3].max(axis=2) > 100).sum() > 100  # Jupiter's disc is in it
+
+
+def test_labels_name_the_bodies_like_the_stars(gl: Any) -> None:
+    """With --labels the bodies are named beside where they are drawn: Jupiter and its moons up close,
+    Jupiter and Mars (near Regulus in December 2026) in a wide field."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    for fov, date, names in ((0.1, "2026-12-12T18:00:00Z", {"Jupiter", "Io", "Europa", "Ganymede"}),
+                             (60.0, "2026-12-16T18:00:00Z", {"Jupiter", "Mars"})):
+        session = build_session(SessionOptions(date=date, position="Earth", look="Jupiter", fov=fov), Config())
+        with HeadlessRenderer((960, 400), session.settings) as renderer:
+            layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(labels=True), None,
+                                                                          galaxy=False, bodies=session.jd_tt))
+            renderer.render_frame(Frame(session.camera(), (960, 400), fov, 0.0))
+            assert layers.marks is not None and layers.bodies is not None
+            placed = {lab.text: lab for lab in layers.marks.last.labels}
+            assert names <= set(placed), (fov, sorted(placed))
+            x, y = placed["Jupiter"].anchor
+            assert abs(x - 480.0) < 1.0 and abs(y - 200.0) < 1.0  # at the image centre, where it is drawn
