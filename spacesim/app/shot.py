@@ -96,14 +96,24 @@ def spin(camera: Camera, n: int, seed: int) -> None:
         rotate(a, -phi)
 
 
-def still_stops(field: StarField, camera: Camera, adaptation: bool) -> float:
+def still_stops(field: StarField, camera: Camera, adaptation: bool, *, solar_jd_tt: float | None = None,
+                view_half_deg: float = 90.0) -> float:
     """The exposure state of a still frame: the eye fully adapted to the pose (``Adaptation.settle``), the
-    level a flight reaches when it stays there; 0 with adaptation off or a non-finite pose."""
+    level a flight reaches when it stays there; 0 with adaptation off or a non-finite pose. With the Solar
+    System shown (``solar_jd_tt``), the brightest body within ``view_half_deg`` of the view's centre counts
+    like the brightest star: the Sun in view dims the sky."""
     if not adaptation or not camera.is_finite():
         return 0.0
-    from spacesim.sky.adaptation import Adaptation
+    from spacesim.sky.adaptation import Adaptation, target_stops
 
-    return Adaptation().settle(field, camera.position)
+    level = Adaptation().settle(field, camera.position)
+    if solar_jd_tt is None:
+        return level
+    from spacesim.solar.scene import solar_system
+
+    forward = -camera.orientation_matrix()[2]
+    m = solar_system(camera.position, solar_jd_tt).brightest_within(forward, view_half_deg)
+    return min(level, target_stops(m)) if math.isfinite(m) else level
 
 
 def run(args: argparse.Namespace) -> int:
@@ -123,7 +133,10 @@ def run(args: argparse.Namespace) -> int:
     target = resolve_target(getattr(args, "target", None), session.field)
     camera = session.camera()
     spin(camera, args.spin, session.seed)
-    stops = still_stops(session.field, camera, session.sim_settings.adaptation)
+    w, h = (int(v) for v in args.size)
+    half_deg = math.degrees(math.atan(math.tan(math.radians(session.settings.fov_deg) / 2.0) * math.hypot(w, h) / h))
+    stops = still_stops(session.field, camera, session.sim_settings.adaptation,
+                        solar_jd_tt=session.jd_tt if session.solar else None, view_half_deg=half_deg)
     choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)),
                               bodies=session.jd_tt if session.solar else None)
     size = (int(args.size[0]), int(args.size[1]))

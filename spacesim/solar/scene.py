@@ -51,6 +51,18 @@ class BodyStates:
 
     names = BODIES
 
+    def brightest_within(self, direction: np.ndarray, half_angle_deg: float) -> float:
+        """The apparent magnitude of the brightest body (not around the observer) whose disc reaches within
+        ``half_angle_deg`` of ``direction`` (a world vector); +inf when none does."""
+        u = np.asarray(direction, dtype=np.float64)
+        u = u / np.linalg.norm(u)
+        rel = self.position_pc - self.observer_pc
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.clip(rel @ u / self.distance_pc, -1.0, 1.0)
+            disc = np.arcsin(np.clip(self.radius_pc / self.distance_pc, 0.0, 1.0))
+        ok = ~self.inside & (np.arccos(cos) - disc <= math.radians(half_angle_deg))
+        return float(self.magnitude[ok].min()) if ok.any() else math.inf
+
     def nearest_surface(self) -> tuple[int, float]:
         """(row, distance in pc) of the body whose surface (its mean sphere) is nearest the observer;
         the distance is negative inside a body."""
