@@ -70,8 +70,8 @@ class BodyLayer(GLOwner):
         #: in the guard-banded buffer's pixels (GL's lower-left origin)
         self.drawn: dict[str, tuple[str, tuple[float, float], float]] = {}
         #: the last frame's bodies for the sky marks' names: (x, y) in image pixels (y down), name, apparent
-        #: magnitude, disc radius (px)
-        self.label_anchors: list[tuple[float, float, str, float, float]] = []
+        #: magnitude, disc radius (px), distance (pc)
+        self.label_anchors: list[tuple[float, float, str, float, float, float]] = []
         try:
             self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
                                                     fragment_shader=read_text("shaders", "body.frag")))
@@ -166,6 +166,10 @@ class BodyLayer(GLOwner):
         huge = ang > 0.3 or eye[2] >= 0.0
         if eye[2] >= 0.0 and ang < 0.5:
             return  # behind the camera
+        # the window of the glow and glare: the photometry's sprite, but a resolved disc's glare reaches beyond
+        # it (the stars' sprites stop at the largest point size; these quads need not)
+        reach_glare = look.glow_radius * math.sqrt(max((look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0,
+                                                       0.0)) if look.glare > 0.0 and w > 0.0 else 0.0
         if huge:
             centre_px = (0.5 * vw, 0.5 * vh)
             rect = (-1.0, -1.0, 1.0, 1.0)
@@ -173,10 +177,7 @@ class BodyLayer(GLOwner):
             clip = proj @ np.array([eye[0], eye[1], eye[2], 1.0])
             ndc = clip[:2] / clip[3]
             centre_px = (float((ndc[0] + 1.0) * 0.5 * vw), float((ndc[1] + 1.0) * 0.5 * vh))
-            reach = max(look.radius, rho * 1.05 + 2.0)
-            if w > 0.0 and look.glare > 0.0:
-                reach = max(reach, rho + look.glow_radius * math.sqrt(max(
-                    (look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0, 0.0)))
+            reach = max(look.radius, rho * 1.05 + 2.0, rho + reach_glare)
             x0, x1 = (centre_px[0] - reach) / vw * 2 - 1, (centre_px[0] + reach) / vw * 2 - 1
             y0, y1 = (centre_px[1] - reach) / vh * 2 - 1, (centre_px[1] + reach) / vh * 2 - 1
             rect = (max(x0, -1.0), max(y0, -1.0), min(x1, 1.0), min(y1, 1.0))
@@ -195,18 +196,20 @@ class BodyLayer(GLOwner):
         u["sun"].value = tuple(float(v) for v in rot @ st.sun_direction[i])
         u["color"].value = BODY_COLOR.get(name, _GREY)
         u["point"].value = (look.core, look.sigma, look.glow, look.glow_radius)
-        u["disc"].value = (dpk, look.glare * frac, rho, w)  # the stars' glare, as much as is lit
-        # the window of the glow and glare: the photometry's sprite, but a resolved disc's glare reaches beyond
-        # it (the stars' sprites stop at the largest point size; these quads need not)
-        reach_glare = look.glow_radius * math.sqrt(max((look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0,
-                                                       0.0)) if look.glare > 0.0 else 0.0
-        u["sprite"].value = max(look.radius, rho + reach_glare if w > 0.0 else 0.0, 1.0)
+        # the stars' glare, as much as is lit (none around a disc filling the view: no centre to ring)
+        u["disc"].value = (dpk, 0.0 if huge else look.glare * frac, rho, w)
+        u["sprite"].value = max(look.radius, rho + reach_glare, 1.0)
         u["is_sun"].value = 1.0 if is_sun else 0.0
         self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
         self._rects.append(rect)
-        if not huge:
-            self.label_anchors.append((centre_px[0] - self._guard_px, self._image_h - (centre_px[1] - self._guard_px),
-                                       name, float(st.magnitude[i]), rho))
+        anchor, disc_px = centre_px, rho
+        if huge and eye[2] < 0.0:  # a disc filling much of the view: its true centre and silhouette radius
+            clip = proj @ np.array([eye[0], eye[1], eye[2], 1.0])
+            anchor = (float((clip[0] / clip[3] + 1.0) * 0.5 * vw), float((clip[1] / clip[3] + 1.0) * 0.5 * vh))
+            disc_px = math.tan(ang) * ppr
+        if not huge or eye[2] < 0.0:
+            self.label_anchors.append((anchor[0] - self._guard_px, self._image_h - (anchor[1] - self._guard_px),
+                                       name, float(st.magnitude[i]), disc_px, dist))
         kind = "sphere" if w >= 1.0 else ("both" if w > 0.0 else "point")
         self.drawn[name] = (kind, centre_px, rho)
 

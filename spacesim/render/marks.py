@@ -257,8 +257,9 @@ class SkyMarks(GLOwner):
         #: False: :meth:`draw` draws nothing (the help overlay is modal)
         self.shown = True
         #: more named points for the star labels, asked for each frame (the Solar System's bodies, drawn
-        #: before the marks): (x, y) image pixels, the name, the apparent magnitude, the disc radius in px
-        self.extra_labels: Callable[[], list[tuple[float, float, str, float, float]]] | None = None
+        #: before the marks): (x, y) image pixels, the name, the apparent magnitude, the disc radius in px,
+        #: the distance; what lies behind a disc (stars, farther bodies) gets no name
+        self.extra_labels: Callable[[], list[tuple[float, float, str, float, float, float]]] | None = None
         self.last = FrameMarks()
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
@@ -415,7 +416,9 @@ class SkyMarks(GLOwner):
         if extra:  # the bodies first: a planet's name wins over a star's
             labels += self._extra_labels(extra, size, fov_deg)
         if t.labels and len(self._lab_idx):
-            labels += self._star_labels(proj, fov_deg, frame.figure_stars)
+            stars = self._star_labels(proj, fov_deg, frame.figure_stars)
+            discs = [(x, y, rho) for x, y, _, _, rho, _ in extra if rho > 1.0]
+            labels += [lab for lab in stars if not _behind(lab.anchor, discs)]
         if t.names and len(self._con_anchor):
             labels += self._constellation_labels(proj)
         if t.grid:
@@ -518,14 +521,17 @@ class SkyMarks(GLOwner):
                               int(self._lab_idx[k]), 4.0 * self.scale))
         return out
 
-    def _extra_labels(self, extra: list[tuple[float, float, str, float, float]], size: tuple[int, int],
+    def _extra_labels(self, extra: list[tuple[float, float, str, float, float, float]], size: tuple[int, int],
                       fov_deg: float) -> list[_Label]:
-        """:attr:`extra_labels` in view, named like the stars (a resolved disc however faint), brightest first."""
+        """:attr:`extra_labels` in view, named like the stars (a resolved disc however faint), brightest first,
+        none behind a nearer disc."""
         w, h = size
         limit = label_limit(fov_deg)
         out = []
-        for x, y, text, m, rho in sorted(extra, key=lambda e: e[3]):
+        for x, y, text, m, rho, dist in sorted(extra, key=lambda e: e[3]):
             if not (0 <= x < w and 0 <= y < h) or not (m < limit or rho > 1.0):
+                continue
+            if _behind((x, y), [(x2, y2, r2) for x2, y2, _, _, r2, d2 in extra if d2 < dist and r2 > 1.0]):
                 continue
             alpha = float(np.clip(0.35 + 0.65 * (limit - m) / 2.0, 0.35, 1.0))
             out.append(_Label((x, y), text, "star", alpha, -1, 4.0 * self.scale + rho))
@@ -589,6 +595,15 @@ class SkyMarks(GLOwner):
         self._prog["atlas"].value = 0
         with gl_pass(self.ctx, OVERLAY):  # premultiplied alpha, like the HUD's panels
             self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
+
+
+def _behind(anchor: tuple[float, float], discs: list[tuple[float, float, float]]) -> bool:
+    """Whether a point of the image lies on one of the discs (x, y, radius in px).
+
+    >>> _behind((10.0, 10.0), [(12.0, 10.0, 3.0)]), _behind((10.0, 10.0), [(20.0, 10.0, 3.0)])
+    (True, False)
+    """
+    return any((anchor[0] - x) ** 2 + (anchor[1] - y) ** 2 < r * r for x, y, r in discs)
 
 
 def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
