@@ -219,3 +219,39 @@ def test_labels_name_the_bodies_like_the_stars(gl: Any) -> None:
             assert names <= set(placed), (fov, sorted(placed))
             x, y = placed["Jupiter"].anchor
             assert abs(x - 480.0) < 1.0 and abs(y - 200.0) < 1.0  # at the image centre, where it is drawn
+
+
+def test_no_star_is_named_through_a_planet(gl: Any) -> None:
+    """Four Saturn radii from Saturn on its day side: the stars behind the disc are hidden, and so are their
+    names; Saturn and Titan are named."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.solar.clock import parse_date, utc_to_tt
+    from spacesim.solar.ephemeris import KM_PER_PC, ephemeris
+
+    jd = utc_to_tt(parse_date("2026-12-16"))
+    w = ephemeris().world_pc(jd)
+    sat, sun = w[BODIES_INDEX["Saturn"]], w[BODIES_INDEX["Sun"]]
+    d = (sun - sat) / np.linalg.norm(sun - sat)
+    side = np.cross(d, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    p = sat + (0.6 * d + 0.8 * side) * 4 * 60268.0 / KM_PER_PC
+    session = build_session(SessionOptions(date="2026-12-16", position=(float(p[0]), float(p[1]), float(p[2])),
+                                           look="Saturn", fov=40.0), Config())
+    with HeadlessRenderer((480, 360), session.settings) as renderer:
+        layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(labels=True), None, galaxy=False,
+                                                                      bodies=session.jd_tt))
+        renderer.render_frame(Frame(session.camera(), (480, 360), 40.0, 0.0))
+        assert layers.marks is not None and layers.bodies is not None
+        labels = layers.marks.last.labels
+    names = {lab.text for lab in labels}
+    assert {"Saturn", "Titan"} <= names
+    rho = layers.bodies.drawn["Saturn"][2]
+    for lab in labels:
+        if lab.text not in ("Saturn", "Titan"):
+            assert math.hypot(lab.anchor[0] - 240.0, lab.anchor[1] - 180.0) >= rho, lab.text
+    assert len(labels) > 5  # the stars around it keep theirs
