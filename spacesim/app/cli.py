@@ -127,10 +127,10 @@ def parse_position_or_name(text: str) -> tuple[float, float, float] | str:
     >>> parse_position_or_name("1,2,3"), parse_position_or_name(" Earth ")
     ((1.0, 2.0, 3.0), 'Earth')
     """
-    if "," in text:
-        return parse_position(text)
     name = text.strip()
-    if not name or not name.isprintable():
+    if "," in text or not name or name[0] in "+-.0123456789":  # numbers (no name starts like one)
+        return parse_position(text)
+    if not name.isprintable():
         raise argparse.ArgumentTypeError(f"position needs X,Y,Z in parsecs or a body's name, got {text!r}")
     return name
 

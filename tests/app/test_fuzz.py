@@ -126,6 +126,14 @@ def test_fuzz_shot_option_values(option: str, value: str) -> None:
         except UsageError as e:
             assert_one_line(str(e))
         return
+    if isinstance(args.position, str):  # a body's or place's name: resolved at the date, exit 2 when unknown
+        from spacesim.core.errors import UsageError
+
+        try:
+            build_session(SessionOptions.from_args(args), Config(), field=procedural_field(1, n=1))
+        except UsageError as e:
+            assert_one_line(str(e))
+        return
     # the camera exactly as `spacesim shot` builds it: through the session builder (over a one-star sky)
     cam = build_session(SessionOptions.from_args(args), Config(), field=procedural_field(1, n=1)).camera()
     a = cam.orientation_matrix()
