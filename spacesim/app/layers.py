@@ -121,6 +121,7 @@ def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: Layer
 
 
 def frame_of(sim: Simulation, size: tuple[int, int]) -> Frame:
-    """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops and its time."""
+    """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops, its time and, in
+    relativistic flight, the ship's velocity."""
     return Frame(camera=sim.camera, size=size, fov_deg=sim.fov_deg, stops=sim.view_stops,
-                 time_s=sim.tick_count * sim.dt)
+                 time_s=sim.tick_count * sim.dt, velocity=sim.beta)

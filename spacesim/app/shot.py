@@ -140,9 +140,11 @@ def run(args: argparse.Namespace) -> int:
     choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)),
                               bodies=session.jd_tt if session.solar else None)
     size = (int(args.size[0]), int(args.size[1]))
+    velocity = getattr(args, "velocity", None)
+    beta = None if velocity is None else np.asarray(velocity, dtype=np.float64)
     with HeadlessRenderer(size, session.settings) as renderer:
         offscreen_layers(session, renderer, choice)
-        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops))
+        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",
