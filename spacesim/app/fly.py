@@ -234,6 +234,10 @@ class FlyApp:
             target = self.search.accept()
             if target is not None:
                 self._go_to(target)
+                if self.search.note:  # a prefix was taken: say which star it is
+                    self.say(self.search.note)
+        elif name == "TAB":
+            self.search.complete()
         elif name == "BACKSPACE":
             self.search.backspace()
         elif name == "ESCAPE":

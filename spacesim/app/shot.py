@@ -64,10 +64,10 @@ def resolve_target(text: str | None, field: StarField) -> int | None:
     """``--target NAME|HIP N`` → the star's index in ``field`` (exit 2 with the closest names if unknown)."""
     if text is None:
         return None
-    from spacesim.nav.resolve import resolver_for, star_index
+    from spacesim.nav.resolve import find_on_command_line, resolver_for, star_index
 
     try:
-        t = resolver_for(field).resolve(text)
+        t = find_on_command_line(resolver_for(field), text, "--target")
         if t.kind != "star" or t.hip is None:
             raise UsageError(f"{text!r} is not a star")
         return star_index(field, t.hip)

@@ -5,14 +5,19 @@ No GL. It serves ``spacesim shot --look``, ``fly --look`` and the search prompt 
 **Names** are matched after *folding*: case, diacritics, and everything but letters and digits are
 ignored ("rosaliadecastro" finds Rosalíadecastro, "rigil kent" Rigil Kentaurus). In order:
 
-1. an exact name, or an exact Bayer designation as the IAU-CSN writes it ("α Ori", or spelled
-   "alpha ori" / "alf ori");
+1. an exact name, or an exact Bayer or Flamsteed designation: the letter written ("α Ori"), spelled
+   ("alpha ori", "alf ori") or with its index ("α1 Cen"), the constellation by its IAU id or its Latin
+   genitive ("alpha orionis", "beta canis majoris"), "61 Cyg"; where several stars share it ("α Cen":
+   α1, α2 and Proxima) the brightest, and a component letter after it picks by brightness ("61 Cyg B");
 2. a prefix of names: the brightest star among those it begins ("betel" → Betelgeuse; "al" → Altair,
    V 0.76, the brightest of the forty-odd "Al…" names); added targets (:meth:`Resolver.add`) come first;
 3. a typo: the name most like it (``difflib``'s ratio at least :data:`TYPO_CUTOFF`: "betelguese",
-   "siruis").
+   "siruis") — only *offered*: :meth:`Resolver.resolve` refuses it with "did you mean Betelgeuse?";
+   :meth:`Resolver.find` returns it marked ``how="typo"``, for a caller that says what it took.
 
 Anything else is a :class:`~spacesim.core.errors.UsageError` (exit 2) that lists the closest names.
+:meth:`Resolver.find` says how a text matched (:class:`Match`), so that a caller can tell the user when it
+took a prefix or a typo rather than the exact name.
 
 **Catalogue numbers**: ``HIP 32349`` (also ``hip32349``) — any star of the catalogue, named or not.
 **Directions**: ``RA,Dec`` or ``RA,Dec,roll`` in degrees (Dec within ±90).
@@ -23,14 +28,18 @@ a point (pc, world frame) or a direction; they are matched like star names.
 >>> r = Resolver({27989: "Betelgeuse", 24436: "Rigel", 32349: "Sirius"}, brightness={27989: 0.45})
 >>> r.resolve("betel").label, r.resolve("HIP 24436").hip, r.resolve("83.8, -5.4").ra_deg
 ('Betelgeuse', 24436, 83.8)
->>> r.resolve("sirus").label
-'Sirius'
+>>> r.find("sirus").target.label, r.find("sirus").how
+('Sirius', 'typo')
+>>> r.resolve("sirus")
+Traceback (most recent call last):
+spacesim.core.errors.UsageError: no star or place named 'sirus'; did you mean Sirius?
 """
 from __future__ import annotations
 
 import difflib
 import math
 import re
+import sys
 import unicodedata
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -46,9 +55,11 @@ if TYPE_CHECKING:
 __all__ = [
     "TARGET_PROVIDERS",
     "TYPO_CUTOFF",
+    "Match",
     "Resolver",
     "Target",
     "direction_radec",
+    "find_on_command_line",
     "fold",
     "look_at",
     "look_of",
@@ -83,14 +94,75 @@ def fold(text: str) -> str:
     return "".join(c for c in decomposed if c.isalnum() and not unicodedata.combining(c))
 
 
-def _fold_desig(text: str) -> str:
-    """A Bayer designation with the Greek letter spelled or abbreviated ("alpha ori", "alf ori", "α Ori")."""
-    parts = text.casefold().split()
-    if len(parts) >= 2:
-        head = re.match(r"^([a-zα-ω]+)(\d*)$", parts[0])
-        if head and head.group(1) in _GREEK:
-            parts[0] = _GREEK[head.group(1)] + head.group(2)
-    return "".join(parts)
+_LETTER = re.compile(r"^([a-zα-ω]+)(\d*)$")
+_COMPONENTS = "abcd"
+
+
+def _desig_head(token: str) -> str | None:
+    """The first word of a designation, folded: a Greek letter written or spelled (with an index:
+    "α1", "alpha1"), a Latin Bayer letter ("b"), or a Flamsteed number ("61"); None if it is none."""
+    if token.isdigit():
+        return str(int(token))
+    m = _LETTER.match(token)
+    if m is None:
+        return None
+    letter, index = m.group(1), m.group(2)
+    if letter in _GREEK:
+        letter = _GREEK[letter]
+    elif not (len(letter) == 1 and ("a" <= letter <= "z" or "α" <= letter <= "ω")):
+        return None
+    return letter + (str(int(index)) if index else "")
+
+
+def _desig_keys(text: str, constellations: Mapping[str, str]) -> list[tuple[str, int]]:
+    """(folded designation, component) pairs ``text`` may be: "alpha centauri" → [("αcen", 0)];
+    "61 Cyg B" → [("61cyg", 1), …]. ``constellations``: folded id or genitive → folded id."""
+    words = unicodedata.normalize("NFKC", text).casefold().replace("-", " ").split()
+    if len(words) < 2:
+        return []
+    head = _desig_head(words[0])
+    if head is None:
+        return []
+    out: list[tuple[str, int]] = []
+    tails: list[tuple[list[str], int]] = [(words[1:], 0)]
+    if len(words) >= 3 and len(words[-1]) == 1 and words[-1] in _COMPONENTS:
+        tails.append((words[1:-1], _COMPONENTS.index(words[-1])))
+    for tail, component in tails:
+        con = fold("".join(tail))
+        cid = constellations.get(con, con)
+        out.append((head + cid, component))
+    return out
+
+
+def _desig_key(designation: str) -> list[str]:
+    """The folded keys a designation is found by: "α1 Cen" → ["α1cen", "αcen"]; "61 Cyg" → ["61cyg"]."""
+    parts = designation.casefold().split()
+    if len(parts) < 2:
+        return []
+    head, con = parts[0], fold("".join(parts[1:]))
+    keys = [head + con]
+    m = _LETTER.match(head)
+    if m and m.group(2):
+        keys.append(m.group(1) + con)
+    return keys
+
+
+@dataclass(frozen=True)
+class Match:
+    """A :class:`Target` and how the text found it: ``"exact"`` (a name, a designation, HIP N, RA,Dec),
+    ``"prefix"`` (the brightest name the text begins) or ``"typo"`` (the name most like it)."""
+
+    target: Target
+    how: str
+    text: str
+
+    def note(self) -> str | None:
+        """What to tell the user when the match was not exact (None when it was)."""
+        if self.how == "prefix":
+            return f"{self.text.strip()!r} is taken as {self.target.label} (the brightest name it begins)"
+        if self.how == "typo":
+            return f"{self.text.strip()!r} is no name: taken as {self.target.label}, the closest"
+        return None
 
 
 @dataclass(frozen=True)
@@ -112,15 +184,18 @@ class Target:
 
 class Resolver:
     """Resolves text to a :class:`Target` (module docstring). ``names``: HIP → proper name;
-    ``brightness``: HIP → V (orders prefix matches, brightest first); ``designations``: HIP → "α Ori";
-    ``hips``: every catalogue number ``HIP N`` may name (default: any)."""
+    ``brightness``: HIP → V (orders prefix matches and shared designations, brightest first);
+    ``designations``: HIP → "α Ori" or a list of them ("α Ori", "58 Ori"); ``constellations``: IAU id →
+    other names of it a designation may use (its Latin genitive); ``hips``: every catalogue number
+    ``HIP N`` may name (default: any)."""
 
     def __init__(
         self,
         names: Mapping[int, str],
         *,
         brightness: Mapping[int, float] | None = None,
-        designations: Mapping[int, str] | None = None,
+        designations: Mapping[int, str | Sequence[str]] | None = None,
+        constellations: Mapping[str, Sequence[str]] | None = None,
         hips: Sequence[int] | np.ndarray | None = None,
     ) -> None:
         self._brightness = dict(brightness or {})
@@ -130,10 +205,20 @@ class Resolver:
         self._named_stars = bool(names)  # a procedural sky has none (only the places add() brings)
         for hip, name in names.items():
             self._put(name, Target("star", name, hip=int(hip)), self._brightness.get(int(hip), 99.0))
-        self._desig: dict[str, Target] = {}
-        for hip, d in (designations or {}).items():
-            label = names.get(hip, f"HIP {hip}")
-            self._desig[_fold_desig(d)] = Target("star", label, hip=int(hip))
+        self._cons: dict[str, str] = {}
+        for cid, others in (constellations or {}).items():
+            for other in (cid, *others):
+                self._cons[fold(other)] = fold(cid)
+        shared: dict[str, dict[int, Target]] = {}
+        for hip, given in (designations or {}).items():
+            ds = [given] if isinstance(given, str) else list(given)
+            label = names.get(hip) or (ds[0] if ds else f"HIP {hip}")
+            for d in ds:
+                for key in _desig_key(d):
+                    shared.setdefault(key, {})[int(hip)] = Target("star", label, hip=int(hip))
+        self._desig: dict[str, list[Target]] = {  # folded designation -> its stars, brightest first
+            key: [t for _, t in sorted(stars.items(), key=lambda ht: (self._brightness.get(ht[0], 99.0), ht[0]))]
+            for key, stars in shared.items()}
 
     def _put(self, name: str, target: Target, order: float) -> None:
         key = fold(name)
@@ -159,7 +244,16 @@ class Resolver:
         return sorted({t.label for t in self._targets.values()})
 
     def resolve(self, text: str) -> Target:
-        """The target ``text`` names; ``UsageError`` naming the closest matches when it names none."""
+        """The target ``text`` names exactly or as a prefix; ``UsageError`` otherwise — offering the closest
+        name for a typo ("did you mean Maia?"), listing the closest names when nothing is near."""
+        m = self.find(text)
+        if m.how == "typo":
+            raise UsageError(f"no star or place named {text.strip()!r}; did you mean {m.target.label}?")
+        return m.target
+
+    def find(self, text: str) -> Match:
+        """The target ``text`` names and how it matched (:class:`Match`; a typo included); ``UsageError``
+        naming the closest matches when it names nothing."""
         raw = text.strip()
         if not raw:
             raise UsageError("nothing to look for: give a star name, HIP N or RA,Dec")
@@ -169,22 +263,23 @@ class Resolver:
             if self._hips is not None and not _sorted_contains(self._hips, hip):
                 raise UsageError(f"HIP {hip} is not in the star catalogue")
             named = next((t for t in self._targets.values() if t.hip == hip), None)
-            return Target("star", named.label if named else f"HIP {hip}", hip=hip)
+            return Match(Target("star", named.label if named else f"HIP {hip}", hip=hip), "exact", raw)
         if "," in raw:  # no name has a comma
-            return _parse_radec(raw)
+            return Match(_parse_radec(raw), "exact", raw)
         key = fold(raw)
         if key in self._targets:
-            return self._targets[key]
-        d = _fold_desig(raw)
-        if d in self._desig:
-            return self._desig[d]
+            return Match(self._targets[key], "exact", raw)
+        for d, component in _desig_keys(raw, self._cons):
+            stars = self._desig.get(d, [])
+            if component < len(stars):
+                return Match(stars[component], "exact", raw)
         if key:
             prefixed = [k for k in self._targets if k.startswith(key)]
             if prefixed:
-                return self._targets[min(prefixed, key=lambda k: (self._order[k], k))]
+                return Match(self._targets[min(prefixed, key=lambda k: (self._order[k], k))], "prefix", raw)
             close = difflib.get_close_matches(key, self._targets, n=1, cutoff=TYPO_CUTOFF)
             if close:
-                return self._targets[close[0]]
+                return Match(self._targets[close[0]], "typo", raw)
         near = self.suggest(raw)
         if not self._named_stars:
             places = f" (places: {', '.join(near)})" if near else ""
@@ -211,7 +306,14 @@ class Resolver:
         if not key:
             return []
         hits = sorted((k for k in self._targets if k.startswith(key)), key=lambda k: (self._order[k], k))
-        return [self._targets[k].label for k in hits[:n]]
+        out: list[str] = []
+        for k in hits:  # a place with aliases ("Galactic Centre", "Galactic Center") is listed once
+            label = self._targets[k].label
+            if label not in out:
+                out.append(label)
+            if len(out) == n:
+                break
+        return out
 
 
 def _sorted_contains(sorted_values: np.ndarray, value: int) -> bool:
@@ -294,7 +396,8 @@ def _star_resolver(field: StarField) -> Resolver:
     hips = np.asarray(field.hip)
     if field.source != "hipparcos":
         return Resolver({}, hips=hips)
-    from spacesim.sky.catalog import star_designations, star_names
+    from spacesim.sky.catalog import bayer_flamsteed, star_designations, star_names
+    from spacesim.sky.constellations import constellation_genitives, load_constellations
 
     with np.errstate(divide="ignore"):
         d = np.linalg.norm(field.positions, axis=1)
@@ -304,9 +407,17 @@ def _star_resolver(field: StarField) -> Resolver:
     all_names = star_names()
     where = dict(zip(all_names, hip_indices(field, list(all_names)).tolist(), strict=True))
     names = {h: n for h, n in all_names.items() if where[h] >= 0}
-    brightness = {h: float(v[where[h]]) for h in names}
-    desig = {h: s for h, s in star_designations().items() if where.get(h, -1) >= 0}
-    return Resolver(names, brightness=brightness, designations=desig, hips=hips)
+    given: dict[int, list[str]] = {h: list(ds) for h, ds in bayer_flamsteed().items()}
+    for h, d in star_designations().items():  # the IAU-CSN's ("α Cen" for Proxima too)
+        if d not in given.setdefault(h, []):
+            given[h].append(d)
+    at = dict(zip(given, hip_indices(field, list(given)).tolist(), strict=True))
+    desig = {h: ds for h, ds in given.items() if at[h] >= 0}
+    brightness = {h: float(v[at[h]]) for h in desig}
+    brightness.update({h: float(v[where[h]]) for h in names})
+    nominative = {cid: c.name for cid, c in load_constellations().items()}
+    cons = {cid: (gen, nominative.get(cid, cid)) for cid, gen in constellation_genitives().items()}
+    return Resolver(names, brightness=brightness, designations=desig, constellations=cons, hips=hips)
 
 
 def star_index(field: StarField, hip: int) -> int:
@@ -353,14 +464,16 @@ def look_text(rotation: np.ndarray) -> str:
 
 
 def resolve_look(
-    look: tuple[float, float, float] | str | None, field: StarField, position: Sequence[float]
+    look: tuple[float, float, float] | str | None, field: StarField, position: Sequence[float],
+    say: Callable[[str], None] | None = None,
 ) -> tuple[float, float, float] | None:
     """``--look`` as (RA, Dec, roll): numbers as given; a name or ``HIP N`` resolved against ``field`` and
-    aimed from ``position`` at the star (exit 2 with the closest names when it names nothing)."""
+    aimed from ``position`` at the star (exit 2 with the closest names when it names nothing). A prefix or
+    a typo is taken, and ``say`` (default: a warning line on stderr) tells which star that is."""
     if look is None or not isinstance(look, str):
         return look
     try:
-        target = resolver_for(field).resolve(look)
+        target = find_on_command_line(resolver_for(field), look, "--look", say)
         star = None
         if target.kind == "star" and target.hip is not None:
             i = star_index(field, target.hip)
@@ -368,3 +481,18 @@ def resolve_look(
         return look_at(target, position, star)
     except UsageError as e:
         raise UsageError(f"--look: {e}") from None
+
+
+def find_on_command_line(resolver: Resolver, text: str, option: str,
+                         say: Callable[[str], None] | None = None) -> Target:
+    """What an option naming a star takes: the match, and a line through ``say`` (default: stderr) when it
+    was a prefix or a typo ("--look: 'Betelgeuze' is no name: taken as Betelgeuse, the closest")."""
+    m = resolver.find(text)
+    note = m.note()
+    if note is not None:
+        line = f"spacesim: {option}: {note}"
+        if say is None:
+            print(line, file=sys.stderr)
+        else:
+            say(line)
+    return m.target

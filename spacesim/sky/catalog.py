@@ -60,6 +60,7 @@ __all__ = [
     "SUN_ABS_MAG",
     "SUN_INDEX",
     "HipparcosCatalog",
+    "bayer_flamsteed",
     "catalog_file",
     "edsd_mode_distance",
     "hp_to_v",
@@ -383,4 +384,20 @@ def star_designations() -> dict[int, str]:
         row = line.split("\t")
         if len(row) > 8 and row[8].strip():
             out[int(row[0])] = row[8].strip()
+    return out
+
+
+def bayer_flamsteed() -> dict[int, list[str]]:
+    """HIP number → its Bayer and Flamsteed designations ("α1 Cen", "61 Cyg"), from
+    ``assets/star_designations.tsv`` (d3-celestial's star names; see ``assets/SKY_SOURCES.md``).
+
+    >>> bayer_flamsteed()[27989], bayer_flamsteed()[104214]
+    (['α Ori', '58 Ori'], ['61 Cyg'])
+    """
+    out: dict[int, list[str]] = {}
+    for line in resources.read_text("assets", "star_designations.tsv").splitlines():
+        if not line or line.startswith(("#", "hip\t")):
+            continue
+        hip, bayer, flam, con = line.split("\t")
+        out[int(hip)] = [f"{d} {con}" for d in (bayer, flam) if d]
     return out

@@ -25,8 +25,8 @@ from spacesim.core import resources
 if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
 
-__all__ = ["Constellation", "boundary_arcs", "figure_segments", "hip_indices", "load_boundaries", "load_constellations",
-           "radec_to_unit"]
+__all__ = ["Constellation", "boundary_arcs", "constellation_genitives", "figure_segments", "hip_indices",
+           "load_boundaries", "load_constellations", "radec_to_unit"]
 
 
 @dataclass(frozen=True)
@@ -130,3 +130,13 @@ def figure_segments(field: StarField, constellations: dict[str, Constellation] |
     a, b = hip_indices(field, h1), hip_indices(field, h2)
     ok = (a >= 0) & (b >= 0)
     return a[ok], b[ok], np.array(owner, dtype=np.int64)[ok]
+
+
+@lru_cache(maxsize=1)
+def constellation_genitives() -> dict[str, str]:
+    """IAU id → the Latin genitive used in star designations ("α Orionis"), for all 88.
+
+    >>> g = constellation_genitives(); len(g), g["Ori"], g["CMa"]
+    (88, 'Orionis', 'Canis Majoris')
+    """
+    return dict((cid, gen) for cid, gen in _rows("constellation_genitives.tsv"))

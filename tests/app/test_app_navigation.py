@@ -117,6 +117,56 @@ def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: Star
     assert not app.search.active and app.running
 
 
+def search(app: Any, text: str) -> None:
+    """Open the prompt with / and type ``text`` into it."""
+    type_text(app, "/")
+    step(app)
+    type_text(app, text)
+    step(app)
+
+
+def test_search_offers_a_typo_and_tab_completes(make_app: Any, sky: StarField) -> None:
+    """In the prompt a typo is offered, never taken ("gaia" → "did you mean Maia?"; Tab takes it); a
+    designation wins over names it is like ("alpha centauri" is Rigil Kentaurus); a prefix is taken and
+    said; Tab fills in the brightest name the text begins, then the next; a place is listed once."""
+    app = make_app()
+    search(app, "gaia")
+    press(app, "ENTER")
+    step(app)
+    assert app.search.active and app.sim.target is None
+    assert "did you mean Maia? Tab takes it" in hud(app)
+    press(app, "TAB")
+    step(app)
+    assert app.search.text == "Maia" and not app.window.cursor_captured  # Tab typed, it did not capture
+    press(app, "ENTER")
+    step(app)
+    assert not app.search.active and app.sim.target == index_of(sky, 17573)
+    search(app, "alpha centauri")
+    press(app, "ENTER")
+    step(app)
+    assert app.sim.target == index_of(sky, 71683) and "target Rigil Kentaurus" in hud(app)
+    search(app, "mars")
+    press(app, "ENTER")
+    step(app)
+    assert app.sim.target == index_of(sky, 79043)
+    assert "'mars' is taken as Marsic" in hud(app)
+    search(app, "gal")
+    assert hud(app).count("Galactic Centre") == 1
+    for _ in "gal":
+        press(app, "BACKSPACE")
+    type_text(app, "al")
+    press(app, "TAB")
+    step(app)
+    assert app.search.text == "Altair"
+    press(app, "TAB")
+    step(app)
+    second = app.search.text
+    assert second != "Altair" and second.startswith("Al")
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.search.active and app.running
+
+
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
     """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""

@@ -31,7 +31,6 @@ def r(field: Any) -> Resolver:
     ("Betelgeuse", 27989), ("betelgeuse", 27989), ("  BETELGEUSE ", 27989),  # case, blanks
     ("betel", 27989), ("sir", 32349), ("Rigil", 71683),  # prefixes: the brightest that begins so
     ("al", 97649),  # Altair (V 0.76) is the brightest of the forty-odd "Al…" names
-    ("betelguese", 27989), ("siruis", 32349), ("Aldebaram", 21421), ("polarsi", 11767),  # typos
     ("rosaliadecastro", 81022), ("Yunu", 49637),  # diacritics folded: Rosalíadecastro, Yunü
     ("rigil kentaurus", 71683), ("rigilkentaurus", 71683),
     ("α Ori", 27989), ("alpha ori", 27989), ("alf Ori", 27989), ("bet ori", 24436),  # designations
@@ -40,6 +39,67 @@ def r(field: Any) -> Resolver:
 def test_star_names(r: Resolver, text: str, hip: int) -> None:
     t = r.resolve(text)
     assert t.kind == "star" and t.hip == hip
+
+
+@pytest.mark.parametrize(("text", "hip", "how"), [
+    # an exact name, designation (Bayer, Flamsteed; letter, spelled, abbreviated, genitive) wins ...
+    ("alpha centauri", 71683, "exact"), ("alpha cen", 71683, "exact"), ("α Cen", 71683, "exact"),  # α Cen A
+    ("α1 Cen", 71683, "exact"), ("α Cen A", 71683, "exact"),
+    ("α2 Cen", 71681, "exact"), ("α Cen B", 71681, "exact"), ("alpha centauri b", 71681, "exact"),  # Toliman
+    ("α Cen C", 70890, "exact"),  # Proxima, the faintest of the three
+    ("alpha orionis", 27989, "exact"), ("alpha lyrae", 91262, "exact"), ("beta orionis", 24436, "exact"),
+    ("α CMa", 32349, "exact"), ("alpha canis majoris", 32349, "exact"), ("alf CMa", 32349, "exact"),
+    ("beta crucis", 62434, "exact"), ("alpha ursae minoris", 11767, "exact"), ("theta1 eridani", 13847, "exact"),
+    ("61 Cyg", 104214, "exact"), ("61 Cygni", 104214, "exact"), ("61 Cyg B", 104217, "exact"),  # Flamsteed
+    ("58 Ori", 27989, "exact"), ("80 UMa", 65477, "exact"), ("87 Tau", 21421, "exact"),
+    ("gamma centauri", 61932, "exact"),  # a name and a designation at once
+    # ... over a prefix ...
+    ("betel", 27989, "prefix"), ("mars", 79043, "prefix"), ("sir", 32349, "prefix"),
+    # ... over a typo, which resolve() only offers
+    ("Betelgeuze", 27989, "typo"), ("betelguese", 27989, "typo"), ("siruis", 32349, "typo"),
+    ("Aldebaram", 21421, "typo"), ("polarsi", 11767, "typo"), ("gaia", 17573, "typo"),
+])
+def test_exact_beats_prefix_beats_typo(r: Resolver, text: str, hip: int, how: str) -> None:
+    m = r.find(text)
+    assert (m.target.hip, m.how) == (hip, how)
+    assert (m.note() is None) == (how == "exact")
+    if how == "typo":
+        with pytest.raises(UsageError, match=f"did you mean {m.target.label}\\?"):
+            r.resolve(text)
+    else:
+        assert r.resolve(text).hip == hip
+
+
+#: The 88 Latin genitives, typed from the IAU's list (IAU Style Manual 1989, Table 1), not from the asset.
+_IAU_GENITIVES = """Andromedae Antliae Apodis Aquarii Aquilae Arae Arietis Aurigae Boötis Caeli Camelopardalis Cancri
+Canum_Venaticorum Canis_Majoris Canis_Minoris Capricorni Carinae Cassiopeiae Centauri Cephei Ceti Chamaeleontis
+Circini Columbae Comae_Berenices Coronae_Australis Coronae_Borealis Corvi Crateris Crucis Cygni Delphini Doradus
+Draconis Equulei Eridani Fornacis Geminorum Gruis Herculis Horologii Hydrae Hydri Indi Lacertae Leonis
+Leonis_Minoris Leporis Librae Lupi Lyncis Lyrae Mensae Microscopii Monocerotis Muscae Normae Octantis Ophiuchi
+Orionis Pavonis Pegasi Persei Phoenicis Pictoris Piscium Piscis_Austrini Puppis Pyxidis Reticuli Sagittae
+Sagittarii Scorpii Sculptoris Scuti Serpentis Sextantis Tauri Telescopii Trianguli Trianguli_Australis Tucanae
+Ursae_Majoris Ursae_Minoris Velorum Virginis Volantis Vulpeculae"""
+IAU_GENITIVES = _IAU_GENITIVES.split()
+
+
+def test_every_genitive_names_its_constellation(r: Resolver, field: Any) -> None:
+    """For each of the 88 genitives, the brightest star with a Bayer or Flamsteed designation in that
+    constellation is found by "<designation> <genitive>" as by "<designation> <IAU id>"."""
+    from spacesim.sky.catalog import bayer_flamsteed
+    from spacesim.sky.constellations import constellation_genitives
+
+    gen = constellation_genitives()
+    assert sorted(gen.values()) == sorted(g.replace("_", " ") for g in IAU_GENITIVES)
+    by_con: dict[str, str] = {}
+    for ds in bayer_flamsteed().values():
+        for d in ds:
+            by_con.setdefault(d.split()[1], d)
+    assert set(by_con) == set(gen)
+    for cid, genitive in gen.items():
+        d = by_con[cid]
+        spelled = f"{d.split()[0]} {genitive}"
+        assert r.find(spelled).how == "exact", spelled
+        assert r.resolve(spelled) == r.resolve(d), spelled
 
 
 def test_labels(r: Resolver) -> None:
@@ -62,6 +122,7 @@ def test_unknown_input_lists_the_closest(r: Resolver) -> None:
     with pytest.raises(UsageError) as e:
         r.resolve("Xyzzyqq")
     assert "closest:" in str(e.value) and e.value.exit_code == 2
+    assert r.resolve("61 Cyg").label == "61 Cyg"  # a star with no proper name is labelled by its designation
     with pytest.raises(UsageError, match="Betelgeuse"):
         r.resolve("Qetelqeuxe zz")  # too far for a typo, but Betelgeuse is the nearest name
     with pytest.raises(UsageError, match="not in the star catalogue"):
@@ -158,6 +219,29 @@ def test_shot_look_by_name_centres_the_star(ctx: Any, tmp_path: Path) -> None:
     assert all(np.array_equal(outs[0], o) for o in outs[1:])
     x, y = _biggest_blob_centre(outs[0])
     assert abs(x - 60) <= 1.0 and abs(y - 40) <= 1.0
+
+
+@pytest.mark.parametrize(("look", "hip", "note"), [
+    ("alpha centauri", 71683, None), ("α Cen", 71683, None), ("alpha orionis", 27989, None),
+    ("beta orionis", 24436, None), ("α CMa", 32349, None), ("61 Cyg", 104214, None),
+    ("mars", 79043, "'mars' is taken as Marsic"),
+    ("Betelgeuze", 27989, "'Betelgeuze' is no name: taken as Betelgeuse, the closest"),
+    ("gaia", 17573, "'gaia' is no name: taken as Maia, the closest"),
+])
+def test_shot_look_table(look: str, hip: int, note: str | None, ctx: Any, tmp_path: Path,
+                         capsys: pytest.CaptureFixture[str]) -> None:
+    """The resolver's table through ``shot --look``: the image is the one of ``--look "HIP N"``, and a
+    prefix or a typo is said on stderr, naming the star drawn (an exact match says nothing)."""
+    by_name, by_hip = tmp_path / "name.png", tmp_path / "hip.png"
+    assert main(["shot", str(by_name), "--size", "64x48", "--fov", "20", "--look", look]) == 0
+    err = capsys.readouterr().err
+    assert main(["shot", str(by_hip), "--size", "64x48", "--fov", "20", "--look", f"HIP {hip}"]) == 0
+    capsys.readouterr()
+    assert np.array_equal(_read(by_name), _read(by_hip)) and _read(by_hip).max() > 0
+    if note is None:
+        assert "--look" not in err
+    else:
+        assert f"spacesim: --look: {note}" in err and len(err.strip().splitlines()) == 1
 
 
 def test_shot_look_from_another_position(ctx: Any, tmp_path: Path) -> None:
