@@ -265,6 +265,8 @@ def write_designations(d3: Path) -> tuple[int, int]:
     rows = []
     for key, v in names.items():
         bayer, flam, con = v.get("bayer", "").strip(), v.get("flam", "").strip(), v.get("c", "").strip()
+        if bayer.startswith("undefined"):  # one such row (HIP 20535, υ3 Eri in the IAU-CSN): no letter known
+            bayer = ""
         if (bayer or flam) and con and key.isdigit():
             rows.append((int(key), bayer, flam, con))
     rows.sort()

@@ -320,3 +320,24 @@ def test_warm_field_needs_no_colour_module(tmp_path: Path) -> None:
              "print('spacesim.sky.colour' in sys.modules, len(fld))")
     out = subprocess.run([sys.executable, "-c", probe, str(tmp_path)], check=True, capture_output=True, text=True)
     assert out.stdout.split() == ["False", "117956"]
+
+
+def test_bayer_flamsteed_agree_with_the_iau_csn() -> None:
+    """The designations of star_designations.tsv (d3-celestial) against the IAU-CSN's of star_names.tsv,
+    an independent list: for every star both give, the constellation and the letter or number agree."""
+    from spacesim.sky.constellations import load_constellations
+
+    def key(designation: str) -> tuple[str, str]:
+        head, con = designation.casefold().split()[:2]  # casefold: the CSN writes ϕ where d3 writes φ
+        return (head if head[0].isdigit() else head.rstrip("0123456789"), con)
+
+    ours = catalog.bayer_flamsteed()
+    ids = {c.casefold() for c in load_constellations()}
+    csn = {h: d for h, d in catalog.star_designations().items() if key(d)[1] in ids}  # one CSN row: "eps ε"
+    def numbered(designation: str) -> bool:
+        return designation[0].isdigit()
+
+    both = [h for h in csn if any(numbered(d) == numbered(csn[h]) for d in ours.get(h, []))]
+    assert len(both) > 300
+    for h in both:
+        assert key(csn[h]) in {key(d) for d in ours[h]}, (h, csn[h], ours[h])
