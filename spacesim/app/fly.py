@@ -40,6 +40,7 @@ import numpy as np
 
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
+from spacesim.core.hints import shown_path, spacesim_command
 from spacesim.flight.controls import (
     ACTION_LABELS,
     BOOKMARK_ACTIONS,
@@ -551,8 +552,9 @@ def default(args: argparse.Namespace) -> int:
     print(f"spacesim: {len(paths)} images of the tour written to {out.resolve()}/")
     for p in paths[:3]:
         print(f"  {p}")
-    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --galaxy --out tour.mp4")
-    print("  to fly yourself: `spacesim fly` on a desktop, or `xvfb-run -a spacesim fly`")
+    run = spacesim_command()
+    print(f"  the whole tour as a video: {run} replay {shown_path(replay.tour_path())} --galaxy --out tour.mp4")
+    print(f"  to fly yourself: `{run} fly` on a desktop, or `xvfb-run -a {run} fly`")
     return 0
 
 

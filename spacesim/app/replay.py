@@ -55,6 +55,7 @@ import numpy as np
 
 from spacesim.app.session import ReplayView, Session, session_for_flight, view_of
 from spacesim.core.errors import EnvironmentProblem, UsageError
+from spacesim.core.hints import pip_install
 from spacesim.core.paths import usual_mode
 from spacesim.core.resources import resource_path
 from spacesim.flight.recording import Flight, read_flight
@@ -64,7 +65,6 @@ from spacesim.seed.camera import Camera, QuaternionCamera
 Render = Callable[[Camera, float], np.ndarray]
 
 __all__ = [
-    "VIDEO_INSTALL",
     "ReplayView",
     "Session",
     "final_pose_text",
@@ -79,7 +79,6 @@ __all__ = [
     "write_png_dir",
 ]
 
-VIDEO_INSTALL = "pip install 'spacesim[video]'"
 FRAME_NAME = "frame_{:05d}.png"
 
 Frames = Iterator[tuple[int, np.ndarray]]
@@ -169,7 +168,7 @@ def _import_ffmpeg() -> Any:
         import imageio_ffmpeg
     except ImportError:
         raise EnvironmentProblem(
-            f"MP4 output needs imageio-ffmpeg, which is not installed — {VIDEO_INSTALL} "
+            f"MP4 output needs imageio-ffmpeg, which is not installed — {pip_install('imageio-ffmpeg')} "
             "(or give --out a directory for a PNG sequence)") from None
     return imageio_ffmpeg
 

@@ -60,6 +60,7 @@ from typing import Any
 import numpy as np
 
 from spacesim.core.errors import EnvironmentProblem, UsageError
+from spacesim.core.hints import pip_install
 from spacesim.core.vocabulary import PLOT_SUFFIXES, format_for_suffix
 from spacesim.seed.camera import rotation_matrix
 
@@ -647,7 +648,7 @@ def plot(report: DriftReport, path: str | os.PathLike[str]) -> None:
         import matplotlib.pyplot as plt
     except ImportError:
         raise EnvironmentProblem(
-            "--plot needs matplotlib, which is not installed — pip install 'spacesim[plot]'"
+            f"--plot needs matplotlib, which is not installed — {pip_install('matplotlib')}"
         ) from None
     from spacesim.core.paths import atomic_write
 
@@ -700,7 +701,7 @@ def run(args: argparse.Namespace) -> int:
             import matplotlib  # noqa: F401
         except ImportError:
             raise EnvironmentProblem(
-                "--plot needs matplotlib, which is not installed — pip install 'spacesim[plot]'"
+                f"--plot needs matplotlib, which is not installed — {pip_install('matplotlib')}"
             ) from None
         plot_format(args.plot)  # an unknown suffix: exit 2 before the run
         target = Path(args.plot)

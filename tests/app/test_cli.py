@@ -96,6 +96,13 @@ def test_bare_spacesim_headless_renders_the_tour_into_a_fresh_folder_each_time(
     assert not any(video for _, video in calls)  # stills: quick; the video command is printed
     out = capsys.readouterr().out
     assert "spacesim replay" in out and "--galaxy --out tour.mp4" in out and "spacesim-tour-2" in out
+    import shlex
+    import shutil
+
+    video = next(line for line in out.splitlines() if "the whole tour as a video:" in line)
+    command = shlex.split(video.split("video: ")[1])
+    assert command[0].endswith("spacesim") and (shutil.which(command[0]) or Path(command[0]).is_file())
+    assert Path(command[2]).is_file()  # the tour flight, spelled so that it is found from here
 
 
 def test_cli_camera_names_are_the_camera_modules() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import shlex
 import sys
 from pathlib import Path
 from typing import Any
@@ -184,7 +185,10 @@ def test_missing_imageio_ffmpeg_exits_3(tmp_path: Path, capsys: pytest.CaptureFi
     out = tmp_path / "v.mp4"
     assert replay_cli(str(flight_file), "--out", str(out)) == 3
     err = capsys.readouterr().err
-    assert "pip install 'spacesim[video]'" in err and err.count("\n") == 1
+    assert err.count("\n") == 1 and "spacesim[" not in err
+    command = shlex.split(err.split("not installed — ")[1].split(" (or")[0])  # the hint runs from here:
+    assert Path(command[0]).resolve() == (Path(sys.executable).parent / "pip").resolve()  # this Python's pip
+    assert command[1:] == ["install", "imageio-ffmpeg"]
     assert not out.exists() and leftovers(tmp_path) == []
 
 

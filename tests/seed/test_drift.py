@@ -214,7 +214,7 @@ def test_missing_matplotlib_is_exit_3(monkeypatch: pytest.MonkeyPatch, tmp_path:
     png = tmp_path / "x.png"
     assert cli.main(["drift", "--steps", "100", "--plot", str(png)]) == 3
     err = capsys.readouterr().err
-    assert "pip install 'spacesim[plot]'" in err
+    assert "pip install matplotlib" in err and "spacesim[" not in err
     assert not png.exists()
 
 
