@@ -138,3 +138,22 @@ def test_report_speaks_to_users_not_to_developers(quick_report: dict[str, Any]) 
     table = bench.format_table(quick_report)
     assert "not found" not in table and "design §" not in table and "embedded copy" not in table
     assert table.split("\n")[1].startswith("yardstick: the minimal star pipeline built into spacesim")
+
+
+def test_readme_says_what_the_recorded_run_measured() -> None:
+    """The README's summary of ``spacesim bench`` agrees with the recorded run: the count of targets met
+    and each missed one by name and figure (it once said "every target met" beside a MISSED line)."""
+    import re
+
+    text = (ROOT / "benchmarks" / "bench-default.txt").read_text(encoding="utf-8")
+    block = text.split("\ntargets\n", 1)[1].split("\n\n", 1)[0]
+    rows = [line.split() for line in block.splitlines() if line.strip()]
+    missed = [r for r in rows if r[-1] == "MISSED"]
+    readme = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    assert "every target met" not in readme
+    m = re.search(r"last recorded run \(\[benchmarks/bench-default\.txt\].*?\) met (\d+) of its (\d+) targets", readme)
+    assert m is not None and (int(m.group(1)), int(m.group(2))) == (len(rows) - len(missed), len(rows))
+    names = {"startup_warm_s": "warm startup", "python_cpu_median_us": "Python CPU",
+             "shot_vs_bare_floor": "`shot` against the bare floor"}
+    for r in missed:
+        assert names[r[0]] in readme and f"{float(r[1]):.2f}" in readme, r
