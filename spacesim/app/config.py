@@ -38,6 +38,7 @@ line naming the file, the entry and the valid choices.
     height = 720
     vsync = true
     labels = true       # star names in the sky at the start of a flight (L toggles them)
+    units = "pc"        # "pc" | "ly": the unit of stellar distances on screen (km and AU below 10 000 AU)
 
     [stars]
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
@@ -68,6 +69,7 @@ from typing import Any
 
 from spacesim.core import paths
 from spacesim.core.errors import UsageError
+from spacesim.core.units import SYSTEMS as UNIT_SYSTEMS
 from spacesim.core.vocabulary import LIMITS, Limit, RenderSettings
 from spacesim.core.vocabulary import STAR_SOURCES as _VOCAB_SOURCES
 from spacesim.flight.controls import ACTIONS, DEFAULT_BINDINGS, KEY_NAMES, is_key_name, suggest
@@ -92,6 +94,7 @@ class ViewConfig:
     height: int = 720
     vsync: bool = True
     labels: bool = True  # star names in the sky when the flight starts (L toggles them)
+    units: str = "pc"  # the stellar unit on screen: "pc" or "ly" (spacesim.core.units)
 
 
 @dataclass(frozen=True)
@@ -242,6 +245,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "height": (_whole("size"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),
         "labels": (_boolean, "view.labels", None),
+        "units": (_choice(UNIT_SYSTEMS), "view.units", None),
     },
     "stars": {
         "source": (_choice(STAR_SOURCES), "stars.source", lambda s: None if s == "auto" else s),

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from spacesim.app.config import Config, load_config
+from spacesim.core import units
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.vocabulary import CAMERA_MODELS, STAR_SOURCES, RenderSettings
 from spacesim.flight.recording import Flight, FlightHeader, iter_ticks, make_header
@@ -199,6 +200,7 @@ def build_session(
             print(f"spacesim: warning: {warning}", file=sys.stderr)
     if options.camera not in CAMERA_MODELS:
         raise UsageError(f"unknown camera model {options.camera!r}; valid: {', '.join(CAMERA_MODELS)}")
+    units.use_system(config.view.units)  # the HUD's and the labels' stellar unit
     settings = config.render_settings(options.fov, options.exposure)  # --fov/--exposure win over the config
     settings.validate()
     seed = options.seed if options.seed is not None else config.stars.seed

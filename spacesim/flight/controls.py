@@ -218,7 +218,7 @@ MOUSE_HELP: tuple[tuple[str, str], ...] = (
     ("wheel", "speed ×2 / ÷2"),
     ("Ctrl+wheel", "zoom"),
     ("Ctrl+1 … Ctrl+9", "save a bookmark"),
-    ("in the search", "Tab: complete, Enter: target, Esc: cancel"),
+    ("in the search", "Enter: target, Esc: cancel"),
 )
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from spacesim.core.resources import read_text
-from spacesim.core.units import format_distance
+from spacesim.core.units import format_distance, format_in, in_unit, unit_for
 from spacesim.galaxy.model import galactocentric_distance
 
 HUD_REFRESH_S = 0.25
@@ -60,13 +60,13 @@ def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool
     return ImageFont.load_default(size=size), False
 
 
-def format_speed(pc_per_s: float) -> str:
-    """Speed in the distance unit of :func:`format_distance`, per second.
+def format_speed(pc_per_s: float, unit: str | None = None) -> str:
+    """Speed in the distance unit of :func:`format_distance` (or ``unit``), per second.
 
-    >>> format_speed(0.5), format_speed(2000.0)
-    ('0.5 pc/s', '2.00 kpc/s')
+    >>> format_speed(0.5), format_speed(2000.0), format_speed(0.000974), format_speed(0.000974, "pc")
+    ('0.5 pc/s', '2.00 kpc/s', '201 AU/s', '0.000974 pc/s')
     """
-    return f"{format_distance(pc_per_s)}/s"
+    return f"{format_distance(pc_per_s) if unit is None else format_in(pc_per_s, unit)}/s"
 
 
 @dataclass(frozen=True)
@@ -104,17 +104,26 @@ def hud_lines(s: HudState) -> list[str]:
     ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
     >>> hud_lines(HudState(680.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, set_speed=1.0))[0]
     'speed 680 pc/s (set 1 pc/s)   direct flight'
+
+    Each line is in one unit, the one its largest distance reads best in:
+
+    >>> hud_lines(HudState(0.001, (0.0009, 0.0, 0.0), "direct", "quaternion", 0.0, 8.3, set_speed=0.0002))[:2]
+    ['speed 206 AU/s (set 41.3 AU/s)   direct flight', 'position 185.638, 0.000, 0.000 AU   from Sun 186 AU']
     """
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
     err = s.orthonormality_error
     err_text = "NaN — pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
-    speed = f"speed {format_speed(s.speed)}"
-    if s.set_speed is not None and _differs(s.speed, s.set_speed):
-        speed += f" (set {format_speed(s.set_speed)})"
+    shown_set = s.set_speed is not None and _differs(s.speed, s.set_speed)
+    per_s = unit_for(max(abs(s.speed), abs(s.set_speed or 0.0)) if shown_set else s.speed)
+    speed = f"speed {format_speed(s.speed) if not shown_set else format_speed(s.speed, per_s)}"
+    if shown_set and s.set_speed is not None:
+        speed += f" (set {format_speed(s.set_speed, per_s)})"
+    at = unit_for(dist) if dist > 0.0 else unit_for(1.0)
+    cx, cy, cz = (in_unit(c, at) for c in (x, y, z))
     lines = [
         f"{speed}   {s.flight_model} flight",
-        f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
+        f"position {cx:.3f}, {cy:.3f}, {cz:.3f} {at}   from Sun {format_in(dist, at)}",
         f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",  # issue 15
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),

@@ -167,6 +167,22 @@ def test_search_offers_a_typo_and_tab_completes(make_app: Any, sky: StarField) -
     assert not app.search.active and app.running
 
 
+def test_units_ly_from_the_config_reach_the_hud_and_the_target(make_app: Any, sky: StarField) -> None:
+    """``[view] units = "ly"``: the HUD's distances and the target line in light-years; the default config
+    (the next session) is back to parsecs."""
+    from spacesim.app.config import parse_config
+
+    app = make_app(config=parse_config('[view]\nunits = "ly"', "c.toml"))
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    text = hud(app)
+    assert "target Sirius  8.6" in text and " ly" in text and " pc" not in text.replace("pc/s", "")
+    assert "(set 3.26 ly/s)" in text  # 1 pc/s
+    app2 = make_app()
+    assert "(set 1 pc/s)" in hud(app2)
+
+
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
     """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""

@@ -241,3 +241,10 @@ def test_default_config_gives_the_default_render_settings() -> None:
     rs = cfg.render_settings()
     assert (rs.exposure, rs.limiting_mag, rs.fov_deg) == (2.0 * RenderSettings().exposure, 6.0, 40.0)
     assert cfg.render_settings(fov=25.0).fov_deg == 25.0
+
+
+def test_view_units() -> None:
+    assert Config().view.units == "pc"
+    assert parse_config('[view]\nunits = "ly"', "c.toml").view.units == "ly"
+    with pytest.raises(UsageError, match=r"\[view\] units: must be one of 'pc', 'ly', got 'au'"):
+        parse_config('[view]\nunits = "au"', "c.toml")

@@ -77,3 +77,30 @@ def test_without_dejavu_the_symbols_become_ascii(monkeypatch: pytest.MonkeyPatch
         assert np.array_equal(fallback.image, words.image)
     finally:
         hud._font.cache_clear()
+
+
+@pytest.mark.parametrize(("pos_pc", "system", "want"), [
+    ((0.0005, 0.0, 0.0), "pc", "from Sun 103 AU"),  # 0.0005 pc × 206264.806 AU/pc (IAU 2015)
+    ((0.0, 2.64, 0.0), "pc", "from Sun 2.64 pc"),
+    ((0.0, 2.64, 0.0), "ly", "from Sun 8.61 ly"),  # 2.64 pc × 3.26156 ly/pc
+    ((8178.0, 0.0, 0.0), "ly", "from Sun 26.67 kly"),
+    ((3e-9, 0.0, 0.0), "pc", "from Sun 92600 km"),  # 3e-9 pc × 3.0857e13 km/pc
+])
+def test_one_unit_per_line_by_scale(pos_pc: tuple[float, float, float], system: str, want: str) -> None:
+    """Every distance of a line is in the unit its largest reads best in (km, AU, then pc or ly): the
+    position and the distance from the Sun share it, so do the actual and the set speed."""
+    from spacesim.core import units
+
+    units.use_system(system)
+    try:
+        lines = hud_lines(HudState(speed=0.000974, position=pos_pc, flight_model="direct", camera_model="quaternion",
+                                   orthonormality_error=0.0, frame_ms=1.0, set_speed=0.5))
+    finally:
+        units.use_system("pc")
+    position = lines[1]
+    assert position.endswith(want)
+    unit = want.split()[-1]
+    assert position.split("   ")[0].endswith(f" {unit}")  # the coordinates in the same unit
+    speed = lines[0]
+    want_speed = "ly" if system == "ly" else "pc"  # the larger of 0.000974 and 0.5 pc/s: 0.5 → pc (or ly)
+    assert speed.startswith("speed ") and speed.count(f" {want_speed}/s") == 2, speed
