@@ -240,7 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view_options(fly)
     _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
                       "start looking at a star (name, prefix, HIP N) or at (RA, Dec) in degrees, up toward the "
-                      "north pole (default: Orion)")
+                      "north pole (default: Orion, --look 83.8,-1)")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
@@ -255,7 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--size", type=parse_size, default=(640, 400), help="image size WxH (640x400)")
     _add_pose_options(shot, "camera position in parsecs (ICRS, Sun at the origin)",
                       "point forward at a star (name, prefix or HIP number) or at (RA, Dec) in degrees, "
-                      "up toward the north pole")
+                      "up toward the north pole (default: the identity orientation, looking at the south "
+                      "celestial pole as the tutorial's camera starts; fly's start view is --look 83.8,-1)")
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")

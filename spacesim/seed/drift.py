@@ -632,8 +632,8 @@ def plot_format(path: str | os.PathLike[str]) -> str:
 
 
 def plot_title(report: DriftReport) -> str:
-    """The plot's title: what it shows, citing the tutorial by name."""
-    return (f"Matrix vs quaternion camera drift (Hofmann 2009, §2.2.1): {report.steps:,} steps, "
+    """The plot's title: what it shows, citing the tutorial by name; two lines, so that it fits the figure."""
+    return (f"Matrix vs quaternion camera drift (Hofmann 2009, §2.2.1)\n{report.steps:,} steps, "
             f"--seed {report.seed} (vertical lines: pose became non-finite)")
 
 

@@ -229,3 +229,34 @@ def test_atomic_write_follows_the_umask(tmp_path: object) -> None:
     finally:
         os.umask(old)
     assert target.stat().st_mode & 0o777 == 0o644
+
+
+def test_what_spacesim_writes_into_a_clone_is_ignored(tmp_path: object) -> None:
+    """The tour's images (bare ``spacesim``) and F12's screenshots do not make a clone dirty."""
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    if shutil.which("git") is None or not (root / ".git").exists():
+        pytest.skip("needs git and a git checkout (the .gitignore is read by git)")
+    paths = ["screenshots/spacesim-x.png", "spacesim-tour/tour_00.png", "spacesim-tour-2/tour_00.png"]
+    r = subprocess.run(["git", "check-ignore", "--no-index", *paths], cwd=root, capture_output=True, text=True,
+                       check=False)
+    assert sorted(r.stdout.split()) == sorted(paths)
+    r = subprocess.run(["git", "check-ignore", "--no-index", "spacesim/app/fly.py"], cwd=root, capture_output=True,
+                       text=True, check=False)
+    assert r.stdout == ""
+
+
+def test_shot_and_fly_say_where_they_look_by_default(capsys: pytest.CaptureFixture[str]) -> None:
+    """``shot`` keeps the identity orientation (the south celestial pole), ``fly`` starts at Orion: each
+    command's help says so, and names the --look that gives fly's start."""
+    from spacesim.app.session import START_LOOK
+
+    for command in ("shot", "fly"):
+        with pytest.raises(SystemExit):
+            cli.main([command, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert f"--look {START_LOOK[0]:g},{START_LOOK[1]:g}" in text
+        assert ("south celestial pole" in text) == (command == "shot")

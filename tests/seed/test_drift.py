@@ -199,6 +199,12 @@ def test_plot_writes_a_real_png(tmp_path: Path, capsys: pytest.CaptureFixture[st
     blue = (rgb[..., 2] > 120) & (rgb[..., 0] < 80)
     assert red.sum() > 100 and blue.sum() > 100
     assert [p.name for p in tmp_path.iterdir()] == ["drift.png"]  # no temp file left
+    # nothing is cut at the figure's edge (the one-line title once ran off the right): a white frame
+    border = np.concatenate([rgb[:3].reshape(-1, 3), rgb[-3:].reshape(-1, 3),
+                             rgb[:, :3].reshape(-1, 3), rgb[:, -3:].reshape(-1, 3)])
+    assert border.min() >= 250
+    dark_top = (rgb[:40].sum(axis=2) < 300).any(axis=1)  # the title is there, on two lines of text
+    assert dark_top.sum() > 12
 
 
 def test_missing_matplotlib_is_exit_3(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
