@@ -160,7 +160,8 @@ class TextPanel:
     """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change.
 
     A tab in a line starts a column: columns are aligned across all lines (the help overlay's
-    "keys ⇥ action" table), whatever the font's glyph widths.
+    "keys ⇥ action" table), whatever the font's glyph widths. A line without a tab in such a table (the
+    note under it) spans the columns and widens none of them.
     """
 
     def __init__(self, font_size: int = FONT_SIZE, background: tuple[int, int, int, int] = (0, 0, 0, 150)) -> None:
@@ -189,11 +190,15 @@ class TextPanel:
         ascent, descent = font.getmetrics() if isinstance(font, ImageFont.FreeTypeFont) else (FONT_SIZE, 4)
         line_h = ascent + descent + 3
         widths = [0] * ncols
+        spanning = 0  # a line without a tab among tabbed ones (a note under a table) spans every column
         for r in rows:
+            if len(r) == 1 and ncols > 1:
+                spanning = max(spanning, math.ceil(font.getlength(r[0])))
+                continue
             for i, cell in enumerate(r):
                 widths[i] = max(widths[i], math.ceil(font.getlength(cell)))
         gap = 2 * PAD
-        w = sum(widths) + gap * (ncols - 1) + 2 * PAD
+        w = max(sum(widths) + gap * (ncols - 1), spanning) + 2 * PAD
         h = line_h * len(rows) + 2 * PAD
         img = Image.new("RGBA", (max(w, 1), max(h, 1)), self.background)
         draw = ImageDraw.Draw(img)

@@ -391,6 +391,29 @@ def test_help_lists_everything(make_app: Any) -> None:
     assert w <= 960 and h <= 600  # it fits the window
 
 
+def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
+    """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
+    note once widened the keys' column and pushed every action ~550 px right)."""
+    from spacesim.app.config import parse_config
+    from spacesim.app.fly import help_table
+    from spacesim.render.hud import TextPanel
+
+    config = parse_config('[keys]\nforward = "Q"', "rebound.toml")
+    assert config.warnings  # roll left loses Q: one note
+    app = make_app(config=config, size=(960, 600))
+    press(app, "H")
+    step(app)
+    assert "note: rebound.toml" in str(app.help._text)
+    table = TextPanel(font_size=app.help.font.size, background=app.help.background)
+    table.update(help_table(config.bindings))
+    assert table.image is not None and app.help.image is not None
+    th, tw = table.image.shape[:2]
+    h, w = app.help.image.shape[:2]
+    assert h > th and w <= 960
+    rows = th - 4  # the table's text rows (its bottom padding lies under the note in the full panel)
+    assert np.array_equal(app.help.image[:rows, :tw - 4], table.image[:rows, :tw - 4])
+
+
 def test_a_flight_with_every_new_input_replays_bit_for_bit(make_app: Any, sky: StarField, tmp_path: Path,
                                                           ctx: Any) -> None:
     from spacesim.app.replay import frames_at
