@@ -117,6 +117,8 @@ SPEED_MIN = LIMITS["speed"].lo  # pc/s
 SPEED_MAX = LIMITS["speed"].hi  # pc/s
 MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
 FLIGHT_MODELS = ("direct", "inertial")
+#: What Home may reset (``SimSettings.home``).
+HOME_RESETS = ("all", "pose")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
 EXPOSURE_STEP = 0.5  # stops per press of ] / [
@@ -147,6 +149,9 @@ class SimSettings:
     mouse_sensitivity: float = math.radians(0.15)  # rad per pixel of drag
     dead_zone: float = 0.15  # gamepad axes below this magnitude are zero
     adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation)
+    #: what Home resets: "all" — the start pose, speed, field of view and no target; "pose" — the pose
+    #: only, as in flights recorded before Home reset more (their settings lack this field: from_json)
+    home: str = "all"
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -156,6 +161,10 @@ class SimSettings:
             if f.name == "model":
                 if v not in FLIGHT_MODELS:
                     out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
+                continue
+            if f.name == "home":
+                if v not in HOME_RESETS:
+                    out.append(f"home must be one of {', '.join(HOME_RESETS)}, got {v!r}")
                 continue
             if f.name in ("step_mode", "adaptation"):
                 if not isinstance(v, bool):
@@ -178,7 +187,9 @@ class SimSettings:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> SimSettings:
-        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value."""
+        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value. Settings
+        without ``home`` (flights recorded before it existed) keep Home as it was then: the pose only."""
+        data = {"home": "pose", **data}
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
@@ -328,6 +339,7 @@ class Simulation:
             raise ValueError(bad_fov)
         #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
         self.fov_deg = float(fov_deg)
+        self._start_fov = self.fov_deg
 
     def queue(self, kind: str, value: Any) -> None:
         """Queue an input of ``kind`` (a row of :data:`spacesim.flight.events.EVENTS`, the value as the
@@ -668,7 +680,8 @@ class Simulation:
             self.message = f"autopilot: aimed at {name}" if ap.outcome == "aimed" else f"autopilot: arrived at {name}"
 
     def reset(self) -> None:
-        """Back to the start pose (Home), at rest; the camera model and speed stay."""
+        """Back to the start (Home), at rest: the pose, and with ``settings.home == "all"`` also the start
+        speed and field of view, and no target; the camera model stays."""
         cam: Camera
         if isinstance(self.camera, MatrixCamera):
             cam = MatrixCamera(self._start_position, self._start_orientation,
@@ -678,6 +691,11 @@ class Simulation:
         self.camera = cam
         self._remember_good_pose()
         self.velocity = np.zeros(3)
+        if self.settings.home == "all":
+            self.speed = self.settings.speed
+            self.fov_deg = self._start_fov
+            self.target, self.place = None, None
+            self.message = "home: the start pose, speed and field of view, no target"
 
     def toggle_camera(self) -> None:
         """Quaternion ↔ matrix camera, keeping the pose; a non-finite matrix camera comes back as a

@@ -125,6 +125,42 @@ def test_home_resets_to_the_start_pose(make_app: Any) -> None:
     assert np.array_equal(app.sim.camera.view_matrix(), start)
 
 
+def test_home_also_resets_speed_field_of_view_and_target(make_app: Any, tmp_path: Path, sky: StarField) -> None:
+    """Home is back to the start: the start speed, field of view and no target besides the pose; the
+    recorded flight replays it; a flight recorded before (settings without "home") keeps the pose-only Home."""
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
+
+    record = tmp_path / "home.jsonl"
+    app = make_app(recorder_path=str(record))
+    for key in ("EQUAL", "EQUAL", "PAGE_UP", "T"):
+        press(app, key)
+        step(app)
+    app.window.inject_key("W", True)
+    step(app, 0.3)
+    app.window.inject_key("W", False)
+    assert app.sim.speed == 4.0 and app.sim.fov_deg < 60.0 and app.sim.target is not None
+    press(app, "HOME")
+    step(app)
+    assert (app.sim.speed, app.sim.fov_deg, app.sim.target, app.sim.place) == (1.0, 60.0, None, None)
+    assert str(app.sim.message).startswith("home: the start pose")
+    press(app, "ESCAPE")
+    step(app)
+    app.close_recording()
+    flight = read_flight(record)
+    assert flight.header.settings is not None and flight.header.settings.home == "all"
+    *_, (_, replayed) = session_for_flight(flight, field=sky).replay()
+    assert (replayed.speed, replayed.fov_deg, replayed.target) == (1.0, 60.0, None)
+    # the same file as an older spacesim wrote it: its Home reset the pose only
+    lines = record.read_text(encoding="utf-8").splitlines()
+    lines[0] = lines[0].replace(', "home": "all"', "")
+    assert '"home"' not in lines[0]
+    old = tmp_path / "old.jsonl"
+    old.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    *_, (_, before) = session_for_flight(read_flight(old), field=sky).replay()
+    assert before.speed == 4.0 and before.fov_deg < 60.0 and before.target is not None
+
+
 def test_gamepad_stick_yaws_through_the_app(make_app: Any) -> None:
     """The gamepad state (right stick pushed right) → yaw right, only while outside the dead zone."""
     app = make_app()
