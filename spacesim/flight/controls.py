@@ -81,7 +81,7 @@ WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
 BOOKMARK_ACTIONS: tuple[str, ...] = tuple(f"bookmark_{k}" for k in range(1, 10))
 VIEW_COMMANDS: tuple[str, ...] = (
     "search", "toggle_labels", "toggle_lines", "toggle_names", "toggle_boundaries", "toggle_grid",
-    "toggle_crosshair", "toggle_hud", "mouse_look", *BOOKMARK_ACTIONS,
+    "toggle_crosshair", "toggle_hud", "toggle_info", "mouse_look", *BOOKMARK_ACTIONS,
 )
 WINDOW_COMMANDS = WINDOW_COMMANDS + VIEW_COMMANDS
 
@@ -89,7 +89,7 @@ ACTIONS: tuple[str, ...] = (
     "forward", "backward", "strafe_left", "strafe_right", "up", "down",
     "pitch_up", "pitch_down", "yaw_left", "yaw_right", "roll_left", "roll_right",
     "boost",
-    "speed_up", "speed_down", "stop", "toggle_inertia", "toggle_camera", "target", "autopilot",
+    "speed_up", "speed_down", "stop", "toggle_inertia", "toggle_camera", "target", "autopilot", "center_target",
     "exposure_up", "exposure_down",
     "zoom_in", "zoom_out", *VIEW_COMMANDS,
     "help", "screenshot", "fullscreen", "pause", "reset", "quit",
@@ -119,6 +119,7 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_camera": "toggle camera model (quaternion ↔ matrix)",
     "target": "target star",
     "autopilot": "autopilot to target",
+    "center_target": "centre the target (no flight)",
     "exposure_up": "exposure brighter (+½ stop)",
     "exposure_down": "exposure darker (−½ stop)",
     "zoom_in": "zoom in (field of view)",
@@ -131,13 +132,14 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_grid": "RA/Dec grid",
     "toggle_crosshair": "centre crosshair",
     "toggle_hud": "hide the HUD",
+    "toggle_info": "the target's card",
     "mouse_look": "captured-mouse look (Esc frees)",
     **{f"bookmark_{k}": f"return to bookmark {k}" for k in range(1, 10)},
     "help": "help overlay",
     "screenshot": "screenshot",
     "fullscreen": "fullscreen",
     "pause": "pause",
-    "reset": "reset to start pose",
+    "reset": "back to the start",
     "quit": "quit",
 }
 
@@ -163,6 +165,7 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_camera": ("M",),
     "target": ("T",),
     "autopilot": ("G",),
+    "center_target": ("SPACE",),
     "exposure_up": ("RIGHT_BRACKET",),
     "exposure_down": ("LEFT_BRACKET",),
     "zoom_in": ("PAGE_UP",),
@@ -175,6 +178,7 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_grid": ("Y",),
     "toggle_crosshair": ("K",),
     "toggle_hud": ("F2",),
+    "toggle_info": ("O",),
     "mouse_look": ("TAB",),
     **{f"bookmark_{k}": (str(k),) for k in range(1, 10)},
     "help": ("H", "F1"),

@@ -599,6 +599,8 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
+        elif action == "center_target":
+            self._toggle_autopilot(approach=False)
         elif action in ("exposure_up", "exposure_down"):
             step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
             self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
@@ -639,7 +641,8 @@ class Simulation:
         self.place = None
         self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
 
-    def _toggle_autopilot(self) -> None:
+    def _toggle_autopilot(self, approach: bool = True) -> None:
+        """G: fly to the target; ``approach=False`` (Space): only turn to it, the view centred on it."""
         ap = self.autopilot
         if ap.engaged:
             self._disengage("autopilot off")
@@ -653,13 +656,13 @@ class Simulation:
         name = self._target_name()
         cam = self.camera
         if self.place is not None:  # a named place: fly to its point like to a star's
-            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
+            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64), approach=approach)
         elif self.field is None or self.target is None:  # pragma: no cover - excluded above
             return
         elif bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
             ap.engage(cam, cam.position + self.field.positions[self.target], approach=False)
         else:
-            ap.engage(cam, self.field.positions[self.target])
+            ap.engage(cam, self.field.positions[self.target], approach=approach)
         if not ap.engaged:
             self.message = f"already at {name}"
             return

@@ -391,6 +391,36 @@ def test_help_lists_everything(make_app: Any) -> None:
     assert w <= 960 and h <= 600  # it fits the window
 
 
+def test_space_centres_the_target_without_flying(make_app: Any, sky: StarField, tmp_path: Path) -> None:
+    """Space turns the view to the target and stays where it is (Celestia's C, Stellarium's Space); the
+    recorded press replays to the same pose."""
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
+
+    record = tmp_path / "centre.jsonl"
+    app = make_app(recorder_path=str(record))
+    press(app, "SPACE")
+    step(app)
+    assert "no target" in hud(app)
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    start = app.sim.camera.position.copy()
+    press(app, "SPACE")
+    step(app, 2.0)  # ~23° from Orion to Sirius at 45°/s
+    cam = app.sim.camera
+    forward = -cam.orientation_matrix()[2]
+    to_sirius = sky.positions[index_of(sky, 32349)] - cam.position
+    angle = math.degrees(math.acos(min(1.0, float(np.dot(forward, to_sirius / np.linalg.norm(to_sirius))))))
+    assert angle < 0.01 and np.array_equal(cam.position, start) and not app.sim.autopilot.engaged
+    assert "aimed at Sirius" in str(app.sim.message)
+    press(app, "ESCAPE")
+    step(app)
+    app.close_recording()
+    replayed = session_for_flight(read_flight(record), field=sky).final_pose()
+    assert np.array_equal(replayed.view_matrix(), cam.view_matrix())
+
+
 def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
     """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
     note once widened the keys' column and pushed every action ~550 px right)."""

@@ -20,7 +20,7 @@ def test_actions_split_into_held_and_pressed() -> None:
     assert not HELD_ACTIONS & PRESSED_ACTIONS
     assert "boost" in HELD_ACTIONS and "pitch_up" in HELD_ACTIONS and "forward" in HELD_ACTIONS
     assert {"quit", "pause", "speed_up", "toggle_camera", "reset"} <= PRESSED_ACTIONS
-    assert len(ACTIONS) == len(set(ACTIONS)) == 28 + 2 + 9 + 9  # + zoom, view commands, 9 bookmarks
+    assert len(ACTIONS) == len(set(ACTIONS)) == 29 + 2 + 10 + 9  # + zoom, view commands, 9 bookmarks
 
 
 def test_default_bindings_are_design_table() -> None:
@@ -30,7 +30,7 @@ def test_default_bindings_are_design_table() -> None:
               "roll_left": "Q", "roll_right": "E", "boost": "LEFT_SHIFT", "speed_up": "EQUAL",
               "speed_down": "MINUS", "stop": "X", "toggle_inertia": "I", "toggle_camera": "M", "target": "T",
               "autopilot": "G", "help": "H", "screenshot": "F12", "fullscreen": "F11", "pause": "P",
-              "reset": "HOME", "quit": "ESCAPE"}
+              "reset": "HOME", "quit": "ESCAPE", "center_target": "SPACE", "toggle_info": "O"}
     for action, key in expect.items():
         assert key in DEFAULT_BINDINGS[action], action
     assert "F1" in DEFAULT_BINDINGS["help"]
