@@ -91,6 +91,7 @@ class HudState:
     fps: float | None = None
     eta: float | None = None
     prompt: Sequence[str] = ()
+    exposure_stops: float = 0.0  # the ] / [ exposure: shown while it is not 0
 
 
 def _differs(a: float, b: float) -> bool:
@@ -130,6 +131,8 @@ def hud_lines(s: HudState) -> list[str]:
     ]
     if s.look is not None:
         lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
+    if s.exposure_stops != 0.0:
+        lines.append(f"exposure {s.exposure_stops:+.1f} stops (x{2.0 ** s.exposure_stops:.3g})")
     if s.target:
         lines.append(f"target {s.target}")
     if s.autopilot:
