@@ -3,7 +3,8 @@
 Per frame the CPU only sets a handful of uniforms: the rotation A, the camera position split into
 float32 high and low parts, the projection and the PSF knobs. Everything per star — camera-relative
 position, apparent magnitude for finite stars, flux, sprite size — happens in ``shaders/stars.vert``
-(design §6: Python time per frame independent of the star count; no float32 jitter near the Sun).
+(docs/design.md, "Performance to design for": Python time per frame independent of the star count; no
+float32 jitter near the Sun).
 
 Two passes:
 
@@ -18,7 +19,7 @@ Two passes:
    target — over the whole image (one full-screen triangle), or, when few stars were drawn, only over
    the drawn stars' sprites (same image, see :meth:`StarRenderer._tone_map`).
 
-Only what can be seen is drawn (issue 14): the stars are uploaded once in the order of their
+Only what can be seen is drawn: the stars are uploaded once in the order of their
 :class:`~spacesim.sky.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
 visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
 (a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
@@ -31,6 +32,7 @@ bytes in one place, :func:`gl_bytes`.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -44,7 +46,8 @@ from spacesim.core.errors import UsageError
 from spacesim.core.resources import read_text
 from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
-from spacesim.gpu.objects import gl_bytes, release_framebuffer, split_hi_lo
+from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
+from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.projection import perspective
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
@@ -55,7 +58,7 @@ __all__ = ["RenderSettings", "StarRenderer"]
 #: Half an 8-bit step of the sRGB output, in linear light: a PSF below this rounds to black.
 THRESHOLD = photometry.THRESHOLD
 
-#: A diffuse-light pass (issue 15, the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
+#: A diffuse-light pass (the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
 #: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
 DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
 
@@ -94,26 +97,39 @@ def culling_default() -> bool:
     return os.environ.get(CULL_ENV, "1").strip().lower() not in ("0", "off", "false", "no")
 
 
-class StarRenderer:
+class StarRenderer(GLOwner):
     """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
 
     def __init__(
         self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
     ) -> None:
-        self.ctx = ctx
+        self._init_owner(ctx)  # every GL object we create and still own
         self.settings = settings if settings is not None else RenderSettings()
         self.settings.validate()
-        self._objects: list[Any] = []  # every GL object we created and still own
+        self._init_state(ctx)
+        try:
+            self._make_programs(ctx)
+            self.resize(size)
+        except BaseException:
+            self.release()
+            raise
+
+    def _init_state(self, ctx: moderngl.Context) -> None:
+        """Everything but the GL objects: the public knobs, the culling's and the caches' state."""
         self._star_buffer: moderngl.Buffer | None = None
         self._star_vao: moderngl.VertexArray | None = None
         self._hdr_tex: moderngl.Texture | None = None
         self._hdr_fbo: moderngl.Framebuffer | None = None
+        self._sprite_tone_prog: Any = None  # moderngl.Program or None
+        self._sprite_tone_vao: moderngl.VertexArray | None = None
+        self._ldr_rbo: moderngl.Renderbuffer | None = None
+        self._ldr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
-        # --- issue 15: a low-resolution linear-light texture over the guard-banded buffer, added in the tone
-        #: map pass (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
+        #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
+        #: (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
         self.diffuse_texture: moderngl.Texture | None = None
         #: draw only what the visibility index says can be seen (False: every star, same order)
         self.culling = culling_default()
@@ -135,82 +151,67 @@ class StarRenderer:
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
+        #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
+        self.sprite_tone = True
+        #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
+        self.sprite_tone_px = SPRITE_TONE_PX
+        #: which tone map the last frame used: "sprites" or "full"
+        self.last_tone = "full"
+        self._static_key: tuple[Any, ...] | None = None
+        self._photo_key: tuple[Any, ...] | None = None
+        self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
+        self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
+        self._guard = 0
+        self.size = (0, 0)
+
+    def _make_programs(self, ctx: moderngl.Context) -> None:
+        """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
+        self._star_prog = self.own(
+            ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                        fragment_shader=read_text("shaders", "stars.frag"))
+        )
+        self._tone_prog = self.own(
+            ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
+                        fragment_shader=read_text("shaders", "tonemap.frag"))
+        )
+        self._tone_vao = self.own(ctx.vertex_array(self._tone_prog, []))
+        self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
+        # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
+        # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
+        # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
         try:
-            self._star_prog = self._own(
-                ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
-                            fragment_shader=read_text("shaders", "stars.frag"))
-            )
-            self._tone_prog = self._own(
-                ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"),
-                            fragment_shader=read_text("shaders", "tonemap.frag"))
-            )
-            self._tone_vao = self._own(ctx.vertex_array(self._tone_prog, []))
-            self._tone_prog["hdr"].value = 0  # texture unit 0, once: nothing else binds this program
-            # the tone map drawn as the stars' own sprites (see _tone_map): stars.vert + tonemap.frag, whose
-            # `guard` (an int there, a float in stars.vert) is renamed so the two stages can link; should the
-            # two ever not link (tonemap.frag reading an input stars.vert lacks), the full-screen pass stays
-            self._sprite_tone_prog: Any = None  # moderngl.Program or None
-            try:
-                self._sprite_tone_prog = self._own(ctx.program(
-                    vertex_shader=read_text("shaders", "stars.vert"),
-                    fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
-                self._sprite_tone_prog["hdr"].value = 0
-            except moderngl.Error:
-                self._sprite_tone_prog = None
-            self._sprite_tone_vao: moderngl.VertexArray | None = None
-            self._ldr_rbo: moderngl.Renderbuffer | None = None
-            self._ldr_fbo: moderngl.Framebuffer | None = None
-            prog = self._star_prog
-            self._uniforms: dict[str, Any] = {
-                name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
-            }
-            sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
-            self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
-                name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
-            }
-            #: tone-map only the pixels the drawn stars' sprites cover (same image; False: full screen)
-            self.sprite_tone = True
-            #: ... while (stars drawn) × this ≤ the image's pixels (a cost estimate of their sprites' area)
-            self.sprite_tone_px = SPRITE_TONE_PX
-            #: which tone map the last frame used: "sprites" or "full"
-            self.last_tone = "full"
-            self._static_key: tuple[Any, ...] | None = None
-            self._photo_key: tuple[Any, ...] | None = None
-            self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
-            self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
-            self._guard = 0
-            self.size = (0, 0)
-            self.resize(size)
-        except BaseException:
-            self.release()
-            raise
+            self._sprite_tone_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "stars.vert"),
+                fragment_shader=re.sub(r"\bguard\b", "tone_guard", read_text("shaders", "tonemap.frag"))))
+            self._sprite_tone_prog["hdr"].value = 0
+        except moderngl.Error:
+            self._sprite_tone_prog = None
+        prog = self._star_prog
+        self._uniforms: dict[str, Any] = {
+            name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
+        }
+        sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to both
+        self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
+            name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
+        }
 
-    # -- ownership -------------------------------------------------------------------------------
-    def _own(self, obj: Any) -> Any:
-        self._objects.append(obj)
-        return obj
+    # -- the Layer interface (spacesim.render.layer); ownership: GLOwner (own, drop, live_objects) ---------
+    #: the sky layer: stars (and the light layers among :attr:`diffuse_passes`) tone-mapped into the target
+    stage: Stage = "sky"
 
-    def _release(self, obj: Any) -> None:
-        if isinstance(obj, moderngl.Framebuffer):
-            release_framebuffer(self.ctx, obj)
-        else:
-            obj.release()
+    def prepare(self, frame: Frame) -> None:
+        """The frame's field of view becomes the projection's: the renderer's own (immutable) settings are
+        replaced by a copy with that fov; the caller's settings object is never changed."""
+        if frame.fov_deg != self.settings.fov_deg:
+            self.settings = dataclasses.replace(self.settings, fov_deg=frame.fov_deg)
 
-    def _drop(self, obj: Any) -> None:
-        if obj is not None:
-            self._release(obj)
-            self._objects.remove(obj)
-
-    @property
-    def live_objects(self) -> int:
-        """How many GL objects this renderer currently owns (0 after :meth:`release`)."""
-        return len(self._objects)
+    def draw(self, frame: Frame, target: RenderTarget) -> None:
+        """:meth:`render` the frame's camera at its exposure stops into ``target``'s framebuffer."""
+        self.render(frame.camera, target.fbo, frame.stops)
 
     def release(self) -> None:
         """Release every GL object this renderer created; safe to call twice."""
-        for obj in reversed(self._objects):
-            self._release(obj)
-        self._objects.clear()
+        self.release_owned()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
@@ -233,14 +234,14 @@ class StarRenderer:
         g = self.guard_px((w, h))
         if (w, h) == self.size and g == self._guard and self._hdr_fbo is not None:
             return
-        self._drop(self._hdr_fbo)
-        self._drop(self._hdr_tex)
+        self.drop(self._hdr_fbo)
+        self.drop(self._hdr_tex)
         self._hdr_fbo = self._hdr_tex = None
-        tex = self._own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
+        tex = self.own(self.ctx.texture((w + 2 * g, h + 2 * g), 4, dtype="f2"))
         tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
         tex.repeat_x = tex.repeat_y = False
         self._hdr_tex = tex
-        self._hdr_fbo = self._own(self.ctx.framebuffer(color_attachments=[tex]))
+        self._hdr_fbo = self.own(self.ctx.framebuffer(color_attachments=[tex]))
         self._tone_prog["guard"].value = g
         if self._sprite_tone_prog is not None:
             self._sprite_tone_prog["tone_guard"].value = g
@@ -260,10 +261,10 @@ class StarRenderer:
         """Upload a star field once (interleaved hi/lo position, magnitude, colour, at-infinity flag), in the
         order of its visibility index (``index``, or :func:`spacesim.sky.visibility.index_for`, which caches the
         real sky's on disk), so that every zone and octree node is one contiguous range of the buffer."""
-        self._drop(self._sprite_tone_vao)
-        self._drop(self._star_vao)
-        self._drop(self._star_buffer)
-        self._drop(self._indirect)
+        self.drop(self._sprite_tone_vao)
+        self.drop(self._star_vao)
+        self.drop(self._star_buffer)
+        self.drop(self._indirect)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
         self._culler = self.index = None
         self._indirect_version = None
@@ -287,13 +288,13 @@ class StarRenderer:
         data[:, 6] = field.magnitude
         data[:, 7:10] = field.color
         data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
-        self._star_buffer = self._own(self.ctx.buffer(data.tobytes()))
-        self._star_vao = self._own(
+        self._star_buffer = self.own(self.ctx.buffer(data.tobytes()))
+        self._star_vao = self.own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
         )
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
-            self._sprite_tone_vao = self._own(
+            self._sprite_tone_vao = self.own(
                 self.ctx.vertex_array(self._sprite_tone_prog,
                                       [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)], skip_errors=True)
             )
@@ -327,6 +328,11 @@ class StarRenderer:
                     self._tans[0], self._tans[1], self._draw_limit(), s.min_distance_pc)
 
     @property
+    def culler(self) -> Culler | None:
+        """What picks the star ranges each frame draws (None before :meth:`set_stars` of a non-empty field)."""
+        return self._culler
+
+    @property
     def drawn_ranges(self) -> int:
         """How many (first, count) ranges the last frame drew (1 with culling off)."""
         return self._draws
@@ -357,9 +363,9 @@ class StarRenderer:
                 cmd[:, 2] = first
                 data = cmd.tobytes()
                 if self._indirect is None or self._indirect.size < len(data):
-                    self._drop(self._indirect)
+                    self.drop(self._indirect)
                     self._indirect = None
-                    self._indirect = self._own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
+                    self._indirect = self.own(self.ctx.buffer(reserve=max(len(data), 2 * len(data))))
                 self._indirect.write(data)
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
@@ -396,7 +402,7 @@ class StarRenderer:
         target.use()
         self._hdr_tex.use(0)
         if not sprites:
-            tp = self._tone_prog  # issue 15: the diffuse texture, when there is one
+            tp = self._tone_prog  # the diffuse texture, when there is one
             if "diffuse_on" in tp:
                 if self.diffuse_texture is not None:
                     self.diffuse_texture.use(5)
@@ -432,11 +438,11 @@ class StarRenderer:
     def _ldr_target(self) -> moderngl.Framebuffer:
         """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
         if self._ldr_fbo is None or self._ldr_fbo.size != self.size:
-            self._drop(self._ldr_fbo)
-            self._drop(self._ldr_rbo)
+            self.drop(self._ldr_fbo)
+            self.drop(self._ldr_rbo)
             self._ldr_fbo = None
-            self._ldr_rbo = self._own(self.ctx.renderbuffer(self.size, 4))
-            self._ldr_fbo = self._own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
+            self._ldr_rbo = self.own(self.ctx.renderbuffer(self.size, 4))
+            self._ldr_fbo = self.own(self.ctx.framebuffer(color_attachments=[self._ldr_rbo]))
         return self._ldr_fbo
 
     @property
@@ -545,7 +551,7 @@ class StarRenderer:
             with glstate.gl_pass(ctx, glstate.STARS):
                 self._draw_stars(camera, rot)
         diffuse = finite and bool(self.diffuse_passes)
-        if diffuse:  # -- diffuse light: additive into the HDR buffer (issue 15)
+        if diffuse:  # -- diffuse light: additive into the HDR buffer
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for pass_ in self.diffuse_passes:
                     pass_(ctx, camera, self._hdr_fbo, self.settings)

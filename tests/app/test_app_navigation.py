@@ -50,9 +50,9 @@ def type_text(app: Any, text: str) -> None:
 
 
 def hud(app: Any) -> str:
-    app._next_hud = 0.0
+    app.refresh_hud()
     step(app)
-    return str(app.hud._text or "")
+    return app.hud.text
 
 
 def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: StarField) -> None:
@@ -153,7 +153,7 @@ def test_units_ly_from_the_config_reach_the_hud_and_the_target(make_app: Any, sk
 
 
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
-    """A named place (issue 15's "Galactic Centre") found by the search is the target, G flies toward it,
+    """A named place (the "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""
     from spacesim.app.session import session_for_flight
     from spacesim.flight.recording import read_flight
@@ -376,14 +376,14 @@ def test_hud_text_scales_with_the_content_scale(make_app: Any) -> None:
     small.window.inject_resize(480, 300)
     step(small)
     assert small.hud.image.shape[0] > 1.7 * h_small and small.marks.scale == 2.0
-    assert small.marks._atlas.height > 1.7 * make_app(scale=1.0).marks._atlas.height
+    assert small.marks.glyphs.height > 1.7 * make_app(scale=1.0).marks.glyphs.height
 
 
 def test_help_lists_everything(make_app: Any) -> None:
     app = make_app(size=(960, 600))
     press(app, "H")
     step(app)
-    text = str(app.help._text)
+    text = app.help.text
     for needle in ("Page Up", "Page Down", "Ctrl+wheel", "left click", "left drag", "wheel", "Tab",
                    "1 … 9", "Ctrl+1 … Ctrl+9", "find a star", "star names", "constellation lines", "F2"):
         assert needle in text, needle
@@ -500,7 +500,7 @@ def test_a_flight_with_every_new_input_replays_bit_for_bit(make_app: Any, sky: S
     assert sim.fov_deg == live_fov and sim.target == index_of(sky, BETELGEUSE)
     with HeadlessRenderer(app.window.framebuffer_size(), session.settings, ctx=ctx) as hr:
         hr.set_stars(sky)
-        (_, last), = frames_at(session, [flight.end_tick], hr.render)
+        (_, last), = frames_at(session, [flight.end_tick], hr)
     assert np.array_equal(last, live_frame)  # the same frame, at the zoomed fov
 
 
