@@ -52,6 +52,7 @@ from spacesim.flight.controls import (
     InputState,
     actions_for_keys,
     gamepad_axes,
+    key_label,
 )
 from spacesim.flight.controls import help_lines as binding_help
 from spacesim.flight.simulation import ticks_due
@@ -73,6 +74,8 @@ if TYPE_CHECKING:
 __all__ = ["START_LOOK", "FlyApp", "default", "fly"]
 
 MESSAGE_S = 4.0
+#: The quit key asks once: a second press within this many seconds quits.
+QUIT_CONFIRM_S = 3.0
 CTRL_KEYS = frozenset({"LEFT_CONTROL", "RIGHT_CONTROL"})
 #: Ctrl + these keys saves a bookmark (the keys bound to bookmark_1 … 9 by default).
 BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
@@ -159,6 +162,8 @@ class FlyApp:
         self._ctrl: set[str] = set()
         self.show_help = False
         self.show_hud = True
+        self.show_card = False  # the target's information card (O)
+        self._quit_armed_until = -math.inf
         self.message: str | None = None
         self._message_until = 0.0
         self._next_hud = 0.0
@@ -188,18 +193,43 @@ class FlyApp:
         if pressed and self.search.active:  # the prompt takes the keyboard; releases still reach the flight
             self._search_key(name)
             return
-        if pressed and name == "ESCAPE" and self.window.cursor_captured:  # Esc frees the mouse first, never quits
-            self.window.set_cursor_captured(False)
-            self.say("mouse look off")
+        if pressed and name == "ESCAPE" and self._escape_closes():  # Esc closes what is open before it quits
             return
         if pressed and self._ctrl and name in BOOKMARK_KEYS:  # Ctrl+1 … 9: save, not an action
             self.save_bookmark(BOOKMARK_KEYS[name])
             return
         for action in self.key_actions.get(name, ()):
             if pressed:
+                if action == "quit" and not self._quit_confirmed(name):
+                    continue
                 self.inputs.press(action, source=name)
             else:
                 self.inputs.release(action, source=name)
+
+    def _escape_closes(self) -> bool:
+        """Esc closes the open thing, one per press: the captured mouse, the help, the star card. True when
+        it closed something (the search prompt takes its keys itself)."""
+        if self.window.cursor_captured:
+            self.window.set_cursor_captured(False)
+            self.say("mouse look off")
+        elif self.show_help:
+            self.show_help = False
+        elif self.show_card:
+            self.show_card = False
+        else:
+            return False
+        self._next_hud = 0.0
+        return True
+
+    def _quit_confirmed(self, key: str) -> bool:
+        """The quit key asks once: the first press says how to quit, a second one within QUIT_CONFIRM_S
+        quits (closing the window quits at once)."""
+        now = self.clock()
+        if now <= self._quit_armed_until:
+            return True
+        self._quit_armed_until = now + QUIT_CONFIRM_S
+        self.say(f"press {key_label(key)} again to quit")
+        return False
 
     def on_char(self, text: str) -> None:
         if self.search.active:
@@ -322,8 +352,10 @@ class FlyApp:
                 path = self.screenshot()
             except (OSError, SpacesimError) as e:  # an unwritable folder, a full disk: say so, fly on
                 reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-                self.say(f"screenshot failed: {reason}")
-                print(f"spacesim: warning: screenshot failed: {reason}", file=sys.stderr, flush=True)
+                where = self.shots.resolve()
+                self.say(f"screenshot failed in {where}: {reason}")
+                print(f"spacesim: warning: screenshot failed in {where}: {reason} (SPACESIM_SCREENSHOT_DIR "
+                      f"chooses the folder)", file=sys.stderr, flush=True)
             else:
                 self.say(f"screenshot saved: {path}")
                 print(f"spacesim: screenshot saved to {path}", flush=True)
@@ -430,7 +462,7 @@ class FlyApp:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
         frame = frame_of(self.sim, size)
-        text = self.show_hud or self.search.active
+        text = self.hud.image is not None  # the HUD, or with it hidden the prompt and the latest news
         # the help overlay is modal: nothing but the stars beneath it
         self.marks.shown = not self.show_help
         self.marks.target = self.sim.target
@@ -467,8 +499,10 @@ class FlyApp:
             fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
             eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
             prompt=self.search.lines(),
+            exposure_stops=sim.exposure_stops,
         )
-        lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
+        hidden = [*self.search.lines(), *([message] if message else [])]  # F2: only the prompt and news
+        lines = [*hud_lines(state), "H: help"] if self.show_hud else hidden
         self.hud.update(lines)
         notes = [f"note: {w}" for w in self.config.warnings]
         self.help.update(help_table(self.config.bindings) + notes)

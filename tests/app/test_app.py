@@ -293,14 +293,45 @@ def test_hud_is_drawn_over_the_stars(make_app: Any) -> None:
     assert screen[region].max() > 200 and stars_only.max() > 100
 
 
-def test_escape_quits_and_help_toggles(make_app: Any) -> None:
+def test_escape_closes_what_is_open_then_asks_before_quitting(make_app: Any) -> None:
+    """Esc closes the open thing first — the search, the captured mouse, the help — one per press; then it
+    asks ("press Esc again to quit") and only a second Esc within 3 s quits. A lone Esc later asks again."""
     app = make_app()
+    press(app, "SLASH")
+    step(app)
+    assert app.search.active
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.search.active and app.running
+    press(app, "TAB")
+    step(app)
+    assert app.window.cursor_captured
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.window.cursor_captured and app.running
     press(app, "H")
     step(app, 1 / FPS)
     assert app.show_help and app.help.image is not None
-    app.window.inject_key("ESCAPE", True)
-    step(app, 1 / FPS)
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.show_help and app.running
+    press(app, "ESCAPE")
+    step(app)
+    assert app.running and "press Esc again to quit" in fresh_hud(app)
+    step(app, 3.5)  # too late for the second press: the next one asks again
+    press(app, "ESCAPE")
+    step(app)
+    assert app.running
+    press(app, "ESCAPE")
+    step(app)
     assert not app.running and app.window.should_close()
+
+
+def quit_now(app: Any) -> None:
+    """Esc twice in one frame: the confirmed quit acts in the frame's first tick."""
+    for _ in range(2):
+        app.window.inject_key("ESCAPE", True)
+        app.window.inject_key("ESCAPE", False)
 
 
 def test_release_frees_everything(ctx: Any, sky: StarField, tmp_path: Path) -> None:
@@ -349,7 +380,9 @@ def test_failed_screenshot_is_a_hud_message_and_one_stderr_line(make_app: Any, t
     assert app.running and app.screenshots == []
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "screenshot failed" in err and "Traceback" not in err
-    assert "screenshot failed" in fresh_hud(app)
+    folder = str((blocker / "screenshots").resolve())
+    assert f"screenshot failed in {folder}:" in err and "SPACESIM_SCREENSHOT_DIR" in err  # which folder, and the fix
+    assert f"screenshot failed in {folder}" in fresh_hud(app)
     z = app.sim.camera.position[2]
     step(app, 0.2)
     assert app.sim.camera.position[2] != z, "the flight goes on"
@@ -498,7 +531,7 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     step(app, 0.25)
     window.inject_key("RIGHT", False)
     window.inject_key("F12", True)  # F12 and Esc land in the same tick: the screenshot is the last state
-    window.inject_key("ESCAPE", True)
+    quit_now(app)
     step(app, 1 / FPS)
     assert not app.running
     live_view = app.sim.camera.view_matrix()
@@ -542,7 +575,7 @@ def test_a_flight_with_target_and_autopilot_replays_through_the_cli(
         press(app, "G")
         step(app, 8.0, fps=4)  # 8 s of autopilot: turning, then hundreds of parsecs toward the target
         app.window.inject_key("F12", True)
-        app.window.inject_key("ESCAPE", True)
+        quit_now(app)
         step(app, 1 / FPS)  # one frame: F12 and Esc act in its first tick, the loop ends there
         assert not app.running
         live = app.sim.camera

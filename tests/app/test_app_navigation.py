@@ -291,6 +291,9 @@ def test_captured_mouse_look(make_app: Any) -> None:
     press(app, "ESCAPE")  # Esc while captured frees the mouse and does not quit
     step(app)
     assert not app.window.cursor_captured and app.running
+    press(app, "ESCAPE")  # then Esc asks before it quits
+    step(app)
+    assert app.running
     press(app, "ESCAPE")
     step(app)
     assert not app.running

@@ -404,7 +404,8 @@ def test_recorded_flight_with_exposure_and_adaptation_replays_the_f12_frame(
         window.inject_key("W", False)
         assert app.sim.adaptation.level < -1.0 and app.sim.exposure_stops == 0.5
         window.inject_key("F12", True)
-        window.inject_key("ESCAPE", True)
+        for pressed in (True, False, True):  # Esc asks once: twice quits, in the same tick as F12
+            window.inject_key("ESCAPE", pressed)
         run(1 / 60)
     finally:
         app.release()
