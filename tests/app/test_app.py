@@ -327,6 +327,29 @@ def test_escape_closes_what_is_open_then_asks_before_quitting(make_app: Any) -> 
     assert not app.running and app.window.should_close()
 
 
+def test_exposure_keys_give_feedback_and_the_hud_keeps_it(make_app: Any) -> None:
+    """] and [ say the new exposure at once (also with the HUD hidden: F2 leaves the news on screen); the
+    HUD keeps an exposure line while the exposure is not 0, and drops it at 0."""
+    app = make_app(size=(480, 300))
+    press(app, "RIGHT_BRACKET")
+    step(app)
+    assert "exposure +0.5 stops (x1.41)" in fresh_hud(app)
+    step(app, 5.0)  # the message is gone, the state stays in the HUD
+    assert app.sim.message is None and "exposure +0.5 stops" in fresh_hud(app)
+    press(app, "F2")
+    step(app)
+    press(app, "RIGHT_BRACKET")
+    step(app)
+    hidden = fresh_hud(app)
+    assert hidden.strip() == "exposure +1.0 stops (x2)" and app.hud.image is not None
+    press(app, "F2")
+    for _ in range(2):
+        press(app, "LEFT_BRACKET")
+        step(app)
+    step(app, 5.0)
+    assert "exposure" not in fresh_hud(app)
+
+
 def quit_now(app: Any) -> None:
     """Esc twice in one frame: the confirmed quit acts in the frame's first tick."""
     for _ in range(2):
