@@ -45,6 +45,7 @@ from spacesim.app.layers import LayerChoice, build_layers, frame_of
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.core.hints import shown_path, spacesim_command
+from spacesim.core.units import format_in
 from spacesim.flight.controls import (
     ACTION_LABELS,
     BOOKMARK_ACTIONS,
@@ -156,6 +157,7 @@ class FlyApp:
         self.overlay = self.hud_layer.overlay
         self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
+        self.card = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 10, 30, 190))
         # finding your way: the sky marks, the search prompt, bookmarks, Ctrl chords
         self.search = SearchPrompt(resolver_for(self.field))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
@@ -321,10 +323,11 @@ class FlyApp:
         scale = self._content_scale()
         if scale != self._scale and hasattr(self, "marks"):  # moved to a monitor of another scale: re-make the text
             self._scale = scale
-            for panel in (self.hud, self.help):
+            for panel in (self.hud, self.help, self.card):
                 self.overlay.forget(panel)
             self.hud = TextPanel(font_size=round(FONT_SIZE * scale))
             self.help = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 0, 20, 200))
+            self.card = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 10, 30, 190))
             self.marks.set_scale(scale)
 
     def on_focus(self, focused: bool) -> None:
@@ -370,6 +373,11 @@ class FlyApp:
             self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
         elif command == "toggle_hud":
             self.show_hud = not self.show_hud
+        elif command == "toggle_info":
+            self.show_card = not self.show_card
+            if self.show_card and not self.card_lines():
+                self.show_card = False
+                self.say("no target for a card: press T, click a star or search with /")
         elif command == "search":
             self.search.open()
         elif command == "mouse_look":
@@ -379,6 +387,27 @@ class FlyApp:
         elif command in BOOKMARK_ACTIONS:
             self.recall_bookmark(int(command.rsplit("_", 1)[1]))
         self._next_hud = 0.0
+
+    def card_lines(self) -> list[str]:
+        """The target's information card (:mod:`spacesim.sky.card`), seen from the camera: a catalogue
+        star's; a place's name and distance; empty without a target."""
+        sim = self.sim
+        if sim.place is not None:
+            d = float(np.linalg.norm(np.asarray(sim.place[1]) - sim.camera.position))
+            return [sim.place[0], f"distance {format_in(d, 'pc')} = {format_in(d, 'ly')}"]
+        if sim.target is None:
+            return []
+        hip = int(self.field.hip[sim.target])
+        if hip <= 0 or self.field.source != "hipparcos":
+            info = sim.target_info()
+            return [info.label()] if info is not None else []
+        from spacesim.sky.card import card_lines, star_card
+
+        try:
+            return card_lines(star_card(hip, sim.camera.position))
+        except (KeyError, SpacesimError) as e:  # no catalogue row: say what is known
+            info = sim.target_info()
+            return [info.label() if info is not None else f"HIP {hip}", f"(no catalogue card: {e})"]
 
     def refresh_hud(self) -> None:
         """Redraw the HUD's and the help's text at the next frame (rather than at the next refresh time)."""
@@ -468,7 +497,13 @@ class FlyApp:
         self.marks.target = self.sim.target
         panel = self.hud.image if text else None
         self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
-        self.hud_layer.panels = [(self.help, "center")] if self.show_help else [(self.hud, "top-left")] if text else []
+        card = self.card.image if self.show_card else None
+        if card is not None:  # top right: the marks keep their labels off it too
+            self.marks.avoid.append((size[0] - 10.0 - card.shape[1], 10.0, size[0] - 10.0, 10.0 + card.shape[0]))
+        panels = [(self.hud, "top-left")] if text else []
+        if card is not None:
+            panels.append((self.card, "top-right"))
+        self.hud_layer.panels = [(self.help, "center")] if self.show_help else panels
         self.layers.stack.draw(frame, RenderTarget(screen, size))
 
     def _refresh_text(self, now: float) -> None:
@@ -506,6 +541,10 @@ class FlyApp:
         self.hud.update(lines)
         notes = [f"note: {w}" for w in self.config.warnings]
         self.help.update(help_table(self.config.bindings) + notes)
+        if self.show_card:
+            lines = self.card_lines()
+            self.show_card = bool(lines)  # the target was cleared: the card goes with it
+            self.card.update(lines)
         self._update_title()
 
     def _update_title(self) -> None:

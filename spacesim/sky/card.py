@@ -21,10 +21,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from spacesim.core.units import LY_PER_PC, format_in
+
+if TYPE_CHECKING:
+    from spacesim.sky.catalog import HipparcosCatalog
 
 __all__ = ["MBOL_SUN", "StarCard", "bolometric_correction", "card_lines", "constellation_at", "constellations_at",
            "star_card"]
@@ -115,22 +119,29 @@ class StarCard:
     distance_from_prior: bool  # the distance is the prior's mode (the parallax is too uncertain)
 
 
-def star_card(hip: int, observer: Sequence[float] = (0.0, 0.0, 0.0)) -> StarCard:
-    """The card of catalogue star ``hip`` seen from ``observer`` (pc); ``KeyError`` if there is none."""
+@lru_cache(maxsize=1)
+def _tables() -> tuple[HipparcosCatalog, dict[int, list[str]], dict[int, str], dict[int, str]]:
+    """The catalogue and the name tables, read once (a card is redrawn several times a second)."""
     from spacesim.sky.catalog import bayer_flamsteed, load_catalog, star_designations, star_names
+
+    return load_catalog(), bayer_flamsteed(), star_designations(), star_names()
+
+
+def star_card(hip: int, observer: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0)) -> StarCard:
+    """The card of catalogue star ``hip`` seen from ``observer`` (pc); ``KeyError`` if there is none."""
     from spacesim.sky.constellations import load_constellations
 
-    cat = load_catalog()
+    cat, bayer, csn_table, names = _tables()
     i = cat.index_of(int(hip))
     pos = cat.positions[i]
     rel = pos - np.asarray(observer, dtype=np.float64)
     d = float(np.linalg.norm(rel))
     abs_mag = float(cat.abs_mag[i])
-    desig = list(bayer_flamsteed().get(int(hip), []))
-    csn = star_designations().get(int(hip))
+    desig = list(bayer.get(int(hip), []))
+    csn = csn_table.get(int(hip))
     if csn and csn not in desig and not any(x.split()[0].rstrip("0123456789") == csn.split()[0] for x in desig):
         desig.append(csn)
-    name = star_names().get(int(hip)) or (desig[0] if desig else f"HIP {hip}")
+    name = names.get(int(hip)) or (desig[0] if desig else f"HIP {hip}")
     ra, dec = math.degrees(float(cat.ra[i])), math.degrees(float(cat.dec[i]))
     cid = constellation_at(ra, dec)
     known = bool(cat.bv_known[i])

@@ -424,6 +424,35 @@ def test_space_centres_the_target_without_flying(make_app: Any, sky: StarField, 
     assert np.array_equal(replayed.view_matrix(), cam.view_matrix())
 
 
+def test_o_shows_the_targets_card_and_esc_closes_it(make_app: Any, sky: StarField) -> None:
+    """O shows the target's card at the top right (name, designations, constellation, distance in pc and
+    ly, V and M_V, B−V, T_eff, L and R in solar units); without a target it says how to get one; Esc
+    closes it before anything else."""
+    app = make_app(size=(640, 400))
+    press(app, "O")
+    step(app)
+    assert not app.show_card and "no target for a card" in hud(app)
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    press(app, "O")
+    step(app)
+    hud(app)
+    text = app.card.text
+    for needle in ("Sirius  (α CMa, 9 CMa, HIP 32349)", "in Canis Major", "distance 2.64 pc = 8.6", " ly",
+                   "apparent V -1.46", "absolute M_V", "B−V +0.0", "T_eff", "L☉", "R☉"):
+        assert needle in text, needle
+    assert app.card.image is not None
+    h, w = app.card.image.shape[:2]
+    screen, stars = app.window.read_screen(), app.capture()
+    region = (slice(10, 10 + h), slice(640 - 10 - w, 640 - 10))
+    assert not np.array_equal(screen[region], stars[region])  # the card is drawn there
+    assert np.array_equal(screen[-20:, 300:340], stars[-20:, 300:340])  # and not everywhere
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.show_card and app.running
+
+
 def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
     """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
     note once widened the keys' column and pushed every action ~550 px right)."""
