@@ -283,8 +283,12 @@ def build_parser() -> argparse.ArgumentParser:
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
-    replay.add_argument("--galaxy", action="store_true",
-                        help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                        help="draw the Milky Way (diffuse light and procedural stars) in the frames "
+                             "(default: as the flight was flown, from its header)")
+    replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
+                        help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
+                             "toggled as they were (default: when the header records them)")
     replay.set_defaults(handler="spacesim.app.replay:run")
 
     bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")

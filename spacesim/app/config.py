@@ -40,6 +40,9 @@ line naming the file, the entry and the valid choices.
     labels = true       # star names in the sky at the start of a flight (L toggles them)
     units = "pc"        # "pc" | "ly": the unit of stellar distances on screen (km and AU below 10 000 AU)
 
+    [screenshot]
+    hud = true          # F12 saves what the window shows: the stars, the marks and the HUD (false: no HUD)
+
     [stars]
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
     seed = 1            # procedural sky seed, whole number ≥ 0
@@ -77,6 +80,7 @@ from spacesim.flight.simulation import FLIGHT_MODELS, SimSettings
 
 __all__ = [
     "Config",
+    "ScreenshotConfig",
     "StarsConfig",
     "ViewConfig",
     "default_config_path",
@@ -95,6 +99,11 @@ class ViewConfig:
     vsync: bool = True
     labels: bool = True  # star names in the sky when the flight starts (L toggles them)
     units: str = "pc"  # the stellar unit on screen: "pc" or "ly" (spacesim.core.units)
+
+
+@dataclass(frozen=True)
+class ScreenshotConfig:
+    hud: bool = True  # F12 includes the HUD's text (the marks are always in it, as on screen)
 
 
 @dataclass(frozen=True)
@@ -117,6 +126,7 @@ class Config:
     tick_rate: int = 120
     view: ViewConfig = field(default_factory=ViewConfig)
     stars: StarsConfig = field(default_factory=StarsConfig)
+    screenshot: ScreenshotConfig = field(default_factory=ScreenshotConfig)
     path: Path | None = None  # the file it came from, None for the built-in defaults
     #: one line per thing worth knowing that is not an error (a key taken from another action);
     #: every command that loads the config prints them on stderr, and the help overlay lists them
@@ -247,6 +257,9 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "labels": (_boolean, "view.labels", None),
         "units": (_choice(UNIT_SYSTEMS), "view.units", None),
     },
+    "screenshot": {
+        "hud": (_boolean, "screenshot.hud", None),
+    },
     "stars": {
         "source": (_choice(STAR_SOURCES), "stars.source", lambda s: None if s == "auto" else s),
         "seed": (_whole("seed"), "stars.seed", None),
@@ -318,7 +331,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         raise UsageError(f"{source}: TOML syntax error: {msg}") from None
     except (RecursionError, ValueError) as e:  # absurd nesting, or a number too long to convert
         raise UsageError(f"{source}: TOML syntax error: {str(e).splitlines()[0] if str(e) else 'unreadable'}") from None
-    values: dict[str, dict[str, Any]] = {"sim": {}, "view": {}, "stars": {}, "": {}}
+    values: dict[str, dict[str, Any]] = {"sim": {}, "view": {}, "stars": {}, "screenshot": {}, "": {}}
     bindings: Mapping[str, tuple[str, ...]] | None = None
     warnings: list[str] = []
     for section, table in data.items():
@@ -356,6 +369,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         tick_rate=values[""].get("tick_rate", 120),
         view=dataclasses.replace(ViewConfig(), **values["view"]),
         stars=dataclasses.replace(StarsConfig(), **values["stars"]),
+        screenshot=dataclasses.replace(ScreenshotConfig(), **values["screenshot"]),
         path=None,
         warnings=tuple(warnings),
     )

@@ -29,6 +29,7 @@ the app created.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as _dt
 import math
 import os
@@ -41,7 +42,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.app.layers import LayerChoice, build_layers, frame_of
+from spacesim.app.layers import MARK_COMMANDS, LayerChoice, build_layers, frame_of, toggle_mark
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.core.hints import shown_path, spacesim_command
@@ -63,7 +64,7 @@ from spacesim.nav.search import SearchPrompt
 from spacesim.nav.targeting import star_under_cursor
 from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudLayer, HudState, TextPanel, hud_lines
 from spacesim.render.layer import Frame, RenderTarget
-from spacesim.render.marks import SkyMarks
+from spacesim.render.marks import MarkToggles, SkyMarks
 from spacesim.render.starfield import StarRenderer
 from spacesim.seed.camera import QuaternionCamera, look_orientation
 
@@ -80,9 +81,6 @@ QUIT_CONFIRM_S = 3.0
 CTRL_KEYS = frozenset({"LEFT_CONTROL", "RIGHT_CONTROL"})
 #: Ctrl + these keys saves a bookmark (the keys bound to bookmark_1 … 9 by default).
 BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
-#: The window commands that toggle a sky mark → the MarkToggles field.
-MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
-                 "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
 #: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (the peer benchmark)
 QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
 
@@ -139,7 +137,9 @@ class FlyApp:
         if recorder_path is not None:
             from spacesim.flight.recording import FlightRecorder
 
-            header = session.flight_header(window.framebuffer_size())
+            start_marks = dataclasses.asdict(LayerChoice.fly(session, galaxy=galaxy, scale=1.0).marks or MarkToggles())
+            start_marks.pop("only", None)
+            header = session.flight_header(window.framebuffer_size(), marks=start_marks, galaxy=galaxy)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
         size = window.framebuffer_size()
         self._scale = self._content_scale()
@@ -367,9 +367,7 @@ class FlyApp:
         elif command == "help":
             self.show_help = not self.show_help
         elif command in MARK_COMMANDS:
-            attr = MARK_COMMANDS[command]
-            on = not getattr(self.marks.toggles, attr)
-            setattr(self.marks.toggles, attr, on)
+            on = toggle_mark(self.marks.toggles, command)
             self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
         elif command == "toggle_hud":
             self.show_hud = not self.show_hud
@@ -430,8 +428,28 @@ class FlyApp:
             self.renderer.draw(frame, RenderTarget(target.fbo))
             return target.read()
 
+    def capture_view(self, hud: bool = True) -> np.ndarray:
+        """The frame as the window shows it — the stars, the galaxy, the sky marks with the target's
+        bracket and, with ``hud``, the HUD's panels — as (H, W, 3) uint8 (row 0 at the top). Without the
+        HUD the marks' labels are placed as a replay with marks places them (nothing to keep off)."""
+        from spacesim.gpu.context import ImageTarget
+
+        size = self.renderer.size
+        panels, avoid = self.hud_layer.panels, self.marks.avoid
+        self.marks.target = self.sim.target
+        if not hud:
+            self.hud_layer.panels, self.marks.avoid = [], []
+        try:
+            with ImageTarget(self.ctx, size) as target:
+                assert target.fbo is not None
+                self.layers.stack.draw(frame_of(self.sim, size), RenderTarget(target.fbo))
+                return target.read()
+        finally:
+            self.hud_layer.panels, self.marks.avoid = panels, avoid
+
     def screenshot(self) -> Path:
-        """F12: the star frame as PNG in the screenshots folder; returns the path."""
+        """F12: what the window shows (:meth:`capture_view`; the HUD unless ``[screenshot] hud = false``) as
+        PNG in the screenshots folder; returns the path."""
         from spacesim.render.offscreen import save_png
 
         self.shots.mkdir(parents=True, exist_ok=True)
@@ -441,7 +459,7 @@ class FlyApp:
         while path.exists():
             path = self.shots / f"spacesim-{stamp}-tick{self.sim.tick_count:07d}-{n}.png"
             n += 1
-        save_png(self.capture(), path)
+        save_png(self.capture_view(hud=self.config.screenshot.hud), path)
         self.screenshots.append(path)
         return path
 

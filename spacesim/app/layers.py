@@ -23,7 +23,26 @@ if TYPE_CHECKING:
     from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.render.starfield import StarRenderer
 
-__all__ = ["LayerChoice", "Layers", "build_layers", "frame_of", "offscreen_layers"]
+__all__ = ["MARK_COMMANDS", "LayerChoice", "Layers", "build_layers", "frame_of", "offscreen_layers",
+           "toggle_mark"]
+
+#: The window commands that toggle a sky mark → the MarkToggles field (the window and a replay alike).
+MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
+                 "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
+
+
+def toggle_mark(toggles: MarkToggles, command: str) -> bool | None:
+    """Flip the mark ``command`` toggles (:data:`MARK_COMMANDS`); its new state, or None for another command.
+
+    >>> t = MarkToggles(labels=True); toggle_mark(t, "toggle_labels"), t.labels, toggle_mark(t, "help")
+    (False, False, None)
+    """
+    attr = MARK_COMMANDS.get(command)
+    if attr is None:
+        return None
+    on = not getattr(toggles, attr)
+    setattr(toggles, attr, on)
+    return on
 
 
 @dataclass(frozen=True)
@@ -56,9 +75,10 @@ class LayerChoice:
                    target=target)
 
     @classmethod
-    def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
-        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame."""
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None)
+    def video(cls, size: tuple[int, int], *, galaxy: bool, marks: MarkToggles | None = None) -> LayerChoice:
+        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame
+        and the sky marks (starting as ``marks``; the replay toggles them as the flight did)."""
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks)
 
 
 @dataclass(frozen=True)

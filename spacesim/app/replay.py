@@ -55,14 +55,16 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from spacesim.app.layers import LayerChoice, frame_of, offscreen_layers
+from spacesim.app.layers import LayerChoice, frame_of, offscreen_layers, toggle_mark
 from spacesim.app.session import ReplayView, Session, session_for_flight, view_of
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.hints import pip_install
 from spacesim.core.paths import usual_mode
+from spacesim.core.progress import progress
 from spacesim.core.resources import resource_path
 from spacesim.flight.recording import Flight, read_flight
 from spacesim.render.layer import Frame
+from spacesim.render.marks import MarkToggles, SkyMarks
 from spacesim.seed.camera import Camera, QuaternionCamera
 
 
@@ -119,7 +121,7 @@ def frame_ticks(end_tick: int, tick_rate: int, fps: int) -> list[int]:
 
 
 # -- replay ------------------------------------------------------------------------------------------
-def replay_frames(session: Session, renderer: FrameRenderer, fps: int) -> Frames:
+def replay_frames(session: Session, renderer: FrameRenderer, fps: int, marks: SkyMarks | None = None) -> Frames:
     """Run the session's flight and yield ``(tick, image)`` for every sampled frame (:func:`frame_ticks`).
 
     ``renderer`` draws the simulation's frame (:func:`spacesim.app.layers.frame_of`: camera, zoom,
@@ -127,7 +129,7 @@ def replay_frames(session: Session, renderer: FrameRenderer, fps: int) -> Frames
     :meth:`Session.final_pose` returns.
     """
     flight = _flight_of(session)
-    return frames_at(session, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), renderer)
+    return frames_at(session, frame_ticks(flight.end_tick, flight.header.tick_rate, fps), renderer, marks)
 
 
 def _flight_of(session: Session) -> Flight:
@@ -136,9 +138,11 @@ def _flight_of(session: Session) -> Flight:
     return session.flight
 
 
-def frames_at(session: Session, ticks: Sequence[int], renderer: FrameRenderer) -> Frames:
+def frames_at(session: Session, ticks: Sequence[int], renderer: FrameRenderer,
+              marks: SkyMarks | None = None) -> Frames:
     """``(tick, image)`` for the state after each of ``ticks`` (ascending, repeats allowed, within
-    0 … end_tick; 0 is the start pose) of the session's flight."""
+    0 … end_tick; 0 is the start pose) of the session's flight. ``marks`` (the renderer's sky-marks
+    layer, if it has one) follows the flight: toggled by its recorded presses, bracketing its target."""
     flight = _flight_of(session)
     want = list(ticks)
     ascending = all(a <= b for a, b in itertools.pairwise(want))
@@ -147,8 +151,15 @@ def frames_at(session: Session, ticks: Sequence[int], renderer: FrameRenderer) -
     i = 0
     if not want:
         return
-    for count, sim in session.replay():
+    def follow(commands: list[str]) -> None:
+        if marks is not None:
+            for command in commands:
+                toggle_mark(marks.toggles, command)
+
+    for count, sim in session.replay(follow):
         while i < len(want) and want[i] == count:
+            if marks is not None:
+                marks.target = sim.target
             yield count, renderer.render_frame(frame_of(sim, renderer.size))  # the zoom travels in the frame
             i += 1
         if i == len(want):
@@ -299,23 +310,18 @@ def write_png_dir(out: Path, frames: Frames) -> list[Path]:
     return [out / n for n in names]
 
 
-def _progress(total: int, desc: str) -> Any:
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="frame", file=sys.stderr, leave=False,
-                disable=not sys.stderr.isatty(), dynamic_ncols=True)
-
-
 @dataclass(frozen=True)
 class VideoOutput:
     """Where and how ``replay --out`` writes: the path, "mp4" or "png" (:func:`check_output`), the frame
-    size, the frame rate and whether the galaxy is drawn."""
+    size, the frame rate, whether the galaxy is drawn and whether the sky marks are (None: as the
+    flight's header says)."""
 
     out: Path
     kind: str
     size: tuple[int, int]
     fps: int
-    galaxy: bool = False
+    galaxy: bool | None = False
+    marks: bool | None = False
 
 
 def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> list[Path]:
@@ -324,11 +330,20 @@ def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> li
     flight = _flight_of(session)
     out, size, fps = output.out, output.size, output.fps
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
-        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy))
+    galaxy = session.galaxy if output.galaxy is None else output.galaxy
+    want_marks = session.marks is not None if output.marks is None else output.marks
+    start = None
+    if want_marks:
+        start = MarkToggles()
+        for name, on in (session.marks or {}).items():  # the switches view_of checked
+            setattr(start, name, bool(on))
+    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, progress(n_frames, "replay") as bar:
+        layers = offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=galaxy, marks=start))
+        if layers.marks is not None:
+            layers.marks.target = None
 
         def frames() -> Frames:
-            for item in replay_frames(session, renderer, fps):
+            for item in replay_frames(session, renderer, fps, layers.marks):
                 yield item
                 bar.update(1)
 
@@ -352,7 +367,8 @@ def run(args: argparse.Namespace) -> int:
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False))))
+    output = VideoOutput(out, kind, size, fps, galaxy=getattr(args, "galaxy", None), marks=getattr(args, "marks", None))
+    written = _render_flight(session, output)
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":
@@ -420,7 +436,7 @@ def render_tour(
                     stills.append(name)
                 yield tick, image
 
-        with _progress(len(ticks) if want_video else len(key_ticks), "tour") as bar:
+        with progress(len(ticks) if want_video else len(key_ticks), "tour") as bar:
             def counted() -> Frames:
                 for item in frames():
                     bar.update(1)

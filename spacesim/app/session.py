@@ -28,7 +28,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -59,6 +59,8 @@ __all__ = [
 
 #: ``fly``'s start pose: at the Sun, looking at Orion (RA 83.8°, Dec −1°) with north up.
 START_LOOK = (83.8, -1.0, 0.0)
+#: the sky marks a header's view may say were on (the MarkToggles switches)
+MARK_NAMES = ("labels", "lines", "names", "boundaries", "grid", "crosshair")
 VIEW_KEYS = {"fov": "fov_deg", "exposure": "exposure", "limiting_mag": "limiting_mag", "saturation": "saturation"}
 
 
@@ -101,6 +103,9 @@ class ReplayView:
     source: str | None  # None = the default sky (hipparcos when installed)
     seed: int
     settings: RenderSettings
+    #: the sky marks on at the start (MarkToggles field → on); None: the header says nothing (no marks)
+    marks: Mapping[str, bool] | None = None
+    galaxy: bool = False  # the flight was flown with the galaxy drawn (--galaxy)
 
 
 @dataclass(frozen=True)
@@ -121,6 +126,9 @@ class Session:
     seed: int
     config: Config
     flight: Flight | None = None
+    #: what the flight's header says was drawn besides the stars (a replay draws it unless told otherwise)
+    marks: Mapping[str, bool] | None = None
+    galaxy: bool = False
 
     def camera(self) -> Camera:
         """A fresh camera at the start pose."""
@@ -136,21 +144,27 @@ class Session:
         """The flight header's ``stars``: the source actually used (after any fallback) and the seed."""
         return {"source": self.field.source, "seed": self.seed}
 
-    def flight_header(self, size: tuple[int, int]) -> dict[str, Any]:
-        """The header a recording of this session starts with (replays build the same session from it)."""
+    def flight_header(self, size: tuple[int, int], marks: Mapping[str, bool] | None = None,
+                      galaxy: bool = False) -> dict[str, Any]:
+        """The header a recording of this session starts with (replays build the same session from it):
+        with everything that changes the frames — the render settings, the sky marks on at the start
+        (the toggles are recorded as presses of their keys) and whether the galaxy is drawn."""
         s = self.settings
-        view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
-                "saturation": s.saturation, "size": list(size)}
+        view: dict[str, Any] = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
+                                "saturation": s.saturation, "size": list(size), "galaxy": bool(galaxy)}
+        if marks is not None:
+            view["marks"] = {k: bool(v) for k, v in marks.items()}
         return make_header(self.position, self.orientation, camera=self.camera_model, tick_rate=self.tick_rate,
                            settings=self.sim_settings, stars=self.stars_header, view=view)
 
-    def replay(self) -> Iterator[tuple[int, Simulation]]:
-        """Replay the session's flight: ``(tick_count, sim)`` at the start (tick 0) and after every tick."""
+    def replay(self, on_commands: Callable[[list[str]], None] | None = None) -> Iterator[tuple[int, Simulation]]:
+        """Replay the session's flight: ``(tick_count, sim)`` at the start (tick 0) and after every tick;
+        ``on_commands`` gets each tick's window commands (:func:`~spacesim.flight.recording.iter_ticks`)."""
         if self.flight is None:
             raise ValueError("this session was not built from a flight")
         sim = self.simulation()
         yield 0, sim
-        for count in iter_ticks(self.flight, sim):
+        for count in iter_ticks(self.flight, sim, on_commands):
             yield count, sim
 
     def final_pose(self) -> Camera:
@@ -262,6 +276,14 @@ def view_of(header: FlightHeader, where: str = "line 1") -> ReplayView:
             settings.validate()
         except UsageError as e:
             raise UsageError(f"{where}: view: {e}") from None
+        galaxy = view.get("galaxy", False)
+        if not isinstance(galaxy, bool):
+            raise UsageError(f"{where}: view galaxy must be true or false, got {galaxy!r}")
+        marks = view.get("marks")
+        good = isinstance(marks, dict) and all(k in MARK_NAMES and isinstance(v, bool) for k, v in marks.items())
+        if marks is not None and not good:
+            raise UsageError(f"{where}: view marks must map {', '.join(MARK_NAMES)} to true or false, got {marks!r}")
+        return ReplayView(source, seed, settings, marks, galaxy)
     return ReplayView(source, seed, settings)
 
 
@@ -288,4 +310,4 @@ def session_for_flight(
     return Session(field=field, names=star_names_for(field), settings=view.settings, camera_model=header.camera,
                    position=header.position, orientation=Quaternion(*header.orientation),
                    sim_settings=header.settings or SimSettings(), tick_rate=header.tick_rate, seed=view.seed,
-                   config=Config(), flight=flight)
+                   config=Config(), flight=flight, marks=view.marks, galaxy=view.galaxy)

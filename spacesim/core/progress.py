@@ -49,11 +49,12 @@ class LineProgress:
     """Progress as whole lines (module docstring); ``update``/``close`` like a tqdm bar."""
 
     def __init__(self, total: int, desc: str, stream: IO[str], unit: str = "frames", every_s: float = 5.0,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] | None = None) -> None:
         self.total, self.desc, self.stream, self.unit = int(total), desc, stream, unit
-        self.every_s, self.clock = every_s, clock
+        self.every_s = every_s
+        self.clock: Callable[[], float] = clock if clock is not None else time.monotonic
         self.n = 0
-        self._start = clock()
+        self._start = self.clock()
         self._last = self._start
         self._closed = False
         self._say(f"{self.desc}: 0/{self.total} {self.unit}")

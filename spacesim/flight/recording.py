@@ -46,7 +46,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -363,10 +363,13 @@ class FlightRecorder:
 
 
 # -- replay -----------------------------------------------------------------------------------------
-def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
+def iter_ticks(flight: Flight, sim: Simulation,
+               on_commands: Callable[[list[str]], None] | None = None) -> Iterator[int]:
     """Feed the flight's inputs into ``sim`` and run it tick by tick, yielding ``sim.tick_count``
     after each tick (render a frame whenever you like). ``sim`` must be fresh (tick 0), built from
-    the header — see :meth:`spacesim.app.session.Session.replay`."""
+    the header — see :meth:`spacesim.app.session.Session.replay`. The window commands a tick raised
+    (the view toggles, F12, quit …) change nothing in the flight; ``on_commands`` gets them (a replay
+    that draws the sky marks toggles them as the flight did)."""
     if sim.tick_count != 0:
         raise ValueError("iter_ticks needs a fresh simulation (tick 0)")
     keys = InputState()
@@ -378,6 +381,8 @@ def iter_ticks(flight: Flight, sim: Simulation) -> Iterator[int]:
             EVENTS[ev.kind].feed(sim, keys, ev.tick, ev.kind, ev.value)
             i += 1
         sim.tick(keys)
-        sim.take_commands()  # window commands (screenshot, quit, …) mean nothing in a replay
+        commands = sim.take_commands()
+        if on_commands is not None and commands:
+            on_commands(commands)
         yield sim.tick_count
 

@@ -371,10 +371,15 @@ def test_release_frees_everything(ctx: Any, sky: StarField, tmp_path: Path) -> N
 
 
 # -- F12 -----------------------------------------------------------------------------------------------
-def test_f12_writes_the_same_png_as_a_headless_shot(make_app: Any, sky: StarField, ctx: Any) -> None:
+#: F12 without the HUD: the frame a replay (with the marks) draws
+NO_HUD_SHOTS = parse_config("[screenshot]\nhud = false", "no-hud.toml")
+
+
+def test_f12_without_the_hud_writes_the_same_png_as_a_headless_shot(make_app: Any, sky: StarField,
+                                                                    ctx: Any) -> None:
     from spacesim.render.offscreen import HeadlessRenderer
 
-    app = make_app(size=(320, 200))
+    app = make_app(size=(320, 200), config=NO_HUD_SHOTS)
     app.window.inject_key("RIGHT", True)
     app.window.inject_key("W", True)
     step(app, 0.3)
@@ -542,7 +547,7 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     from spacesim.flight.recording import read_flight
 
     record = tmp_path / "flight.jsonl"
-    app = make_app(recorder_path=str(record))
+    app = make_app(recorder_path=str(record), config=NO_HUD_SHOTS)
     window = app.window
     for key, seconds in [("UP", 0.3), ("W", 0.4), ("Q", 0.2), ("LEFT", 0.5), ("LEFT_SHIFT", 0.2)]:
         window.inject_key(key, True)
@@ -590,7 +595,7 @@ def test_a_flight_with_target_and_autopilot_replays_through_the_cli(
     from spacesim.flight.recording import read_flight
 
     record, shots = tmp_path / "ap.jsonl", tmp_path / "shots"
-    app = new_app(ctx, real_sky, recorder_path=str(record), shots=shots)
+    app = new_app(ctx, real_sky, NO_HUD_SHOTS, recorder_path=str(record), shots=shots)
     try:
         step(app, 0.1)
         press(app, "T")

@@ -453,6 +453,82 @@ def test_o_shows_the_targets_card_and_esc_closes_it(make_app: Any, sky: StarFiel
     assert not app.show_card and app.running
 
 
+def test_f12_is_what_the_window_shows(make_app: Any, sky: StarField) -> None:
+    """F12 saves the window's image: the names, the figures, the target's bracket and the HUD; with
+    ``[screenshot] hud = false`` the same without the HUD."""
+    from PIL import Image
+
+    from spacesim.app.config import parse_config
+
+    app = make_app(size=(480, 300))
+    search(app, "Betelgeuse")
+    press(app, "ENTER")
+    step(app)
+    press(app, "C")  # Orion's figure
+    step(app, 3.0)  # the eye has adapted: the sky holds still
+    app._next_hud = math.inf  # no HUD refresh from here: the HUD stays as it is on screen
+    step(app)
+    screen = app.window.read_screen()
+    press(app, "F12")
+    step(app)
+    shot = np.asarray(Image.open(app.screenshots[-1]).convert("RGB"))
+    assert np.abs(shot.astype(int) - screen.astype(int)).max() <= 1  # the image on screen when F12 was pressed
+    stars = app.capture()
+    assert not np.array_equal(shot, stars)
+    assert app.marks.target == index_of(sky, BETELGEUSE) and app.marks.toggles.lines
+    bare = make_app(size=(480, 300), config=parse_config("[screenshot]\nhud = false", "c.toml"))
+    search(bare, "Betelgeuse")
+    press(bare, "ENTER")
+    step(bare)
+    press(bare, "C")
+    step(bare, 0.5)
+    press(bare, "F12")
+    step(bare)
+    no_hud = np.asarray(Image.open(bare.screenshots[-1]).convert("RGB"))
+    h, w = app.hud.image.shape[:2]
+    assert not np.array_equal(no_hud[10:10 + h, 10:10 + w], shot[10:10 + h, 10:10 + w])  # the HUD is not in it
+    assert not np.array_equal(no_hud, bare.capture())  # but the marks are
+
+
+def test_replay_out_draws_the_marks_the_flight_had(make_app: Any, sky: StarField, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A flight that targeted Betelgeuse and turned Orion's figure on replays (``replay --out``) to the
+    F12 frame with the names, the figure and the bracket; ``--no-marks`` draws the stars alone."""
+    from PIL import Image
+
+    from spacesim.app import session as session_mod
+    from spacesim.app.config import parse_config
+
+    record = tmp_path / "marks.jsonl"
+    app = make_app(size=(320, 200), recorder_path=str(record),
+                   config=parse_config("[screenshot]\nhud = false", "c.toml"))
+    search(app, "Betelgeuse")
+    press(app, "ENTER")
+    step(app)
+    press(app, "C")
+    step(app, 0.3)
+    press(app, "L")  # names off, then on again: toggles replay in order
+    step(app, 0.2)
+    press(app, "L")
+    step(app, 0.2)
+    app.window.inject_key("F12", True)
+    for pressed in (True, False, True):
+        app.window.inject_key("ESCAPE", pressed)
+    step(app)
+    assert not app.running
+    app.close_recording()
+    shot = np.asarray(Image.open(app.screenshots[-1]).convert("RGB"))
+    stars = app.capture()
+    monkeypatch.setattr(session_mod, "load_field", lambda source, seed=1: sky)
+    for flag, same in ((None, True), ("--no-marks", False)):
+        out = tmp_path / f"frames{flag}"
+        args = ["replay", str(record), "--out", str(out), "--size", "320x200", "--fps", "5"]
+        assert main(args + ([flag] if flag else [])) == 0
+        last = np.asarray(Image.open(sorted(out.glob("*.png"))[-1]).convert("RGB"))
+        assert np.array_equal(last, shot) == same, flag
+    assert np.array_equal(last, stars)  # --no-marks: the stars alone
+
+
 def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
     """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
     note once widened the keys' column and pushed every action ~550 px right)."""

@@ -124,7 +124,7 @@ def test_syntax_error_names_line() -> None:
 def test_unknown_section() -> None:
     msg = err("[flght]\nspeed = 1\n")
     assert "unknown section [flght] (did you mean flight?)" in msg
-    assert "valid: [keys], [rates], [flight], [input], [view], [stars]" in msg
+    assert "valid: [keys], [rates], [flight], [input], [view], [screenshot], [stars]" in msg
     assert "[rates] must be a table" in err("rates = 5")
 
 
@@ -248,3 +248,10 @@ def test_view_units() -> None:
     assert parse_config('[view]\nunits = "ly"', "c.toml").view.units == "ly"
     with pytest.raises(UsageError, match=r"\[view\] units: must be one of 'pc', 'ly', got 'au'"):
         parse_config('[view]\nunits = "au"', "c.toml")
+
+
+def test_screenshot_hud() -> None:
+    assert Config().screenshot.hud is True
+    assert parse_config("[screenshot]\nhud = false", "c.toml").screenshot.hud is False
+    with pytest.raises(UsageError, match=r"\[screenshot\] hud: must be true or false"):
+        parse_config('[screenshot]\nhud = "no"', "c.toml")

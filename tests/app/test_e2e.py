@@ -114,7 +114,9 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     from spacesim.sky.stars import load_field, procedural_field
 
     record = tmp_path / "flight.jsonl"
-    proc, env = _start(display, tmp_path, "--record", str(record))
+    config = tmp_path / "no-hud.toml"
+    config.write_text("[screenshot]\nhud = false\n")  # F12 without the HUD: the stars (no names on this sky)
+    proc, env = _start(display, tmp_path, "--record", str(record), "--config", str(config))
     _xdo(env, "keydown", "Left")  # yaw left, held
     time.sleep(0.6)
     _xdo(env, "keyup", "Left")
@@ -125,6 +127,7 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     while time.monotonic() < deadline and not shots:
         shots = sorted((tmp_path / "shots").glob("*.png")) if (tmp_path / "shots").is_dir() else []
         time.sleep(0.2)
+    _xdo(env, "key", "Escape")  # Esc asks once, the second quits
     _xdo(env, "key", "Escape")
     code, out, err = _wait_exit(proc)
     assert code == 0, err
@@ -194,12 +197,13 @@ def test_f12_into_an_unwritable_folder_keeps_the_flight_going(display: str, tmp_
     _xdo(env, "key", "F12")
     time.sleep(1.5)
     assert proc.poll() is None, "the flight must go on after a failed screenshot"
+    _xdo(env, "key", "Escape")  # Esc asks once, the second quits
     _xdo(env, "key", "Escape")
     code, _out, err = _wait_exit(proc)
     assert code == 0, err
     assert "Traceback" not in err
     lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1 and "screenshot failed" in lines[0], err
+    assert len(lines) == 1 and f"screenshot failed in {blocker / 'shots'}" in lines[0], err
     assert not (blocker / "shots").exists()
 
 

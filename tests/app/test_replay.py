@@ -4,6 +4,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import re
 import shlex
 import sys
 from pathlib import Path
@@ -240,6 +241,46 @@ def test_replay_to_png_dir(ctx: Any, tmp_path: Path, flight_file: Path, capsys: 
     empty.mkdir()  # an empty existing directory is filled
     assert replay_cli(str(flight_file), "--out", str(empty), "--size", "32x32", "--fps", "1") == 0
     assert len(list(empty.iterdir())) == len(frame_ticks(96, 120, 1))
+
+
+@pytest.mark.gl
+def test_replay_out_reports_progress_line_by_line_when_piped(tmp_path: Path, flight_file: Path,
+                                                             capsys: pytest.CaptureFixture[str],
+                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Piped (stderr is no terminal): one line at the start, lines with the frames done and the time left
+    while it runs, one at the end — no carriage returns; in a terminal, a tqdm bar."""
+    from spacesim.core import progress as progress_mod
+
+    n = len(frame_ticks(96, 120, 10))
+    clock = iter(range(10_000))  # one "second" per look at the clock: a line every 5 frames or so
+    monkeypatch.setattr(progress_mod.time, "monotonic", lambda: float(next(clock)))
+    out = tmp_path / "frames"
+    assert replay_cli(str(flight_file), "--out", str(out), "--size", "32x32", "--fps", "10") == 0
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.startswith("replay:")]
+    assert "\r" not in err and lines[0] == f"replay: 0/{n} frames"
+    assert re.fullmatch(rf"replay: {n}/{n} frames \(100%\), done in \d+ s", lines[-1])
+    middle = lines[1:-1]
+    assert middle and all(re.fullmatch(rf"replay: \d+/{n} frames \(\d+%\), \d+ s left", m) for m in middle)
+    done = [int(m.split()[1].split("/")[0]) for m in middle]
+    assert done == sorted(done) and 0 < done[0] < n
+
+
+def test_progress_is_a_bar_on_a_terminal() -> None:
+    import io
+
+    from tqdm import tqdm
+
+    from spacesim.core.progress import LineProgress, progress
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    with progress(10, "replay", Tty()) as bar:
+        assert isinstance(bar, tqdm)
+    with progress(10, "replay", io.StringIO()) as lines:
+        assert isinstance(lines, LineProgress)
 
 
 @pytest.mark.gl

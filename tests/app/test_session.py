@@ -149,3 +149,26 @@ def test_dead_code_is_gone() -> None:
     assert "extra" not in {f.name for f in dataclasses.fields(hud.HudState)}
     assert not hasattr(errors, "EXIT_OK")
     assert "def key_code" not in (SRC / "window" / "glfw.py").read_text()
+
+
+def test_the_header_records_what_changes_the_frames() -> None:
+    """The galaxy and the sky marks on at the start round-trip through the header; a header without them
+    (an older recording) replays as before: no galaxy, no marks; a bad value is exit 2 naming the line."""
+    import json
+
+    from spacesim.core.errors import UsageError
+
+    field = procedural_field(seed=5, n=50)
+    live = build_session(SessionOptions(), Config(), field=field)
+    marks = {"labels": True, "lines": False, "names": True, "boundaries": False, "grid": False, "crosshair": True}
+    header = live.flight_header((64, 48), marks=marks, galaxy=True)
+    end = '\n{"tick": 3, "end": true}\n'
+    again = session_for_flight(parse_flight((json.dumps(header) + end).encode()), field=field)
+    assert again.galaxy is True and dict(again.marks or {}) == marks
+    old = dict(header, view={k: v for k, v in header["view"].items() if k not in ("marks", "galaxy")})
+    before = session_for_flight(parse_flight((json.dumps(old) + end).encode()), field=field)
+    assert before.galaxy is False and before.marks is None
+    for bad in ({"galaxy": "yes"}, {"marks": {"labels": 1}}, {"marks": {"stars": True}}):
+        broken = dict(header, view={**header["view"], **bad})
+        with pytest.raises(UsageError, match=r"line 1: view (galaxy|marks)"):
+            session_for_flight(parse_flight((json.dumps(broken) + end).encode()), field=field)

@@ -384,7 +384,8 @@ def test_recorded_flight_with_exposure_and_adaptation_replays_the_f12_frame(
     ra, dec = math.radians(START_LOOK[0]), math.radians(START_LOOK[1])
     sky = _sky_with_a_near_star((math.cos(dec) * math.cos(ra), math.cos(dec) * math.sin(ra), math.sin(dec)))
     sky = dataclasses.replace(sky, source="procedural")  # recorded in the header; the replay is handed it back
-    config = dataclasses.replace(Config(), sim=dataclasses.replace(Config().sim, speed=0.01))
+    config = dataclasses.replace(Config(), sim=dataclasses.replace(Config().sim, speed=0.01),
+                                 screenshot=dataclasses.replace(Config().screenshot, hud=False))
     record = tmp_path / "flight.jsonl"
     session = build_session(SessionOptions(), config, default_look=START_LOOK, field=sky)
     window = HeadlessWindow((160, 100), ctx=ctx)
