@@ -37,6 +37,7 @@ from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
 from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
+from spacesim.sky.photometry import STOP_MAG
 
 if TYPE_CHECKING:
     from spacesim.seed.camera import Camera
@@ -251,6 +252,7 @@ class SkyMarks(GLOwner):
         self._init_owner(ctx)
         self.toggles = MarkToggles()
         self.target: int | None = None
+        self._stops = 0.0  # the exposure state of the frame being drawn (draw_marks)
         #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
         self.avoid: list[tuple[float, float, float, float]] = []
         self.scale = float(scale)
@@ -377,10 +379,14 @@ class SkyMarks(GLOwner):
         if not self.shown:
             self.last = FrameMarks()
             return self.last
-        return self.draw_marks(frame.camera, target, frame.fov_deg)
+        return self.draw_marks(frame.camera, target, frame.fov_deg, frame.stops)
 
-    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
-        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float, stops: float = 0.0) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``. ``stops``
+        is the frame's exposure state (] / [ and the eye's adaptation): a star's name fades with the star,
+        its magnitude taken ``STOP_MAG·stops`` brighter (in steps of 0.05 stops, so that a slowly
+        adapting eye does not re-place the labels every frame)."""
+        self._stops = round(float(stops) * 20.0) / 20.0 if math.isfinite(stops) else 0.0
         t = self.toggles
         if not t.any() and self.target is None:
             self.last = FrameMarks()
@@ -388,7 +394,7 @@ class SkyMarks(GLOwner):
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid))
+               self.target, self.scale, tuple(self.avoid), self._stops)
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -497,6 +503,7 @@ class SkyMarks(GLOwner):
         t = self.toggles
         w, h = proj.size
         eye, m = self._apparent(proj, self._lab_idx)
+        m = m - STOP_MAG * self._stops  # as bright as the eye sees it now: adaptation dims the name too
         limit = label_limit(fov_deg)
         px = proj.pixels(eye)
         bright = m < limit

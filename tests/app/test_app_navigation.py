@@ -529,6 +529,34 @@ def test_replay_out_draws_the_marks_the_flight_had(make_app: Any, sky: StarField
     assert np.array_equal(last, stars)  # --no-marks: the stars alone
 
 
+def test_names_fade_near_vega_as_the_eye_adapts(ctx: Any, sky: StarField, tmp_path: Path) -> None:
+    """0.05 pc from Vega (V −10.9 there), looking past it at Lyra: the eye adapts to Vega and the faint
+    stars drop out of sight — their names with them; with adaptation off they stay."""
+    from spacesim.app.config import parse_config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.window.headless import HeadlessWindow
+
+    vega = sky.positions[index_of(sky, 91262)]
+    where = vega - 0.05 * vega / np.linalg.norm(vega)
+    names = {}
+    for adapt in (True, False):
+        config = parse_config(f"[stars]\nadaptation = {str(adapt).lower()}", "c.toml")
+        options = SessionOptions(position=tuple(where.tolist()), look="Sulafat", fov=40.0)
+        session = build_session(options, config, field=sky)
+        window = HeadlessWindow((480, 300), ctx=ctx)
+        app = FlyApp(window, session, shots=tmp_path / "shots")
+        try:
+            step(app, 4.0)
+            names[adapt] = {lab.text for lab in app.marks.last.labels if lab.kind == "star"}
+            if adapt:
+                assert app.sim.adaptation.level < -1.0
+        finally:
+            app.release()
+            window.destroy()
+    assert names[True] < names[False]
+
+
 def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
     """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
     note once widened the keys' column and pushed every action ~550 px right)."""

@@ -111,6 +111,25 @@ def test_labels_fade_with_magnitude(scene: Any) -> None:
     assert faint, "some fainter named stars are drawn dimmer"
 
 
+def test_labels_fade_with_their_stars_under_adaptation(scene: Any) -> None:
+    """A name fades with its star: at −3 stops (the eye adapted to a bright star near by) a star is drawn
+    3·2.5·log10 2 mag fainter and its label too — fewer names, each dimmer than at 0 stops, every one of
+    them brighter than the label limit at its dimmed magnitude; +1 stop (]) names more."""
+    renderer, marks = scene
+    cam = _orion()
+    shots = {}
+    for stops in (0.0, -3.0, 1.0):
+        marks.toggles = skymarks.MarkToggles(labels=True)
+        renderer.render(cam, overlay=lambda fbo, s=stops: marks.draw_marks(cam, fbo, 40.0, s))
+        shots[stops] = {lab.text: lab.alpha for lab in marks.last.labels if lab.kind == "star"}
+    normal, dimmed, brighter = shots[0.0], shots[-3.0], shots[1.0]
+    assert set(dimmed) < set(normal) < set(brighter)
+    shift = 3.0 * 2.5 * math.log10(2.0)  # 2.26 mag
+    for name, alpha in dimmed.items():
+        want = min(1.0, max(0.35, normal[name] - 0.65 * shift / 2.0)) if normal[name] < 1.0 else None
+        assert alpha <= normal[name] and (want is None or alpha == pytest.approx(want, abs=1e-6)), name
+
+
 def test_figure_lines_pass_through_their_stars_pixels(scene: Any, hipparcos_field: stars.StarField) -> None:
     """From the Sun and from 200 pc away: every figure segment ends on its stars' projected pixels, and
     the drawn line covers the pixels between them."""
