@@ -30,6 +30,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from spacesim.core.resources import read_text
+from spacesim.core.units import format_distance
 from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
@@ -252,6 +253,8 @@ class SkyMarks(GLOwner):
         self._init_owner(ctx)
         self.toggles = MarkToggles()
         self.target: int | None = None
+        #: a named place that is the target instead of a star (the Sun, the Galactic Centre): (name, pc)
+        self.place: tuple[str, tuple[float, float, float]] | None = None
         self._stops = 0.0  # the exposure state of the frame being drawn (draw_marks)
         #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
         self.avoid: list[tuple[float, float, float, float]] = []
@@ -388,13 +391,13 @@ class SkyMarks(GLOwner):
         adapting eye does not re-place the labels every frame)."""
         self._stops = round(float(stops) * 20.0) / 20.0 if math.isfinite(stops) else 0.0
         t = self.toggles
-        if not t.any() and self.target is None:
+        if not t.any() and self.target is None and self.place is None:
             self.last = FrameMarks()
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid), self._stops)
+               self.target, self.place, self.scale, tuple(self.avoid), self._stops)
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -414,6 +417,8 @@ class SkyMarks(GLOwner):
         labels: list[_Label] = []
         if self.target is not None and 0 <= self.target < len(self.field):
             labels.append(self._target_label(shapes, proj, camera, self.target))
+        elif self.place is not None and np.isfinite(np.asarray(self.place[1], dtype=np.float64)).all():
+            labels.append(self._place_label(shapes, proj, camera, *self.place))
         if t.labels and len(self._lab_idx):
             labels += self._star_labels(proj, fov_deg, frame.figure_stars)
         if t.names and len(self._con_anchor):
@@ -481,14 +486,23 @@ class SkyMarks(GLOwner):
 
     def _target_label(self, shapes: _Shapes, proj: Projector, camera: Camera, i: int) -> _Label:
         """The target's bracket (or, out of view, an arrow at the edge pointing the way to turn) and label."""
+        e, _ = self._apparent(proj, np.array([i]))
+        return self._bracket_label(shapes, proj, e, target_info(camera, self.field, i, self.names).label(), i)
+
+    def _place_label(self, shapes: _Shapes, proj: Projector, camera: Camera, name: str,
+                     position: tuple[float, float, float]) -> _Label:
+        """A named place as the target (the Sun, the Galactic Centre): its bracket and its name and distance."""
+        where = np.asarray([position], dtype=np.float64)
+        d = float(np.linalg.norm(where[0] - np.asarray(camera.position, dtype=np.float64)))
+        return self._bracket_label(shapes, proj, proj.eye_points(where), f"{name}  {format_distance(d)}", -1)
+
+    def _bracket_label(self, shapes: _Shapes, proj: Projector, e: np.ndarray, text: str, i: int) -> _Label:
         s = self.scale
         w, h = proj.size
-        e, _ = self._apparent(proj, np.array([i]))
         r = 10.0 * s
         tx = ty = math.nan
         if proj.in_front(e)[0]:
             (tx, ty), = proj.pixels(e)
-        info = target_info(camera, self.field, i, self.names)
         if -r <= tx <= w + r and -r <= ty <= h + r:
             shapes.lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
             anchor, gap = (tx, ty), r + 3.0 * s
@@ -496,7 +510,7 @@ class SkyMarks(GLOwner):
             (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
             shapes.lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
             anchor, gap = (ax, ay), 12.0 * s
-        return _Label(anchor, info.label(), "target", 1.0, i, gap)
+        return _Label(anchor, text, "target", 1.0, i, gap)
 
     def _star_labels(self, proj: Projector, fov_deg: float, figure_stars: np.ndarray) -> list[_Label]:
         """The named stars in view brighter than :func:`label_limit`, brightest first (fading toward it)."""

@@ -557,6 +557,32 @@ def test_names_fade_near_vega_as_the_eye_adapts(ctx: Any, sky: StarField, tmp_pa
     assert names[True] < names[False]
 
 
+def test_the_sun_as_target_gets_a_bracket(ctx: Any, sky: StarField, tmp_path: Path) -> None:
+    """5 pc from the Sun, looking at it: the search makes the Sun the target and the marks bracket it at
+    the view's centre with its name and distance (a place, like the Galactic Centre, has a bracket too)."""
+    from spacesim.app.config import Config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.window.headless import HeadlessWindow
+
+    session = build_session(SessionOptions(position=(0.0, 0.0, 5.0), look="the Sun"), Config(), field=sky)
+    window = HeadlessWindow((960, 600), ctx=ctx)
+    app = FlyApp(window, session, shots=tmp_path / "shots")
+    try:
+        search(app, "the Sun")
+        press(app, "ENTER")
+        step(app)
+        assert app.sim.place is not None and app.sim.place[0] == "the Sun"
+        hud(app)
+        (label,) = [lab for lab in app.marks.last.labels if lab.kind == "target"]
+        assert label.text == "the Sun  5 pc"
+        assert label.anchor == pytest.approx((480.0, 300.0), abs=0.5)  # the bracket is on the Sun
+        assert app.marks.last.segments.get("bracket", 0) > 0
+    finally:
+        app.release()
+        window.destroy()
+
+
 def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
     """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
     note once widened the keys' column and pushed every action ~550 px right)."""
