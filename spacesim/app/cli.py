@@ -324,7 +324,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view_options(fly)
     _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
                       "start looking at a star (name, prefix, HIP N) or at (RA, Dec) in degrees, up toward the "
-                      "north pole (default: Orion)")
+                      "north pole (default: Orion, --look 83.8,-1)")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
@@ -340,7 +340,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--size", type=parse_size, default=(640, 400), help="image size WxH (640x400)")
     _add_pose_options(shot, "camera position in parsecs (ICRS, Sun at the origin)",
                       "point forward at a star (name, prefix or HIP number) or at (RA, Dec) in degrees, "
-                      "up toward the north pole")
+                      "up toward the north pole (default: the identity orientation, looking at the south "
+                      "celestial pole as the tutorial's camera starts; fly's start view is --look 83.8,-1)")
     shot.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
                       help="the date and time, ISO 8601 UTC (2026-12-16T00:00:00Z; a date alone is 00:00): "
                            "where the bodies of the Solar System are (default 2000-01-01T12:00:00Z, J2000)")
@@ -372,8 +373,12 @@ def build_parser() -> argparse.ArgumentParser:
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
-    replay.add_argument("--galaxy", action="store_true",
-                        help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                        help="draw the Milky Way (diffuse light and procedural stars) in the frames "
+                             "(default: as the flight was flown, from its header)")
+    replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
+                        help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
+                             "toggled as they were (default: when the header records them)")
     replay.add_argument("--fov", type=parse_fov, default=None,
                         help="with --projection fisheye: its fov in degrees, up to 360 (180, a dome master)")
     _add_projection_options(replay)

@@ -29,6 +29,7 @@ the app created.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime as _dt
 import math
 import os
@@ -41,9 +42,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spacesim.app.layers import LayerChoice, Layers, build_layers, frame_of
+from spacesim.app.layers import MARK_COMMANDS, LayerChoice, Layers, build_layers, frame_of, toggle_mark
 from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
+from spacesim.core.hints import shown_path, spacesim_command
+from spacesim.core.units import format_in
 from spacesim.flight.controls import (
     ACTION_LABELS,
     BOOKMARK_ACTIONS,
@@ -51,6 +54,7 @@ from spacesim.flight.controls import (
     InputState,
     actions_for_keys,
     gamepad_axes,
+    key_label,
 )
 from spacesim.flight.controls import help_lines as binding_help
 from spacesim.flight.simulation import ticks_due
@@ -61,7 +65,7 @@ from spacesim.nav.targeting import star_under_cursor
 from spacesim.render.galaxy import GalaxyOptions
 from spacesim.render.hud import FONT_SIZE, HUD_REFRESH_S, HudLayer, HudState, TextPanel, hud_lines
 from spacesim.render.layer import Frame, RenderTarget
-from spacesim.render.marks import SkyMarks
+from spacesim.render.marks import MarkToggles, SkyMarks
 from spacesim.render.starfield import StarRenderer
 from spacesim.seed.camera import QuaternionCamera, look_orientation
 
@@ -75,12 +79,11 @@ if TYPE_CHECKING:
 __all__ = ["START_LOOK", "FlyApp", "default", "fly"]
 
 MESSAGE_S = 4.0
+#: The quit key asks once: a second press within this many seconds quits.
+QUIT_CONFIRM_S = 3.0
 CTRL_KEYS = frozenset({"LEFT_CONTROL", "RIGHT_CONTROL"})
 #: Ctrl + these keys saves a bookmark (the keys bound to bookmark_1 … 9 by default).
 BOOKMARK_KEYS = {str(k): k for k in range(1, 10)}
-#: The window commands that toggle a sky mark → the MarkToggles field.
-MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_names": "names",
-                 "toggle_boundaries": "boundaries", "toggle_grid": "grid", "toggle_crosshair": "crosshair"}
 #: ``SPACESIM_QUIT_AFTER_S=N`` ends ``fly`` N seconds after it started drawing (the peer benchmark)
 QUIT_AFTER_ENV = "SPACESIM_QUIT_AFTER_S"
 
@@ -142,7 +145,9 @@ class FlyApp:
         if recorder_path is not None:
             from spacesim.flight.recording import FlightRecorder
 
-            header = session.flight_header(window.framebuffer_size())
+            start_marks = dataclasses.asdict(LayerChoice.fly(session, galaxy=galaxy, scale=1.0).marks or MarkToggles())
+            start_marks.pop("only", None)
+            header = session.flight_header(window.framebuffer_size(), marks=start_marks, galaxy=galaxy)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
         size = window.framebuffer_size()
         self._scale = self._content_scale()
@@ -160,6 +165,7 @@ class FlyApp:
         self.overlay = self.hud_layer.overlay
         self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
+        self.card = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 10, 30, 190))
         # finding your way: the sky marks, the search prompt, bookmarks, Ctrl chords
         self.search = SearchPrompt(resolver_for(self.field))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
@@ -171,6 +177,8 @@ class FlyApp:
         self._galaxy_on = galaxy
         self._wide: WideRenderer | None = None
         self._wide_layers: Layers | None = None
+        self.show_card = False  # the target's information card (F5)
+        self._quit_armed_until = -math.inf
         self.message: str | None = None
         self._message_until = 0.0
         self._next_hud = 0.0
@@ -200,18 +208,43 @@ class FlyApp:
         if pressed and self.search.active:  # the prompt takes the keyboard; releases still reach the flight
             self._search_key(name)
             return
-        if pressed and name == "ESCAPE" and self.window.cursor_captured:  # Esc frees the mouse first, never quits
-            self.window.set_cursor_captured(False)
-            self.say("mouse look off")
+        if pressed and name == "ESCAPE" and self._escape_closes():  # Esc closes what is open before it quits
             return
         if pressed and self._ctrl and name in BOOKMARK_KEYS:  # Ctrl+1 … 9: save, not an action
             self.save_bookmark(BOOKMARK_KEYS[name])
             return
         for action in self.key_actions.get(name, ()):
             if pressed:
+                if action == "quit" and not self._quit_confirmed(name):
+                    continue
                 self.inputs.press(action, source=name)
             else:
                 self.inputs.release(action, source=name)
+
+    def _escape_closes(self) -> bool:
+        """Esc closes the open thing, one per press: the captured mouse, the help, the star card. True when
+        it closed something (the search prompt takes its keys itself)."""
+        if self.window.cursor_captured:
+            self.window.set_cursor_captured(False)
+            self.say("mouse look off")
+        elif self.show_help:
+            self.show_help = False
+        elif self.show_card:
+            self.show_card = False
+        else:
+            return False
+        self._next_hud = 0.0
+        return True
+
+    def _quit_confirmed(self, key: str) -> bool:
+        """The quit key asks once: the first press says how to quit, a second one within QUIT_CONFIRM_S
+        quits (closing the window quits at once)."""
+        now = self.clock()
+        if now <= self._quit_armed_until:
+            return True
+        self._quit_armed_until = now + QUIT_CONFIRM_S
+        self.say(f"press {key_label(key)} again to quit")
+        return False
 
     def on_char(self, text: str) -> None:
         if self.search.active:
@@ -240,6 +273,10 @@ class FlyApp:
             target = self.search.accept()
             if target is not None:
                 self._go_to(target)
+                if self.search.note:  # a prefix was taken: say which star it is
+                    self.say(self.search.note)
+        elif name == "TAB":
+            self.search.complete()
         elif name == "BACKSPACE":
             self.search.backspace()
         elif name == "ESCAPE":
@@ -299,10 +336,11 @@ class FlyApp:
         scale = self._content_scale()
         if scale != self._scale and hasattr(self, "marks"):  # moved to a monitor of another scale: re-make the text
             self._scale = scale
-            for panel in (self.hud, self.help):
+            for panel in (self.hud, self.help, self.card):
                 self.overlay.forget(panel)
             self.hud = TextPanel(font_size=round(FONT_SIZE * scale))
             self.help = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 0, 20, 200))
+            self.card = TextPanel(font_size=round(FONT_SIZE * scale), background=(0, 10, 30, 190))
             self.marks.set_scale(scale)
 
     def on_focus(self, focused: bool) -> None:
@@ -330,8 +368,10 @@ class FlyApp:
                 path = self.screenshot()
             except (OSError, SpacesimError) as e:  # an unwritable folder, a full disk: say so, fly on
                 reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-                self.say(f"screenshot failed: {reason}")
-                print(f"spacesim: warning: screenshot failed: {reason}", file=sys.stderr, flush=True)
+                where = self.shots.resolve()
+                self.say(f"screenshot failed in {where}: {reason}")
+                print(f"spacesim: warning: screenshot failed in {where}: {reason} (SPACESIM_SCREENSHOT_DIR "
+                      f"chooses the folder)", file=sys.stderr, flush=True)
             else:
                 self.say(f"screenshot saved: {path}")
                 print(f"spacesim: screenshot saved to {path}", flush=True)
@@ -340,15 +380,18 @@ class FlyApp:
         elif command == "help":
             self.show_help = not self.show_help
         elif command in MARK_COMMANDS:
-            attr = MARK_COMMANDS[command]
-            on = not getattr(self.marks.toggles, attr)
-            setattr(self.marks.toggles, attr, on)
+            on = toggle_mark(self.marks.toggles, command)
             self.say(f"{ACTION_LABELS[command]} {'on' if on else 'off'}")
         elif command == "toggle_hud":
             self.show_hud = not self.show_hud
         elif command == "cycle_projection":
             self.projection = FLY_PROJECTIONS[(FLY_PROJECTIONS.index(self.projection) + 1) % len(FLY_PROJECTIONS)]
             self.say(f"projection: {self.projection}")
+        elif command == "toggle_info":
+            self.show_card = not self.show_card
+            if self.show_card and not self.card_lines():
+                self.show_card = False
+                self.say("no target for a card: press T, click a star or search with /")
         elif command == "search":
             self.search.open()
         elif command == "mouse_look":
@@ -358,6 +401,27 @@ class FlyApp:
         elif command in BOOKMARK_ACTIONS:
             self.recall_bookmark(int(command.rsplit("_", 1)[1]))
         self._next_hud = 0.0
+
+    def card_lines(self) -> list[str]:
+        """The target's information card (:mod:`spacesim.sky.card`), seen from the camera: a catalogue
+        star's; a place's name and distance; empty without a target."""
+        sim = self.sim
+        if sim.place is not None:
+            d = float(np.linalg.norm(np.asarray(sim.place[1]) - sim.camera.position))
+            return [sim.place[0], f"distance {format_in(d, 'pc')} = {format_in(d, 'ly')}"]
+        if sim.target is None:
+            return []
+        hip = int(self.field.hip[sim.target])
+        if hip <= 0 or self.field.source != "hipparcos":
+            info = sim.target_info()
+            return [info.label()] if info is not None else []
+        from spacesim.sky.card import card_lines, star_card
+
+        try:
+            return card_lines(star_card(hip, sim.camera.position))
+        except (KeyError, SpacesimError) as e:  # no catalogue row: say what is known
+            info = sim.target_info()
+            return [info.label() if info is not None else f"HIP {hip}", f"(no catalogue card: {e})"]
 
     def refresh_hud(self) -> None:
         """Redraw the HUD's and the help's text at the next frame (rather than at the next refresh time)."""
@@ -380,8 +444,28 @@ class FlyApp:
             self.renderer.draw(frame, RenderTarget(target.fbo))
             return target.read()
 
+    def capture_view(self, hud: bool = True) -> np.ndarray:
+        """The frame as the window shows it — the stars, the galaxy, the sky marks with the target's
+        bracket and, with ``hud``, the HUD's panels — as (H, W, 3) uint8 (row 0 at the top). Without the
+        HUD the marks' labels are placed as a replay with marks places them (nothing to keep off)."""
+        from spacesim.gpu.context import ImageTarget
+
+        size = self.renderer.size
+        panels, avoid = self.hud_layer.panels, self.marks.avoid
+        self.marks.target, self.marks.place = self.sim.target, self.sim.place
+        if not hud:
+            self.hud_layer.panels, self.marks.avoid = [], []
+        try:
+            with ImageTarget(self.ctx, size) as target:
+                assert target.fbo is not None
+                self.layers.stack.draw(frame_of(self.sim, size), RenderTarget(target.fbo))
+                return target.read()
+        finally:
+            self.hud_layer.panels, self.marks.avoid = panels, avoid
+
     def screenshot(self) -> Path:
-        """F12: the star frame as PNG in the screenshots folder; returns the path."""
+        """F12: what the window shows (:meth:`capture_view`; the HUD unless ``[screenshot] hud = false``) as
+        PNG in the screenshots folder; returns the path."""
         from spacesim.render.offscreen import save_png
 
         self.shots.mkdir(parents=True, exist_ok=True)
@@ -391,7 +475,7 @@ class FlyApp:
         while path.exists():
             path = self.shots / f"spacesim-{stamp}-tick{self.sim.tick_count:07d}-{n}.png"
             n += 1
-        save_png(self.capture(), path)
+        save_png(self.capture_view(hud=self.config.screenshot.hud), path)
         self.screenshots.append(path)
         return path
 
@@ -441,13 +525,19 @@ class FlyApp:
             self._refresh_text(now)
             self._next_hud = now + HUD_REFRESH_S
         frame = frame_of(self.sim, size)
-        text = self.show_hud or self.search.active
+        text = self.hud.image is not None  # the HUD, or with it hidden the prompt and the latest news
         # the help overlay is modal: nothing but the stars beneath it
         self.marks.shown = not self.show_help
-        self.marks.target = self.sim.target
+        self.marks.target, self.marks.place = self.sim.target, self.sim.place
         panel = self.hud.image if text else None
         self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
-        self.hud_layer.panels = [(self.help, "center")] if self.show_help else [(self.hud, "top-left")] if text else []
+        card = self.card.image if self.show_card else None
+        if card is not None:  # top right: the marks keep their labels off it too
+            self.marks.avoid.append((size[0] - 10.0 - card.shape[1], 10.0, size[0] - 10.0, 10.0 + card.shape[0]))
+        panels = [(self.hud, "top-left")] if text else []
+        if card is not None:
+            panels.append((self.card, "top-right"))
+        self.hud_layer.panels = [(self.help, "center")] if self.show_help else panels
         if self.projection == "perspective":
             self.layers.stack.draw(frame, RenderTarget(screen, size))
             return
@@ -519,11 +609,17 @@ class FlyApp:
             prompt=self.search.lines(),
             relativity=((sim.ship.beta, sim.ship.ship_time, sim.ship.galaxy_time, sim.settings.light_speed)
                         if sim.relativistic else None),
+            exposure_stops=sim.exposure_stops,
         )
-        lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
+        hidden = [*self.search.lines(), *([message] if message else [])]  # F2: only the prompt and news
+        lines = [*hud_lines(state), "H: help"] if self.show_hud else hidden
         self.hud.update(lines)
         notes = [f"note: {w}" for w in self.config.warnings]
         self.help.update(help_table(self.config.bindings) + notes)
+        if self.show_card:
+            lines = self.card_lines()
+            self.show_card = bool(lines)  # the target was cleared: the card goes with it
+            self.card.update(lines)
         self._update_title()
 
     def _update_title(self) -> None:
@@ -617,8 +713,9 @@ def default(args: argparse.Namespace) -> int:
     print(f"spacesim: {len(paths)} images of the tour written to {out.resolve()}/")
     for p in paths[:3]:
         print(f"  {p}")
-    print(f"  the whole tour as a video: spacesim replay {replay.tour_path()} --galaxy --out tour.mp4")
-    print("  to fly yourself: `spacesim fly` on a desktop, or `xvfb-run -a spacesim fly`")
+    run = spacesim_command()
+    print(f"  the whole tour as a video: {run} replay {shown_path(replay.tour_path())} --galaxy --out tour.mp4")
+    print(f"  to fly yourself: `{run} fly` on a desktop, or `xvfb-run -a {run} fly`")
     return 0
 
 

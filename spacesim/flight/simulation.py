@@ -119,6 +119,8 @@ SPEED_MIN = LIMITS["speed"].lo  # pc/s
 SPEED_MAX = LIMITS["speed"].hi  # pc/s
 MAX_CATCH_UP = 0.25  # s of ticks per frame at most: no spiral of death after a stall
 FLIGHT_MODELS = ("direct", "inertial")
+#: What Home may reset (``SimSettings.home``).
+HOME_RESETS = ("all", "pose")
 DEFAULT_TICK_RATE = 120
 MESSAGE_SECONDS = 3.0  # how long (simulated seconds) Simulation.message stays up
 EXPOSURE_STEP = 0.5  # stops per press of ] / [
@@ -151,6 +153,9 @@ class SimSettings:
     adaptation: bool = True  # the eye adapts to the brightest star (spacesim.sky.adaptation)
     relativistic: bool = False  # relativistic flight at the start (F3 toggles it)
     light_speed: float = LIGHT_SPEED_PC_S  # pc/s: c in relativistic flight (the real one, or another)
+    #: what Home resets: "all" — the start pose, speed, field of view and no target; "pose" — the pose
+    #: only, as in flights recorded before Home reset more (their settings lack this field: from_json)
+    home: str = "all"
 
     def problems(self) -> list[str]:
         """What is wrong with these values ("field: problem"), empty when they are usable."""
@@ -160,6 +165,10 @@ class SimSettings:
             if f.name == "model":
                 if v not in FLIGHT_MODELS:
                     out.append(f"model must be one of {', '.join(FLIGHT_MODELS)}, got {v!r}")
+                continue
+            if f.name == "home":
+                if v not in HOME_RESETS:
+                    out.append(f"home must be one of {', '.join(HOME_RESETS)}, got {v!r}")
                 continue
             if f.name in ("step_mode", "adaptation", "relativistic"):
                 if not isinstance(v, bool):
@@ -182,7 +191,9 @@ class SimSettings:
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> SimSettings:
-        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value."""
+        """From :meth:`to_json` output; ``ValueError`` naming an unknown field or a bad value. Settings
+        without ``home`` (flights recorded before it existed) keep Home as it was then: the pose only."""
+        data = {"home": "pose", **data}
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(data) - names)
         if unknown:
@@ -338,6 +349,7 @@ class Simulation:
         self.ship = Ship()
         #: X in relativistic flight: braking at the thrust's proper acceleration until at rest
         self.braking = False
+        self._start_fov = self.fov_deg
 
     def queue(self, kind: str, value: Any) -> None:
         """Queue an input of ``kind`` (a row of :data:`spacesim.flight.events.EVENTS`, the value as the
@@ -603,6 +615,8 @@ class Simulation:
             self._select_target()
         elif action == "autopilot":
             self._toggle_autopilot()
+        elif action == "center_target":
+            self._toggle_autopilot(approach=False)
         elif action in ("exposure_up", "exposure_down"):
             step = EXPOSURE_STEP if action == "exposure_up" else -EXPOSURE_STEP
             self.exposure_stops = max(-EXPOSURE_MAX_STOPS, min(EXPOSURE_MAX_STOPS, self.exposure_stops + step))
@@ -643,7 +657,8 @@ class Simulation:
         self.place = None
         self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
 
-    def _toggle_autopilot(self) -> None:
+    def _toggle_autopilot(self, approach: bool = True) -> None:
+        """G: fly to the target; ``approach=False`` (Space): only turn to it, the view centred on it."""
         ap = self.autopilot
         if ap.engaged:
             self._disengage("autopilot off")
@@ -657,13 +672,13 @@ class Simulation:
         name = self._target_name()
         cam = self.camera
         if self.place is not None:  # a named place: fly to its point like to a star's
-            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
+            ap.engage(cam, np.asarray(self.place[1], dtype=np.float64), approach=approach)
         elif self.field is None or self.target is None:  # pragma: no cover - excluded above
             return
         elif bool(self.field.at_infinity[self.target]):  # a direction only: turn to it, never approach
             ap.engage(cam, cam.position + self.field.positions[self.target], approach=False)
         else:
-            ap.engage(cam, self.field.positions[self.target])
+            ap.engage(cam, self.field.positions[self.target], approach=approach)
         if not ap.engaged:
             self.message = f"already at {name}"
             return
@@ -685,7 +700,8 @@ class Simulation:
             self.message = f"autopilot: aimed at {name}" if ap.outcome == "aimed" else f"autopilot: arrived at {name}"
 
     def reset(self) -> None:
-        """Back to the start pose (Home), at rest; the camera model and speed stay."""
+        """Back to the start (Home), at rest: the pose, and with ``settings.home == "all"`` also the start
+        speed and field of view, and no target; the camera model stays."""
         cam: Camera
         if isinstance(self.camera, MatrixCamera):
             cam = MatrixCamera(self._start_position, self._start_orientation,
@@ -696,6 +712,11 @@ class Simulation:
         self._remember_good_pose()
         self.velocity = np.zeros(3)
         self.ship.stop()
+        if self.settings.home == "all":
+            self.speed = self.settings.speed
+            self.fov_deg = self._start_fov
+            self.target, self.place = None, None
+            self.message = "home: the start pose, speed and field of view, no target"
 
     def toggle_camera(self) -> None:
         """Quaternion ↔ matrix camera, keeping the pose; a non-finite matrix camera comes back as a

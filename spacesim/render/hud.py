@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from spacesim.core.resources import read_text
-from spacesim.core.units import format_distance
+from spacesim.core.units import format_distance, format_in, in_unit, unit_for
 from spacesim.galaxy.model import galactocentric_distance
 from spacesim.gpu.objects import GLOwner
 from spacesim.render.layer import Frame, RenderTarget, Stage
@@ -62,13 +62,13 @@ def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool
     return ImageFont.load_default(size=size), False
 
 
-def format_speed(pc_per_s: float) -> str:
-    """Speed in the distance unit of :func:`format_distance`, per second.
+def format_speed(pc_per_s: float, unit: str | None = None) -> str:
+    """Speed in the distance unit of :func:`format_distance` (or ``unit``), per second.
 
-    >>> format_speed(0.5), format_speed(2000.0)
-    ('0.5 pc/s', '2.00 kpc/s')
+    >>> format_speed(0.5), format_speed(2000.0), format_speed(0.000974), format_speed(0.000974, "pc")
+    ('0.5 pc/s', '2.00 kpc/s', '201 AU/s', '0.000974 pc/s')
     """
-    return f"{format_distance(pc_per_s)}/s"
+    return f"{format_distance(pc_per_s) if unit is None else format_in(pc_per_s, unit)}/s"
 
 
 @dataclass(frozen=True)
@@ -95,6 +95,7 @@ class HudState:
     prompt: Sequence[str] = ()
     #: relativistic flight: (β, ship time s, galaxy time s, the speed of light pc/s), else None
     relativity: tuple[float, float, float, float] | None = None
+    exposure_stops: float = 0.0  # the ] / [ exposure: shown while it is not 0
 
 
 def format_clock(seconds: float) -> str:
@@ -143,17 +144,26 @@ def hud_lines(s: HudState) -> list[str]:
     ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
     >>> hud_lines(HudState(680.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, set_speed=1.0))[0]
     'speed 680 pc/s (set 1 pc/s)   direct flight'
+
+    Each line is in one unit, the one its largest distance reads best in:
+
+    >>> hud_lines(HudState(0.001, (0.0009, 0.0, 0.0), "direct", "quaternion", 0.0, 8.3, set_speed=0.0002))[:2]
+    ['speed 206 AU/s (set 41.3 AU/s)   direct flight', 'position 185.638, 0.000, 0.000 AU   from Sun 186 AU']
     """
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
     err = s.orthonormality_error
     err_text = "NaN — pose lost, press M" if not math.isfinite(err) else f"{err:.1e}"
-    speed = f"speed {format_speed(s.speed)}"
-    if s.set_speed is not None and _differs(s.speed, s.set_speed):
-        speed += f" (set {format_speed(s.set_speed)})"
+    shown_set = s.set_speed is not None and _differs(s.speed, s.set_speed)
+    per_s = unit_for(max(abs(s.speed), abs(s.set_speed or 0.0)) if shown_set else s.speed)
+    speed = f"speed {format_speed(s.speed) if not shown_set else format_speed(s.speed, per_s)}"
+    if shown_set and s.set_speed is not None:
+        speed += f" (set {format_speed(s.set_speed, per_s)})"
+    at = unit_for(dist) if dist > 0.0 else unit_for(1.0)
+    cx, cy, cz = (in_unit(c, at) for c in (x, y, z))
     lines = [
         f"{speed}   {s.flight_model} flight",
-        f"position {x:.3f}, {y:.3f}, {z:.3f} pc   from Sun {format_distance(dist)}",
+        f"position {cx:.3f}, {cy:.3f}, {cz:.3f} {at}   from Sun {format_in(dist, at)}",
         f"from the galactic centre {format_distance(galactocentric_distance((x, y, z)))}",
         f"camera {s.camera_model}   |A·Aᵀ − I| = {err_text}",
         f"frame {s.frame_ms:.1f} ms" + (f"   {s.fps:.0f} fps" if s.fps else "") + ("   PAUSED" if s.paused else ""),
@@ -162,6 +172,8 @@ def hud_lines(s: HudState) -> list[str]:
         lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
     if s.relativity is not None:
         lines.insert(1, relativity_line(*s.relativity))
+    if s.exposure_stops != 0.0:
+        lines.append(f"exposure {s.exposure_stops:+.1f} stops (x{2.0 ** s.exposure_stops:.3g})")
     if s.target:
         lines.append(f"target {s.target}")
     if s.autopilot:
@@ -192,7 +204,8 @@ class TextPanel:
     """Lines of text → premultiplied RGBA uint8 image (row 0 at the top); re-rendered only on change.
 
     A tab in a line starts a column: columns are aligned across all lines (the help overlay's
-    "keys ⇥ action" table), whatever the font's glyph widths.
+    "keys ⇥ action" table), whatever the font's glyph widths. A line without a tab in such a table (the
+    note under it) spans the columns and widens none of them.
     """
 
     def __init__(self, font_size: int = FONT_SIZE, background: tuple[int, int, int, int] = (0, 0, 0, 150)) -> None:
@@ -226,11 +239,15 @@ class TextPanel:
         ascent, descent = font.getmetrics() if isinstance(font, ImageFont.FreeTypeFont) else (FONT_SIZE, 4)
         line_h = ascent + descent + 3
         widths = [0] * ncols
+        spanning = 0  # a line without a tab among tabbed ones (a note under a table) spans every column
         for r in rows:
+            if len(r) == 1 and ncols > 1:
+                spanning = max(spanning, math.ceil(font.getlength(r[0])))
+                continue
             for i, cell in enumerate(r):
                 widths[i] = max(widths[i], math.ceil(font.getlength(cell)))
         gap = 2 * PAD
-        w = sum(widths) + gap * (ncols - 1) + 2 * PAD
+        w = max(sum(widths) + gap * (ncols - 1), spanning) + 2 * PAD
         h = line_h * len(rows) + 2 * PAD
         img = Image.new("RGBA", (max(w, 1), max(h, 1)), self.background)
         draw = ImageDraw.Draw(img)

@@ -30,6 +30,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from spacesim.core.resources import read_text
+from spacesim.core.units import format_distance
 from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
@@ -38,6 +39,7 @@ from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.coords import apparent_magnitude, radec_to_unit, unit_to_radec
 from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations
 from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
+from spacesim.sky.photometry import STOP_MAG
 
 if TYPE_CHECKING:
     from spacesim.seed.camera import Camera
@@ -252,6 +254,9 @@ class SkyMarks(GLOwner):
         self._init_owner(ctx)
         self.toggles = MarkToggles()
         self.target: int | None = None
+        #: a named place that is the target instead of a star (the Sun, the Galactic Centre): (name, pc)
+        self.place: tuple[str, tuple[float, float, float]] | None = None
+        self._stops = 0.0  # the exposure state of the frame being drawn (draw_marks)
         #: boxes (x0, y0, x1, y1, pixels) no label may cover: the HUD's panel
         self.avoid: list[tuple[float, float, float, float]] = []
         self.scale = float(scale)
@@ -389,14 +394,18 @@ class SkyMarks(GLOwner):
         if not self.shown:
             self.last = FrameMarks()
             return self.last
-        return self.draw_marks(frame.camera, target, frame.fov_deg, frame.velocity)
+        return self.draw_marks(frame.camera, target, frame.fov_deg, frame.velocity, stops=frame.stops)
 
     def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float,
-                   velocity: np.ndarray | None = None) -> FrameMarks:
+                   velocity: np.ndarray | None = None, stops: float = 0.0) -> FrameMarks:
         """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``; with a
-        ``velocity`` (fraction of c, world frame) where an observer moving so sees their stars."""
+        ``velocity`` (fraction of c, world frame) where an observer moving so sees their stars. ``stops``
+        is the frame's exposure state (] / [ and the eye's adaptation): a star's name fades with the star,
+        its magnitude taken ``STOP_MAG·stops`` brighter (in steps of 0.05 stops, so that a slowly
+        adapting eye does not re-place the labels every frame)."""
+        self._stops = round(float(stops) * 20.0) / 20.0 if math.isfinite(stops) else 0.0
         t = self.toggles
-        if not t.any() and self.target is None:
+        if not t.any() and self.target is None and self.place is None:
             self.last = FrameMarks()
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
@@ -404,7 +413,8 @@ class SkyMarks(GLOwner):
         extra = self.extra_labels() if (t.labels and self.extra_labels is not None) else []
         vel = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).reshape(3)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid), None if vel is None else vel.tobytes(), tuple(extra))
+               self.target, self.place, self.scale, tuple(self.avoid), None if vel is None else vel.tobytes(),
+               tuple(extra), self._stops)
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -424,6 +434,8 @@ class SkyMarks(GLOwner):
         labels: list[_Label] = []
         if self.target is not None and 0 <= self.target < len(self.field):
             labels.append(self._target_label(shapes, proj, camera, self.target))
+        elif self.place is not None and np.isfinite(np.asarray(self.place[1], dtype=np.float64)).all():
+            labels.append(self._place_label(shapes, proj, camera, *self.place))
         if extra:  # the bodies first: a planet's name wins over a star's
             labels += self._extra_labels(extra, size, fov_deg)
         if t.labels and len(self._lab_idx):
@@ -496,14 +508,23 @@ class SkyMarks(GLOwner):
 
     def _target_label(self, shapes: _Shapes, proj: Projector, camera: Camera, i: int) -> _Label:
         """The target's bracket (or, out of view, an arrow at the edge pointing the way to turn) and label."""
+        e, _ = self._apparent(proj, np.array([i]))
+        return self._bracket_label(shapes, proj, e, target_info(camera, self.field, i, self.names).label(), i)
+
+    def _place_label(self, shapes: _Shapes, proj: Projector, camera: Camera, name: str,
+                     position: tuple[float, float, float]) -> _Label:
+        """A named place as the target (the Sun, the Galactic Centre): its bracket and its name and distance."""
+        where = np.asarray([position], dtype=np.float64)
+        d = float(np.linalg.norm(where[0] - np.asarray(camera.position, dtype=np.float64)))
+        return self._bracket_label(shapes, proj, proj.eye_points(where), f"{name}  {format_distance(d)}", -1)
+
+    def _bracket_label(self, shapes: _Shapes, proj: Projector, e: np.ndarray, text: str, i: int) -> _Label:
         s = self.scale
         w, h = proj.size
-        e, _ = self._apparent(proj, np.array([i]))
         r = 10.0 * s
         tx = ty = math.nan
         if proj.in_front(e)[0]:
             (tx, ty), = proj.pixels(e)
-        info = target_info(camera, self.field, i, self.names)
         if -r <= tx <= w + r and -r <= ty <= h + r:
             shapes.lines(*_bracket(tx, ty, r, 5.0 * s), 1.5 * s, BRACKET_RGBA, "bracket")
             anchor, gap = (tx, ty), r + 3.0 * s
@@ -511,13 +532,14 @@ class SkyMarks(GLOwner):
             (ax, ay), (p1, p2) = _edge_arrow(e[0], (w, h), 24.0 * s, 8.0 * s)
             shapes.lines(p1, p2, 1.5 * s, BRACKET_RGBA, "arrow")
             anchor, gap = (ax, ay), 12.0 * s
-        return _Label(anchor, info.label(), "target", 1.0, i, gap)
+        return _Label(anchor, text, "target", 1.0, i, gap)
 
     def _star_labels(self, proj: Projector, fov_deg: float, figure_stars: np.ndarray) -> list[_Label]:
         """The named stars in view brighter than :func:`label_limit`, brightest first (fading toward it)."""
         t = self.toggles
         w, h = proj.size
         eye, m = self._apparent(proj, self._lab_idx)
+        m = m - STOP_MAG * self._stops  # as bright as the eye sees it now: adaptation dims the name too
         limit = label_limit(fov_deg)
         px = proj.pixels(eye)
         bright = m < limit

@@ -125,6 +125,42 @@ def test_home_resets_to_the_start_pose(make_app: Any) -> None:
     assert np.array_equal(app.sim.camera.view_matrix(), start)
 
 
+def test_home_also_resets_speed_field_of_view_and_target(make_app: Any, tmp_path: Path, sky: StarField) -> None:
+    """Home is back to the start: the start speed, field of view and no target besides the pose; the
+    recorded flight replays it; a flight recorded before (settings without "home") keeps the pose-only Home."""
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
+
+    record = tmp_path / "home.jsonl"
+    app = make_app(recorder_path=str(record))
+    for key in ("EQUAL", "EQUAL", "PAGE_UP", "T"):
+        press(app, key)
+        step(app)
+    app.window.inject_key("W", True)
+    step(app, 0.3)
+    app.window.inject_key("W", False)
+    assert app.sim.speed == 4.0 and app.sim.fov_deg < 60.0 and app.sim.target is not None
+    press(app, "HOME")
+    step(app)
+    assert (app.sim.speed, app.sim.fov_deg, app.sim.target, app.sim.place) == (1.0, 60.0, None, None)
+    assert str(app.sim.message).startswith("home: the start pose")
+    press(app, "ESCAPE")
+    step(app)
+    app.close_recording()
+    flight = read_flight(record)
+    assert flight.header.settings is not None and flight.header.settings.home == "all"
+    *_, (_, replayed) = session_for_flight(flight, field=sky).replay()
+    assert (replayed.speed, replayed.fov_deg, replayed.target) == (1.0, 60.0, None)
+    # the same file as an older spacesim wrote it: its Home reset the pose only
+    lines = record.read_text(encoding="utf-8").splitlines()
+    lines[0] = lines[0].replace(', "home": "all"', "")
+    assert '"home"' not in lines[0]
+    old = tmp_path / "old.jsonl"
+    old.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    *_, (_, before) = session_for_flight(read_flight(old), field=sky).replay()
+    assert before.speed == 4.0 and before.fov_deg < 60.0 and before.target is not None
+
+
 def test_gamepad_stick_yaws_through_the_app(make_app: Any) -> None:
     """The gamepad state (right stick pushed right) → yaw right, only while outside the dead zone."""
     app = make_app()
@@ -257,14 +293,68 @@ def test_hud_is_drawn_over_the_stars(make_app: Any) -> None:
     assert screen[region].max() > 200 and stars_only.max() > 100
 
 
-def test_escape_quits_and_help_toggles(make_app: Any) -> None:
+def test_escape_closes_what_is_open_then_asks_before_quitting(make_app: Any) -> None:
+    """Esc closes the open thing first — the search, the captured mouse, the help — one per press; then it
+    asks ("press Esc again to quit") and only a second Esc within 3 s quits. A lone Esc later asks again."""
     app = make_app()
+    press(app, "SLASH")
+    step(app)
+    assert app.search.active
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.search.active and app.running
+    press(app, "TAB")
+    step(app)
+    assert app.window.cursor_captured
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.window.cursor_captured and app.running
     press(app, "H")
     step(app, 1 / FPS)
     assert app.show_help and app.help.image is not None
-    app.window.inject_key("ESCAPE", True)
-    step(app, 1 / FPS)
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.show_help and app.running
+    press(app, "ESCAPE")
+    step(app)
+    assert app.running and "press Esc again to quit" in fresh_hud(app)
+    step(app, 3.5)  # too late for the second press: the next one asks again
+    press(app, "ESCAPE")
+    step(app)
+    assert app.running
+    press(app, "ESCAPE")
+    step(app)
     assert not app.running and app.window.should_close()
+
+
+def test_exposure_keys_give_feedback_and_the_hud_keeps_it(make_app: Any) -> None:
+    """] and [ say the new exposure at once (also with the HUD hidden: F2 leaves the news on screen); the
+    HUD keeps an exposure line while the exposure is not 0, and drops it at 0."""
+    app = make_app(size=(480, 300))
+    press(app, "RIGHT_BRACKET")
+    step(app)
+    assert "exposure +0.5 stops (x1.41)" in fresh_hud(app)
+    step(app, 5.0)  # the message is gone, the state stays in the HUD
+    assert app.sim.message is None and "exposure +0.5 stops" in fresh_hud(app)
+    press(app, "F2")
+    step(app)
+    press(app, "RIGHT_BRACKET")
+    step(app)
+    hidden = fresh_hud(app)
+    assert hidden.strip() == "exposure +1.0 stops (x2)" and app.hud.image is not None
+    press(app, "F2")
+    for _ in range(2):
+        press(app, "LEFT_BRACKET")
+        step(app)
+    step(app, 5.0)
+    assert "exposure" not in fresh_hud(app)
+
+
+def quit_now(app: Any) -> None:
+    """Esc twice in one frame: the confirmed quit acts in the frame's first tick."""
+    for _ in range(2):
+        app.window.inject_key("ESCAPE", True)
+        app.window.inject_key("ESCAPE", False)
 
 
 def test_release_frees_everything(ctx: Any, sky: StarField, tmp_path: Path) -> None:
@@ -281,10 +371,15 @@ def test_release_frees_everything(ctx: Any, sky: StarField, tmp_path: Path) -> N
 
 
 # -- F12 -----------------------------------------------------------------------------------------------
-def test_f12_writes_the_same_png_as_a_headless_shot(make_app: Any, sky: StarField, ctx: Any) -> None:
+#: F12 without the HUD: the frame a replay (with the marks) draws
+NO_HUD_SHOTS = parse_config("[screenshot]\nhud = false", "no-hud.toml")
+
+
+def test_f12_without_the_hud_writes_the_same_png_as_a_headless_shot(make_app: Any, sky: StarField,
+                                                                    ctx: Any) -> None:
     from spacesim.render.offscreen import HeadlessRenderer
 
-    app = make_app(size=(320, 200))
+    app = make_app(size=(320, 200), config=NO_HUD_SHOTS)
     app.window.inject_key("RIGHT", True)
     app.window.inject_key("W", True)
     step(app, 0.3)
@@ -313,7 +408,9 @@ def test_failed_screenshot_is_a_hud_message_and_one_stderr_line(make_app: Any, t
     assert app.running and app.screenshots == []
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "screenshot failed" in err and "Traceback" not in err
-    assert "screenshot failed" in fresh_hud(app)
+    folder = str((blocker / "screenshots").resolve())
+    assert f"screenshot failed in {folder}:" in err and "SPACESIM_SCREENSHOT_DIR" in err  # which folder, and the fix
+    assert f"screenshot failed in {folder}" in fresh_hud(app)
     z = app.sim.camera.position[2]
     step(app, 0.2)
     assert app.sim.camera.position[2] != z, "the flight goes on"
@@ -450,7 +547,7 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     from spacesim.flight.recording import read_flight
 
     record = tmp_path / "flight.jsonl"
-    app = make_app(recorder_path=str(record))
+    app = make_app(recorder_path=str(record), config=NO_HUD_SHOTS)
     window = app.window
     for key, seconds in [("UP", 0.3), ("W", 0.4), ("Q", 0.2), ("LEFT", 0.5), ("LEFT_SHIFT", 0.2)]:
         window.inject_key(key, True)
@@ -462,7 +559,7 @@ def test_recorded_flight_replays_bit_identically_and_ends_on_the_f12_frame(
     step(app, 0.25)
     window.inject_key("RIGHT", False)
     window.inject_key("F12", True)  # F12 and Esc land in the same tick: the screenshot is the last state
-    window.inject_key("ESCAPE", True)
+    quit_now(app)
     step(app, 1 / FPS)
     assert not app.running
     live_view = app.sim.camera.view_matrix()
@@ -498,7 +595,7 @@ def test_a_flight_with_target_and_autopilot_replays_through_the_cli(
     from spacesim.flight.recording import read_flight
 
     record, shots = tmp_path / "ap.jsonl", tmp_path / "shots"
-    app = new_app(ctx, real_sky, recorder_path=str(record), shots=shots)
+    app = new_app(ctx, real_sky, NO_HUD_SHOTS, recorder_path=str(record), shots=shots)
     try:
         step(app, 0.1)
         press(app, "T")
@@ -506,7 +603,7 @@ def test_a_flight_with_target_and_autopilot_replays_through_the_cli(
         press(app, "G")
         step(app, 8.0, fps=4)  # 8 s of autopilot: turning, then hundreds of parsecs toward the target
         app.window.inject_key("F12", True)
-        app.window.inject_key("ESCAPE", True)
+        quit_now(app)
         step(app, 1 / FPS)  # one frame: F12 and Esc act in its first tick, the loop ends there
         assert not app.running
         live = app.sim.camera

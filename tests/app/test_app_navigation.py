@@ -87,6 +87,72 @@ def test_search_prompt_targets_a_star_and_g_flies_there(make_app: Any, sky: Star
     assert not app.search.active and app.running
 
 
+def search(app: Any, text: str) -> None:
+    """Open the prompt with / and type ``text`` into it."""
+    type_text(app, "/")
+    step(app)
+    type_text(app, text)
+    step(app)
+
+
+def test_search_offers_a_typo_and_tab_completes(make_app: Any, sky: StarField) -> None:
+    """In the prompt a typo is offered, never taken ("gaia" → "did you mean Maia?"; Tab takes it); a
+    designation wins over names it is like ("alpha centauri" is Rigil Kentaurus); a prefix is taken and
+    said; Tab fills in the brightest name the text begins, then the next; a place is listed once."""
+    app = make_app()
+    search(app, "gaia")
+    press(app, "ENTER")
+    step(app)
+    assert app.search.active and app.sim.target is None
+    assert "did you mean Maia? Tab takes it" in hud(app)
+    press(app, "TAB")
+    step(app)
+    assert app.search.text == "Maia" and not app.window.cursor_captured  # Tab typed, it did not capture
+    press(app, "ENTER")
+    step(app)
+    assert not app.search.active and app.sim.target == index_of(sky, 17573)
+    search(app, "alpha centauri")
+    press(app, "ENTER")
+    step(app)
+    assert app.sim.target == index_of(sky, 71683) and "target Rigil Kentaurus" in hud(app)
+    search(app, "mars")
+    press(app, "ENTER")
+    step(app)
+    assert app.sim.target == index_of(sky, 79043)
+    assert "'mars' is taken as Marsic" in hud(app)
+    search(app, "gal")
+    assert hud(app).count("Galactic Centre") == 1
+    for _ in "gal":
+        press(app, "BACKSPACE")
+    type_text(app, "al")
+    press(app, "TAB")
+    step(app)
+    assert app.search.text == "Altair"
+    press(app, "TAB")
+    step(app)
+    second = app.search.text
+    assert second != "Altair" and second.startswith("Al")
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.search.active and app.running
+
+
+def test_units_ly_from_the_config_reach_the_hud_and_the_target(make_app: Any, sky: StarField) -> None:
+    """``[view] units = "ly"``: the HUD's distances and the target line in light-years; the default config
+    (the next session) is back to parsecs."""
+    from spacesim.app.config import parse_config
+
+    app = make_app(config=parse_config('[view]\nunits = "ly"', "c.toml"))
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    text = hud(app)
+    assert "target Sirius  8.6" in text and " ly" in text and " pc" not in text.replace("pc/s", "")
+    assert "(set 3.26 ly/s)" in text  # 1 pc/s
+    app2 = make_app()
+    assert "(set 1 pc/s)" in hud(app2)
+
+
 def test_search_for_a_place_and_g_flies_there_and_replays(make_app: Any, sky: StarField, tmp_path: Path) -> None:
     """A named place (the "Galactic Centre") found by the search is the target, G flies toward it,
     and the recorded flight (a ``place`` event) replays to the same pose bit for bit."""
@@ -226,6 +292,9 @@ def test_captured_mouse_look(make_app: Any) -> None:
     press(app, "ESCAPE")  # Esc while captured frees the mouse and does not quit
     step(app)
     assert not app.window.cursor_captured and app.running
+    press(app, "ESCAPE")  # then Esc asks before it quits
+    step(app)
+    assert app.running
     press(app, "ESCAPE")
     step(app)
     assert not app.running
@@ -324,6 +393,218 @@ def test_help_lists_everything(make_app: Any) -> None:
         assert needle in text, needle
     h, w = app.help.image.shape[:2]
     assert w <= 960 and h <= 600  # it fits the window
+
+
+def test_space_centres_the_target_without_flying(make_app: Any, sky: StarField, tmp_path: Path) -> None:
+    """Space turns the view to the target and stays where it is (Celestia's C, Stellarium's Space); the
+    recorded press replays to the same pose."""
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
+
+    record = tmp_path / "centre.jsonl"
+    app = make_app(recorder_path=str(record))
+    press(app, "SPACE")
+    step(app)
+    assert "no target" in hud(app)
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    start = app.sim.camera.position.copy()
+    press(app, "SPACE")
+    step(app, 2.0)  # ~23° from Orion to Sirius at 45°/s
+    cam = app.sim.camera
+    forward = -cam.orientation_matrix()[2]
+    to_sirius = sky.positions[index_of(sky, 32349)] - cam.position
+    angle = math.degrees(math.acos(min(1.0, float(np.dot(forward, to_sirius / np.linalg.norm(to_sirius))))))
+    assert angle < 0.01 and np.array_equal(cam.position, start) and not app.sim.autopilot.engaged
+    assert "aimed at Sirius" in str(app.sim.message)
+    press(app, "ESCAPE")
+    step(app)
+    app.close_recording()
+    replayed = session_for_flight(read_flight(record), field=sky).final_pose()
+    assert np.array_equal(replayed.view_matrix(), cam.view_matrix())
+
+
+def test_o_shows_the_targets_card_and_esc_closes_it(make_app: Any, sky: StarField) -> None:
+    """F5 shows the target's card at the top right (name, designations, constellation, distance in pc and
+    ly, V and M_V, B−V, T_eff, L and R in solar units); without a target it says how to get one; Esc
+    closes it before anything else."""
+    app = make_app(size=(640, 400))
+    press(app, "F5")
+    step(app)
+    assert not app.show_card and "no target for a card" in hud(app)
+    search(app, "Sirius")
+    press(app, "ENTER")
+    step(app)
+    press(app, "F5")
+    step(app)
+    hud(app)
+    text = app.card.text
+    for needle in ("Sirius  (α CMa, 9 CMa, HIP 32349)", "in Canis Major", "distance 2.64 pc = 8.6", " ly",
+                   "apparent V -1.46", "absolute M_V", "B−V +0.0", "T_eff", "L☉", "R☉"):
+        assert needle in text, needle
+    assert app.card.image is not None
+    h, w = app.card.image.shape[:2]
+    screen, stars = app.window.read_screen(), app.capture()
+    region = (slice(10, 10 + h), slice(640 - 10 - w, 640 - 10))
+    assert not np.array_equal(screen[region], stars[region])  # the card is drawn there
+    assert np.array_equal(screen[-20:, 300:340], stars[-20:, 300:340])  # and not everywhere
+    press(app, "ESCAPE")
+    step(app)
+    assert not app.show_card and app.running
+
+
+def test_f12_is_what_the_window_shows(make_app: Any, sky: StarField) -> None:
+    """F12 saves the window's image: the names, the figures, the target's bracket and the HUD; with
+    ``[screenshot] hud = false`` the same without the HUD."""
+    from PIL import Image
+
+    from spacesim.app.config import parse_config
+
+    app = make_app(size=(480, 300))
+    search(app, "Betelgeuse")
+    press(app, "ENTER")
+    step(app)
+    press(app, "C")  # Orion's figure
+    step(app, 3.0)  # the eye has adapted: the sky holds still
+    app._next_hud = math.inf  # no HUD refresh from here: the HUD stays as it is on screen
+    step(app)
+    screen = app.window.read_screen()
+    press(app, "F12")
+    step(app)
+    shot = np.asarray(Image.open(app.screenshots[-1]).convert("RGB"))
+    assert np.abs(shot.astype(int) - screen.astype(int)).max() <= 1  # the image on screen when F12 was pressed
+    stars = app.capture()
+    assert not np.array_equal(shot, stars)
+    assert app.marks.target == index_of(sky, BETELGEUSE) and app.marks.toggles.lines
+    bare = make_app(size=(480, 300), config=parse_config("[screenshot]\nhud = false", "c.toml"))
+    search(bare, "Betelgeuse")
+    press(bare, "ENTER")
+    step(bare)
+    press(bare, "C")
+    step(bare, 0.5)
+    press(bare, "F12")
+    step(bare)
+    no_hud = np.asarray(Image.open(bare.screenshots[-1]).convert("RGB"))
+    h, w = app.hud.image.shape[:2]
+    assert not np.array_equal(no_hud[10:10 + h, 10:10 + w], shot[10:10 + h, 10:10 + w])  # the HUD is not in it
+    assert not np.array_equal(no_hud, bare.capture())  # but the marks are
+
+
+def test_replay_out_draws_the_marks_the_flight_had(make_app: Any, sky: StarField, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A flight that targeted Betelgeuse and turned Orion's figure on replays (``replay --out``) to the
+    F12 frame with the names, the figure and the bracket; ``--no-marks`` draws the stars alone."""
+    from PIL import Image
+
+    from spacesim.app import session as session_mod
+    from spacesim.app.config import parse_config
+
+    record = tmp_path / "marks.jsonl"
+    app = make_app(size=(320, 200), recorder_path=str(record),
+                   config=parse_config("[screenshot]\nhud = false", "c.toml"))
+    search(app, "Betelgeuse")
+    press(app, "ENTER")
+    step(app)
+    press(app, "C")
+    step(app, 0.3)
+    press(app, "L")  # names off, then on again: toggles replay in order
+    step(app, 0.2)
+    press(app, "L")
+    step(app, 0.2)
+    app.window.inject_key("F12", True)
+    for pressed in (True, False, True):
+        app.window.inject_key("ESCAPE", pressed)
+    step(app)
+    assert not app.running
+    app.close_recording()
+    shot = np.asarray(Image.open(app.screenshots[-1]).convert("RGB"))
+    stars = app.capture()
+    monkeypatch.setattr(session_mod, "load_field", lambda source, seed=1: sky)
+    for flag, same in ((None, True), ("--no-marks", False)):
+        out = tmp_path / f"frames{flag}"
+        args = ["replay", str(record), "--out", str(out), "--size", "320x200", "--fps", "5"]
+        assert main(args + ([flag] if flag else [])) == 0
+        last = np.asarray(Image.open(sorted(out.glob("*.png"))[-1]).convert("RGB"))
+        assert np.array_equal(last, shot) == same, flag
+    assert np.array_equal(last, stars)  # --no-marks: the stars alone
+
+
+def test_names_fade_near_vega_as_the_eye_adapts(ctx: Any, sky: StarField, tmp_path: Path) -> None:
+    """0.05 pc from Vega (V −10.9 there), looking past it at Lyra: the eye adapts to Vega and the faint
+    stars drop out of sight — their names with them; with adaptation off they stay."""
+    from spacesim.app.config import parse_config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.window.headless import HeadlessWindow
+
+    vega = sky.positions[index_of(sky, 91262)]
+    where = vega - 0.05 * vega / np.linalg.norm(vega)
+    names = {}
+    for adapt in (True, False):
+        config = parse_config(f"[stars]\nadaptation = {str(adapt).lower()}", "c.toml")
+        options = SessionOptions(position=tuple(where.tolist()), look="Sulafat", fov=40.0)
+        session = build_session(options, config, field=sky)
+        window = HeadlessWindow((480, 300), ctx=ctx)
+        app = FlyApp(window, session, shots=tmp_path / "shots")
+        try:
+            step(app, 4.0)
+            names[adapt] = {lab.text for lab in app.marks.last.labels if lab.kind == "star"}
+            if adapt:
+                assert app.sim.adaptation.level < -1.0
+        finally:
+            app.release()
+            window.destroy()
+    assert names[True] < names[False]
+
+
+def test_the_sun_as_target_gets_a_bracket(ctx: Any, sky: StarField, tmp_path: Path) -> None:
+    """5 pc from the Sun, looking at it: the search makes the Sun the target and the marks bracket it at
+    the view's centre with its name and distance (a place, like the Galactic Centre, has a bracket too)."""
+    from spacesim.app.config import Config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.window.headless import HeadlessWindow
+
+    session = build_session(SessionOptions(position=(0.0, 0.0, 5.0), look="the Sun"), Config(), field=sky)
+    window = HeadlessWindow((960, 600), ctx=ctx)
+    app = FlyApp(window, session, shots=tmp_path / "shots")
+    try:
+        search(app, "the Sun")
+        press(app, "ENTER")
+        step(app)
+        assert app.sim.place is not None and app.sim.place[0] == "the Sun"
+        hud(app)
+        (label,) = [lab for lab in app.marks.last.labels if lab.kind == "target"]
+        assert label.text == "the Sun  5 pc"
+        assert label.anchor == pytest.approx((480.0, 300.0), abs=0.5)  # the bracket is on the Sun
+        assert app.marks.last.segments.get("bracket", 0) > 0
+    finally:
+        app.release()
+        window.destroy()
+
+
+def test_help_keeps_its_table_when_a_key_is_rebound(make_app: Any) -> None:
+    """A rebound key adds a note line under the help table; the table is drawn exactly as without it (the
+    note once widened the keys' column and pushed every action ~550 px right)."""
+    from spacesim.app.config import parse_config
+    from spacesim.app.fly import help_table
+    from spacesim.render.hud import TextPanel
+
+    config = parse_config('[keys]\nforward = "Q"', "rebound.toml")
+    assert config.warnings  # roll left loses Q: one note
+    app = make_app(config=config, size=(960, 600))
+    press(app, "H")
+    step(app)
+    assert "note: rebound.toml" in str(app.help._text)
+    table = TextPanel(font_size=app.help.font.size, background=app.help.background)
+    table.update(help_table(config.bindings))
+    assert table.image is not None and app.help.image is not None
+    th, tw = table.image.shape[:2]
+    h, w = app.help.image.shape[:2]
+    assert h > th and w <= 960
+    rows = th - 4  # the table's text rows (its bottom padding lies under the note in the full panel)
+    assert np.array_equal(app.help.image[:rows, :tw - 4], table.image[:rows, :tw - 4])
 
 
 def test_a_flight_with_every_new_input_replays_bit_for_bit(make_app: Any, sky: StarField, tmp_path: Path,

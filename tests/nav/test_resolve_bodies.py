@@ -32,7 +32,11 @@ def test_bodies_by_name_prefix_and_typo() -> None:
     assert np.allclose(t.position, e.world_pc(JD)[e.index["Saturn"]], rtol=0, atol=1e-15)
     assert r.resolve("titan").body == "Titan"
     assert r.resolve("the moon").body == "Moon" and r.resolve("Sol").body == "Sun"
-    assert r.resolve("jupitr").body == "Jupiter"
+    typo = r.find("jupitr")  # a typo is offered, never taken silently
+    assert typo.target.body == "Jupiter" and typo.how == "typo"
+    with pytest.raises(UsageError, match="did you mean Jupiter"):
+        r.resolve("jupitr")
+    assert r.resolve("mars").body == "Mars"  # the planet, exactly: not the star Marsic by prefix
     # prefix matches rank bodies by a typical magnitude among the stars
     assert r.resolve("ve").body == "Venus"  # −4.4 before Vega
     assert r.resolve("ca").label == "Capella"  # 0.08 before Callisto

@@ -384,7 +384,8 @@ def test_recorded_flight_with_exposure_and_adaptation_replays_the_f12_frame(
     ra, dec = math.radians(START_LOOK[0]), math.radians(START_LOOK[1])
     sky = _sky_with_a_near_star((math.cos(dec) * math.cos(ra), math.cos(dec) * math.sin(ra), math.sin(dec)))
     sky = dataclasses.replace(sky, source="procedural")  # recorded in the header; the replay is handed it back
-    config = dataclasses.replace(Config(), sim=dataclasses.replace(Config().sim, speed=0.01))
+    config = dataclasses.replace(Config(), sim=dataclasses.replace(Config().sim, speed=0.01),
+                                 screenshot=dataclasses.replace(Config().screenshot, hud=False))
     record = tmp_path / "flight.jsonl"
     session = build_session(SessionOptions(), config, default_look=START_LOOK, field=sky)
     window = HeadlessWindow((160, 100), ctx=ctx)
@@ -404,7 +405,8 @@ def test_recorded_flight_with_exposure_and_adaptation_replays_the_f12_frame(
         window.inject_key("W", False)
         assert app.sim.adaptation.level < -1.0 and app.sim.exposure_stops == 0.5
         window.inject_key("F12", True)
-        window.inject_key("ESCAPE", True)
+        for pressed in (True, False, True):  # Esc asks once: twice quits, in the same tick as F12
+            window.inject_key("ESCAPE", pressed)
         run(1 / 60)
     finally:
         app.release()
