@@ -17,7 +17,9 @@ the barred spiral gets 136 rows (≈ 110 pc each) instead of ~25.
 **Ray march.** Along each ray the samples are the union of three sets: log-spaced in distance from
 the camera (local dust clouds, the Sun's neighbourhood), dense around the ray's crossing of the
 galactic plane (thin discs seen face-on) and dense around its closest approach to the galactic centre
-(bulge and bar); trapezoidal integration of ``∫ j(s)·U·e^(−τ(s)) ds`` per colour channel with the
+(bulge and bar); and, for rays from outside the disc that run through it for kiloparsecs (the disc seen
+edge-on), samples spread evenly along that chord (:data:`N_CHORD`: its arms and dust lanes would otherwise
+fall between samples and the lane show as beads); trapezoidal integration of ``∫ j(s)·U·e^(−τ(s)) ds`` per colour channel with the
 cumulative optical depth τ of the dust (A_λ/A_V per channel from :data:`galaxy.EXTINCTION_RGB`).
 
 **One light budget.** ``U`` is the fraction of a population's light at that point that is *not* drawn
@@ -63,7 +65,7 @@ FLUX_PER_LSUN = 10.0 ** (-0.4 * 4.83) * 100.0
 BOUND_PC = 60_000.0
 #: radius (pc) of the disc used to size the map's row warp from far away
 DISC_RADIUS_PC = 16_000.0
-MODEL_VERSION = 6
+MODEL_VERSION = 7
 
 _POP_RGB: np.ndarray | None = None
 
@@ -228,8 +230,48 @@ _PLANE_OFFS = np.concatenate([-_geom(4.0, 6000.0, _N_PLANE // 2)[::-1], _geom(4.
 _CORE_OFFS = np.concatenate([-_geom(15.0, 25000.0, _N_CORE // 2)[::-1], _geom(15.0, 25000.0, _N_CORE // 2)])
 
 
-def _samples(c: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sample distances (n_rays, n) sorted along each ray and a validity mask (inside the bound)."""
+#: the disc's region for the chord samples: a slab |Z| < DISC_SLAB_PC inside R < DISC_RADIUS_PC·1.15
+DISC_SLAB_PC = 1200.0
+#: rays from outside that region whose chord through it is longer than this get N_CHORD uniform samples on it
+CHORD_MIN_PC = 3000.0
+N_CHORD = 360
+
+
+def disc_chords(c: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(entry, exit) distances along rays from ``c`` (world) in directions ``u`` (n, 3) through the disc's
+    region (the slab |Z| < DISC_SLAB_PC inside the cylinder R < 1.15·DISC_RADIUS_PC); exit ≤ entry: a miss."""
+    qc = g.to_galactocentric(c)
+    ug = g.icrs_to_galactic(u)
+    uz = np.where(np.abs(ug[:, 2]) > 1e-12, ug[:, 2], 1e-12)
+    za, zb = (-DISC_SLAB_PC - qc[2]) / uz, (DISC_SLAB_PC - qc[2]) / uz
+    t0, t1 = np.minimum(za, zb), np.maximum(za, zb)
+    rr = 1.15 * DISC_RADIUS_PC
+    a = ug[:, 0] ** 2 + ug[:, 1] ** 2
+    b = 2.0 * (qc[0] * ug[:, 0] + qc[1] * ug[:, 1])
+    cc = qc[0] ** 2 + qc[1] ** 2 - rr * rr
+    disc = b * b - 4.0 * a * cc
+    sq = np.sqrt(np.maximum(disc, 0.0))
+    a_s = np.maximum(a, 1e-12)
+    c0, c1 = (-b - sq) / (2.0 * a_s), (-b + sq) / (2.0 * a_s)
+    c0 = np.where(disc > 0, c0, np.inf)
+    c1 = np.where(disc > 0, c1, -np.inf)
+    return np.maximum(np.maximum(t0, c0), 0.0), np.minimum(t1, c1)
+
+
+def _dense_rays(c: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Which rays get chord samples: those from a camera outside the disc's region that cross it for more
+    than CHORD_MIN_PC (seen edge-on, a ray's path through the thin disc is long and its arms and dust
+    lanes would otherwise fall between samples)."""
+    qc = g.to_galactocentric(c)
+    if abs(float(qc[2])) < DISC_SLAB_PC and math.hypot(float(qc[0]), float(qc[1])) < 1.15 * DISC_RADIUS_PC:
+        return np.zeros(len(u), dtype=bool)
+    t0, t1 = disc_chords(c, u)
+    return (t1 - t0) > CHORD_MIN_PC
+
+
+def _samples(c: np.ndarray, u: np.ndarray, chords: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Sample distances (n_rays, n) sorted along each ray and a validity mask (inside the bound); with
+    ``chords``, N_CHORD more spread evenly along each ray's chord through the disc's region."""
     gc = g.galactic_centre_position()
     w = c - gc
     bq = u @ w
@@ -248,7 +290,12 @@ def _samples(c: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     uz_safe = np.where(np.abs(uz) > 1e-4, uz, 1e-4)
     t_plane = (-zc / uz_safe)[:, None] + _PLANE_OFFS[None, :] / np.abs(uz_safe)[:, None]
     t_core = (-bq)[:, None] + _CORE_OFFS[None, :]
-    t = np.concatenate([t_log, t_plane, t_core], axis=1)
+    parts = [t_log, t_plane, t_core]
+    if chords:
+        t0, t1 = disc_chords(c, u)
+        t1 = np.maximum(t1, t0)
+        parts.append(t0[:, None] + (t1 - t0)[:, None] * ((np.arange(N_CHORD) + 0.5) / N_CHORD)[None, :])
+    t = np.concatenate(parts, axis=1)
     t = np.clip(t, t_in[:, None], t_out[:, None])
     t.sort(axis=1)
     return t, hit
@@ -265,18 +312,15 @@ class _Evaluator:
         A_V pc⁻¹; the named clouds are added by the caller)."""
         r = np.hypot(q[:, 0], q[:, 1])
         az = np.abs(q[:, 2])
-        darm = g.arm_distance_fast(q)
-        armg = np.exp(-0.5 * (darm / g.ARM_WIDTH_PC) ** 2)
+        fields = g.arm_fields_fast(q)
         out = np.empty((len(g.POPULATIONS), len(q)))
         for i, p in enumerate(g.POPULATIONS):
             if p.kind == "disc":
-                out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * (1.0 + p.arm_contrast * armg)
+                out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * g.arm_factor(p, q, fields)
             else:
                 out[i] = g._shape(p, q)
         out *= self.lum[:, None]
-        dust = g._DUST_NORM * np.exp(-(r - g.R0_PC) / g.DUST_SCALE_LENGTH_PC - az / g.DUST_SCALE_HEIGHT_PC)
-        dust *= (1.0 + g.DUST_ARM_CONTRAST * armg) * (1.0 - 0.7 * np.exp(-((r / 2500.0) ** 2)))
-        return out, dust
+        return out, g.dust_disc(q, fields)
 
 
 @dataclass(frozen=True)
@@ -334,9 +378,17 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
     clouds = (g._CLOUD_C, g._CLOUD_S, g._CLOUD_P)
     groups = _u_groups()
     qc = g.to_galactocentric(c)
-    for s0 in range(0, n, chunk):
-        u = dirs[s0:s0 + chunk]
-        t, hit = _samples(c, u)
+    dense = _dense_rays(c, dirs)
+    order = np.concatenate([np.flatnonzero(~dense), np.flatnonzero(dense)])
+    n_plain = int((~dense).sum())
+    starts = [*range(0, n_plain, chunk), *range(n_plain, n, max(1, chunk // 4))]
+    ends = [*starts[1:], n]
+    for s0, s1 in zip(starts, ends, strict=True):
+        if s1 <= s0:
+            continue
+        idx = order[s0:s1]
+        u = dirs[idx]
+        t, hit = _samples(c, u, chords=s0 >= n_plain)
         m = t.shape[1]
         q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]  # galactocentric samples
         emis, dust = ev(q.reshape(-1, 3))
@@ -363,9 +415,9 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
             src += (e * _lookup(table, mu)[:, :, None]).astype(np.float32)
         src *= np.exp(-(a_cum[:, :, None] * (tau_per_av * ext)[None, None, :])).astype(np.float32)
         seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
-        rad[s0:s0 + chunk] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
+        rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
         for k, r_shell in enumerate(EXT_SHELLS):
-            a_shell[s0:s0 + chunk, k] = _interp_rows(r_shell, t, a_cum)
+            a_shell[idx, k] = _interp_rows(r_shell, t, a_cum)
     return SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
                   a_shell.reshape(rows, cols, -1))
 

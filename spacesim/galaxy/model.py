@@ -17,7 +17,8 @@ thin disc                   ``exp(−(R − R0)/2600) · exp(−|Z|/h)`` × spir
                             dependent height): 100 pc for M_V < 2 (young), 250 pc for 2 ≤ M_V < 5,
                             300 pc (Jurić et al. 2008) for M_V ≥ 5
 thick disc                  900 pc, 3600 pc; 12 % of the thin disc's local density
-halo                        ``r^−2.8``, c/a = 0.64 (1 kpc core, cut at 100 kpc); 0.5 % locally
+halo                        ``r^−2.8``, c/a = 0.64 (1 kpc core), ``r^−4.6`` beyond 27 kpc (Deason et al.
+                            2011), cut at 100 kpc; 0.5 % locally
 bulge (boxy, triaxial)      ``exp(−r_s)``, r_s² = (x'/700)² + (y'/380)² + (Z/400)² pc; 30 % of the
                             disc light
 long bar                    half-length 5 kpc (``exp(−(x'/5000)⁴ − (y'/600)²)``), scale height 180 pc
@@ -51,6 +52,7 @@ Cardelli et al. 1989 R_V = 3.1 curve at ~610, 550 and 450 nm), i.e. E(B−V) = A
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -71,16 +73,21 @@ __all__ = [
     "abs_mag_to_lum",
     "add_search_targets",
     "arm_distance",
-    "arm_distance_fast",
+    "arm_factor",
+    "arm_fields",
+    "arm_fields_fast",
     "azimuth",
+    "bulge_bound",
     "direction_to_lb",
     "dust_density",
+    "dust_disc",
     "from_galactocentric",
     "galactic_centre_direction",
     "galactic_centre_position",
     "galactic_to_icrs",
     "galactocentric_distance",
     "icrs_to_galactic",
+    "knots",
     "lb_to_direction",
     "lf",
     "local_density",
@@ -98,7 +105,7 @@ __all__ = [
 ]
 
 #: names this version of the model's parameters (part of every cache key built on the model)
-MODEL_NAME = "mw-2026-12-b"
+MODEL_NAME = "mw-2026-12-c"
 
 # -- frames ---------------------------------------------------------------------------------------------
 #: ICRS → galactic rotation (Hipparcos, ESA SP-1200 vol. 1 §1.5.3): rows = galactic x, y, z in ICRS.
@@ -294,29 +301,41 @@ class Population:
     scale_height: float  # pc (discs, bar)
     scale_length: float  # pc (discs)
     local_fraction: float  # share of the local density (discs, halo); 0 for bulge and bar
-    arm_contrast: float  # a in 1 + a·exp(−d²/2w²)
+    arm_contrast: float  # a in 1 + a·P, P ∈ [0, 1] the arm field of ``arms``
     light_bv: float  # light-weighted B−V of the population's integrated light
     old: bool  # no main-sequence stars brighter than the old turn-off (M_V ≈ 3.5): those are giants
+    arms: str = ""  # "young": all four arms, narrow, in knots; "major": the two major arms, broad; "": none
 
 
 _F_THIN = 1.0 / (1.0 + 0.12 + 0.005)
 _F_OLD_LOCAL = (0.12 + 0.005) * _F_THIN
 POPULATIONS: tuple[Population, ...] = (
-    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 3.0, 0.30, False),
-    Population("thin-intermediate", "disc", 2.0, 5.0, 250.0, 2600.0, _F_THIN, 1.0, 0.60, False),
-    Population("thin-old", "disc", 5.0, M_MAX, 300.0, 2600.0, _F_THIN, 0.3, 1.00, False),
+    Population("thin-young", "disc", M_MIN, 2.0, 100.0, 2600.0, _F_THIN, 6.0, 0.10, False, "young"),
+    Population("thin-intermediate", "disc", 2.0, 5.0, 250.0, 2600.0, _F_THIN, 1.5, 0.60, False, "major"),
+    Population("thin-old", "disc", 5.0, M_MAX, 300.0, 2600.0, _F_THIN, 1.0, 1.00, False, "major"),
     Population("thick", "disc", M_MIN, M_MAX, 900.0, 3600.0, 0.12 * _F_THIN, 0.0, 0.85, True),
     Population("halo", "halo", M_MIN, M_MAX, 0.0, 0.0, 0.005 * _F_THIN, 0.0, 0.70, True),
-    Population("bulge", "bulge", M_MIN, M_MAX, 250.0, 0.0, 0.0, 0.0, 1.05, True),
+    Population("bulge", "bulge", M_MIN, M_MAX, 350.0, 0.0, 0.0, 0.0, 1.05, True),
     Population("bar", "bar", M_MIN, M_MAX, 180.0, 0.0, 0.0, 0.0, 1.00, True),
 )
 #: share of the whole disc's (thin + thick) V light carried by the bulge and by the long bar
 BULGE_LIGHT_FRACTION = 0.30
 BAR_LIGHT_FRACTION = 0.08
 BAR_ANGLE_DEG = 28.0
+#: the long bar: its half-length (Wegg et al. 2015), the exponential fall of its light along it, its
+#: Gaussian half-width across (pc)
+BAR_HALF_LENGTH_PC = 5000.0
+BAR_SCALE_PC = 800.0
+BAR_WIDTH_PC = 600.0
 HALO_FLATTENING = 0.64
 HALO_CORE_PC = 1000.0
 HALO_CUT_PC = 100_000.0
+#: the halo's break radius (Deason et al. 2011: r^−4.6 beyond 27 kpc)
+HALO_BREAK_PC = 27_000.0
+#: the boxy/peanut bulge (the bar's thick inner part): scales along and across the bar and vertically (pc),
+#: and the slope of its X (the lobes move out along the bar by BULGE_X_SLOPE·|Z|)
+BULGE_SCALES_PC = (1000.0, 450.0, 350.0)
+BULGE_X_SLOPE = 0.8
 
 
 def pop_weight(pop: Population, m_v: np.ndarray) -> np.ndarray:
@@ -376,67 +395,128 @@ SPIRAL_ARMS = (
     ("Sagittarius-Carina", 3580.0, 10.01, 215.2),
     ("Scutum-Centaurus", 3980.0, 8.14, 320.1),
 )
-ARM_WIDTH_PC = 400.0
+#: the two major arms, which the old stars follow too (Churchwell et al. 2009; Benjamin 2008): they start
+#: near the long bar's ends
+MAJOR_ARMS = ("Perseus", "Scutum-Centaurus")
+#: Gaussian σ (pc) across an arm: of the young stars' and gas arms, of the old stars' major arms
+YOUNG_ARM_WIDTH_PC = 250.0
+MAJOR_ARM_WIDTH_PC = 900.0
+#: the dust lanes: σ across (pc) and the offset of their ridge inward of the stellar arm's (the inner,
+#: concave edge of a trailing arm)
+DUST_LANE_WIDTH_PC = 170.0
+DUST_LANE_OFFSET_PC = 300.0
+#: an arm grows in over this much azimuth past its start θi (a smooth start, no cut edge)
+ARM_RAMP_RAD = math.radians(60.0)
+#: OB associations and HII regions: the young arms' light in knots, a value-noise field on this lattice (pc)
+KNOT_SPACING_PC = 320.0
 #: the Hou & Han azimuth of the Sun: their θ = (our θ) + _ARM_THETA0
 _ARM_THETA0 = math.radians(90.0)
 _ARM_SIGN = -1.0
 
 
-def arm_distance(q: np.ndarray) -> np.ndarray:
-    """Distance (pc, in the plane) from galactocentric points to the nearest of the four spiral arms."""
+def _arm_windings(q: np.ndarray, arm: tuple[str, float, float, float]) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """For the two windings of ``arm`` nearest in ln R to each point: (signed distance across the arm, pc,
+    positive outward; the arm's strength ∈ [0, 1], 0 at its start)."""
+    _, ri, psi, thi = arm
     x, y = q[..., 0], q[..., 1]
     r = np.sqrt(x * x + y * y)
     rs = np.maximum(r, 1.0)
-    theta = azimuth(q)
-    best = np.full(r.shape, np.inf)
-    for _, ri, psi, thi in SPIRAL_ARMS:
-        k = math.tan(math.radians(psi))
-        th0 = math.radians(thi)
-        # windings n: R_arm = Ri·exp((θ + 2πn − θi)·k), n chosen nearest in ln R
-        base = (theta - th0) % (2.0 * math.pi)  # ≥ 0: the arm starts at θi
-        nf = (np.log(rs / ri) / k - base) / (2.0 * math.pi)
-        for dn in (0.0, 1.0):
-            n = np.maximum(np.floor(nf) + dn, 0.0)
-            r_arm = ri * np.exp((base + 2.0 * math.pi * n) * k)
-            d = np.abs(r - r_arm) * math.cos(math.radians(psi))
-            best = np.minimum(best, d)
-        # inside Ri the arm has not started: distance grows from its start
-        best = np.where(r < ri * 0.9, np.maximum(best, ri * 0.9 - r), best)
+    k = math.tan(math.radians(psi))
+    base = (azimuth(q) - math.radians(thi)) % (2.0 * math.pi)  # ≥ 0: the arm starts at θi
+    nf = (np.log(rs / ri) / k - base) / (2.0 * math.pi)
+    for dn in (0.0, 1.0):
+        n = np.maximum(np.floor(nf) + dn, 0.0)
+        wind = base + 2.0 * math.pi * n
+        r_arm = ri * np.exp(wind * k)
+        ramp = np.clip(wind / ARM_RAMP_RAD, 0.0, 1.0)
+        yield (r - r_arm) * math.cos(math.radians(psi)), ramp * ramp * (3.0 - 2.0 * ramp)
+
+
+def arm_distance(q: np.ndarray) -> np.ndarray:
+    """Distance (pc, in the plane) from galactocentric points to the nearest of the four spiral arms."""
+    best = np.full(q.shape[:-1], np.inf)
+    for arm in SPIRAL_ARMS:
+        for d, _ in _arm_windings(q, arm):
+            best = np.minimum(best, np.abs(d))
     return best
 
 
-#: the arm-distance field is tabulated once on a plane grid (bilinear lookups: ~20× faster than the spirals)
+def arm_fields(q: np.ndarray) -> np.ndarray:
+    """The arm fields at galactocentric points (..., 3), each in [0, 1], stacked on the last axis:
+    0 the young arms (all four, σ :data:`YOUNG_ARM_WIDTH_PC`), 1 the major arms (:data:`MAJOR_ARMS`, σ
+    :data:`MAJOR_ARM_WIDTH_PC`), 2 the dust lanes (all four, σ :data:`DUST_LANE_WIDTH_PC`, their ridge
+    :data:`DUST_LANE_OFFSET_PC` inward of the arm's). Knots are not included (:func:`knots`)."""
+    out = np.zeros((*q.shape[:-1], 3))
+    for arm in SPIRAL_ARMS:
+        major = arm[0] in MAJOR_ARMS
+        for d, s in _arm_windings(q, arm):
+            out[..., 0] = np.maximum(out[..., 0], s * np.exp(-0.5 * (d / YOUNG_ARM_WIDTH_PC) ** 2))
+            if major:
+                out[..., 1] = np.maximum(out[..., 1], s * np.exp(-0.5 * (d / MAJOR_ARM_WIDTH_PC) ** 2))
+            dl = (d + DUST_LANE_OFFSET_PC) / DUST_LANE_WIDTH_PC
+            out[..., 2] = np.maximum(out[..., 2], s * np.exp(-0.5 * dl * dl))
+    return out
+
+
+#: the arm fields are tabulated once on a plane grid (bilinear lookups: ~20× faster than the spirals)
 ARM_TABLE_HALF_PC = 25_000.0
 ARM_TABLE_N = 501
 _ARM_TABLE: np.ndarray | None = None
+_KNOT_TABLE: np.ndarray | None = None
 
 
-def arm_distance_fast(q: np.ndarray) -> np.ndarray:
-    """:func:`arm_distance` from a 100 pc plane table, bilinear (exact beyond the table's edge)."""
+def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
+    """Bilinear lookup of a plane table (n, n, ...) spanning ±half in X and Y; 0 beyond its edge."""
+    n = t.shape[0]
+    step = 2.0 * half / (n - 1)
+    fx = (q[..., 0] + half) / step
+    fy = (q[..., 1] + half) / step
+    ix = np.clip(np.floor(fx).astype(np.int64), 0, n - 2)
+    iy = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
+    ux = np.clip(fx - ix, 0.0, 1.0)
+    uy = np.clip(fy - iy, 0.0, 1.0)
+    if t.ndim == 3:
+        ux, uy = ux[..., None], uy[..., None]
+    d = (t[ix, iy] * (1 - ux) * (1 - uy) + t[ix + 1, iy] * ux * (1 - uy)
+         + t[ix, iy + 1] * (1 - ux) * uy + t[ix + 1, iy + 1] * ux * uy)
+    outside = (np.abs(q[..., 0]) > half) | (np.abs(q[..., 1]) > half)
+    if t.ndim == 3:
+        outside = outside[..., None]
+    return np.where(outside, 0.0, d)
+
+
+def arm_fields_fast(q: np.ndarray) -> np.ndarray:
+    """:func:`arm_fields` from a 100 pc plane table, bilinear (0 beyond the table's edge, where the
+    disc has faded)."""
     global _ARM_TABLE
     if _ARM_TABLE is None:
         ax = np.linspace(-ARM_TABLE_HALF_PC, ARM_TABLE_HALF_PC, ARM_TABLE_N)
         gx, gy = np.meshgrid(ax, ax, indexing="ij")
-        _ARM_TABLE = arm_distance(np.stack([gx, gy, np.zeros_like(gx)], axis=-1)).astype(np.float32)
-    t = _ARM_TABLE
-    step = 2.0 * ARM_TABLE_HALF_PC / (ARM_TABLE_N - 1)
-    fx = (q[..., 0] + ARM_TABLE_HALF_PC) / step
-    fy = (q[..., 1] + ARM_TABLE_HALF_PC) / step
-    ix = np.clip(np.floor(fx).astype(np.int64), 0, ARM_TABLE_N - 2)
-    iy = np.clip(np.floor(fy).astype(np.int64), 0, ARM_TABLE_N - 2)
-    ux = np.clip(fx - ix, 0.0, 1.0)
-    uy = np.clip(fy - iy, 0.0, 1.0)
-    d = (t[ix, iy] * (1 - ux) * (1 - uy) + t[ix + 1, iy] * ux * (1 - uy)
-         + t[ix, iy + 1] * (1 - ux) * uy + t[ix + 1, iy + 1] * ux * uy)
-    outside = (np.abs(q[..., 0]) > ARM_TABLE_HALF_PC) | (np.abs(q[..., 1]) > ARM_TABLE_HALF_PC)
-    return np.where(outside, 1e6, d)
+        _ARM_TABLE = arm_fields(np.stack([gx, gy, np.zeros_like(gx)], axis=-1)).astype(np.float32)
+    return _table_lookup(_ARM_TABLE, q, ARM_TABLE_HALF_PC)
 
 
-def _arm_factor(q: np.ndarray, contrast: float) -> np.ndarray:
-    if contrast == 0.0:
+def knots(q: np.ndarray) -> np.ndarray:
+    """The young arms' knots (OB associations, HII regions) in [0, 1] at galactocentric points: the cube
+    of a value-noise field (uniform values on a :data:`KNOT_SPACING_PC` lattice with a fixed seed,
+    bilinear), so a few bright clumps stand out of a fainter arm; mean ≈ 0.25."""
+    global _KNOT_TABLE
+    if _KNOT_TABLE is None:
+        n = int(2.0 * ARM_TABLE_HALF_PC / KNOT_SPACING_PC) + 1
+        _KNOT_TABLE = np.random.default_rng(20141).random((n, n)).astype(np.float32)
+    half = (_KNOT_TABLE.shape[0] - 1) * KNOT_SPACING_PC / 2.0
+    return _table_lookup(_KNOT_TABLE, q, half) ** 3
+
+
+def arm_factor(pop: Population, q: np.ndarray, fields: np.ndarray | None = None) -> np.ndarray:
+    """The population's density contrast ``1 + a·P`` at galactocentric points (P: its arm field; the
+    young arms' carries the knots, ``0.3 + 0.7·knots``). ``fields``: :func:`arm_fields_fast` of q, if at hand."""
+    if pop.arm_contrast == 0.0 or not pop.arms:
         return np.ones(q.shape[:-1])
-    d = arm_distance_fast(q)
-    return 1.0 + contrast * np.exp(-0.5 * (d / ARM_WIDTH_PC) ** 2)
+    f = arm_fields_fast(q) if fields is None else fields
+    if pop.arms == "young":
+        return 1.0 + pop.arm_contrast * f[..., 0] * (0.3 + 0.7 * knots(q))
+    return 1.0 + pop.arm_contrast * f[..., 1]
 
 
 _SUN_Q = np.array([-R0_PC, 0.0, Z_SUN_PC])
@@ -451,23 +531,47 @@ def _bar_coords(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return xp, yp
 
 
+def _bulge_shape(xp: np.ndarray, yp: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The boxy/peanut bulge: ``exp(−½ r_s²)``, ``r_s⁴ = ((x_X/x0)² + (y'/y0)²)² + (z/z0)⁴`` with
+    ``x_X = |x'| − BULGE_X_SLOPE·|z|`` — a boxy Gaussian (Dwek et al. 1995's G2 form) whose lobes move out
+    along the bar with height (the X seen edge-on). Below 2 % of its central density at |z| = 1 kpc."""
+    x0, y0, z0 = BULGE_SCALES_PC
+    xx = (np.abs(xp) - BULGE_X_SLOPE * np.abs(z)) / x0
+    a = xx * xx + (yp / y0) ** 2
+    b = (z / z0) ** 2
+    return np.exp(-0.5 * np.sqrt(a * a + b * b))
+
+
+def bulge_bound(r: float) -> float:
+    """An upper bound of the bulge's shape at distance ≥ r (pc) from the centre:
+    ``r_s² ≥ (a + b)/√2`` and ``a + b ≥ r²/(2·x0²)`` for these scales, so the shape ≤ exp(−r²/(2^(5/2)·x0²)).
+
+    >>> bulge_bound(0.0)
+    1.0
+    """
+    x0 = BULGE_SCALES_PC[0]
+    return math.exp(-r * r / (2.0 ** 2.5 * x0 * x0))
+
+
 def _shape(pop: Population, q: np.ndarray) -> np.ndarray:
     """Unnormalised spatial shape of a population at galactocentric points q (..., 3)."""
     x, y, z = q[..., 0], q[..., 1], q[..., 2]
     if pop.kind == "disc":
         r = np.sqrt(x * x + y * y)
-        return np.exp(-(r - R0_PC) / pop.scale_length - np.abs(z) / pop.scale_height) * _arm_factor(
-            q, pop.arm_contrast)
+        return np.exp(-(r - R0_PC) / pop.scale_length - np.abs(z) / pop.scale_height) * arm_factor(pop, q)
     if pop.kind == "halo":
         re = np.sqrt(x * x + y * y + (z / HALO_FLATTENING) ** 2)
         s = np.power((re * re + HALO_CORE_PC**2) / R0_PC**2, -1.4)
+        # beyond the break the halo falls as r^−4.6 (Deason et al. 2011), continuous at the break
+        sb = ((HALO_BREAK_PC**2 + HALO_CORE_PC**2) / R0_PC**2) ** -1.4
+        s = np.where(re > HALO_BREAK_PC, sb * np.power(np.maximum(re, 1.0) / HALO_BREAK_PC, -4.6), s)
         return np.where(re < HALO_CUT_PC, s, 0.0)
     xp, yp = _bar_coords(q)
     if pop.kind == "bulge":
-        rs2 = (xp / 700.0) ** 2 + (yp / 380.0) ** 2 + (z / 400.0) ** 2
-        return np.exp(-np.sqrt(rs2))
+        return _bulge_shape(xp, yp, z)
     # long bar
-    return np.exp(-((xp / 5000.0) ** 4) - (yp / 600.0) ** 2 - np.abs(z) / pop.scale_height)
+    return np.exp(-np.abs(xp) / BAR_SCALE_PC - (xp / BAR_HALF_LENGTH_PC) ** 4 - (yp / BAR_WIDTH_PC) ** 2
+                  - np.abs(z) / pop.scale_height)
 
 
 def _disc_total_light() -> float:
@@ -489,6 +593,20 @@ def _mean_lum(p: Population) -> float:
     return float(np.trapezoid(phi * abs_mag_to_lum(m), m) / np.trapezoid(phi, m))
 
 
+def _bulge_volume() -> float:
+    """∫ of the bulge's shape over all space, pc³ (a midpoint sum on a 25 pc grid over one octant)."""
+    x0, y0, z0 = BULGE_SCALES_PC
+    h = 25.0
+    x = (np.arange(int(6 * x0 / h)) + 0.5) * h
+    y = (np.arange(int(6 * y0 / h)) + 0.5) * h
+    z = (np.arange(int(6 * max(z0, 1.2 * x0 / BULGE_X_SLOPE) / h)) + 0.5) * h
+    tot = 0.0
+    for zi in z:
+        xx, yy = np.meshgrid(x, y, indexing="ij")
+        tot += float(_bulge_shape(xx, yy, np.full_like(xx, zi)).sum())
+    return 8.0 * tot * h**3
+
+
 _NORMS: dict[str, float] = {}
 
 
@@ -501,9 +619,11 @@ def _norm(p: Population) -> float:
     else:
         frac = BULGE_LIGHT_FRACTION if p.kind == "bulge" else BAR_LIGHT_FRACTION
         if p.kind == "bulge":
-            vol = 8.0 * math.pi * 700.0 * 380.0 * 400.0
+            vol = _bulge_volume()
         else:
-            vol = 2.0 * 5000.0 * math.gamma(1.25) * 600.0 * math.sqrt(math.pi) * 2.0 * p.scale_height
+            x = (np.arange(4000) + 0.5) * 2.0
+            along = 2.0 * float(np.exp(-x / BAR_SCALE_PC - (x / BAR_HALF_LENGTH_PC) ** 4).sum()) * 2.0
+            vol = along * BAR_WIDTH_PC * math.sqrt(math.pi) * 2.0 * p.scale_height
         v = frac * _disc_total_light() / (vol * pop_lf_integral(p, p.m_lo, p.m_hi) * _mean_lum(p))
     _NORMS[p.name] = v
     return v
@@ -538,7 +658,8 @@ def local_density(m_lo: float = M_MIN, m_hi: float = M_MAX) -> float:
 # -- dust -------------------------------------------------------------------------------------------
 DUST_SCALE_HEIGHT_PC = 103.0
 DUST_SCALE_LENGTH_PC = 3200.0
-DUST_ARM_CONTRAST = 1.0
+#: contrast of the dust lanes (on the arms' inner edges) over the smooth dust disc
+DUST_ARM_CONTRAST = 3.0
 #: A_V per pc in the plane at the Sun (1 mag/kpc)
 DUST_LOCAL_AV_PER_PC = 1.0e-3
 #: A_λ / A_V for the linear-sRGB R, G, B channels (Cardelli et al. 1989, R_V = 3.1, ~610/550/450 nm)
@@ -577,21 +698,24 @@ def _cloud_arrays() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _CLOUD_C, _CLOUD_S, _CLOUD_P = _cloud_arrays()
-# normalised with the exact arm distance at the Sun (the plane table is built only when first needed)
-_DUST_NORM = DUST_LOCAL_AV_PER_PC / (
-    1.0 + DUST_ARM_CONTRAST * math.exp(-0.5 * (float(arm_distance(np.array([-R0_PC, 0.0, 0.0]))) / ARM_WIDTH_PC) ** 2))
+# normalised with the exact dust-lane field at the Sun (the plane table is built only when first needed)
+_DUST_NORM = DUST_LOCAL_AV_PER_PC / (1.0 + DUST_ARM_CONTRAST * float(arm_fields(np.array([-R0_PC, 0.0, 0.0]))[2]))
+
+
+def dust_disc(q: np.ndarray, fields: np.ndarray | None = None) -> np.ndarray:
+    """The smooth dust disc with its lanes, A_V per pc at galactocentric points (..., 3) (no named clouds);
+    ``fields``: :func:`arm_fields_fast` of q, if at hand."""
+    r = np.hypot(q[..., 0], q[..., 1])
+    f = arm_fields_fast(q) if fields is None else fields
+    disc = _DUST_NORM * np.exp(-(r - R0_PC) / DUST_SCALE_LENGTH_PC - np.abs(q[..., 2]) / DUST_SCALE_HEIGHT_PC)
+    # the inner disc is largely cleared of dust inside ~3 kpc (except the bar's lanes): soft hole
+    return disc * (1.0 + DUST_ARM_CONTRAST * f[..., 2]) * (1.0 - 0.7 * np.exp(-((r / 2500.0) ** 2)))
 
 
 def dust_density(p_world: np.ndarray) -> np.ndarray:
     """Extinction density A_V per parsec at world positions (..., 3)."""
     p = np.asarray(p_world, dtype=np.float64)
-    q = to_galactocentric(p)
-    r = np.hypot(q[..., 0], q[..., 1])
-    disc = _DUST_NORM * np.exp(-(r - R0_PC) / DUST_SCALE_LENGTH_PC - np.abs(q[..., 2]) / DUST_SCALE_HEIGHT_PC)
-    disc = disc * _arm_factor(q, DUST_ARM_CONTRAST)
-    # the inner disc is largely cleared of dust inside ~3 kpc (except the bar's lanes): soft hole
-    disc = disc * (1.0 - 0.7 * np.exp(-((r / 2500.0) ** 2)))
-    out = disc
+    out = dust_disc(to_galactocentric(p))
     for c, s, a in zip(_CLOUD_C, _CLOUD_S, _CLOUD_P, strict=True):
         d2 = np.sum((p - c) ** 2, axis=-1)
         out = out + a * np.exp(-0.5 * d2 / (s * s))

@@ -186,11 +186,12 @@ def _bound(pop: g.Population, box: _Box) -> float:
         # the flattened radius is ≥ the spherical one, so the spherical minimum bounds the density
         return norm * ((rmin * rmin + g.HALO_CORE_PC**2) / g.R0_PC**2) ** -1.4
     if pop.kind == "bulge":
-        return norm * math.exp(-rmin / 700.0)  # r_s ≥ r / (largest scale)
-    # bar: x'² + y'² = R², so |x'| or |y'| is at least R/√2
+        return norm * g.bulge_bound(rmin)
+    # bar: x'² + y'² = R², so |x'| or |y'| is at least R/√2 (and the shape is below each factor)
+    xm = r_plane_min / math.sqrt(2.0)
     return norm * math.exp(-zmin / pop.scale_height) * max(
-        math.exp(-((r_plane_min / (math.sqrt(2.0) * 5000.0)) ** 4)),
-        math.exp(-((r_plane_min / (math.sqrt(2.0) * 600.0)) ** 2)))
+        math.exp(-xm / g.BAR_SCALE_PC - (xm / g.BAR_HALF_LENGTH_PC) ** 4),
+        math.exp(-((xm / g.BAR_WIDTH_PC) ** 2)))
 
 
 _PHI: dict[tuple[int, int], float] = {}

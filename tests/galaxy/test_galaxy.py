@@ -84,8 +84,10 @@ def test_spiral_arm_tangents_from_the_sun() -> None:
         ext = [lw[i] for i in range(1, len(lw) - 1) if (lw[i] - lw[i - 1]) * (lw[i + 1] - lw[i]) < 0]
         for t in want[name]:
             assert min(abs(e - t) for e in ext) < 8.0, (name, t, ext)
-        # and the tabulated arm distance is ~0 on the arm
-        assert float(np.median(g.arm_distance_fast(q[r < 12000]))) < 60.0
+        # and the tabulated young-arm field is at its peak on the arm once it has grown in
+        grown = (th - math.radians(thi) > g.ARM_RAMP_RAD) & (r < 12000)
+        assert float(np.median(g.arm_fields_fast(q[grown])[:, 0])) > 0.97
+        assert float(np.median(g.arm_distance(q[grown]))) < 1.0
 
 
 def test_dust_local_values() -> None:

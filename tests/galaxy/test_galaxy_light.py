@@ -86,9 +86,10 @@ def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: gl.Sk
     assert r_c[0] / r_c[2] > 1.0
 
 
-def test_from_above_barred_spiral_centred_on_the_centre() -> None:
+def test_from_above_barred_spiral_centred_on_the_centre(above_map: gl.SkyMap) -> None:
     cam = g.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
-    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+    m = above_map
+    assert np.allclose(m.camera, cam)
     d, w = _pixels(m)
     # project every pixel's direction onto the plane Z = 0: where its light comes from
     q_cam = g.to_galactocentric(cam)
@@ -106,9 +107,8 @@ def test_from_above_barred_spiral_centred_on_the_centre() -> None:
     assert float(np.hypot(*(sun_xy - centroid))) == pytest.approx(8178.0, rel=0.05)
 
 
-def test_edge_on_thin_disc_with_dust_lane() -> None:
-    cam = g.from_galactocentric(np.array([0.0, -30000.0, 0.0]))
-    m = gl.make_sky_map(cam, 7.0, rows=100, cols=160)
+def test_edge_on_thin_disc_with_dust_lane(edge_map_30: gl.SkyMap) -> None:
+    m = edge_map_30
     d, w = _pixels(m)
     dg = g.icrs_to_galactic(d)
     # angular coordinates on the sky: along the plane (X) and across it (Z), seen from −Y

@@ -53,7 +53,7 @@ def test_scale_height_and_length_recovered() -> None:
     pred = hs - 600.0 * np.exp(-600.0 / hs) / (1.0 - np.exp(-600.0 / hs))
     h = float(np.interp(z.mean(), pred, hs))
     assert len(z) > 2000 and h == pytest.approx(100.0, rel=0.1)
-    # scale length: old thin-disc stars (M_V 5 … 5.5, level 8, arm contrast 0.3) in a thin strip along the
+    # scale length: old thin-disc stars (M_V 5 … 5.5, level 8) in a thin strip along the
     # Sun–centre line in the plane: counts fall as exp(−R/2600)
     level = 8
     gc = g.galactic_centre_direction()
@@ -69,7 +69,10 @@ def test_scale_height_and_length_recovered() -> None:
     sel = (old.population == 2) & (np.abs(qo[:, 1]) < 40.0) & (np.abs(qo[:, 2]) < 40.0)
     n, edges = np.histogram(-qo[sel, 0], np.linspace(6000.0, 10300.0, 10))
     mid = 0.5 * (edges[1:] + edges[:-1])
-    length = -1.0 / np.polyfit(mid, np.log(n), 1)[0]
+    # the counts carry the major arms' contrast the model puts on the old disc: divide out its mean per bin
+    xs = -(6000.0 + (np.arange(9 * 200) + 0.5) * 4300.0 / (9 * 200))
+    arms = g.arm_factor(g.POPULATIONS[2], np.stack([xs, np.zeros_like(xs), np.zeros_like(xs)], axis=1))
+    length = -1.0 / np.polyfit(mid, np.log(n / arms.reshape(9, 200).mean(axis=1)), 1)[0]
     assert n.min() > 1000 and length == pytest.approx(2600.0, rel=0.1)
 
 
