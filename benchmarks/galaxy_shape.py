@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spacesim.galaxy import light as gl
+from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import shape
 
 
@@ -38,12 +38,12 @@ def _png(img: np.ndarray, path: Path) -> None:
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--save", type=Path, default=None, help="write the pictures and profiles here")
-    ap.add_argument("--rows", type=int, default=gl.MAP_ROWS)
-    ap.add_argument("--cols", type=int, default=gl.MAP_COLS)
+    ap.add_argument("--rows", type=int, default=galaxy_light.MAP_ROWS)
+    ap.add_argument("--cols", type=int, default=galaxy_light.MAP_COLS)
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     above, _ = shape.face_on_camera(30_000.0)
-    m = gl.make_sky_map(above, 7.0, a.rows, a.cols)
+    m = galaxy_light.make_sky_map(above, 7.0, a.rows, a.cols)
     t1 = time.perf_counter()
     img, scale = shape.face_on_view(m)
     sm = shape.spiral_measure(img, scale, 3000.0, 11000.0)
@@ -57,7 +57,7 @@ def main(argv: list[str]) -> int:
           f"pitch {arms.pitch_deg:.1f} deg, residual {arms.residual_rad:.3f} rad")
     edge, _ = shape.edge_on_camera(40_000.0)
     t2 = time.perf_counter()
-    me = gl.make_sky_map(edge, 7.0, a.rows, a.cols)
+    me = galaxy_light.make_sky_map(edge, 7.0, a.rows, a.cols)
     t3 = time.perf_counter()
     eimg = shape.edge_on_view(me)
     q = shape.axis_ratio(eimg)

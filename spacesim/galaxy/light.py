@@ -19,8 +19,9 @@ the camera (local dust clouds, the Sun's neighbourhood), dense around the ray's 
 galactic plane (thin discs seen face-on) and dense around its closest approach to the galactic centre
 (bulge and bar); and, for rays from outside the disc that run through it for kiloparsecs (the disc seen
 edge-on), samples spread evenly along that chord (:data:`N_CHORD`: its arms and dust lanes would otherwise
-fall between samples and the lane show as beads); trapezoidal integration of ``∫ j(s)·U·e^(−τ(s)) ds`` per colour channel with the
-cumulative optical depth τ of the dust (A_λ/A_V per channel from :data:`galaxy.EXTINCTION_RGB`).
+fall between samples and the lane show as beads); trapezoidal integration of ``∫ j(s)·U·e^(−τ(s)) ds``
+per colour channel with the cumulative optical depth τ of the dust (A_λ/A_V per channel from
+:data:`galaxy.EXTINCTION_RGB`).
 
 **One light budget.** ``U`` is the fraction of a population's light at that point that is *not* drawn
 as points: a star at distance d behind A_V magnitudes of dust is drawn by the renderer with the flux

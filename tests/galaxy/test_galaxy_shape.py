@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.special import k1
 
-from spacesim.galaxy import light as gl
+from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 from spacesim.galaxy import shape
 
@@ -83,9 +83,9 @@ def test_axis_ratio_of_an_exponential_disc_edge_on() -> None:
 def test_view_image_samples_the_map_with_the_pixels_solid_angle() -> None:
     """A uniform map: every pixel holds the map's luminance times cos³ of its angle off the axis."""
     cam = np.zeros(3)
-    frame = gl.map_frame(cam)
-    m = gl.SkyMap(cam, frame, 7.0, np.ones((8, 16, 3), np.float32), gl.EXT_SHELLS.copy(),
-                  np.zeros((8, 16, len(gl.EXT_SHELLS)), np.float32))
+    frame = galaxy_light.map_frame(cam)
+    m = galaxy_light.SkyMap(cam, frame, 7.0, np.ones((8, 16, 3), np.float32), galaxy_light.EXT_SHELLS.copy(),
+                  np.zeros((8, 16, len(galaxy_light.EXT_SHELLS)), np.float32))
     img = shape.view_image(m, np.eye(3), (41, 41), 90.0)
     t = (np.arange(41) + 0.5) / 41 * 2.0 - 1.0
     cos3 = (1.0 + t[None, :] ** 2 + t[:, None] ** 2) ** -1.5
@@ -93,7 +93,7 @@ def test_view_image_samples_the_map_with_the_pixels_solid_angle() -> None:
 
 
 # -- the model -----------------------------------------------------------------------------------------
-def test_from_above_a_spiral_that_winds(above_map: gl.SkyMap) -> None:
+def test_from_above_a_spiral_that_winds(above_map: galaxy_light.SkyMap) -> None:
     """From 30 kpc above: m = 2, 4 amplitude ≥ 10 % of the mean over 3–11 kpc, the dominant mode m = 2 (the
     two major arms), a pitch of 8–20°; outside the bar (5–11 kpc) its phase winds as one spiral (residual
     < 0.35 rad)."""
@@ -106,7 +106,7 @@ def test_from_above_a_spiral_that_winds(above_map: gl.SkyMap) -> None:
     assert arms.mode == 2 and 8.0 <= arms.pitch_deg <= 20.0 and arms.residual_rad < 0.35
 
 
-def test_edge_on_a_thin_disc(edge_map: gl.SkyMap) -> None:
+def test_edge_on_a_thin_disc(edge_map: galaxy_light.SkyMap) -> None:
     """From 40 kpc in the plane: the light brighter than 0.3 % of the peak (the disc and the bulge; the
     stellar halo's faint glow fills the whole picture and dominates the plain second moments) has an axis
     ratio below 0.3, the plain one below the old model's 0.44."""
@@ -115,7 +115,7 @@ def test_edge_on_a_thin_disc(edge_map: gl.SkyMap) -> None:
     assert shape.axis_ratio(np.where(img > 0.003 * img.max(), img, 0.0)) < 0.3
 
 
-def test_edge_on_a_continuous_dust_lane_and_a_low_bulge(edge_map: gl.SkyMap) -> None:
+def test_edge_on_a_continuous_dust_lane_and_a_low_bulge(edge_map: galaxy_light.SkyMap) -> None:
     img = shape.edge_on_view(edge_map)
     mid = img.shape[0] // 2
     # 2-7 kpc from the centre on both sides, column by column (a lane, not beads), the mid-plane is darker
