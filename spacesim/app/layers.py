@@ -12,14 +12,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
-from spacesim.render.hud import HudLayer, Overlay
 from spacesim.render.layer import Frame, Layer, LayerStack
-from spacesim.render.marks import MarkToggles, SkyMarks
 
 if TYPE_CHECKING:
     from spacesim.app.session import Session
     from spacesim.flight.simulation import Simulation
+    from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
+    from spacesim.render.hud import HudLayer
+    from spacesim.render.marks import MarkToggles, SkyMarks
     from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.render.starfield import StarRenderer
 
@@ -45,6 +45,9 @@ class LayerChoice:
     def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
         """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
         galaxy's later maps made in the background."""
+        from spacesim.render.galaxy import GalaxyOptions
+        from spacesim.render.marks import MarkToggles
+
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
                    marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
 
@@ -52,13 +55,21 @@ class LayerChoice:
     def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool) -> LayerChoice:
         """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade."""
         wanted = toggles.any() or target is not None
-        return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
+        if not galaxy:
+            return cls(marks=toggles if wanted else None, target=target)
+        from spacesim.render.galaxy import GalaxyOptions
+
+        return cls(galaxy=GalaxyOptions.still(), marks=toggles if wanted else None,
                    target=target)
 
     @classmethod
     def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
         """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame."""
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None)
+        if not galaxy:
+            return cls()
+        from spacesim.render.galaxy import GalaxyOptions
+
+        return cls(galaxy=GalaxyOptions.video(size))
 
 
 @dataclass(frozen=True)
@@ -74,22 +85,29 @@ class Layers:
 
 def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> Layers:
     """The layers of a run over ``stars`` (a renderer made for the session's settings), which is given the
-    session's field. On an error the layers made so far are released."""
+    session's field. On an error the layers made so far are released. Each layer's module is imported
+    only when the choice asks for it (a stars-only shot loads neither the galaxy nor Pillow's fonts)."""
     stars.set_stars(session.field)
     made: list[Layer] = [stars]
     try:
         galaxy = None
         if choice.galaxy is not None:
+            from spacesim.render.galaxy import GalaxyLayer
+
             galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
             made.append(galaxy)
         marks = None
         if choice.marks is not None:
+            from spacesim.render.marks import SkyMarks
+
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
             marks.toggles = choice.marks
             marks.target = choice.target
             made.append(marks)
         hud = None
         if choice.hud:
+            from spacesim.render.hud import HudLayer, Overlay
+
             hud = HudLayer(Overlay(stars.ctx))
             made.append(hud)
     except BaseException:

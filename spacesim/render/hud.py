@@ -12,16 +12,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from PIL import Image, ImageDraw, ImageFont
 
 from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
 from spacesim.galaxy.model import galactocentric_distance
 from spacesim.gpu.objects import GLOwner
 from spacesim.render.layer import Frame, RenderTarget, Stage
+
+if TYPE_CHECKING:
+    from PIL import ImageFont
 
 HUD_REFRESH_S = 0.25
 FONT_SIZE = 14
@@ -53,6 +55,8 @@ def _font_paths() -> list[str]:
 @lru_cache(maxsize=4)
 def _font(size: int) -> tuple[ImageFont.FreeTypeFont | ImageFont.ImageFont, bool]:
     """(font, has the symbols): DejaVu Sans where found, else Pillow's built-in font."""
+    from PIL import ImageFont
+
     for path in _font_paths():
         if Path(path).is_file():
             try:
@@ -179,6 +183,8 @@ class TextPanel:
         return True
 
     def _draw(self, text: str) -> np.ndarray:
+        from PIL import Image, ImageDraw, ImageFont
+
         if not self._symbols:
             text = text.translate(ASCII_FALLBACK)
         rows = [line.split("\t") for line in text.split("\n")]

@@ -27,13 +27,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import moderngl
 import numpy as np
-from PIL import Image, ImageDraw
 
 from spacesim.core.resources import read_text
 from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
-from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
 from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
@@ -129,6 +127,10 @@ class _Glyphs:
     """
 
     def __init__(self, ctx: moderngl.Context, font_px: int, extra_chars: str = "") -> None:
+        from PIL import Image, ImageDraw  # the glyph atlas only (a shot without marks never needs it)
+
+        from spacesim.render.hud import _font
+
         font, _ = _font(font_px)
         chars = sorted({c for c in string.printable if c.isprintable()} | set("°∞−×…′″·—") | set(extra_chars))
         boxes = {c: font.getbbox(c, stroke_width=1, anchor="la") for c in chars}

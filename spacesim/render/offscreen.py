@@ -137,9 +137,18 @@ def image_format(path: str | os.PathLike[str]) -> str:
     else ``UsageError`` (exit 2) naming the suffixes that work here."""
     from PIL import Image
 
+    default = "PNG" if _is_device(path) else None
+    try:
+        wanted: str | None = format_for_suffix(os.fspath(path), IMAGE_SUFFIXES, "image", default=default)
+    except UsageError:
+        wanted = None
+    if wanted is not None:
+        Image.preinit()  # the common formats' plugins only (PNG, JPEG, ...): loading all of them costs ~60 ms
+        if wanted in Image.SAVE:
+            return wanted
     Image.init()
     usable = {suffix: fmt for suffix, fmt in IMAGE_SUFFIXES.items() if fmt in Image.SAVE}
-    return format_for_suffix(os.fspath(path), usable, "image", default="PNG" if _is_device(path) else None)
+    return format_for_suffix(os.fspath(path), usable, "image", default=default)
 
 
 def _is_device(path: str | os.PathLike[str]) -> bool:

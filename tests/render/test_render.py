@@ -291,3 +291,25 @@ def test_a_bright_star_leaving_the_screen_fades_instead_of_popping(headless: Hea
     assert light[3] > 0.0 and light[4] > 0.0, "the glow of a star just off-screen still reaches in"
     assert light[5] == 0.0  # far outside: nothing
     assert light[2] > 0.2 * light[1]  # no cliff when the centre crosses the edge
+
+
+def test_image_format_loads_only_the_plugins_it_needs() -> None:
+    """A .png or .jpg is checked against Pillow's common plugins (Image.preinit), not all of them; a
+    .webp or .tiff still works; an unknown suffix names the ones that do."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from spacesim.render.offscreen import image_format\n"
+        "print(image_format('a.png'), image_format('b.JPG'), 'PIL.WebPImagePlugin' in sys.modules)\n"
+        "print(image_format('c.webp'), image_format('d.tiff'))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
+    assert out[0] == "PNG JPEG False"
+    assert out[1] == "WEBP TIFF"
+    from spacesim.core.errors import UsageError
+    from spacesim.render.offscreen import image_format
+
+    with pytest.raises(UsageError, match=r"unknown image format '\.bmp'; use \.png"):
+        image_format("e.bmp")
