@@ -210,6 +210,10 @@ def _positive_int(what: str, maximum: int | None = None) -> Callable[[str], int]
 
 
 # -- the parser --------------------------------------------------------------------------------
+GALAXY_HELP = ("the Milky Way: diffuse light of the galaxy model and its procedural stars (default: on, "
+               "or the config's [galaxy] enabled)")
+
+
 def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stars", choices=STAR_SOURCES, default=None,
                    help="star source (default: hipparcos, procedural when the catalog is missing)")
@@ -247,8 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
-    fly.add_argument("--galaxy", action="store_true",
-                     help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    fly.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                     help=GALAXY_HELP)
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
     shot = sub.add_parser("shot", help="render one frame headlessly to an image file")
@@ -261,8 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
-    shot.add_argument("--galaxy", action="store_true",
-                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    shot.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                      help=GALAXY_HELP)
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
     marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
@@ -282,8 +286,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="an .mp4 video or a directory for a PNG sequence (default: final pose only)")
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
-    replay.add_argument("--galaxy", action="store_true",
-                        help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                        help="draw the Milky Way (diffuse light and procedural stars) in the frames, or not "
+                             "(default: as the flight was recorded; a flight file without the galaxy key: not)")
     replay.set_defaults(handler="spacesim.app.replay:run")
 
     bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")

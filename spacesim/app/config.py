@@ -47,6 +47,9 @@ line naming the file, the entry and the valid choices.
     saturation = 0.55   # star colour saturation, 0 (grey) … 2; 1 = the black-body colour
     adaptation = true   # the eye adapts near a bright star: its glare grows, the sky dims
 
+    [galaxy]
+    enabled = true      # the Milky Way (diffuse light and procedural stars) in fly, shot and replay
+
 >>> cfg = parse_config('[flight]\\nspeed = 2\\n[keys]\\nforward = "up"', "demo.toml")
 >>> cfg.sim.speed, cfg.bindings["forward"], cfg.bindings["pitch_up"]
 (2.0, ('UP',), ())
@@ -103,6 +106,11 @@ class StarsConfig:
     saturation: float = 0.55  # = RenderSettings().saturation
 
 
+@dataclass(frozen=True)
+class GalaxyConfig:
+    enabled: bool = True  # the Milky Way drawn unless --no-galaxy
+
+
 def _default_bindings() -> Mapping[str, tuple[str, ...]]:
     return MappingProxyType(dict(DEFAULT_BINDINGS))
 
@@ -114,6 +122,7 @@ class Config:
     tick_rate: int = 120
     view: ViewConfig = field(default_factory=ViewConfig)
     stars: StarsConfig = field(default_factory=StarsConfig)
+    galaxy: GalaxyConfig = field(default_factory=GalaxyConfig)
     path: Path | None = None  # the file it came from, None for the built-in defaults
     #: one line per thing worth knowing that is not an error (a key taken from another action);
     #: every command that loads the config prints them on stderr, and the help overlay lists them
@@ -251,6 +260,9 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "saturation": (_number("saturation"), "stars.saturation", None),
         "adaptation": (_boolean, "sim.adaptation", None),
     },
+    "galaxy": {
+        "enabled": (_boolean, "galaxy.enabled", None),
+    },
 }
 SECTIONS = ("keys", *_SPEC)
 
@@ -314,7 +326,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         raise UsageError(f"{source}: TOML syntax error: {msg}") from None
     except (RecursionError, ValueError) as e:  # absurd nesting, or a number too long to convert
         raise UsageError(f"{source}: TOML syntax error: {str(e).splitlines()[0] if str(e) else 'unreadable'}") from None
-    values: dict[str, dict[str, Any]] = {"sim": {}, "view": {}, "stars": {}, "": {}}
+    values: dict[str, dict[str, Any]] = {"sim": {}, "view": {}, "stars": {}, "galaxy": {}, "": {}}
     bindings: Mapping[str, tuple[str, ...]] | None = None
     warnings: list[str] = []
     for section, table in data.items():
@@ -352,6 +364,7 @@ def parse_config(text: str, source: str = "config") -> Config:
         tick_rate=values[""].get("tick_rate", 120),
         view=dataclasses.replace(ViewConfig(), **values["view"]),
         stars=dataclasses.replace(StarsConfig(), **values["stars"]),
+        galaxy=dataclasses.replace(GalaxyConfig(), **values["galaxy"]),
         path=None,
         warnings=tuple(warnings),
     )

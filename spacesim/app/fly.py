@@ -134,7 +134,7 @@ class FlyApp:
         if recorder_path is not None:
             from spacesim.flight.recording import FlightRecorder
 
-            header = session.flight_header(window.framebuffer_size())
+            header = session.flight_header(window.framebuffer_size(), galaxy=galaxy)
             self.recorder = FlightRecorder(recorder_path, header).attach(self.sim)
         size = window.framebuffer_size()
         self._scale = self._content_scale()
@@ -518,7 +518,7 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)))
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=session.galaxy)
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

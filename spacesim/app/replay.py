@@ -353,7 +353,8 @@ def run(args: argparse.Namespace) -> int:
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False))))
+    galaxy = session.galaxy if getattr(args, "galaxy", None) is None else bool(args.galaxy)
+    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=galaxy))
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":

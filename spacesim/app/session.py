@@ -84,6 +84,7 @@ class SessionOptions:
     config: str | None = None  # --config
     exposure: float | None = None  # --exposure (a brightness factor); None = the config's [stars] exposure
     adaptation: bool | None = None  # --adaptation / --no-adaptation; None = the config's [stars] adaptation
+    galaxy: bool | None = None  # --galaxy / --no-galaxy; None = the config's [galaxy] enabled (on)
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> SessionOptions:
@@ -120,6 +121,8 @@ class Session:
     seed: int
     config: Config
     flight: Flight | None = None
+    #: draw the Milky Way (the galaxy layer); a flight records it, and replays as it was recorded
+    galaxy: bool = False
 
     def camera(self) -> Camera:
         """A fresh camera at the start pose."""
@@ -135,13 +138,15 @@ class Session:
         """The flight header's ``stars``: the source actually used (after any fallback) and the seed."""
         return {"source": self.field.source, "seed": self.seed}
 
-    def flight_header(self, size: tuple[int, int]) -> dict[str, Any]:
-        """The header a recording of this session starts with (replays build the same session from it)."""
+    def flight_header(self, size: tuple[int, int], galaxy: bool | None = None) -> dict[str, Any]:
+        """The header a recording of this session starts with (replays build the same session from it);
+        ``galaxy``: whether the run draws the Milky Way (default: the session's choice)."""
         s = self.settings
         view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
                 "saturation": s.saturation, "size": list(size)}
         return make_header(self.position, self.orientation, camera=self.camera_model, tick_rate=self.tick_rate,
-                           settings=self.sim_settings, stars=self.stars_header, view=view)
+                           settings=self.sim_settings, stars=self.stars_header, view=view,
+                           galaxy=self.galaxy if galaxy is None else bool(galaxy))
 
     def replay(self) -> Iterator[tuple[int, Simulation]]:
         """Replay the session's flight: ``(tick_count, sim)`` at the start (tick 0) and after every tick."""
@@ -216,9 +221,11 @@ def build_session(
     sim_settings = config.sim
     if options.adaptation is not None:
         sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
+    galaxy = options.galaxy if options.galaxy is not None else config.galaxy.enabled
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
-                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config)
+                   sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config,
+                   galaxy=galaxy)
 
 
 def _number(v: Any) -> bool:
@@ -273,7 +280,8 @@ def session_for_flight(
     """The session a flight was recorded in, from its header: the same field (source and seed), the
     same render settings, start pose, flight settings and tick rate. ``fallback`` (the bundled tour)
     uses the procedural sky when the real one the header asks for is not installed; ``field``
-    replaces the header's sky (tests)."""
+    replaces the header's sky (tests). The galaxy is drawn if the header says it was (a header without
+    the ``galaxy`` key, written before it was recorded, replays without it, as it did)."""
     header = flight.header
     view = view_of(header, where)
     if field is None:
@@ -286,4 +294,4 @@ def session_for_flight(
     return Session(field=field, names=star_names_for(field), settings=view.settings, camera_model=header.camera,
                    position=header.position, orientation=Quaternion(*header.orientation),
                    sim_settings=header.settings or SimSettings(), tick_rate=header.tick_rate, seed=view.seed,
-                   config=Config(), flight=flight)
+                   config=Config(), flight=flight, galaxy=bool(header.galaxy))

@@ -77,7 +77,7 @@ FORMAT = "spacesim-flight"
 VERSION = 1
 CAMERA_MODELS = _VOCABULARY_CAMERAS  # the names camera.camera_for accepts (a test keeps them equal)
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
-OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
+OPTIONAL_HEADER = ("settings", "stars", "view", "galaxy", "created", "program")
 MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
@@ -92,6 +92,7 @@ class FlightHeader:
     view: Any = None
     created: str | None = None
     program: str | None = None
+    galaxy: bool | None = None  # whether the Milky Way was drawn; None: not recorded (older files)
 
 
 @dataclass(frozen=True)
@@ -183,6 +184,8 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
             settings = SimSettings.from_json(obj["settings"])
         except (TypeError, ValueError) as e:
             raise UsageError(f"{where}: settings: {e}") from None
+    if "galaxy" in obj and not isinstance(obj["galaxy"], bool):
+        raise UsageError(f"{where}: galaxy must be true or false, got {short(obj['galaxy'])}")
     for key in ("created", "program"):
         if key in obj and not isinstance(obj[key], str):
             raise UsageError(f"{where}: {key} must be a string, got {short(obj[key])}")
@@ -192,7 +195,7 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
         position=(float(p[0]), float(p[1]), float(p[2])),
         orientation=(float(q[0]), float(q[1]), float(q[2]), float(q[3])),
         settings=settings, stars=obj.get("stars"), view=obj.get("view"),
-        created=obj.get("created"), program=obj.get("program"),
+        created=obj.get("created"), program=obj.get("program"), galaxy=obj.get("galaxy"),
     )
 
 

@@ -166,6 +166,9 @@ class GalaxyLayer(GLOwner):
         self.star_count = 0  # procedural stars uploaded (those that can reach the limit before a re-make)
         self.loaded_count = 0  # procedural stars in the loaded cells
         self.maps_made = 0
+        #: brightness of the light while a first map made in the background fades in (1: all of it)
+        self._fade_in = 1.0
+        self._fade_in_next = False
         self._attach()
 
     # -- the renderer's hook: StarRenderer.diffuse_passes (a DiffusePass) ------------------------------------
@@ -238,12 +241,18 @@ class GalaxyLayer(GLOwner):
             new, stars = job.result()
             if new.m_lim == m_lim:
                 self._install(new, stars)
+                if self._fade_in_next:
+                    self._fade_in, self._fade_in_next = 0.0, False
                 return True
         cur = self._map_a
         if cur is not None and cur.m_lim == m_lim and float(np.linalg.norm(p - cur.camera)) < (
                 self.remake_scale * galaxy_light.remake_distance(cur.camera)):
             return False
-        if self.background and cur is not None:
+        cold = cur is None and not (self.use_cache and _cache_path(
+            galaxy_light.cache_key(p, m_lim, *self.map_size)).is_file())
+        if self.background and (cur is not None or cold):
+            # the first map too, when it is not in the cache: the stars show at once and the light fades in
+            self._fade_in_next = cur is None
             if self._pool is None:
                 from concurrent.futures import ThreadPoolExecutor
 
@@ -372,7 +381,9 @@ class GalaxyLayer(GLOwner):
         p["cam_to_world"].write(gl_bytes(np.asarray(rot, dtype=np.float64).T))
         p["buffer_size"].value = (float(low[0]), float(low[1]))
         p["tan_half"].value = (tx, ty)
-        p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain)
+        p["gain"].value = float(DISPLAY_PER_FLUX * r.settings.exposure * 2.0 ** self._stops() * OMEGA_REF * self.gain
+                                * self._fade_in)
+        self._fade_in = min(1.0, self._fade_in + 1.0 / FADE_FRAMES)
         self._set_map("a", self._map_a)
         self._tex_a.use(1)
         mix_b = self._mix_b if (self._tex_b is not None and self._map_b is not None) else 0.0

@@ -66,7 +66,7 @@ def test_shot_and_replay_draw_through_the_builder(built: list[Any], tmp_path: Pa
     from spacesim.app.cli import main
 
     out = tmp_path / "sky.png"
-    assert main(["shot", str(out), "--stars", "procedural", "--size", "64x48", "--crosshair"]) == 0
+    assert main(["shot", str(out), "--no-galaxy", "--stars", "procedural", "--size", "64x48", "--crosshair"]) == 0
     assert len(built) == 1 and built[0].marks is not None and built[0].marks.crosshair and built[0].galaxy is None
     from spacesim.app import replay
 

@@ -23,22 +23,22 @@ def test_version_and_help() -> None:
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["shot", "x.png", "--size", "0x5"], "--size"),
-        (["shot", "x.png", "--size", "-3x5"], "--size"),
-        (["shot", "x.png", "--size", "99999x5"], "--size"),
-        (["shot", "x.png", "--size", "axb"], "--size"),
-        (["shot", "x.png", "--fov", "nan"], "--fov"),
-        (["shot", "x.png", "--fov", "180"], "--fov"),
-        (["shot", "x.png", "--position", "1,nan,2"], "--position"),
-        (["shot", "x.png", "--position", "1,2"], "--position"),
-        (["shot", "x.png", "--position", "1,inf,2"], "--position"),
-        (["shot", "x.png", "--orientation", "0,0,0,0"], "zero quaternion"),
-        (["shot", "x.png", "--orientation", "1,x,0,0"], "--orientation"),
-        (["shot", "x.png", "--look", "10,95"], "declination"),
-        (["shot", "x.png", "--look", "10"], "--look"),
-        (["shot", "x.png", "--stars", "galaxies"], "--stars"),
-        (["shot", "x.png", "--camera", "euler"], "--camera"),
-        (["shot", "x.png", "--spin", "-1"], "--spin"),
+        (["shot", "x.png", "--no-galaxy", "--size", "0x5"], "--size"),
+        (["shot", "x.png", "--no-galaxy", "--size", "-3x5"], "--size"),
+        (["shot", "x.png", "--no-galaxy", "--size", "99999x5"], "--size"),
+        (["shot", "x.png", "--no-galaxy", "--size", "axb"], "--size"),
+        (["shot", "x.png", "--no-galaxy", "--fov", "nan"], "--fov"),
+        (["shot", "x.png", "--no-galaxy", "--fov", "180"], "--fov"),
+        (["shot", "x.png", "--no-galaxy", "--position", "1,nan,2"], "--position"),
+        (["shot", "x.png", "--no-galaxy", "--position", "1,2"], "--position"),
+        (["shot", "x.png", "--no-galaxy", "--position", "1,inf,2"], "--position"),
+        (["shot", "x.png", "--no-galaxy", "--orientation", "0,0,0,0"], "zero quaternion"),
+        (["shot", "x.png", "--no-galaxy", "--orientation", "1,x,0,0"], "--orientation"),
+        (["shot", "x.png", "--no-galaxy", "--look", "10,95"], "declination"),
+        (["shot", "x.png", "--no-galaxy", "--look", "10"], "--look"),
+        (["shot", "x.png", "--no-galaxy", "--stars", "galaxies"], "--stars"),
+        (["shot", "x.png", "--no-galaxy", "--camera", "euler"], "--camera"),
+        (["shot", "x.png", "--no-galaxy", "--spin", "-1"], "--spin"),
         (["drift", "--steps", "0"], "--steps"),
         (["drift", "--steps", "1e3"], "--steps"),
         (["nonsense"], "invalid choice"),
@@ -127,11 +127,11 @@ def test_drift_plot_title_and_table_cite_the_tutorial_by_name() -> None:
 
 @pytest.mark.parametrize(("argv", "needle"), [
     (["fly", "--lok", "1,2"], "(did you mean --look?)"),
-    (["shot", "x.png", "--sise", "10x10"], "(did you mean --size?)"),
+    (["shot", "x.png", "--no-galaxy", "--sise", "10x10"], "(did you mean --size?)"),
     (["replay", "f.jsonl", "--ot", "d"], "(did you mean --out?)"),
     (["flyy"], "(did you mean fly?)"),
     (["shto", "x.png"], "(did you mean shot?)"),
-    (["shot", "x.png", "--stars", "hiparcos"], "(did you mean hipparcos?)"),
+    (["shot", "x.png", "--no-galaxy", "--stars", "hiparcos"], "(did you mean hipparcos?)"),
     (["--verison"], "(did you mean --version?)"),
 ])
 def test_typos_get_the_nearest_option_or_subcommand(argv: list[str], needle: str,
@@ -154,7 +154,7 @@ def test_shot_writes_the_format_its_suffix_names(tmp_path: object) -> None:
     magic = {"a.png": b"\x89PNG", "b.jpg": b"\xff\xd8\xff", "c.JPEG": b"\xff\xd8\xff", "d.webp": b"RIFF",
              "e.tif": b"II*\x00", "f.tiff": b"II*\x00"}
     for name, head in magic.items():
-        r = run_cli("shot", str(base / name), "--stars", "procedural", "--size", "64x40")
+        r = run_cli("shot", str(base / name), "--no-galaxy", "--stars", "procedural", "--size", "64x40")
         assert r.returncode == 0, r.stderr
         data = (base / name).read_bytes()
         assert data.startswith(head), (name, data[:8])
@@ -162,7 +162,7 @@ def test_shot_writes_the_format_its_suffix_names(tmp_path: object) -> None:
             assert img.size == (64, 40)
     assert (base / "d.webp").read_bytes()[8:12] == b"WEBP"
     for bad in ("g.bmp", "h.gif", "noext"):
-        r = run_cli("shot", str(base / bad), "--stars", "procedural", "--size", "64x40")
+        r = run_cli("shot", str(base / bad), "--no-galaxy", "--stars", "procedural", "--size", "64x40")
         assert r.returncode == 2 and r.stderr.count("\n") == 1, r.stderr
         assert ".png, .jpg, .jpeg, .webp, .tif, .tiff" in r.stderr
         assert not (base / bad).exists()
@@ -195,7 +195,7 @@ def test_files_we_write_get_the_users_umask(tmp_path: object) -> None:
         plot = base / f"p{umask:o}.svg"
         env = dict(os.environ)
         r1 = subprocess.run(["sh", "-c", f"umask {umask:03o}; exec \"$@\"", "sh", sys.executable, "-m", "spacesim",
-                             "shot", str(shot), "--stars", "procedural", "--size", "32x20"],
+                             "shot", str(shot), "--no-galaxy", "--stars", "procedural", "--size", "32x20"],
                             capture_output=True, text=True, timeout=60, env=env)
         r2 = subprocess.run(["sh", "-c", f"umask {umask:03o}; exec \"$@\"", "sh", sys.executable, "-m", "spacesim",
                              "drift", "--steps", "200", "--plot", str(plot)],

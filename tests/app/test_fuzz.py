@@ -166,7 +166,7 @@ def test_fuzz_whole_shot_command(gl: Any, option: str, value: str) -> None:
     with no_display(), tempfile.TemporaryDirectory() as d:
         out = Path(d) / "x.png"
         extra = [] if option == "--size" else ["--size", "16x12"]
-        rc, err = main(["shot", str(out), *extra, "--stars", "procedural", f"{option}={value}"])
+        rc, err = main(["shot", str(out), "--no-galaxy", *extra, "--stars", "procedural", f"{option}={value}"])
         assert rc in (0, 2), err
         if rc == 0:
             assert err == "" and out.is_file()
@@ -183,7 +183,7 @@ def test_fuzz_whole_shot_command(gl: Any, option: str, value: str) -> None:
 def test_odd_characters_in_a_real_process(value: str, tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["PYTHONPATH"] = str(ROOT)
-    argv = [sys.executable, "-m", "spacesim", "shot", str(tmp_path / "x.png"), "--size", "8x8",
+    argv = [sys.executable, "-m", "spacesim", "shot", str(tmp_path / "x.png"), "--no-galaxy", "--size", "8x8",
             "--stars", "procedural", value.replace("\x00", "\\0")]
     r = subprocess.run(argv, capture_output=True, text=True, timeout=60, env=env)
     assert r.returncode in (0, 2), r.stderr

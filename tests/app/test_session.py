@@ -149,3 +149,47 @@ def test_dead_code_is_gone() -> None:
     assert "extra" not in {f.name for f in dataclasses.fields(hud.HudState)}
     assert not hasattr(errors, "EXIT_OK")
     assert "def key_code" not in (SRC / "window" / "glfw.py").read_text()
+
+
+# -- the Milky Way: on by default, off by flag or setting, recorded in flights ---------------------------
+def test_the_galaxy_is_on_by_default_and_turned_off_by_flag_or_setting() -> None:
+    field = procedural_field(1, n=50)
+    off = parse_config("[galaxy]\nenabled = false", "t.toml")
+    assert build_session(SessionOptions(), Config(), field=field).galaxy
+    assert not build_session(SessionOptions(galaxy=False), Config(), field=field).galaxy
+    assert not build_session(SessionOptions(), off, field=field).galaxy
+    assert build_session(SessionOptions(galaxy=True), off, field=field).galaxy  # the flag wins
+    parser = cli.build_parser()
+    for name, extra in (("shot", ["x.png"]), ("fly", []), ("replay", ["f.jsonl"])):
+        assert parser.parse_args([name, *extra]).galaxy is None  # None: the config (or the flight) decides
+        assert parser.parse_args([name, *extra, "--no-galaxy"]).galaxy is False
+        assert parser.parse_args([name, *extra, "--galaxy"]).galaxy is True
+    assert SessionOptions.from_args(parser.parse_args(["shot", "x.png", "--no-galaxy"])).galaxy is False
+    with pytest.raises(UsageError, match=r"\[galaxy\] enabled: must be true or false"):
+        parse_config("[galaxy]\nenabled = 1", "t.toml")
+    with pytest.raises(UsageError, match=r"\[galaxy\] shown: unknown key"):
+        parse_config("[galaxy]\nshown = true", "t.toml")
+
+
+def _flight(header: dict[str, object]) -> object:
+    import json
+
+    return parse_flight((json.dumps(header) + "\n" + '{"tick": 3, "end": true}\n').encode())
+
+
+def test_a_flight_replays_with_the_galaxy_as_it_was_recorded() -> None:
+    field = procedural_field(1, n=50)
+    for galaxy in (True, False):
+        live = build_session(SessionOptions(galaxy=galaxy), Config(), field=field)
+        header = live.flight_header((64, 48))
+        assert header["galaxy"] is galaxy
+        assert session_for_flight(_flight(header), field=field).galaxy is galaxy  # type: ignore[arg-type]
+    # a run that draws no galaxy whatever the session says records what it drew
+    live = build_session(SessionOptions(), Config(), field=field)
+    assert live.flight_header((64, 48), galaxy=False)["galaxy"] is False
+    # files written before the key existed replay without the galaxy, as they did
+    old = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
+    assert "galaxy" not in old
+    assert not session_for_flight(_flight(old), field=field).galaxy  # type: ignore[arg-type]
+    with pytest.raises(UsageError, match="galaxy must be true or false"):
+        _flight({**old, "galaxy": "yes"})

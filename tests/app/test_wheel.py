@@ -81,8 +81,8 @@ def test_installed_wheel_renders_a_shot(installed: Path, tmp_path: Path) -> None
     out = tmp_path / "wheel.png"
     code = (
         "import sys, spacesim; assert spacesim.__file__.startswith(sys.argv[1]), spacesim.__file__;"
-        "from spacesim.app.cli import main; raise SystemExit(main(['shot', sys.argv[2], '--size', '160x100',"
-        " '--stars', 'procedural', '--look', '83.8,-1']))"
+        "from spacesim.app.cli import main; raise SystemExit(main(['shot', sys.argv[2], '--no-galaxy',"
+        " '--size', '160x100', '--stars', 'procedural', '--look', '83.8,-1']))"
     )
     env = dict(os.environ, PYTHONPATH=str(installed))
     r = subprocess.run([sys.executable, "-c", code, str(installed), str(out)], cwd=tmp_path, env=env,
@@ -103,8 +103,8 @@ def test_installed_wheel_draws_the_sky_marks(installed: Path, tmp_path: Path) ->
     out = tmp_path / "marks.png"
     code = (
         "import sys, spacesim; assert spacesim.__file__.startswith(sys.argv[1]), spacesim.__file__;"
-        "from spacesim.app.cli import main; raise SystemExit(main(['shot', sys.argv[2], '--size', '160x100',"
-        " '--look', 'betelgeuse', '--labels', '--lines', '--boundaries', '--grid']))"
+        "from spacesim.app.cli import main; raise SystemExit(main(['shot', sys.argv[2], '--no-galaxy',"
+        " '--size', '160x100', '--look', 'betelgeuse', '--labels', '--lines', '--boundaries', '--grid']))"
     )
     env = dict(os.environ, PYTHONPATH=str(installed))
     r = subprocess.run([sys.executable, "-c", code, str(installed), str(out)], cwd=tmp_path, env=env,

@@ -148,7 +148,7 @@ def test_shot_with_the_galaxy_shows_the_band(tmp_path: object) -> None:
                    check=True, env={**os.environ, **env}, capture_output=True)
     img = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64)
     plain = str(tmp_path) + "/plain.png"  # type: ignore[operator]
-    subprocess.run([sys.executable, "-m", "spacesim", "shot", plain, "--stars", "procedural",
+    subprocess.run([sys.executable, "-m", "spacesim", "shot", plain, "--no-galaxy", "--stars", "procedural",
                     "--look", "266.4,-28.9", "--fov", "100", "--size", "320x200"],
                    check=True, env={**os.environ, **env}, capture_output=True)
     base = np.asarray(Image.open(plain).convert("RGB"), dtype=np.float64)

@@ -147,7 +147,7 @@ def test_shot_look_by_name_centres_the_star(ctx: Any, tmp_path: Path) -> None:
     outs = []
     for look in ["betel", "HIP 27989", "alpha ori"]:
         out = tmp_path / f"{fold(look)}.png"
-        assert main(["shot", str(out), "--size", "120x80", "--fov", "10", "--look", look]) == 0
+        assert main(["shot", str(out), "--no-galaxy", "--size", "120x80", "--fov", "10", "--look", look]) == 0
         outs.append(_read(out))
     assert all(np.array_equal(outs[0], o) for o in outs[1:])
     x, y = _biggest_blob_centre(outs[0])
@@ -157,7 +157,7 @@ def test_shot_look_by_name_centres_the_star(ctx: Any, tmp_path: Path) -> None:
 def test_shot_look_from_another_position(ctx: Any, tmp_path: Path) -> None:
     """From 3 pc off the Sun, ``--look Sirius`` still puts Sirius (now a −2.5 mag star) at the centre."""
     out = tmp_path / "sirius.png"
-    assert main(["shot", str(out), "--size", "120x80", "--fov", "10", "--position=0,0,-3",
+    assert main(["shot", str(out), "--no-galaxy", "--size", "120x80", "--fov", "10", "--position=0,0,-3",
                  "--look", "Sirius"]) == 0
     x, y = _biggest_blob_centre(_read(out))
     assert abs(x - 60) <= 1.0 and abs(y - 40) <= 1.0
@@ -169,7 +169,7 @@ def test_shot_look_from_another_position(ctx: Any, tmp_path: Path) -> None:
 def test_shot_look_unknown_is_exit_2_with_suggestions(look: str, needle: str, tmp_path: Path,
                                                       capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "x.png"
-    assert main(["shot", str(out), "--size", "32x32", "--look", look]) == 2
+    assert main(["shot", str(out), "--no-galaxy", "--size", "32x32", "--look", look]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("spacesim: error: --look: ") and needle in err
     assert not out.exists()
@@ -177,7 +177,7 @@ def test_shot_look_unknown_is_exit_2_with_suggestions(look: str, needle: str, tm
 
 def test_shot_look_name_on_a_procedural_sky_is_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "x.png"
-    assert main(["shot", str(out), "--size", "32x32", "--stars", "procedural", "--look", "Vega"]) == 2
+    assert main(["shot", str(out), "--no-galaxy", "--size", "32x32", "--stars", "procedural", "--look", "Vega"]) == 2
     assert "no named stars" in capsys.readouterr().err and not out.exists()
 
 
@@ -203,8 +203,8 @@ def test_shot_look_at_a_provided_target(ctx: Any, tmp_path: Path, monkeypatch: p
 
     monkeypatch.setattr(resolve, "TARGET_PROVIDERS", [lambda r: r.add("Test Point", ra_deg=83.8, dec_deg=-5.4)])
     a, b = tmp_path / "a.png", tmp_path / "b.png"
-    assert main(["shot", str(a), "--size", "64x48", "--look", "test point"]) == 0
-    assert main(["shot", str(b), "--size", "64x48", "--look", "83.8,-5.4"]) == 0
+    assert main(["shot", str(a), "--no-galaxy", "--size", "64x48", "--look", "test point"]) == 0
+    assert main(["shot", str(b), "--no-galaxy", "--size", "64x48", "--look", "83.8,-5.4"]) == 0
     assert np.array_equal(_read(a), _read(b))
 
 
@@ -221,6 +221,6 @@ def test_the_galaxy_s_places_are_search_targets_through_shot(tmp_path: Path) -> 
     assert r.resolve("sgr a*").label == gc.label
     assert r.resolve("the sun").position == (0.0, 0.0, 0.0)
     out = tmp_path / "gc.png"
-    assert main(["shot", str(out), "--stars", "procedural", "--look", "Galactic Centre", "--size", "64x40",
-                 "--position=10,20,30"]) == 0
+    assert main(["shot", str(out), "--no-galaxy", "--stars", "procedural", "--look", "Galactic Centre",
+                 "--size", "64x40", "--position=10,20,30"]) == 0
     assert out.is_file()

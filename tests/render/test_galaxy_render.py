@@ -26,14 +26,32 @@ def test_fly_with_the_galaxy_remakes_its_map_in_the_background(ctx: Any, cache: 
     from spacesim.window.headless import HeadlessWindow
 
     session = build_session(SessionOptions(), Config(), default_look=START_LOOK, field=procedural_field(1, n=500))
+    assert session.galaxy  # on by default
     window = HeadlessWindow((160, 100), ctx=ctx)
     app = FlyApp(window, session, shots=cache / "shots", galaxy=True)
     try:
         layer = app.galaxy
         layer.map_size = (24, 48)  # a small map: the test is about the loop, not the picture
+
+        def wait_for(n: int) -> None:
+            t0 = time.perf_counter()
+            while layer.maps_made < n and time.perf_counter() - t0 < 60.0:
+                time.sleep(0.05)
+                window.advance(1 / 60)
+                app.frame()
+            assert layer.maps_made == n, f"no new map after {time.perf_counter() - t0:.1f} s"
+
+        # a cold cache: the first frame does not wait for the ray march (the stars show at once) ...
         window.advance(1 / 60)
         app.frame()
-        assert layer.maps_made == 1 and layer.sky_map is not None
+        assert layer.maps_made == 0 and layer.sky_map is None
+        # ... the map comes from the worker and the light fades in from nothing
+        wait_for(1)
+        assert layer.sky_map is not None and layer._fade_in < 1.0
+        for _ in range(14):
+            window.advance(1 / 60)
+            app.frame()
+        assert layer._fade_in == 1.0
         first = layer.sky_map.camera.copy()
         app.refresh_hud()
         window.advance(1 / 60)
@@ -45,14 +63,6 @@ def test_fly_with_the_galaxy_remakes_its_map_in_the_background(ctx: Any, cache: 
         window.advance(1 / 60)
         app.frame()
         assert layer.maps_made == 1  # still the old map: the ray march runs in the worker
-
-        def wait_for(n: int) -> None:
-            t0 = time.perf_counter()
-            while layer.maps_made < n and time.perf_counter() - t0 < 60.0:
-                time.sleep(0.05)
-                window.advance(1 / 60)
-                app.frame()
-            assert layer.maps_made == n, f"no new map after {time.perf_counter() - t0:.1f} s"
 
         wait_for(2)
         assert layer._mix_b > 0.0  # fading from the old map

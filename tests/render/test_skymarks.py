@@ -216,8 +216,9 @@ def test_shot_flags(ctx: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
     """``shot --labels --lines --grid`` draws marks over the same stars; bad --lines / --target are exit 2."""
     base = ["--size", "320x200", "--fov", "40", "--look", "Betelgeuse"]
     plain, marked = tmp_path / "plain.png", tmp_path / "marked.png"
-    assert main(["shot", str(plain), *base]) == 0
-    assert main(["shot", str(marked), *base, "--labels", "--lines", "--grid", "--names", "--target", "rigel"]) == 0
+    assert main(["shot", str(plain), "--no-galaxy", *base]) == 0
+    assert main(["shot", str(marked), "--no-galaxy", *base, "--labels", "--lines", "--grid", "--names",
+                 "--target", "rigel"]) == 0
     a = np.asarray(Image.open(plain).convert("RGB")).astype(int)
     b = np.asarray(Image.open(marked).convert("RGB")).astype(int)
     diff = np.any(a != b, axis=2)
@@ -225,9 +226,9 @@ def test_shot_flags(ctx: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
     blue = (b[..., 2] - a[..., 2]) > 60
     assert blue.sum() > 200  # figure lines
     capsys.readouterr()
-    assert main(["shot", str(tmp_path / "x.png"), *base, "--lines", "Orx"]) == 2
+    assert main(["shot", str(tmp_path / "x.png"), "--no-galaxy", *base, "--lines", "Orx"]) == 2
     assert "unknown constellation 'Orx'" in capsys.readouterr().err
-    assert main(["shot", str(tmp_path / "y.png"), *base, "--target", "Xyzzyqq"]) == 2
+    assert main(["shot", str(tmp_path / "y.png"), "--no-galaxy", *base, "--target", "Xyzzyqq"]) == 2
     assert "--target: no star or place named" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "y.png").exists()
 

@@ -298,7 +298,7 @@ def test_shot_exposure_and_adaptation_options(tmp_path: Path) -> None:
 
     def peak(*extra: str) -> int:
         out = tmp_path / "s.png"
-        assert main(["shot", str(out), "--stars", "procedural", "--size", "160x100", *extra]) == 0
+        assert main(["shot", str(out), "--no-galaxy", "--stars", "procedural", "--size", "160x100", *extra]) == 0
         from PIL import Image
 
         return int(np.asarray(Image.open(out).convert("RGB")).astype(int).sum())
@@ -306,7 +306,7 @@ def test_shot_exposure_and_adaptation_options(tmp_path: Path) -> None:
     base, bright, dark = peak(), peak("--exposure", "4"), peak("--exposure", "0.25")
     assert dark < base < bright
     with pytest.raises(SystemExit) as e:
-        main(["shot", str(tmp_path / "x.png"), "--exposure", "0"])
+        main(["shot", str(tmp_path / "x.png"), "--no-galaxy", "--exposure", "0"])
     assert e.value.code == 2
     # at infinity nothing adapts: the option changes nothing for the procedural sky
     assert peak("--no-adaptation") == base

@@ -288,7 +288,7 @@ def test_spacesim_shot_culled_equals_full(tmp_path: Path, monkeypatch: pytest.Mo
     for cull in ("1", "0"):
         monkeypatch.setenv("SPACESIM_CULL", cull)
         path = tmp_path / f"cull{cull}.png"
-        assert main(["shot", str(path), "--size", "320x200", "--stars", "hipparcos", *argv]) == 0
+        assert main(["shot", str(path), "--no-galaxy", "--size", "320x200", "--stars", "hipparcos", *argv]) == 0
         out[cull] = np.asarray(Image.open(path))
     assert out["1"].any()
     assert np.array_equal(out["1"], out["0"])
