@@ -113,7 +113,7 @@ run_spacesim() {  # $1 fov $2 out dir
     mkdir -p "$2"
     env $(hud_env "$2") DISPLAY="$DISP" SPACESIM_QUIT_AFTER_S="$SECONDS_PER_RUN" \
         timeout $(( SECONDS_PER_RUN + 60 )) \
-        "$PY" -m spacesim fly --config "$WORK/cfg/fly.toml" --stars hipparcos \
+        "$PY" -m spacesim fly --no-galaxy --config "$WORK/cfg/fly.toml" --stars hipparcos \
         --look "$RA,$DEC" --fov "$1" >"$2/log" 2>&1 || true
 }
 

@@ -136,8 +136,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         png = Path(args.image) if args.image else Path(tmp) / "look.png"
         if not args.image:
-            cmd = [sys.executable, "-m", "spacesim", "shot", str(png), "--look", args.look, "--fov", str(args.fov),
-                   "--size", args.size, "--stars", "hipparcos", *args.shot_args]
+            cmd = [sys.executable, "-m", "spacesim", "shot", str(png), "--no-galaxy", "--look", args.look,
+                   "--fov", str(args.fov), "--size", args.size, "--stars", "hipparcos", *args.shot_args]
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             if args.keep:
                 Path(args.keep).write_bytes(png.read_bytes())

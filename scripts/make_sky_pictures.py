@@ -71,7 +71,7 @@ def window_picture(path: Path) -> None:
 
 def run() -> None:
     for name, args in SHOTS.items():
-        assert main(["shot", str(IMG / name), *args]) == 0
+        assert main(["shot", str(IMG / name), "--no-galaxy", *args]) == 0
     window_picture(IMG / "fly_window.png")
     print(IMG / "fly_window.png")
 

@@ -128,7 +128,7 @@ def galaxy_startup(quick: bool) -> dict[str, Any]:
     out: dict[str, Any] = {"repeats": repeats}
     with tempfile.TemporaryDirectory(prefix="spacesim-gbench-") as tmp:
         png = str(Path(tmp) / "g.png")
-        for label, extra in (("shot_s", []), ("shot_galaxy_s", ["--galaxy"])):
+        for label, extra in (("shot_s", ["--no-galaxy"]), ("shot_galaxy_s", ["--galaxy"])):
             cmd = [sys.executable, "-m", "spacesim", "shot", png, "--size", f"{SIZE[0]}x{SIZE[1]}",
                    "--look", "266.405,-28.936", *extra]
             subprocess.run(cmd, env=env, capture_output=True, check=True)  # warms the caches

@@ -60,7 +60,8 @@ def _start(display: str, tmp: Path, *extra: str,
            env_extra: dict[str, str] | None = None) -> tuple[subprocess.Popen[str], dict[str, str]]:
     env = {**_env(display, tmp), **(env_extra or {})}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "spacesim", "fly", "--stars", "procedural", "--size", f"{SIZE[0]}x{SIZE[1]}", *extra],
+        [sys.executable, "-m", "spacesim", "fly", "--no-galaxy", "--stars", "procedural", "--size",
+         f"{SIZE[0]}x{SIZE[1]}", *extra],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     deadline = time.monotonic() + 60
