@@ -31,4 +31,6 @@ PY=${PYTHON:-python3}
 
 echo "== ruff"; .venv/bin/ruff check .
 echo "== mypy"; .venv/bin/mypy
-echo "== pytest"; .venv/bin/python -m pytest "$@"
+# both cores: one worker per core, each with its own session EGL context; the tests that share the galaxy's
+# sky maps (a session fixture) stay on one worker (--dist loadgroup)
+echo "== pytest"; .venv/bin/python -m pytest -n "${PYTEST_WORKERS:-2}" --dist loadgroup "$@"

@@ -11,6 +11,9 @@ import pytest
 from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 
+#: these tests share the session's sky maps from outside the galaxy (tests/galaxy/conftest.py)
+pytestmark = pytest.mark.xdist_group("galaxy-maps")
+
 LUM = np.array([0.2126, 0.7152, 0.0722])
 
 

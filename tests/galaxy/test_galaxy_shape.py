@@ -16,6 +16,9 @@ from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 from spacesim.galaxy import shape
 
+#: these tests share the session's sky maps from outside the galaxy (tests/galaxy/conftest.py)
+pytestmark = pytest.mark.xdist_group("galaxy-maps")
+
 N = 801
 SCALE = 40.0  # pc per pixel: ±16 kpc
 
