@@ -276,6 +276,10 @@ def _positive_int(what: str, maximum: int | None = None) -> Callable[[str], int]
 
 
 # -- the parser --------------------------------------------------------------------------------
+GALAXY_HELP = ("the Milky Way: diffuse light of the galaxy model and its procedural stars (default: on, "
+               "or the config's [galaxy] enabled)")
+
+
 def _add_view_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stars", choices=STAR_SOURCES, default=None,
                    help="star source (default: hipparcos, procedural when the catalog is missing)")
@@ -329,8 +333,8 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
-    fly.add_argument("--galaxy", action="store_true",
-                     help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    fly.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                     help=GALAXY_HELP)
     _add_projection_options(fly)
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
@@ -348,8 +352,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--spin", type=_nonneg_int("spin", MAX_SPIN), default=0, metavar="N",
                       help="apply N seeded random 1-degree steps, then undo them in reverse order")
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
-    shot.add_argument("--galaxy", action="store_true",
-                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    shot.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
+                      help=GALAXY_HELP)
     shot.add_argument("--velocity", type=parse_velocity, default=None, metavar="VX,VY,VZ",
                       help="the view of an observer moving at this velocity (fractions of c, world frame; "
                            "its length below 1): aberration, Doppler colour and brightness")
@@ -374,8 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--size", type=parse_size, default=(640, 360), help="frame size WxH (640x360)")
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
     replay.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
-                        help="draw the Milky Way (diffuse light and procedural stars) in the frames "
-                             "(default: as the flight was flown, from its header)")
+                        help="draw the Milky Way (diffuse light and procedural stars) in the frames, or not "
+                             "(default: as the flight was recorded; a flight file without it: not)")
     replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
                         help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
                              "toggled as they were (default: when the header records them)")

@@ -680,8 +680,7 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)),
-                     projection=projection)
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=session.galaxy, projection=projection)
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

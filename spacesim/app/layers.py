@@ -12,15 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from spacesim.render.bodies import BodyLayer
-from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
-from spacesim.render.hud import HudLayer, Overlay
 from spacesim.render.layer import Frame, Layer, LayerStack
-from spacesim.render.marks import MarkToggles, SkyMarks
 
 if TYPE_CHECKING:
     from spacesim.app.session import Session
     from spacesim.flight.simulation import Simulation
+    from spacesim.render.bodies import BodyLayer
+    from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
+    from spacesim.render.hud import HudLayer
+    from spacesim.render.marks import MarkToggles, SkyMarks
     from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.render.starfield import StarRenderer
 
@@ -67,6 +67,9 @@ class LayerChoice:
     def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
         """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
         galaxy's later maps made in the background."""
+        from spacesim.render.galaxy import GalaxyOptions
+        from spacesim.render.marks import MarkToggles
+
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
                    marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
 
@@ -76,6 +79,8 @@ class LayerChoice:
         """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade, the
         Solar System at ``bodies`` (a TT Julian Date) when the session shows it."""
         wanted = toggles.any() or target is not None
+        if galaxy:
+            from spacesim.render.galaxy import GalaxyOptions
         return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
                    target=target, bodies=bodies)
 
@@ -83,6 +88,8 @@ class LayerChoice:
     def video(cls, size: tuple[int, int], *, galaxy: bool, marks: MarkToggles | None = None) -> LayerChoice:
         """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame
         and the sky marks (starting as ``marks``; the replay toggles them as the flight did)."""
+        if galaxy:
+            from spacesim.render.galaxy import GalaxyOptions
         return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks)
 
 
@@ -100,20 +107,27 @@ class Layers:
 
 def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> Layers:
     """The layers of a run over ``stars`` (a renderer made for the session's settings), which is given the
-    session's field. On an error the layers made so far are released."""
+    session's field. On an error the layers made so far are released. Each layer's module is imported
+    only when the choice asks for it (a stars-only shot loads neither the galaxy nor Pillow's fonts)."""
     stars.set_stars(session.field)
     made: list[Layer] = [stars]
     try:
         galaxy = None
         if choice.galaxy is not None:
+            from spacesim.render.galaxy import GalaxyLayer
+
             galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
             made.append(galaxy)
         bodies = None
         if choice.bodies is not None:  # after the galaxy: its diffuse pass draws over the galaxy's light
+            from spacesim.render.bodies import BodyLayer
+
             bodies = BodyLayer(stars, choice.bodies)
             made.append(bodies)
         marks = None
         if choice.marks is not None:
+            from spacesim.render.marks import SkyMarks
+
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
             marks.toggles = choice.marks
             marks.target = choice.target
@@ -123,6 +137,8 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
             made.append(marks)
         hud = None
         if choice.hud:
+            from spacesim.render.hud import HudLayer, Overlay
+
             hud = HudLayer(Overlay(stars.ctx))
             made.append(hud)
     except BaseException:

@@ -94,6 +94,7 @@ class SessionOptions:
     exposure: float | None = None  # --exposure (a brightness factor); None = the config's [stars] exposure
     adaptation: bool | None = None  # --adaptation / --no-adaptation; None = the config's [stars] adaptation
     date: str | None = None  # --date (ISO 8601 UTC); None = the command's default (DEFAULT_DATE for shot)
+    galaxy: bool | None = None  # --galaxy / --no-galaxy; None = the config's [galaxy] enabled (on)
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> SessionOptions:
@@ -139,6 +140,7 @@ class Session:
     solar: bool = False
     #: what the flight's header says was drawn besides the stars (a replay draws it unless told otherwise)
     marks: Mapping[str, bool] | None = None
+    #: draw the Milky Way (the galaxy layer); a flight records it, and replays as it was recorded
     galaxy: bool = False
 
     def camera(self) -> Camera:
@@ -156,10 +158,13 @@ class Session:
         return {"source": self.field.source, "seed": self.seed}
 
     def flight_header(self, size: tuple[int, int], marks: Mapping[str, bool] | None = None,
-                      galaxy: bool = False) -> dict[str, Any]:
+                      galaxy: bool | None = None) -> dict[str, Any]:
         """The header a recording of this session starts with (replays build the same session from it):
         with everything that changes the frames — the render settings, the sky marks on at the start
-        (the toggles are recorded as presses of their keys) and whether the galaxy is drawn."""
+        (the toggles are recorded as presses of their keys) and whether the galaxy is drawn (``galaxy``;
+        default: the session's choice)."""
+        if galaxy is None:
+            galaxy = self.galaxy
         s = self.settings
         view: dict[str, Any] = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
                                 "saturation": s.saturation, "size": list(size), "galaxy": bool(galaxy)}
@@ -250,10 +255,11 @@ def build_session(
     sim_settings = config.sim
     if options.adaptation is not None:
         sim_settings = dataclasses.replace(sim_settings, adaptation=options.adaptation)
+    galaxy = options.galaxy if options.galaxy is not None else config.galaxy.enabled
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
                    sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config, jd_tt=jd_tt,
-                   solar=solar)
+                   solar=solar, galaxy=galaxy)
 
 
 def _names_a_body(value: object) -> bool:
@@ -343,7 +349,8 @@ def session_for_flight(
     """The session a flight was recorded in, from its header: the same field (source and seed), the
     same render settings, start pose, flight settings and tick rate. ``fallback`` (the bundled tour)
     uses the procedural sky when the real one the header asks for is not installed; ``field``
-    replaces the header's sky (tests)."""
+    replaces the header's sky (tests). The galaxy is drawn if the header's view says it was (a header
+    without ``view.galaxy``, written before it was recorded, replays without it, as it did)."""
     header = flight.header
     view = view_of(header, where)
     if field is None:

@@ -140,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
     half_deg = math.degrees(math.atan(math.tan(math.radians(session.settings.fov_deg) / 2.0) * math.hypot(w, h) / h))
     stops = still_stops(session.field, camera, session.sim_settings.adaptation,
                         solar_jd_tt=session.jd_tt if session.solar else None, view_half_deg=half_deg)
-    choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)),
+    choice = LayerChoice.shot(toggles, target, galaxy=session.galaxy,
                               bodies=session.jd_tt if session.solar else None)
     velocity = getattr(args, "velocity", None)
     beta = None if velocity is None else np.asarray(velocity, dtype=np.float64)

@@ -11,6 +11,9 @@ import pytest
 from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
 
+#: these tests share the session's sky maps from outside the galaxy (tests/galaxy/conftest.py)
+pytestmark = pytest.mark.xdist_group("galaxy-maps")
+
 LUM = np.array([0.2126, 0.7152, 0.0722])
 
 
@@ -86,9 +89,10 @@ def test_inner_galaxy_brighter_than_the_anticentre_and_dark_rifts(sun_map: galax
     assert r_c[0] / r_c[2] > 1.0
 
 
-def test_from_above_barred_spiral_centred_on_the_centre() -> None:
+def test_from_above_barred_spiral_centred_on_the_centre(above_map: galaxy_light.SkyMap) -> None:
     cam = g.from_galactocentric(np.array([0.0, 0.0, 30000.0]))
-    m = galaxy_light.make_sky_map(cam, 7.0, rows=100, cols=160)
+    m = above_map
+    assert np.allclose(m.camera, cam)
     d, w = _pixels(m)
     # project every pixel's direction onto the plane Z = 0: where its light comes from
     q_cam = g.to_galactocentric(cam)
@@ -106,9 +110,8 @@ def test_from_above_barred_spiral_centred_on_the_centre() -> None:
     assert float(np.hypot(*(sun_xy - centroid))) == pytest.approx(8178.0, rel=0.05)
 
 
-def test_edge_on_thin_disc_with_dust_lane() -> None:
-    cam = g.from_galactocentric(np.array([0.0, -30000.0, 0.0]))
-    m = galaxy_light.make_sky_map(cam, 7.0, rows=100, cols=160)
+def test_edge_on_thin_disc_with_dust_lane(edge_map_30: galaxy_light.SkyMap) -> None:
+    m = edge_map_30
     d, w = _pixels(m)
     dg = g.icrs_to_galactic(d)
     # angular coordinates on the sky: along the plane (X) and across it (Z), seen from −Y
@@ -148,7 +151,7 @@ def test_shot_with_the_galaxy_shows_the_band(tmp_path: object) -> None:
                    check=True, env={**os.environ, **env}, capture_output=True)
     img = np.asarray(Image.open(out).convert("RGB"), dtype=np.float64)
     plain = str(tmp_path) + "/plain.png"  # type: ignore[operator]
-    subprocess.run([sys.executable, "-m", "spacesim", "shot", plain, "--stars", "procedural",
+    subprocess.run([sys.executable, "-m", "spacesim", "shot", plain, "--no-galaxy", "--stars", "procedural",
                     "--look", "266.4,-28.9", "--fov", "100", "--size", "320x200"],
                    check=True, env={**os.environ, **env}, capture_output=True)
     base = np.asarray(Image.open(plain).convert("RGB"), dtype=np.float64)
