@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["AU_PER_PC", "format_distance"]
+__all__ = ["AU_PER_PC", "format_distance", "format_rate"]
 
 AU_PER_PC = 206264.806
 
@@ -27,3 +27,15 @@ def format_distance(pc: float) -> str:
     if a >= 1000.0:
         return f"{pc / 1000.0:.2f} kpc"
     return f"{pc:.3g} pc"
+
+
+def format_rate(rate: float) -> str:
+    """A clock's rate (simulated seconds per second) for the HUD.
+
+    >>> format_rate(1.0), format_rate(1000.0), format_rate(-10.0), format_rate(0.01), format_rate(1e10)
+    ('real time', 'x1000', 'x-10 (reverse)', 'x0.01', 'x1e+10')
+    """
+    if rate == 1.0:
+        return "real time"
+    text = f"x{rate:.4g}"
+    return f"{text} (reverse)" if rate < 0 else text

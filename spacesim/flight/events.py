@@ -43,6 +43,8 @@ add the new kind to the flight it records and to its table of bad values.
 
 >>> EVENTS["zoom"].parse(2)
 2.0
+>>> EVENTS["clock"].parse({"tt": 851000000, "rate": 1})
+{'rate': 1.0, 'tt': 851000000.0}
 >>> EVENTS["pose"].parse({"position": [0, 0, 1], "orientation": [1, 0, 0, 0]})
 {'position': [0.0, 0.0, 1.0], 'orientation': [1.0, 0.0, 0.0, 0.0]}
 >>> EVENTS["look"].parse([1, "x"])
@@ -58,7 +60,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from spacesim.core.vocabulary import LIMITS
+from spacesim.flight.bodies import RATE_MAX
 from spacesim.flight.controls import ACTIONS, MOTION_ACTIONS, ROTATION_ACTIONS, InputState, suggest
+from spacesim.solar.ephemeris import BODIES
 
 __all__ = ["AXIS_NAMES", "EVENTS", "EVENT_KINDS", "EventKind", "FlightState", "TickInputs", "finite_numbers",
            "fov_problem", "pose_problem", "short"]
@@ -89,6 +93,9 @@ class FlightState(Protocol):
     def _apply_pose(self, pose: Mapping[str, Any]) -> None: ...
     def _apply_target(self, index: int | None) -> None: ...
     def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None: ...
+    def _apply_clock(self, clock: Mapping[str, float]) -> None: ...
+    def _apply_body(self, name: str) -> None: ...
+    def _apply_follow(self, name: str | None) -> None: ...
 
 
 @dataclass
@@ -305,6 +312,41 @@ def _apply_zoom(sim: FlightState, notches: float, now: TickInputs) -> None:
     sim._zoom_notches(notches)
 
 
+def _parse_clock(v: Any) -> dict[str, float]:
+    if (not isinstance(v, dict) or "rate" not in v or not set(v) <= {"rate", "tt"}
+            or not all(_number(x) for x in v.values()) or abs(v["rate"]) > RATE_MAX):
+        raise ValueError(f'clock must be {{"rate": r[, "tt": s]}} (simulated s per s, |r| <= {RATE_MAX:g}; '
+                         f"TT s from J2000), got {short(v)}")
+    return {k: float(x) for k, x in sorted(v.items())}
+
+
+def _merge_clock(old: dict[str, float], new: dict[str, float]) -> dict[str, float]:
+    return {**old, **new}
+
+
+def _apply_clock(sim: FlightState, clock: dict[str, float], now: TickInputs) -> None:
+    sim._apply_clock(clock)
+
+
+def _parse_body(what: str, none: bool) -> Callable[[Any], str | None]:
+    def parse(v: Any) -> str | None:
+        if v is None and none:
+            return None
+        if not isinstance(v, str) or v not in BODIES:
+            raise ValueError(f"{what} must be a body of the Solar System{' or null' if none else ''} "
+                             f"({', '.join(BODIES)}), got {short(v)}{suggest(str(v), BODIES)}")
+        return v
+    return parse
+
+
+def _apply_body(sim: FlightState, name: str, now: TickInputs) -> None:
+    sim._apply_body(name)
+
+
+def _apply_follow(sim: FlightState, name: str | None, now: TickInputs) -> None:
+    sim._apply_follow(name)
+
+
 def _copy(v: Any) -> Any:
     """A JSON value as plain lists and dicts (what the recorder writes)."""
     if isinstance(v, dict):
@@ -327,6 +369,9 @@ _ROWS = (
     EventKind("place", 6, _parse_place, _apply_place, _copy, merge=_last),
     EventKind("zoom", 7, _parse_notches("zoom must be a finite number of notches"), _apply_zoom, merge=_sum,
               idle=_zero, feed=_feed_sum),
+    EventKind("clock", 8, _parse_clock, _apply_clock, _copy, merge=_merge_clock),
+    EventKind("body", 9, _parse_body("body", none=False), _apply_body, merge=_last),
+    EventKind("follow", 10, _parse_body("follow", none=True), _apply_follow, merge=_last),
 )
 
 #: kind → its row, in the order a tick applies them.

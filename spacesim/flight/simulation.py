@@ -87,12 +87,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from spacesim.core.units import format_rate
 from spacesim.core.vocabulary import LIMITS, Limit
+from spacesim.flight import bodies as _bodies
 from spacesim.flight.controls import MOTION_ACTIONS, ROTATION_ACTIONS, WINDOW_COMMANDS, InputState
 from spacesim.flight.events import AXIS_NAMES, EVENTS, TickInputs, fov_problem, pose_problem
 from spacesim.nav import targeting
 from spacesim.seed.camera import Camera, MatrixCamera, QuaternionCamera
 from spacesim.sky.adaptation import Adaptation
+from spacesim.solar.clock import J2000, SECONDS_PER_DAY, format_date, tt_to_utc
 
 if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
@@ -277,6 +280,8 @@ class Simulation:
         *,
         sky: Sky | None,
         fov_deg: float = DEFAULT_FOV,
+        jd_tt: float = J2000,
+        solar: bool = False,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
         bad = self.settings.problems()
@@ -328,6 +333,26 @@ class Simulation:
             raise ValueError(bad_fov)
         #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
         self.fov_deg = float(fov_deg)
+        # -- the clock and the Solar System (module docstring, "The clock") --
+        if not math.isfinite(jd_tt):
+            raise ValueError(f"the start date must be a finite Julian Date, got {jd_tt!r}")
+        #: the bodies' positions while the Solar System is on (None: the stars alone, as before it existed)
+        self.bodies: _bodies.BodyTracker | None = _bodies.BodyTracker() if solar else None
+        self._clock_range = _bodies.SOLAR_TT_RANGE if solar else _bodies.STAR_TT_RANGE
+        #: the clock: TT seconds from J2000.0, advanced by ``time_rate`` simulated seconds per tick second
+        self.clock_tt = min(self._clock_range[1], max(self._clock_range[0], (jd_tt - J2000) * SECONDS_PER_DAY))
+        self.time_rate = 1.0
+        self._at_clock_end = False
+        #: the target when it is a body of the Solar System (chosen by name: the search, a ``body`` input)
+        self.body: str | None = None
+        #: the body the camera co-moves with (U), or None
+        self.follow: str | None = None
+        #: (name, distance to its surface in pc, negative inside) of the nearest body, updated every tick
+        self.nearest: tuple[str, float] | None = None
+        #: the factor on the set speed near a body (spacesim.flight.bodies.speed_scale); 1 without bodies
+        self.speed_factor = 1.0
+        self._step_cap = math.inf  # pc a tick may move at most (MAX_STEP_FRACTION of the nearest altitude)
+        self._ap_saved: tuple[float, float, float] | None = None  # the star autopilot's limits while a body's are set
 
     def queue(self, kind: str, value: Any) -> None:
         """Queue an input of ``kind`` (a row of :data:`spacesim.flight.events.EVENTS`, the value as the
@@ -408,6 +433,125 @@ class Simulation:
             pose["fov"] = float(fov_deg)
         self.queue("pose", pose)
 
+    # -- the clock and the bodies (queued inputs, like the rest) ---------------------------------
+    @property
+    def jd_tt(self) -> float:
+        """The clock's date, TT Julian Date."""
+        return J2000 + self.clock_tt / SECONDS_PER_DAY
+
+    def date_text(self) -> str:
+        """The clock's date and time as ISO 8601 UTC (what the HUD shows)."""
+        return format_date(tt_to_utc(self.jd_tt))
+
+    def _pending_rate(self) -> float:
+        for kind, value in self._queue:
+            if kind == "clock":
+                return float(value["rate"])
+        return self.time_rate
+
+    def _queue_rate(self, rate: float) -> None:
+        size = min(_bodies.RATE_MAX, max(_bodies.RATE_MIN, abs(rate)))
+        self.queue("clock", {"rate": math.copysign(size, rate)})
+
+    def time_faster(self) -> None:
+        """``.``: time runs ten times faster (at the next tick; recorded as a ``clock`` input)."""
+        self._queue_rate(self._pending_rate() * 10.0)
+
+    def time_slower(self) -> None:
+        """``,``: time runs ten times slower."""
+        self._queue_rate(self._pending_rate() / 10.0)
+
+    def time_reverse(self) -> None:
+        """``J``: time runs the other way at the same rate."""
+        self._queue_rate(-self._pending_rate())
+
+    def set_clock(self, jd_tt: float, rate: float = 1.0) -> None:
+        """Set the date (TT Julian Date) and the rate at the next tick: ``N`` sets now at real time (the
+        window reads the computer's clock; the simulation never does)."""
+        tt = (float(jd_tt) - J2000) * SECONDS_PER_DAY
+        if not (math.isfinite(tt) and math.isfinite(rate) and abs(rate) <= _bodies.RATE_MAX):
+            raise ValueError("a clock needs a finite date and a rate within the limits")
+        self.queue("clock", {"rate": float(rate), "tt": tt})
+
+    def set_body(self, name: str) -> None:
+        """Make a body of the Solar System the target at the next tick (G flies to its standoff, U follows it)."""
+        if self.bodies is None:
+            raise ValueError("the Solar System is off in this run (give a date)")
+        if name not in _bodies.BODY_INDEX:
+            raise ValueError(f"no body named {name!r}")
+        self.queue("body", name)
+
+    def toggle_follow(self) -> None:
+        """``U``: follow the target body (the camera co-moves with it), or stop following; at the next tick."""
+        if self.follow is not None:
+            self.queue("follow", None)
+        elif self.body is not None:
+            self.queue("follow", self.body)
+        else:
+            self.message = "nothing to follow: / then a body's name" if self.bodies is not None else (
+                "nothing to follow: the Solar System is off (give a date)")
+
+    def _apply_clock(self, clock: Mapping[str, float]) -> None:
+        if "tt" in clock:
+            lo, hi = self._clock_range
+            self.clock_tt = min(hi, max(lo, float(clock["tt"])))
+            self._at_clock_end = False
+        self.time_rate = float(clock["rate"])
+        self.message = f"time {format_rate(self.time_rate)}" + (f", {self.date_text()}" if "tt" in clock else "")
+
+    def _apply_body(self, name: str) -> None:
+        if name != self.body:
+            self._disengage(None)
+        self.body = name
+        self.target = None
+        self.place = None
+        self.message = f"target {name}"
+
+    def _apply_follow(self, name: str | None) -> None:
+        if name is not None and self.bodies is None:
+            self.message = "nothing to follow: the Solar System is off"
+            return
+        self.follow = name
+        self.message = f"following {name}" if name is not None else "follow off"
+
+    def _advance_clock(self) -> None:
+        t = self.clock_tt + self.time_rate * self.dt
+        lo, hi = self._clock_range
+        if lo <= t <= hi:
+            self.clock_tt = t
+            self._at_clock_end = False
+            return
+        self.clock_tt = hi if t > hi else lo
+        if not self._at_clock_end:
+            self._at_clock_end = True
+            self.message = f"time stops at {self.date_text()}: the end of the " + (
+                "ephemerides" if self.bodies is not None else "clock's range")
+
+    def _track_bodies(self, jd_before: float) -> None:
+        """Follow (the camera co-moves with the body), re-aim the autopilot at a moving body, and find the
+        nearest surface for the speed; once per tick after the clock moved."""
+        tracker = self.bodies
+        assert tracker is not None
+        jd = self.jd_tt
+        pos = tracker.positions(jd)
+        cam = self.camera
+        if self.follow is not None and jd != jd_before:
+            i = _bodies.BODY_INDEX[self.follow]
+            cam.position = cam.position + (pos[i] - tracker.positions(jd_before)[i])
+            pos = tracker.positions(jd)
+        if self.body is not None and self.autopilot.engaged and self._ap_saved is not None:
+            self.autopilot.target = pos[_bodies.BODY_INDEX[self.body]].copy()
+        i, d = tracker.nearest_surface(cam.position, jd)
+        name = _bodies.BODIES[i]
+        self.nearest = (name, d)
+        self.speed_factor = _bodies.speed_scale(d, float(_bodies.RADIUS_PC[i]))
+        self._step_cap = _bodies.MAX_STEP_FRACTION * d if d > 0.0 else math.inf
+
+    @property
+    def scaled_speed(self) -> float:
+        """The speed the keys fly at now: the set speed (× boost) × the nearest body's factor."""
+        return self.effective_speed * self.speed_factor
+
     def _scroll_speed(self, notches: float) -> None:
         # the whole speed range is ~37 doublings: more notches than 64 mean the same clamp, and no overflow
         self._set_speed(self.speed * 2.0 ** max(-64.0, min(64.0, notches)))
@@ -436,10 +580,11 @@ class Simulation:
             self.fov_deg = float(pose["fov"])
 
     def _apply_target(self, index: int | None) -> None:
-        if index != self.target or self.place is not None:
+        if index != self.target or self.place is not None or self.body is not None:
             self._disengage(None)
         self.target = index
         self.place = None
+        self.body = None
         self.message = "target cleared" if index is None else f"target {self._target_name()}"
 
     # -- window side -----------------------------------------------------------------------------
@@ -484,15 +629,19 @@ class Simulation:
         return f"{verb} {self._target_name()}"
 
     def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None:
-        if place != self.place:
+        if place != self.place or self.body is not None:
             self._disengage(None)
         self.place = place
         self.target = None
+        self.body = None
         self.message = f"target {place[0]}"
 
     def target_info(self) -> targeting.TargetInfo | None:
         """The target for the HUD (name or ``HIP n``, distance from the camera, apparent magnitude; a
         place has no magnitude)."""
+        if self.body is not None and self.bodies is not None:
+            d = float(np.linalg.norm(self.bodies.position(self.body, self.jd_tt) - self.camera.position))
+            return targeting.TargetInfo(-1, self.body, d, math.nan)
         if self.place is not None:
             d = float(np.linalg.norm(np.asarray(self.place[1]) - self.camera.position))
             return targeting.TargetInfo(-1, self.place[0], d, math.nan)
@@ -536,6 +685,11 @@ class Simulation:
 
         if self.autopilot.engaged and not self.paused and (manual or self._manual_active(look)):
             self._disengage("autopilot off: manual control")
+        if not self.paused:
+            jd_before = self.jd_tt
+            self._advance_clock()
+            if self.bodies is not None and self.camera.is_finite():
+                self._track_bodies(jd_before)
         self.actual_speed = 0.0
         if not self.paused and self.camera.is_finite():
             p0 = self.camera._position  # cameras replace the array on every move, never mutate it
@@ -621,10 +775,11 @@ class Simulation:
             self.message = "pose lost: press M"
             return
         idx = targeting.nearest_to_centre(self.camera, self.field)
-        if idx != self.target or self.place is not None:
+        if idx != self.target or self.place is not None or self.body is not None:
             self._disengage(None)
         self.target = idx
         self.place = None
+        self.body = None
         self.message = "no star near the centre" if idx is None else f"target {self._target_name()}"
 
     def _toggle_autopilot(self) -> None:
@@ -632,7 +787,7 @@ class Simulation:
         if ap.engaged:
             self._disengage("autopilot off")
             return
-        if self.place is None and (self.target is None or self.field is None):
+        if self.body is None and self.place is None and (self.target is None or self.field is None):
             self.message = "no target: press T"
             return
         if not isinstance(self.camera, QuaternionCamera):
@@ -640,7 +795,18 @@ class Simulation:
             return
         name = self._target_name()
         cam = self.camera
-        if self.place is not None:  # a named place: fly to its point like to a star's
+        if self.body is not None and self.bodies is not None:  # a body: to its standoff, re-aimed every tick
+            if self._ap_saved is None:
+                self._ap_saved = (ap.safe_distance, ap.min_speed, ap.min_distance)
+            standoff = _bodies.standoff_pc(self.body)
+            ap.safe_distance, ap.min_speed, ap.min_distance = standoff, 0.1 * standoff, 1e-6 * standoff
+            ap.engage(cam, self.bodies.position(self.body, self.jd_tt))
+        elif self._ap_saved is not None:  # a star or a place again: the star autopilot's own limits back
+            ap.safe_distance, ap.min_speed, ap.min_distance = self._ap_saved
+            self._ap_saved = None
+        if self.body is not None:
+            pass  # engaged above
+        elif self.place is not None:  # a named place: fly to its point like to a star's
             ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
         elif self.field is None or self.target is None:  # pragma: no cover - excluded above
             return
@@ -709,6 +875,9 @@ class Simulation:
             angles = [angles[0] * s.pitch_rate * dt, angles[1] * s.yaw_rate * dt, angles[2] * s.roll_rate * dt]
         dz = s.dead_zone
         ax = self._axes
+        orbit = self.follow is not None and self.bodies is not None and look != (0.0, 0.0)
+        if orbit:  # the drag orbits the followed body instead of turning the view
+            look, orbit_look = (0.0, 0.0), look
         if any(ax[:3]) or look != (0.0, 0.0):  # idle stick and mouse add exactly nothing: skip the arithmetic
             angles[0] += _dead(ax[0], dz) * s.pitch_rate * dt - look[1] * s.mouse_sensitivity
             angles[1] += _dead(ax[1], dz) * s.yaw_rate * dt - look[0] * s.mouse_sensitivity
@@ -718,6 +887,21 @@ class Simulation:
         for axis in (0, 1, 2):
             if angles[axis]:
                 self.camera.rotate(axis, angles[axis])
+        if orbit:
+            self._orbit(orbit_look)
+
+    def _orbit(self, look: tuple[float, float]) -> None:
+        """Turn by the drag as usual, then move the camera so that the followed body keeps its place in the
+        view: the camera goes round the body at the same distance."""
+        assert self.bodies is not None and self.follow is not None
+        cam, k = self.camera, self.settings.mouse_sensitivity
+        centre = self.bodies.position(self.follow, self.jd_tt)
+        rel = cam.orientation_matrix() @ (centre - cam.position)  # the body in camera coordinates
+        if look[1]:
+            cam.rotate(0, -look[1] * k)
+        if look[0]:
+            cam.rotate(1, -look[0] * k)
+        cam.position = centre - cam.orientation_matrix().T @ rel
 
     def _move(self) -> None:
         s, dt = self.settings, self.dt
@@ -734,6 +918,8 @@ class Simulation:
         if n > 1.0:
             d = [d[0] / n, d[1] / n, d[2] / n]
         speed = self.effective_speed
+        if self.bodies is not None:  # near a body: scaled by the altitude, a tick never reaching the surface
+            speed = min(speed * self.speed_factor, self._step_cap / dt)
         if self.model == "direct":
             if not (d[0] or d[1] or d[2]):
                 self.velocity = np.zeros(3)  # = speed·Aᵀ·0, without building A
@@ -763,6 +949,10 @@ class Simulation:
             v0 = self.velocity
             v1 = v0 + thrust * dt
             dp = v0 * dt + thrust * (0.5 * dt * dt)
+        if self.bodies is not None:
+            n = float(np.linalg.norm(dp))
+            if n > self._step_cap:  # coasting into a body: stop short of its surface
+                dp, v1 = dp * (self._step_cap / n), v1 * (self._step_cap / n)
         p = self.camera.position + dp
         if np.all(np.isfinite(p)) and np.all(np.isfinite(v1)):
             self.velocity = v1

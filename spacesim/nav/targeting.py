@@ -211,6 +211,7 @@ class Autopilot:
         max_speed: float = 2000.0,
         safe_distance: float = SAFE_DISTANCE_PC,
         aim_tolerance: float = 1e-9,
+        min_distance: float = MIN_DISTANCE_PC,
     ) -> None:
         for name, v in (("turn_rate", turn_rate), ("tau", tau), ("min_speed", min_speed),
                         ("max_speed", max_speed), ("safe_distance", safe_distance)):
@@ -224,6 +225,8 @@ class Autopilot:
         self.max_speed = max_speed
         self.safe_distance = safe_distance
         self.aim_tolerance = aim_tolerance
+        #: closer than this (pc) the target counts as reached (a body of the Solar System needs far less)
+        self.min_distance = min_distance
         self.target: np.ndarray | None = None
         self.phase = "idle"  # "idle" | "turn" | "approach"
         self.approach = True
@@ -240,7 +243,7 @@ class Autopilot:
         if not np.all(np.isfinite(t)):
             raise ValueError(f"autopilot target must be finite, got {t.tolist()}")
         self.outcome = ""
-        if float(np.linalg.norm(t - camera.position)) <= MIN_DISTANCE_PC:
+        if float(np.linalg.norm(t - camera.position)) <= self.min_distance:
             self.disengage()  # already there: nothing to aim at
             return
         self.target = t
@@ -294,7 +297,7 @@ class Autopilot:
             raise ValueError(f"dt must be a finite non-negative number, got {dt!r}")
         rel = self.target - cam.position
         dist = float(np.linalg.norm(rel))
-        if dist <= MIN_DISTANCE_PC:
+        if dist <= self.min_distance:
             return self._finish("arrived")
         aimed = self._turn(cam, rel, dt)
         if self.phase == "turn":

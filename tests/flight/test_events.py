@@ -36,8 +36,11 @@ def _state(sim: Simulation) -> dict[str, Any]:
         "velocity": sim.velocity.tobytes(), "speed": sim.speed, "fov": sim.fov_deg, "target": sim.target,
         "place": sim.place, "axes": sim.axes, "boosting": sim.boosting, "model": sim.model,
         "exposure": sim.exposure_stops, "message": sim.message, "autopilot": sim.autopilot_engaged,
-        "tick": sim.tick_count,
+        "tick": sim.tick_count, "clock": sim.clock_tt, "rate": sim.time_rate, "body": sim.body, "follow": sim.follow,
     }
+
+
+DATE = 2461391.5  # 2026-12-17 TT: the Solar System's flights start at a date
 
 
 def _fly_every_kind(path: Path, field: StarField) -> Simulation:
@@ -45,7 +48,8 @@ def _fly_every_kind(path: Path, field: StarField) -> Simulation:
     s = SimSettings(model="inertial", damping=0.5)
     header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "procedural", "seed": 1})
     rec = FlightRecorder(path, header)
-    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=Sky(field))
+    sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=Sky(field),
+                     jd_tt=DATE, solar=True)
     rec.attach(sim)
     keys = InputState()
     script: dict[int, list[Any]] = {
@@ -59,6 +63,11 @@ def _fly_every_kind(path: Path, field: StarField) -> Simulation:
         61: [lambda: keys.press("autopilot", "K")],
         90: [lambda: sim.set_pose((0.5, 0.25, -1.0), (0.9, 0.1, -0.3, 0.2), 42.0), lambda: sim.set_target(None)],
         95: [lambda: keys.press("exposure_up", "K")],
+        100: [sim.time_faster, sim.time_faster, sim.time_reverse],  # one clock input: rate -100
+        104: [lambda: sim.set_body("Mars")],
+        106: [sim.toggle_follow],
+        110: [lambda: sim.set_clock(DATE + 1.0, 1.0), sim.time_slower],  # the date and rate 0.1, merged
+        120: [sim.toggle_follow],
     }
     for tick in range(140):
         for act in script.get(tick, []):
@@ -77,14 +86,17 @@ def test_every_kind_round_trips_record_parse_apply(tmp_path: Path) -> None:
     for e in flight.events:  # parse ∘ record is the identity on every value the reader returns
         assert EVENTS[e.kind].parse(EVENTS[e.kind].record(e.value)) == e.value
     replayed = Simulation(start_camera(flight.header), flight.header.settings, flight.header.tick_rate,
-                          sky=Sky(field))
+                          sky=Sky(field), jd_tt=DATE, solar=True)
     for _ in iter_ticks(flight, replayed):
         pass
     assert _state(replayed) == _state(live)
+    assert live.time_rate == 0.1 and live.follow is None and live.body == "Mars"
+    # set at tick 110, then 30 ticks at 0.1 s per s (float64 sums of dt at 8.5e8 s: within 1e-5 s)
+    assert live.clock_tt == pytest.approx((DATE + 1.0 - 2451545.0) * 86400.0 + 0.1 * 30 / 120, abs=1e-5)
     # and re-recording the replay writes the very same event lines
     seen: list[dict[str, Any]] = []
     again = Simulation(start_camera(flight.header), flight.header.settings, sky=Sky(field),
-                       on_input=lambda t, k, v: seen.append({"tick": t, k: v}))
+                       on_input=lambda t, k, v: seen.append({"tick": t, k: v}), jd_tt=DATE, solar=True)
     for _ in iter_ticks(flight, again):
         pass
     lines = [json.loads(x) for x in path.read_text().splitlines()[1:-1]]
@@ -119,6 +131,9 @@ BAD: dict[str, tuple[Any, str]] = {
     "target": (-1, "target must be a star index"),
     "place": ({"name": "", "position": [0, 0, 0]}, "place must be"),
     "zoom": (True, "zoom must be a finite number of notches"),
+    "clock": ({"rate": 1e11}, "clock must be"),
+    "body": ("Vulcan", "body must be a body of the Solar System"),
+    "follow": (3, "follow must be a body of the Solar System or null"),
 }
 
 
