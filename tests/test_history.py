@@ -16,11 +16,7 @@ TREES = ("spacesim", "tests", "docs", "shaders", "scripts", "benchmarks")
 TOP_FILES = ("README.md", "pyproject.toml")
 SUFFIXES = {".py", ".md", ".vert", ".frag", ".glsl", ".sh", ".toml"}
 #: files still being rewritten elsewhere while this test was written; empty this tuple once they are merged
-NOT_YET: tuple[str, ...] = (
-    "spacesim/render/*", "spacesim/gpu/*",
-    "spacesim/app/fly.py", "spacesim/app/shot.py", "spacesim/app/replay.py", "spacesim/app/session.py",
-    "tests/render/*", "tests/app/test_app*.py", "tests/app/test_shot.py", "tests/app/test_replay.py",
-)
+NOT_YET: tuple[str, ...] = ()
 HISTORY = {
     "an issue number": re.compile(r"\bissues? #?[0-9]+\b", re.IGNORECASE),
     "a design section number": re.compile(r"\bdesign §\s*[0-9]", re.IGNORECASE),
