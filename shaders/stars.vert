@@ -9,6 +9,7 @@ in vec3 pos_lo;      // finite star: float32(p - pos_hi); at infinity: 0
 in float mag;        // finite star: absolute magnitude M_V; at infinity: apparent magnitude m
 in vec3 color;       // linear RGB, max channel 1
 in float radius_pc;  // < 0: a star at infinity; else the star's physical radius in pc (0: unknown)
+in vec3 vel;         // finite star: space velocity, pc per Julian year (no buffer bound: 0)
 
 uniform mat3 rot;          // A: world -> camera (docs/design.md, "Frames and units"), rotation part of the view only
 uniform vec3 cam_hi;       // float32(camera position)
@@ -31,6 +32,7 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
+uniform float epoch_years; // Julian years from the catalogue's epoch to the frame's date (linear space motion)
 
 flat out vec3 v_color;     // linear RGB of the star (saturation applied)
 flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
@@ -72,7 +74,7 @@ void main() {
         rel = pos_hi;
     } else {
         // (hi - hi) is exact for nearby values (Sterbenz), (lo - lo) keeps the rest: no float32 jitter
-        rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
+        rel = (pos_hi - cam_hi) + (pos_lo - cam_lo) + vel * epoch_years;
         d = max(length(rel), min_distance);
         m = mag + 5.0 * LOG10 * log(d) - 5.0;
     }

@@ -251,7 +251,7 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help: str) -> None:
-    p.add_argument("--position", type=parse_position_or_name, default=(0.0, 0.0, 0.0), metavar="X,Y,Z|NAME",
+    p.add_argument("--position", type=parse_position_or_name, default=None, metavar="X,Y,Z|NAME",
                    help=position_help + "; or a body's name: its centre at --date (--position Earth)")
     orient = p.add_mutually_exclusive_group()
     orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
@@ -270,6 +270,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
                       "start looking at a star (name, prefix, HIP N) or at (RA, Dec) in degrees, up toward the "
                       "north pole (default: Orion)")
+    fly.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                     help="the clock's start, ISO 8601 UTC (2026-12-16T00:00:00Z; a date alone is 00:00): "
+                          "default now; without --position/--look the flight starts near the Earth")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
@@ -314,6 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
     replay.add_argument("--galaxy", action="store_true",
                         help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                        help="start the flight's clock at this date, ISO 8601 UTC (default: the flight "
+                             "header's date; a flight without one shows the stars alone)")
     replay.set_defaults(handler="spacesim.app.replay:run")
 
     info = sub.add_parser(

@@ -42,8 +42,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from spacesim.app.layers import LayerChoice, build_layers, frame_of
-from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
+from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session, start_near_earth
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
+from spacesim.core.units import format_rate
 from spacesim.flight.controls import (
     ACTION_LABELS,
     BOOKMARK_ACTIONS,
@@ -119,8 +120,11 @@ class FlyApp:
         shots: Path | None = None,
         galaxy: bool = False,
         bookmarks: Bookmarks | None = None,
+        now_utc: Callable[[], float] | None = None,
     ) -> None:
         self.window = window
+        #: the computer's date (UTC Julian Date) that N returns to; a test hands in its own
+        self.now_utc = now_utc
         self.session = session
         self.config = session.config
         self.field = session.field
@@ -153,7 +157,7 @@ class FlyApp:
         self.hud = TextPanel(font_size=round(FONT_SIZE * self._scale))
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
         # finding your way: the sky marks, the search prompt, bookmarks, Ctrl chords
-        self.search = SearchPrompt(resolver_for(self.field))
+        self.search = SearchPrompt(resolver_for(self.field, session.jd_tt if session.solar else None))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
         self._ctrl: set[str] = set()
         self.show_help = False
@@ -237,6 +241,9 @@ class FlyApp:
         """What Enter in the search does: a star or a named place (the Galactic Centre, the Sun) becomes the
         target (G flies there); a direction is looked at (a recorded pose)."""
         cam = self.sim.camera
+        if target.body is not None and self.sim.bodies is not None:  # a body: where it is at the clock's date
+            self.sim.set_body(target.body)
+            return
         if target.kind == "star" and target.hip is not None:
             try:
                 self.sim.set_target(star_index(self.field, target.hip))
@@ -341,6 +348,18 @@ class FlyApp:
             self.say("mouse look: move to look around, Tab to release" if captured else "mouse look off")
         elif command in BOOKMARK_ACTIONS:
             self.recall_bookmark(int(command.rsplit("_", 1)[1]))
+        elif command == "time_faster":
+            self.sim.time_faster()
+        elif command == "time_slower":
+            self.sim.time_slower()
+        elif command == "time_reverse":
+            self.sim.time_reverse()
+        elif command == "time_now":  # the one place the computer's date is read: handed in as a clock input
+            from spacesim.solar.clock import now_utc, utc_to_tt
+
+            self.sim.set_clock(utc_to_tt(self.now_utc()) if self.now_utc is not None else utc_to_tt(now_utc()))
+        elif command == "follow":
+            self.sim.toggle_follow()
         self._next_hud = 0.0
 
     def refresh_hud(self) -> None:
@@ -447,7 +466,7 @@ class FlyApp:
             message = sim.message
         state = HudState(
             speed=sim.actual_speed,
-            set_speed=sim.effective_speed,
+            set_speed=sim.scaled_speed,
             position=sim.camera.position,
             flight_model=sim.model,
             camera_model=sim.camera.model,
@@ -462,6 +481,10 @@ class FlyApp:
             fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
             eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
             prompt=self.search.lines(),
+            date=sim.date_text() if sim.dated else None,
+            rate=format_rate(sim.time_rate),
+            nearest=sim.nearest,
+            follow=sim.follow,
         )
         lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
         self.hud.update(lines)
@@ -510,7 +533,13 @@ def fly(args: argparse.Namespace) -> int:
     """``spacesim fly``: the interactive demo (exit 3 without a display, with what to do)."""
     from spacesim.window.glfw import NO_DISPLAY_FIX, Window, has_display
 
+    if getattr(args, "date", None) is None:  # the clock starts now (to the millisecond, as the header says)
+        from spacesim.solar.clock import format_date, now_utc
+
+        args.date = format_date(now_utc(), 3)
     session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)  # bad config: exit 2
+    if args.position is None and args.look is None and args.orientation is None:
+        session = start_near_earth(session)  # with the Solar System on: near the Earth, looking at it
     if not has_display():
         raise EnvironmentProblem(NO_DISPLAY_FIX)
     config = session.config

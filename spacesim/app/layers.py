@@ -49,7 +49,8 @@ class LayerChoice:
         """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
         galaxy's later maps made in the background."""
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
-                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
+                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale,
+                   bodies=session.jd_tt if session.solar else None)
 
     @classmethod
     def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool,
@@ -61,9 +62,10 @@ class LayerChoice:
                    target=target, bodies=bodies)
 
     @classmethod
-    def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
-        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame."""
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None)
+    def video(cls, size: tuple[int, int], *, galaxy: bool, bodies: float | None = None) -> LayerChoice:
+        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame; the
+        Solar System (from ``bodies``, a TT Julian Date, then at each frame's date) when the flight has a date."""
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, bodies=bodies)
 
 
 @dataclass(frozen=True)
@@ -120,4 +122,4 @@ def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: Layer
 def frame_of(sim: Simulation, size: tuple[int, int]) -> Frame:
     """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops and its time."""
     return Frame(camera=sim.camera, size=size, fov_deg=sim.fov_deg, stops=sim.view_stops,
-                 time_s=sim.tick_count * sim.dt)
+                 time_s=sim.tick_count * sim.dt, jd_tt=sim.jd_tt if sim.dated else None)

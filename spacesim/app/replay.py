@@ -326,7 +326,8 @@ def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> li
     out, size, fps = output.out, output.size, output.fps
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
-        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy))
+        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy,
+                                                              bodies=session.jd_tt if session.solar else None))
 
         def frames() -> Frames:
             for item in replay_frames(session, renderer, fps):
@@ -349,7 +350,8 @@ def run(args: argparse.Namespace) -> int:
     fps = int(args.fps)
     out = Path(args.out) if args.out is not None else None
     kind = check_output(out, size) if out is not None else None  # bad --out: exit 2 before any work
-    session = session_for_flight(flight, f"{args.flight}: line 1")  # the field T and G picked from
+    session = session_for_flight(flight, f"{args.flight}: line 1",  # the field T and G picked from
+                                 date=getattr(args, "date", None))
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0

@@ -54,6 +54,7 @@ __all__ = [
     "build_session",
     "session_for_flight",
     "star_names_for",
+    "start_near_earth",
     "start_orientation",
     "view_of",
 ]
@@ -131,6 +132,14 @@ class Session:
     #: whether the run shows the Solar System: a date was given, or a body named (--position, --look);
     #: without, the sky of the stars alone, as every run before the Solar System drew it
     solar: bool = False
+    #: the date the run starts at as given (ISO 8601 UTC: ``--date``, ``fly``'s now, a flight header's); None:
+    #: no date (the stars where the catalogue has them, unless the Solar System is on)
+    date: str | None = None
+
+    @property
+    def dated(self) -> bool:
+        """Whether the run has a clock that matters: its stars move to the date (and its bodies are there)."""
+        return self.solar or self.date is not None
 
     def camera(self) -> Camera:
         """A fresh camera at the start pose."""
@@ -139,7 +148,8 @@ class Session:
     def simulation(self, on_input: OnInput | None = None) -> Simulation:
         """A fresh simulation at the start pose, flying over this session's field (T and G pick from it)."""
         return Simulation(self.camera(), self.sim_settings, self.tick_rate, on_input=on_input,
-                          sky=Sky(self.field, self.names), fov_deg=self.settings.fov_deg)
+                          sky=Sky(self.field, self.names), fov_deg=self.settings.fov_deg,
+                          jd_tt=self.jd_tt if self.dated else None, solar=self.solar)
 
     @property
     def stars_header(self) -> dict[str, Any]:
@@ -151,8 +161,9 @@ class Session:
         s = self.settings
         view = {"fov": s.fov_deg, "exposure": s.exposure, "limiting_mag": s.limiting_mag,
                 "saturation": s.saturation, "size": list(size)}
+        date = {"date": self.date or DEFAULT_DATE} if self.dated else {}
         return make_header(self.position, self.orientation, camera=self.camera_model, tick_rate=self.tick_rate,
-                           settings=self.sim_settings, stars=self.stars_header, view=view)
+                           settings=self.sim_settings, stars=self.stars_header, view=view, **date)
 
     def replay(self) -> Iterator[tuple[int, Simulation]]:
         """Replay the session's flight: ``(tick_count, sim)`` at the start (tick 0) and after every tick."""
@@ -226,6 +237,10 @@ def build_session(
         ephemeris().check(jd_tt)  # a date outside every ephemeris is exit 2 naming the range
     position = _position(options.position, field, jd_tt)
     solar = options.date is not None or _names_a_body(options.position) or _names_a_body(look)
+    if solar and not _in_ephemerides(jd_tt):  # a date beyond the ephemerides (50,000 AD): the stars alone
+        solar = False
+        print(f"spacesim: note: the Solar System is not drawn at {options.date}: {_ephemerides_range()}",
+              file=sys.stderr)
     if isinstance(look, str):  # --look NAME|HIP N|BODY: aimed from the start position
         from spacesim.nav.resolve import resolve_look
 
@@ -237,7 +252,34 @@ def build_session(
     return Session(field=field, names=star_names_for(field), settings=settings, camera_model=options.camera,
                    position=(position[0], position[1], position[2]), orientation=orientation,
                    sim_settings=sim_settings, tick_rate=config.tick_rate, seed=seed, config=config, jd_tt=jd_tt,
-                   solar=solar)
+                   solar=solar, date=options.date)
+
+
+def start_near_earth(session: Session) -> Session:
+    """``fly``'s default start when the Solar System is on: near the Earth, on its day side, looking at it
+    (:func:`spacesim.flight.bodies.near_earth`); other sessions unchanged. A flight file keeps its own start."""
+    if not session.solar:
+        return session
+    from spacesim.flight.bodies import near_earth
+
+    position, d = near_earth(session.jd_tt)
+    ra = math.degrees(math.atan2(float(d[1]), float(d[0]))) % 360.0
+    dec = math.degrees(math.asin(max(-1.0, min(1.0, float(d[2])))))
+    return dataclasses.replace(session, position=(float(position[0]), float(position[1]), float(position[2])),
+                               orientation=look_orientation(ra, dec, 0.0))
+
+
+def _in_ephemerides(jd_tt: float) -> bool:
+    from spacesim.solar.ephemeris import ephemeris
+
+    return ephemeris().in_range(jd_tt)
+
+
+def _ephemerides_range() -> str:
+    from spacesim.solar.clock import format_date, tt_to_utc
+    from spacesim.solar.ephemeris import RANGE
+
+    return f"the ephemerides span {format_date(tt_to_utc(RANGE[0]))[:10]} … {format_date(tt_to_utc(RANGE[1]))[:10]}"
 
 
 def _names_a_body(value: object) -> bool:
@@ -315,12 +357,17 @@ def session_for_flight(
     *,
     field: StarField | None = None,
     fallback: bool = False,
+    date: str | None = None,
 ) -> Session:
     """The session a flight was recorded in, from its header: the same field (source and seed), the
-    same render settings, start pose, flight settings and tick rate. ``fallback`` (the bundled tour)
-    uses the procedural sky when the real one the header asks for is not installed; ``field``
-    replaces the header's sky (tests)."""
+    same render settings, start pose, flight settings, tick rate and start date (``date``, ISO 8601 UTC,
+    replaces the header's: ``replay --date``). ``fallback`` (the bundled tour) uses the procedural sky when
+    the real one the header asks for is not installed; ``field`` replaces the header's sky (tests). A
+    header without a date replays the stars alone, as before the clock existed."""
     header = flight.header
+    date = date if date is not None else header.date
+    jd_tt = utc_to_tt(parse_date(date)) if date is not None else J2000_TT
+    solar = date is not None and _in_ephemerides(jd_tt)
     view = view_of(header, where)
     if field is None:
         try:
@@ -332,4 +379,4 @@ def session_for_flight(
     return Session(field=field, names=star_names_for(field), settings=view.settings, camera_model=header.camera,
                    position=header.position, orientation=Quaternion(*header.orientation),
                    sim_settings=header.settings or SimSettings(), tick_rate=header.tick_rate, seed=view.seed,
-                   config=Config(), flight=flight)
+                   config=Config(), flight=flight, jd_tt=jd_tt, solar=solar, date=date)

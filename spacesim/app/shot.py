@@ -129,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     size = (int(args.size[0]), int(args.size[1]))
     with HeadlessRenderer(size, session.settings) as renderer:
         offscreen_layers(session, renderer, choice)
-        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops))
+        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops,
+                                            jd_tt=session.jd_tt if session.dated else None))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

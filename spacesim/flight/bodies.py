@@ -9,6 +9,7 @@
   :data:`MAX_STEP_FRACTION` of the altitude). Inside a body (``--position Earth``) the body's radius
   stands in for the altitude, so the ship can leave;
 - :func:`standoff_pc`: where G stops, :data:`STANDOFF_RADII` equatorial radii from the centre;
+- :func:`near_earth`: ``fly``'s default start, near the Earth on its day side, looking at it;
 - the clock's limits: time rates within ±:data:`RATE_MAX` (and ≥ :data:`RATE_MIN` in size), the date within
   the ephemerides' span when the Solar System is on, else within ±:data:`STAR_YEARS` years of J2000.
 
@@ -34,9 +35,13 @@ __all__ = [
     "SOLAR_TT_RANGE",
     "SPEED_REFERENCE_PC",
     "STANDOFF_RADII",
+    "START_EARTH_RADII",
+    "START_SUN_ANGLE_DEG",
     "STAR_TT_RANGE",
     "STAR_YEARS",
+    "SURFACE_FLOOR_PC",
     "BodyTracker",
+    "near_earth",
     "speed_scale",
     "standoff_pc",
 ]
@@ -48,6 +53,9 @@ RADIUS_PC = np.array([BODY[n].radius_km for n in BODIES]) / KM_PER_PC
 SPEED_REFERENCE_PC = 1.0
 #: a tick moves at most this fraction of the distance to the nearest surface
 MAX_STEP_FRACTION = 0.5
+#: closer to a surface than this (pc, 3 m) a tick may only move away from it: below it the float64
+#: position (~1e-21 pc at 1 au) could round through the surface
+SURFACE_FLOOR_PC = 1e-16
 #: G stops this many equatorial radii from a body's centre
 STANDOFF_RADII = 5.0
 #: time rates (simulated seconds per second): at most this fast either way …
@@ -97,3 +105,32 @@ class BodyTracker:
         d = np.linalg.norm(self.positions(jd_tt) - point, axis=1) - RADIUS_PC
         i = int(np.argmin(d))
         return i, float(d[i])
+
+
+#: ``fly``'s default start: this many Earth radii from the Earth's centre …
+START_EARTH_RADII = 8.0
+#: … on the day side, this far (degrees) from the Sun's direction toward the ecliptic's north, so the Earth
+#: shows a gibbous, mostly lit globe (the Moon and the Sun are not in the same 60° view)
+START_SUN_ANGLE_DEG = 40.0
+_OBLIQUITY = np.radians(23.4392911)  # J2000 mean obliquity (IAU 2006), ecliptic north pole in ICRS
+_ECLIPTIC_NORTH = np.array([0.0, -np.sin(_OBLIQUITY), np.cos(_OBLIQUITY)])
+
+
+def near_earth(jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
+    """``fly``'s default start at ``jd_tt``: (position pc, unit direction from there to the Earth's centre).
+
+    >>> p, d = near_earth(2461391.5)
+    >>> e = ephemeris().world_pc(2461391.5)[BODY_INDEX["Earth"]]
+    >>> r = float(RADIUS_PC[BODY_INDEX["Earth"]])
+    >>> round(float(np.linalg.norm(p - e)) / r, 9), round(float(d @ (e - p) / np.linalg.norm(e - p)), 12)
+    (8.0, 1.0)
+    """
+    pos = ephemeris().world_pc(jd_tt)
+    earth, sun = pos[BODY_INDEX["Earth"]], pos[BODY_INDEX["Sun"]]
+    to_sun = (sun - earth) / np.linalg.norm(sun - earth)
+    north = _ECLIPTIC_NORTH - (_ECLIPTIC_NORTH @ to_sun) * to_sun
+    north /= np.linalg.norm(north)
+    a = np.radians(START_SUN_ANGLE_DEG)
+    out = np.cos(a) * to_sun + np.sin(a) * north
+    position = earth + START_EARTH_RADII * float(RADIUS_PC[BODY_INDEX["Earth"]]) * out
+    return position, -out

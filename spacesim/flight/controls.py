@@ -32,6 +32,7 @@ __all__ = [
     "ACTIONS",
     "ACTION_LABELS",
     "BOOKMARK_ACTIONS",
+    "CLOCK_COMMANDS",
     "DEFAULT_BINDINGS",
     "HELD_ACTIONS",
     "KEY_NAMES",
@@ -83,7 +84,10 @@ VIEW_COMMANDS: tuple[str, ...] = (
     "search", "toggle_labels", "toggle_lines", "toggle_names", "toggle_boundaries", "toggle_grid",
     "toggle_crosshair", "toggle_hud", "mouse_look", *BOOKMARK_ACTIONS,
 )
-WINDOW_COMMANDS = WINDOW_COMMANDS + VIEW_COMMANDS
+#: The clock and following a body: what they change reaches the simulation as its own recorded input (a
+#: ``clock`` or ``follow`` input): the window reads the computer's clock for ``time_now``, never the simulation.
+CLOCK_COMMANDS: tuple[str, ...] = ("time_faster", "time_slower", "time_reverse", "time_now", "follow")
+WINDOW_COMMANDS = WINDOW_COMMANDS + VIEW_COMMANDS + CLOCK_COMMANDS
 
 ACTIONS: tuple[str, ...] = (
     "forward", "backward", "strafe_left", "strafe_right", "up", "down",
@@ -91,7 +95,7 @@ ACTIONS: tuple[str, ...] = (
     "boost",
     "speed_up", "speed_down", "stop", "toggle_inertia", "toggle_camera", "target", "autopilot",
     "exposure_up", "exposure_down",
-    "zoom_in", "zoom_out", *VIEW_COMMANDS,
+    "zoom_in", "zoom_out", *VIEW_COMMANDS, *CLOCK_COMMANDS,
     "help", "screenshot", "fullscreen", "pause", "reset", "quit",
 )  # fmt: skip
 
@@ -133,6 +137,11 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_hud": "hide the HUD",
     "mouse_look": "captured-mouse look (Esc frees)",
     **{f"bookmark_{k}": f"return to bookmark {k}" for k in range(1, 10)},
+    "time_faster": "time ×10",
+    "time_slower": "time ÷10",
+    "time_reverse": "time backward",
+    "time_now": "now, real time",
+    "follow": "follow the body (drag orbits)",
     "help": "help overlay",
     "screenshot": "screenshot",
     "fullscreen": "fullscreen",
@@ -177,6 +186,11 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_hud": ("F2",),
     "mouse_look": ("TAB",),
     **{f"bookmark_{k}": (str(k),) for k in range(1, 10)},
+    "time_faster": ("PERIOD",),
+    "time_slower": ("COMMA",),
+    "time_reverse": ("J",),
+    "time_now": ("N",),
+    "follow": ("U",),
     "help": ("H", "F1"),
     "screenshot": ("F12",),
     "fullscreen": ("F11",),

@@ -6,7 +6,9 @@ Line 1 is the header::
      "start": {"position": [x, y, z], "orientation": [a, b, c, d]},
      "settings": {...SimSettings...}, "stars": ..., "view": {...}, "created": "...", "program": "..."}
 
-``format``, ``version``, ``tick_rate``, ``camera`` and ``start`` are required; ``settings`` (the
+``format``, ``version``, ``tick_rate``, ``camera`` and ``start`` are required; ``date`` (the clock's start,
+ISO 8601 UTC as ``--date`` takes it: the flight has a date, its stars move and, within the ephemerides, the
+Solar System is on; absent, the stars alone, as every flight recorded before the clock); ``settings`` (the
 :class:`~spacesim.flight.simulation.SimSettings` in simulation units — rad/s, pc/s — so a replay flies exactly
 like the recording; defaults when absent), ``stars`` and ``view`` (opaque to this module: the
 renderer's options), ``created`` and ``program`` (strings) are optional; any other key is an error.
@@ -77,7 +79,7 @@ FORMAT = "spacesim-flight"
 VERSION = 1
 CAMERA_MODELS = _VOCABULARY_CAMERAS  # the names camera.camera_for accepts (a test keeps them equal)
 REQUIRED_HEADER = ("format", "version", "tick_rate", "camera", "start")
-OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program")
+OPTIONAL_HEADER = ("settings", "stars", "view", "created", "program", "date")
 MAX_TICK = 10**8  # ≈ 9.6 days at 120 Hz; a replay of that many ticks runs for minutes, not hours
 
 
@@ -92,6 +94,7 @@ class FlightHeader:
     view: Any = None
     created: str | None = None
     program: str | None = None
+    date: str | None = None  # ISO 8601 UTC: the clock's start (None: a flight without a date)
 
 
 @dataclass(frozen=True)
@@ -183,16 +186,23 @@ def _parse_header(obj: Any, where: str) -> FlightHeader:
             settings = SimSettings.from_json(obj["settings"])
         except (TypeError, ValueError) as e:
             raise UsageError(f"{where}: settings: {e}") from None
-    for key in ("created", "program"):
+    for key in ("created", "program", "date"):
         if key in obj and not isinstance(obj[key], str):
             raise UsageError(f"{where}: {key} must be a string, got {short(obj[key])}")
+    if "date" in obj:
+        from spacesim.solar.clock import parse_date
+
+        try:
+            parse_date(obj["date"])
+        except UsageError as e:
+            raise UsageError(f"{where}: {e}") from None
     p, q = start["position"], o
     return FlightHeader(
         tick_rate=rate, camera=obj["camera"],
         position=(float(p[0]), float(p[1]), float(p[2])),
         orientation=(float(q[0]), float(q[1]), float(q[2]), float(q[3])),
         settings=settings, stars=obj.get("stars"), view=obj.get("view"),
-        created=obj.get("created"), program=obj.get("program"),
+        created=obj.get("created"), program=obj.get("program"), date=obj.get("date"),
     )
 
 

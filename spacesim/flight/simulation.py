@@ -280,7 +280,7 @@ class Simulation:
         *,
         sky: Sky | None,
         fov_deg: float = DEFAULT_FOV,
-        jd_tt: float = J2000,
+        jd_tt: float | None = None,
         solar: bool = False,
     ) -> None:
         self.settings = SimSettings() if settings is None else settings
@@ -334,8 +334,12 @@ class Simulation:
         #: the field of view (vertical, degrees): flight state, changed by zoom and recalled poses
         self.fov_deg = float(fov_deg)
         # -- the clock and the Solar System (module docstring, "The clock") --
-        if not math.isfinite(jd_tt):
+        if jd_tt is not None and not math.isfinite(jd_tt):
             raise ValueError(f"the start date must be a finite Julian Date, got {jd_tt!r}")
+        #: whether the flight has a date (its frames carry it: the stars move, the bodies are there); without
+        #: one the clock still runs from J2000 but nothing is drawn differently
+        self.dated = jd_tt is not None or solar
+        jd_tt = J2000 if jd_tt is None else jd_tt
         #: the bodies' positions while the Solar System is on (None: the stars alone, as before it existed)
         self.bodies: _bodies.BodyTracker | None = _bodies.BodyTracker() if solar else None
         self._clock_range = _bodies.SOLAR_TT_RANGE if solar else _bodies.STAR_TT_RANGE
@@ -542,10 +546,29 @@ class Simulation:
         if self.body is not None and self.autopilot.engaged and self._ap_saved is not None:
             self.autopilot.target = pos[_bodies.BODY_INDEX[self.body]].copy()
         i, d = tracker.nearest_surface(cam.position, jd)
+        if d < _bodies.SURFACE_FLOOR_PC and self.nearest is not None and self.nearest[1] > 0.0:
+            # outside a tick ago: the body (the Earth at 30 km/s) ran into the ship; it carries the ship along
+            # at the floor altitude instead of swallowing it
+            centre, r = pos[i], float(_bodies.RADIUS_PC[i])
+            out = cam.position - centre
+            cam.position = centre + (r + _bodies.SURFACE_FLOOR_PC) * out / float(np.linalg.norm(out))
+            self.velocity = np.zeros(3)
+            d = _bodies.SURFACE_FLOOR_PC
         name = _bodies.BODIES[i]
         self.nearest = (name, d)
         self.speed_factor = _bodies.speed_scale(d, float(_bodies.RADIUS_PC[i]))
         self._step_cap = _bodies.MAX_STEP_FRACTION * d if d > 0.0 else math.inf
+
+    def _keep_off_surface(self, p0: np.ndarray) -> None:
+        """Within :data:`~spacesim.flight.bodies.SURFACE_FLOOR_PC` of the nearest surface, undo a move toward it."""
+        near = self.nearest
+        if near is None or not 0.0 < near[1] < _bodies.SURFACE_FLOOR_PC or self.bodies is None:
+            return
+        i = _bodies.BODY_INDEX[near[0]]
+        centre, r = self.bodies.positions(self.jd_tt)[i], float(_bodies.RADIUS_PC[i])
+        if float(np.linalg.norm(self.camera.position - centre)) - r < near[1]:
+            self.camera.position = p0
+            self.velocity = np.zeros(3)
 
     @property
     def scaled_speed(self) -> float:
@@ -699,6 +722,8 @@ class Simulation:
                 self._rotate(steps, look)
                 if self.camera.is_finite():
                     self._move()
+                    if self.bodies is not None:
+                        self._keep_off_surface(p0)
             p1 = self.camera._position
             if p1 is not p0:  # moved: the distance of this tick, per second (no numpy: ~1 µs)
                 x0, y0, z0 = p0.tolist()

@@ -93,6 +93,12 @@ class HudState:
     fps: float | None = None
     eta: float | None = None
     prompt: Sequence[str] = ()
+    # the clock and the Solar System: the date (ISO 8601 UTC) and the time rate as text, the nearest body
+    # with the distance to its surface (pc), the body the camera follows
+    date: str | None = None
+    rate: str | None = None
+    nearest: tuple[str, float] | None = None
+    follow: str | None = None
 
 
 def _differs(a: float, b: float) -> bool:
@@ -106,6 +112,9 @@ def hud_lines(s: HudState) -> list[str]:
     ['speed 1 pc/s   direct flight', 'position 3.000, 4.000, 0.000 pc   from Sun 5 pc']
     >>> hud_lines(HudState(680.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, set_speed=1.0))[0]
     'speed 680 pc/s (set 1 pc/s)   direct flight'
+    >>> hud_lines(HudState(0.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, date="2026-12-17T00:00:00Z",
+    ...                    rate="x1000", nearest=("Saturn", 2.9e-9), follow="Saturn"))[:2]
+    ['2026-12-17 00:00:00Z   time x1000', 'speed 0 pc/s   direct flight']
     """
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
@@ -123,6 +132,13 @@ def hud_lines(s: HudState) -> list[str]:
     ]
     if s.look is not None:
         lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
+    if s.date is not None:
+        paused = "   PAUSED" if s.paused else ""
+        lines.insert(0, f"{s.date.replace('T', ' ')}   time {s.rate or 'real time'}{paused}")
+    if s.nearest is not None:
+        name, d = s.nearest
+        where = f"inside {name}" if d < 0 else f"nearest {name} {format_distance(d)} (to its surface)"
+        lines.insert(3 if s.date is not None else 2, where + (f"   following {s.follow}" if s.follow else ""))
     if s.target:
         lines.append(f"target {s.target}")
     if s.autopilot:

@@ -81,7 +81,7 @@ _ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
                     "max_radius", "min_distance", "gate", "proj")
-_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit", "epoch_years")
 #: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
 #: frame is tested against); anything else, or unset, culls with the visibility index.
 CULL_ENV = "SPACESIM_CULL"
@@ -163,6 +163,12 @@ class StarRenderer(GLOwner):
         self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
         self._guard = 0
         self.size = (0, 0)
+        #: Julian years from the field's epoch to the frame's date (:meth:`prepare`): the stars' space motion
+        self.epoch_years = 0.0
+        self._epoch_field = 2448349.0625  # the uploaded field's epoch (TT JD)
+        self._max_speed = 0.0  # pc/yr: the fastest uploaded star (the culling's allowance for motion)
+        self._velocity_buffer: moderngl.Buffer | None = None
+        self._written_epoch: float | None = None
 
     def _make_programs(self, ctx: moderngl.Context) -> None:
         """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
@@ -204,6 +210,8 @@ class StarRenderer(GLOwner):
         replaced by a copy with that fov; the caller's settings object is never changed."""
         if frame.fov_deg != self.settings.fov_deg:
             self.settings = dataclasses.replace(self.settings, fov_deg=frame.fov_deg)
+        jd = getattr(frame, "jd_tt", None)  # the frame's date moves the stars (none: the catalogue's epoch)
+        self.epoch_years = 0.0 if jd is None or not self._max_speed else (jd - self._epoch_field) / 365.25
 
     def draw(self, frame: Frame, target: RenderTarget) -> None:
         """:meth:`render` the frame's camera at its exposure stops into ``target``'s framebuffer."""
@@ -213,6 +221,7 @@ class StarRenderer(GLOwner):
         """Release every GL object this renderer created; safe to call twice."""
         self.release_owned()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
+        self._velocity_buffer = None
         self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
         self._culler = self.index = None
@@ -265,9 +274,12 @@ class StarRenderer(GLOwner):
         self.drop(self._star_vao)
         self.drop(self._star_buffer)
         self.drop(self._indirect)
+        self.drop(self._velocity_buffer)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = None
+        self._velocity_buffer = None
         self._culler = self.index = None
         self._indirect_version = None
+        self._max_speed = 0.0
         n = len(field)
         self._count = n
         if n == 0:
@@ -289,14 +301,20 @@ class StarRenderer(GLOwner):
         data[:, 7:10] = field.color
         data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
         self._star_buffer = self.own(self.ctx.buffer(data.tobytes()))
-        self._star_vao = self.own(
-            self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
-        )
+        content: list[tuple[Any, ...]] = [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)]
+        # the space motion: a second buffer only for a field whose finite stars move (without one the
+        # attribute reads 0 and the frame is the one drawn before stars moved)
+        vel = np.where(inf[:, None], 0.0, np.asarray(field.velocity, dtype=np.float64)).astype(np.float32)
+        if np.any(vel):
+            self._velocity_buffer = self.own(self.ctx.buffer(np.ascontiguousarray(vel).tobytes()))
+            content.append((self._velocity_buffer, "3f", "vel"))
+            self._max_speed = float(np.sqrt((vel.astype(np.float64) ** 2).sum(axis=1)).max())
+            self._epoch_field = float(field.epoch_jd)
+        self._star_vao = self.own(self.ctx.vertex_array(self._star_prog, content))
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
             self._sprite_tone_vao = self.own(
-                self.ctx.vertex_array(self._sprite_tone_prog,
-                                      [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)], skip_errors=True)
+                self.ctx.vertex_array(self._sprite_tone_prog, content, skip_errors=True)
             )
 
     # -- drawing -----------------------------------------------------------------------------------
@@ -346,7 +364,8 @@ class StarRenderer(GLOwner):
             self._drawn_stars = self._count
             vao.render(moderngl.POINTS, vertices=self._count)
             return
-        first, count = culler.ranges(self.view(camera, rot))
+        # a star moves at most max_speed·|years| from where the index has it: the selection allows for that
+        first, count = culler.ranges(self.view(camera, rot), motion=self._max_speed * abs(self.epoch_years))
         k = len(first)
         self._draws = k
         if k == 0:
@@ -509,6 +528,11 @@ class StarRenderer(GLOwner):
         u["cam_hi"].write(frame[0])
         u["cam_lo"].write(frame[1])
         u["rot"].write(frame[2])
+        if self.epoch_years != self._written_epoch:
+            for uu in (u, self._sprite_uniforms):
+                if "epoch_years" in uu:
+                    uu["epoch_years"].value = self.epoch_years
+            self._written_epoch = self.epoch_years
         if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
             photo = photometry.star_uniforms(s, None, stops)
             for uu in (u, self._sprite_uniforms):  # the sprite tone map runs the same vertex stage

@@ -75,17 +75,25 @@ class StarField:
     #: (N,) float32 physical radius in pc (0 where unknown and for stars at infinity): a star whose
     #: angular diameter exceeds about a pixel is drawn as a disc of this radius. None → zeros.
     radius: np.ndarray = None  # type: ignore[assignment]
+    #: (N, 3) float32 space velocity in pc per Julian year (finite stars; the real sky's from its proper
+    #: motions): the star at TT Julian Date t is at ``positions + velocity·(t − epoch_jd)/365.25``. None → zeros.
+    velocity: np.ndarray = None  # type: ignore[assignment]
+    #: the epoch of ``positions`` (TT Julian Date): J1991.25 for Hipparcos
+    epoch_jd: float = 2448349.0625
 
     def __post_init__(self) -> None:
         n = len(self.at_infinity)
         if self.radius is None:
             object.__setattr__(self, "radius", np.zeros(n, dtype=np.float32))
+        if self.velocity is None:
+            object.__setattr__(self, "velocity", np.zeros((n, 3), dtype=np.float32))
         shapes = {
             "positions": (self.positions.shape, (n, 3)),
             "magnitude": (self.magnitude.shape, (n,)),
             "color": (self.color.shape, (n, 3)),
             "hip": (self.hip.shape, (n,)),
             "radius": (self.radius.shape, (n,)),
+            "velocity": (self.velocity.shape, (n, 3)),
         }
         for name, (got, want) in shapes.items():
             if got != want:
@@ -93,6 +101,29 @@ class StarField:
 
     def __len__(self) -> int:
         return len(self.at_infinity)
+
+    def years_since_epoch(self, jd_tt: float | None) -> float:
+        """Julian years from the field's epoch to ``jd_tt`` (0 for None: the stars where the catalogue has them)."""
+        return 0.0 if jd_tt is None else (jd_tt - self.epoch_jd) / 365.25
+
+    def positions_at(self, jd_tt: float | None) -> np.ndarray:
+        """(N, 3) positions at a TT Julian Date (linear space motion; stars at infinity stay put).
+
+        >>> f = single_star((0.0, 0.0, -2.0), 1.0, at_infinity=False)
+        >>> f = replace(f, velocity=np.array([[1e-4, 0.0, 0.0]], dtype=np.float32))
+        >>> f.positions_at(f.epoch_jd + 365.25 * 1000).round(6).tolist()
+        [[0.1, 0.0, -2.0]]
+        """
+        years = self.years_since_epoch(jd_tt)
+        if years == 0.0:
+            return self.positions
+        return self.positions + years * self.velocity.astype(np.float64)
+
+    @property
+    def max_speed(self) -> float:
+        """The fastest star's speed, pc per year (0 without velocities)."""
+        v = np.asarray(self.velocity, dtype=np.float64)
+        return float(np.sqrt((v * v).sum(axis=1).max())) if len(v) else 0.0
 
     def take(self, order: np.ndarray) -> StarField:
         """The stars in ``order`` (an index array): EVERY per-star array of the dataclass is permuted alike
@@ -200,7 +231,7 @@ def load_hipparcos_field(
     """The real sky as a ``StarField`` (source "hipparcos"): the Sun at index 0, then every catalogue
     star in HIP order (field index = catalogue row + 1). The catalogue module knows nothing of
     ``StarField``: the dependency goes one way, stars → catalog."""
-    from spacesim.sky.catalog import SUN_ABS_MAG, SUN_RGB, SUN_TEMPERATURE, load_catalog  # numpy only; GL-free
+    from spacesim.sky.catalog import EPOCH_JD, SUN_ABS_MAG, SUN_RGB, SUN_TEMPERATURE, load_catalog  # GL-free
 
     cat = load_catalog(path, cache_dir)
     n = len(cat) + 1
@@ -212,6 +243,8 @@ def load_hipparcos_field(
         hip=np.concatenate([[0], cat.hip]).astype(np.int32),
         source="hipparcos",
         radius=np.concatenate([[stellar_radius_pc(SUN_ABS_MAG, SUN_TEMPERATURE)], cat.radius]).astype(np.float32),
+        velocity=np.concatenate([np.zeros((1, 3)), cat.velocity]).astype(np.float32),
+        epoch_jd=EPOCH_JD,
     )
 
 

@@ -578,6 +578,7 @@ class Culler:
         self._pos = np.zeros(3)
         self._limit = -math.inf
         self._mind = -1.0
+        self._motion = 0.0
         self._ranges: tuple[np.ndarray, np.ndarray] = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self.version = next(_VERSIONS)  # changes whenever the ranges change (unique across cullers)
         self.recomputes = 0
@@ -594,14 +595,20 @@ class Culler:
         corners = np.array([[-tx, -ty, -1.0], [tx, -ty, -1.0], [-tx, ty, -1.0], [tx, ty, -1.0]]) @ view.rotation
         return bool((corners @ planes.T >= 0.0).all())
 
-    def ranges(self, view: View) -> tuple[np.ndarray, np.ndarray]:
-        if self._valid(view):
+    def ranges(self, view: View, motion: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The ranges to draw for ``view``; ``motion`` (pc) is how far any star may have moved from where
+        the index has it (the stars' space motion to the frame's date): the selection allows for it as
+        for a camera that far off, so it stays conservative."""
+        if self._valid(view) and motion <= self._motion:
             return self._ranges
+        # room to grow: the ranges stay valid while the motion doubles (a clock running forward)
+        budget = 2.0 * motion
         widen = CACHE_ANGLE
         tx = math.tan(min(math.atan(view.tan_x) + widen, 0.5 * math.pi - 1e-3))
         ty = math.tan(min(math.atan(view.tan_y) + widen, 0.5 * math.pi - 1e-3))
         wide = View(view.position, view.rotation, tx, ty, view.limit, view.min_distance)
-        self._ranges = self.index.select(wide, slack=CACHE_SLACK_PC)
+        self._ranges = self.index.select(wide, slack=CACHE_SLACK_PC + budget)
+        self._motion = budget
         # the planes of the cached cone, shrunk by the angular margin the selection allowed for nothing:
         # containment is tested against the exact planes the selection used
         self._planes = frustum_planes(view.rotation, tx, ty)

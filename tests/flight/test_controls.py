@@ -20,7 +20,7 @@ def test_actions_split_into_held_and_pressed() -> None:
     assert not HELD_ACTIONS & PRESSED_ACTIONS
     assert "boost" in HELD_ACTIONS and "pitch_up" in HELD_ACTIONS and "forward" in HELD_ACTIONS
     assert {"quit", "pause", "speed_up", "toggle_camera", "reset"} <= PRESSED_ACTIONS
-    assert len(ACTIONS) == len(set(ACTIONS)) == 28 + 2 + 9 + 9  # + zoom, view commands, 9 bookmarks
+    assert len(ACTIONS) == len(set(ACTIONS)) == 28 + 2 + 9 + 9 + 5  # + zoom, view commands, 9 bookmarks, clock + follow
 
 
 def test_default_bindings_are_design_table() -> None:
