@@ -1,6 +1,7 @@
 """The bodies of the Solar System drawn into the stars' linear-light buffer: a light layer.
 
-Each frame (:meth:`BodyLayer.draw_into`, one of the star renderer's ``diffuse_passes``) the layer takes
+Each frame (:meth:`BodyLayer.draw_into`, one of the star renderer's ``local_passes``: light over known
+rectangles, which its cheap sprite tone map covers too) the layer takes
 every body as the camera sees it at the layer's date (:func:`spacesim.solar.scene.solar_system`: light-time
 corrected, float64, camera-relative) and draws it, farthest first, with ``shaders/body.frag``:
 
@@ -37,7 +38,7 @@ if TYPE_CHECKING:
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.render.starfield import StarRenderer
 
-__all__ = ["BODY_COLOR", "BodyLayer"]
+__all__ = ["BODY_COLOR", "SUN_DISC_PEAK", "BodyLayer"]
 
 #: Linear RGB (max channel 1) of each body in sunlight, the Sun being white in the stars' colour model:
 #: rough reflectance tints (the look up close is a later layer's).
@@ -48,6 +49,9 @@ BODY_COLOR: dict[str, tuple[float, float, float]] = {
     "Io": (1.0, 0.95, 0.6), "Titan": (1.0, 0.78, 0.45), "Triton": (1.0, 0.92, 0.86),
 }
 _GREY = (1.0, 0.97, 0.93)
+#: The Sun's disc may be brighter than a star's (photometry.DISC_PEAK, 1.2): nearly white at its centre
+#: after the tone map, its limb (× 0.4) still distinguishable — the brightest thing in the sky
+SUN_DISC_PEAK = 3.0
 
 
 class BodyLayer(GLOwner):
@@ -62,10 +66,14 @@ class BodyLayer(GLOwner):
         self.jd_tt = float(jd_tt)
         self.system = SolarSystem()
         self._frame: Frame | None = None
-        #: what the last frame drew: body name → ("point" | "sphere" | "both", centre_px, rho_px)
+        #: what the last frame drew: body name → ("point" | "sphere" | "both", centre_px, rho_px), the centre
+        #: in the guard-banded buffer's pixels (GL's lower-left origin)
         self.drawn: dict[str, tuple[str, tuple[float, float], float]] = {}
+        #: the last frame's bodies for the sky marks' names: (x, y) in image pixels (y down), name, apparent
+        #: magnitude, disc radius (px), distance (pc)
+        self.label_anchors: list[tuple[float, float, str, float, float, float]] = []
         try:
-            self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "body.vert"),
+            self._prog = self.own(stars.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
                                                     fragment_shader=read_text("shaders", "body.frag")))
             self._vao = self.own(stars.ctx.vertex_array(self._prog, []))
         except BaseException:
@@ -74,7 +82,11 @@ class BodyLayer(GLOwner):
         self._u: dict[str, Any] = {n: self._prog[n] for n in (
             "rect", "inv_proj", "viewport", "centre_px", "centre", "pole", "polar", "sun", "color", "point", "disc",
             "sprite", "is_sun") if n in self._prog}
-        stars.diffuse_passes.append(self.draw_into)
+        self._rects: list[tuple[float, float, float, float]] = []
+        self._view_half = math.pi
+        self._guard_px = 0
+        self._image_h = 0
+        stars.local_passes.append(self)
 
     # -- the Layer interface ------------------------------------------------------------------------------
     def prepare(self, frame: Frame) -> None:
@@ -84,12 +96,16 @@ class BodyLayer(GLOwner):
             self.jd_tt = float(jd)
 
     def draw(self, frame: Frame, target: RenderTarget) -> None:
-        """Nothing of its own: the star renderer draws it into its linear buffer (``diffuse_passes``)."""
+        """Nothing of its own: the star renderer draws it into its linear buffer (``local_passes``)."""
 
     def release(self) -> None:
-        if self.draw_into in self.stars.diffuse_passes:
-            self.stars.diffuse_passes.remove(self.draw_into)
+        if self in self.stars.local_passes:
+            self.stars.local_passes.remove(self)
         GLOwner.release(self)
+
+    def regions(self) -> list[tuple[float, float, float, float]]:
+        """The rectangles (guard-banded NDC) the last frame drew into: the star renderer tone-maps them."""
+        return list(self._rects)
 
     # -- drawing --------------------------------------------------------------------------------------------
     def states(self, position: np.ndarray) -> BodyStates:
@@ -111,10 +127,15 @@ class BodyLayer(GLOwner):
         u["inv_proj"].write(gl_bytes(np.linalg.inv(proj)))
         u["viewport"].value = (float(vw), float(vh))
         ppr = 0.5 * h_img / math.tan(math.radians(fov) / 2.0)
+        self._view_half = math.atan(math.hypot(0.5 * vw, 0.5 * vh) / ppr)  # the centre to a buffer corner
         cam = np.asarray(camera.position, dtype=np.float64)
         rot = np.asarray(camera.orientation_matrix(), dtype=np.float64)
         st = self.states(cam)
         self.drawn = {}
+        self._rects = []
+        self.label_anchors = []
+        self._guard_px = g
+        self._image_h = h_img
         ctx.blend_func = (moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
         try:
             for i in np.argsort(-st.distance_pc, kind="stable"):
@@ -133,6 +154,11 @@ class BodyLayer(GLOwner):
         radius = float(st.radius_pc[i])
         ang = math.asin(min(1.0, radius / dist))
         rho = ang * ppr
+        vw, vh = view
+        # outside the view by more than its disc and the widest sprite: not even its glow reaches the image
+        off = math.acos(max(-1.0, min(1.0, -eye[2] / dist)))
+        if off > self._view_half + ang + settings.max_radius_px / ppr:
+            return
         look = photometry.star_look(float(st.magnitude[i]), settings, fov, stops, disc_radius_px=rho)
         if look is None:
             return
@@ -140,7 +166,10 @@ class BodyLayer(GLOwner):
         huge = ang > 0.3 or eye[2] >= 0.0
         if eye[2] >= 0.0 and ang < 0.5:
             return  # behind the camera
-        vw, vh = view
+        # the window of the glow and glare: the photometry's sprite, but a resolved disc's glare reaches beyond
+        # it (the stars' sprites stop at the largest point size; these quads need not)
+        reach_glare = look.glow_radius * math.sqrt(max((look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0,
+                                                       0.0)) if look.glare > 0.0 and w > 0.0 else 0.0
         if huge:
             centre_px = (0.5 * vw, 0.5 * vh)
             rect = (-1.0, -1.0, 1.0, 1.0)
@@ -148,10 +177,7 @@ class BodyLayer(GLOwner):
             clip = proj @ np.array([eye[0], eye[1], eye[2], 1.0])
             ndc = clip[:2] / clip[3]
             centre_px = (float((ndc[0] + 1.0) * 0.5 * vw), float((ndc[1] + 1.0) * 0.5 * vh))
-            reach = max(look.radius, rho * 1.05 + 2.0)
-            if w > 0.0 and look.glare > 0.0:
-                reach = max(reach, rho + look.glow_radius * math.sqrt(max(
-                    (look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0, 0.0)))
+            reach = max(look.radius, rho * 1.05 + 2.0, rho + reach_glare)
             x0, x1 = (centre_px[0] - reach) / vw * 2 - 1, (centre_px[0] + reach) / vw * 2 - 1
             y0, y1 = (centre_px[1] - reach) / vh * 2 - 1, (centre_px[1] + reach) / vh * 2 - 1
             rect = (max(x0, -1.0), max(y0, -1.0), min(x1, 1.0), min(y1, 1.0))
@@ -160,7 +186,7 @@ class BodyLayer(GLOwner):
         is_sun = name == "Sun"
         frac = 1.0 if is_sun else 0.5 * (1.0 + math.cos(math.radians(float(st.phase_deg[i]))))
         dpk = min(float(photometry.core_peak(float(st.magnitude[i]) - photometry.magnitude_shift(
-            settings, fov, stops))), photometry.DISC_PEAK)
+            settings, fov, stops))), SUN_DISC_PEAK if is_sun else photometry.DISC_PEAK)
         u = self._u
         u["rect"].value = tuple(float(v) for v in rect)
         u["centre_px"].value = centre_px
@@ -170,14 +196,20 @@ class BodyLayer(GLOwner):
         u["sun"].value = tuple(float(v) for v in rot @ st.sun_direction[i])
         u["color"].value = BODY_COLOR.get(name, _GREY)
         u["point"].value = (look.core, look.sigma, look.glow, look.glow_radius)
-        u["disc"].value = (dpk, look.glare * frac, rho, w)  # the stars' glare, as much as is lit
-        # the window of the glow and glare: the photometry's sprite, but a resolved disc's glare reaches beyond
-        # it (the stars' sprites stop at the largest point size; these quads need not)
-        reach_glare = look.glow_radius * math.sqrt(max((look.glare / photometry.SPRITE_CUT) ** (2.0 / 3.0) - 1.0,
-                                                       0.0)) if look.glare > 0.0 else 0.0
-        u["sprite"].value = max(look.radius, rho + reach_glare if w > 0.0 else 0.0, 1.0)
+        # the stars' glare, as much as is lit (none around a disc filling the view: no centre to ring)
+        u["disc"].value = (dpk, 0.0 if huge else look.glare * frac, rho, w)
+        u["sprite"].value = max(look.radius, rho + reach_glare, 1.0)
         u["is_sun"].value = 1.0 if is_sun else 0.0
         self._vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+        self._rects.append(rect)
+        anchor, disc_px = centre_px, rho
+        if huge and eye[2] < 0.0:  # a disc filling much of the view: its true centre and silhouette radius
+            clip = proj @ np.array([eye[0], eye[1], eye[2], 1.0])
+            anchor = (float((clip[0] / clip[3] + 1.0) * 0.5 * vw), float((clip[1] / clip[3] + 1.0) * 0.5 * vh))
+            disc_px = math.tan(ang) * ppr
+        if not huge or eye[2] < 0.0:
+            self.label_anchors.append((anchor[0] - self._guard_px, self._image_h - (anchor[1] - self._guard_px),
+                                       name, float(st.magnitude[i]), disc_px, dist))
         kind = "sphere" if w >= 1.0 else ("both" if w > 0.0 else "point")
         self.drawn[name] = (kind, centre_px, rho)
 

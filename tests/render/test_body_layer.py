@@ -16,7 +16,7 @@ from spacesim.solar.ephemeris import BODIES
 
 BODIES_INDEX = {n: i for i, n in enumerate(BODIES)}
 
-SIZE = (480, 360)
+SIZE = (640, 360)
 
 
 @pytest.fixture()
@@ -53,9 +53,10 @@ def _pixel_of(rec: dict[str, Any], centre: dict[str, Any], fov_deg: float) -> tu
 
 def test_jupiter_and_the_galilean_moons_where_info_puts_them(gl: Any, tmp_path: Path,
                                                              capsys: pytest.CaptureFixture[str]) -> None:
-    date = "2026-12-16T00:00:00Z"
+    date = "2026-12-12T18:00:00Z"  # all four moons within the frame, none on the disc
     fov = 0.1
     img = _shot(tmp_path, "--date", date, "--position", "Earth", "--look", "Jupiter", "--fov", str(fov))
+    seen = 0
     lum = img.mean(axis=2)
     jup = _info(capsys, "Jupiter", "--date", date)
     ppr = 0.5 * SIZE[1] / math.tan(math.radians(fov) / 2.0)
@@ -84,6 +85,8 @@ def test_jupiter_and_the_galilean_moons_where_info_puts_them(gl: Any, tmp_path: 
         wgt = patch**2
         bx, by = (xs * wgt).sum() / wgt.sum(), (ys * wgt).sum() / wgt.sum()  # the blob's centre
         assert math.hypot(bx - x, by - y) < 0.5, moon  # 0.5″ at this scale
+        seen += 1
+    assert seen == 4
 
 
 def test_the_sun_is_a_limb_darkened_disc_of_its_size(gl: Any, tmp_path: Path,
@@ -99,7 +102,7 @@ def test_the_sun_is_a_limb_darkened_disc_of_its_size(gl: Any, tmp_path: Path,
     row = lum[int(cy)]
     lit = np.nonzero(row > 150)[0]
     assert lit.size > 0 and abs((lit.max() - lit.min()) / 2 - rho) < 2.0  # its radius, to 2 px
-    assert row[int(cx)] > row[int(cx + 0.95 * rho)] + 20  # darker toward the limb
+    assert row[int(cx)] > row[int(cx + 0.95 * rho)] + 10 > row[int(cx + 0.99 * rho)] + 5  # darker toward the limb
     assert row[int(cx + rho + 10)] > 50 and row[int(cx + rho + 30)] > 10  # the glare beyond the limb
     assert row[int(cx)] == lum.max()  # nothing brighter in the frame
 
@@ -167,3 +170,88 @@ def test_flying_in_the_point_becomes_a_disc_without_a_jump(gl: Any) -> None:
     t = np.array(totals)
     assert t.min() > 0
     assert np.abs(np.diff(t, 2)).max() < 0.05 * t.max()
+
+
+def test_the_bodies_keep_the_sprite_tone_map_exact(gl: Any) -> None:
+    """The star renderer tone-maps only its sprites and the bodies' rectangles: the same image, pixel for
+    pixel, as the full-screen tone map — with Jupiter's disc, its moons and the stars in one frame."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    session = build_session(SessionOptions(stars="procedural", date="2026-12-16", position="Earth", look="Jupiter",
+                                           fov=0.2), Config())
+    images = []
+    for sprite_tone in (True, False):
+        with HeadlessRenderer((320, 200), session.settings) as renderer:
+            layers = offscreen_layers(session, renderer,
+                                      LayerChoice.shot(MarkToggles(), None, galaxy=False, bodies=session.jd_tt))
+            layers.stars.sprite_tone = sprite_tone
+            images.append(renderer.render_frame(Frame(session.camera(), (320, 200), 0.2, 0.0)))
+            assert layers.stars.last_tone == ("sprites" if sprite_tone else "full")
+            assert layers.bodies is not None and "Jupiter" in layers.bodies.drawn
+    assert np.array_equal(images[0], images[1])
+    assert (np.asarray(images[0])[..., :3].max(axis=2) > 100).sum() > 100  # Jupiter's disc is in it
+
+
+def test_labels_name_the_bodies_like_the_stars(gl: Any) -> None:
+    """With --labels the bodies are named beside where they are drawn: Jupiter and its moons up close,
+    Jupiter and Mars (near Regulus in December 2026) in a wide field."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    for fov, date, names in ((0.1, "2026-12-12T18:00:00Z", {"Jupiter", "Io", "Europa", "Ganymede"}),
+                             (60.0, "2026-12-16T18:00:00Z", {"Jupiter", "Mars"})):
+        session = build_session(SessionOptions(date=date, position="Earth", look="Jupiter", fov=fov), Config())
+        with HeadlessRenderer((960, 400), session.settings) as renderer:
+            layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(labels=True), None,
+                                                                          galaxy=False, bodies=session.jd_tt))
+            renderer.render_frame(Frame(session.camera(), (960, 400), fov, 0.0))
+            assert layers.marks is not None and layers.bodies is not None
+            placed = {lab.text: lab for lab in layers.marks.last.labels}
+            assert names <= set(placed), (fov, sorted(placed))
+            x, y = placed["Jupiter"].anchor
+            assert abs(x - 480.0) < 1.0 and abs(y - 200.0) < 1.0  # at the image centre, where it is drawn
+
+
+def test_no_star_is_named_through_a_planet(gl: Any) -> None:
+    """Four Saturn radii from Saturn on its day side: the stars behind the disc are hidden, and so are their
+    names; Saturn and Titan are named."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.solar.clock import parse_date, utc_to_tt
+    from spacesim.solar.ephemeris import KM_PER_PC, ephemeris
+
+    jd = utc_to_tt(parse_date("2026-12-16"))
+    w = ephemeris().world_pc(jd)
+    sat, sun = w[BODIES_INDEX["Saturn"]], w[BODIES_INDEX["Sun"]]
+    d = (sun - sat) / np.linalg.norm(sun - sat)
+    side = np.cross(d, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    p = sat + (0.6 * d + 0.8 * side) * 4 * 60268.0 / KM_PER_PC
+    session = build_session(SessionOptions(date="2026-12-16", position=(float(p[0]), float(p[1]), float(p[2])),
+                                           look="Saturn", fov=40.0), Config())
+    with HeadlessRenderer((480, 360), session.settings) as renderer:
+        layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(labels=True), None, galaxy=False,
+                                                                      bodies=session.jd_tt))
+        renderer.render_frame(Frame(session.camera(), (480, 360), 40.0, 0.0))
+        assert layers.marks is not None and layers.bodies is not None
+        labels = layers.marks.last.labels
+    names = {lab.text for lab in labels}
+    assert {"Saturn", "Titan"} <= names
+    rho = layers.bodies.drawn["Saturn"][2]
+    for lab in labels:
+        if lab.text not in ("Saturn", "Titan"):
+            assert math.hypot(lab.anchor[0] - 240.0, lab.anchor[1] - 180.0) >= rho, lab.text
+    assert len(labels) > 5  # the stars around it keep theirs
