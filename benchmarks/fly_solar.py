@@ -1,0 +1,162 @@
+"""The flight's frame with the Solar System on, beside the star-only frame, in the same run; and the warm
+startup of ``fly``'s default session (now, near the Earth).
+
+Frame time: two ``FlyApp`` frame loops on headless EGL windows over the real sky, at the same pose — one
+with the Solar System on (a date: the bodies drawn, the clock, the ephemeris every tick for the nearest
+surface and the followed body), one with the stars alone (no date, as a flight without one) — their frames
+interleaved so the shared machine's load falls on both alike. Each frame is the whole loop: poll, the
+ticks real time asks for (1/60 s of them at 120 Hz), the layers, the HUD, ``ctx.finish()``. Scenes: ``earth``
+(``fly``'s default start: the Earth a lit disc filling a quarter of the view) and ``saturn`` (following
+Saturn from five radii at time ×1000, its moons in view).
+
+Startup: wall time of a fresh ``python`` that builds ``fly``'s default session (the real sky, now, near
+the Earth), a headless ``FlyApp`` and draws its first frame, the catalogue's and the index's caches warm
+(median of ``--repeats``), beside the same with the stars alone.
+
+    PYTHONPATH=. python benchmarks/fly_solar.py [--frames 60] [--size 1280x720] [--repeats 3] [--json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+DATE = "2026-12-17T00:00:00Z"
+
+STARTUP = """
+import sys
+from spacesim.app.config import Config
+from spacesim.app.fly import FlyApp
+from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
+from spacesim.window.headless import HeadlessWindow
+solar = sys.argv[1] == "solar"
+session = build_session(SessionOptions(date="{date}" if solar else None), Config(), default_look=START_LOOK)
+if solar:
+    session = start_near_earth(session)
+window = HeadlessWindow((1280, 720))
+app = FlyApp(window, session)
+app.frame()
+window.ctx.finish()
+app.release()
+window.destroy()
+"""
+
+
+def _apps(size: tuple[int, int], scene: str) -> tuple[Any, Any]:
+    from spacesim.app.config import Config
+    from spacesim.app.fly import FlyApp
+    from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
+    from spacesim.sky.stars import load_field
+    from spacesim.window.headless import HeadlessWindow
+
+    field = load_field("hipparcos")
+    solar = start_near_earth(build_session(SessionOptions(date=DATE), Config(), default_look=START_LOOK,
+                                           field=field))
+    win = HeadlessWindow(size)
+    a = FlyApp(win, solar)
+    if scene == "saturn":
+        import math
+
+        import numpy as np
+
+        from spacesim.flight.bodies import BODY_INDEX, standoff_pc
+        from spacesim.seed.camera import look_orientation
+        from spacesim.solar.ephemeris import ephemeris
+
+        saturn = ephemeris().world_pc(solar.jd_tt)[BODY_INDEX["Saturn"]]
+        d = np.array([0.3, -0.9, 0.3])
+        d /= np.linalg.norm(d)
+        p = saturn - standoff_pc("Saturn") * d
+        ra, dec = math.degrees(math.atan2(d[1], d[0])) % 360.0, math.degrees(math.asin(d[2]))
+        a.sim.set_pose(p, tuple(look_orientation(ra, dec)))
+        a.sim.set_body("Saturn")
+        a.sim.tick()
+        a.sim.toggle_follow()
+        a.sim.set_clock(solar.jd_tt, 1000.0)
+        a.sim.tick()
+    stars_session = build_session(SessionOptions(position=tuple(a.sim.camera.position.tolist()),
+                                                 orientation=tuple(a.sim.camera.orientation)),
+                                  Config(), field=field)
+    b = FlyApp(HeadlessWindow(size, ctx=win.ctx), stars_session)
+    return a, b
+
+
+def frame_times(frames: int, size: tuple[int, int], scene: str) -> dict[str, Any]:
+    a, b = _apps(size, scene)
+    ctx = a.window.ctx
+    times: dict[str, list[float]] = {"solar": [], "stars": []}
+    try:
+        for i in range(2 * frames + 4):
+            app, key = (a, "solar") if i % 2 == 0 else (b, "stars")
+            app.window.advance(1.0 / 60.0)
+            t = time.perf_counter()
+            app.frame()
+            ctx.finish()
+            ms = 1000.0 * (time.perf_counter() - t)
+            if i >= 4:  # two warm-up frames each
+                times[key].append(ms)
+        drawn = sorted(a.layers.bodies.drawn) if a.layers.bodies is not None else []
+    finally:
+        for app in (b, a):
+            app.release()
+        b.window.destroy()
+        a.window.destroy()
+    med = {k: statistics.median(v) for k, v in times.items()}
+    p95 = {k: sorted(v)[int(0.95 * (len(v) - 1))] for k, v in times.items()}
+    return {"scene": scene, "size": list(size), "frames": frames, "median_ms": med, "p95_ms": p95,
+            "ratio": med["solar"] / med["stars"], "bodies_drawn": drawn}
+
+
+def startup(repeats: int) -> dict[str, Any]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    code = STARTUP.replace("{date}", DATE)
+    out: dict[str, Any] = {}
+    for kind in ("solar", "stars"):
+        cmd = [sys.executable, "-c", code, kind]
+        subprocess.run(cmd, env=env, check=True, capture_output=True)  # warm-up: caches and bytecode
+        walls = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            subprocess.run(cmd, env=env, check=True, capture_output=True)
+            walls.append(time.perf_counter() - t)
+        out[kind] = {"median_s": statistics.median(walls), "all_s": walls}
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    p.add_argument("--frames", type=int, default=60)
+    p.add_argument("--size", default="1280x720")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--scenes", default="earth,saturn")
+    p.add_argument("--no-startup", action="store_true")
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args()
+    w, h = (int(v) for v in args.size.split("x"))
+    report: dict[str, Any] = {"frame": [frame_times(args.frames, (w, h), s) for s in args.scenes.split(",")]}
+    if not args.no_startup:
+        report["startup"] = startup(args.repeats)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return
+    for f in report["frame"]:
+        m = f["median_ms"]
+        print(f"{f['scene']:>7} {w}x{h}: solar {m['solar']:.1f} ms, stars {m['stars']:.1f} ms (median of "
+              f"{f['frames']}), ratio {f['ratio']:.3f}; p95 {f['p95_ms']['solar']:.1f} / {f['p95_ms']['stars']:.1f} ms")
+    if "startup" in report:
+        s = report["startup"]
+        print(f"startup warm (fly's default session, first frame): solar {s['solar']['median_s']:.3f} s, "
+              f"stars {s['stars']['median_s']:.3f} s")
+
+
+if __name__ == "__main__":
+    main()
