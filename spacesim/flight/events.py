@@ -22,19 +22,21 @@ which is what :class:`~spacesim.flight.recording.FlightRecorder` writes; the rea
 through ``parse`` and :func:`~spacesim.flight.recording.iter_ticks` feeds it back through ``feed``.
 The pseudo-kind ``end`` (the flight's length) is the reader's, not a row.
 
-**Adding a kind** (a time-rate change, relativistic flight on/off, follow-the-target, a view toggle)
-is one row, plus the simulation's side of it. For a time-rate change, say ``{"tick": n, "time_rate": 10.0}``:
+**Adding a kind** (relativistic flight on/off, a view toggle) is one row, plus the simulation's side of
+it. The clock's row is the worked example: ``{"tick": n, "clock": {"rate": 1000.0}}`` (``.`` ``,`` ``J``;
+``N`` adds ``"tt"``, the date):
 
-1. ``parse``: ``_parse_rate(v)`` returns ``float(v)`` or raises ``ValueError("time_rate must be …, got …")``
-   (reject everything a file must not hold; the reader adds the file and line);
-2. ``apply``: ``_apply_rate(sim, rate, now)`` calls one method of the simulation doing the work
-   (``sim._set_time_rate(rate)``), declared in :class:`FlightState` too;
+1. ``parse``: ``_parse_clock(v)`` returns the value normalised (floats) or raises
+   ``ValueError("clock must be …, got …")`` (reject everything a file must not hold; the reader adds the
+   file and line);
+2. ``apply``: ``_apply_clock(sim, clock, now)`` calls one method of the simulation doing the work
+   (``sim._apply_clock(clock)``), declared in :class:`FlightState` too;
 3. the row, after the existing ones (a later ``stage`` keeps the order old files were recorded in):
-   ``EventKind("time_rate", 8, _parse_rate, _apply_rate, merge=_last)``; ``record``, ``idle`` and
-   ``feed`` keep their defaults unless the value is not plain JSON, can be a no-op, or a replay must
+   ``EventKind("clock", 8, _parse_clock, _apply_clock, _copy, merge=_merge_clock)``; ``record``, ``idle``
+   and ``feed`` keep their defaults unless the value is not plain JSON, can be a no-op, or a replay must
    hand it over differently (press and release go through an :class:`InputState`);
-4. a public method on the simulation for the live input (the window's key or menu): it validates and
-   calls ``self.queue("time_rate", rate)``.
+4. public methods on the simulation for the live input (the window's keys): they validate and call
+   ``self.queue("clock", {...})`` (``Simulation.time_faster``, ``set_clock``).
 
 The recorder writes it and the reader and the replay know it from the row; a file without the new kind
 replays exactly as before, so the file format's version stays. ``tests/flight/test_events.py`` checks

@@ -66,6 +66,18 @@ bit for bit given the same star field (the session builder hands every run's sim
   stopped) shown for :data:`MESSAGE_SECONDS` of simulated time; :meth:`Simulation.target_info`
   describes the target (name or ``HIP n``, distance, apparent magnitude).
 
+**The clock and the Solar System** (docs/design.md, "The clock and the Solar System in flight"):
+:attr:`Simulation.clock_tt` (TT seconds from J2000.0) advances by ``time_rate · dt`` each tick unless
+paused, right after the inputs; the rate and the date change only through ``clock`` inputs
+(:meth:`Simulation.time_faster`, :meth:`~Simulation.time_slower`, :meth:`~Simulation.time_reverse`,
+:meth:`~Simulation.set_clock`: the window hands in the computer's date, the simulation never reads it).
+With the Solar System on (``solar=True``: a run with a date within the ephemerides) each tick then takes
+the bodies' positions at the new date (:class:`spacesim.flight.bodies.BodyTracker`): a followed body's
+motion moves the camera too (``follow`` input, U), the autopilot flying to a body (``body`` input, G) is
+re-aimed at where it is now and stops at its standoff, and the nearest surface scales the speed of step 5
+(and caps a tick's step at half the altitude). Without it (no ``jd_tt``: a flight recorded before the clock)
+none of this happens and every tick is the tick it always was.
+
 Paused: ticks keep counting, the pose and velocity are frozen (commands still work). A non-finite
 pose (the literal matrix camera after ~10⁵ steps, docs/design.md, "The two cameras") is frozen,
 never crashes anything, and switching back to the quaternion camera recovers the last finite pose.
