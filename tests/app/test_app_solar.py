@@ -175,3 +175,49 @@ def test_saturn_g_u_time_x1000_keeps_saturn_in_view_its_moons_go_round_and_repla
         assert layers.bodies is not None
         assert layers.bodies.drawn["Saturn"] == app.layers.bodies.drawn["Saturn"]
     assert replayed.max() > 100
+
+
+def test_fly_and_replay_take_a_date(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    """``fly --date`` is checked before anything else (exit 2 naming the format); without a display ``fly``
+    builds its default session (now, near the Earth) and then says what to do (exit 3). ``replay --date``
+    starts a flight's clock elsewhere, and a header's date is the replay's clock."""
+    import json
+
+    from spacesim.app import fly as fly_mod
+    from spacesim.app.cli import main
+    from spacesim.flight.recording import make_header
+
+    for var in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(var, raising=False)
+    with pytest.raises(SystemExit) as bad:
+        main(["fly", "--date", "2026-13-01"])
+    assert bad.value.code == 2 and "bad date '2026-13-01'" in capsys.readouterr().err
+    built: list[Any] = []
+    real = fly_mod.start_near_earth
+    monkeypatch.setattr(fly_mod, "start_near_earth", lambda s: built.append(real(s)) or built[-1])
+    assert main(["fly", "--stars", "procedural"]) == 3
+    assert built and built[0].solar and built[0].date is not None  # the clock started now
+    assert abs(built[0].jd_tt - 2451545.0) > 9000
+    header = make_header((0, 0, 0), (1, 0, 0, 0), stars={"source": "procedural", "seed": 1},
+                         date="2026-12-17T00:00:00Z")
+    path = tmp_path / "f.jsonl"
+    path.write_text(json.dumps(header) + "\n" + '{"tick": 0, "clock": {"rate": 1000.0}}\n{"tick": 120, "end": true}\n')
+    assert main(["replay", str(path)]) == 0
+    assert main(["replay", str(path), "--date", "2030-01-01"]) == 0
+    from spacesim.app.session import session_for_flight
+    from spacesim.flight.recording import read_flight
+    from spacesim.solar.clock import parse_date, utc_to_tt
+
+    flight = read_flight(path)
+    for date in ("2026-12-17T00:00:00Z", "2030-01-01"):
+        session = session_for_flight(flight, date=None if date.endswith("Z") else date, field=procedural_field(1))
+        assert session.solar and session.jd_tt == utc_to_tt(parse_date(date))
+        sim = None
+        for _, replayed in session.replay():
+            sim = replayed
+        assert sim is not None and sim.clock_tt == pytest.approx((session.jd_tt - 2451545.0) * 86400 + 1000.0,
+                                                                 abs=1e-3)  # 1 s at x1000
+    with pytest.raises(SystemExit) as bad:
+        main(["replay", str(path), "--date", "yesterday"])
+    assert bad.value.code == 2
