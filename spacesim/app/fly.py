@@ -372,14 +372,16 @@ class FlyApp:
         self._next_hud = 0.0
 
     def capture(self) -> np.ndarray:
-        """The star frame of the current pose and zoom, without marks and HUD, as (H, W, 3) uint8 (row 0 at
-        the top)."""
+        """The sky of the current tick (the stars, the galaxy's light, the bodies: pose, zoom, date), without
+        marks and HUD, as (H, W, 3) uint8 (row 0 at the top)."""
         from spacesim.gpu.context import ImageTarget
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
             frame = frame_of(self.sim, self.renderer.size)
-            self.renderer.prepare(frame)
+            for layer in self.layers.stack.layers:  # the sky and its light (the bodies) at this very tick
+                if layer.stage != "overlay":
+                    layer.prepare(frame)
             self.renderer.draw(frame, RenderTarget(target.fbo))
             return target.read()
 

@@ -106,12 +106,11 @@ def _column_shift(a: np.ndarray, b: np.ndarray, max_shift: int = 150) -> int:
 def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -> None:
     from PIL import Image
 
-    from spacesim.app.fly import START_LOOK
+    from spacesim.app.layers import LayerChoice, frame_of, offscreen_layers
     from spacesim.app.session import session_for_flight
-    from spacesim.flight.recording import read_flight
+    from spacesim.flight.recording import read_flight, start_camera
     from spacesim.render.offscreen import HeadlessRenderer
-    from spacesim.seed.camera import QuaternionCamera, look_orientation
-    from spacesim.sky.stars import load_field, procedural_field
+    from spacesim.sky.stars import load_field
 
     record = tmp_path / "flight.jsonl"
     proc, env = _start(display, tmp_path, "--record", str(record))
@@ -141,16 +140,23 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     assert ("press", "yaw_left") in kinds and ("release", "yaw_left") in kinds
     assert json.loads(record.read_text().splitlines()[-1]).get("end") is True
 
-    field = load_field("procedural", 1)
-    start = QuaternionCamera(orientation=look_orientation(*START_LOOK))
+    # fly starts now, near the Earth (the header's date and start pose): the screenshot is the sky of its
+    # tick, the Solar System included; replay the recording up to that tick and draw the same layers
+    assert flight.header.date is not None
+    tick = next(e.tick for e in flight.events if e.kind == "press" and e.value == "screenshot")
+    cut = type(flight)(flight.header, tuple(e for e in flight.events if e.tick <= tick), tick + 1)
+    session = session_for_flight(cut, field=load_field("procedural", 1))
+    assert session.solar
+    start = start_camera(flight.header)
+    sim = None
+    for _, replayed in session.replay():
+        sim = replayed
+    assert sim is not None
     with HeadlessRenderer(SIZE) as hr:
-        hr.set_stars(field)
-        before = hr.render(start)
-        # the screenshot is the state at its tick: replay the recording up to that tick and compare
-        tick = next(e.tick for e in flight.events if e.kind == "press" and e.value == "screenshot")
-        cut = type(flight)(flight.header, tuple(e for e in flight.events if e.tick <= tick), tick + 1)
-        cam = session_for_flight(cut, field=procedural_field(1, n=10)).final_pose()
-        expected = hr.render(cam)
+        offscreen_layers(session, hr, LayerChoice.video(SIZE, galaxy=False, bodies=session.jd_tt))
+        before = hr.render_frame(frame_of(session.simulation(), SIZE))
+        expected = hr.render_frame(frame_of(sim, SIZE))
+    cam = sim.camera
     assert np.array_equal(shot, expected)
     # and it is turned the way the key says: yaw left turns forward toward −right, stars move right
     turned = math.degrees(math.acos(min(1.0, float(np.dot(start.forward, cam.forward)))))
