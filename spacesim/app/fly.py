@@ -470,7 +470,7 @@ class FlyApp:
             speed=sim.actual_speed,
             set_speed=sim.scaled_speed,
             position=sim.camera.position,
-            flight_model=sim.model,
+            flight_model="relativistic" if sim.relativistic else sim.model,
             camera_model=sim.camera.model,
             orthonormality_error=sim.camera.orthonormality_error(),
             frame_ms=self._frame_ms,
@@ -487,6 +487,8 @@ class FlyApp:
             rate=format_rate(sim.time_rate),
             nearest=sim.nearest,
             follow=sim.follow,
+            relativity=((sim.ship.beta, sim.ship.ship_time, sim.ship.galaxy_time, sim.settings.light_speed)
+                        if sim.relativistic else None),
         )
         lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
         self.hud.update(lines)

@@ -32,7 +32,7 @@ it. The clock's row is the worked example: ``{"tick": n, "clock": {"rate": 1000.
 2. ``apply``: ``_apply_clock(sim, clock, now)`` calls one method of the simulation doing the work
    (``sim._apply_clock(clock)``), declared in :class:`FlightState` too;
 3. the row, after the existing ones (a later ``stage`` keeps the order old files were recorded in):
-   ``EventKind("clock", 8, _parse_clock, _apply_clock, _copy, merge=_merge_clock)``; ``record``, ``idle``
+   ``EventKind("clock", 9, _parse_clock, _apply_clock, _copy, merge=_merge_clock)``; ``record``, ``idle``
    and ``feed`` keep their defaults unless the value is not plain JSON, can be a no-op, or a replay must
    hand it over differently (press and release go through an :class:`InputState`);
 4. public methods on the simulation for the live input (the window's keys): they validate and call
@@ -98,6 +98,9 @@ class FlightState(Protocol):
     def _apply_clock(self, clock: Mapping[str, float]) -> None: ...
     def _apply_body(self, name: str) -> None: ...
     def _apply_follow(self, name: str | None) -> None: ...
+    def _apply_relativistic(self, on: bool) -> None: ...
+    @property
+    def relativistic(self) -> bool: ...
 
 
 @dataclass
@@ -358,6 +361,22 @@ def _copy(v: Any) -> Any:
     return v
 
 
+def _parse_on(what: str) -> Callable[[Any], bool]:
+    def parse(v: Any) -> bool:
+        if not isinstance(v, bool):
+            raise ValueError(f"{what} must be true or false, got {short(v)}")
+        return v
+    return parse
+
+
+def _apply_relativistic(sim: FlightState, on: bool, now: TickInputs) -> None:
+    sim._apply_relativistic(on)
+
+
+def _relativistic_idle(sim: FlightState, on: bool) -> bool:
+    return on == sim.relativistic
+
+
 _ROWS = (
     EventKind("press", 0, _parse_action, _apply_press, feed=_feed_press),
     EventKind("release", 0, _parse_action, _apply_release, feed=_feed_release),
@@ -371,9 +390,13 @@ _ROWS = (
     EventKind("place", 6, _parse_place, _apply_place, _copy, merge=_last),
     EventKind("zoom", 7, _parse_notches("zoom must be a finite number of notches"), _apply_zoom, merge=_sum,
               idle=_zero, feed=_feed_sum),
-    EventKind("clock", 8, _parse_clock, _apply_clock, _copy, merge=_merge_clock),
-    EventKind("body", 9, _parse_body("body", none=False), _apply_body, merge=_last),
-    EventKind("follow", 10, _parse_body("follow", none=True), _apply_follow, merge=_last),
+    # relativistic flight on/off (F3 queues the other state; a replay's press queues the same value, which
+    # merges with the recorded row: applied once)
+    EventKind("relativistic", 8, _parse_on("relativistic"), _apply_relativistic, merge=_last,
+              idle=_relativistic_idle),
+    EventKind("clock", 9, _parse_clock, _apply_clock, _copy, merge=_merge_clock),
+    EventKind("body", 10, _parse_body("body", none=False), _apply_body, merge=_last),
+    EventKind("follow", 11, _parse_body("follow", none=True), _apply_follow, merge=_last),
 )
 
 #: kind → its row, in the order a tick applies them.

@@ -35,7 +35,8 @@ from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
-from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
+from spacesim.seed.coords import apparent_magnitude, radec_to_unit, unit_to_radec
+from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations
 from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
 
 if TYPE_CHECKING:
@@ -364,8 +365,15 @@ class SkyMarks(GLOwner):
         d = np.linalg.norm(pos - proj.position, axis=1)
         mag = f.magnitude[idx].astype(np.float64)
         with np.errstate(divide="ignore"):
-            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+            m = np.where(inf, mag, apparent_magnitude(mag, np.maximum(d, 1e-300)))
         m = np.where(~inf & (d < 1e-9), np.inf, m)
+        if proj.beta is not None and len(idx):  # as bright as the star pass draws them when moving
+            from spacesim.sky.colour import rgb_to_temperature
+            from spacesim.sky.relativity import magnitude_shift
+
+            rel = np.where(inf[:, None], pos, pos - proj.position)
+            n = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-300)
+            m = m + magnitude_shift(n, rgb_to_temperature(f.color[idx]), proj.beta)
         return eye, m
 
     # -- the Layer interface (spacesim.render.layer) --------------------------------------------------
@@ -381,10 +389,12 @@ class SkyMarks(GLOwner):
         if not self.shown:
             self.last = FrameMarks()
             return self.last
-        return self.draw_marks(frame.camera, target, frame.fov_deg)
+        return self.draw_marks(frame.camera, target, frame.fov_deg, frame.velocity)
 
-    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
-        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float,
+                   velocity: np.ndarray | None = None) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``; with a
+        ``velocity`` (fraction of c, world frame) where an observer moving so sees their stars."""
         t = self.toggles
         if not t.any() and self.target is None:
             self.last = FrameMarks()
@@ -392,8 +402,9 @@ class SkyMarks(GLOwner):
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         extra = self.extra_labels() if (t.labels and self.extra_labels is not None) else []
+        vel = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).reshape(3)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid), tuple(extra))
+               self.target, self.scale, tuple(self.avoid), None if vel is None else vel.tobytes(), tuple(extra))
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -403,7 +414,7 @@ class SkyMarks(GLOwner):
             return frame
         w, h = target.size
         size = (w, h)
-        proj = Projector.from_pose(rot, pos, size, fov_deg)
+        proj = Projector.from_pose(rot, pos, size, fov_deg, vel)
         shapes = _Shapes(frame)
         self._sky_shapes(shapes, proj, rot, fov_deg)
         self._figure_shapes(shapes, proj)
@@ -440,7 +451,8 @@ class SkyMarks(GLOwner):
         """The grid and the boundaries. They are directions: they depend on the rotation only, so flying
         straight (the autopilot's approach) reuses their vertices."""
         t, s = self.toggles, self.scale
-        sky_key = (rot.tobytes(), proj.size, float(fov_deg), s, t.grid, t.boundaries)
+        sky_key = (rot.tobytes(), proj.size, float(fov_deg), s, t.grid, t.boundaries,
+                   None if proj.beta is None else proj.beta.tobytes())
         if sky_key != self._sky_key:
             self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
             if t.grid:
@@ -659,11 +671,10 @@ def _fmt_dec(dec: float) -> str:
 def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
     """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
     the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
-    from spacesim.nav.resolve import direction_radec
 
     ra_step, dec_step = grid_step(fov_deg)
     fwd = -camera.orientation_matrix()[2]
-    ra_c, dec_c = direction_radec(fwd)
+    ra_c, dec_c = unit_to_radec(fwd)
     dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
     ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
     out: list[tuple[tuple[float, float], str]] = []

@@ -36,7 +36,9 @@ def _state(sim: Simulation) -> dict[str, Any]:
         "velocity": sim.velocity.tobytes(), "speed": sim.speed, "fov": sim.fov_deg, "target": sim.target,
         "place": sim.place, "axes": sim.axes, "boosting": sim.boosting, "model": sim.model,
         "exposure": sim.exposure_stops, "message": sim.message, "autopilot": sim.autopilot_engaged,
-        "tick": sim.tick_count, "clock": sim.clock_tt, "rate": sim.time_rate, "body": sim.body, "follow": sim.follow,
+        "tick": sim.tick_count, "relativistic": sim.relativistic, "braking": sim.braking,
+        "ship": (sim.ship.celerity.tobytes(), sim.ship.ship_time, sim.ship.galaxy_time),
+        "clock": sim.clock_tt, "rate": sim.time_rate, "body": sim.body, "follow": sim.follow,
     }
 
 
@@ -45,7 +47,7 @@ DATE = 2461391.5  # 2026-12-17 TT: the Solar System's flights start at a date
 
 def _fly_every_kind(path: Path, field: StarField) -> Simulation:
     """A live run that hands the simulation every kind of input, recorded through the hook."""
-    s = SimSettings(model="inertial", damping=0.5)
+    s = SimSettings(model="inertial", damping=0.5, light_speed=0.5)
     header = make_header((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), settings=s, stars={"source": "procedural", "seed": 1})
     rec = FlightRecorder(path, header)
     sim = Simulation(start_camera(parse_flight((json.dumps(header) + "\n").encode()).header), s, sky=Sky(field),
@@ -63,13 +65,18 @@ def _fly_every_kind(path: Path, field: StarField) -> Simulation:
         61: [lambda: keys.press("autopilot", "K")],
         90: [lambda: sim.set_pose((0.5, 0.25, -1.0), (0.9, 0.1, -0.3, 0.2), 42.0), lambda: sim.set_target(None)],
         95: [lambda: keys.press("exposure_up", "K")],
-        100: [sim.time_faster, sim.time_faster, sim.time_reverse],  # one clock input: rate -100
-        104: [lambda: sim.set_body("Mars")],
-        106: [sim.toggle_follow],
-        110: [lambda: sim.set_clock(DATE + 1.0, 1.0), sim.time_slower],  # the date and rate 0.1, merged
-        120: [sim.toggle_follow],
+        100: [lambda: keys.press("relativistic", "K")],  # F3: on from the next tick
+        102: [lambda: keys.press("forward", "K"), lambda: keys.press("boost", "K")],
+        130: [lambda: keys.release("forward", "K"), lambda: keys.press("stop", "K")],  # X: brake to rest
+        150: [lambda: sim.set_relativistic(False), lambda: sim.set_relativistic(True)],  # the last one wins
+        151: [lambda: keys.press("forward", "K")],
+        155: [sim.time_faster, sim.time_faster, sim.time_reverse],  # one clock input: rate -100
+        157: [lambda: sim.set_body("Mars")],
+        159: [sim.toggle_follow],
+        161: [lambda: sim.set_clock(DATE + 1.0, 1.0), sim.time_slower],  # the date and rate 0.1, merged
+        165: [sim.toggle_follow],
     }
-    for tick in range(140):
+    for tick in range(170):
         for act in script.get(tick, []):
             act()
         sim.tick(keys)
@@ -90,9 +97,10 @@ def test_every_kind_round_trips_record_parse_apply(tmp_path: Path) -> None:
     for _ in iter_ticks(flight, replayed):
         pass
     assert _state(replayed) == _state(live)
+    assert live.relativistic and live.ship.beta > 0.0 and live.ship.galaxy_time > live.ship.ship_time
     assert live.time_rate == 0.1 and live.follow is None and live.body == "Mars"
-    # set at tick 110, then 30 ticks at 0.1 s per s (float64 sums of dt at 8.5e8 s: within 1e-5 s)
-    assert live.clock_tt == pytest.approx((DATE + 1.0 - 2451545.0) * 86400.0 + 0.1 * 30 / 120, abs=1e-5)
+    # set at tick 161, then 9 ticks at 0.1 s per s (float64 sums of dt at 8.5e8 s: within 1e-5 s)
+    assert live.clock_tt == pytest.approx((DATE + 1.0 - 2451545.0) * 86400.0 + 0.1 * 9 / 120, abs=1e-5)
     # and re-recording the replay writes the very same event lines
     seen: list[dict[str, Any]] = []
     again = Simulation(start_camera(flight.header), flight.header.settings, sky=Sky(field),
@@ -134,6 +142,7 @@ BAD: dict[str, tuple[Any, str]] = {
     "clock": ({"rate": 1e11}, "clock must be"),
     "body": ("Vulcan", "body must be a body of the Solar System"),
     "follow": (3, "follow must be a body of the Solar System or null"),
+    "relativistic": (1, "relativistic must be true or false"),
 }
 
 
