@@ -48,14 +48,15 @@ import os
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
 from spacesim.app.layers import LayerChoice, frame_of, offscreen_layers
+from spacesim.app.projection import ViewChoice, eye_size, view_choice
 from spacesim.app.session import ReplayView, Session, session_for_flight, view_of
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.core.paths import usual_mode
@@ -224,8 +225,10 @@ def check_output(out: Path, size: tuple[int, int]) -> str:
     return "png"
 
 
-def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int:
-    """Encode ``frames`` into ``out`` via a part file renamed on success; returns the frame count."""
+def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int,
+              finish: Callable[[Path], None] | None = None) -> int:
+    """Encode ``frames`` into ``out`` via a part file renamed on success; returns the frame count.
+    ``finish(part file)`` runs on the complete video before the rename (the 360° metadata)."""
     ffmpeg = _import_ffmpeg()
     parent = _parent_of(out)
     try:
@@ -251,6 +254,8 @@ def write_mp4(out: Path, frames: Frames, size: tuple[int, int], fps: int) -> int
                 writer.close()
             raise
         writer.close()  # waits for ffmpeg; raises if it failed
+        if finish is not None:
+            finish(tmp)
         usual_mode(tmp, 0o666)
         os.replace(tmp, out)
     except OSError as e:
@@ -317,25 +322,38 @@ class VideoOutput:
     size: tuple[int, int]
     fps: int
     galaxy: bool = False
+    #: the projection and stereo (``--projection``, ``--stereo``): perspective and mono by default
+    view: ViewChoice = field(default_factory=ViewChoice)
 
 
 def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> list[Path]:
-    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.app.projection import ViewRenderer, eye_size, open_renderer, spherical_stereo
 
     flight = _flight_of(session)
-    out, size, fps = output.out, output.size, output.fps
+    out, size, fps, view = output.out, output.size, output.fps, output.view
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
-    with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
+    with open_renderer(eye_size(view, size), session.settings, view, ctx=ctx) as renderer, \
+            _progress(n_frames, "replay") as bar:
         offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy,
                                                               bodies=session.jd_tt if session.solar else None))
+        source = ViewRenderer(renderer, view, session.field)
 
         def frames() -> Frames:
-            for item in replay_frames(session, renderer, fps):
+            for item in replay_frames(session, source, fps):
                 yield item
                 bar.update(1)
 
         if output.kind == "mp4":
-            write_mp4(out, frames(), size, fps)
+            finish = None
+            if view.projection == "equirectangular":  # a 360° video: the Spherical Video metadata
+                from spacesim.app.spherical import inject_spherical
+
+                stereo = spherical_stereo(view)
+
+                def finish(part: Path) -> None:
+                    inject_spherical(part, "equirectangular", stereo)
+
+            write_mp4(out, frames(), size, fps, finish)
             return [out]
         return write_png_dir(out, frames())
 
@@ -348,6 +366,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"spacesim: warning: {w}", file=sys.stderr)
     size = (int(args.size[0]), int(args.size[1]))
     fps = int(args.fps)
+    view = view_choice(args)  # a bad projection, fov or stereo: exit 2 before any work
+    if getattr(args, "fov", None) is not None:
+        raise UsageError("--fov: a perspective replay flies the flight's own field of view (its zoom)")
+    eye_size(view, size)
     out = Path(args.out) if args.out is not None else None
     kind = check_output(out, size) if out is not None else None  # bad --out: exit 2 before any work
     session = session_for_flight(flight, f"{args.flight}: line 1",  # the field T and G picked from
@@ -355,7 +377,8 @@ def run(args: argparse.Namespace) -> int:
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False))))
+    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False)),
+                                                  view=view))
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":

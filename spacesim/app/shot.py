@@ -118,8 +118,9 @@ def still_stops(field: StarField, camera: Camera, adaptation: bool, *, solar_jd_
 
 def run(args: argparse.Namespace) -> int:
     from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.projection import ViewRenderer, eye_size, open_renderer, view_choice
     from spacesim.render.layer import Frame
-    from spacesim.render.offscreen import HeadlessRenderer, image_format, save_image
+    from spacesim.render.offscreen import image_format, save_image
 
     out = Path(args.out)
     parent = out.parent if str(out.parent) else Path(".")
@@ -128,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
     if out.is_dir():
         raise UsageError(f"cannot write {out}: it is a directory")
     fmt = image_format(out)  # the suffix names the format; an unknown one is exit 2 before any work
+    view = view_choice(args)  # a bad projection, fov or stereo too (a wide projection takes the --fov)
+    size = eye_size(view, (int(args.size[0]), int(args.size[1])))
     toggles = mark_toggles(args)  # a bad --lines is exit 2 before any work too
     session = build_session(SessionOptions.from_args(args))  # a bad config is exit 2 before any GL work
     target = resolve_target(getattr(args, "target", None), session.field)
@@ -139,13 +142,13 @@ def run(args: argparse.Namespace) -> int:
                         solar_jd_tt=session.jd_tt if session.solar else None, view_half_deg=half_deg)
     choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)),
                               bodies=session.jd_tt if session.solar else None)
-    size = (int(args.size[0]), int(args.size[1]))
     velocity = getattr(args, "velocity", None)
     beta = None if velocity is None else np.asarray(velocity, dtype=np.float64)
-    with HeadlessRenderer(size, session.settings) as renderer:
+    with open_renderer(size, session.settings, view) as renderer:
         offscreen_layers(session, renderer, choice)
-        image = renderer.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta,
-                                            jd_tt=session.jd_tt if session.dated else None))
+        frames = ViewRenderer(renderer, view, session.field)
+        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta,
+                                           jd_tt=session.jd_tt if session.dated else None))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

@@ -82,7 +82,7 @@ WINDOW_COMMANDS: tuple[str, ...] = ("help", "screenshot", "fullscreen", "quit")
 BOOKMARK_ACTIONS: tuple[str, ...] = tuple(f"bookmark_{k}" for k in range(1, 10))
 VIEW_COMMANDS: tuple[str, ...] = (
     "search", "toggle_labels", "toggle_lines", "toggle_names", "toggle_boundaries", "toggle_grid",
-    "toggle_crosshair", "toggle_hud", "mouse_look", *BOOKMARK_ACTIONS,
+    "toggle_crosshair", "toggle_hud", "mouse_look", "cycle_projection", *BOOKMARK_ACTIONS,
 )
 #: The clock and following a body: what they change reaches the simulation as its own recorded input (a
 #: ``clock`` or ``follow`` input): the window reads the computer's clock for ``time_now``, never the simulation.
@@ -137,6 +137,7 @@ ACTION_LABELS: dict[str, str] = {
     "toggle_crosshair": "centre crosshair",
     "toggle_hud": "hide the HUD",
     "mouse_look": "captured-mouse look (Esc frees)",
+    "cycle_projection": "cycle the projection",
     **{f"bookmark_{k}": f"return to bookmark {k}" for k in range(1, 10)},
     "time_faster": "time ×10",
     "time_slower": "time ÷10",
@@ -187,6 +188,7 @@ DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
     "toggle_crosshair": ("K",),
     "toggle_hud": ("F2",),
     "mouse_look": ("TAB",),
+    "cycle_projection": ("F4",),
     **{f"bookmark_{k}": (str(k),) for k in range(1, 10)},
     "time_faster": ("PERIOD",),
     "time_slower": ("COMMA",),

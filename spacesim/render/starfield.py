@@ -97,8 +97,8 @@ VERTEX_FLOATS = 12
 DOPPLER_UNIT = 6
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
-                    "max_radius", "min_distance", "gate", "proj")
-_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit", "epoch_years")
+                    "max_radius", "min_distance", "gate", "proj", "face_scale")
+_FRAME_UNIFORMS = ("cam_hi", "cam_lo", "rot", "mag_shift", "mag_limit", "hide", "epoch_years")
 #: ``SPACESIM_CULL=0`` draws every star every frame (same buffer, same order: the reference the culled
 #: frame is tested against); anything else, or unset, culls with the visibility index.
 CULL_ENV = "SPACESIM_CULL"
@@ -184,6 +184,13 @@ class StarRenderer(GLOwner):
         self._tans = (1.0, 1.0)
         #: why the last frame is an empty sky (a non-finite camera pose), or None
         self.empty_reason: str | None = None
+        #: > 0: the frames are cube faces of a wide projection (spacesim.render.projected): each star's PSF is
+        #: scaled by this × (1 + t²)^¾ at its face tangent t, so that resampled it keeps its size and light
+        #: (the factor: face pixels per output pixel at the face's centre); 0: an ordinary frame
+        self.face_scale = 0.0
+        #: (x, y, z, r): finite stars within r pc of camera + (x, y, z) are not drawn — the star a stereo pair's
+        #: observer sits at, which the eyes beside it would otherwise see (r = 0: none)
+        self.hide = (0.0, 0.0, 0.0, 0.0)
         info = ctx.info
         self._max_point = float(info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._max_dims = tuple(int(v) for v in info.get("GL_MAX_VIEWPORT_DIMS", (16384, 16384)))
@@ -593,6 +600,7 @@ class StarRenderer(GLOwner):
             "max_radius": min(s.max_radius_px, 0.5 * self._max_point - 1.0),
             "min_distance": s.min_distance_pc,
             "gate": photo["gate"],
+            "face_scale": float(self.face_scale),
         }
 
     def _guarded_projection(self, w: int, h: int) -> np.ndarray:
@@ -613,7 +621,7 @@ class StarRenderer(GLOwner):
         s = self.settings
         w, h = target_size
         u = self._uniforms
-        key = (w, h, *vars(s).values())  # every setting: a new knob can never be left out of the key
+        key = (w, h, self.face_scale, *vars(s).values())  # every setting: a new knob is never left out
         if key != self._static_key:
             proj = gl_bytes(self._guarded_projection(w, h))
             for uu in (u, self._sprite_uniforms):
@@ -634,6 +642,9 @@ class StarRenderer(GLOwner):
                 if "epoch_years" in uu:
                     uu["epoch_years"].value = self.epoch_years
             self._written_epoch = self.epoch_years
+        for uu in (u, self._sprite_uniforms):
+            if "hide" in uu:
+                uu["hide"].value = tuple(float(v) for v in self.hide)
         if (key, stops) != self._photo_key:  # the exposure state: rewritten only when it changes
             photo = photometry.star_uniforms(s, None, stops)
             for uu in (u, self._sprite_uniforms):  # the sprite tone map runs the same vertex stage

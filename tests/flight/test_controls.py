@@ -21,7 +21,7 @@ def test_actions_split_into_held_and_pressed() -> None:
     assert "boost" in HELD_ACTIONS and "pitch_up" in HELD_ACTIONS and "forward" in HELD_ACTIONS
     assert {"quit", "pause", "speed_up", "toggle_camera", "reset"} <= PRESSED_ACTIONS
     # + zoom, view commands, 9 bookmarks, F3, the clock's four and follow
-    assert len(ACTIONS) == len(set(ACTIONS)) == 28 + 2 + 9 + 9 + 1 + 5
+    assert len(ACTIONS) == len(set(ACTIONS)) == 28 + 2 + 10 + 9 + 1 + 5
 
 
 def test_default_bindings_are_design_table() -> None:
