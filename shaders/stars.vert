@@ -9,6 +9,7 @@ in vec3 pos_lo;      // finite star: float32(p - pos_hi); at infinity: 0
 in float mag;        // finite star: absolute magnitude M_V; at infinity: apparent magnitude m
 in vec3 color;       // linear RGB, max channel 1
 in float radius_pc;  // < 0: a star at infinity; else the star's physical radius in pc (0: unknown)
+in vec3 vel;         // finite star: space velocity, pc per Julian year (no buffer bound: 0)
 in float temp_k;     // the star's black-body temperature (K): its colour and V flux when seen Doppler-shifted
 
 uniform mat3 rot;          // A: world -> camera (docs/design.md, "Frames and units"), rotation part of the view only
@@ -32,6 +33,7 @@ uniform float threshold;   // half an 8-bit step in linear light: below this not
 uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
+uniform float epoch_years; // Julian years from the catalogue's epoch to the frame's date (linear space motion)
 uniform vec4 hide;         // xyz: the centre of a sphere relative to the camera (pc), w: its radius; finite stars
                            // inside it are not drawn (the star an observer sits at, seen from a stereo eye)
 uniform float face_scale;  // > 0: a cube face of a wide projection (render.projected), this many face pixels per
@@ -93,7 +95,7 @@ void main() {
         rel = pos_hi;
     } else {
         // (hi - hi) is exact for nearby values (Sterbenz), (lo - lo) keeps the rest: no float32 jitter
-        rel = (pos_hi - cam_hi) + (pos_lo - cam_lo);
+        rel = (pos_hi - cam_hi) + (pos_lo - cam_lo) + vel * epoch_years;
         if (hide.w > 0.0 && length(rel - hide.xyz) < hide.w) {
             nothing();
             return;

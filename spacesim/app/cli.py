@@ -296,7 +296,7 @@ def _add_view_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help: str) -> None:
-    p.add_argument("--position", type=parse_position_or_name, default=(0.0, 0.0, 0.0), metavar="X,Y,Z|NAME",
+    p.add_argument("--position", type=parse_position_or_name, default=None, metavar="X,Y,Z|NAME",
                    help=position_help + "; or a body's name: its centre at --date (--position Earth)")
     orient = p.add_mutually_exclusive_group()
     orient.add_argument("--orientation", type=parse_orientation, default=None, metavar="A,B,C,D",
@@ -328,7 +328,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_view_options(fly)
     _add_pose_options(fly, "start position in parsecs (ICRS, Sun at the origin)",
                       "start looking at a star (name, prefix, HIP N) or at (RA, Dec) in degrees, up toward the "
-                      "north pole (default: Orion, --look 83.8,-1)")
+                      "north pole (default: the Earth, from near it, when the flight has a date; else Orion, "
+                      "--look 83.8,-1)")
+    fly.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                     help="the clock's start, ISO 8601 UTC (2026-12-16T00:00:00Z; a date alone is 00:00): "
+                          "default now; without --position/--look the flight starts near the Earth")
     fly.add_argument("--size", type=parse_size, default=None, help="window size WxH (1280x720)")
     fly.add_argument("--fullscreen", action="store_true", help="start in fullscreen")
     fly.add_argument("--record", metavar="FILE", default=None, help="record the flight to FILE (JSON Lines)")
@@ -383,6 +387,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
                         help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
                              "toggled as they were (default: when the header records them)")
+    replay.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
+                        help="start the flight's clock at this date, ISO 8601 UTC (default: the flight "
+                             "header's date; a flight without one shows the stars alone)")
     replay.add_argument("--fov", type=parse_fov, default=None,
                         help="with --projection fisheye: its fov in degrees, up to 360 (180, a dome master)")
     _add_projection_options(replay)

@@ -43,10 +43,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from spacesim.app.layers import MARK_COMMANDS, LayerChoice, Layers, build_layers, frame_of, toggle_mark
-from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session
+from spacesim.app.session import START_LOOK, Session, SessionOptions, build_session, start_near_earth
 from spacesim.core.errors import EnvironmentProblem, SpacesimError, UsageError
 from spacesim.core.hints import shown_path, spacesim_command
-from spacesim.core.units import format_in
+from spacesim.core.units import format_in, format_rate
 from spacesim.flight.controls import (
     ACTION_LABELS,
     BOOKMARK_ACTIONS,
@@ -129,9 +129,12 @@ class FlyApp:
         shots: Path | None = None,
         galaxy: bool = False,
         bookmarks: Bookmarks | None = None,
+        now_utc: Callable[[], float] | None = None,
         projection: Kind = "perspective",
     ) -> None:
         self.window = window
+        #: the computer's date (UTC Julian Date) that N returns to; a test hands in its own
+        self.now_utc = now_utc
         self.session = session
         self.config = session.config
         self.field = session.field
@@ -167,7 +170,7 @@ class FlyApp:
         self.help = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 0, 20, 200))
         self.card = TextPanel(font_size=round(FONT_SIZE * self._scale), background=(0, 10, 30, 190))
         # finding your way: the sky marks, the search prompt, bookmarks, Ctrl chords
-        self.search = SearchPrompt(resolver_for(self.field))
+        self.search = SearchPrompt(resolver_for(self.field, session.jd_tt if session.solar else None))
         self.bookmarks = bookmarks if bookmarks is not None else Bookmarks()
         self._ctrl: set[str] = set()
         self.show_help = False
@@ -287,6 +290,9 @@ class FlyApp:
         """What Enter in the search does: a star or a named place (the Galactic Centre, the Sun) becomes the
         target (G flies there); a direction is looked at (a recorded pose)."""
         cam = self.sim.camera
+        if target.body is not None and self.sim.bodies is not None:  # a body: where it is at the clock's date
+            self.sim.set_body(target.body)
+            return
         if target.kind == "star" and target.hip is not None:
             try:
                 self.sim.set_target(star_index(self.field, target.hip))
@@ -400,6 +406,18 @@ class FlyApp:
             self.say("mouse look: move to look around, Tab to release" if captured else "mouse look off")
         elif command in BOOKMARK_ACTIONS:
             self.recall_bookmark(int(command.rsplit("_", 1)[1]))
+        elif command == "time_faster":
+            self.sim.time_faster()
+        elif command == "time_slower":
+            self.sim.time_slower()
+        elif command == "time_reverse":
+            self.sim.time_reverse()
+        elif command == "time_now":  # the one place the computer's date is read: handed in as a clock input
+            from spacesim.solar.clock import now_utc, utc_to_tt
+
+            self.sim.set_clock(utc_to_tt(self.now_utc()) if self.now_utc is not None else utc_to_tt(now_utc()))
+        elif command == "follow":
+            self.sim.toggle_follow()
         self._next_hud = 0.0
 
     def card_lines(self) -> list[str]:
@@ -433,14 +451,16 @@ class FlyApp:
         self._next_hud = 0.0
 
     def capture(self) -> np.ndarray:
-        """The star frame of the current pose and zoom, without marks and HUD, as (H, W, 3) uint8 (row 0 at
-        the top)."""
+        """The sky of the current tick (the stars, the galaxy's light, the bodies: pose, zoom, date), without
+        marks and HUD, as (H, W, 3) uint8 (row 0 at the top)."""
         from spacesim.gpu.context import ImageTarget
 
         with ImageTarget(self.ctx, self.renderer.size) as target:
             assert target.fbo is not None
             frame = frame_of(self.sim, self.renderer.size)
-            self.renderer.prepare(frame)
+            for layer in self.layers.stack.layers:  # the sky and its light (the bodies) at this very tick
+                if layer.stage != "overlay":
+                    layer.prepare(frame)
             self.renderer.draw(frame, RenderTarget(target.fbo))
             return target.read()
 
@@ -592,7 +612,7 @@ class FlyApp:
             message = sim.message
         state = HudState(
             speed=sim.actual_speed,
-            set_speed=sim.effective_speed,
+            set_speed=sim.scaled_speed,
             position=sim.camera.position,
             flight_model="relativistic" if sim.relativistic else sim.model,
             camera_model=sim.camera.model,
@@ -607,6 +627,10 @@ class FlyApp:
             fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
             eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
             prompt=self.search.lines(),
+            date=sim.date_text() if sim.dated else None,
+            rate=format_rate(sim.time_rate),
+            nearest=sim.nearest,
+            follow=sim.follow,
             relativity=((sim.ship.beta, sim.ship.ship_time, sim.ship.galaxy_time, sim.settings.light_speed)
                         if sim.relativistic else None),
             exposure_stops=sim.exposure_stops,
@@ -665,6 +689,10 @@ def fly(args: argparse.Namespace) -> int:
     from spacesim.app.projection import view_choice
     from spacesim.window.glfw import NO_DISPLAY_FIX, Window, has_display
 
+    if getattr(args, "date", None) is None:  # the clock starts now (to the millisecond, as the header says)
+        from spacesim.solar.clock import format_date, now_utc
+
+        args.date = format_date(now_utc(), 3)
     view = view_choice(args)  # a bad projection or fov: exit 2 (a fisheye's --fov is its own)
     if view.stereo is not None:
         raise UsageError("--stereo: the flight window shows one eye (use shot or replay for stereo)")
@@ -673,6 +701,8 @@ def fly(args: argparse.Namespace) -> int:
                          f"{', '.join(FLY_PROJECTIONS)} (F4 cycles them)")
     projection = view.projection
     session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)  # bad config: exit 2
+    if args.position is None and args.look is None and args.orientation is None:
+        session = start_near_earth(session)  # with the Solar System on: near the Earth, looking at it
     if not has_display():
         raise EnvironmentProblem(NO_DISPLAY_FIX)
     config = session.config

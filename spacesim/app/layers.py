@@ -71,7 +71,8 @@ class LayerChoice:
         from spacesim.render.marks import MarkToggles
 
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
-                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
+                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale,
+                   bodies=session.jd_tt if session.solar else None)
 
     @classmethod
     def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool,
@@ -85,12 +86,14 @@ class LayerChoice:
                    target=target, bodies=bodies)
 
     @classmethod
-    def video(cls, size: tuple[int, int], *, galaxy: bool, marks: MarkToggles | None = None) -> LayerChoice:
-        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame
-        and the sky marks (starting as ``marks``; the replay toggles them as the flight did)."""
+    def video(cls, size: tuple[int, int], *, galaxy: bool, marks: MarkToggles | None = None,
+              bodies: float | None = None) -> LayerChoice:
+        """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame,
+        the sky marks (starting as ``marks``; the replay toggles them as the flight did), and the Solar
+        System (from ``bodies``, a TT Julian Date, then at each frame's date) when the flight has a date."""
         if galaxy:
             from spacesim.render.galaxy import GalaxyOptions
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks)
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks, bodies=bodies)
 
 
 @dataclass(frozen=True)
@@ -160,4 +163,4 @@ def frame_of(sim: Simulation, size: tuple[int, int]) -> Frame:
     """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops, its time and, in
     relativistic flight, the ship's velocity."""
     return Frame(camera=sim.camera, size=size, fov_deg=sim.fov_deg, stops=sim.view_stops,
-                 time_s=sim.tick_count * sim.dt, velocity=sim.beta)
+                 time_s=sim.tick_count * sim.dt, velocity=sim.beta, jd_tt=sim.jd_tt if sim.dated else None)

@@ -346,7 +346,8 @@ def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> li
             setattr(start, name, bool(on))
     with open_renderer(eye_size(view, size), session.settings, view, ctx=ctx) as renderer, \
             progress(n_frames, "replay") as bar:
-        layers = offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=galaxy, marks=start))
+        layers = offscreen_layers(session, renderer, LayerChoice.video(
+            size, galaxy=galaxy, marks=start, bodies=session.jd_tt if session.solar else None))
         if layers.marks is not None:
             layers.marks.target = None
         source = ViewRenderer(renderer, view, session.field)
@@ -385,7 +386,8 @@ def run(args: argparse.Namespace) -> int:
     eye_size(view, size)
     out = Path(args.out) if args.out is not None else None
     kind = check_output(out, size) if out is not None else None  # bad --out: exit 2 before any work
-    session = session_for_flight(flight, f"{args.flight}: line 1")  # the field T and G picked from
+    session = session_for_flight(flight, f"{args.flight}: line 1",  # the field T and G picked from
+                                 date=getattr(args, "date", None))
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0

@@ -147,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
     with open_renderer(size, session.settings, view) as renderer:
         offscreen_layers(session, renderer, choice)
         frames = ViewRenderer(renderer, view, session.field)
-        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta))
+        image = frames.render_frame(Frame(camera, renderer.size, session.settings.fov_deg, stops, velocity=beta,
+                                           jd_tt=session.jd_tt if session.dated else None))
         reason = renderer.empty_reason
     if reason is not None:
         print(f"spacesim: warning: {reason} (after --spin {args.spin} on the {camera.model} camera)",

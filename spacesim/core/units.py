@@ -24,6 +24,7 @@ __all__ = [
     "SYSTEMS",
     "format_distance",
     "format_in",
+    "format_rate",
     "in_unit",
     "unit_for",
     "use_system",
@@ -110,3 +111,15 @@ def format_distance(pc: float, system: str | None = None) -> str:
     if pc == 0.0:
         return f"0 {system or _system}"
     return format_in(pc, unit_for(pc, system))
+
+
+def format_rate(rate: float) -> str:
+    """A clock's rate (simulated seconds per second) for the HUD.
+
+    >>> format_rate(1.0), format_rate(1000.0), format_rate(-10.0), format_rate(0.01), format_rate(1e10)
+    ('real time', 'x1000', 'x-10 (reverse)', 'x0.01', 'x1e+10')
+    """
+    if rate == 1.0:
+        return "real time"
+    text = f"x{rate:.4g}"
+    return f"{text} (reverse)" if rate < 0 else text

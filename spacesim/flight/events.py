@@ -22,19 +22,21 @@ which is what :class:`~spacesim.flight.recording.FlightRecorder` writes; the rea
 through ``parse`` and :func:`~spacesim.flight.recording.iter_ticks` feeds it back through ``feed``.
 The pseudo-kind ``end`` (the flight's length) is the reader's, not a row.
 
-**Adding a kind** (a time-rate change, relativistic flight on/off, follow-the-target, a view toggle)
-is one row, plus the simulation's side of it. For a time-rate change, say ``{"tick": n, "time_rate": 10.0}``:
+**Adding a kind** (relativistic flight on/off, a view toggle) is one row, plus the simulation's side of
+it. The clock's row is the worked example: ``{"tick": n, "clock": {"rate": 1000.0}}`` (``.`` ``,`` ``J``;
+``N`` adds ``"tt"``, the date):
 
-1. ``parse``: ``_parse_rate(v)`` returns ``float(v)`` or raises ``ValueError("time_rate must be …, got …")``
-   (reject everything a file must not hold; the reader adds the file and line);
-2. ``apply``: ``_apply_rate(sim, rate, now)`` calls one method of the simulation doing the work
-   (``sim._set_time_rate(rate)``), declared in :class:`FlightState` too;
+1. ``parse``: ``_parse_clock(v)`` returns the value normalised (floats) or raises
+   ``ValueError("clock must be …, got …")`` (reject everything a file must not hold; the reader adds the
+   file and line);
+2. ``apply``: ``_apply_clock(sim, clock, now)`` calls one method of the simulation doing the work
+   (``sim._apply_clock(clock)``), declared in :class:`FlightState` too;
 3. the row, after the existing ones (a later ``stage`` keeps the order old files were recorded in):
-   ``EventKind("time_rate", 8, _parse_rate, _apply_rate, merge=_last)``; ``record``, ``idle`` and
-   ``feed`` keep their defaults unless the value is not plain JSON, can be a no-op, or a replay must
+   ``EventKind("clock", 9, _parse_clock, _apply_clock, _copy, merge=_merge_clock)``; ``record``, ``idle``
+   and ``feed`` keep their defaults unless the value is not plain JSON, can be a no-op, or a replay must
    hand it over differently (press and release go through an :class:`InputState`);
-4. a public method on the simulation for the live input (the window's key or menu): it validates and
-   calls ``self.queue("time_rate", rate)``.
+4. public methods on the simulation for the live input (the window's keys): they validate and call
+   ``self.queue("clock", {...})`` (``Simulation.time_faster``, ``set_clock``).
 
 The recorder writes it and the reader and the replay know it from the row; a file without the new kind
 replays exactly as before, so the file format's version stays. ``tests/flight/test_events.py`` checks
@@ -43,6 +45,8 @@ add the new kind to the flight it records and to its table of bad values.
 
 >>> EVENTS["zoom"].parse(2)
 2.0
+>>> EVENTS["clock"].parse({"tt": 851000000, "rate": 1})
+{'rate': 1.0, 'tt': 851000000.0}
 >>> EVENTS["pose"].parse({"position": [0, 0, 1], "orientation": [1, 0, 0, 0]})
 {'position': [0.0, 0.0, 1.0], 'orientation': [1.0, 0.0, 0.0, 0.0]}
 >>> EVENTS["look"].parse([1, "x"])
@@ -58,7 +62,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from spacesim.core.vocabulary import LIMITS
+from spacesim.flight.bodies import RATE_MAX
 from spacesim.flight.controls import ACTIONS, MOTION_ACTIONS, ROTATION_ACTIONS, InputState, suggest
+from spacesim.solar.ephemeris import BODIES
 
 __all__ = ["AXIS_NAMES", "EVENTS", "EVENT_KINDS", "EventKind", "FlightState", "TickInputs", "finite_numbers",
            "fov_problem", "pose_problem", "short"]
@@ -89,6 +95,9 @@ class FlightState(Protocol):
     def _apply_pose(self, pose: Mapping[str, Any]) -> None: ...
     def _apply_target(self, index: int | None) -> None: ...
     def _apply_place(self, place: tuple[str, tuple[float, float, float]]) -> None: ...
+    def _apply_clock(self, clock: Mapping[str, float]) -> None: ...
+    def _apply_body(self, name: str) -> None: ...
+    def _apply_follow(self, name: str | None) -> None: ...
     def _apply_relativistic(self, on: bool) -> None: ...
     @property
     def relativistic(self) -> bool: ...
@@ -308,6 +317,41 @@ def _apply_zoom(sim: FlightState, notches: float, now: TickInputs) -> None:
     sim._zoom_notches(notches)
 
 
+def _parse_clock(v: Any) -> dict[str, float]:
+    if (not isinstance(v, dict) or "rate" not in v or not set(v) <= {"rate", "tt"}
+            or not all(_number(x) for x in v.values()) or abs(v["rate"]) > RATE_MAX):
+        raise ValueError(f'clock must be {{"rate": r[, "tt": s]}} (simulated s per s, |r| <= {RATE_MAX:g}; '
+                         f"TT s from J2000), got {short(v)}")
+    return {k: float(x) for k, x in sorted(v.items())}
+
+
+def _merge_clock(old: dict[str, float], new: dict[str, float]) -> dict[str, float]:
+    return {**old, **new}
+
+
+def _apply_clock(sim: FlightState, clock: dict[str, float], now: TickInputs) -> None:
+    sim._apply_clock(clock)
+
+
+def _parse_body(what: str, none: bool) -> Callable[[Any], str | None]:
+    def parse(v: Any) -> str | None:
+        if v is None and none:
+            return None
+        if not isinstance(v, str) or v not in BODIES:
+            raise ValueError(f"{what} must be a body of the Solar System{' or null' if none else ''} "
+                             f"({', '.join(BODIES)}), got {short(v)}{suggest(str(v), BODIES)}")
+        return v
+    return parse
+
+
+def _apply_body(sim: FlightState, name: str, now: TickInputs) -> None:
+    sim._apply_body(name)
+
+
+def _apply_follow(sim: FlightState, name: str | None, now: TickInputs) -> None:
+    sim._apply_follow(name)
+
+
 def _copy(v: Any) -> Any:
     """A JSON value as plain lists and dicts (what the recorder writes)."""
     if isinstance(v, dict):
@@ -350,6 +394,9 @@ _ROWS = (
     # merges with the recorded row: applied once)
     EventKind("relativistic", 8, _parse_on("relativistic"), _apply_relativistic, merge=_last,
               idle=_relativistic_idle),
+    EventKind("clock", 9, _parse_clock, _apply_clock, _copy, merge=_merge_clock),
+    EventKind("body", 10, _parse_body("body", none=False), _apply_body, merge=_last),
+    EventKind("follow", 11, _parse_body("follow", none=True), _apply_follow, merge=_last),
 )
 
 #: kind → its row, in the order a tick applies them.

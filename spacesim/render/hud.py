@@ -97,6 +97,12 @@ class HudState:
     fps: float | None = None
     eta: float | None = None
     prompt: Sequence[str] = ()
+    # the clock and the Solar System: the date (ISO 8601 UTC) and the time rate as text, the nearest body
+    # with the distance to its surface (pc), the body the camera follows
+    date: str | None = None
+    rate: str | None = None
+    nearest: tuple[str, float] | None = None
+    follow: str | None = None
     #: relativistic flight: (β, ship time s, galaxy time s, the speed of light pc/s), else None
     relativity: tuple[float, float, float, float] | None = None
     exposure_stops: float = 0.0  # the ] / [ exposure: shown while it is not 0
@@ -153,6 +159,12 @@ def hud_lines(s: HudState) -> list[str]:
 
     >>> hud_lines(HudState(0.001, (0.0009, 0.0, 0.0), "direct", "quaternion", 0.0, 8.3, set_speed=0.0002))[:2]
     ['speed 206 AU/s (set 41.3 AU/s)   direct flight', 'position 185.638, 0.000, 0.000 AU   from Sun 186 AU']
+
+    With a clock, its line comes first:
+
+    >>> hud_lines(HudState(0.0, (0, 0, 0), "direct", "quaternion", 0.0, 8.3, date="2026-12-17T00:00:00Z",
+    ...                    rate="x1000", nearest=("Saturn", 2.9e-9), follow="Saturn"))[:2]
+    ['2026-12-17 00:00:00Z   time x1000', 'speed 0 pc/s   direct flight']
     """
     x, y, z = (float(v) for v in s.position)
     dist = math.sqrt(x * x + y * y + z * z)
@@ -174,6 +186,13 @@ def hud_lines(s: HudState) -> list[str]:
     ]
     if s.look is not None:
         lines.insert(2, f"look {s.look}" + (f"   fov {s.fov:.3g}°" if s.fov is not None else ""))
+    if s.date is not None:
+        paused = "   PAUSED" if s.paused else ""
+        lines.insert(0, f"{s.date.replace('T', ' ')}   time {s.rate or 'real time'}{paused}")
+    if s.nearest is not None:
+        name, d = s.nearest
+        where = f"inside {name}" if d < 0 else f"nearest {name} {format_distance(d)} (to its surface)"
+        lines.insert(3 if s.date is not None else 2, where + (f"   following {s.follow}" if s.follow else ""))
     if s.relativity is not None:
         lines.insert(1, relativity_line(*s.relativity))
     if s.exposure_stops != 0.0:
