@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "spacesim"
-LAYERS = ("core", "seed", "sky", "galaxy", "solar", "nav", "flight", "gpu", "window", "render", "app", "bench")
+LAYERS = ("core", "seed", "sky", "galaxy", "deepsky", "solar", "nav", "flight", "gpu", "window", "render", "app",
+          "bench")
 #: the layers that must work without OpenGL or a window system
 GL_FREE = LAYERS[: LAYERS.index("flight") + 1]
 GL_MODULES = ("moderngl", "glfw")

@@ -70,6 +70,7 @@ _GREEK = {
     "ksi": "ξ", "omicron": "ο", "omi": "ο", "pi": "π", "rho": "ρ", "sigma": "σ", "sig": "σ", "tau": "τ",
     "upsilon": "υ", "ups": "υ", "phi": "φ", "chi": "χ", "psi": "ψ", "omega": "ω", "ome": "ω",
 }
+_NOT_ALNUM = re.compile(r"[^0-9a-z]+")
 _HIP = re.compile(r"^\s*hip\s*(\d{1,7})\s*$", re.IGNORECASE)
 
 
@@ -79,6 +80,8 @@ def fold(text: str) -> str:
     >>> fold("Rosalíadecastro"), fold("Rigil Kentaurus"), fold("Bake-eo")
     ('rosaliadecastro', 'rigilkentaurus', 'bakeeo')
     """
+    if text.isascii():  # the same result, 10x faster: the deep-sky catalogue adds tens of thousands of names
+        return _NOT_ALNUM.sub("", text.lower())
     decomposed = unicodedata.normalize("NFKD", text.casefold())
     return "".join(c for c in decomposed if c.isalnum() and not unicodedata.combining(c))
 
@@ -142,8 +145,10 @@ class Resolver:
             self._order[key] = order
 
     def add(self, name: str, *, position: Sequence[float] | None = None,
-            ra_deg: float | None = None, dec_deg: float | None = None, aliases: Sequence[str] = ()) -> None:
-        """A named target that is not a catalogue star: a point (pc) or a direction (degrees)."""
+            ra_deg: float | None = None, dec_deg: float | None = None, aliases: Sequence[str] = (),
+            order: float = -99.0) -> None:
+        """A named target that is not a catalogue star: a point (pc) or a direction (degrees). ``order``
+        ranks it among prefix matches like a star's V (default: before every star)."""
         if (position is None) == (ra_deg is None or dec_deg is None):
             raise ValueError("give either a position or both ra_deg and dec_deg")
         pos = None if position is None else tuple(float(v) for v in position)
@@ -152,7 +157,7 @@ class Resolver:
         for n in (name, *aliases):
             key = fold(n)
             self._targets[key] = t
-            self._order[key] = -99.0
+            self._order[key] = order
 
     @property
     def names(self) -> list[str]:
@@ -278,7 +283,17 @@ def _galaxy_targets(resolver: Resolver) -> None:
     add_search_targets(resolver)
 
 
-TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets]
+def _deepsky_targets(resolver: Resolver) -> None:
+    """The NGC/IC and Messier objects, the Local Group and the 88 constellations (``spacesim.deepsky``): the
+    real sky's, so only for a sky of catalogue stars (a procedural sky has neither its names nor its figures)."""
+    if not resolver._named_stars:
+        return
+    from spacesim.deepsky.targets import add_search_targets  # imported when a resolver is built
+
+    add_search_targets(resolver)
+
+
+TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets, _deepsky_targets]
 
 
 def resolver_for(field: StarField) -> Resolver:

@@ -1,0 +1,122 @@
+"""The deep-sky catalogue: OpenNGC joined with the published distance tables, checked against values from
+other sources (SIMBAD positions, literature distances) than the ones it is built from."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from spacesim.deepsky.catalog import H0, MIN_HUBBLE_CZ, load_catalog, mean_surface_brightness
+from spacesim.sky.constellations import load_constellations
+
+pytest.importorskip("pyongc", reason="the pyongc package carries the OpenNGC database")
+
+
+@pytest.fixture(scope="module")
+def cat():  # type: ignore[no-untyped-def]
+    return load_catalog()
+
+
+def _sep_arcmin(ra1: float, dec1: float, ra2: float, dec2: float) -> float:
+    r1, d1, r2, d2 = map(math.radians, (ra1, dec1, ra2, dec2))
+    c = math.sin(d1) * math.sin(d2) + math.cos(d1) * math.cos(d2) * math.cos(r1 - r2)
+    return math.degrees(math.acos(min(1.0, c))) * 60.0
+
+
+#: name → (RA, Dec) in degrees from SIMBAD (J2000), and a literature distance (pc) with its tolerance.
+#: M31 785 ± 25 kpc (McConnachie et al. 2005, MNRAS 356, 979); LMC 49.59 kpc (Pietrzyński et al. 2019,
+#: Nature 567, 200); 47 Tuc 4.45 kpc (Baumgardt & Vasiliev 2021, MNRAS 505, 5957); Pleiades 136.2 pc
+#: (Melis et al. 2014, Science 345, 1029, VLBI); M42 388 ± 5 pc (Kounkel et al. 2017, ApJ 834, 142);
+#: M13 7.4 kpc (Baumgardt & Vasiliev 2021).
+REFERENCE = {
+    "M31": ((10.684708, 41.268750), 785e3, 0.05),
+    "LMC": ((80.894167, -69.756111), 49.59e3, 0.05),
+    "47 Tuc": ((6.023625, -72.081278), 4.45e3, 0.05),
+    "Pleiades": ((56.75, 24.1167), 136.2, 0.03),
+    "Orion Nebula": ((83.818662, -5.389679), 388.0, 0.1),
+    "M13": ((250.423475, 36.461319), 7.4e3, 0.1),
+}
+
+
+@pytest.mark.parametrize("name", sorted(REFERENCE))
+def test_positions_and_distances_against_other_sources(cat, name: str) -> None:  # type: ignore[no-untyped-def]
+    (ra, dec), dist, tol = REFERENCE[name]
+    i = cat.index(name)
+    size = max(float(np.nan_to_num(cat.major_arcmin[i])), 1.0)
+    assert _sep_arcmin(cat.ra_deg[i], cat.dec_deg[i], ra, dec) < max(1.0, 0.2 * size), name
+    assert cat.distance_pc[i] == pytest.approx(dist, rel=tol), (name, cat.distance_source[i])
+    assert cat.distance_source[i]
+
+
+def test_names_of_the_issue(cat) -> None:  # type: ignore[no-untyped-def]
+    assert cat.index("M31") == cat.index("NGC 224") == cat.index("Andromeda Galaxy") == cat.index("messier 31")
+    assert cat.label[cat.index("Pleiades")] == "M45" and cat.label[cat.index("Orion Nebula")] == "M42"
+    assert cat.label[cat.index("47 Tuc")] == "NGC 104" and cat.kind[cat.index("47 Tuc")] == "GCl"
+    assert cat.label[cat.index("Large Magellanic Cloud")] == "LMC"
+
+
+def test_every_messier_number_is_an_object(cat) -> None:  # type: ignore[no-untyped-def]
+    """M1 … M110; OpenNGC takes M102 for a second record of M101 (Méchain's own retraction), so it finds M101."""
+    for n in range(1, 111):
+        i = cat.index(f"M{n}")
+        assert cat.messier[i] == (101 if n == 102 else n), n
+    assert len(set(cat.messier[cat.messier > 0].tolist())) == 109
+
+
+def test_the_messier_objects_without_a_distance_are_the_documented_ones(cat) -> None:  # type: ignore[no-untyped-def]
+    """A star cloud (M24), an asterism (M73), a double star (M40), a planetary nebula with no parallax (M76)
+    and two galaxies too close for the Hubble flow and in no table (M64, M94) stay at infinity."""
+    assert sorted(cat.unplaced(messier_only=True)) == sorted(["M24", "M40", "M64", "M73", "M76", "M94"])
+
+
+def test_hubble_flow_distances(cat) -> None:  # type: ignore[no-untyped-def]
+    src = [s for s in cat.distance_source if s.startswith("Hubble flow")]
+    assert len(src) > 1000
+    for i in [k for k, s in enumerate(cat.distance_source) if s.startswith("Hubble flow")][:50]:
+        cz = float(cat.distance_source[i].split("cz = ")[1].split()[0])
+        assert cz >= MIN_HUBBLE_CZ
+        assert cat.distance_pc[i] == pytest.approx(cz / H0 * 1e6, rel=1e-3)
+
+
+def test_the_local_group_from_mcconnachie(cat) -> None:  # type: ignore[no-untyped-def]
+    lg = [i for i, s in enumerate(cat.distance_source) if s.startswith("McConnachie")]
+    assert len(lg) > 90
+    d = cat.distance_pc[lg]
+    assert np.all((d > 5e3) & (d < 5e6))
+    # the distance modulus written in the source string gives the distance
+    for i in lg:
+        dm = float(cat.distance_source[i].split("= ")[1].rstrip(")"))
+        assert cat.distance_pc[i] == pytest.approx(10 ** (dm / 5 + 1), rel=1e-3)
+    for name in ("Sculptor Dwarf", "Draco Dwarf", "Fornax Dwarf", "Carina Dwarf", "Sextans I", "Leo I", "WLM"):
+        assert cat.distance_source[cat.index(name)].startswith("McConnachie"), name
+
+
+def test_no_object_is_named_like_a_constellation(cat) -> None:  # type: ignore[no-untyped-def]
+    constellations = {c.name.casefold() for c in load_constellations().values()}
+    assert not {n.casefold() for names in cat.names for n in names} & constellations
+
+
+def test_globular_clusters_carry_harris_structure(cat) -> None:  # type: ignore[no-untyped-def]
+    i = cat.index("47 Tuc")
+    assert cat.king_c[i] == pytest.approx(2.07) and cat.rc_arcmin[i] == pytest.approx(0.36)
+    assert cat.rh_arcmin[i] == pytest.approx(3.17)
+    harris = [i for i, s in enumerate(cat.distance_source) if s.startswith("Harris")]
+    assert len(harris) > 140 and "Pal 5" in {cat.label[i] for i in harris}
+
+
+def test_surface_brightness_follows_magnitude_and_area(cat) -> None:  # type: ignore[no-untyped-def]
+    i = cat.index("M31")
+    assert cat.surface_brightness[i] == pytest.approx(
+        mean_surface_brightness(cat.vmag[i], cat.major_arcmin[i], cat.minor_arcmin[i]))
+    # 1 mag over 1 arcsec² spread over 100 arcsec²: 5 mag/arcsec² fainter
+    one = math.sqrt(4 / math.pi) / 60.0
+    assert mean_surface_brightness(1.0, one, one) == pytest.approx(1.0)
+    assert mean_surface_brightness(1.0, 10 * one, 10 * one) == pytest.approx(6.0)
+
+
+def test_positions_are_at_the_distance_or_a_direction(cat) -> None:  # type: ignore[no-untyped-def]
+    p = cat.positions()
+    r = np.linalg.norm(p, axis=1)
+    finite = np.isfinite(cat.distance_pc)
+    assert np.allclose(r[finite], cat.distance_pc[finite]) and np.allclose(r[~finite], 1.0)
