@@ -249,6 +249,9 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
     fly.add_argument("--galaxy", action="store_true",
                      help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    fly.add_argument("--no-deep-sky", action="store_true",
+                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                          "Hipparcos sky)")
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
     shot = sub.add_parser("shot", help="render one frame headlessly to an image file")
@@ -263,6 +266,9 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--config", metavar="FILE", default=None, help="config TOML for star options")
     shot.add_argument("--galaxy", action="store_true",
                       help="add the Milky Way: diffuse light of the galaxy model and its procedural stars")
+    shot.add_argument("--no-deep-sky", action="store_true",
+                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                          "Hipparcos sky)")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
     marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
@@ -284,6 +290,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--fps", type=_positive_int("fps", MAX_FPS), default=30, help="frames per second (30)")
     replay.add_argument("--galaxy", action="store_true",
                         help="draw the Milky Way (diffuse light and procedural stars) in the frames")
+    replay.add_argument("--no-deep-sky", action="store_true",
+                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                          "Hipparcos sky)")
     replay.set_defaults(handler="spacesim.app.replay:run")
 
     bench = sub.add_parser("bench", help="performance figures: frame time, tick cost, startup")

@@ -38,6 +38,7 @@ line naming the file, the entry and the valid choices.
     height = 720
     vsync = true
     labels = true       # star names in the sky at the start of a flight (L toggles them)
+    deep_sky = true     # galaxies, nebulae and clusters (OpenNGC) over the Hipparcos sky
 
     [stars]
     source = "auto"     # "auto" (hipparcos when installed) | "hipparcos" | "procedural"
@@ -92,6 +93,7 @@ class ViewConfig:
     height: int = 720
     vsync: bool = True
     labels: bool = True  # star names in the sky when the flight starts (L toggles them)
+    deep_sky: bool = True  # the deep-sky objects over the Hipparcos sky (--no-deep-sky turns them off)
 
 
 @dataclass(frozen=True)
@@ -242,6 +244,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "height": (_whole("size"), "view.height", None),
         "vsync": (_boolean, "view.vsync", None),
         "labels": (_boolean, "view.labels", None),
+        "deep_sky": (_boolean, "view.deep_sky", None),
     },
     "stars": {
         "source": (_choice(STAR_SOURCES), "stars.source", lambda s: None if s == "auto" else s),

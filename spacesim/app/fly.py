@@ -119,6 +119,7 @@ class FlyApp:
         shots: Path | None = None,
         galaxy: bool = False,
         bookmarks: Bookmarks | None = None,
+        deep_sky: bool = True,
     ) -> None:
         self.window = window
         self.session = session
@@ -141,7 +142,7 @@ class FlyApp:
         self.renderer = StarRenderer(self.ctx, size, session.settings)
         try:
             self.layers = build_layers(session, self.renderer, LayerChoice.fly(session, galaxy=galaxy,
-                                                                               scale=self._scale))
+                                                                               scale=self._scale, deep_sky=deep_sky))
         except BaseException:
             self.renderer.release()
             raise
@@ -518,7 +519,8 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)))
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=bool(getattr(args, "galaxy", False)),
+                     deep_sky=not getattr(args, "no_deep_sky", False))
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

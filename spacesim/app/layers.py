@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from spacesim.render.deepsky import DeepSkyLayer
 from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
 from spacesim.render.hud import HudLayer, Overlay
 from spacesim.render.layer import Frame, Layer, LayerStack
@@ -40,25 +41,28 @@ class LayerChoice:
     hud: bool = False
     #: the content scale of text and line widths (a HiDPI window)
     scale: float = 1.0
+    #: the deep-sky objects (drawn over a Hipparcos sky only, and unless the config's ``[view] deep_sky``
+    #: is false)
+    deep_sky: bool = True
 
     @classmethod
-    def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
+    def fly(cls, session: Session, *, galaxy: bool, scale: float, deep_sky: bool = True) -> LayerChoice:
         """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
         galaxy's later maps made in the background."""
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
-                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale)
+                   marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale, deep_sky=deep_sky)
 
     @classmethod
-    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool) -> LayerChoice:
+    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool, deep_sky: bool = True) -> LayerChoice:
         """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade."""
         wanted = toggles.any() or target is not None
         return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
-                   target=target)
+                   target=target, deep_sky=deep_sky)
 
     @classmethod
-    def video(cls, size: tuple[int, int], *, galaxy: bool) -> LayerChoice:
+    def video(cls, size: tuple[int, int], *, galaxy: bool, deep_sky: bool = True) -> LayerChoice:
         """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame."""
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None)
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, deep_sky=deep_sky)
 
 
 @dataclass(frozen=True)
@@ -70,6 +74,7 @@ class Layers:
     marks: SkyMarks | None
     hud: HudLayer | None
     stack: LayerStack
+    deep_sky: DeepSkyLayer | None = None
 
 
 def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> Layers:
@@ -82,6 +87,10 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         if choice.galaxy is not None:
             galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
             made.append(galaxy)
+        deep = None
+        if choice.deep_sky and session.config.view.deep_sky and session.field.source == "hipparcos":
+            deep = DeepSkyLayer(stars, seed=session.seed)
+            made.append(deep)
         marks = None
         if choice.marks is not None:
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
@@ -96,7 +105,7 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         for layer in reversed(made[1:]):
             layer.release()
         raise
-    return Layers(stars=stars, galaxy=galaxy, marks=marks, hud=hud, stack=LayerStack(made))
+    return Layers(stars=stars, galaxy=galaxy, marks=marks, hud=hud, stack=LayerStack(made), deep_sky=deep)
 
 
 def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: LayerChoice) -> Layers:

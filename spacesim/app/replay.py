@@ -317,6 +317,7 @@ class VideoOutput:
     size: tuple[int, int]
     fps: int
     galaxy: bool = False
+    deep_sky: bool = True
 
 
 def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> list[Path]:
@@ -326,7 +327,7 @@ def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> li
     out, size, fps = output.out, output.size, output.fps
     n_frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     with HeadlessRenderer(size, session.settings, ctx=ctx) as renderer, _progress(n_frames, "replay") as bar:
-        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy))
+        offscreen_layers(session, renderer, LayerChoice.video(size, galaxy=output.galaxy, deep_sky=output.deep_sky))
 
         def frames() -> Frames:
             for item in replay_frames(session, renderer, fps):
@@ -353,7 +354,8 @@ def run(args: argparse.Namespace) -> int:
     if out is None or kind is None:
         print(final_pose_text(flight, session.final_pose()))
         return 0
-    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False))))
+    written = _render_flight(session, VideoOutput(out, kind, size, fps, galaxy=bool(getattr(args, "galaxy", False)),
+                                                  deep_sky=not getattr(args, "no_deep_sky", False)))
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"
     if kind == "mp4":

@@ -124,7 +124,8 @@ def run(args: argparse.Namespace) -> int:
     camera = session.camera()
     spin(camera, args.spin, session.seed)
     stops = still_stops(session.field, camera, session.sim_settings.adaptation)
-    choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)))
+    choice = LayerChoice.shot(toggles, target, galaxy=bool(getattr(args, "galaxy", False)),
+                              deep_sky=not getattr(args, "no_deep_sky", False))
     size = (int(args.size[0]), int(args.size[1]))
     with HeadlessRenderer(size, session.settings) as renderer:
         offscreen_layers(session, renderer, choice)

@@ -50,7 +50,7 @@ __all__ = [
 
 DISC, SPHEROID, NEBULA, CLUSTER = 0, 1, 2, 3
 #: mean surface brightness (V mag/arcsec²) of a nebula with no catalogue magnitude
-NEBULA_DEFAULT_SB = 22.5
+NEBULA_DEFAULT_SB = 24.0
 #: the faintest cluster star drawn as a point (M_V); the fainter ones are always the glow
 CLUSTER_STARS_FAINTEST = 6.0
 #: radiance growth of a disc seen obliquely is capped at this
@@ -180,7 +180,7 @@ def glows(cat: DeepSkyCatalog) -> Glows:
         king_c = 1.5
         if k == DISC:
             bulge = _bulge_share(h)
-            arms = 0.0 if h.startswith(("I", "S0", "SB0", "SAB0")) else 0.6
+            arms = 0.0 if h.startswith(("I", "S0", "SB0", "SAB0")) or h.endswith("m") else 0.35
             bar = 1.0 if h.startswith("SB") else 0.0
             colour = "early" if h.startswith(("S0", "SB0", "Sa", "SBa")) else "late" if re.match(
                 r"^S[AB]?[cdm]|^I", h) else "spiral"
@@ -207,7 +207,8 @@ def glows(cat: DeepSkyCatalog) -> Glows:
     a_hat = np.cos(pa)[:, None] * north + np.sin(pa)[:, None] * east
     b_hat = -np.sin(pa)[:, None] * north + np.cos(pa)[:, None] * east
     major_rad = np.radians(cat.major_arcmin[idx] / 60.0) / 2.0
-    minor_rad = np.radians(np.nan_to_num(cat.minor_arcmin[idx], nan=cat.major_arcmin[idx]) / 60.0) / 2.0
+    minor_am = np.where(np.isnan(cat.minor_arcmin[idx]), cat.major_arcmin[idx], cat.minor_arcmin[idx])
+    minor_rad = np.radians(minor_am / 60.0) / 2.0
     minor_rad = np.minimum(minor_rad, major_rad)
     dist = cat.distance_pc[idx]
     inf = ~np.isfinite(dist)
@@ -265,7 +266,7 @@ def bright_light_share(faintest: float = CLUSTER_STARS_FAINTEST) -> float:
     True
     """
     _n, light = _old_lf()
-    return float(light[_M_GRID <= faintest].sum() / light.sum())
+    return float(light[faintest >= _M_GRID].sum() / light.sum())
 
 
 @dataclass(frozen=True)
@@ -313,7 +314,7 @@ def cluster_stars(cat: DeepSkyCatalog, i: int, seed: int = 1, max_stars: int = 6
     per_star_lum = float(light.sum() / n_lf.sum())
     bright = _M_GRID <= CLUSTER_STARS_FAINTEST
     n_total = total_lum / per_star_lum
-    n_bright = int(round(n_total * float(n_lf[bright].sum() / n_lf.sum())))
+    n_bright = round(n_total * float(n_lf[bright].sum() / n_lf.sum()))
     rng = np.random.default_rng([seed, 0x6C, i])
     n = min(n_bright, max_stars)
     cdf_m = np.cumsum(n_lf[bright])

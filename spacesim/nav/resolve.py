@@ -187,7 +187,8 @@ class Resolver:
             prefixed = [k for k in self._targets if k.startswith(key)]
             if prefixed:
                 return self._targets[min(prefixed, key=lambda k: (self._order[k], k))]
-            close = difflib.get_close_matches(key, self._targets, n=1, cutoff=TYPO_CUTOFF)
+            # a bare number is no typo of a name ("10" is not M10)
+            close = [] if key.isdigit() else difflib.get_close_matches(key, self._targets, n=1, cutoff=TYPO_CUTOFF)
             if close:
                 return self._targets[close[0]]
         near = self.suggest(raw)

@@ -36,7 +36,7 @@ import dataclasses
 import math
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import moderngl
@@ -61,6 +61,22 @@ THRESHOLD = photometry.THRESHOLD
 #: A diffuse-light pass (the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
 #: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
 DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
+
+
+class FootprintPass(Protocol):
+    """Diffuse light that knows which pixels it lit (:attr:`StarRenderer.footprint_passes`): the renderer
+    keeps its sprite tone map, and the pass tone-maps its own pixels with ``tonemap.frag`` (the same value per
+    pixel as the full-screen pass) — unless it asks for the full-screen tone map this frame."""
+
+    def add_light(self, ctx: moderngl.Context, camera: Camera, hdr_fbo: moderngl.Framebuffer,
+                  settings: RenderSettings) -> None:
+        """Add the light into the HDR buffer (additive blending on; the star uniforms set for the frame)."""
+
+    def wants_full_tone(self) -> bool:
+        """True when this frame's light is not all inside :meth:`tone`'s footprint."""
+
+    def tone(self, ctx: moderngl.Context, guard: int) -> None:
+        """Draw the footprint of the light added, with ``tonemap.frag`` (HDR texture on unit 0)."""
 
 
 class Camera(Protocol):
@@ -128,6 +144,8 @@ class StarRenderer(GLOwner):
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
+        #: diffuse light that tone-maps its own pixels (see :class:`FootprintPass`), after the diffuse passes
+        self.footprint_passes: list[FootprintPass] = []
         #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
         #: (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
         self.diffuse_texture: moderngl.Texture | None = None
@@ -385,7 +403,8 @@ class StarRenderer(GLOwner):
             for f0, c0 in self._ranges:
                 vao.render(moderngl.POINTS, vertices=c0, first=f0)
 
-    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool) -> None:
+    def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool,
+                  footprints: Sequence[FootprintPass] = ()) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
         stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
@@ -396,8 +415,8 @@ class StarRenderer(GLOwner):
         assert self._hdr_tex is not None
         w, h = self.size
         g = self._guard
-        sprites = (self.sprite_tone and stars_drawn and self._sprite_tone_vao is not None
-                   and self._drawn_stars * self.sprite_tone_px <= w * h)
+        sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
+                   and (not stars_drawn or self._drawn_stars * self.sprite_tone_px <= w * h))
         self.last_tone = "sprites" if sprites else "full"
         target.use()
         self._hdr_tex.use(0)
@@ -427,7 +446,10 @@ class StarRenderer(GLOwner):
         out.use()
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
-                self._submit(self._sprite_tone_vao)
+                if stars_drawn:
+                    self._submit(self._sprite_tone_vao)
+                for fp in footprints:  # the pixels a footprint pass lit: the same per-pixel tone map
+                    fp.tone(self.ctx, g)
         finally:
             out.viewport = viewport
             out.use()
@@ -551,9 +573,17 @@ class StarRenderer(GLOwner):
             with glstate.gl_pass(ctx, glstate.STARS):
                 self._draw_stars(camera, rot)
         diffuse = finite and bool(self.diffuse_passes)
-        if diffuse:  # -- diffuse light: additive into the HDR buffer
+        footprints = list(self.footprint_passes) if finite else []
+        if diffuse or footprints:  # -- diffuse light: additive into the HDR buffer
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for pass_ in self.diffuse_passes:
                     pass_(ctx, camera, self._hdr_fbo, self.settings)
-        # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact
-        self._tone_map(target, drawn and not diffuse)
+                for fp in footprints:
+                    fp.add_light(ctx, camera, self._hdr_fbo, self.settings)
+        # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact —
+        # unless each such pass can tone-map the pixels it lit itself (a FootprintPass)
+        full = diffuse or any(fp.wants_full_tone() for fp in footprints)
+        if full or not footprints:
+            self._tone_map(target, drawn and not full)
+        else:
+            self._tone_map(target, drawn, footprints)

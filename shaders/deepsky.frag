@@ -1,0 +1,37 @@
+#version 330 core
+// The glow's radiance at (s, t): spacesim.deepsky.light.profile, kept equal to it by a test.
+in vec2 st;
+flat in vec3 v_radiance;
+flat in vec4 v_shape;
+flat in vec4 v_shape2;
+out vec4 frag;
+const float TAN_PITCH = 0.2679491924311227;  // tan(15 degrees)
+float king(float r, float rc, float rt) {
+    float v = 1.0 / sqrt(1.0 + (r / rc) * (r / rc)) - 1.0 / sqrt(1.0 + (rt / rc) * (rt / rc));
+    return r < rt ? v * v : 0.0;
+}
+void main() {
+    float x = st.x, y = st.y;
+    float r = sqrt(x * x + y * y);
+    if (r >= 1.0) discard;  // the quad's corners: no light (and no atan, log, exp)
+    float e = clamp((1.0 - r) / 0.2, 0.0, 1.0);
+    e = e * e * (3.0 - 2.0 * e);
+    int kind = int(v_shape.x + 0.5);
+    float p;
+    if (kind == 0) {
+        float phi = atan(y, x);
+        float spiral = 1.0 + v_shape.z * cos(2.0 * (phi - log(max(r, 1e-3)) / TAN_PITCH - v_shape2.x));
+        float disc = exp(-r / 0.22) * max(spiral, 0.0);
+        float bx = x / (1.0 + 2.5 * v_shape.w);
+        float core = exp(-sqrt(bx * bx + y * y) / 0.045);
+        p = ((1.0 - v_shape.y) * disc / 0.08846 + v_shape.y * core / 0.00405) * e;
+    } else if (kind == 1) {
+        p = exp(-r / 0.2) * e;
+    } else if (kind == 2) {
+        float lump = 0.75 + 0.25 * cos(7.0 * x + 2.0 * v_shape2.x) * cos(6.0 * y - 3.0 * v_shape2.x);
+        p = exp(-2.5 * r * r) * lump * e;
+    } else {
+        p = king(r, 1.0 / pow(10.0, v_shape2.y), 1.0) * e;
+    }
+    frag = vec4(v_radiance * (p * v_shape2.z), 0.0);
+}

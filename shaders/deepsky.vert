@@ -1,0 +1,29 @@
+#version 330 core
+// A deep-sky object's glow as one quad (two triangles from gl_VertexID, instanced): the ellipse
+// centre + s*major + t*minor (s, t in [-1, 1]), camera-relative and divided by the distance to the
+// centre on the CPU (so that galaxies at Mpc and the camera inside a disc both stay in float range).
+in vec3 centre;    // camera-relative, scaled
+in vec3 major;     // semi-major axis vector, same scale
+in vec3 minor;     // semi-minor axis vector (a disc's: tilted in 3D), same scale
+in vec3 radiance;  // linear display light of the mean radiance (gain, exposure, obliquity applied)
+in vec4 shape;     // kind, bulge share, arm amplitude, bar
+in vec4 shape2;    // arm phase, King concentration, 1/mean of the profile, unused
+uniform mat3 rot;  // A: world -> camera
+uniform vec2 tan_half;  // tan of the half fov (x, y) over the guard-banded buffer
+out vec2 st;
+out vec2 uv;       // for tonemap.frag (unused there)
+flat out vec3 v_radiance;
+flat out vec4 v_shape;
+flat out vec4 v_shape2;
+void main() {
+    int k = gl_VertexID % 6;
+    vec2 c = vec2((k == 1 || k == 2 || k == 4) ? 1.0 : -1.0, (k == 2 || k == 4 || k == 5) ? 1.0 : -1.0);
+    st = c;
+    uv = vec2(0.0);
+    vec3 eye = rot * (centre + c.x * major + c.y * minor);
+    // perspective with an infinite far plane and a tiny near one (clip z = 0 keeps every w > 0 point)
+    gl_Position = vec4(eye.x / tan_half.x, eye.y / tan_half.y, 0.0, -eye.z);
+    v_radiance = radiance;
+    v_shape = shape;
+    v_shape2 = shape2;
+}
