@@ -33,5 +33,10 @@ void main() {
     } else {
         p = king(r, 1.0 / pow(10.0, v_shape2.y), 1.0) * e;
     }
-    frag = vec4(v_radiance * (p * v_shape2.z), 0.0);
+    vec3 c = v_radiance;
+    if (kind == 2 && v_shape.y > 0.5) {  // an emission nebula: O III teal toward its centre, luminance kept
+        float l = dot(c, vec3(0.2126, 0.7152, 0.0722));
+        c = mix(c, l * vec3(0.45, 1.12, 1.05), 0.6 * exp(-12.0 * r * r));
+    }
+    frag = vec4(c * (p * v_shape2.z), 0.0);
 }

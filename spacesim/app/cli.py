@@ -270,7 +270,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
                           "Hipparcos sky)")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
-    marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
+    marks.add_argument("--labels", action="store_true",
+                       help="names of the brightest named stars and deep-sky objects in view")
     marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
                        help="constellation stick figures (between the real stars); optionally only some, "
                             "by IAU id or name: --lines Ori,CMa")

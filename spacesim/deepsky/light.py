@@ -190,6 +190,7 @@ def glows(cat: DeepSkyCatalog) -> Glows:
             kind = cat.kind[i]
             colour = ("emission" if kind in _EMISSION else "reflection" if kind == "RfN" else
                       "planetary" if kind == "PN" else "nebula")
+            bulge = 1.0 if kind in _EMISSION else 0.0  # for a nebula: the flag of an O III teal centre
         else:
             colour = "cluster"
             if math.isfinite(cat.king_c[i]):

@@ -124,7 +124,7 @@ ACTION_LABELS: dict[str, str] = {
     "zoom_in": "zoom in (field of view)",
     "zoom_out": "zoom out (wider field of view)",
     "search": "find a star: name, HIP N, RA,Dec",
-    "toggle_labels": "star names",
+    "toggle_labels": "star names, deep-sky names",
     "toggle_lines": "constellation lines",
     "toggle_names": "constellation names",
     "toggle_boundaries": "constellation boundaries",

@@ -189,6 +189,7 @@ class DeepSkyLayer(GLOwner):
         rad = rad / (grow_a * grow_b)[:, None]
         peak = (rad @ _LUM) * g.params[:, 7]
         keep = (peak >= photometry.SPRITE_CUT) & np.isfinite(peak)  # where the stars' sprites end too
+        keep &= d > 1e-3 * np.linalg.norm(g.major, axis=1)  # not from the centre itself (no direction)
         n = int(keep.sum())
         s = np.maximum(d[keep], 1e-300)[:, None]
         data = np.empty((n, 20), dtype=np.float32)

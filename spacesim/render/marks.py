@@ -23,6 +23,7 @@ import math
 import string
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any, Protocol
 
 import moderngl
@@ -68,6 +69,10 @@ GRID_MAIN_RGBA = (0.45, 0.80, 0.60, 0.60)
 CROSS_RGBA = (0.90, 0.90, 0.90, 0.55)
 BRACKET_RGBA = (1.00, 0.82, 0.30, 0.95)
 STAR_TEXT = (0.88, 0.92, 1.00)
+#: the deep-sky objects' names (with the star names: the L key, ``shot --labels``)
+DEEPSKY_TEXT = (1.00, 0.82, 0.62)
+#: a deep-sky object is named down to this many magnitudes fainter than :func:`label_limit` (it is extended)
+DEEPSKY_LABEL_EXTRA = 2.5
 CON_TEXT = (0.55, 0.70, 1.00, 0.75)
 GRID_TEXT = (0.55, 0.85, 0.65, 0.85)
 
@@ -105,7 +110,7 @@ class PlacedLabel:
     anchor: tuple[float, float]  # continuous pixels
     box: tuple[float, float, float, float]  # x0, y0, x1, y1
     alpha: float
-    index: int  # field index (target, star), constellation order, or -1
+    index: int  # field index (target, star), constellation order, −1 (grid), −2 − k (k-th deep-sky name)
 
 
 @dataclass
@@ -224,7 +229,8 @@ class _Label:
 
 
 #: the colour of each kind of label
-LABEL_RGB = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3], "grid": GRID_TEXT[:3]}
+LABEL_RGB = {"target": BRACKET_RGBA[:3], "star": STAR_TEXT, "constellation": CON_TEXT[:3], "grid": GRID_TEXT[:3],
+             "deepsky": DEEPSKY_TEXT}
 
 
 class _Shapes:
@@ -274,7 +280,7 @@ class SkyMarks(GLOwner):
             from spacesim.sky.constellations import load_constellations as _cons
 
             chars = "".join(set("".join(names.values()) if names else "") | set("".join(
-                c.name.upper() for c in _cons().values())))
+                c.name.upper() for c in _cons().values())) | set("".join(_deepsky_labels()[2])))
             self._chars = chars
             self._atlas = _Glyphs(ctx, max(8, round(FONT_PX * self.scale)), chars)
         except BaseException:
@@ -318,6 +324,12 @@ class SkyMarks(GLOwner):
         self._con_text = texts
         self._con_of = con_of
         self._bound_a, self._bound_b = boundary_arcs()
+        # the deep-sky objects' names: the real sky's, so only over the catalogue's stars
+        if stars.source == "hipparcos":
+            self._ds_pos, self._ds_inf, self._ds_text, self._ds_mag = _deepsky_labels()
+        else:
+            self._ds_pos, self._ds_inf, self._ds_mag = np.zeros((0, 3)), np.zeros(0, bool), np.zeros(0)
+            self._ds_text = []
 
     # -- GL ownership: GLOwner (own, drop), plus the label atlas's texture -------------------------
     @property
@@ -410,6 +422,8 @@ class SkyMarks(GLOwner):
             labels.append(self._target_label(shapes, proj, camera, self.target))
         if t.labels and len(self._lab_idx):
             labels += self._star_labels(proj, fov_deg, frame.figure_stars)
+        if t.labels and len(self._ds_text):
+            labels += self._deepsky_object_labels(proj, fov_deg)
         if t.names and len(self._con_anchor):
             labels += self._constellation_labels(proj)
         if t.grid:
@@ -512,6 +526,22 @@ class SkyMarks(GLOwner):
                               int(self._lab_idx[k]), 4.0 * self.scale))
         return out
 
+    def _deepsky_object_labels(self, proj: Projector, fov_deg: float) -> list[_Label]:
+        """The deep-sky objects in view brighter than :func:`label_limit` + :data:`DEEPSKY_LABEL_EXTRA` (V as
+        catalogued, from the Sun), brightest first."""
+        w, h = proj.size
+        eye = np.where(self._ds_inf[:, None], proj.eye_dirs(self._ds_pos), proj.eye_points(self._ds_pos))
+        px = proj.pixels(eye)
+        limit = label_limit(fov_deg) + DEEPSKY_LABEL_EXTRA
+        ok = (proj.in_front(eye) & (self._ds_mag < limit) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0)
+              & (px[:, 1] < h))
+        out = []
+        for k in np.flatnonzero(ok)[np.argsort(self._ds_mag[ok], kind="stable")].tolist():
+            alpha = float(np.clip(0.35 + 0.65 * (limit - self._ds_mag[k]) / 2.0, 0.35, 1.0))
+            out.append(_Label((float(px[k, 0]), float(px[k, 1])), self._ds_text[k], "deepsky", alpha, -2 - int(k),
+                              6.0 * self.scale))
+        return out
+
     def _constellation_labels(self, proj: Projector) -> list[_Label]:
         """The constellations' names in view (of :attr:`MarkToggles.only`, when some are named), centred."""
         only = self.toggles.only
@@ -570,6 +600,23 @@ class SkyMarks(GLOwner):
         self._prog["atlas"].value = 0
         with gl_pass(self.ctx, OVERLAY):  # premultiplied alpha, like the HUD's panels
             self._vao.render(moderngl.TRIANGLES, vertices=self._vertices)
+
+
+@lru_cache(maxsize=1)
+def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+    """(positions or directions, at infinity, text, V) of the deep-sky objects that get a name: the Messier
+    objects ("M31") and the others with a common name (OpenNGC's first, or the Local Group's)."""
+    try:
+        from spacesim.deepsky.catalog import load_catalog
+
+        cat = load_catalog()
+    except Exception:  # no OpenNGC database: the marks go on without deep-sky names
+        return np.zeros((0, 3)), np.zeros(0, bool), [], np.zeros(0)
+    rows = [i for i in range(len(cat)) if np.isfinite(cat.vmag[i]) and cat.vmag[i] < 10.0
+            and (cat.messier[i] > 0 or cat.common[i] or cat.distance_source[i].startswith("McConnachie"))]
+    idx = np.array(rows, dtype=np.int64)
+    text = [cat.label[i] if cat.messier[i] > 0 or not cat.common[i] else cat.common[i] for i in rows]
+    return cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64)
 
 
 def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:

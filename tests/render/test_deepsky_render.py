@@ -127,3 +127,35 @@ def test_footprint_tone_map_equals_the_full_screen_one(ctx: Any, hipparcos_field
         layer.release()
         assert r.footprint_passes == [] and layer.live_objects == 0
         r.release()
+
+
+@pytest.mark.gl
+def test_deep_sky_names_come_with_the_star_names(ctx: Any, hipparcos_field: Any) -> None:
+    """The L key (``shot --labels``) names the bright deep-sky objects at their pixels: M42 in Orion at 40°."""
+    from spacesim.core.vocabulary import RenderSettings
+    from spacesim.deepsky.catalog import load_catalog
+    from spacesim.render import marks as skymarks
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.seed.camera import QuaternionCamera, look_orientation
+    from spacesim.sky import catalog
+    from spacesim.seed.projection import project_to_pixel
+
+    renderer = HeadlessRenderer((640, 400), RenderSettings(fov_deg=40.0), ctx=ctx)
+    renderer.set_stars(hipparcos_field)
+    marks = skymarks.SkyMarks(ctx, hipparcos_field, catalog.star_names())
+    try:
+        cam = QuaternionCamera(position=(0.0, 0.0, 0.0), orientation=look_orientation(83.8, 3.0))
+        marks.toggles = skymarks.MarkToggles(labels=True)
+        renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 40.0))
+        named = {lab.text: lab for lab in marks.last.labels if lab.kind == "deepsky"}
+        assert "M42" in named
+        cat = load_catalog()
+        i = cat.index("M42")
+        want = project_to_pixel(cam, cat.positions()[i], (640, 400), 40.0)
+        assert want is not None and math.dist(named["M42"].anchor, want) <= 1.0
+        marks.toggles = skymarks.MarkToggles(labels=False, names=True)
+        renderer.render(cam, overlay=lambda fbo: marks.draw_marks(cam, fbo, 40.0))
+        assert not [lab for lab in marks.last.labels if lab.kind == "deepsky"]
+    finally:
+        marks.release()
+        renderer.release()

@@ -64,7 +64,7 @@ def test_labels_never_overlap_and_sit_on_their_stars(scene: Any, hipparcos_field
     marks.target = catalog.load_catalog().index_of(27989) + 1  # Betelgeuse (field index = row + 1)
     _image, frame = _shoot(scene, cam, labels=True, names=True, grid=True)
     kinds = {lab.kind for lab in frame.labels}
-    assert kinds == {"target", "star", "constellation", "grid"}
+    assert kinds == {"target", "star", "constellation", "grid", "deepsky"}  # M42 is named with the stars
     stars_l = [lab for lab in frame.labels if lab.kind == "star"]
     assert len(stars_l) >= 8
     for a, b in itertools.combinations(frame.labels, 2):
