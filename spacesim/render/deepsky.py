@@ -273,6 +273,7 @@ class DeepSkyLayer(GLOwner):
         self.drop(self._star_buf)
         self._star_vao = self._star_buf = None
         self.star_count = 0
+        sets = [s for s in sets if len(s.abs_mag)]
         if not sets:
             return
         p = np.concatenate([s.positions for s in sets])

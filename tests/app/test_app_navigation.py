@@ -138,7 +138,7 @@ def test_search_for_a_direction_turns_the_view(make_app: Any) -> None:
 def test_zoom_by_keys_and_ctrl_wheel_changes_the_projection(make_app: Any, sky: StarField, ctx: Any) -> None:
     from spacesim.render.offscreen import HeadlessRenderer
 
-    app = make_app()
+    app = make_app(deep_sky=False)  # the window's frame against a headless render of the stars alone
     fov0 = app.sim.fov_deg
     press(app, "PAGE_UP")
     step(app)
@@ -333,7 +333,7 @@ def test_a_flight_with_every_new_input_replays_bit_for_bit(make_app: Any, sky: S
     from spacesim.render.offscreen import HeadlessRenderer
 
     path = tmp_path / "nav.jsonl"
-    app = make_app(recorder_path=str(path))
+    app = make_app(recorder_path=str(path), deep_sky=False)  # compared with a render of the stars alone
     app.window.inject_key("W", True)
     step(app, 0.2)
     app.window.inject_key("W", False)
