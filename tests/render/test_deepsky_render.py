@@ -137,8 +137,8 @@ def test_deep_sky_names_come_with_the_star_names(ctx: Any, hipparcos_field: Any)
     from spacesim.render import marks as skymarks
     from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.seed.camera import QuaternionCamera, look_orientation
-    from spacesim.sky import catalog
     from spacesim.seed.projection import project_to_pixel
+    from spacesim.sky import catalog
 
     renderer = HeadlessRenderer((640, 400), RenderSettings(fov_deg=40.0), ctx=ctx)
     renderer.set_stars(hipparcos_field)
