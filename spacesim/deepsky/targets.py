@@ -23,7 +23,11 @@ import numpy as np
 from spacesim.deepsky.catalog import load_catalog
 from spacesim.sky.constellations import load_constellations
 
-__all__ = ["CONSTELLATION_ORDER", "OBJECT_ORDER", "add_search_targets", "constellation_targets", "object_targets"]
+__all__ = ["CONSTELLATION_ORDER", "FILL", "OBJECT_ORDER", "add_search_targets", "constellation_targets",
+           "object_targets", "stand_off_distance"]
+
+#: the share of the field of view an object's major axis fills where the autopilot stops before it
+FILL = 0.8
 
 #: Prefix-match rank of the constellations (star ranks are their V, so 40 comes after every star).
 CONSTELLATION_ORDER = 40.0
@@ -78,3 +82,26 @@ def add_search_targets(resolver: Any) -> None:
     for name, ra, dec in constellation_targets():  # last: a constellation keeps its name
         resolver.add(name, ra_deg=ra, dec_deg=dec, order=CONSTELLATION_ORDER)
 
+
+
+def stand_off_distance(name: str, position: tuple[float, float, float], fov_deg: float) -> float | None:
+    """How far from a deep-sky object at ``position`` (pc) its major axis spans :data:`FILL` of a vertical
+    field of ``fov_deg``: where ``G`` stops. None when ``name`` is no placed object of the catalogue there.
+
+    >>> d = stand_off_distance("M31", tuple(load_catalog().positions()[load_catalog().index("M31")]), 60.0)
+    >>> round(d / 1e3, 1)  # M31's 178' at 783 kpc is 40.5 kpc across
+    45.5
+    """
+    cat = load_catalog()
+    try:
+        i = cat.index(name)
+    except KeyError:
+        return None
+    d, major = float(cat.distance_pc[i]), float(cat.major_arcmin[i])
+    if not (math.isfinite(d) and math.isfinite(major)):
+        return None
+    p = np.asarray(position, dtype=np.float64)
+    if float(np.linalg.norm(p - cat.positions()[i])) > 1e-6 * d:
+        return None
+    size = 2.0 * d * math.tan(math.radians(major / 60.0) / 2.0)
+    return size / 2.0 / math.tan(math.radians(FILL * fov_deg) / 2.0)

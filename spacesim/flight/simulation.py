@@ -314,6 +314,7 @@ class Simulation:
         self.field: StarField | None = None if sky is None else sky.stars
         self.names: Mapping[int, str] = {} if sky is None else sky.names
         self.autopilot = targeting.Autopilot()
+        self._star_safe_distance: float | None = None  # the autopilot's own stand-off (a place may need more)
         self.target: int | None = None  # index into field
         #: a named place that is the target instead of a star (the Galactic Centre …): (name, position pc)
         self.place: tuple[str, tuple[float, float, float]] | None = None
@@ -640,7 +641,16 @@ class Simulation:
             return
         name = self._target_name()
         cam = self.camera
+        if self._star_safe_distance is None:
+            self._star_safe_distance = ap.safe_distance
+        ap.safe_distance = self._star_safe_distance
         if self.place is not None:  # a named place: fly to its point like to a star's
+            # a deep-sky object: stop where it fills the view (spacesim.deepsky.targets.stand_off_distance)
+            from spacesim.deepsky.targets import stand_off_distance
+
+            stand = stand_off_distance(self.place[0], self.place[1], self.fov_deg)
+            if stand is not None:
+                ap.safe_distance = max(ap.safe_distance, stand)
             ap.engage(cam, np.asarray(self.place[1], dtype=np.float64))
         elif self.field is None or self.target is None:  # pragma: no cover - excluded above
             return

@@ -104,3 +104,36 @@ def test_shot_look_typo_lists_the_nearest_names(tmp_path: Path, capsys: pytest.C
     assert main(["shot", str(out), "--size", "32x32", "--look", "Pleyades star"]) == 2
     err = capsys.readouterr().err
     assert "M45" in err and not out.exists()
+
+
+def test_g_stops_where_a_deep_sky_object_fills_the_view(r: Resolver) -> None:
+    """A deep-sky place found by the search: the autopilot's stand-off is where its major axis spans 80 % of
+    the field (M31: 40.5 kpc across, 45.5 kpc away at 60°); a place that is no object keeps the default."""
+    from spacesim.deepsky.targets import FILL
+    from spacesim.flight.controls import InputState
+    from spacesim.flight.simulation import Simulation
+    from spacesim.seed.camera import QuaternionCamera
+
+    sim = Simulation(QuaternionCamera(), sky=None)
+    default = sim.autopilot.safe_distance
+    t = r.resolve("M31")
+    assert t.position is not None
+    sim.set_place(t.label, t.position)
+    keys = InputState()
+    sim.tick(keys)
+    keys.press("autopilot", "K")
+    sim.tick(keys)
+    assert sim.autopilot.engaged
+    size = 2.0 * 783.4e3 * math.tan(math.radians(177.83 / 60.0) / 2.0)
+    want = size / 2.0 / math.tan(math.radians(FILL * sim.fov_deg) / 2.0)
+    assert sim.autopilot.safe_distance == pytest.approx(want, rel=1e-3)
+    keys.release("autopilot", "K")
+    sim.tick(keys)
+    keys.press("autopilot", "K")  # off again
+    sim.tick(keys)
+    keys.release("autopilot", "K")
+    sim.set_place("Somewhere", (1.0, 2.0, -3.0))
+    sim.tick(keys)
+    keys.press("autopilot", "K")
+    sim.tick(keys)
+    assert sim.autopilot.safe_distance == default
