@@ -25,11 +25,12 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import io
+import json
 import math
-import pickle
 import re
 import sqlite3
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property, lru_cache
 from pathlib import Path
 
@@ -219,22 +220,39 @@ def load_catalog() -> DeepSkyCatalog:
     h = hashlib.sha256(f"{st.st_size}|{st.st_mtime_ns}|{db}|".encode() + text.encode())
     h.update(Path(__file__).read_bytes())
     key = h.hexdigest()[:16]
-    cache = paths.cache_dir() / "deepsky" / f"catalog-{key}.pickle"
+    cache = paths.cache_dir() / "deepsky" / f"catalog-{key}.npz"
     try:
-        with open(cache, "rb") as f:
-            cat = pickle.load(f)
-        if isinstance(cat, DeepSkyCatalog):
-            return cat
-    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ValueError):
-        pass
+        return _read_cache(cache)
+    except (OSError, ValueError, KeyError, TypeError):
+        pass  # no cache yet, or a broken one: rebuilt
     cat = _build(db)
     try:
         cache.parent.mkdir(parents=True, exist_ok=True)
-        with paths.atomic_write(cache) as f:
-            pickle.dump(cat, f, protocol=pickle.HIGHEST_PROTOCOL)
+        _write_cache(cache, cat)
     except (OSError, UsageError):
         pass  # a read-only cache directory only costs the build next time
     return cat
+
+
+_TEXT = ("ident", "label", "kind", "names", "common", "hubble", "distance_source")
+
+
+def _write_cache(path: Path, cat: DeepSkyCatalog) -> None:
+    """The catalogue as an .npz: its number columns, and its text columns as one JSON document."""
+    text = json.dumps({k: getattr(cat, k) for k in _TEXT}, ensure_ascii=False).encode("utf-8")
+    arrays = {f.name: getattr(cat, f.name) for f in fields(cat) if f.name not in _TEXT}
+    buf = io.BytesIO()
+    np.savez(buf, text=np.frombuffer(text, dtype=np.uint8), **arrays)
+    with paths.atomic_write(path) as f:
+        f.write(buf.getvalue())
+
+
+def _read_cache(path: Path) -> DeepSkyCatalog:
+    with np.load(path, allow_pickle=False) as z:
+        text = json.loads(z["text"].tobytes().decode("utf-8"))
+        arrays = {f.name: z[f.name] for f in fields(DeepSkyCatalog) if f.name not in _TEXT}
+    cols: dict[str, object] = {k: tuple(tuple(v) if k == "names" else v for v in text[k]) for k in _TEXT}
+    return DeepSkyCatalog(**cols, **arrays)  # type: ignore[arg-type]
 
 
 def _build(db: Path) -> DeepSkyCatalog:

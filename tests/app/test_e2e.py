@@ -283,7 +283,10 @@ for name, sprite, cull in (("full", False, False), ("sprites", True, True), ("sp
     out[name] = img.reshape(h, w, 3)[::-1]
 with HeadlessRenderer((w, h), session.settings) as hr:
     hr.set_stars(session.field)
+    from spacesim.render.deepsky import DeepSkyLayer  # the window draws the deep sky too (Orion: M42 …)
+    deep = DeepSkyLayer(hr.renderer)
     ref = hr.render(app.sim.camera)
+    deep.release()
 app.release()
 win.destroy()
 assert ref.any()
