@@ -450,7 +450,7 @@ class FlyApp:
             speed=sim.actual_speed,
             set_speed=sim.effective_speed,
             position=sim.camera.position,
-            flight_model=sim.model,
+            flight_model="relativistic" if sim.relativistic else sim.model,
             camera_model=sim.camera.model,
             orthonormality_error=sim.camera.orthonormality_error(),
             frame_ms=self._frame_ms,
@@ -463,6 +463,8 @@ class FlyApp:
             fps=1000.0 / self._frame_interval_ms if self._frame_interval_ms > 0 else None,
             eta=sim.autopilot.eta(sim.camera) if sim.autopilot.engaged else None,
             prompt=self.search.lines(),
+            relativity=((sim.ship.beta, sim.ship.ship_time, sim.ship.galaxy_time, sim.settings.light_speed)
+                        if sim.relativistic else None),
         )
         lines = [*hud_lines(state), "H: help"] if self.show_hud else self.search.lines()
         self.hud.update(lines)

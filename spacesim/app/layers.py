@@ -2,8 +2,8 @@
 
 ``fly``, ``shot``, ``replay --out`` and the bundled tour each say *what* they draw in a
 :class:`LayerChoice` (its presets name the four uses) and get the layers from :func:`build_layers`:
-the stars of the session's field (always first), the galaxy's light, the sky marks over the
-session's field and names, and the HUD — in that order, one :class:`~spacesim.render.layer.LayerStack`.
+the stars of the session's field (always first), the galaxy's light, the Solar System's bodies, the sky
+marks over the session's field and names, and the HUD — in that order, one :class:`~spacesim.render.layer.LayerStack`.
 The per-frame state comes from :func:`frame_of` (a flight's simulation) or is built from a still
 pose; the session's render settings are never changed by a frame.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from spacesim.render.bodies import BodyLayer
 from spacesim.render.deepsky import DeepSkyLayer
 from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
 from spacesim.render.hud import HudLayer, Overlay
@@ -41,6 +42,8 @@ class LayerChoice:
     hud: bool = False
     #: the content scale of text and line widths (a HiDPI window)
     scale: float = 1.0
+    #: the Solar System's bodies at this date (TT Julian Date; a frame's own date replaces it); None: none
+    bodies: float | None = None
     #: the deep-sky objects (drawn over a Hipparcos sky only, and unless the config's ``[view] deep_sky``
     #: is false)
     deep_sky: bool = True
@@ -53,11 +56,13 @@ class LayerChoice:
                    marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale, deep_sky=deep_sky)
 
     @classmethod
-    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool, deep_sky: bool = True) -> LayerChoice:
-        """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade."""
+    def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool,
+             bodies: float | None = None, deep_sky: bool = True) -> LayerChoice:
+        """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade, the
+        Solar System at ``bodies`` (a TT Julian Date) when the session shows it."""
         wanted = toggles.any() or target is not None
         return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
-                   target=target, deep_sky=deep_sky)
+                   target=target, bodies=bodies, deep_sky=deep_sky)
 
     @classmethod
     def video(cls, size: tuple[int, int], *, galaxy: bool, deep_sky: bool = True) -> LayerChoice:
@@ -71,6 +76,7 @@ class Layers:
 
     stars: StarRenderer
     galaxy: GalaxyLayer | None
+    bodies: BodyLayer | None
     marks: SkyMarks | None
     hud: HudLayer | None
     stack: LayerStack
@@ -91,11 +97,18 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         if choice.deep_sky and session.config.view.deep_sky and session.field.source == "hipparcos":
             deep = DeepSkyLayer(stars, seed=session.seed)
             made.append(deep)
+        bodies = None
+        if choice.bodies is not None:  # after the galaxy: its diffuse pass draws over the galaxy's light
+            bodies = BodyLayer(stars, choice.bodies)
+            made.append(bodies)
         marks = None
         if choice.marks is not None:
             marks = SkyMarks(stars.ctx, session.field, session.names, scale=choice.scale)
             marks.toggles = choice.marks
             marks.target = choice.target
+            if bodies is not None:
+                anchors = bodies
+                marks.extra_labels = lambda: anchors.label_anchors
             made.append(marks)
         hud = None
         if choice.hud:
@@ -105,7 +118,8 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         for layer in reversed(made[1:]):
             layer.release()
         raise
-    return Layers(stars=stars, galaxy=galaxy, marks=marks, hud=hud, stack=LayerStack(made), deep_sky=deep)
+    return Layers(stars=stars, galaxy=galaxy, bodies=bodies, marks=marks, hud=hud, stack=LayerStack(made),
+                  deep_sky=deep)
 
 
 def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: LayerChoice) -> Layers:
@@ -117,6 +131,7 @@ def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: Layer
 
 
 def frame_of(sim: Simulation, size: tuple[int, int]) -> Frame:
-    """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops and its time."""
+    """The frame a simulation shows now: its camera, its zoom (fov), its exposure stops, its time and, in
+    relativistic flight, the ship's velocity."""
     return Frame(camera=sim.camera, size=size, fov_deg=sim.fov_deg, stops=sim.view_stops,
-                 time_s=sim.tick_count * sim.dt)
+                 time_s=sim.tick_count * sim.dt, velocity=sim.beta)

@@ -80,6 +80,8 @@ class DeepSkyLayer(GLOwner):
         self._star_vao: moderngl.VertexArray | None = None
         self.star_count = 0
         self._stars_for: tuple[int, ...] = ()
+        self._gcl_centre: np.ndarray | None = None
+        self._gcl_rt = np.zeros(0)
         renderer.footprint_passes.append(self)
 
     # -- the Layer interface ---------------------------------------------------------------------------
@@ -140,9 +142,10 @@ class DeepSkyLayer(GLOwner):
         pos = np.asarray(camera.position, dtype=np.float64)
         m_lim = photometry.limiting_magnitude(self.renderer.settings, None, self._stops())
         key = (*pos.tolist(), self._stops(), self.renderer.settings.fov_deg, float(self.renderer.size[1]))
-        if key != self._key:
+        wanted = self._wanted_clusters(pos, m_lim)
+        if key != self._key or wanted != self._stars_for:
             self._key = key
-            fractions = self._update_stars(pos, m_lim)
+            fractions = self._update_stars(pos, m_lim, wanted)
             self._candidates(pos, fractions)
         self._cull()
         self.ctx.enable_only(glstate.STARS.flags)
@@ -237,17 +240,33 @@ class DeepSkyLayer(GLOwner):
                 self._tone_prog, [(self._buf, "3f 3f 3f 44x/i", "centre", "major", "minor")]))
         self._buf.write(raw)
 
-    def _update_stars(self, pos: np.ndarray, m_lim: float) -> dict[int, float]:
-        """Generate and upload the stars of the clusters whose brightest members can reach ``m_lim`` from
-        ``pos``; the share of each such cluster's light left to its glow, by glow row."""
+    def _wanted_clusters(self, pos: np.ndarray, m_lim: float) -> tuple[int, ...]:
+        """The globular clusters in view whose brightest members can reach ``m_lim`` from ``pos``."""
+        if not self._gcl:
+            return ()
+        if self._gcl_centre is None:
+            cat = self.catalog
+            idx = np.array(self._gcl)
+            self._gcl_centre = cat.directions()[idx] * cat.distance_pc[idx][:, None]
+            self._gcl_rt = cat.distance_pc[idx] * np.radians(cat.rc_arcmin[idx] / 60.0) * 10.0 ** cat.king_c[idx]
+        rel = self._gcl_centre - pos
+        d = np.linalg.norm(rel, axis=1)
+        near = np.maximum(d - self._gcl_rt, 1e-3)
+        bright = _BRIGHTEST_MEMBER + 5.0 * np.log10(near) - 5.0 < m_lim
+        r = self.renderer
+        w, h = r.size
+        half_diag = math.atan(math.tan(math.radians(r.settings.fov_deg) / 2.0) * math.hypot(w, h) / h)
+        fwd = -np.asarray(self._rot, dtype=np.float64)[2]
+        cosang = (rel @ fwd) / np.maximum(d, 1e-300)
+        reach = np.arctan(self._gcl_rt / np.maximum(d, 1e-300)) + 0.05
+        inside = d <= self._gcl_rt
+        seen = inside | (np.arccos(np.clip(cosang, -1.0, 1.0)) <= half_diag + reach)
+        return tuple(int(self._gcl[k]) for k in np.flatnonzero(bright & seen))
+
+    def _update_stars(self, pos: np.ndarray, m_lim: float, wanted: tuple[int, ...]) -> dict[int, float]:
+        """Generate and upload the stars of the ``wanted`` clusters; the share of each such cluster's light
+        left to its glow, by glow row."""
         cat = self.catalog
-        wanted = []
-        for i in self._gcl:
-            d = float(np.linalg.norm(_centre(cat, i) - pos))
-            rt = cat.distance_pc[i] * math.radians(cat.rc_arcmin[i] / 60.0) * 10.0 ** cat.king_c[i]
-            near = max(d - rt, 1e-3)
-            if _BRIGHTEST_MEMBER + 5.0 * math.log10(near) - 5.0 < m_lim:
-                wanted.append(i)
         fractions: dict[int, float] = {}
         rows = {int(ix): k for k, ix in enumerate(self.glows.index.tolist())}
         sets = []
@@ -260,9 +279,8 @@ class DeepSkyLayer(GLOwner):
             sets.append(cs)
             if i in rows:
                 fractions[rows[i]] = cs.unresolved_fraction(pos, m_lim)
-        key = tuple(wanted)
-        if key != self._stars_for:
-            self._stars_for = key
+        if wanted != self._stars_for:
+            self._stars_for = wanted
             self._upload_stars(sets)
         return fractions
 
@@ -281,21 +299,18 @@ class DeepSkyLayer(GLOwner):
         bv = np.concatenate([s.bv for s in sets])
         n = len(m)
         hi, lo = split_hi_lo(p)
-        data = np.empty((n, 11), dtype=np.float32)
+        data = np.zeros((n, render_mod.VERTEX_FLOATS), dtype=np.float32)  # the star program's layout
         data[:, 0:3] = hi
         data[:, 3:6] = lo
         data[:, 6] = m
         data[:, 7:10] = bv_to_rgb(bv)
         data[:, 10] = photometry.stellar_radius_pc(m, bv_to_temperature(bv))
+        if render_mod.VERTEX_FLOATS > 11:  # the black body's temperature (the Doppler shift's input)
+            data[:, 11] = bv_to_temperature(bv)
         self._star_buf = self.own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self.own(self.ctx.vertex_array(
             self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
         self.star_count = n
-
-
-def _centre(cat: DeepSkyCatalog, i: int) -> np.ndarray:
-    ra, dec = math.radians(cat.ra_deg[i]), math.radians(cat.dec_deg[i])
-    return np.array([math.cos(dec) * math.cos(ra), math.cos(dec) * math.sin(ra), math.sin(dec)]) * cat.distance_pc[i]
 
 
 _GLOWS: dict[int, dl.Glows] = {}

@@ -56,6 +56,11 @@ class Frame:
     stops: float = 0.0
     #: the simulated time of the frame (seconds since the flight started)
     time_s: float = 0.0
+    #: the Solar System's clock: the frame's date as a TT Julian Date (None: the body layer keeps its own)
+    jd_tt: float | None = None
+    #: the observer's velocity (a fraction of c, world frame; |v| < 1): the sky is drawn as seen moving so
+    #: (aberration, Doppler colour and brightness, spacesim.sky.relativity); None: at rest
+    velocity: np.ndarray | None = None
 
     @property
     def aspect(self) -> float:

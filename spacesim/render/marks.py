@@ -10,7 +10,7 @@ so a label's anchor and a figure's line end are the pixels its stars are drawn o
 **Labels** name the brightest named stars in view — apparent magnitude (from the camera, like the star
 pass) below :func:`label_limit` (3.5 at a 60° field, 2.5 mag deeper per factor 10 of zoom) — fading from
 full at two magnitudes above that limit to 35 % at it; placed greedily by brightness so that none
-overlaps another (:func:`spacesim.sky.layout.place_labels`), after the target's label and before the
+overlaps another (:func:`spacesim.sky.layout.place_one`), after the target's label and before the
 constellation names and grid labels (with ``only`` constellations chosen, their figures' named stars are
 labelled however faint). A constellation's name is written at its label direction (as
 seen from the Sun) scaled to the mean distance of its figure's stars, so it travels with the figure.
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import string
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any, Protocol
@@ -36,8 +36,9 @@ from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
 from spacesim.render.hud import _font
 from spacesim.render.layer import Frame, RenderTarget, Stage
-from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations, radec_to_unit
-from spacesim.sky.layout import ARC_STEP_DEG, Projector, grid_lines, grid_step, place_one, quads
+from spacesim.seed.coords import apparent_magnitude, radec_to_unit, unit_to_radec
+from spacesim.sky.constellations import boundary_arcs, figure_segments, hip_indices, load_constellations
+from spacesim.sky.layout import ARC_STEP_DEG, LabelBox, Projector, grid_lines, grid_step, place_one, quads
 
 if TYPE_CHECKING:
     from spacesim.seed.camera import Camera
@@ -262,6 +263,10 @@ class SkyMarks(GLOwner):
         self.scale = float(scale)
         #: False: :meth:`draw` draws nothing (the help overlay is modal)
         self.shown = True
+        #: more named points for the star labels, asked for each frame (the Solar System's bodies, drawn
+        #: before the marks): (x, y) image pixels, the name, the apparent magnitude, the disc radius in px,
+        #: the distance; what lies behind a disc (stars, farther bodies) gets no name
+        self.extra_labels: Callable[[], list[tuple[float, float, str, float, float, float]]] | None = None
         self.last = FrameMarks()
         self._buffer: moderngl.Buffer | None = None
         self._vao: moderngl.VertexArray | None = None
@@ -372,8 +377,15 @@ class SkyMarks(GLOwner):
         d = np.linalg.norm(pos - proj.position, axis=1)
         mag = f.magnitude[idx].astype(np.float64)
         with np.errstate(divide="ignore"):
-            m = np.where(inf, mag, mag + 5.0 * np.log10(np.maximum(d, 1e-300)) - 5.0)
+            m = np.where(inf, mag, apparent_magnitude(mag, np.maximum(d, 1e-300)))
         m = np.where(~inf & (d < 1e-9), np.inf, m)
+        if proj.beta is not None and len(idx):  # as bright as the star pass draws them when moving
+            from spacesim.sky.colour import rgb_to_temperature
+            from spacesim.sky.relativity import magnitude_shift
+
+            rel = np.where(inf[:, None], pos, pos - proj.position)
+            n = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-300)
+            m = m + magnitude_shift(n, rgb_to_temperature(f.color[idx]), proj.beta)
         return eye, m
 
     # -- the Layer interface (spacesim.render.layer) --------------------------------------------------
@@ -389,18 +401,22 @@ class SkyMarks(GLOwner):
         if not self.shown:
             self.last = FrameMarks()
             return self.last
-        return self.draw_marks(frame.camera, target, frame.fov_deg)
+        return self.draw_marks(frame.camera, target, frame.fov_deg, frame.velocity)
 
-    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float) -> FrameMarks:
-        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``."""
+    def draw_marks(self, camera: Camera, target: DrawTarget, fov_deg: float,
+                   velocity: np.ndarray | None = None) -> FrameMarks:
+        """Blend the marks that :attr:`toggles` ask for (and the target bracket) onto ``target``; with a
+        ``velocity`` (fraction of c, world frame) where an observer moving so sees their stars."""
         t = self.toggles
         if not t.any() and self.target is None:
             self.last = FrameMarks()
             return self.last  # nothing asked for: no work at all
         rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
+        extra = self.extra_labels() if (t.labels and self.extra_labels is not None) else []
+        vel = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).reshape(3)
         key = (rot.tobytes(), pos.tobytes(), tuple(target.size), float(fov_deg), tuple(vars(t).values()),
-               self.target, self.scale, tuple(self.avoid))
+               self.target, self.scale, tuple(self.avoid), None if vel is None else vel.tobytes(), tuple(extra))
         if key == self._last_key and self._vertices:  # the same view as the last frame: draw it again
             self._render(target)
             return self.last
@@ -410,7 +426,7 @@ class SkyMarks(GLOwner):
             return frame
         w, h = target.size
         size = (w, h)
-        proj = Projector.from_pose(rot, pos, size, fov_deg)
+        proj = Projector.from_pose(rot, pos, size, fov_deg, vel)
         shapes = _Shapes(frame)
         self._sky_shapes(shapes, proj, rot, fov_deg)
         self._figure_shapes(shapes, proj)
@@ -420,10 +436,15 @@ class SkyMarks(GLOwner):
         labels: list[_Label] = []
         if self.target is not None and 0 <= self.target < len(self.field):
             labels.append(self._target_label(shapes, proj, camera, self.target))
+        if extra:  # the bodies first: a planet's name wins over a star's
+            labels += self._extra_labels(extra, size, fov_deg)
         if t.labels and len(self._lab_idx):
-            labels += self._star_labels(proj, fov_deg, frame.figure_stars)
-        if t.labels and len(self._ds_text):
-            labels += self._deepsky_object_labels(proj, fov_deg)
+            stars = self._star_labels(proj, fov_deg, frame.figure_stars)
+            discs = [(x, y, rho) for x, y, _, _, rho, _ in extra if rho > 1.0]
+            labels += [lab for lab in stars if not _behind(lab.anchor, discs)]
+        if t.labels and len(self._ds_text):  # none through a planet's disc either
+            near = [(x, y, rho) for x, y, _, _, rho, _ in extra if rho > 1.0]
+            labels += [lab for lab in self._deepsky_object_labels(proj, fov_deg) if not _behind(lab.anchor, near)]
         if t.names and len(self._con_anchor):
             labels += self._constellation_labels(proj)
         if t.grid:
@@ -445,7 +466,8 @@ class SkyMarks(GLOwner):
         """The grid and the boundaries. They are directions: they depend on the rotation only, so flying
         straight (the autopilot's approach) reuses their vertices."""
         t, s = self.toggles, self.scale
-        sky_key = (rot.tobytes(), proj.size, float(fov_deg), s, t.grid, t.boundaries)
+        sky_key = (rot.tobytes(), proj.size, float(fov_deg), s, t.grid, t.boundaries,
+                   None if proj.beta is None else proj.beta.tobytes())
         if sky_key != self._sky_key:
             self._sky_key, self._sky_verts, self._sky_counts = sky_key, [], {}
             if t.grid:
@@ -542,6 +564,22 @@ class SkyMarks(GLOwner):
                               6.0 * self.scale))
         return out
 
+    def _extra_labels(self, extra: list[tuple[float, float, str, float, float, float]], size: tuple[int, int],
+                      fov_deg: float) -> list[_Label]:
+        """:attr:`extra_labels` in view, named like the stars (a resolved disc however faint), brightest first,
+        none behind a nearer disc."""
+        w, h = size
+        limit = label_limit(fov_deg)
+        out = []
+        for x, y, text, m, rho, dist in sorted(extra, key=lambda e: e[3]):
+            if not (0 <= x < w and 0 <= y < h) or not (m < limit or rho > 1.0):
+                continue
+            if _behind((x, y), [(x2, y2, r2) for x2, y2, _, _, r2, d2 in extra if d2 < dist and r2 > 1.0]):
+                continue
+            alpha = float(np.clip(0.35 + 0.65 * (limit - m) / 2.0, 0.35, 1.0))
+            out.append(_Label((x, y), text, "star", alpha, -1, 4.0 * self.scale + rho))
+        return out
+
     def _constellation_labels(self, proj: Projector) -> list[_Label]:
         """The constellations' names in view (of :attr:`MarkToggles.only`, when some are named), centred."""
         only = self.toggles.only
@@ -564,8 +602,8 @@ class SkyMarks(GLOwner):
         out: list[np.ndarray] = []
         kept: list[tuple[_Label, tuple[float, float, float, float]]] = []
         for label in labels:  # each kind has its own gap
-            box = place_one(label.anchor[0], label.anchor[1], float(atlas.layout(label.text)[1]),
-                            float(atlas.height), size, placed, gap=label.gap, centred=label.centred)
+            box = place_one(LabelBox(label.anchor, float(atlas.layout(label.text)[1]), float(atlas.height),
+                                     gap=label.gap, centred=label.centred), size, placed)
             if box is not None:
                 kept.append((label, box))
         for label, (x0, y0, x1, y1) in kept:
@@ -617,6 +655,15 @@ def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
     idx = np.array(rows, dtype=np.int64)
     text = [cat.label[i] if cat.messier[i] > 0 or not cat.common[i] else cat.common[i] for i in rows]
     return cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64)
+
+
+def _behind(anchor: tuple[float, float], discs: list[tuple[float, float, float]]) -> bool:
+    """Whether a point of the image lies on one of the discs (x, y, radius in px).
+
+    >>> _behind((10.0, 10.0), [(12.0, 10.0, 3.0)]), _behind((10.0, 10.0), [(20.0, 10.0, 3.0)])
+    (True, False)
+    """
+    return any((anchor[0] - x) ** 2 + (anchor[1] - y) ** 2 < r * r for x, y, r in discs)
 
 
 def _with(px: np.ndarray, rgba: tuple[float, ...]) -> np.ndarray:
@@ -672,11 +719,10 @@ def _fmt_dec(dec: float) -> str:
 def _grid_labels(proj: Projector, camera: Camera, fov_deg: float) -> list[tuple[tuple[float, float], str]]:
     """Hour labels where the meridians cross the grid parallel nearest the view centre, degree labels where
     the parallels cross the meridian nearest it: always some in view, never at the edge of nothing."""
-    from spacesim.nav.resolve import direction_radec
 
     ra_step, dec_step = grid_step(fov_deg)
     fwd = -camera.orientation_matrix()[2]
-    ra_c, dec_c = direction_radec(fwd)
+    ra_c, dec_c = unit_to_radec(fwd)
     dec0 = max(-90.0 + dec_step, min(90.0 - dec_step, round(dec_c / dec_step) * dec_step))
     ra0 = (round(ra_c / ra_step) * ra_step) % 360.0
     out: list[tuple[tuple[float, float], str]] = []

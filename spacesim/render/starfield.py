@@ -49,9 +49,10 @@ from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.projection import perspective
-from spacesim.sky import photometry
+from spacesim.sky import photometry, relativity
+from spacesim.sky.colour import rgb_to_temperature
 from spacesim.sky.stars import StarField
-from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for
+from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for, relativistic_view
 
 __all__ = ["RenderSettings", "StarRenderer"]
 
@@ -79,6 +80,18 @@ class FootprintPass(Protocol):
         """Draw the footprint of the light added, with ``tonemap.frag`` (HDR texture on unit 0)."""
 
 
+class LocalPass(Protocol):
+    """Light drawn into the linear buffer after the diffuse passes, but only inside rectangles it names (the
+    Solar System's bodies): so the cheap sprite tone map, which covers those rectangles too, stays exact."""
+
+    def draw_into(self, ctx: moderngl.Context, camera: Camera, hdr_fbo: moderngl.Framebuffer,
+                  settings: RenderSettings) -> None: ...
+
+    def regions(self) -> list[tuple[float, float, float, float]]:
+        """The (x0, y0, x1, y1) rectangles, in the guard-banded buffer's NDC, of the last :meth:`draw_into`."""
+        ...
+
+
 class Camera(Protocol):
     @property
     def position(self) -> np.ndarray: ...
@@ -92,8 +105,12 @@ class Camera(Protocol):
 #: 10⁶-star frames ~4 % slower; 24 px keeps 1280×720 within its 12 tile rows).
 GUARD_MAX_PX = 24
 
-_VERTEX_FORMAT = "3f 3f 1f 3f 1f"
-_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc")
+_VERTEX_FORMAT = "3f 3f 1f 3f 1f 1f"
+_ATTRIBUTES = ("pos_hi", "pos_lo", "mag", "color", "radius_pc", "temp_k")
+#: floats per star in the vertex buffer
+VERTEX_FLOATS = 12
+#: the texture unit of the Doppler table (colour and V flux per ln T) the star and galaxy shaders sample
+DOPPLER_UNIT = 6
 _STATIC_UNIFORMS = ("viewport", "guard", "inner", "px_per_rad", "sigma", "glow_gain", "glow_max", "glow_flux",
                     "glow_radius", "core_k", "threshold", "saturation",
                     "max_radius", "min_distance", "gate", "proj")
@@ -106,6 +123,21 @@ SPRITE_TONE_PX = 25
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
+
+
+def relativity_uniforms(velocity: np.ndarray | None) -> dict[str, Any]:
+    """The relativistic view's uniforms of stars.vert and galaxy.frag for an observer moving at ``velocity``
+    (world vector, fraction of c; None or 0: at rest, and the shaders skip the relativistic code)."""
+    b = np.zeros(3) if velocity is None else np.asarray(velocity, dtype=np.float64).reshape(3)
+    speed = float(np.linalg.norm(b))
+    if speed == 0.0:
+        return {"beta_v": (0.0, 0.0, 0.0), "beta_len": 0.0, "beta_gamma": 1.0, "beta_k": 0.5}
+    g = 1.0 / math.sqrt((1.0 - speed) * (1.0 + speed))
+    # (γ − 1)/β² = γ²/(γ + 1), without the cancellation of γ − 1 at small β
+    return {"beta_v": tuple(float(x) for x in b), "beta_len": speed, "beta_gamma": g, "beta_k": g * g / (g + 1.0)}
+
+
+_REL_UNIFORMS = ("beta_v", "beta_len", "beta_gamma", "beta_k")
 
 
 def culling_default() -> bool:
@@ -137,6 +169,8 @@ class StarRenderer(GLOwner):
         self._hdr_tex: moderngl.Texture | None = None
         self._hdr_fbo: moderngl.Framebuffer | None = None
         self._sprite_tone_prog: Any = None  # moderngl.Program or None
+        self._rect_tone_prog: Any = None  # the tone map over a local pass's rectangles (made on first use)
+        self._rect_tone_vao: moderngl.VertexArray | None = None
         self._sprite_tone_vao: moderngl.VertexArray | None = None
         self._ldr_rbo: moderngl.Renderbuffer | None = None
         self._ldr_fbo: moderngl.Framebuffer | None = None
@@ -146,6 +180,8 @@ class StarRenderer(GLOwner):
         self.diffuse_passes: list[DiffusePass] = []
         #: diffuse light that tone-maps its own pixels (see :class:`FootprintPass`), after the diffuse passes
         self.footprint_passes: list[FootprintPass] = []
+        #: light over known rectangles only, drawn after the diffuse passes (see :class:`LocalPass`)
+        self.local_passes: list[LocalPass] = []
         #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
         #: (bilinear, dithered): diffuse light without a full-screen pass of its own (≈ 5 ms on llvmpipe)
         self.diffuse_texture: moderngl.Texture | None = None
@@ -181,6 +217,11 @@ class StarRenderer(GLOwner):
         self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
         self._guard = 0
         self.size = (0, 0)
+        #: the observer's velocity (world vector, fraction of c) the next frames are seen with; None: at rest
+        #: (a frame's :attr:`~spacesim.render.layer.Frame.velocity`, taken in :meth:`prepare`)
+        self.velocity: np.ndarray | None = None
+        self._velocity_key: bytes | None = b"unwritten"
+        self._t_range = (1000.0, 40000.0)  # the stars' temperatures (K), from set_stars
 
     def _make_programs(self, ctx: moderngl.Context) -> None:
         """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
@@ -212,6 +253,35 @@ class StarRenderer(GLOwner):
         self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
             name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
         }
+        # the relativistic view: the Doppler table (colour and V flux per ln T) and the velocity's uniforms
+        lo, hi, table = relativity.doppler_table()
+        self.doppler_texture = self.own(ctx.texture((len(table), 1), 4, data=table.tobytes(), dtype="f4"))
+        self.doppler_texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        self.doppler_texture.repeat_x = self.doppler_texture.repeat_y = False
+        #: (ln T of the first and last texel, texel count) of :attr:`doppler_texture`
+        self.doppler_range = (lo, hi, float(len(table)))
+        for prog_ in (self._star_prog, sprog):
+            if prog_ is not None and "doppler_lut" in prog_:
+                prog_["doppler_lut"].value = DOPPLER_UNIT
+                prog_["lut_range"].value = self.doppler_range
+        self._rel_uniforms = {n: prog[n] for n in _REL_UNIFORMS if n in prog}
+        self._sprite_rel_uniforms: dict[str, Any] = {} if sprog is None else {
+            n: sprog[n] for n in _REL_UNIFORMS if n in sprog}
+        self._velocity_key = b"unwritten"
+        self._write_velocity(None)
+
+    def _write_velocity(self, velocity: np.ndarray | None) -> None:
+        """Write the relativistic uniforms to the star program and the sprite tone map's (same vertex stage)
+        when the velocity differs from the one last written."""
+        key = None if velocity is None or not np.any(velocity) else np.asarray(velocity, np.float64).tobytes()
+        if key == self._velocity_key:
+            return
+        values = relativity_uniforms(velocity)
+        for uu in (self._rel_uniforms, self._sprite_rel_uniforms):
+            for name, value in values.items():
+                if name in uu:
+                    uu[name].value = value
+        self._velocity_key = key
 
     # -- the Layer interface (spacesim.render.layer); ownership: GLOwner (own, drop, live_objects) ---------
     #: the sky layer: stars (and the light layers among :attr:`diffuse_passes`) tone-mapped into the target
@@ -219,7 +289,9 @@ class StarRenderer(GLOwner):
 
     def prepare(self, frame: Frame) -> None:
         """The frame's field of view becomes the projection's: the renderer's own (immutable) settings are
-        replaced by a copy with that fov; the caller's settings object is never changed."""
+        replaced by a copy with that fov; the caller's settings object is never changed. The frame's velocity
+        is what the next :meth:`render` sees the sky at."""
+        self.velocity = frame.velocity
         if frame.fov_deg != self.settings.fov_deg:
             self.settings = dataclasses.replace(self.settings, fov_deg=frame.fov_deg)
 
@@ -300,12 +372,15 @@ class StarRenderer(GLOwner):
         hi, lo = split_hi_lo(field.positions)
         inf = np.asarray(field.at_infinity, dtype=bool)
         lo[inf] = 0.0
-        data = np.empty((n, 11), dtype=np.float32)
+        data = np.empty((n, VERTEX_FLOATS), dtype=np.float32)
         data[:, 0:3] = hi
         data[:, 3:6] = lo
         data[:, 6] = field.magnitude
         data[:, 7:10] = field.color
         data[:, 10] = np.where(inf, -1.0, np.maximum(np.asarray(field.radius, dtype=np.float64), 0.0))
+        temp = rgb_to_temperature(field.color)  # the black body of the star's colour: its Doppler shift
+        data[:, 11] = temp
+        self._t_range = (float(temp.min()), float(temp.max()))
         self._star_buffer = self.own(self.ctx.buffer(data.tobytes()))
         self._star_vao = self.own(
             self.ctx.vertex_array(self._star_prog, [(self._star_buffer, _VERTEX_FORMAT, *_ATTRIBUTES)])
@@ -364,7 +439,10 @@ class StarRenderer(GLOwner):
             self._drawn_stars = self._count
             vao.render(moderngl.POINTS, vertices=self._count)
             return
-        first, count = culler.ranges(self.view(camera, rot))
+        view = self.view(camera, rot)
+        if self._velocity_key is not None and self.velocity is not None:
+            view = relativistic_view(view, self.velocity, *self._t_range)  # the light seen in the view
+        first, count = culler.ranges(view)
         k = len(first)
         self._draws = k
         if k == 0:
@@ -404,6 +482,7 @@ class StarRenderer(GLOwner):
                 vao.render(moderngl.POINTS, vertices=c0, first=f0)
 
     def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool,
+                  regions: list[tuple[float, float, float, float]] | None = None,
                   footprints: Sequence[FootprintPass] = ()) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
@@ -411,12 +490,15 @@ class StarRenderer(GLOwner):
         shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
         in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
         covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
-        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover."""
+        full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover. The
+        ``regions`` the local passes lit (:class:`LocalPass`) are tone-mapped the same way, as rectangles."""
         assert self._hdr_tex is not None
         w, h = self.size
         g = self._guard
+        rects = regions or []
+        area = sum(0.25 * (x1 - x0) * (y1 - y0) * (w + 2 * g) * (h + 2 * g) for x0, y0, x1, y1 in rects)
         sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
-                   and (not stars_drawn or self._drawn_stars * self.sprite_tone_px <= w * h))
+                   and (not stars_drawn or self._drawn_stars * self.sprite_tone_px + area <= w * h))
         self.last_tone = "sprites" if sprites else "full"
         target.use()
         self._hdr_tex.use(0)
@@ -448,6 +530,15 @@ class StarRenderer(GLOwner):
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
                 if stars_drawn:
                     self._submit(self._sprite_tone_vao)
+                if rects:
+                    rp = self._rect_tone()
+                    if "guard" in rp:
+                        rp["guard"].value = g
+                    if "diffuse_on" in rp:
+                        rp["diffuse_on"].value = 0.0
+                    for rect in rects:
+                        rp["rect"].value = rect
+                        self._rect_tone_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)  # type: ignore[union-attr]
                 for fp in footprints:  # the pixels a footprint pass lit: the same per-pixel tone map
                     fp.tone(self.ctx, g)
         finally:
@@ -456,6 +547,16 @@ class StarRenderer(GLOwner):
         if window:
             self.ctx.copy_framebuffer(target, out)
             target.use()
+
+    def _rect_tone(self) -> Any:
+        """The tone map over a rectangle (a local pass's region): rect.vert + tonemap.frag, made on first use."""
+        if self._rect_tone_vao is None:
+            prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
+                                             fragment_shader=read_text("shaders", "tonemap.frag")))
+            prog["hdr"].value = 0
+            self._rect_tone_prog = prog
+            self._rect_tone_vao = self.own(self.ctx.vertex_array(prog, []))
+        return self._rect_tone_prog
 
     def _ldr_target(self) -> moderngl.Framebuffer:
         """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
@@ -568,6 +669,8 @@ class StarRenderer(GLOwner):
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
         self._frame_stops = float(stops)  # also when no star is drawn: the diffuse light follows it
         drawn = finite and self._star_vao is not None
+        self._write_velocity(self.velocity)
+        self.doppler_texture.use(DOPPLER_UNIT)
         if drawn:
             self._set_uniforms(camera, self.size, rot, stops)
             with glstate.gl_pass(ctx, glstate.STARS):
@@ -580,10 +683,16 @@ class StarRenderer(GLOwner):
                     pass_(ctx, camera, self._hdr_fbo, self.settings)
                 for fp in footprints:
                     fp.add_light(ctx, camera, self._hdr_fbo, self.settings)
+        regions: list[tuple[float, float, float, float]] = []
+        if finite and self.local_passes:  # -- light over known rectangles (the Solar System's bodies)
+            with glstate.gl_pass(ctx, glstate.DIFFUSE):
+                for local in self.local_passes:
+                    local.draw_into(ctx, camera, self._hdr_fbo, self.settings)
+                    regions.extend(local.regions())
         # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact —
         # unless each such pass can tone-map the pixels it lit itself (a FootprintPass)
         full = diffuse or any(fp.wants_full_tone() for fp in footprints)
         if full or not footprints:
-            self._tone_map(target, drawn and not full)
+            self._tone_map(target, drawn and not full, regions)
         else:
-            self._tone_map(target, drawn, footprints)
+            self._tone_map(target, drawn, regions, footprints)

@@ -137,3 +137,18 @@ def test_g_stops_where_a_deep_sky_object_fills_the_view(r: Resolver) -> None:
     keys.press("autopilot", "K")
     sim.tick(keys)
     assert sim.autopilot.safe_distance == default
+
+
+def test_info_m31_json_at_the_catalogue_position_with_its_distance(capsys: pytest.CaptureFixture[str]) -> None:
+    """``spacesim info M31 --json``: SIMBAD's J2000 position (00h42m44.3s +41°16′08″) to 0.01°, McConnachie's
+    distance (m−M)₀ = 24.47 → 783 kpc, V 3.44 (OpenNGC), and where the distance comes from."""
+    import json
+
+    assert main(["info", "M31", "--json", "--date", "2024-01-01T00:00:00"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["name"] == "M31" and rec["kind"] == "galaxy" and rec["common_name"] == "Andromeda Galaxy"
+    assert abs(rec["ra_deg"] - 10.6847) < 0.01 and abs(rec["dec_deg"] - 41.2688) < 0.01
+    assert rec["distance_pc"] == pytest.approx(10 ** (24.47 / 5 + 1), rel=1e-4)
+    assert rec["distance_source"].startswith("McConnachie 2012")
+    assert rec["magnitude"] == pytest.approx(3.44, abs=1e-6)
+    assert rec["angular_diameter_deg"] == pytest.approx(177.83 / 60.0, rel=1e-3)
