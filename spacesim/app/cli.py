@@ -339,6 +339,9 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
     fly.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
                      help=GALAXY_HELP)
+    fly.add_argument("--no-deep-sky", action="store_true",
+                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                          "Hipparcos sky)")
     _add_projection_options(fly)
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
@@ -361,8 +364,12 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--velocity", type=parse_velocity, default=None, metavar="VX,VY,VZ",
                       help="the view of an observer moving at this velocity (fractions of c, world frame; "
                            "its length below 1): aberration, Doppler colour and brightness")
+    shot.add_argument("--no-deep-sky", action="store_true",
+                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                          "Hipparcos sky)")
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
-    marks.add_argument("--labels", action="store_true", help="names of the brightest named stars in view")
+    marks.add_argument("--labels", action="store_true",
+                       help="names of the brightest named stars and deep-sky objects in view")
     marks.add_argument("--lines", nargs="?", const="", default=None, metavar="IDS",
                        help="constellation stick figures (between the real stars); optionally only some, "
                             "by IAU id or name: --lines Ori,CMa")
@@ -387,6 +394,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
                         help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
                              "toggled as they were (default: when the header records them)")
+    replay.add_argument("--no-deep-sky", action="store_true",
+                        help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                             "Hipparcos sky)")
     replay.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
                         help="start the flight's clock at this date, ISO 8601 UTC (default: the flight "
                              "header's date; a flight without one shows the stars alone)")

@@ -43,6 +43,7 @@ line naming the file, the entry and the valid choices.
     vsync = true
     labels = true       # star names in the sky at the start of a flight (L toggles them)
     units = "pc"        # "pc" | "ly": the unit of stellar distances on screen (km and AU below 10 000 AU)
+    deep_sky = true     # galaxies, nebulae and clusters (OpenNGC) over the Hipparcos sky
 
     [screenshot]
     hud = true          # F12 saves what the window shows: the stars, the marks and the HUD (false: no HUD)
@@ -106,6 +107,7 @@ class ViewConfig:
     vsync: bool = True
     labels: bool = True  # star names in the sky when the flight starts (L toggles them)
     units: str = "pc"  # the stellar unit on screen: "pc" or "ly" (spacesim.core.units)
+    deep_sky: bool = True  # the deep-sky objects over the Hipparcos sky (--no-deep-sky turns them off)
 
 
 @dataclass(frozen=True)
@@ -271,6 +273,7 @@ _SPEC: dict[str, dict[str, tuple[Check, str, Callable[[Any], Any] | None]]] = {
         "vsync": (_boolean, "view.vsync", None),
         "labels": (_boolean, "view.labels", None),
         "units": (_choice(UNIT_SYSTEMS), "view.units", None),
+        "deep_sky": (_boolean, "view.deep_sky", None),
     },
     "screenshot": {
         "hud": (_boolean, "screenshot.hud", None),

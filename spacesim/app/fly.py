@@ -131,6 +131,7 @@ class FlyApp:
         bookmarks: Bookmarks | None = None,
         now_utc: Callable[[], float] | None = None,
         projection: Kind = "perspective",
+        deep_sky: bool = True,
     ) -> None:
         self.window = window
         #: the computer's date (UTC Julian Date) that N returns to; a test hands in its own
@@ -157,7 +158,7 @@ class FlyApp:
         self.renderer = StarRenderer(self.ctx, size, session.settings)
         try:
             self.layers = build_layers(session, self.renderer, LayerChoice.fly(session, galaxy=galaxy,
-                                                                               scale=self._scale))
+                                                                               scale=self._scale, deep_sky=deep_sky))
         except BaseException:
             self.renderer.release()
             raise
@@ -710,7 +711,8 @@ def fly(args: argparse.Namespace) -> int:
     window = Window(size, "spacesim", fullscreen=args.fullscreen, vsync=config.view.vsync)
     app: FlyApp | None = None
     try:
-        app = FlyApp(window, session, recorder_path=args.record, galaxy=session.galaxy, projection=projection)
+        app = FlyApp(window, session, recorder_path=args.record, galaxy=session.galaxy, projection=projection,
+                     deep_sky=not getattr(args, "no_deep_sky", False))
         print("spacesim: flying - H for help, Esc to quit", flush=True)
         previous = signal.signal(signal.SIGTERM, _terminate)  # `kill` ends the flight like Ctrl-C does
         try:

@@ -37,7 +37,10 @@ def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -
     if target.body is not None:
         return observe(target.body, jd_tt, observer).as_json()
     if target.kind != "star" or target.hip is None:
-        raise UsageError(f"{name!r} is {target.label}, not a star or a body of the Solar System")
+        deep = _deepsky_record(target.label, observer, date_utc)
+        if deep is not None:
+            return deep
+        raise UsageError(f"{name!r} is {target.label}, not a star, deep-sky object or body of the Solar System")
     i = star_index(field, target.hip)
     p = np.asarray(field.positions[i], dtype=np.float64)
     if bool(field.at_infinity[i]):
@@ -54,6 +57,39 @@ def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -
             "distance_au": dist_pc * KM_PER_PC / AU_KM if dist_pc < math.inf else None,
             "magnitude": mag, "phase_angle_deg": None, "illuminated_fraction": None,
             "angular_diameter_deg": diameter, "date_utc": date_utc}
+
+
+def _deepsky_record(label: str, observer: np.ndarray, date_utc: str) -> dict[str, Any] | None:
+    """A deep-sky object (``spacesim.deepsky``) seen from ``observer``: its catalogue position and V from the
+    Sun carried to the observer by its distance; plus its distance in pc, its source, type and size."""
+    from spacesim.deepsky.catalog import KIND_NAMES, load_catalog
+    from spacesim.solar.ephemeris import AU_KM, KM_PER_PC
+
+    cat = load_catalog()
+    try:
+        i = cat.index(label)
+    except KeyError:
+        return None
+    d_sun = float(cat.distance_pc[i])
+    v = float(cat.vmag[i])
+    major = float(cat.major_arcmin[i])
+    if math.isfinite(d_sun):
+        rel = cat.positions()[i] - observer
+        dist = float(np.linalg.norm(rel))
+        mag = v + 5.0 * math.log10(dist / d_sun) if math.isfinite(v) else None
+        size = 2.0 * math.degrees(math.atan(d_sun * math.tan(math.radians(major / 120.0)) / dist)) if (
+            math.isfinite(major)) else None
+    else:
+        rel, dist, mag = cat.directions()[i], math.inf, v if math.isfinite(v) else None
+        size = major / 60.0 if math.isfinite(major) else None
+    u = rel / np.linalg.norm(rel)
+    return {"name": label, "ra_deg": math.degrees(math.atan2(u[1], u[0])) % 360.0,
+            "dec_deg": math.degrees(math.asin(max(-1.0, min(1.0, float(u[2]))))),
+            "distance_au": dist * KM_PER_PC / AU_KM if dist < math.inf else None,
+            "distance_pc": dist if dist < math.inf else None, "distance_source": cat.distance_source[i] or None,
+            "magnitude": mag, "phase_angle_deg": None, "illuminated_fraction": None,
+            "angular_diameter_deg": size, "kind": KIND_NAMES.get(cat.kind[i], cat.kind[i]),
+            "common_name": cat.common[i] or None, "date_utc": date_utc}
 
 
 def info_record(name: str, date: str | None = None,

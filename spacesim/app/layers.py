@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from spacesim.app.session import Session
     from spacesim.flight.simulation import Simulation
     from spacesim.render.bodies import BodyLayer
+    from spacesim.render.deepsky import DeepSkyLayer
     from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
     from spacesim.render.hud import HudLayer
     from spacesim.render.marks import MarkToggles, SkyMarks
@@ -62,9 +63,12 @@ class LayerChoice:
     scale: float = 1.0
     #: the Solar System's bodies at this date (TT Julian Date; a frame's own date replaces it); None: none
     bodies: float | None = None
+    #: the deep-sky objects (drawn over a Hipparcos sky only, and unless the config's ``[view] deep_sky``
+    #: is false)
+    deep_sky: bool = True
 
     @classmethod
-    def fly(cls, session: Session, *, galaxy: bool, scale: float) -> LayerChoice:
+    def fly(cls, session: Session, *, galaxy: bool, scale: float, deep_sky: bool = True) -> LayerChoice:
         """The window: marks (names on unless the config's ``[view] labels = false``) and the HUD; the
         galaxy's later maps made in the background."""
         from spacesim.render.galaxy import GalaxyOptions
@@ -72,28 +76,30 @@ class LayerChoice:
 
         return cls(galaxy=GalaxyOptions.interactive() if galaxy else None,
                    marks=MarkToggles(labels=session.config.view.labels), hud=True, scale=scale,
-                   bodies=session.jd_tt if session.solar else None)
+                   bodies=session.jd_tt if session.solar else None, deep_sky=deep_sky)
 
     @classmethod
     def shot(cls, toggles: MarkToggles, target: int | None, *, galaxy: bool,
-             bodies: float | None = None) -> LayerChoice:
+             bodies: float | None = None, deep_sky: bool = True) -> LayerChoice:
         """``shot``: the marks its flags ask for (none: no marks layer), one galaxy map without a fade, the
         Solar System at ``bodies`` (a TT Julian Date) when the session shows it."""
         wanted = toggles.any() or target is not None
         if galaxy:
             from spacesim.render.galaxy import GalaxyOptions
         return cls(galaxy=GalaxyOptions.still() if galaxy else None, marks=toggles if wanted else None,
-                   target=target, bodies=bodies)
+                   target=target, bodies=bodies, deep_sky=deep_sky)
 
     @classmethod
     def video(cls, size: tuple[int, int], *, galaxy: bool, marks: MarkToggles | None = None,
-              bodies: float | None = None) -> LayerChoice:
+              bodies: float | None = None, deep_sky: bool = True) -> LayerChoice:
         """``replay --out`` and the tour: the stars and, if asked, the galaxy with a map sized to the frame,
-        the sky marks (starting as ``marks``; the replay toggles them as the flight did), and the Solar
-        System (from ``bodies``, a TT Julian Date, then at each frame's date) when the flight has a date."""
+        the sky marks (starting as ``marks``; the replay toggles them as the flight did), the Solar System
+        (from ``bodies``, a TT Julian Date, then at each frame's date) when the flight has a date, and the
+        deep-sky objects unless ``deep_sky`` is false."""
         if galaxy:
             from spacesim.render.galaxy import GalaxyOptions
-        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks, bodies=bodies)
+        return cls(galaxy=GalaxyOptions.video(size) if galaxy else None, marks=marks, bodies=bodies,
+                   deep_sky=deep_sky)
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,7 @@ class Layers:
     marks: SkyMarks | None
     hud: HudLayer | None
     stack: LayerStack
+    deep_sky: DeepSkyLayer | None = None
 
 
 def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> Layers:
@@ -121,6 +128,12 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
 
             galaxy = GalaxyLayer(stars, seed=session.seed, options=choice.galaxy)
             made.append(galaxy)
+        deep = None
+        if choice.deep_sky and session.config.view.deep_sky and session.field.source == "hipparcos":
+            from spacesim.render.deepsky import DeepSkyLayer
+
+            deep = DeepSkyLayer(stars, seed=session.seed)
+            made.append(deep)
         bodies = None
         if choice.bodies is not None:  # after the galaxy: its diffuse pass draws over the galaxy's light
             from spacesim.render.bodies import BodyLayer
@@ -148,7 +161,8 @@ def build_layers(session: Session, stars: StarRenderer, choice: LayerChoice) -> 
         for layer in reversed(made[1:]):
             layer.release()
         raise
-    return Layers(stars=stars, galaxy=galaxy, bodies=bodies, marks=marks, hud=hud, stack=LayerStack(made))
+    return Layers(stars=stars, galaxy=galaxy, bodies=bodies, marks=marks, hud=hud, stack=LayerStack(made),
+                  deep_sky=deep)
 
 
 def offscreen_layers(session: Session, renderer: HeadlessRenderer, choice: LayerChoice) -> Layers:

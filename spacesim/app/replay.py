@@ -329,6 +329,7 @@ class VideoOutput:
     marks: bool | None = False
     #: the projection and stereo (``--projection``, ``--stereo``): perspective and mono by default
     view: ViewChoice = field(default_factory=ViewChoice)
+    deep_sky: bool = True
 
 
 def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> list[Path]:
@@ -347,7 +348,8 @@ def _render_flight(session: Session, output: VideoOutput, ctx: Any = None) -> li
     with open_renderer(eye_size(view, size), session.settings, view, ctx=ctx) as renderer, \
             progress(n_frames, "replay") as bar:
         layers = offscreen_layers(session, renderer, LayerChoice.video(
-            size, galaxy=galaxy, marks=start, bodies=session.jd_tt if session.solar else None))
+            size, galaxy=galaxy, marks=start, bodies=session.jd_tt if session.solar else None,
+            deep_sky=output.deep_sky))
         if layers.marks is not None:
             layers.marks.target = None
         source = ViewRenderer(renderer, view, session.field)
@@ -392,7 +394,7 @@ def run(args: argparse.Namespace) -> int:
         print(final_pose_text(flight, session.final_pose()))
         return 0
     output = VideoOutput(out, kind, size, fps, galaxy=getattr(args, "galaxy", None), marks=getattr(args, "marks", None),
-                         view=view)
+                         view=view, deep_sky=not getattr(args, "no_deep_sky", False))
     written = _render_flight(session, output)
     frames = len(frame_ticks(flight.end_tick, flight.header.tick_rate, fps))
     what = f"{frames} frames, {size[0]}x{size[1]}, {fps} fps"

@@ -89,6 +89,7 @@ _GREEK = {
     "ksi": "ξ", "omicron": "ο", "omi": "ο", "pi": "π", "rho": "ρ", "sigma": "σ", "sig": "σ", "tau": "τ",
     "upsilon": "υ", "ups": "υ", "phi": "φ", "chi": "χ", "psi": "ψ", "omega": "ω", "ome": "ω",
 }
+_NOT_ALNUM = re.compile(r"[^0-9a-z]+")
 _HIP = re.compile(r"^\s*hip\s*(\d{1,7})\s*$", re.IGNORECASE)
 
 
@@ -98,6 +99,8 @@ def fold(text: str) -> str:
     >>> fold("Rosalíadecastro"), fold("Rigil Kentaurus"), fold("Bake-eo")
     ('rosaliadecastro', 'rigilkentaurus', 'bakeeo')
     """
+    if text.isascii():  # the same result, 10x faster: the deep-sky catalogue adds tens of thousands of names
+        return _NOT_ALNUM.sub("", text.lower())
     decomposed = unicodedata.normalize("NFKD", text.casefold())
     return "".join(c for c in decomposed if c.isalnum() and not unicodedata.combining(c))
 
@@ -290,7 +293,8 @@ class Resolver:
             prefixed = [k for k in self._targets if k.startswith(key)]
             if prefixed:
                 return Match(self._targets[min(prefixed, key=lambda k: (self._order[k], k))], "prefix", raw)
-            close = difflib.get_close_matches(key, self._targets, n=1, cutoff=TYPO_CUTOFF)
+            # a bare number is no typo of a name ("10" is not M10)
+            close = [] if key.isdigit() else difflib.get_close_matches(key, self._targets, n=1, cutoff=TYPO_CUTOFF)
             if close:
                 return Match(self._targets[close[0]], "typo", raw)
         near = self.suggest(raw)
@@ -379,7 +383,17 @@ def _galaxy_targets(resolver: Resolver) -> None:
     add_search_targets(resolver)
 
 
-TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets]
+def _deepsky_targets(resolver: Resolver) -> None:
+    """The NGC/IC and Messier objects, the Local Group and the 88 constellations (``spacesim.deepsky``): the
+    real sky's, so only for a sky of catalogue stars (a procedural sky has neither its names nor its figures)."""
+    if not resolver._named_stars:
+        return
+    from spacesim.deepsky.targets import add_search_targets  # imported when a resolver is built
+
+    add_search_targets(resolver)
+
+
+TARGET_PROVIDERS: list[Callable[[Resolver], None]] = [_galaxy_targets, _deepsky_targets]
 
 
 #: A typical apparent magnitude of each body from the Earth: its rank among prefix matches.

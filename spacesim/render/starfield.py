@@ -36,7 +36,7 @@ import dataclasses
 import math
 import os
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 import moderngl
@@ -62,6 +62,22 @@ THRESHOLD = photometry.THRESHOLD
 #: A diffuse-light pass (the Milky Way): called as ``hook(ctx, camera, hdr_fbo, settings)`` after the
 #: stars, into the same linear RGBA16F buffer with additive blending (ONE, ONE) still on, before the tone map.
 DiffusePass = Callable[[moderngl.Context, "Camera", moderngl.Framebuffer, RenderSettings], None]
+
+
+class FootprintPass(Protocol):
+    """Diffuse light that knows which pixels it lit (:attr:`StarRenderer.footprint_passes`): the renderer
+    keeps its sprite tone map, and the pass tone-maps its own pixels with ``tonemap.frag`` (the same value per
+    pixel as the full-screen pass) — unless it asks for the full-screen tone map this frame."""
+
+    def add_light(self, ctx: moderngl.Context, camera: Camera, hdr_fbo: moderngl.Framebuffer,
+                  settings: RenderSettings) -> None:
+        """Add the light into the HDR buffer (additive blending on; the star uniforms set for the frame)."""
+
+    def wants_full_tone(self) -> bool:
+        """True when this frame's light is not all inside :meth:`tone`'s footprint."""
+
+    def tone(self, ctx: moderngl.Context, guard: int) -> None:
+        """Draw the footprint of the light added, with ``tonemap.frag`` (HDR texture on unit 0)."""
 
 
 class LocalPass(Protocol):
@@ -162,6 +178,8 @@ class StarRenderer(GLOwner):
         self._released = False
         #: extra additive passes into the HDR buffer before the tone map (see :data:`DiffusePass`)
         self.diffuse_passes: list[DiffusePass] = []
+        #: diffuse light that tone-maps its own pixels (see :class:`FootprintPass`), after the diffuse passes
+        self.footprint_passes: list[FootprintPass] = []
         #: light over known rectangles only, drawn after the diffuse passes (see :class:`LocalPass`)
         self.local_passes: list[LocalPass] = []
         #: a low-resolution linear-light texture over the guard-banded buffer, added in the tone map pass
@@ -490,7 +508,8 @@ class StarRenderer(GLOwner):
                 vao.render(moderngl.POINTS, vertices=c0, first=f0)
 
     def _tone_map(self, target: moderngl.Framebuffer, stars_drawn: bool,
-                  regions: list[tuple[float, float, float, float]] | None = None) -> None:
+                  regions: list[tuple[float, float, float, float]] | None = None,
+                  footprints: Sequence[FootprintPass] = ()) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
         stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
@@ -504,8 +523,8 @@ class StarRenderer(GLOwner):
         g = self._guard
         rects = regions or []
         area = sum(0.25 * (x1 - x0) * (y1 - y0) * (w + 2 * g) * (h + 2 * g) for x0, y0, x1, y1 in rects)
-        sprites = (self.sprite_tone and stars_drawn and self._sprite_tone_vao is not None
-                   and self._drawn_stars * self.sprite_tone_px + area <= w * h)
+        sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
+                   and (not stars_drawn or self._drawn_stars * self.sprite_tone_px + area <= w * h))
         self.last_tone = "sprites" if sprites else "full"
         target.use()
         self._hdr_tex.use(0)
@@ -535,7 +554,8 @@ class StarRenderer(GLOwner):
         out.use()
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
-                self._submit(self._sprite_tone_vao)
+                if stars_drawn:
+                    self._submit(self._sprite_tone_vao)
                 if rects:
                     rp = self._rect_tone()
                     if "guard" in rp:
@@ -545,6 +565,8 @@ class StarRenderer(GLOwner):
                     for rect in rects:
                         rp["rect"].value = rect
                         self._rect_tone_vao.render(moderngl.TRIANGLE_STRIP, vertices=4)  # type: ignore[union-attr]
+                for fp in footprints:  # the pixels a footprint pass lit: the same per-pixel tone map
+                    fp.tone(self.ctx, g)
         finally:
             out.viewport = viewport
             out.use()
@@ -689,15 +711,23 @@ class StarRenderer(GLOwner):
             with glstate.gl_pass(ctx, glstate.STARS):
                 self._draw_stars(camera, rot)
         diffuse = finite and bool(self.diffuse_passes)
-        if diffuse:  # -- diffuse light: additive into the HDR buffer
+        footprints = list(self.footprint_passes) if finite else []
+        if diffuse or footprints:  # -- diffuse light: additive into the HDR buffer
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for pass_ in self.diffuse_passes:
                     pass_(ctx, camera, self._hdr_fbo, self.settings)
+                for fp in footprints:
+                    fp.add_light(ctx, camera, self._hdr_fbo, self.settings)
         regions: list[tuple[float, float, float, float]] = []
         if finite and self.local_passes:  # -- light over known rectangles (the Solar System's bodies)
             with glstate.gl_pass(ctx, glstate.DIFFUSE):
                 for local in self.local_passes:
                     local.draw_into(ctx, camera, self._hdr_fbo, self.settings)
                     regions.extend(local.regions())
-        # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact
-        self._tone_map(target, drawn and not diffuse, regions)
+        # diffuse light lights pixels no star sprite covers: then only the full-screen tone map is exact —
+        # unless each such pass can tone-map the pixels it lit itself (a FootprintPass)
+        full = diffuse or any(fp.wants_full_tone() for fp in footprints)
+        if full or not footprints:
+            self._tone_map(target, drawn and not full, regions)
+        else:
+            self._tone_map(target, drawn, regions, footprints)
