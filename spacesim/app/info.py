@@ -8,7 +8,10 @@ and apparent magnitude from the observer (phase, fraction and diameter are null 
 defaults to now (the computer's clock, UTC).
 
 JSON keys: ``name``, ``ra_deg``, ``dec_deg``, ``distance_au``, ``magnitude``, ``phase_angle_deg``,
-``illuminated_fraction``, ``angular_diameter_deg``, ``date_utc``.
+``illuminated_fraction``, ``angular_diameter_deg``, ``date_utc``; a star adds ``card`` (what the flight's
+information card shows: designations, constellation, distance in pc and ly, absolute magnitude, B−V,
+temperature, luminosity and radius in solar units; :mod:`spacesim.sky.card`), a body ``physical`` (its
+equatorial and polar radius in km, oblateness and geometric albedo, IAU 2015).
 """
 from __future__ import annotations
 
@@ -29,13 +32,12 @@ def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -
     from spacesim.nav.resolve import resolver_for, star_index
     from spacesim.sky.stars import load_field
     from spacesim.solar.ephemeris import AU_KM, KM_PER_PC
-    from spacesim.solar.observe import observe
 
     field = load_field("hipparcos", 1)
     resolver = resolver_for(field, jd_tt=jd_tt)
     target = resolver.resolve(name)
     if target.body is not None:
-        return observe(target.body, jd_tt, observer).as_json()
+        return _body_record(target.body, jd_tt, observer)
     if target.kind != "star" or target.hip is None:
         deep = _deepsky_record(target.label, observer, date_utc)
         if deep is not None:
@@ -56,7 +58,39 @@ def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -
             "dec_deg": math.degrees(math.asin(max(-1.0, min(1.0, float(u[2]))))),
             "distance_au": dist_pc * KM_PER_PC / AU_KM if dist_pc < math.inf else None,
             "magnitude": mag, "phase_angle_deg": None, "illuminated_fraction": None,
-            "angular_diameter_deg": diameter, "date_utc": date_utc}
+            "angular_diameter_deg": diameter, "date_utc": date_utc, "card": _card(target.hip, observer)}
+
+
+def _card(hip: int, observer: np.ndarray) -> dict[str, Any] | None:
+    """The information card of catalogue star ``hip`` seen from ``observer`` (None for a procedural star)."""
+    import dataclasses
+
+    from spacesim.core.units import LY_PER_PC
+    from spacesim.sky.card import card_lines, star_card
+
+    try:
+        card = star_card(hip, observer)
+    except KeyError:
+        return None
+    out = dataclasses.asdict(card)
+    out["designations"] = list(card.designations)
+    out["distance_ly"] = card.distance_pc * LY_PER_PC
+    out["lines"] = card_lines(card)
+    return out
+
+
+def _physical(name: str) -> dict[str, float]:
+    from spacesim.solar.bodies import BODY
+
+    b = BODY[name]
+    return {"radius_km": b.radius_km, "polar_radius_km": b.polar_radius_km, "oblateness": b.oblateness,
+            "albedo": b.albedo}
+
+
+def _body_record(name: str, jd_tt: float, observer: np.ndarray) -> dict[str, Any]:
+    from spacesim.solar.observe import observe
+
+    return {**observe(name, jd_tt, observer).as_json(), "physical": _physical(name)}
 
 
 def _deepsky_record(label: str, observer: np.ndarray, date_utc: str) -> dict[str, Any] | None:
@@ -97,7 +131,7 @@ def info_record(name: str, date: str | None = None,
     """What ``spacesim info`` prints, as a dict (the JSON keys of the module docstring)."""
     from spacesim.solar.clock import format_date, now_utc, parse_date, utc_to_tt
     from spacesim.solar.ephemeris import ephemeris
-    from spacesim.solar.observe import body_named, observe, observer_position
+    from spacesim.solar.observe import body_named, observer_position
 
     jd_utc = now_utc() if date is None else parse_date(date)
     jd_tt = utc_to_tt(jd_utc)
@@ -105,7 +139,7 @@ def info_record(name: str, date: str | None = None,
     where = observer_position(observer, jd_tt)
     body = body_named(name)
     if body is not None:
-        return observe(body, jd_tt, where).as_json()
+        return _body_record(body, jd_tt, where)
     return _star_record(name, jd_tt, where, format_date(jd_utc))
 
 
@@ -129,6 +163,13 @@ def _text(rec: dict[str, Any]) -> str:
         f"  phase angle {num('phase_angle_deg', '.3f', '°')}, illuminated {num('illuminated_fraction', '.4f')}",
         f"  angular diameter {num('angular_diameter_deg', '.6g', '°')}",
     ]
+    card = rec.get("card")
+    if card:
+        lines += [f"  {line}" for line in card["lines"]]
+    phys = rec.get("physical")
+    if phys:
+        lines.append(f"  radius {phys['radius_km']:,.1f} km (polar {phys['polar_radius_km']:,.1f} km, "
+                     f"oblateness {phys['oblateness']:.4f}), geometric albedo {phys['albedo']:.3f}")
     return "\n".join(lines)
 
 

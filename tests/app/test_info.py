@@ -19,7 +19,9 @@ KEYS = {"name", "ra_deg", "dec_deg", "distance_au", "magnitude", "phase_angle_de
 def _info(capsys: pytest.CaptureFixture[str], *args: str) -> dict[str, object]:
     assert main(["info", *args, "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
-    assert set(rec) == KEYS
+    # every record has the documented keys; a body adds its physical data, a star its card
+    assert set(rec) >= KEYS and set(rec) - KEYS <= {"physical", "card"}
+    assert ("physical" in rec) != ("card" in rec)
     return rec
 
 
