@@ -60,6 +60,14 @@ def _cache_path(key: str) -> Any:
     return paths.cache_dir() / "galaxy" / f"skymap-{key}.npz"
 
 
+#: The faintest procedural star drawn as a point (V). The limit deepens with zoom (7.0 at 60°, 8.9 at 20°,
+#: 10.1 at 10°, 13 at 1° and below) and the procedural stars grow about 2.8× a magnitude: generating them
+#: around the Sun took 11 s to V 9, 43 s to V 10 and minutes beyond on the 2-core development machine, so a
+#: planet at 0.1° would wait for millions of them. Fainter than this (a field below about 19° at the default
+#: exposure) their light stays in the diffuse map, which conserves it.
+MAX_RESOLVED_MAG = 9.0
+
+
 def load_or_make_map(camera: np.ndarray, m_lim: float, rows: int = galaxy_light.MAP_ROWS,
                      cols: int = galaxy_light.MAP_COLS, use_cache: bool = True) -> galaxy_light.SkyMap:
     """The sky map around ``camera``, from the disk cache when there is one (written atomically)."""
@@ -226,11 +234,12 @@ class GalaxyLayer(GLOwner):
 
     def m_lim(self) -> float:
         """The faintest apparent magnitude the star pass draws now (photometry: fov, exposure, stops),
-        rounded to 0.25 mag so that the eye's adaptation does not re-make the map every frame."""
+        rounded to 0.25 mag so that the eye's adaptation does not re-make the map every frame, and at most
+        :data:`MAX_RESOLVED_MAG`: the procedural stars fainter than that stay in the diffuse light."""
         from spacesim.sky import photometry
 
         m = photometry.limiting_magnitude(self.renderer.settings, None, self._stops())
-        return round(m * 4.0) / 4.0
+        return min(round(m * 4.0) / 4.0, MAX_RESOLVED_MAG)
 
     def update(self, position: np.ndarray) -> bool:
         """Re-make the map and the procedural stars if the camera moved far enough; True if a new map

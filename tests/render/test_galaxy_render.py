@@ -167,3 +167,27 @@ def test_layer_plugs_into_the_diffuse_passes_list(ctx: Any, cache: Path) -> None
         layer.release()
         assert r.diffuse_passes == [] and layer.live_objects == 0 and r.diffuse_texture is None
         r.release()
+
+
+@pytest.mark.gl
+def test_a_deep_zoom_resolves_procedural_stars_only_down_to_the_cap(ctx: Any, cache: Path) -> None:
+    """At 0.1° the limit is V 13: the procedural stars stop at MAX_RESOLVED_MAG (their fainter light stays
+    in the diffuse map), so the layer's star set is the one of the cap, not millions more."""
+    import dataclasses
+
+    from spacesim.render.galaxy import MAX_RESOLVED_MAG, GalaxyLayer
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.sky import photometry
+    from spacesim.sky.stars import procedural_field
+
+    with HeadlessRenderer((64, 48), ctx=ctx) as r:
+        r.set_stars(procedural_field(1, n=50))
+        r.renderer.settings = dataclasses.replace(r.renderer.settings, fov_deg=0.1)
+        assert photometry.limiting_magnitude(r.renderer.settings, None, 0.0) > MAX_RESOLVED_MAG + 3.0
+        layer = GalaxyLayer(r.renderer, fade=False, map_size=(30, 60))
+        try:
+            assert layer.m_lim() == MAX_RESOLVED_MAG
+            r.renderer.settings = dataclasses.replace(r.renderer.settings, fov_deg=60.0)
+            assert layer.m_lim() < MAX_RESOLVED_MAG  # an ordinary view is not capped
+        finally:
+            layer.release()
