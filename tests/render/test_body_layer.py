@@ -27,8 +27,8 @@ def gl(ctx: Any) -> Any:
 
 def _shot(tmp_path: Path, *args: str, name: str = "s.png") -> np.ndarray:
     out = tmp_path / name
-    assert main(["shot", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}", "--stars", "procedural", "--no-adaptation", "--no-galaxy",
-                 *args]) == 0
+    assert main(["shot", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}", "--stars", "procedural", "--no-adaptation",
+                 "--no-galaxy", *args]) == 0
     with Image.open(out) as im:
         return np.asarray(im.convert("RGB")).astype(np.float64)
 
