@@ -473,7 +473,7 @@ class FlyApp:
 
         size = self.renderer.size
         panels, avoid = self.hud_layer.panels, self.marks.avoid
-        self.marks.target, self.marks.place = self.sim.target, self.sim.place
+        self.marks.target, self.marks.place = self.sim.target, self.sim.marked_place
         if not hud:
             self.hud_layer.panels, self.marks.avoid = [], []
         try:
@@ -549,7 +549,7 @@ class FlyApp:
         text = self.hud.image is not None  # the HUD, or with it hidden the prompt and the latest news
         # the help overlay is modal: nothing but the stars beneath it
         self.marks.shown = not self.show_help
-        self.marks.target, self.marks.place = self.sim.target, self.sim.place
+        self.marks.target, self.marks.place = self.sim.target, self.sim.marked_place
         panel = self.hud.image if text else None
         self.marks.avoid = [] if panel is None else [(10.0, 10.0, 10.0 + panel.shape[1], 10.0 + panel.shape[0])]
         card = self.card.image if self.show_card else None

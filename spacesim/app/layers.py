@@ -36,6 +36,7 @@ MARK_COMMANDS = {"toggle_labels": "labels", "toggle_lines": "lines", "toggle_nam
 def toggle_mark(toggles: MarkToggles, command: str) -> bool | None:
     """Flip the mark ``command`` toggles (:data:`MARK_COMMANDS`); its new state, or None for another command.
 
+    >>> from spacesim.render.marks import MarkToggles
     >>> t = MarkToggles(labels=True); toggle_mark(t, "toggle_labels"), t.labels, toggle_mark(t, "help")
     (False, False, None)
     """

@@ -160,7 +160,7 @@ def frames_at(session: Session, ticks: Sequence[int], renderer: FrameRenderer,
     for count, sim in session.replay(follow):
         while i < len(want) and want[i] == count:
             if marks is not None:
-                marks.target, marks.place = sim.target, sim.place
+                marks.target, marks.place = sim.target, sim.marked_place
             yield count, renderer.render_frame(frame_of(sim, renderer.size))  # the zoom travels in the frame
             i += 1
         if i == len(want):

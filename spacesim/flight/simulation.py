@@ -676,6 +676,15 @@ class Simulation:
         return self.exposure_stops + (self.adaptation.level if self.settings.adaptation else 0.0)
 
     @property
+    def marked_place(self) -> tuple[str, tuple[float, float, float]] | None:
+        """What the target bracket marks when the target is no star: a body where it is at the clock's date,
+        or a named place (None: no such target)."""
+        if self.body is not None and self.bodies is not None:
+            p = self.bodies.position(self.body, self.jd_tt)
+            return (self.body, (float(p[0]), float(p[1]), float(p[2])))
+        return self.place
+
+    @property
     def autopilot_engaged(self) -> bool:
         return self.autopilot.engaged
 

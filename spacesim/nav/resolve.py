@@ -308,14 +308,7 @@ class Resolver:
         """The ``n`` names most like ``text`` (for an error message or the search prompt)."""
         key = fold(text)
         scored = sorted(self._targets, key=lambda k: (-difflib.SequenceMatcher(None, key, k).ratio(), k))
-        out: list[str] = []
-        for k in scored:
-            label = self._targets[k].label
-            if label not in out:
-                out.append(label)
-            if len(out) == n:
-                break
-        return out
+        return self._labels(scored, n)
 
     def completions(self, text: str, n: int = 5) -> list[str]:
         """Names that ``text`` is a prefix of, brightest first (the search prompt's hints)."""
@@ -323,8 +316,13 @@ class Resolver:
         if not key:
             return []
         hits = sorted((k for k in self._targets if k.startswith(key)), key=lambda k: (self._order[k], k))
+        return self._labels(hits, n)
+
+    def _labels(self, keys: list[str], n: int) -> list[str]:
+        """The first ``n`` distinct labels of ``keys``: a place with aliases ("Galactic Centre", "Galactic
+        Center") is listed once."""
         out: list[str] = []
-        for k in hits:  # a place with aliases ("Galactic Centre", "Galactic Center") is listed once
+        for k in keys:
             label = self._targets[k].label
             if label not in out:
                 out.append(label)

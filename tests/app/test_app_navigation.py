@@ -573,10 +573,11 @@ def test_the_sun_as_target_gets_a_bracket(ctx: Any, sky: StarField, tmp_path: Pa
         search(app, "the Sun")
         press(app, "ENTER")
         step(app)
-        assert app.sim.place is not None and app.sim.place[0] == "the Sun"
+        # with the Solar System on (the look names a body) the Sun is a body, else the named place
+        assert app.sim.marked_place is not None and app.sim.marked_place[0] in ("Sun", "the Sun")
         hud(app)
         (label,) = [lab for lab in app.marks.last.labels if lab.kind == "target"]
-        assert label.text == "the Sun  5 pc"
+        assert label.text == f"{app.sim.marked_place[0]}  5 pc"
         assert label.anchor == pytest.approx((480.0, 300.0), abs=0.5)  # the bracket is on the Sun
         assert app.marks.last.segments.get("bracket", 0) > 0
     finally:

@@ -116,7 +116,9 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     record = tmp_path / "flight.jsonl"
     config = tmp_path / "no-hud.toml"
     config.write_text("[screenshot]\nhud = false\n")  # F12 without the HUD: the stars (no names on this sky)
-    proc, env = _start(display, tmp_path, "--record", str(record), "--config", str(config))
+    # stars and the Solar System only: the galaxy's map is made in the background and fades in, so a
+    # screenshot a second after the start catches it part way
+    proc, env = _start(display, tmp_path, "--record", str(record), "--config", str(config), "--no-galaxy")
     _xdo(env, "keydown", "Left")  # yaw left, held
     time.sleep(0.6)
     _xdo(env, "keyup", "Left")
@@ -156,8 +158,16 @@ def test_fly_under_xvfb_keys_screenshot_and_quit(display: str, tmp_path: Path) -
     for _, replayed in session.replay():
         sim = replayed
     assert sim is not None
+    from spacesim.render.marks import MarkToggles
+
+    marks = MarkToggles()
+    for name, on in (session.marks or {}).items():  # the sky marks on at the start, as F12 drew them
+        setattr(marks, name, bool(on))
     with HeadlessRenderer(SIZE) as hr:
-        offscreen_layers(session, hr, LayerChoice.video(SIZE, galaxy=False, bodies=session.jd_tt))
+        layers = offscreen_layers(session, hr, LayerChoice.video(SIZE, galaxy=session.galaxy, marks=marks,
+                                                                 bodies=session.jd_tt))
+        if layers.marks is not None:
+            layers.marks.target, layers.marks.place = sim.target, sim.marked_place
         before = hr.render_frame(frame_of(session.simulation(), SIZE))
         expected = hr.render_frame(frame_of(sim, SIZE))
     cam = sim.camera

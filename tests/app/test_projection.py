@@ -100,7 +100,7 @@ def test_shot_stereo_anaglyph_shows_a_near_star_in_depth(gl: Any, tmp_path: Path
     monkeypatch.setattr(session, "load_field", lambda source, seed=1: near)
     out = tmp_path / "a.png"
     assert main(["shot", str(out), "--size", "400x300", "--fov", "40", "--stereo", "anaglyph",
-                 "--eye-separation", "0.05", "--orientation", "1,0,0,0"]) == 0
+                 "--eye-separation", "0.05", "--orientation", "1,0,0,0", "--no-galaxy"]) == 0
     img = read(out).astype(float)
     cols = np.arange(img.shape[1]) + 0.5
     red_x = (img[..., 0].sum(axis=0) * cols).sum() / img[..., 0].sum()
@@ -180,9 +180,13 @@ def app_defaults() -> Any:
 def test_f4_cycles_the_window_through_fisheye_and_equirectangular(make_app: Any) -> None:
     from helpers import press, step
 
-    app = make_app(size=(320, 200))
+    from spacesim.app.config import parse_config
+    from spacesim.app.fly import MESSAGE_S
+
+    # the eye's adaptation settles over seconds and the names fade with it: off, so the picture is the same
+    app = make_app(size=(320, 200), config=parse_config("[stars]\nadaptation = false", "t.toml"))
     app.show_hud = False
-    step(app, 0.05)
+    step(app, MESSAGE_S)  # past any start message
     perspective = app.window.read_screen()
     press(app, "F4")
     step(app, 0.05)
@@ -199,7 +203,10 @@ def test_f4_cycles_the_window_through_fisheye_and_equirectangular(make_app: Any)
     press(app, "F4")
     step(app, 0.05)
     assert app.projection == "perspective"
-    assert np.array_equal(app.window.read_screen(), perspective)   # back to the same picture, bit for bit
+    step(app, MESSAGE_S)
+    # back to the same picture, bit for bit, below the text panel at the top left (with the HUD hidden it
+    # still shows the latest news, such as "projection: perspective")
+    assert np.array_equal(app.window.read_screen()[50:], perspective[50:])
 
 
 def test_stereo_at_a_star_does_not_show_that_star(gl: Any, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -212,7 +219,7 @@ def test_stereo_at_a_star_does_not_show_that_star(gl: Any, tmp_path: Path, monke
     monkeypatch.setattr(session, "load_field", lambda source, seed=1: field)
     out = tmp_path / "tb.png"
     assert main(["shot", str(out), "--size", "256x256", "--projection", "equirectangular", "--stereo", "tb",
-                 "--eye-separation", "0.05", "--orientation", "1,0,0,0", "--no-adaptation"]) == 0
+                 "--eye-separation", "0.05", "--orientation", "1,0,0,0", "--no-adaptation", "--no-galaxy"]) == 0
     img = read(out)
     lit = img.max(axis=2) > 30
     for eye in (lit[:128], lit[128:]):

@@ -121,7 +121,7 @@ def test_labels_fade_with_their_stars_under_adaptation(scene: Any) -> None:
     shots = {}
     for stops in (0.0, -3.0, 1.0):
         marks.toggles = skymarks.MarkToggles(labels=True)
-        renderer.render(cam, overlay=lambda fbo, s=stops: marks.draw_marks(cam, fbo, 40.0, s))
+        renderer.render(cam, overlay=lambda fbo, s=stops: marks.draw_marks(cam, fbo, 40.0, stops=s))
         shots[stops] = {lab.text: lab.alpha for lab in marks.last.labels if lab.kind == "star"}
     normal, dimmed, brighter = shots[0.0], shots[-3.0], shots[1.0]
     assert set(dimmed) < set(normal) < set(brighter)
