@@ -1,7 +1,8 @@
 """The house: ``spacesim/`` is layered subpackages, and a lower layer never imports a higher one.
 
-The order (docs/design.md, "The house"): the GL-free model ``core < seed < sky < galaxy < solar < nav < flight``,
-then the GL side ``gpu < window < render``, then ``app``, then ``bench``. Imports inside functions count too:
+The order (docs/design.md, "The house"): the GL-free model
+``core < seed < sky < galaxy < deepsky < solar < nav < flight``, then the GL side ``gpu < window < render``,
+then ``app``, then ``bench``. Imports inside functions count too:
 a function-level import is still a dependency.
 """
 from __future__ import annotations
@@ -98,3 +99,9 @@ def test_no_cycle_between_modules() -> None:
     for m in graph:
         if m not in state:
             visit(m, [m])
+
+
+def test_test_files_have_unique_names() -> None:
+    """tests/ is no package, so pytest imports each test file by its name: two of one name cannot both run."""
+    names = [p.name for p in (SRC.parent / "tests").rglob("test_*.py")]
+    assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
