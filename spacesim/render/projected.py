@@ -343,22 +343,21 @@ class WideRenderer:
         (H, W, 3) uint8, row 0 at the top. ``draw_faces=False`` resamples the last frame's faces again (the
         resampling's own cost)."""
         assert self._target is not None and self._target.fbo is not None
-        stack = self.layers if self.layers is not None else LayerStack([self.renderer])
-
-        def draw(cam: FaceCamera, fbo: moderngl.Framebuffer, fov: float) -> None:
-            stack.draw(self.face_frame(frame, cam.face), RenderTarget(fbo))
-
-        self.resampler.render(frame.camera, draw if draw_faces else None, self._target.fbo)
+        self.resampler.render(frame.camera, self._face_drawer(frame) if draw_faces else None, self._target.fbo)
         return self._target.read()
 
     def draw_into(self, frame: Frame, target: moderngl.Framebuffer) -> None:
         """``frame`` through the cube into ``target`` (a window's framebuffer of :attr:`size`), not read back."""
+        self.resampler.render(frame.camera, self._face_drawer(frame), target)
+
+    def _face_drawer(self, frame: Frame) -> Callable[[FaceCamera, moderngl.Framebuffer, float], None]:
+        """What the resampler calls per face: :attr:`layers` (the stars alone when None) at the face's frame."""
         stack = self.layers if self.layers is not None else LayerStack([self.renderer])
 
         def draw(cam: FaceCamera, fbo: moderngl.Framebuffer, fov: float) -> None:
             stack.draw(self.face_frame(frame, cam.face), RenderTarget(fbo))
 
-        self.resampler.render(frame.camera, draw, target)
+        return draw
 
     def render(self, camera: SeedCamera, stops: float = 0.0, *, draw_faces: bool = True) -> np.ndarray:
         """:meth:`render_frame` of a frame of ``camera`` at ``stops``."""
