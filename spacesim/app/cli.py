@@ -305,6 +305,13 @@ def _add_pose_options(p: argparse.ArgumentParser, position_help: str, look_help:
                         help=look_help)
 
 
+def _add_deep_sky_option(p: argparse.ArgumentParser) -> None:
+    """``--no-deep-sky``: fly, shot and replay."""
+    p.add_argument("--no-deep-sky", action="store_true",
+                   help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
+                        "Hipparcos sky)")
+
+
 def _add_projection_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("projection and stereo")
     g.add_argument("--projection", choices=PROJECTIONS, default=None,
@@ -339,9 +346,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--config", metavar="FILE", default=None, help="config TOML (default: user config dir)")
     fly.add_argument("--galaxy", action=argparse.BooleanOptionalAction, default=None,
                      help=GALAXY_HELP)
-    fly.add_argument("--no-deep-sky", action="store_true",
-                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
-                          "Hipparcos sky)")
+    _add_deep_sky_option(fly)
     _add_projection_options(fly)
     fly.set_defaults(handler="spacesim.app.fly:fly")
 
@@ -364,9 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--velocity", type=parse_velocity, default=None, metavar="VX,VY,VZ",
                       help="the view of an observer moving at this velocity (fractions of c, world frame; "
                            "its length below 1): aberration, Doppler colour and brightness")
-    shot.add_argument("--no-deep-sky", action="store_true",
-                     help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
-                          "Hipparcos sky)")
+    _add_deep_sky_option(shot)
     marks = shot.add_argument_group("sky marks (drawn over the stars)")
     marks.add_argument("--labels", action="store_true",
                        help="names of the brightest named stars and deep-sky objects in view")
@@ -394,9 +397,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--marks", action=argparse.BooleanOptionalAction, default=None,
                         help="draw the sky marks the flight had on — names, figures, grid, the target's bracket, "
                              "toggled as they were (default: when the header records them)")
-    replay.add_argument("--no-deep-sky", action="store_true",
-                        help="leave out the deep-sky objects (galaxies, nebulae, clusters; on by default over the "
-                             "Hipparcos sky)")
+    _add_deep_sky_option(replay)
     replay.add_argument("--date", type=parse_date_option, default=None, metavar="ISO",
                         help="start the flight's clock at this date, ISO 8601 UTC (default: the flight "
                              "header's date; a flight without one shows the stars alone)")
