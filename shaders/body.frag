@@ -25,7 +25,8 @@
 // Variants: spacesim/render/bodies.py compiles this file with #defines (llvmpipe runs both sides of a
 // branch for every pixel, so what a body does not need is compiled out, not skipped): RESOLVED (0: the
 // point source alone), IS_SUN, MODEL (0, 1, 2 as below), HAS_MAP, HAS_NIGHT, HAS_RING, HAS_ATMO, HAS_OCC,
-// EMIT (0: a disc filling the view, without the point source's light and the glare).
+// EMIT (0: a disc filling the view, without the point source's light and the glare), POINT_TERMS (0: a disc
+// alone, w = 1, whose point core and glow are zero, and so their terms: the glare alone).
 #ifndef RESOLVED
 #define RESOLVED 1
 #endif
@@ -52,6 +53,9 @@
 #endif
 #ifndef EMIT
 #define EMIT 1
+#endif
+#ifndef POINT_TERMS
+#define POINT_TERMS 1
 #endif
 
 uniform mat4 inv_proj;     // guarded projection, inverted: NDC -> eye
@@ -208,8 +212,12 @@ void main() {
     float r = distance(px, centre_px);
     float u = (r / sprite) * (r / sprite);
     float win = u < 1.0 ? (1.0 - u) * (1.0 - u) : 0.0;
+#if POINT_TERMS
     float emit = point.x * exp(-0.5 * r * r / (point.y * point.y))
                + point.z * pow(1.0 + (r / point.w) * (r / point.w), -1.5) * win;
+#else
+    float emit = 0.0;
+#endif
 #else
     float emit = 0.0;
 #endif

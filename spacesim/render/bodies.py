@@ -161,6 +161,14 @@ class BodyLayer(GLOwner):
         #: tone map (:meth:`tone_overlay`: one pass over those pixels, not the glare into the buffer and then
         #: their tone map); False: drawn into the buffer (a test compares)
         self.glare_in_tone = True
+        #: a disc alone's glare round its ray cast is drawn (or left to the tone map) only as far out as it adds
+        #: at least :data:`GLARE_CUT` of linear light (:func:`_glare_reach`: less than half an 8-bit step on
+        #: black, under one step on any background); False: to its sprite's circle (a test compares)
+        self.cut_glare = True
+        #: a resolved disc without the point's core and glow (both zero) is cast through body.frag compiled
+        #: without their terms (``POINT_TERMS`` 0: zero times what they would be, the same light); False: with
+        #: them (a test compares)
+        self.terms_out = True
         #: the last frame's disc whose glare round its ray cast's square it leaves to :meth:`tone_overlay`: the
         #: uniforms body_glare.frag would take, and the bands round that square (NDC) its glare reaches
         self._overlay: tuple[dict[str, Any], list[_Rect]] | None = None
@@ -474,7 +482,9 @@ class BodyLayer(GLOwner):
             # the nearest body drawn (nothing is drawn after it), a disc alone: its glare round the ray cast is
             # added where the tone map reads those pixels (tone_overlay), not drawn into the buffer first
             handed = split and not terms and self.glare_in_tone and i == self._last_row
-            _prog, vao, u = self._variant(self._features(name, occ) + ((("EMIT", 0),) if no_emit else ())
+            # a disc alone (no point's core or glow): its variant has none of their arithmetic
+            alone = (("POINT_TERMS", 0),) if not terms and not no_emit and self.terms_out else ()
+            _prog, vao, u = self._variant(self._features(name, occ) + ((("EMIT", 0),) if no_emit else alone)
                                           if w > 0.0 else (("RESOLVED", 0),))
             if "inv_proj" in u:
                 u["inv_proj"].write(self._inv_proj)
@@ -525,15 +535,18 @@ class BodyLayer(GLOwner):
                     u["rect"].value = tuple(float(v) for v in r4)
                     vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
                 self.draw_calls += len(casts)
+            # a disc alone: its glare's bands reach only as far as it adds light that shows
+            glare_px = (min(sprite, _glare_reach(shared["disc"][1] * max(color), look.glow_radius, rho, sprite))
+                        if self.cut_glare and not terms else sprite)
             if handed:  # the cast's square tone-mapped as it is, the bands round it with the glare added
-                self._overlay = (shared, _ring_rects(rect, inner, centre_px, sprite, view))
+                self._overlay = (shared, _ring_rects(rect, inner, centre_px, glare_px, view))
                 frame: list[tuple[float, float, float, float]] = []
                 lit = [inner]
             elif not split:
                 frame = []
                 lit = [r4 for r4 in casts if r4[0] < r4[2] and r4[1] < r4[3]]
             elif not terms:  # all the light lies within the sprite: only the bands that reach it
-                frame = _ring_rects(rect, inner, centre_px, sprite, view)
+                frame = _ring_rects(rect, inner, centre_px, glare_px, view)
                 lit = [inner, *frame]
             else:
                 frame = _frame_rects(rect, inner)
@@ -890,6 +903,36 @@ def tone_source_over_hdr(snippet: str, diffuse: bool = False) -> str:
     if text.count(decl) != 1 or "texelFetch(hdr," not in text:
         raise RuntimeError(f"shaders/tonemap.frag no longer reads `hdr` as shaders/{snippet} expects")
     return text.replace(decl, f"{decl}\n{read_text('shaders', snippet)}")
+
+
+#: the least light (linear, the brightest channel) a disc's glare round its ray cast is drawn with
+#: (:func:`_glare_reach`): photometry's half 8-bit step, so that beyond it the glare would change no pixel on
+#: black (the display's steepest) and none by more than one step on a brighter background
+GLARE_CUT = photometry.THRESHOLD
+
+
+def _glare_reach(amp: float, r0: float, rho: float, sprite: float, cut: float = GLARE_CUT) -> float:
+    """How far (px from the centre) a disc's glare — ``amp (1 + (s/r0)²)^-1.5 (1 - (r/sprite)²)²`` at ``s = r -
+    rho`` px beyond its limb, body_glare.frag's ``disc.y`` term times its colour's brightest channel — adds at
+    least ``cut`` (it falls off monotonically beyond the limb): ``rho`` where it never does, ``sprite`` at most;
+    rounded up to the next 1/64 px.
+
+    >>> _glare_reach(0.2119, 14.74, 78.15, 185.3)  # fly's start, the Earth's glare: its sprite 185 px, 153 px
+    153.21875
+    >>> _glare_reach(1e-5, 14.74, 78.15, 185.3), _glare_reach(1e3, 14.74, 78.15, 185.3)
+    (78.15, 184.59375)
+    """
+    def glare(r: float) -> float:
+        s, u = (r - rho) / r0, (r / sprite) ** 2
+        return amp * (1.0 + s * s) ** -1.5 * (1.0 - u) ** 2 if u < 1.0 else 0.0
+
+    if not r0 > 0.0 or sprite <= rho or glare(rho) < cut:
+        return rho
+    lo, hi = rho, sprite  # glare(lo) >= cut > glare(hi)
+    while hi - lo > 1.0 / 64.0:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if glare(mid) >= cut else (lo, mid)
+    return min(sprite, math.ceil(hi * 64.0) / 64.0)
 
 
 #: how far (px) within a globe's silhouette the stars it covers lie (:meth:`BodyLayer.star_cover`): its

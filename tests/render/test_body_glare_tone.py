@@ -88,3 +88,53 @@ def test_with_the_milky_way_the_glare_left_to_the_tone_map_is_the_same_picture(g
     assert drawn["Earth"][0] == "sphere" and last_tone == "diffuse map" == state[False][2] and overlay
     assert np.array_equal(images[True], images[False])
     assert images[True].max(axis=2).mean() > 2.0  # the Milky Way's light is in it
+
+
+def _cut_frames(scene: str, galaxy: bool) -> tuple[dict[bool, np.ndarray], dict[bool, float]]:
+    """``scene``, its disc's glare cut where it adds less than half an 8-bit step (True) and drawn to its
+    sprite's circle (False): the images and the area (px) of the bands left to the tone map."""
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    session, fov = _session(scene)
+    images: dict[bool, np.ndarray] = {}
+    areas: dict[bool, float] = {}
+    for on in (True, False):
+        with HeadlessRenderer(SIZE, session.settings) as renderer:
+            layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=galaxy,
+                                                                          bodies=session.jd_tt))
+            body = layers.bodies
+            assert body is not None
+            body.cut_glare = on
+            frame = Frame(session.camera(), SIZE, fov, 0.0)
+            renderer.render_frame(frame)
+            images[on] = np.asarray(renderer.render_frame(frame), dtype=np.int64)[..., :3]
+            g = layers.stars.guard_px(SIZE)
+            vw, vh = SIZE[0] + 2 * g, SIZE[1] + 2 * g
+            areas[on] = sum(0.25 * (x1 - x0) * (y1 - y0) * vw * vh for x0, y0, x1, y1 in body.overlay_regions())
+            assert body.drawn[scene.capitalize()][0] == "sphere"
+    return images, areas
+
+
+@pytest.mark.parametrize(("scene", "galaxy"), [("earth", False), ("earth", True), ("moon", True), ("sun", False)])
+def test_the_glare_cut_where_it_adds_under_half_a_step_is_within_one_level(gl: Any, scene: str, galaxy: bool) -> None:
+    images, areas = _cut_frames(scene, galaxy)
+    assert 0.0 < areas[True] < 0.8 * areas[False]  # fewer pixels through the glare's tone map
+    diff = np.abs(images[True] - images[False]).max(axis=2)
+    # within one level everywhere; one level off where that light or the diffuse map's dithered value (which
+    # the pixels beyond the cut now take, within a level of the exact tone map) rounds the other way
+    assert diff.max() <= 1 and (diff > 0).mean() < 0.02, (diff.max(), (diff > 0).mean())
+    assert images[True].max(axis=2).mean() > (2.0 if galaxy else 0.1)  # not a black image
+
+
+def test_the_glare_reaches_where_it_falls_to_half_a_step() -> None:
+    from spacesim.render.bodies import _glare_reach
+    from spacesim.sky.photometry import THRESHOLD
+
+    # the reach: where the glare's own formula (photometry's, not the shader's) falls to the cut
+    amp, r0, rho, sprite = 0.2119, 14.74, 78.15, 185.3
+    r = _glare_reach(amp, r0, rho, sprite)
+    glare = [amp * (1.0 + ((x - rho) / r0) ** 2) ** -1.5 * (1.0 - (x / sprite) ** 2) ** 2 for x in (r - 0.05, r)]
+    assert glare[0] >= THRESHOLD > glare[1]

@@ -288,7 +288,8 @@ def test_from_another_galaxy_no_body_is_drawn_and_nothing_fails(gl: Any) -> None
 
 def _fast_and_direct(session: Any, size: tuple[int, int], fov: float, flag: str) -> tuple[Any, ...]:
     """One frame of ``session`` drawn with the body layer's ``flag`` on (the fast path) and off (each body its
-    own quad through body.frag): (fast image, direct image, and of the fast frame the bodies drawn, the draw
+    own quad through body.frag), a disc's glare drawn to its sprite's circle (``cut_glare`` off: what one quad
+    draws): (fast image, direct image, and of the fast frame the bodies drawn, the draw
     calls and the label anchors)."""
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.render.layer import Frame
@@ -302,6 +303,7 @@ def _fast_and_direct(session: Any, size: tuple[int, int], fov: float, flag: str)
                                       LayerChoice.shot(MarkToggles(), None, galaxy=False, bodies=session.jd_tt))
             assert layers.bodies is not None
             setattr(layers.bodies, flag, on)
+            layers.bodies.cut_glare = False  # the glare to its sprite's circle, as the one quad draws it
             out.append(np.asarray(renderer.render_frame(Frame(session.camera(), size, fov, 0.0)), dtype=np.float64))
             if on:
                 drawn, calls, anchors = dict(layers.bodies.drawn), layers.bodies.draw_calls, list(
@@ -441,3 +443,49 @@ def test_a_ringed_planet_filling_the_view_is_cast_over_its_outlines_bands(gl: An
     lum = fast[..., :3].max(axis=2)
     assert (lum > 100).sum() > 0.1 * lum.size  # the globe and the rings are in it
     assert (lum < 10).sum() > 0.1 * lum.size  # and the sky round them
+
+
+def test_a_disc_alone_cast_without_the_points_terms_is_the_same_picture(gl: Any) -> None:
+    """fly's start (the Earth: map, night lights, air), Saturn from fifteen radii (rings, moons), Titan from ten
+    (haze) and the Moon in the Earth's umbra (shadows): the discs without a point's core and glow cast through
+    body.frag compiled without those terms (``POINT_TERMS`` 0) make the same image, pixel for pixel, as with
+    them."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
+    from spacesim.bench.solar import DATE
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+    from spacesim.solar.clock import parse_date, utc_to_tt
+    from spacesim.solar.ephemeris import KM_PER_PC, ephemeris
+
+    jd = utc_to_tt(parse_date("2026-12-17"))
+    sat = ephemeris().world_pc(jd)[BODIES_INDEX["Saturn"]]
+    p = sat - 15 * 60268.0 / KM_PER_PC * np.array([0.3, -0.9, 0.3]) / np.linalg.norm([0.3, -0.9, 0.3])
+    titan = ephemeris().world_pc(jd)[BODIES_INDEX["Titan"]]
+    q = titan - 10 * 2574.7 / KM_PER_PC * np.array([0.5, -0.8, 0.2]) / np.linalg.norm([0.5, -0.8, 0.2])
+    def near(pos: np.ndarray, name: str) -> SessionOptions:
+        return SessionOptions(stars="procedural", date="2026-12-17", look=name, fov=60.0,
+                              position=(float(pos[0]), float(pos[1]), float(pos[2])))
+
+    cases = ((start_near_earth(build_session(SessionOptions(stars="procedural", date=DATE), Config(),
+                                             default_look=START_LOOK)), 60.0, "Earth"),
+             (build_session(near(p, "Saturn"), Config()), 60.0, "Saturn"),
+             (build_session(near(q, "Titan"), Config()), 60.0, "Titan"),
+             (build_session(SessionOptions(stars="procedural", date="2025-03-14T05:58:00Z", position="Earth",
+                                           look="Moon", fov=0.75), Config()), 0.75, "Moon"))
+    for session, fov, name in cases:
+        images, compiled = [], []
+        for on in (True, False):
+            with HeadlessRenderer((480, 270), session.settings) as renderer:
+                layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False,
+                                                                              bodies=session.jd_tt))
+                assert layers.bodies is not None
+                layers.bodies.terms_out = on
+                images.append(np.asarray(renderer.render_frame(Frame(session.camera(), (480, 270), fov, 0.0))))
+                compiled.append(any(("POINT_TERMS", 0) in k for k in layers.bodies._variants))
+                assert layers.bodies.drawn[name][0] == "sphere", name
+        assert compiled == [True, False], name  # the variant without the terms was drawn with, and not
+        assert np.array_equal(images[0], images[1]), name
+        assert (images[0][..., :3].max(axis=2) > 20).sum() > 300, name  # the disc is in it
