@@ -24,7 +24,8 @@
 //
 // Variants: spacesim/render/bodies.py compiles this file with #defines (llvmpipe runs both sides of a
 // branch for every pixel, so what a body does not need is compiled out, not skipped): RESOLVED (0: the
-// point source alone), IS_SUN, MODEL (0, 1, 2 as below), HAS_MAP, HAS_NIGHT, HAS_RING, HAS_ATMO, HAS_OCC,
+// point source alone), IS_SUN, MODEL (0, 1, 2 as below), HAS_MAP, HAS_NIGHT, NIGHT_IN_SURF (the night map
+// is the surface map's alpha: one texture read, not two), HAS_RING, HAS_ATMO, HAS_OCC,
 // EMIT (0: a disc filling the view, without the point source's light and the glare), POINT_TERMS (0: a disc
 // alone, w = 1, whose point core and glow are zero, and so their terms: the glare alone).
 #ifndef RESOLVED
@@ -41,6 +42,9 @@
 #endif
 #ifndef HAS_NIGHT
 #define HAS_NIGHT 0
+#endif
+#ifndef NIGHT_IN_SURF
+#define NIGHT_IN_SURF 0
 #endif
 #ifndef HAS_RING
 #define HAS_RING 0
@@ -76,7 +80,8 @@ uniform float sun_ang;     // the Sun's angular radius seen from the body (rad)
 uniform sampler2D surf;    // HAS_MAP: the linear reflectance tint, scaled by map_gain
 uniform float map_gain;
 uniform float lon_offset;  // turns east the map's features have drifted since its epoch (Jupiter's GRS)
-uniform sampler2D night_map; // HAS_NIGHT: emitted light on the night side, night_gain times
+uniform sampler2D night_map; // HAS_NIGHT: emitted light on the night side, night_gain times (NIGHT_IN_SURF:
+                             // surf's alpha instead)
 uniform float night_gain;
 uniform vec4 atmo;         // HAS_ATMO's limb glow: linear RGB, the optical depth straight up
 uniform vec2 atmo_shape;   // scale height (radii), forward-scattering asymmetry g (0 Rayleigh .. 0.8 haze)
@@ -253,7 +258,8 @@ void main() {
     vec4 gr = map_grads(uv);
 #endif
 #if HAS_MAP
-    vec3 tint = map_gain * textureGrad(surf, uv, gr.xy, gr.zw).rgb;
+    vec4 texel = textureGrad(surf, uv, gr.xy, gr.zw);  // NIGHT_IN_SURF: the night map in its alpha
+    vec3 tint = map_gain * texel.rgb;
 #else
     vec3 tint = color;
 #endif
@@ -273,9 +279,14 @@ void main() {
 #endif
     vec3 lit = disc.x * tint * light * shading(nl, nv, dot(sun, -d));
 #if HAS_NIGHT
-    // (a loop run once or never: the day side does not read the night map)
+    // (a loop run once or never: the day side does not read the night map, or in the alpha, weigh it)
     for (int j = 0; j < (nl < 0.05 ? 1 : 0); ++j)
-        lit += disc.x * night_gain * (1.0 - smoothstep(-0.1, 0.05, nl)) * textureGrad(night_map, uv, gr.xy, gr.zw).r
+        lit += disc.x * night_gain * (1.0 - smoothstep(-0.1, 0.05, nl))
+#if NIGHT_IN_SURF
+             * texel.a
+#else
+             * textureGrad(night_map, uv, gr.xy, gr.zw).r
+#endif
              * vec3(1.0, 0.72, 0.42);  // sodium and incandescent light: warm
 #endif
 #endif

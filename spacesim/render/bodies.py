@@ -169,6 +169,10 @@ class BodyLayer(GLOwner):
         #: without their terms (``POINT_TERMS`` 0: zero times what they would be, the same light); False: with
         #: them (a test compares)
         self.terms_out = True
+        #: a night map of its surface map's size is made the surface texture's alpha (one texture read a pixel
+        #: instead of two, the same values); False: a texture of its own (a test compares; set before the
+        #: body's first frame)
+        self.night_in_alpha = True
         #: the last frame's disc whose glare round its ray cast's square it leaves to :meth:`tone_overlay`: the
         #: uniforms body_glare.frag would take, and the bands round that square (NDC) its glare reaches
         self._overlay: tuple[dict[str, Any], list[_Rect]] | None = None
@@ -726,7 +730,10 @@ class BodyLayer(GLOwner):
         return self._extents
 
     def _surface(self, name: str) -> tuple[moderngl.Texture, moderngl.Texture | None, float] | None:
-        """The body's surface map as mipmapped textures (made on first use, owned by the layer)."""
+        """The body's surface map as mipmapped textures (made on first use, owned by the layer): (surface, night
+        or None, gain); a night map of the surface's size is the surface texture's alpha (one texture read a
+        pixel, not two: each channel is filtered alone, so the same values), its entry the surface texture
+        again (:attr:`night_in_alpha`)."""
         if name in self.surface_textures:
             return self.surface_textures[name]
         from spacesim.solar.surfaces import surface_map
@@ -735,11 +742,14 @@ class BodyLayer(GLOwner):
         entry = None
         if sm is not None:
             rgb = np.ascontiguousarray(np.clip(sm.rgb, 0.0, 1.0), dtype=np.float32)
-            tex = self.own(mipmapped_texture(self.ctx, rgb))
+            nm = None if sm.night is None else np.ascontiguousarray(np.clip(sm.night, 0.0, 1.0), dtype=np.float32)
             night = None
-            if sm.night is not None:
-                nm = np.ascontiguousarray(np.clip(sm.night, 0.0, 1.0), dtype=np.float32)
-                night = self.own(mipmapped_texture(self.ctx, nm))
+            if nm is not None and self.night_in_alpha and nm.shape == rgb.shape[:2]:
+                tex = night = self.own(mipmapped_texture(self.ctx, np.concatenate([rgb, nm[:, :, None]], axis=2)))
+            else:
+                tex = self.own(mipmapped_texture(self.ctx, rgb))
+                if nm is not None:
+                    night = self.own(mipmapped_texture(self.ctx, nm))
             # the map's mean brightest channel shows at the flat colour's brightness
             mean = float(np.max(rgb.reshape(-1, 3).mean(axis=0)))
             entry = (tex, night, 1.0 / max(mean, 1e-3))
@@ -826,6 +836,7 @@ class BodyLayer(GLOwner):
         surf = self._surface(name)
         return (("MODEL", SHADING.get(name, 2)), ("HAS_MAP", int(surf is not None)),
                 ("HAS_NIGHT", int(surf is not None and surf[1] is not None)),
+                ("NIGHT_IN_SURF", int(surf is not None and surf[1] is surf[0])),
                 ("HAS_RING", int(self._ring(name) is not None)), ("HAS_ATMO", int(name in ATMOSPHERE)),
                 ("HAS_OCC", int(bool(occ))))
 
@@ -851,8 +862,9 @@ class BodyLayer(GLOwner):
             _set(u, "map_gain", surf[2])
             _set(u, "lon_offset", _map_drift(name, self.jd_tt - lt_days) / 360.0)
             if surf[1] is not None:
-                surf[1].use(_NIGHT_UNIT)
-                _set(u, "night_map", _NIGHT_UNIT)
+                if surf[1] is not surf[0]:
+                    surf[1].use(_NIGHT_UNIT)
+                    _set(u, "night_map", _NIGHT_UNIT)
                 _set(u, "night_gain", NIGHT_GAIN)
         ring = self._ring(name)
         if ring is not None:

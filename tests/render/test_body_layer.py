@@ -489,3 +489,36 @@ def test_a_disc_alone_cast_without_the_points_terms_is_the_same_picture(gl: Any)
         assert compiled == [True, False], name  # the variant without the terms was drawn with, and not
         assert np.array_equal(images[0], images[1]), name
         assert (images[0][..., :3].max(axis=2) > 20).sum() > 300, name  # the disc is in it
+
+
+def test_the_night_map_in_the_surface_maps_alpha_is_the_same_picture(gl: Any) -> None:
+    """The Earth's city lights read from the alpha of its surface texture (one texture read a pixel) make the
+    same image, pixel for pixel, as from a night texture of their own: fly's start (a gibbous Earth) and its
+    night side from the Moon at full moon (its limb from 400 km, the half-resolution pass: test_body_tone.py)."""
+    from spacesim.app.config import Config
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
+    from spacesim.bench.solar import DATE
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    night = "2026-12-24T01:00:00Z"  # full moon: the Earth's night side faces the Moon
+    cases = ((start_near_earth(build_session(SessionOptions(stars="procedural", date=DATE), Config(),
+                                             default_look=START_LOOK)), 60.0),
+             (build_session(SessionOptions(stars="procedural", date=night, position="Moon", look="Earth", fov=5.0),
+                            Config()), 5.0))
+    for k, (session, fov) in enumerate(cases):
+        images, variants = [], []
+        for on in (True, False):
+            with HeadlessRenderer((480, 270), session.settings) as renderer:
+                layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False,
+                                                                              bodies=session.jd_tt))
+                assert layers.bodies is not None
+                layers.bodies.night_in_alpha = on
+                images.append(np.asarray(renderer.render_frame(Frame(session.camera(), (480, 270), fov, 0.0))))
+                variants.append(any(("NIGHT_IN_SURF", 1) in v for v in layers.bodies._variants))
+                assert "Earth" in layers.bodies.drawn, k
+        assert variants == [True, False], k
+        assert np.array_equal(images[0], images[1]), k
+        assert (images[0][..., :3].max(axis=2) > 5).sum() > 300, k  # the Earth is in it

@@ -177,3 +177,15 @@ def test_a_disc_filling_the_view_is_shaded_over_its_circles_bands(gl: Any) -> No
     assert np.array_equal(images[True], images[False])
     lum = images[True].max(axis=2)
     assert lum[SIZE[1] // 2, SIZE[0] // 2] > 60 and lum[:10, :10].mean() < 20
+
+
+def test_the_night_map_in_the_surface_maps_alpha_keeps_the_half_resolution_image(gl: Any) -> None:
+    """The Earth's limb from 400 km (the half-resolution pass, the fused tone map), its city lights read from
+    the alpha of its surface texture: the same image and linear buffer, bit for bit, as from a night texture of
+    their own."""
+    jd, views = _filling_views()
+    camera, name = views[1]
+    images, state = _frames(camera, jd, galaxy=False, switch="night_in_alpha")
+    assert state[True][1][name][0] == "sphere" and state[True][0]  # filling the view, brought up by the tone map
+    assert np.array_equal(images[True], images[False]) and np.array_equal(state[True][5], state[False][5])
+    assert (images[True].max(axis=2) > 20).mean() > 0.3  # the Earth fills it
