@@ -149,6 +149,7 @@ class BodyLayer(GLOwner):
         self.cover_stars = True
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_cache: tuple[BodyStates, _Seen] | None = None
+        self._visible_last: tuple[tuple[Any, ...], np.ndarray] | None = None  # _visible's last question, answer
         #: a body that is only a point joins a batch of point sprites (one draw call for a run of them); False
         #: draws each one as its own quad through ``shaders/body.frag`` (the same light: a test compares them)
         self.batch_points = True
@@ -202,6 +203,8 @@ class BodyLayer(GLOwner):
             self.release()
             raise
         self._inv_proj = b""
+        self._proj_key: tuple[float, float] | None = None
+        self._proj = np.eye(4)
         self._viewport = (1.0, 1.0)
         #: a disc filling the view (without rings) is shaded at half resolution and brought up bilinearly (a
         #: quarter of the per-pixel work on llvmpipe; its maps are magnified there anyway, its limb
@@ -308,8 +311,12 @@ class BodyLayer(GLOwner):
         g = self.stars.guard_px((w_img, h_img))
         vw, vh = w_img + 2 * g, h_img + 2 * g
         half = math.atan(math.tan(math.radians(fov) / 2.0) * vh / h_img)
-        proj = perspective(math.degrees(2.0 * half), vw / vh)
-        self._inv_proj = gl_bytes(np.linalg.inv(proj))
+        proj_key = (math.degrees(2.0 * half), vw / vh)
+        if proj_key != self._proj_key:  # the projection and its inverse's bytes: made when the view changes
+            self._proj = perspective(*proj_key)
+            self._inv_proj = gl_bytes(np.linalg.inv(self._proj))
+            self._proj_key = proj_key
+        proj = self._proj
         self._viewport = (float(vw), float(vh))
         ppr = 0.5 * h_img / math.tan(math.radians(fov) / 2.0)
         view_half = math.atan(math.hypot(0.5 * vw, 0.5 * vh) / ppr)  # the centre to a buffer corner
@@ -396,6 +403,12 @@ class BodyLayer(GLOwner):
         guard-banded buffer) with their disc (a resolved one's rings and air too) and
         widest sprite, brighter than the limit (what :meth:`_draw_body` would otherwise find one body at a
         time), where the camera sees them (``seen``: :func:`_seen`)."""
+        lim = photometry.limiting_magnitude(settings, fov, stops)
+        # star_cover and draw_into of one frame ask the same question: answered once
+        key = (st, seen, rot.tobytes(), ppr, view_half, lim, settings.max_radius_px)
+        last = self._visible_last
+        if last is not None and last[0][0] is st and last[0][1] is seen and last[0][2:] == key[2:]:
+            return last[1]
         rel, dist = seen[0], seen[1]
         eye_z = rel @ rot[2]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -403,11 +416,12 @@ class BodyLayer(GLOwner):
             ext = np.where(ang * ppr > photometry.DISC_START, self._row_extents(), 1.0)
             ang_x = np.where(ext > 1.0, np.arcsin(np.minimum(1.0, ext * st.radius_pc / dist)), ang)
             off = np.arccos(np.clip(-eye_z / dist, -1.0, 1.0))
-        lim = photometry.limiting_magnitude(settings, fov, stops)
         ok = (~st.inside & (off <= view_half + ang_x + settings.max_radius_px / ppr)
               & (st.magnitude + seen[2] < lim) & ~((eye_z >= 0.0) & (ang_x < 0.5)))
         rows = np.flatnonzero(ok)
-        return rows[np.argsort(-st.distance_pc[rows], kind="stable")]
+        shown = rows[np.argsort(-st.distance_pc[rows], kind="stable")]
+        self._visible_last = (key, shown)
+        return shown
 
     def _draw_body(self, i: int, st: BodyStates, seen: tuple[np.ndarray, np.ndarray, np.ndarray], rot: np.ndarray,
                    proj: np.ndarray, ppr: float, view: tuple[int, int], settings: RenderSettings, fov: float,
