@@ -30,7 +30,8 @@ bodies in one draw call (``shaders/body_points.*``, body.frag's arithmetic: the 
 body's quad is split into the square that can hold all its ray cast lights — its disc, rings and air's
 glow (body.frag) — and the frame round it, where only the glare and the point's PSF fall
 (``shaders/body_glare.frag``, the same arithmetic again, an eclipsed body's glare dimmed alike; for a disc
-alone only the bands of it that reach its glare's circle, beyond which it adds nothing); a disc filling
+alone only the bands of it that reach the circle beyond which its glare adds under half an 8-bit step,
+:data:`GLARE_CUT`: no change on black, at most one level elsewhere); a disc filling
 the view without the point's light (a ringed planet close up, not shaded at half resolution) is cast over
 that square alone, not the whole image; a ringed planet's square is cut down to its globe's square and the
 box round its rings' outline in perspective, and where no glare is drawn round it, to the horizontal bands of
@@ -42,7 +43,9 @@ filling the view without rings is shaded at half resolution (``half_res``); when
 the star renderer's full-screen tone map brings it up itself (:meth:`BodyLayer.tone_image`,
 ``shaders/body_tone.frag``: one full-screen pass, not an upsample into the linear buffer and then the tone
 map), else ``shaders/body_up.frag`` blends it in. In body.frag the rings' 16 rays across a pixel are cast
-only where the rings are thinner than a pixel and one of the rays can meet them.
+only where the rings are thinner than a pixel and one of the rays can meet them; a disc alone (no point's
+core or glow) is cast by a variant without their terms (``POINT_TERMS`` 0), and the Earth's night map is its
+surface texture's alpha (``NIGHT_IN_SURF``: one texture read a pixel, the same values).
 """
 from __future__ import annotations
 
