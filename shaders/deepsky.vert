@@ -10,6 +10,9 @@ in vec4 shape;     // kind, bulge share, arm amplitude, bar
 in vec4 shape2;    // arm phase, King concentration, 1/mean of the profile, part (0 all, 1 no bulge, 2 bulge)
 uniform mat3 rot;  // A: world -> camera
 uniform vec2 tan_half;  // tan of the half fov (x, y) over the guard-banded buffer
+// the quad's growth (a share of its semi-axes): 0 but in a tone map drawn into a window's own framebuffer
+// (spacesim.render.deepsky.WINDOW_QUAD_PAD); the ellipse within it (st < 1) is the glow's still
+uniform float quad_pad;
 out vec2 st;
 out vec2 uv;       // for tonemap.frag (unused there)
 flat out vec3 v_radiance;
@@ -20,6 +23,8 @@ void main() {
     vec2 c = vec2((k == 1 || k == 2 || k == 4) ? 1.0 : -1.0, (k == 2 || k == 4 || k == 5) ? 1.0 : -1.0);
     if (shape2.w > 1.5) {  // a disc's bulge alone: the middle of the quad (BULGE_REACH, x stretched by a bar)
         c *= vec2(min(1.0, 0.35 * (1.0 + 2.5 * shape.w)), 0.35);
+    } else {  // the quad grown about its centre, st with it (the same glow): 0 but in a window's tone map
+        c *= 1.0 + quad_pad;
     }
     st = c;
     uv = vec2(0.0);

@@ -256,9 +256,11 @@ class BodyLayer(GLOwner):
             prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
                                         fragment_shader=tone_source_over_hdr("body_glare_tone.frag", diffuse)))
             self._glare_tone[diffuse] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                "rect", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared) if n in prog})
+                "rect", "pad", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared) if n in prog})
         vao, u = self._glare_tone[diffuse]
-        values: dict[str, Any] = {"hdr": 0, "guard": guard, **shared}
+        # (into a window's own framebuffer each band a little wider, as the renderer's rectangles: the glare's
+        # window ends inside the bands, and they meet the square tone-mapped as it is on whole pixels)
+        values: dict[str, Any] = {"hdr": 0, "guard": guard, "pad": self.stars.rect_pad(), **shared}
         if diffuse:  # as the renderer's own rectangles' tone map adds it
             from spacesim.render.starfield import DIFFUSE_UNIT
 
@@ -512,6 +514,9 @@ class BodyLayer(GLOwner):
                     inner = _within(inner, ring_box[0])
                     # nothing drawn round it (no glare): the bands of that box that reach the outline or the square
                     casts = _outline_bands(inner, *ring_box[1], view) if not split else [inner]
+            if handed:  # the square meets the bands whose glare the tone map adds on whole pixels (tone_overlay)
+                inner = _whole_pixels(inner, rect, view)
+                casts = [inner]
             _set(u, "rect", tuple(float(v) for v in inner))
             if half:
                 # the nearest body drawn: the tone map brings it up (nothing is drawn over it after)
@@ -969,6 +974,22 @@ def _inner_rect(rect: tuple[float, float, float, float], centre_px: tuple[float,
     y0 = min(max((centre_px[1] - reach) / vh * 2 - 1, rect[1]), rect[3])
     y1 = min(max((centre_px[1] + reach) / vh * 2 - 1, y0), rect[3])
     return (x0, y0, x1, y1)
+
+
+def _whole_pixels(inner: tuple[float, float, float, float], rect: tuple[float, float, float, float],
+                  view: tuple[int, int]) -> tuple[float, float, float, float]:
+    """``inner`` (NDC of the ``view`` buffer) grown to whole pixels, within ``rect``: its edges half a pixel
+    from any pixel's centre, where no rasterisation, y-flipped or not, can place them on another side.
+
+    >>> _whole_pixels((-0.51, -0.49, 0.49, 0.51), (-1.0, -1.0, 1.0, 0.505), (100, 100))
+    (-0.52, -0.5, 0.5, 0.505)
+    """
+    vw, vh = view
+    x0 = max(math.floor((inner[0] + 1.0) * 0.5 * vw) / vw * 2 - 1, rect[0])
+    x1 = min(math.ceil((inner[2] + 1.0) * 0.5 * vw) / vw * 2 - 1, rect[2])
+    y0 = max(math.floor((inner[1] + 1.0) * 0.5 * vh) / vh * 2 - 1, rect[1])
+    y1 = min(math.ceil((inner[3] + 1.0) * 0.5 * vh) / vh * 2 - 1, rect[3])
+    return (x0, y0, max(x1, x0), max(y1, y0))
 
 
 def _within(rect: tuple[float, float, float, float],

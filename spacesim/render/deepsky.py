@@ -78,6 +78,11 @@ FULL, LOW, FUSED = 0, 1, 2
 #: (``shaders/deepsky_fused.frag``), one pass over its pixels instead of two — within one 8-bit level of the
 #: two passes' image (tested). :attr:`DeepSkyLayer.fuse`; a frame tone-mapped otherwise draws it as the others
 FUSE_PX = 4000.0
+#: how much (a share of its semi-axes) a glow's quad grows about its centre in a tone map drawn into a window's
+#: own framebuffer (:meth:`DeepSkyLayer.tone`): its edge moves out past every pixel the glow lit, more than the
+#: few 1/256-px steps by which a y-flipped rasterisation can place it differently (a glow is at least a pixel
+#: across); the glow's ellipse within the quad, and the light it adds, stay the same
+WINDOW_QUAD_PAD = 1.0 / 32.0
 #: a glow is drawn at the reduced resolution when its finest feature (:func:`feature_scale`, in units of
 #: the semi-axes) spans at least this many reduced-resolution pixels along its projected semi-minor axis
 LOW_FEATURE_PX = 2.0
@@ -375,8 +380,13 @@ class DeepSkyLayer(GLOwner):
             stars.render(moderngl.POINTS, vertices=self.star_count)
         if not self.drawn:
             return
+        # into a window's own framebuffer (the renderer's window_pad_px) each quad grown about its centre: its
+        # edge, which a y-flipped rasterisation can place differently, moves out past every pixel the glow lit
+        # (the ellipse, st < 1, is the same: the glow adds nothing beyond it)
+        grow = WINDOW_QUAD_PAD if self.renderer.window_pad_px > 0.0 else 0.0
         prog = self._tone_sky_prog if diffuse else self._tone_prog
         prog["guard"].value = int(guard)
+        prog["quad_pad"].value = grow
         if diffuse:
             w, h = self.renderer.size
             prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
@@ -391,6 +401,7 @@ class DeepSkyLayer(GLOwner):
             for kind, _first, _n in fused.runs:
                 prog = self._fused_prog(kind)
                 prog["guard"].value = int(guard)
+                prog["quad_pad"].value = grow
                 self._set_view(prog)
             fused.render("fused")
 

@@ -341,9 +341,14 @@ class StarRenderer(GLOwner):
         self.diffuse_sprites_seen: dict[Any, int] = {}
         #: draw only what the visibility index says can be seen (False: every star, same order)
         self.culling = culling_default()
-        #: the sprite tone map of the stars alone draws into a window's own framebuffer directly (False: into an
-        #: image of its own, then copied, as with other passes' tone maps; the same picture, a full-screen copy more)
+        #: the tone map draws into a window's own framebuffer directly, each pass a little wider (see
+        #: :meth:`_tone_map`; False: all but a lone full-screen pass into an image of its own, then copied — the
+        #: headless frame exactly, a full-screen copy more)
         self.window_direct = True
+        #: how much wider (px, each side) the tone map being drawn draws its passes than their light passes drew
+        #: them: :data:`WINDOW_PAD_PX` into a window's own framebuffer drawn directly, else 0 (set by
+        #: :meth:`_tone_map`; the footprint and local passes' tone methods read it)
+        self.window_pad_px = 0.0
         self.index: VisibilityIndex | None = None
         self._culler: Culler | None = None
         self._indirect: moderngl.Buffer | None = None
@@ -732,10 +737,19 @@ class StarRenderer(GLOwner):
             self._flush_footprints(footprints)
         target.use()
         self._hdr_tex.use(0)
+        # A window's own framebuffer is rasterised y-flipped by Mesa, which can round a primitive's edge row
+        # differently from the FBO its light pass drew into. Into a window every tone pass is drawn a little wider
+        # (WINDOW_PAD_PX: the sprites, the rectangles, the overlays; the deep sky's quads grown about their
+        # centres, the ellipse they tone-map the same): every pixel a light pass lit is tone-mapped again, and a
+        # pixel it did not light tone-maps to its own exact value — the clear colour (empty HDR), another pass's
+        # light, an overlay's glare (none beyond its rectangles: its window ends inside them), or, over the
+        # diffuse map, the exact tone map of its diffuse light instead of the map's upsampled, dithered value
+        # (within one 8-bit level of it). ``window_direct`` False: into an image of our own, then copied.
+        window = target.glo == 0
+        copy = window and not self.window_direct
+        self.window_pad_px = WINDOW_PAD_PX if window and not copy else 0.0
         if not sprites:
-            # (with an overlay, into an image of our own, as below: a window's y-flipped rasterisation would
-            # place the overlay's edges differently)
-            out = self._ldr_target() if overlays and target.glo == 0 else target
+            out = self._ldr_target() if copy and overlays else target
             out.use()
             if self.diffuse_texture is None:
                 self._tone_vao.render(moderngl.TRIANGLES, vertices=3)
@@ -778,16 +792,7 @@ class StarRenderer(GLOwner):
             su["cam_hi"].write(cam_hi)
             su["cam_lo"].write(cam_lo)
             su["rot"].write(rot)
-        # A window's own framebuffer is rasterised y-flipped by Mesa, which can round a sprite's edge row
-        # differently from the star pass (an FBO). The sprites alone are drawn into it directly, each a little
-        # wider (WINDOW_PAD_PX): every pixel the star pass covered is covered again, and a pixel it did not cover
-        # tone-maps to the clear colour (empty HDR), to its own exact value (another star's light), or, over the
-        # diffuse map, to the exact tone map of its diffuse light instead of the map's upsampled, dithered value
-        # (within one 8-bit level of it). Other passes' tone maps (footprints, rectangles) go to an image of our
-        # own, then copied.
-        window = target.glo == 0
-        copy = window and (bool(footprints or rects or overlays) or not self.window_direct)
-        pad = WINDOW_PAD_PX if window and not copy else 0.0
+        pad = self.window_pad_px  # the sprites' side: 1/16 px wider, as above
         if pad != self._point_pad:
             for u in self._point_pad_uniforms:
                 u.value = pad
@@ -816,6 +821,7 @@ class StarRenderer(GLOwner):
                         rp["guard"].value = g
                     if "diffuse_extent" in rp:
                         rp["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+                    rp["pad"].value = self.rect_pad()
                     for rect in rects:
                         rp["rect"].value = rect
                         rvao.render(moderngl.TRIANGLE_STRIP, vertices=4)
@@ -829,6 +835,13 @@ class StarRenderer(GLOwner):
         if copy:
             self.ctx.copy_framebuffer(target, out)
             target.use()
+
+    def rect_pad(self) -> tuple[float, float]:
+        """:attr:`window_pad_px` in the guard-banded buffer's NDC (x, y): ``rect.vert``'s ``pad`` for the tone
+        map being drawn."""
+        w, h = self.size
+        g = self._guard
+        return (2.0 * self.window_pad_px / (w + 2 * g), 2.0 * self.window_pad_px / (h + 2 * g))
 
     def _flush_footprints(self, footprints: Sequence[FootprintPass]) -> None:
         """Have every footprint pass add the light it kept out of the HDR buffer (``flush_light``, optional):
