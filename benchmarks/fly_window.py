@@ -1,11 +1,12 @@
 """What ``spacesim fly``'s frame costs in a window beyond its render: the peer benchmark's view (Orion, 1280×720,
-vsync off, no Solar System, no deep sky) flown in a GLFW window on an Xvfb of its own, in one process, in
-interleaved blocks of
+vsync off, no Solar System, no deep sky; ``--mode full`` with the Milky Way, ``deep`` with the deep sky too, M42 in
+view, ``solar`` fly's defaults from its start near the Earth, its disc and glare in view) flown in a GLFW window on
+an Xvfb of its own, in one process, in interleaved blocks of
 
 - ``window``: :meth:`FlyApp.frame` as ``fly`` runs it (poll, ticks, render into the window, swap), the wall time
   between frames, with the loop's parts timed inside it (perf_counter around each call, no finishes: the GL
   work they queue lands where llvmpipe waits for it, mostly in the swap); with ``--copy-ab`` twice per block,
-  the stars' sprite tone map drawn into the window directly and through an image of its own and a copy;
+  the tone map drawn into the window directly and through an image of its own and a copy;
 - ``render``: the same layers drawn with the same frame into an image of the window's size in the same
   context, then ``ctx.finish()`` — what the frame's picture costs, with no window in the way;
 - ``clear``: the window cleared and swapped, nothing drawn (``SPACESIM_BENCH_FRAME=clear``'s frame).
@@ -15,7 +16,7 @@ outside its render, in wall time and in CPU time (this process's, all of llvmpip
 server's, which copies each swapped image: a loaded machine disturbs it far less than the wall time).
 ``--ab TREE`` alternates whole runs on TREE's spacesim and on ``$PYTHONPATH``'s, ``--rounds`` times.
 
-Run: ``PYTHONPATH=. python benchmarks/fly_window.py [--fovs 40 60 120] [--mode stars|full] [--frames 150]
+Run: ``PYTHONPATH=. python benchmarks/fly_window.py [--fovs 40 60 120] [--mode stars|full|deep|solar] [--frames 150]
 [--blocks 3] [--copy-ab] [--ab ../main --rounds 3]`` (needs Xvfb)
 """
 from __future__ import annotations
@@ -36,22 +37,32 @@ RA, DEC = 83.8, 1.0
 SIZE = (1280, 720)
 
 
-def _app(fov: float, full: bool) -> tuple[Any, Any]:
+#: the layers of each ``--mode``: the peer's stars alone; with the Milky Way (``full``); with the deep sky too, M42
+#: in view (``deep``); fly's defaults, started near the Earth and looking at it (``solar``: its disc and glare)
+MODES = {"stars": ["--no-solar-system", "--no-galaxy", "--no-deep-sky"],
+         "full": ["--no-solar-system", "--galaxy", "--no-deep-sky"],
+         "deep": ["--no-solar-system", "--galaxy"],
+         "solar": ["--galaxy"]}
+
+
+def _app(fov: float, mode: str) -> tuple[Any, Any]:
     from spacesim.app.cli import build_parser
     from spacesim.app.fly import FlyApp
-    from spacesim.app.session import SessionOptions, build_session
+    from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
     from spacesim.window.glfw import Window
 
-    on = "true" if full else "false"  # the peer benchmark's config: names and lines in the full mode only
+    on = "false" if mode == "stars" else "true"  # the peer benchmark's config: names and lines but for the stars
     config = Path(tempfile.mkdtemp(prefix="fly-window-")) / "view.toml"
     config.write_text(f"[view]\nwidth = {SIZE[0]}\nheight = {SIZE[1]}\nvsync = false\nlabels = {on}\nlines = {on}\n")
-    layers = ["--no-solar-system", "--galaxy"] if full else ["--no-solar-system", "--no-galaxy"]
-    argv = ["fly", *layers, "--no-deep-sky", "--config", str(config), "--stars", "hipparcos",
-            "--look", f"{RA},{DEC}", "--fov", str(fov), "--date", "2026-12-17T00:00:00Z"]
+    look = [] if mode == "solar" else ["--look", f"{RA},{DEC}"]
+    argv = ["fly", *MODES[mode], "--config", str(config), "--stars", "hipparcos", *look, "--fov", str(fov),
+            "--date", "2026-12-17T00:00:00Z"]
     args = build_parser().parse_args(argv)
-    session = build_session(SessionOptions.from_args(args))
+    session = build_session(SessionOptions.from_args(args), default_look=START_LOOK)
+    if mode == "solar":
+        session = start_near_earth(session)  # fly's start without a --look: near the Earth, looking at it
     window = Window(SIZE, "spacesim", vsync=False)
-    return window, FlyApp(window, session, galaxy=session.galaxy, deep_sky=False)
+    return window, FlyApp(window, session, galaxy=session.galaxy, deep_sky="--no-deep-sky" not in MODES[mode])
 
 
 PARTS = ("poll", "ticks", "hud text", "draw calls", "stars", "tone map", "copy", "hud", "swap", "size query", "title")
@@ -83,7 +94,7 @@ def _timed(obj: Any, name: str, label: str, acc: dict[str, float]) -> None:
     setattr(obj, name, timed)
 
 
-def measure(fov: float, full: bool, frames: int, blocks: int, variants: tuple[str, ...] = ("",)) -> dict[str, float]:
+def measure(fov: float, mode: str, frames: int, blocks: int, variants: tuple[str, ...] = ("",)) -> dict[str, float]:
     """The medians (s) of the window's frames (per variant: "" as it is, "direct" / "copy" with the sprite tone
     map drawn into the window directly / through an image of its own), of the render and of the clear-only
     frame, wall and CPU, and the means of the loop's parts."""
@@ -91,7 +102,7 @@ def measure(fov: float, full: bool, frames: int, blocks: int, variants: tuple[st
     from spacesim.gpu.context import ImageTarget
     from spacesim.render.layer import RenderTarget
 
-    window, app = _app(fov, full)
+    window, app = _app(fov, mode)
     try:
         ctx = app.ctx
         acc: dict[str, float] = defaultdict(float)
@@ -179,14 +190,14 @@ def _xvfb() -> tuple[subprocess.Popen[bytes], str]:
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fovs", type=float, nargs="+", default=[40.0, 60.0, 120.0])
-    ap.add_argument("--mode", choices=("stars", "full"), default="stars")
+    ap.add_argument("--mode", choices=tuple(MODES), default="stars")
     ap.add_argument("--frames", type=int, default=150)
     ap.add_argument("--blocks", type=int, default=3)
     ap.add_argument("--ab", metavar="TREE", help="A/B: alternate runs of this script on TREE's spacesim (A) and on "
                     "$PYTHONPATH's (B), --rounds times, each in its own Xvfb")
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--copy-ab", action="store_true", help="in each block, the window's frames twice: the sprite "
-                    "tone map into the window directly, then through an image of its own and a copy")
+    ap.add_argument("--copy-ab", action="store_true", help="in each block, the window's frames twice: the tone "
+                    "map into the window directly, then through an image of its own and a copy")
     a = ap.parse_args(argv)
     if a.ab:
         rest = [x for x in argv if x not in ("--ab", a.ab)]
@@ -213,7 +224,7 @@ def main(argv: list[str]) -> int:
               f"means); load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
         variants = ("direct", "copy") if a.copy_ab else ("",)
         for fov in a.fovs:
-            r = measure(fov, a.mode == "full", a.frames, a.blocks, variants)
+            r = measure(fov, a.mode, a.frames, a.blocks, variants)
             rd, c, rc, cc = r.pop("render"), r.pop("clear"), r.pop("render cpu"), r.pop("clear cpu")
             for v in variants:
                 name = f"window {v}".strip()
