@@ -139,7 +139,7 @@ def measure(fov: float, mode: str, frames: int, blocks: int, variants: tuple[str
                         whole[variant].append(now - last)
                         last = now
                         for k in PARTS:
-                            parts[k].append(acc.get(k, 0.0))
+                            parts[f"{variant} {k}".strip()].append(acc.get(k, 0.0))
                     cpu[f"window {variant}".strip()].append((_cpu() - c0) / frames)
                 frame = frame_of(app.sim, SIZE)
                 ctx.finish()
@@ -232,8 +232,9 @@ def main(argv: list[str]) -> int:
                 print(f"{a.mode:5s} {fov:3.0f}° {v:6s}  wall: window {1e3 * w:5.2f} render {1e3 * rd:5.2f} overhead "
                       f"{1e3 * (w - rd):5.2f} clear-only {1e3 * c:4.2f}   cpu: window {1e3 * wc:5.2f} render "
                       f"{1e3 * rc:5.2f} overhead {1e3 * (wc - rc):5.2f} clear-only {1e3 * cc:4.2f}", flush=True)
-            parts = ", ".join(f"{k} {1e3 * v:.2f}" for k, v in r.items())
-            print(f"{'':10s}  loop parts (wall, means over all the window's frames): {parts}", flush=True)
+            for v in variants:
+                parts = ", ".join(f"{k} {1e3 * r[f'{v} {k}'.strip()]:.2f}" for k in PARTS)
+                print(f"{'':10s}{v:6s}  loop parts (wall, means over the window's frames): {parts}", flush=True)
     finally:
         xvfb.terminate()
         xvfb.wait(10)

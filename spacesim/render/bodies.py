@@ -37,7 +37,8 @@ box round its rings' outline in perspective, and where no glare is drawn round i
 that box that reach the outline or the square. Each pixel is drawn once, by one of them: the picture is the one
 quad's. The nearest body drawn, a disc alone, leaves the glare round its square to the star renderer's tone map
 (:meth:`BodyLayer.tone_overlay`, ``shaders/body_glare_tone.frag``: the tone map of those pixels adds it as it
-reads them, the same bits as drawing it into the buffer first, one pass over them instead of two). A disc
+reads them, the same bits as drawing it into the buffer first, one pass over them instead of two; the square
+grown to whole pixels, so that no rasterisation of a window's tone map puts a pixel on the other side). A disc
 filling the view without rings is shaded at half resolution (``half_res``); when it is the nearest body drawn,
 the star renderer's full-screen tone map brings it up itself (:meth:`BodyLayer.tone_image`,
 ``shaders/body_tone.frag``: one full-screen pass, not an upsample into the linear buffer and then the tone

@@ -84,7 +84,8 @@ class FootprintPass(Protocol):
         """Draw the footprint of the light added, with ``tonemap.frag`` (HDR texture on unit 0). ``diffuse``:
         the tone map with the diffuse light added (:attr:`StarRenderer.diffuse_texture` on unit
         ``DIFFUSE_UNIT``, its uniforms as the exact full-screen pass sets them), drawn over the diffuse light's
-        own tone map of the whole image."""
+        own tone map of the whole image. Into a window's own framebuffer (:attr:`StarRenderer.window_pad_px` > 0)
+        drawn a little wider than :meth:`add_light` drew: every pixel lit tone-mapped again, an extra one exactly."""
 
     def footprint_px(self) -> float:
         """About how many pixels :meth:`tone` covers this frame (a pixel covered twice counted twice)."""
@@ -115,7 +116,8 @@ class LocalPass(Protocol):
     # optional: ``overlay_regions() -> list[rect]`` and ``tone_overlay(ctx, guard, diffuse)``: light the last
     # draw_into left out of the linear buffer, over those rectangles (NDC as regions'), which
     # ``tone_overlay`` tone-maps itself, last, in every tone map but ``tone_image``'s (the viewport the
-    # guard-banded buffer's, the HDR texture on unit 0, ``diffuse``: the diffuse light on DIFFUSE_UNIT to add)
+    # guard-banded buffer's, the HDR texture on unit 0, ``diffuse``: the diffuse light on DIFFUSE_UNIT to add;
+    # into a window's own framebuffer its rectangles wider by StarRenderer.rect_pad())
 
 
 class Camera(Protocol):
@@ -929,7 +931,8 @@ class StarRenderer(GLOwner):
         return made
 
     def _ldr_target(self) -> moderngl.Framebuffer:
-        """An RGBA8 framebuffer of the image's size for the sprite tone map of a window (made on first use)."""
+        """An RGBA8 framebuffer of the image's size for a window's tone map through an image of its own (made on first
+        use; :attr:`window_direct` False)."""
         if self._ldr_fbo is None or self._ldr_fbo.size != self.size:
             self.drop(self._ldr_fbo)
             self.drop(self._ldr_rbo)
