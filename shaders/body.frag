@@ -131,8 +131,8 @@ float ring_transmission(float r) {
 }
 
 // the fraction of sunlight the globe lets reach q (radii from the centre): the globe's shadow, softened over
-// the Sun's disc
-float globe_shadow(vec3 q) {
+// the Sun's disc, and over ``soft`` radii at least (half a pixel's width where q is seen)
+float globe_shadow(vec3 q, float soft) {
     float k = 1.0 / polar - 1.0;
     vec3 qs = q + k * dot(q, pole) * pole;
     vec3 ss = sun + k * dot(sun, pole) * pole;
@@ -140,17 +140,24 @@ float globe_shadow(vec3 q) {
     float along = -dot(qs, ss) / ls;          // toward the Sun: the nearest approach ahead of q
     if (along <= 0.0) return 1.0;
     float miss = length(cross(qs, ss)) / ls;  // the Sun ray's distance from the centre (scaled)
-    float pen = max(sun_ang * along, 1e-4);
+    float pen = max(sun_ang * along, max(soft, 1e-4));
     return smoothstep(1.0 - pen, 1.0 + pen, miss);
 }
 
-// one ray through the rings: premultiplied RGB and coverage (0 where it misses them), tr its distance
-vec4 ring_sample(vec3 d, out float tr) {
+// one ray through the rings: premultiplied RGB and coverage (0 where it misses them), tr its distance.
+// ``fw``: the pixel's width across the rings in radii (0 for a ray of a supersampled pixel): a pixel on the
+// rings' inner or outer edge is covered in proportion, its light taken at the edge
+vec4 ring_sample(vec3 d, float fw, out float tr) {
     float dn = dot(d, pole);
     tr = dot(centre, pole) / (abs(dn) > 1e-9 ? dn : 1e-9);
     vec3 q = tr * d - centre;
     float rr = length(q);
-    if (tr <= 0.0 || rr < ring_span.x || rr > ring_span.y) return vec4(0.0);
+    float h = 0.5 * fw;
+    if (tr <= 0.0 || rr < ring_span.x - h || rr > ring_span.y + h) return vec4(0.0);
+    float part = fw > 0.0 ? clamp((rr - ring_span.x) / fw + 0.5, 0.0, 1.0) * clamp((ring_span.y - rr) / fw + 0.5, 0.0, 1.0)
+                          : 1.0;
+    q *= clamp(rr, ring_span.x, ring_span.y) / max(rr, 1e-9);
+    rr = clamp(rr, ring_span.x, ring_span.y);
     vec2 prof = texture(ring_tex, vec2((rr - ring_span.x) / (ring_span.y - ring_span.x), 0.5)).rg;
     float tau = -log(max(prof.r, 1e-6));
     float mu = max(abs(dn), 1e-4);
@@ -163,11 +170,11 @@ vec4 ring_sample(vec3 d, out float tr) {
     float refl = lit_face
         ? mu0 / (mu0 + mu) * (1.0 - t_view * t_sun)
         : 0.35 * mu0 / max(abs(mu - mu0), 1e-3) * abs(t_sun - t_view);
-    vec3 light = vec3(globe_shadow(q));
+    vec3 light = vec3(globe_shadow(q, 0.5 * fw));
 #if HAS_OCC
     light *= eclipse_light(q);
 #endif
-    return vec4(disc.x * 2.0 * ring_rgb * prof.g * refl * light, alpha_r);
+    return part * vec4(disc.x * 2.0 * ring_rgb * prof.g * refl * light, alpha_r);
 }
 
 // the map's coordinates of surface point p: (u, v), u = east longitude / 360°, v = 0 at the north pole
@@ -288,7 +295,11 @@ void main() {
         int ns1 = thin ? 4 : 1;
         float tr0 = dot(centre, pole) / (abs(dn0) > 1e-9 ? dn0 : 1e-9);
         float rr0 = length(tr0 * d - centre);
-        bool hits = thin || (tr0 > 0.0 && rr0 >= ring_span.x && rr0 <= ring_span.y);
+        // a single ray's pixel spans fw radii across the rings: its edge pixels are covered in part
+        // (at most a third of their span: wider is the thin case's, and across the plane's horizon the
+        // derivative is no pixel's width)
+        float fw = thin ? 0.0 : min(length(vec2(dFdx(rr0), dFdy(rr0))), (ring_span.y - ring_span.x) / 3.0);
+        bool hits = thin || (tr0 > 0.0 && rr0 >= ring_span.x - 0.5 * fw && rr0 <= ring_span.y + 0.5 * fw);
         vec4 ring = vec4(0.0);
         float front = 0.0;
         // a loop, not a branch: llvmpipe runs both sides of a branch for every pixel, but a loop only while
@@ -297,7 +308,7 @@ void main() {
             vec3 dj = ns1 == 1 ? d : normalize(d + ((float(j % 4) + 0.5) / 4.0 - 0.5) * ddx
                                                + ((float(j / 4) + 0.5) / 4.0 - 0.5) * ddy);
             float tr;
-            vec4 smp = ring_sample(dj, tr);
+            vec4 smp = ring_sample(dj, fw, tr);
             ring += smp;
             front += smp.a > 0.0 && (cover <= 0.0 || tr < t) ? smp.a : 0.0;
         }

@@ -48,7 +48,8 @@ def _jd(date: str) -> float:
 
 
 def _shoot(cam_pc: np.ndarray, target_pc: np.ndarray, jd: float, fov: float, size: tuple[int, int] = (480, 360),
-           exposure: float = 1.0, surface: Any = None, stars: int = 0, roll: float = 0.0) -> Shot:
+           exposure: float = 1.0, surface: Any = None, stars: int = 0, roll: float = 0.0,
+           prepare: Callable[[Any], None] | None = None) -> Shot:
     from spacesim.app.config import Config
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.app.session import SessionOptions, build_session
@@ -69,6 +70,8 @@ def _shoot(cam_pc: np.ndarray, target_pc: np.ndarray, jd: float, fov: float, siz
         assert layers.bodies is not None
         if surface is not None:
             layers.bodies.surface_maps = surface
+        if prepare is not None:
+            prepare(layers.bodies)
         img = renderer.render_frame(Frame(cam, size, fov, 0.0, jd_tt=jd))
         rot = np.asarray(cam.orientation_matrix(), dtype=np.float64)
         return Shot(np.asarray(img, dtype=np.float64)[..., :3], rot, np.asarray(cam_pc, dtype=np.float64), fov,
@@ -341,6 +344,58 @@ def test_saturns_rings_near_edge_on(gl: Any) -> None:
     assert ring.sum() > 20
     assert (np.abs(across[ring]) <= 1.0 + rr[ring] * math.sin(math.radians(0.5))).all()
     assert rr[ring].max() > 2.1 * rho  # out to the A ring
+
+
+def test_the_rings_outer_edge_covers_its_pixels_in_part(gl: Any) -> None:
+    """Saturn's rings face-on from their sunlit side, their profile made one opaque, uniformly bright band: a
+    pixel the outer edge's circle crosses shows the ring in proportion to its share inside the circle
+    (numpy, 16 × 16 samples a pixel), not all or nothing as a single ray a pixel would (stair steps)."""
+    from spacesim.gpu.mipmaps import mipmapped_texture
+    from spacesim.solar.scene import solar_system
+
+    jd = _jd("2019-06-01")
+    w = _world(jd)
+    i = _row("Saturn")
+    st0 = solar_system(w[i], jd)
+    pole = st0.pole[i] * math.copysign(1.0, float(st0.pole[i] @ st0.sun_direction[i]))  # the sunlit face
+    cam = w[i] + pole * 6.3e5 / KM_PER_PC
+    inner, outer = 1.24, 2.33  # radii
+
+    def band(layer: Any) -> None:
+        texels = np.zeros((1, 256, 2), dtype=np.float32)
+        texels[..., 0], texels[..., 1] = 0.01, 1.0  # transmission (tau 4.6: opaque), relative reflectance
+        layer.ring_textures["Saturn"] = (layer.own(mipmapped_texture(layer.ctx, texels, repeat_x=False)),
+                                         inner, outer, (0.6, 0.5, 0.4))
+
+    shot = _shoot(cam, w[i], jd, 30.0, prepare=band)
+    lum = _lum(shot.img)
+    st = solar_system(cam, jd)
+    cx, cy = shot.pixel(st.position_pc[i])
+    r_img = shot.ppr * outer * 60268.0 / float(np.linalg.norm(st.position_pc[i] - cam) * KM_PER_PC)
+    assert 130.0 < r_img < 170.0
+    h, wd = lum.shape
+    ys, xs = np.mgrid[0:h, 0:wd].astype(np.float64)
+    sub = (np.arange(16) + 0.5) / 16.0 - 0.5
+    cover = np.zeros_like(lum)
+    for dy in sub:
+        for dx in sub:
+            cover += np.hypot(xs + dx - cx, ys + dy - cy) <= r_img
+    cover /= sub.size**2
+    # the half facing the Sun: the globe's shadow falls on the other one
+    sx, sy = np.subtract(shot.pixel(st.position_pc[i] + st0.sun_direction[i] * 1e-3), (cx, cy))
+    sunward = (xs - cx) * sx + (ys - cy) * sy > 0.3 * np.hypot(sx, sy) * np.hypot(xs - cx, ys - cy)
+    rr = np.hypot(xs - cx, ys - cy)
+    near = sunward & (np.abs(rr - r_img) < 3.0)
+    lit = float(np.median(lum[near & (cover == 1.0)]))
+    dark = float(np.median(lum[near & (cover == 0.0)]))
+    assert lit > dark + 60.0
+    part = near & (cover > 0.2) & (cover < 0.8)
+    assert part.sum() > 100
+    v = (lum[part] - dark) / (lit - dark)
+    # in between, and the more of a pixel inside, the brighter
+    assert float(np.mean((v > 0.05) & (v < 0.95))) > 0.9
+    from scipy.stats import spearmanr
+    assert spearmanr(cover[part], v).statistic > 0.8
 
 
 # -- shadows and eclipses ----------------------------------------------------------------------------------
