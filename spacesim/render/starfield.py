@@ -167,8 +167,9 @@ CULL_ENV = "SPACESIM_CULL"
 #: The sprite tone map (see StarRenderer._tone_map) is used while (stars drawn) × this ≤ the image's pixels.
 SPRITE_TONE_PX = 25
 #: How much wider (px, side) the sprite tone map draws its sprites into a window's own framebuffer than the star
-#: pass drew them: more than the few 1/256-px steps by which Mesa's y-flipped rasterisation of a window can
-#: place a sprite's edge differently (see StarRenderer._tone_map), less than a pixel.
+#: pass drew them, and the tone map of rectangles each of their sides (StarRenderer.rect_pad): more than the few
+#: 1/256-px steps by which Mesa's y-flipped rasterisation of a window can place a primitive's edge differently
+#: (see StarRenderer._tone_map), less than a pixel.
 WINDOW_PAD_PX = 1.0 / 16.0
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
@@ -347,9 +348,9 @@ class StarRenderer(GLOwner):
         #: :meth:`_tone_map`; False: all but a lone full-screen pass into an image of its own, then copied — the
         #: headless frame exactly, a full-screen copy more)
         self.window_direct = True
-        #: how much wider (px, each side) the tone map being drawn draws its passes than their light passes drew
-        #: them: :data:`WINDOW_PAD_PX` into a window's own framebuffer drawn directly, else 0 (set by
-        #: :meth:`_tone_map`; the footprint and local passes' tone methods read it)
+        #: how much wider (px: a sprite's side, each side of a rectangle) the tone map being drawn draws its passes
+        #: than their light passes drew them: :data:`WINDOW_PAD_PX` into a window's own framebuffer drawn
+        #: directly, else 0 (set by :meth:`_tone_map`; the footprint and local passes' tone methods read it)
         self.window_pad_px = 0.0
         self.index: VisibilityIndex | None = None
         self._culler: Culler | None = None
