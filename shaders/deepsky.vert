@@ -10,14 +10,29 @@ in vec4 shape;     // kind, bulge share, arm amplitude, bar
 in vec4 shape2;    // arm phase, King concentration, 1/mean of the profile, part (0 all, 1 no bulge, 2 bulge)
 uniform mat3 rot;  // A: world -> camera
 uniform vec2 tan_half;  // tan of the half fov (x, y) over the guard-banded buffer
+#ifdef POLY
+// With POLY defined (spacesim.render.deepsky.polygon_source): not the quad but a regular POLY-gon round the
+// circle of this radius in (s, t), as a fan of POLY - 2 triangles (3 (POLY - 2) vertices an instance)
+uniform float reach;
+#endif
 out vec2 st;
 out vec2 uv;       // for tonemap.frag (unused there)
 flat out vec3 v_radiance;
 flat out vec4 v_shape;
 flat out vec4 v_shape2;
 void main() {
+#ifdef POLY
+    // corner i at the angle (i + 1/2) 2 pi / POLY; the triangles as a strip across the major axis (0, POLY-1, 1,
+    // POLY-2, 2, ...): their shared edges run along the minor axis, short (llvmpipe shades a 4x4 block that an
+    // edge crosses once for each triangle)
+    int m = gl_VertexID / 3 + gl_VertexID % 3;
+    int i = (m % 2 == 0) ? m / 2 : POLY - 1 - m / 2;
+    float a = 6.283185307179586 * (float(i) + 0.5) / float(POLY);
+    vec2 c = (1.0001 * reach / cos(3.141592653589793 / float(POLY))) * vec2(cos(a), sin(a));
+#else
     int k = gl_VertexID % 6;
     vec2 c = vec2((k == 1 || k == 2 || k == 4) ? 1.0 : -1.0, (k == 2 || k == 4 || k == 5) ? 1.0 : -1.0);
+#endif
     if (shape2.w > 1.5) {  // a disc's bulge alone: the middle of the quad (BULGE_REACH, x stretched by a bar)
         c *= vec2(min(1.0, 0.35 * (1.0 + 2.5 * shape.w)), 0.35);
     }

@@ -1,4 +1,5 @@
-// The largest glow of a frame over the stars alone, its light and tone map in one pass: drawn over its ellipse
+// The largest glow of a frame over the stars alone, its light and tone map in one pass: drawn over a polygon round
+// its ellipse (deepsky.vert with POLY: as far as its light can show, spacesim.render.deepsky.dark_reach)
 // after the rest of the image is tone-mapped, it adds its light (deepsky.frag's glow_light) to the HDR buffer's
 // texel there (the stars, the other glows), truncated to half precision as the light pass's blend into that
 // buffer would, and tone-maps the sum. Appended to tonemap.frag's functions and deepsky.frag's (no #version

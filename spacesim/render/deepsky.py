@@ -29,12 +29,12 @@ diffuse input compiled out: :func:`spacesim.render.starfield.tonemap_source` wit
 cluster stars with the renderer's sprite tone program (:meth:`DeepSkyLayer.tone`). Over the stars alone the
 largest glow on the image (its quad at least :data:`FUSE_PX` pixels) is not drawn into the HDR buffer: its
 light is added, as the blend would add it, in the one pass that tone-maps its ellipse after everything else
-(``shaders/deepsky_fused.frag``, :func:`fused_source`) — within one 8-bit level of the two passes' image on
-all pixels, off by one on a few (tested); a frame the renderer tone-maps otherwise has it drawn into the HDR
-buffer first (:meth:`DeepSkyLayer.flush_light`). Over the Milky Way's own
-tone map (the renderer's fast path for a galaxy frame) the same with the diffuse light added, while the quads
-cover at most :data:`spacesim.render.starfield.FOOTPRINT_SKY_SHARE` of the image
-(:meth:`DeepSkyLayer.footprint_px`).
+(``shaders/deepsky_fused.frag``, :func:`fused_source`), drawn over a polygon round the circle beyond which its
+light rounds to nothing on a black sky (:func:`dark_reach`, :data:`POLY_SIDES`) — within one 8-bit level of the
+two passes' image on all pixels, off by one on a few (tested); a frame the renderer tone-maps otherwise has it
+drawn into the HDR buffer first (:meth:`DeepSkyLayer.flush_light`). Over the Milky Way's own tone map (the
+renderer's fast path for a galaxy frame) the same with the diffuse light added, while the quads cover at most
+:data:`spacesim.render.starfield.FOOTPRINT_SKY_SHARE` of the image (:meth:`DeepSkyLayer.footprint_px`).
 """
 from __future__ import annotations
 
@@ -63,7 +63,8 @@ from spacesim.render.starfield import StarRenderer
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
 
-__all__ = ["DeepSkyLayer", "ellipse_only", "feature_scale", "for_kind", "fused_source", "kind_order", "kind_runs"]
+__all__ = ["DeepSkyLayer", "dark_reach", "ellipse_only", "envelope", "feature_scale", "for_kind", "fused_source",
+           "kind_order", "kind_runs", "polygon_source"]
 
 _LUM = np.array([0.2126, 0.7152, 0.0722])
 _FORMAT = "3f 3f 3f 3f 4f 4f/i"
@@ -97,6 +98,17 @@ BALL = 0.01
 LOW_UNIT = 7
 #: the glows' kinds (``Glows.params[:, 0]``), each drawn by its own program (:func:`for_kind`)
 KINDS = (dl.DISC, dl.SPHEROID, dl.NEBULA, dl.CLUSTER)
+#: the fused glow is drawn over a regular polygon of this many sides round the circle in (s, t) beyond which its
+#: light is too faint to show (:func:`dark_reach`), not over its whole quad: llvmpipe shades a pixel it discards
+#: as fully as one it keeps, and the quad's corners are a fifth of it (12 sides: 2.3 % over the circle's area;
+#: more sides, more shared edges, each 4×4 block an edge crosses shaded once for either triangle: 10–16 sides
+#: measured alike). The other glows' footprint tone map stays on their quads: small on the image, their
+#: polygons' extra triangles cost more than their corners (measured)
+POLY_SIDES = 12
+#: light (any channel, linear) that the tone map cannot raise above a quarter of the first 8-bit level over a
+#: black pixel: the tone curve is at most the identity, the sRGB curve 12.92 × below its knee, and a level is
+#: 1/255 — the fused glow's light beyond :func:`dark_reach` is below it, so it rounds to nothing there
+DARK_LIGHT = 0.25 / (255.0 * 12.92)
 
 
 def feature_scale(params: np.ndarray) -> np.ndarray:
@@ -107,6 +119,59 @@ def feature_scale(params: np.ndarray) -> np.ndarray:
     [0.2, 0.01]
     """
     return np.where(params[:, 0] == dl.CLUSTER, np.minimum(0.2, 10.0 ** -params[:, 5]), 0.2)
+
+
+def envelope(kind: int, r: np.ndarray, bulge: float = 0.2, arms: float = 0.0, bar: float = 0.0,
+             king_c: float = 1.5) -> np.ndarray:
+    """An upper bound of :func:`spacesim.deepsky.light.profile` over the circle of radius ``r`` (in units of the
+    semi-axes), non-increasing in ``r``: the arms at their crest (1 + |arms|), a barred bulge at its longest
+    axis (its radius at least r / (1 + 2.5 bar)), a nebula's lumps at 1.
+
+    >>> r = np.array([0.0, 0.5, 1.0])
+    >>> bool(np.all(np.diff(envelope(0, r, bulge=0.3, arms=0.35)) <= 0)), float(envelope(1, r)[-1])
+    (True, 0.0)
+    """
+    r = np.asarray(r, dtype=np.float64)
+    edge = np.clip((1.0 - r) / 0.2, 0.0, 1.0)
+    edge = edge * edge * (3.0 - 2.0 * edge)
+    if kind == dl.DISC:
+        disc = np.exp(-r / 0.22) * (1.0 + abs(arms))
+        core = np.exp(-r / (1.0 + 2.5 * max(bar, 0.0)) / 0.045)
+        return np.asarray(((1.0 - bulge) * disc / 0.08846 + bulge * core / 0.00405) * edge)
+    if kind == dl.SPHEROID:
+        return np.asarray(np.exp(-r / 0.2) * edge)
+    if kind == dl.NEBULA:
+        return np.asarray(np.exp(-2.5 * r * r) * edge)
+    return np.asarray(dl.king_projected(np.minimum(r, 1.0), 1.0 / 10.0 ** king_c, 1.0) * edge)
+
+
+def dark_reach(row: np.ndarray) -> float:
+    """The radius in (s, t) beyond which a glow's light (an instance row of ``deepsky.vert``'s attributes, 20
+    floats) stays under :data:`DARK_LIGHT` in every channel (:func:`envelope`, on a grid of 1/256; an emission
+    nebula's teal centre can raise a channel to 1.12 × the luminance, so its light counts 1.12 ×).
+
+    >>> row = np.zeros(20); row[9:12] = 1e-3; row[12] = 1.0; row[18] = 1.0  # a faint spheroid
+    >>> 0.5 < dark_reach(row) < 1.0, dark_reach(row * 0.0)
+    (True, 0.0)
+    """
+    r = np.linspace(0.0, 1.0, 257)
+    kind = int(row[12])
+    light = float(np.max(row[9:12])) * float(row[18]) * (1.12 if kind == dl.NEBULA else 1.0)
+    p = light * envelope(kind, r, bulge=float(row[13]), arms=float(row[14]), bar=float(row[15]),
+                         king_c=float(row[17]))
+    over = np.flatnonzero(p >= DARK_LIGHT)  # non-increasing: below from the grid point after the last over on
+    return 0.0 if not len(over) else float(r[min(int(over[-1]) + 1, len(r) - 1)])
+
+
+def polygon_source(vert: str, sides: int = POLY_SIDES) -> str:
+    r"""``deepsky.vert``'s source drawing a regular polygon of ``sides`` round the circle of radius ``reach`` (a
+    uniform) in (s, t) instead of the quad: ``POLY`` defined after the ``#version`` line.
+
+    >>> polygon_source("#version 330 core\nvoid main() {}").splitlines()[1]
+    '#define POLY 12'
+    """
+    head, _, rest = vert.partition("\n")
+    return f"{head}\n#define POLY {int(sides)}\n{rest}"
 
 
 def fused_source(kind: int) -> str:
@@ -230,13 +295,19 @@ class _Quads:
         self.count = 0
         self.runs: list[tuple[int, int, int]] = []
         self.commands: moderngl.Buffer | None = None
+        #: the same runs drawn as polygons (:data:`POLY_SIDES`), for the vertex arrays of ``polygon_source``
+        self.poly_commands: moderngl.Buffer | None = None
+        #: the polygons' radius in (s, t) (:func:`dark_reach`; one glow per set drawn so)
+        self.reach = 1.0
 
-    def render(self, name: str) -> None:
-        """Draw the runs through the vertex arrays ``name + str(kind)`` (the glow programs), in order."""
-        if self.commands is None:
+    def render(self, name: str, poly: bool = False) -> None:
+        """Draw the runs through the vertex arrays ``name + str(kind)`` (the glow programs), in order; with
+        ``poly``, each glow over its polygon (the programs' vertex stage from :func:`polygon_source`)."""
+        commands = self.poly_commands if poly else self.commands
+        if commands is None:
             return
         for n, (kind, _first, _count) in enumerate(self.runs):
-            self.vaos[f"{name}{kind}"].render_indirect(self.commands, moderngl.TRIANGLES, count=1, first=n)
+            self.vaos[f"{name}{kind}"].render_indirect(commands, moderngl.TRIANGLES, count=1, first=n)
 
 
 class DeepSkyLayer(GLOwner):
@@ -391,8 +462,9 @@ class DeepSkyLayer(GLOwner):
             for kind, _first, _n in fused.runs:
                 prog = self._fused_prog(kind)
                 prog["guard"].value = int(guard)
+                prog["reach"].value = fused.reach
                 self._set_view(prog)
-            fused.render("fused")
+            fused.render("fused", poly=True)
 
     def flush_light(self, ctx: moderngl.Context, hdr_fbo: moderngl.Framebuffer) -> None:
         """The fused glow's light into the HDR buffer, as the others' (the frame is tone-mapped otherwise than by
@@ -417,7 +489,7 @@ class DeepSkyLayer(GLOwner):
         """The fused pass's program for glows of ``kind`` (:func:`fused_source`), made on first use."""
         prog = self._fused_progs.get(kind)
         if prog is None:
-            vert = read_text("shaders", "deepsky.vert")
+            vert = polygon_source(read_text("shaders", "deepsky.vert"))
             prog = self._fused_progs[kind] = self.own(self.ctx.program(vertex_shader=vert,
                                                                        fragment_shader=fused_source(kind)))
             prog["hdr"].value = 0
@@ -806,6 +878,13 @@ class DeepSkyLayer(GLOwner):
             self.drop(q.commands)
             q.commands = self.own(self.ctx.buffer(reserve=2 * len(raw_cmd)))
         q.commands.write(raw_cmd)
+        if q is self._quads[FUSED]:  # its tone map over the polygon round its visible light
+            cmd[:, 0] = 3 * (POLY_SIDES - 2)
+            if q.poly_commands is None or q.poly_commands.size < len(raw_cmd):
+                self.drop(q.poly_commands)
+                q.poly_commands = self.own(self.ctx.buffer(reserve=2 * len(raw_cmd)))
+            q.poly_commands.write(cmd.tobytes())
+            q.reach = max(dark_reach(row) for row in data)
 
     def _wanted_clusters(self, pos: np.ndarray, m_lim: float) -> tuple[int, ...]:
         """The globular clusters in view whose brightest members can reach ``m_lim`` from ``pos``."""
