@@ -29,10 +29,13 @@ diffuse light's fast tone map with the footprints' exact tone map over it while 
 most that share of the image), and prints its median, its ratio to the frame without the deep sky, and the
 glows' share of the image. ``--share S`` sets that share (10: the fast tone map whatever the glows cover);
 ``--standoff KPC`` (repeatable) adds the view of M31 at 60° from that far short of it (the break-even's sweep).
+``--fused-shapes`` then times the fused glow's pass alone (over the stars alone), drawn ten times between two
+``ctx.finish()`` calls, over its whole quad and over polygons of 6 to 16 sides round its dark reach (CPU ms a draw,
+the shapes interleaved): what the corners cost, and the polygons' shared edges.
 
 Run: ``python benchmarks/deepsky_frame.py [--rounds 30] [--size 1280x720] [--reduction N] [--compare-reduction]
 [--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--share S]] [--standoff KPC]
-[--view M31]``
+[--view M31] [--fused-shapes]``
 """
 from __future__ import annotations
 
@@ -64,6 +67,8 @@ def main() -> int:
                     help="also M31 at 60° from this many kpc short of it (repeatable)")
     ap.add_argument("--view", action="append", default=None,
                     help="only the views whose name contains this (repeatable; default: all)")
+    ap.add_argument("--fused-shapes", action="store_true",
+                    help="also time the fused glow's pass alone over its quad and over polygons")
     a = ap.parse_args()
     w, h = (int(v) for v in a.size.split("x"))
 
@@ -71,7 +76,7 @@ def main() -> int:
 
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.gpu.context import create_context
-    from spacesim.render.deepsky import FULL, LOW, DeepSkyLayer
+    from spacesim.render.deepsky import FULL, FUSED, LOW, DeepSkyLayer
     from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
     from spacesim.render.starfield import StarRenderer
     from spacesim.seed.camera import camera_for, look_orientation
@@ -170,6 +175,8 @@ def main() -> int:
                           f" (cpu +{statistics.median(cpu[v]) - c_off:5.2f})")
         print(f"{name:20s} on {on_ms:7.2f}  off {off_ms:7.2f}  ratio {on_ms / off_ms:5.3f}{extra}  "
               f"(glows drawn {layer.drawn}, {layer.drawn_low} reduced; tone {r.last_tone})")
+        if a.fused_shapes and layer._quads[FUSED].count:
+            print(" " * 21 + "the fused pass alone, CPU ms a draw: " + _fused_shapes(ctx, r, layer, fbo))
         fbo.release()
         tex.release()
         for lay in {id(v): v for v in layers.values()}.values():
@@ -178,6 +185,53 @@ def main() -> int:
             galaxy.release()
         r.release()
     return 0
+
+
+def _fused_shapes(ctx: Any, r: Any, layer: Any, fbo: Any, rounds: int = 13, reps: int = 10) -> str:
+    """The layer's fused glow (its last frame's) drawn alone into ``fbo`` as its tone map draws it, over its quad and
+    over polygons round its dark reach, ``reps`` draws between two ``ctx.finish()``: the median CPU ms a draw."""
+    import moderngl
+
+    from spacesim.core.resources import read_text
+    from spacesim.render import deepsky as rd
+
+    q = layer._quads[rd.FUSED]
+    kind = q.runs[0][0]
+    vert = read_text("shaders", "deepsky.vert")
+    frag = rd.fused_source(kind)
+    view = layer._frame_view()
+    shapes: dict[str, tuple[Any, int]] = {}
+    for name, v, n in [("quad", vert, 6)] + [(f"{k}-gon", rd.polygon_source(vert, k), 3 * (k - 2))
+                                             for k in (6, 8, 12, 16)]:
+        prog = ctx.program(vertex_shader=v, fragment_shader=frag)
+        prog["hdr"].value = 0
+        prog["guard"].value = r._guard
+        prog["tan_half"].value = view[0]
+        prog["rot"].write(view[1])
+        if "reach" in prog:
+            prog["reach"].value = q.reach
+        shapes[name] = (ctx.vertex_array(prog, [(q.buf, rd._FORMAT, *rd._ATTRS)], skip_errors=True), n)
+    w, h = r.size
+    g = r._guard
+    fbo.use()
+    fbo.viewport = (-g, -g, w + 2 * g, h + 2 * g)
+    ctx.disable(moderngl.BLEND)
+    r._hdr_tex.use(0)
+    got: dict[str, list[float]] = {k: [] for k in shapes}
+    for k in range(rounds):
+        for name, (vao, n) in shapes.items():
+            ctx.finish()
+            c0 = time.process_time()
+            for _ in range(reps):
+                vao.render(moderngl.TRIANGLES, vertices=n, instances=1)
+            ctx.finish()
+            if k >= 2:
+                got[name].append(1e3 * (time.process_time() - c0) / reps)
+    fbo.viewport = (0, 0, w, h)
+    for vao, _n in shapes.values():
+        vao.program.release()
+        vao.release()
+    return ", ".join(f"{k} {statistics.median(v):.3f}" for k, v in got.items()) + f" (reach {q.reach:.3f})"
 
 
 def _timed(ctx: object, fn: Callable[..., Any], out: list[float]) -> Callable[..., Any]:

@@ -1,5 +1,5 @@
-"""The glows drawn over polygons round their ellipses: the profile's envelope bounds it, the fused glow's light beyond
-its polygon rounds to nothing on a black sky, and the footprint tone map over polygons is the quads' bit for bit."""
+"""The fused glow drawn over a polygon round its ellipse: the profile's envelope bounds the profile, and the glow's
+light beyond the polygon rounds to nothing on a black sky (computed, and in the frame)."""
 from __future__ import annotations
 
 from typing import Any
@@ -86,7 +86,7 @@ def test_the_light_beyond_the_dark_reach_rounds_to_nothing_on_a_black_sky() -> N
 
 
 @pytest.mark.gl
-def test_the_fused_glow_beyond_its_polygon_and_the_tone_map_over_polygons(ctx: Any, hipparcos_field: Any) -> None:
+def test_the_fused_glow_beyond_its_polygon_changes_no_pixel_of_a_black_sky(ctx: Any, hipparcos_field: Any) -> None:
     """M31 at 6° over the stars alone: its fused pass over the polygon round its dark reach against the same pass
     over its whole ellipse (reach 1): the same image where the HDR buffer holds no light, within one level on the
     few pixels of stars beyond the reach."""
