@@ -353,6 +353,9 @@ class DeepSkyLayer(GLOwner):
         #: over the stars alone, the largest glow's light added in its own tone map (:data:`FUSE_PX`; False: drawn
         #: into the HDR buffer as the others)
         self.fuse = True
+        #: the fused glow drawn over the polygon round its dark reach (:data:`POLY_SIDES`); False: over its whole
+        #: quad, as the other glows (the same image within a level; read when its programs are made, on first use)
+        self.fused_polygon = True
         self._fused_progs: dict[int, Any] = {}  # by kind, made on first use
         self._pending = False  # the fused glow's light is not in the HDR buffer (tone() or flush_light() adds it)
         self._cand: np.ndarray | None = None  # the instances bright enough to show, (n, 20) float32
@@ -462,9 +465,10 @@ class DeepSkyLayer(GLOwner):
             for kind, _first, _n in fused.runs:
                 prog = self._fused_prog(kind)
                 prog["guard"].value = int(guard)
-                prog["reach"].value = fused.reach
+                if self.fused_polygon:
+                    prog["reach"].value = fused.reach
                 self._set_view(prog)
-            fused.render("fused", poly=True)
+            fused.render("fused", poly=self.fused_polygon)
 
     def flush_light(self, ctx: moderngl.Context, hdr_fbo: moderngl.Framebuffer) -> None:
         """The fused glow's light into the HDR buffer, as the others' (the frame is tone-mapped otherwise than by
@@ -489,7 +493,8 @@ class DeepSkyLayer(GLOwner):
         """The fused pass's program for glows of ``kind`` (:func:`fused_source`), made on first use."""
         prog = self._fused_progs.get(kind)
         if prog is None:
-            vert = polygon_source(read_text("shaders", "deepsky.vert"))
+            vert = read_text("shaders", "deepsky.vert")
+            vert = polygon_source(vert) if self.fused_polygon else vert
             prog = self._fused_progs[kind] = self.own(self.ctx.program(vertex_shader=vert,
                                                                        fragment_shader=fused_source(kind)))
             prog["hdr"].value = 0
