@@ -30,14 +30,16 @@ most that share of the image), and prints its median, its ratio to the frame wit
 glows' share of the image. ``--share S`` sets that share (10: the fast tone map whatever the glows cover);
 ``--standoff KPC`` (repeatable) adds the view of M31 at 60° from that far short of it (the break-even's sweep).
 ``--compare-quad`` interleaves a frame of a layer whose fused glow is drawn over its whole quad
-(``DeepSkyLayer.fused_polygon`` off) and prints its median and ratio: what the polygon saves. ``--fused-shapes``
+(``DeepSkyLayer.fused_polygon`` off) and prints its median and ratio: what the polygon saves; ``--compare-split``
+one whose fused glow reads the HDR buffer over all its pixels (``DeepSkyLayer.fused_split`` off: what reading it
+only under the other glows saves where no star is drawn). ``--fused-shapes``
 then times the fused glow's pass alone (over the stars alone), drawn ten times between two ``ctx.finish()`` calls,
 over its whole quad and over polygons of 6 to 16 sides round its dark reach (CPU ms a draw, the shapes
 interleaved): what the corners cost, and the polygons' shared edges.
 
 Run: ``python benchmarks/deepsky_frame.py [--rounds 30] [--size 1280x720] [--reduction N] [--compare-reduction]
 [--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--share S]] [--standoff KPC]
-[--view M31] [--compare-quad] [--fused-shapes]``
+[--view M31] [--compare-quad] [--compare-split] [--fused-shapes]``
 """
 from __future__ import annotations
 
@@ -71,6 +73,8 @@ def main() -> int:
                     help="only the views whose name contains this (repeatable; default: all)")
     ap.add_argument("--compare-quad", action="store_true",
                     help="also time the layer with its fused glow drawn over its whole quad")
+    ap.add_argument("--compare-split", action="store_true",
+                    help="also time the layer with its fused glow reading the HDR buffer over all its pixels")
     ap.add_argument("--fused-shapes", action="store_true",
                     help="also time the fused glow's pass alone over its quad and over polygons")
     a = ap.parse_args()
@@ -115,6 +119,9 @@ def main() -> int:
         if a.compare_quad:  # the same quads, the fused glow over its whole quad instead of its polygon
             layers["quad"] = DeepSkyLayer(r)
             layers["quad"].fused_polygon = False
+        if a.compare_split:  # the same quads, the fused glow reading the HDR buffer everywhere
+            layers["one read"] = DeepSkyLayer(r)
+            layers["one read"].fused_split = False
         if a.split:  # the light without the tone map; the tone map without the glows' light
             layers["light"] = DeepSkyLayer(r)
             layers["light"].tone = lambda _ctx, _guard, diffuse=False: None  # type: ignore[method-assign]
@@ -133,7 +140,8 @@ def main() -> int:
                       math.cos(math.radians(dec)) * math.sin(math.radians(ra)), math.sin(math.radians(dec))])
         where = (0.0, 0.0, 0.0) if not short else tuple(u * (783.4e3 - short))  # M31 at McConnachie's 783.4 kpc
         cam = camera_for("quaternion", where, look_orientation(ra, dec))
-        variants = ("on", "off", *(v for v in ("full-res", "unfused", "quad", "light", "tone", "exact tone")
+        variants = ("on", "off", *(v for v in ("full-res", "unfused", "quad", "one read", "light", "tone",
+                                                   "exact tone")
                                      if v in layers))
         passes: dict[str, list[float]] = {"light": [], "tone": []}
         if a.passes:
@@ -177,6 +185,10 @@ def main() -> int:
             qd, c_qd = statistics.median(times["quad"]), statistics.median(cpu["quad"])
             extra += (f"  quad {qd:7.2f} (ratio {qd / off_ms:5.3f}, cpu {c_qd:6.2f} ratio "
                       f"{c_qd / statistics.median(cpu['off']):5.3f})")
+        if a.compare_split:
+            sp, c_sp = statistics.median(times["one read"]), statistics.median(cpu["one read"])
+            extra += (f"  one read {sp:7.2f} (ratio {sp / off_ms:5.3f}, cpu {c_sp:6.2f} ratio "
+                      f"{c_sp / statistics.median(cpu['off']):5.3f})")
         if a.cpu:
             c_on, c_off = statistics.median(cpu["on"]), statistics.median(cpu["off"])
             extra += f"  cpu on {c_on:6.2f} off {c_off:6.2f} ratio {c_on / c_off:5.3f}"

@@ -15,6 +15,10 @@ vec3 to_half(vec3 x) {
 void main() {
     vec3 light;
     if (!glow_light(light)) discard;
+#ifdef NO_HDR
+    vec3 c = vec3(0.0);  // drawn only where the HDR buffer holds nothing (spacesim.render.deepsky: no stars drawn)
+#else
     vec3 c = texelFetch(hdr, ivec2(gl_FragCoord.xy) + ivec2(guard), 0).rgb;
+#endif
     frag = vec4(display(max(to_half(c + light), vec3(0.0))), 1.0);
 }

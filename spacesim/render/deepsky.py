@@ -109,6 +109,10 @@ POLY_SIDES = 12
 #: black pixel: the tone curve is at most the identity, the sRGB curve 12.92 × below its knee, and a level is
 #: 1/255 — the fused glow's light beyond :func:`dark_reach` is below it, so it rounds to nothing there
 DARK_LIGHT = 0.25 / (255.0 * 12.92)
+#: a frame with no stars in its HDR buffer (none drawn, no cluster's): the fused glow is drawn without reading the
+#: buffer, and again with it over the boxes of at most this many other glows that meet its own (their light is
+#: in the buffer there); more such glows, one pass reading it everywhere
+FETCH_RECTS = 8
 
 
 def feature_scale(params: np.ndarray) -> np.ndarray:
@@ -174,11 +178,12 @@ def polygon_source(vert: str, sides: int = POLY_SIDES) -> str:
     return f"{head}\n#define POLY {int(sides)}\n{rest}"
 
 
-def fused_source(kind: int) -> str:
+def fused_source(kind: int, hdr: bool = True) -> str:
     r"""The fragment shader of the fused pass for the glows of one ``kind`` (``shaders/deepsky_fused.frag``):
     ``tonemap.frag``'s functions (its program without diffuse light, up to its first ``main``), ``deepsky.frag``'s
     (``FUSED`` and ``KIND`` defined: its ``glow_light`` without its ``main``), then that file's ``main`` — the
-    same profile and the same ``display()`` as the two passes.
+    same profile and the same ``display()`` as the two passes. Without ``hdr`` (``NO_HDR`` defined) it reads no HDR
+    texel and adds its light to nothing: for the pixels where the buffer holds no light (the same value there).
 
     >>> src = fused_source(0)
     >>> src.splitlines()[0], src.count("\n#version"), "#define FUSED\n#define KIND 0\n" in src
@@ -188,7 +193,8 @@ def fused_source(kind: int) -> str:
     if not sep:
         raise ValueError("fused_source: tonemap.frag has no DIFFUSE_SKY variant to stop at")
     _version, _, glow = read_text("shaders", "deepsky.frag").partition("\n")
-    return f"{head}#define FUSED\n#define KIND {int(kind)}\n{glow}\n{read_text('shaders', 'deepsky_fused.frag')}"
+    defines = f"#define FUSED\n#define KIND {int(kind)}\n" + ("" if hdr else "#define NO_HDR\n")
+    return f"{head}{defines}{glow}\n{read_text('shaders', 'deepsky_fused.frag')}"
 
 
 def ellipse_only(frag: str) -> str:
@@ -356,7 +362,13 @@ class DeepSkyLayer(GLOwner):
         #: the fused glow drawn over the polygon round its dark reach (:data:`POLY_SIDES`); False: over its whole
         #: quad, as the other glows (the same image within a level; read when its programs are made, on first use)
         self.fused_polygon = True
-        self._fused_progs: dict[int, Any] = {}  # by kind, made on first use
+        #: in a frame whose HDR buffer holds no stars, the fused glow read over the buffer only over the other
+        #: glows' boxes (:data:`FETCH_RECTS`: the same image bit for bit); False: over all its pixels
+        self.fused_split = True
+        self._fused_progs: dict[tuple[int, bool], Any] = {}  # by kind and HDR read, made on first use
+        #: the image's rectangles (x, y, width, height) where other glows' light may lie under the fused glow, or
+        #: None when there are more than FETCH_RECTS
+        self._fetch_rects: list[tuple[int, int, int, int]] | None = []
         self._pending = False  # the fused glow's light is not in the HDR buffer (tone() or flush_light() adds it)
         self._cand: np.ndarray | None = None  # the instances bright enough to show, (n, 20) float32
         self._cand_u = np.zeros((0, 3))
@@ -462,13 +474,28 @@ class DeepSkyLayer(GLOwner):
         fused = self._quads[FUSED]
         if self._pending and not diffuse:  # the largest glow: its light added here, over everything else's
             self._pending = False
+            r = self.renderer
+            # no star in the HDR buffer: what it holds under the glow is the other glows' light, in their boxes
+            rects = self._fetch_rects if (self.fused_split and self.star_count == 0
+                                          and getattr(r, "_drawn_stars", 1) == 0) else None
             for kind, _first, _n in fused.runs:
-                prog = self._fused_prog(kind)
-                prog["guard"].value = int(guard)
-                if self.fused_polygon:
-                    prog["reach"].value = fused.reach
-                self._set_view(prog)
-            fused.render("fused", poly=self.fused_polygon)
+                for hdr in (True, False) if rects is not None else (True,):
+                    prog = self._fused_prog(kind, hdr)
+                    if hdr:
+                        prog["guard"].value = int(guard)
+                    if self.fused_polygon:
+                        prog["reach"].value = fused.reach
+                    self._set_view(prog)
+            if rects is None:
+                fused.render("fused", poly=self.fused_polygon)
+            else:
+                fused.render("fused_dark", poly=self.fused_polygon)
+                try:
+                    for rect in rects:  # the same pixels again, with the buffer's light added
+                        self.ctx.scissor = rect
+                        fused.render("fused", poly=self.fused_polygon)
+                finally:
+                    self.ctx.scissor = None
 
     def flush_light(self, ctx: moderngl.Context, hdr_fbo: moderngl.Framebuffer) -> None:
         """The fused glow's light into the HDR buffer, as the others' (the frame is tone-mapped otherwise than by
@@ -489,15 +516,17 @@ class DeepSkyLayer(GLOwner):
         with _scissored(target, inner):
             fused.render("glow")
 
-    def _fused_prog(self, kind: int) -> Any:
-        """The fused pass's program for glows of ``kind`` (:func:`fused_source`), made on first use."""
-        prog = self._fused_progs.get(kind)
+    def _fused_prog(self, kind: int, hdr: bool = True) -> Any:
+        """The fused pass's program for glows of ``kind`` (:func:`fused_source`, reading the HDR buffer or not),
+        made on first use."""
+        prog = self._fused_progs.get((kind, hdr))
         if prog is None:
             vert = read_text("shaders", "deepsky.vert")
             vert = polygon_source(vert) if self.fused_polygon else vert
-            prog = self._fused_progs[kind] = self.own(self.ctx.program(vertex_shader=vert,
-                                                                       fragment_shader=fused_source(kind)))
-            prog["hdr"].value = 0
+            prog = self._fused_progs[kind, hdr] = self.own(self.ctx.program(
+                vertex_shader=vert, fragment_shader=fused_source(kind, hdr)))
+            if hdr:
+                prog["hdr"].value = 0
         return prog
 
     def footprint_px(self) -> float:
@@ -798,7 +827,7 @@ class DeepSkyLayer(GLOwner):
         kinds = data[:, 12]
         mixed = order and len(kinds) > 2 and len(kind_runs(kinds)) > len(set(kinds.tolist()))
         # projected once: the footprint, the fused glow and (kinds in more runs than kinds) the draw order
-        area, boxes = self._on_image(data, boxes=mixed)
+        area, boxes = self._on_image(data, boxes=mixed or self._fusing)
         self._footprint_px = float(area.sum())
         low = self._cand_low[seen]
         on = area > 0.0  # the quads that reach the image (the others add nothing to it)
@@ -809,11 +838,33 @@ class DeepSkyLayer(GLOwner):
             if len(rows):
                 best = rows[int(np.argmax(area[rows]))]
                 fused[best] = area[best] >= FUSE_PX
+        self._fetch_rects = self._rects_under(boxes, on & ~fused, np.flatnonzero(fused))
         for which, take in ((FULL, full & ~fused), (LOW, low & on), (FUSED, fused)):
             rows = np.flatnonzero(take) if take.any() else np.zeros(0, dtype=np.int64)
             if mixed and len(rows) > 2:  # in as few runs of one kind as their overlaps on the image allow (kind_order)
                 rows = rows[kind_order(data[rows, 12], boxes[rows])]
             self._upload(self._quads[which], data[rows])
+
+    def _rects_under(self, boxes: np.ndarray, others: np.ndarray,
+                     fused: np.ndarray) -> list[tuple[int, int, int, int]] | None:
+        """The image's rectangles (x, y, width, height, whole pixels, two more each side) of the glows ``others``
+        (a mask) whose boxes (:meth:`_on_image`) meet the ``fused`` glow's box; None for more than
+        :data:`FETCH_RECTS`."""
+        if not len(fused):
+            return []
+        w, h = self.renderer.size
+        f = boxes[int(fused[0])]
+        b = boxes[others]
+        meet = b[(b[:, 0] <= f[2] + 2.0) & (f[0] <= b[:, 2] + 2.0) & (b[:, 1] <= f[3] + 2.0) & (f[1] <= b[:, 3] + 2.0)]
+        if len(meet) > FETCH_RECTS:
+            return None
+        rects = []
+        for x0, y0, x1, y1 in meet.tolist():
+            ax, ay = max(0, math.floor(x0 + 0.5 * w) - 2), max(0, math.floor(y0 + 0.5 * h) - 2)
+            bx, by = min(w, math.ceil(x1 + 0.5 * w) + 2), min(h, math.ceil(y1 + 0.5 * h) + 2)
+            if bx > ax and by > ay:
+                rects.append((ax, ay, bx - ax, by - ay))
+        return rects
 
     def _on_image(self, data: np.ndarray, boxes: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Each quad of ``data`` on the image, projected as ``deepsky.vert`` projects it, as a polygon of 32 points
@@ -868,9 +919,10 @@ class DeepSkyLayer(GLOwner):
             q.vaos["up"] = self.own(self.ctx.vertex_array(self._up_prog, geometry))
         if q is self._quads[FUSED]:  # the fused pass's programs read every attribute, as the light's do
             for k in {kind for kind, _f, _n in q.runs}:
-                if f"fused{k}" not in q.vaos:
-                    q.vaos[f"fused{k}"] = self.own(self.ctx.vertex_array(
-                        self._fused_prog(k), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
+                for name, hdr in ((f"fused{k}", True), (f"fused_dark{k}", False)):
+                    if name not in q.vaos:
+                        q.vaos[name] = self.own(self.ctx.vertex_array(
+                            self._fused_prog(k, hdr), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
         q.buf.write(raw)
         # one indirect command per run, (vertices, instances, first vertex, first instance) and a pad word:
         # moderngl steps through indirect commands 20 bytes at a time

@@ -129,3 +129,52 @@ def test_the_fused_glow_beyond_its_polygon_changes_no_pixel_of_a_black_sky(ctx: 
         tex.release()
         layer.release()
         r.release()
+
+
+@pytest.mark.gl
+def test_the_fused_glow_without_stars_reads_the_buffer_only_under_the_other_glows(ctx: Any) -> None:
+    """M31 from 45 kpc (no catalogue star in the view, M32 and others over its disc): the fused pass drawn without
+    the HDR read and again with it over the other glows' boxes is the one pass reading it everywhere, bit for
+    bit; and where a star is drawn the split is not taken."""
+    from spacesim.core.vocabulary import RenderSettings
+    from spacesim.deepsky.catalog import load_catalog
+    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.render import deepsky as rd
+    from spacesim.render.starfield import StarRenderer
+    from spacesim.seed.camera import camera_for, look_orientation
+    from spacesim.sky.stars import StarField
+
+    cat = load_catalog()
+    i = cat.index("M31")
+    p = cat.directions()[i] * cat.distance_pc[i]
+    size = (480, 300)
+    r = StarRenderer(ctx, size, RenderSettings(fov_deg=60.0))
+    # one star, near the camera and in the view, or far behind it
+    ahead = p * (1.0 - 45.5e3 / np.linalg.norm(p)) + 10.0 * p / np.linalg.norm(p)
+    layer = rd.DeepSkyLayer(r)
+    tex = ctx.texture(size, 4)
+    fbo = ctx.framebuffer(color_attachments=[tex])
+    cam = camera_for("quaternion", tuple(p * (1.0 - 45.5e3 / np.linalg.norm(p))), look_orientation(10.68, 41.27))
+
+    def frame(split: bool) -> np.ndarray:
+        layer.fused_split = split
+        r.render(cam, fbo)
+        assert layer._quads[rd.FUSED].count == 1
+        return np.frombuffer(fbo.read(components=4), dtype=np.uint8).reshape(size[1], size[0], 4)[..., :3].copy()
+
+    try:
+        for where, shown in ((-p, 0), (ahead, 1)):
+            r.set_stars(StarField(positions=np.array([where]), at_infinity=np.array([False]),
+                                  magnitude=np.array([-3.0], dtype=np.float32),
+                                  color=np.ones((1, 3), dtype=np.float32), hip=np.zeros(1, dtype=np.int32),
+                                  source="test"))
+            split, whole = frame(True), frame(False)
+            assert r._drawn_stars == shown
+            assert layer._fetch_rects  # other glows meet M31's box: drawn again over theirs
+            assert (split > 0).any(axis=2).sum() > 5000
+            assert np.array_equal(split, whole)
+    finally:
+        release_framebuffer(ctx, fbo)
+        tex.release()
+        layer.release()
+        r.release()
