@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import re
 from collections.abc import Iterator
@@ -158,13 +159,19 @@ def dark_reach(row: np.ndarray) -> float:
     >>> 0.5 < dark_reach(row) < 1.0, dark_reach(row * 0.0)
     (True, 0.0)
     """
-    r = np.linspace(0.0, 1.0, 257)
     kind = int(row[12])
     light = float(np.max(row[9:12])) * float(row[18]) * (1.12 if kind == dl.NEBULA else 1.0)
-    p = light * envelope(kind, r, bulge=float(row[13]), arms=float(row[14]), bar=float(row[15]),
-                         king_c=float(row[17]))
-    over = np.flatnonzero(p >= DARK_LIGHT)  # non-increasing: below from the grid point after the last over on
-    return 0.0 if not len(over) else float(r[min(int(over[-1]) + 1, len(r) - 1)])
+    env = _envelope_grid(kind, float(row[13]), float(row[14]), float(row[15]), float(row[17]))
+    over = np.flatnonzero(light * env >= DARK_LIGHT)  # non-increasing: below from the point after the last over on
+    return 0.0 if not len(over) else min(int(over[-1]) + 1, len(env) - 1) / (len(env) - 1)
+
+
+@functools.lru_cache(maxsize=256)
+def _envelope_grid(kind: int, bulge: float, arms: float, bar: float, king_c: float) -> np.ndarray:
+    """:func:`envelope` at r = 0, 1/256, ..., 1 (a moving camera's frames re-make the fused glow's reach)."""
+    env = envelope(kind, np.linspace(0.0, 1.0, 257), bulge=bulge, arms=arms, bar=bar, king_c=king_c)
+    env.setflags(write=False)
+    return env
 
 
 def polygon_source(vert: str, sides: int = POLY_SIDES) -> str:
