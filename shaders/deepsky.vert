@@ -14,6 +14,10 @@ uniform vec2 tan_half;  // tan of the half fov (x, y) over the guard-banded buff
 // With POLY defined (spacesim.render.deepsky.polygon_source): not the quad but a regular POLY-gon round the
 // circle of this radius in (s, t), as a fan of POLY - 2 triangles (3 (POLY - 2) vertices an instance)
 uniform float reach;
+#else
+// the quad's growth (a share of its semi-axes): 0 but in a tone map drawn into a window's own framebuffer
+// (spacesim.render.deepsky.WINDOW_QUAD_PAD); the ellipse within it (st < 1) is the glow's still
+uniform float quad_pad;
 #endif
 out vec2 st;
 out vec2 uv;       // for tonemap.frag (unused there)
@@ -32,6 +36,8 @@ void main() {
 #else
     int k = gl_VertexID % 6;
     vec2 c = vec2((k == 1 || k == 2 || k == 4) ? 1.0 : -1.0, (k == 2 || k == 4 || k == 5) ? 1.0 : -1.0);
+    // the quad grown about its centre, st with it (the same glow; not a bulge's part): 0 but in a window's tone map
+    c *= shape2.w > 1.5 ? 1.0 : 1.0 + quad_pad;
 #endif
     if (shape2.w > 1.5) {  // a disc's bulge alone: the middle of the quad (BULGE_REACH, x stretched by a bar)
         c *= vec2(min(1.0, 0.35 * (1.0 + 2.5 * shape.w)), 0.35);
