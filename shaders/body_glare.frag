@@ -11,6 +11,7 @@ uniform vec3 color;        // linear RGB, max channel 1
 uniform vec4 point;        // core peak, core sigma (px), glow amplitude, glow r0 (px): weights applied
 uniform vec4 disc;         // disc peak, glare at the limb (weight applied), rho (px), w
 uniform float sprite;      // sprite radius R (px): the window (1 - (r/R)^2)^2 of the core, glow and glare
+uniform float reach;       // a disc alone (no POINT_TERMS): its glare drawn this far (px), no farther
 
 out vec4 frag;
 
@@ -24,7 +25,7 @@ void main() {
                + point.z * pow(1.0 + (r / point.w) * (r / point.w), -1.5) * win;
     emit += disc.y * pow(1.0 + (s / point.w) * (s / point.w), -1.5) * win;
 #else
-    float emit = disc.y * pow(1.0 + (s / point.w) * (s / point.w), -1.5) * win;
+    float emit = r < reach ? disc.y * pow(1.0 + (s / point.w) * (s / point.w), -1.5) * win : 0.0;
 #endif
     frag = vec4(color * emit, 0.0);
 }

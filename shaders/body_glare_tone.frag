@@ -9,6 +9,7 @@ uniform vec3 color;        // linear RGB, max channel 1
 uniform vec4 point;        // core peak, core sigma (px), glow amplitude, glow r0 (px): weights applied
 uniform vec4 disc;         // disc peak, glare at the limb (weight applied), rho (px), w
 uniform float sprite;      // sprite radius R (px): the window (1 - (r/R)^2)^2 of the glare
+uniform float reach;       // the glare drawn this far (px), no farther (as body_glare.frag's)
 struct GlareOverHdr { int unused; };
 // x rounded toward zero to a half float (normal: 10 bits of mantissa; below 2^-14 steps of 2^-24)
 float glare_half(float x) {
@@ -21,7 +22,7 @@ vec4 glare_fetch(GlareOverHdr marker, ivec2 texel, int lod) {
     float u = (r / sprite) * (r / sprite);
     float win = u < 1.0 ? (1.0 - u) * (1.0 - u) : 0.0;
     float s = max(r - disc.z, 0.0);
-    float emit = disc.y * pow(1.0 + (s / point.w) * (s / point.w), -1.5) * win;
+    float emit = r < reach ? disc.y * pow(1.0 + (s / point.w) * (s / point.w), -1.5) * win : 0.0;
     vec3 sum = c.rgb + color * emit;
     c.rgb = vec3(glare_half(sum.r), glare_half(sum.g), glare_half(sum.b));
     return c;

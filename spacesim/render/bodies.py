@@ -197,7 +197,7 @@ class BodyLayer(GLOwner):
                 prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"), fragment_shader=(
                     glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms else glare)))
                 self._glare[terms] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                    "rect", "centre_px", "color", "point", "disc", "sprite") if n in prog})
+                    "rect", "centre_px", "color", "point", "disc", "sprite", "reach") if n in prog})
             self._points_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "body_points.vert"),
                                                      fragment_shader=read_text("shaders", "body_points.frag")))
             self._points_vbo = self.own(ctx.buffer(reserve=len(BODIES) * _POINT_FLOATS * 4))
@@ -562,9 +562,10 @@ class BodyLayer(GLOwner):
                     u["rect"].value = tuple(float(v) for v in r4)
                     vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
                 self.draw_calls += len(casts)
-            # a disc alone: its glare's bands reach only as far as it adds light that shows
+            # a disc alone: its glare is drawn only as far as it adds light that shows, and its bands reach that far
             glare_px = (min(sprite, _glare_reach(shared["disc"][1] * max(color), look.glow_radius, rho, sprite))
                         if self.cut_glare and not terms else sprite)
+            shared["reach"] = glare_px
             if handed:  # the cast's square tone-mapped as it is, the bands round it with the glare added
                 self._overlay = (shared, _ring_rects(rect, inner, centre_px, glare_px, view))
                 frame: list[tuple[float, float, float, float]] = []

@@ -124,8 +124,9 @@ def test_the_glare_cut_where_it_adds_under_half_a_step_is_within_one_level(gl: A
     assert 0.0 < areas[True] < 0.8 * areas[False]  # fewer pixels through the glare's tone map
     diff = np.abs(images[True] - images[False]).max(axis=2)
     # within one level everywhere; one level off where that light or the diffuse map's dithered value (which
-    # the pixels beyond the cut now take, within a level of the exact tone map) rounds the other way
-    assert diff.max() <= 1 and (diff > 0).mean() < 0.02, (diff.max(), (diff > 0).mean())
+    # the pixels beyond the cut now take, within a level of the exact tone map) rounds the other way: at most
+    # 0.4 % of the pixels on black, 1.8–2.3 % with the Milky Way behind the glare (the Moon filling a 3° view)
+    assert diff.max() <= 1 and (diff > 0).mean() < (0.03 if galaxy else 0.005), (diff.max(), (diff > 0).mean())
     assert images[True].max(axis=2).mean() > (2.0 if galaxy else 0.1)  # not a black image
 
 
