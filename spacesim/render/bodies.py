@@ -30,7 +30,8 @@ bodies in one draw call (``shaders/body_points.*``, body.frag's arithmetic: the 
 body's quad is split into the square that can hold all its ray cast lights — its disc, rings and air's
 glow (body.frag) — and the frame round it, where only the glare and the point's PSF fall
 (``shaders/body_glare.frag``, the same arithmetic again, an eclipsed body's glare dimmed alike; for a disc
-alone only the bands of it that reach its glare's circle, beyond which it adds nothing); a disc filling
+alone only the bands of it that reach the circle beyond which its glare adds under half an 8-bit step,
+:data:`GLARE_CUT`: no change on black, at most one level elsewhere); a disc filling
 the view without the point's light (a ringed planet close up, not shaded at half resolution) is cast over
 that square alone, not the whole image; a ringed planet's square is cut down to its globe's square and the
 box round its rings' outline in perspective, and where no glare is drawn round it, to the horizontal bands of
@@ -43,7 +44,9 @@ filling the view without rings is shaded at half resolution (``half_res``); when
 the star renderer's full-screen tone map brings it up itself (:meth:`BodyLayer.tone_image`,
 ``shaders/body_tone.frag``: one full-screen pass, not an upsample into the linear buffer and then the tone
 map), else ``shaders/body_up.frag`` blends it in. In body.frag the rings' 16 rays across a pixel are cast
-only where the rings are thinner than a pixel and one of the rays can meet them.
+only where the rings are thinner than a pixel and one of the rays can meet them; a disc alone (no point's
+core or glow) is cast by a variant without their terms (``POINT_TERMS`` 0), and the Earth's night map is its
+surface texture's alpha (``NIGHT_IN_SURF``: one texture read a pixel, the same values).
 """
 from __future__ import annotations
 
@@ -150,6 +153,7 @@ class BodyLayer(GLOwner):
         self.cover_stars = True
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_cache: tuple[BodyStates, _Seen] | None = None
+        self._visible_last: tuple[tuple[Any, ...], np.ndarray] | None = None  # _visible's last question, answer
         #: a body that is only a point joins a batch of point sprites (one draw call for a run of them); False
         #: draws each one as its own quad through ``shaders/body.frag`` (the same light: a test compares them)
         self.batch_points = True
@@ -162,6 +166,18 @@ class BodyLayer(GLOwner):
         #: tone map (:meth:`tone_overlay`: one pass over those pixels, not the glare into the buffer and then
         #: their tone map); False: drawn into the buffer (a test compares)
         self.glare_in_tone = True
+        #: a disc alone's glare round its ray cast is drawn (or left to the tone map) only as far out as it adds
+        #: at least :data:`GLARE_CUT` of linear light (:func:`_glare_reach`: less than half an 8-bit step on
+        #: black, under one step on any background); False: to its sprite's circle (a test compares)
+        self.cut_glare = True
+        #: a resolved disc without the point's core and glow (both zero) is cast through body.frag compiled
+        #: without their terms (``POINT_TERMS`` 0: zero times what they would be, the same light); False: with
+        #: them (a test compares)
+        self.terms_out = True
+        #: a night map of its surface map's size is made the surface texture's alpha (one texture read a pixel
+        #: instead of two, the same values); False: a texture of its own (a test compares; set before the
+        #: body's first frame)
+        self.night_in_alpha = True
         #: the last frame's disc whose glare round its ray cast's square it leaves to :meth:`tone_overlay`: the
         #: uniforms body_glare.frag would take, and the bands round that square (NDC) its glare reaches
         self._overlay: tuple[dict[str, Any], list[_Rect]] | None = None
@@ -181,7 +197,7 @@ class BodyLayer(GLOwner):
                 prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"), fragment_shader=(
                     glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms else glare)))
                 self._glare[terms] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                    "rect", "centre_px", "color", "point", "disc", "sprite") if n in prog})
+                    "rect", "centre_px", "color", "point", "disc", "sprite", "reach") if n in prog})
             self._points_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "body_points.vert"),
                                                      fragment_shader=read_text("shaders", "body_points.frag")))
             self._points_vbo = self.own(ctx.buffer(reserve=len(BODIES) * _POINT_FLOATS * 4))
@@ -191,6 +207,8 @@ class BodyLayer(GLOwner):
             self.release()
             raise
         self._inv_proj = b""
+        self._proj_key: tuple[float, float] | None = None
+        self._proj = np.eye(4)
         self._viewport = (1.0, 1.0)
         #: a disc filling the view (without rings) is shaded at half resolution and brought up bilinearly (a
         #: quarter of the per-pixel work on llvmpipe; its maps are magnified there anyway, its limb
@@ -299,8 +317,12 @@ class BodyLayer(GLOwner):
         g = self.stars.guard_px((w_img, h_img))
         vw, vh = w_img + 2 * g, h_img + 2 * g
         half = math.atan(math.tan(math.radians(fov) / 2.0) * vh / h_img)
-        proj = perspective(math.degrees(2.0 * half), vw / vh)
-        self._inv_proj = gl_bytes(np.linalg.inv(proj))
+        proj_key = (math.degrees(2.0 * half), vw / vh)
+        if proj_key != self._proj_key:  # the projection and its inverse's bytes: made when the view changes
+            self._proj = perspective(*proj_key)
+            self._inv_proj = gl_bytes(np.linalg.inv(self._proj))
+            self._proj_key = proj_key
+        proj = self._proj
         self._viewport = (float(vw), float(vh))
         ppr = 0.5 * h_img / math.tan(math.radians(fov) / 2.0)
         view_half = math.atan(math.hypot(0.5 * vw, 0.5 * vh) / ppr)  # the centre to a buffer corner
@@ -387,6 +409,12 @@ class BodyLayer(GLOwner):
         guard-banded buffer) with their disc (a resolved one's rings and air too) and
         widest sprite, brighter than the limit (what :meth:`_draw_body` would otherwise find one body at a
         time), where the camera sees them (``seen``: :func:`_seen`)."""
+        lim = photometry.limiting_magnitude(settings, fov, stops)
+        # star_cover and draw_into of one frame ask the same question: answered once
+        key = (st, seen, rot.tobytes(), ppr, view_half, lim, settings.max_radius_px)
+        last = self._visible_last
+        if last is not None and last[0][0] is st and last[0][1] is seen and last[0][2:] == key[2:]:
+            return last[1]
         rel, dist = seen[0], seen[1]
         eye_z = rel @ rot[2]
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -394,11 +422,12 @@ class BodyLayer(GLOwner):
             ext = np.where(ang * ppr > photometry.DISC_START, self._row_extents(), 1.0)
             ang_x = np.where(ext > 1.0, np.arcsin(np.minimum(1.0, ext * st.radius_pc / dist)), ang)
             off = np.arccos(np.clip(-eye_z / dist, -1.0, 1.0))
-        lim = photometry.limiting_magnitude(settings, fov, stops)
         ok = (~st.inside & (off <= view_half + ang_x + settings.max_radius_px / ppr)
               & (st.magnitude + seen[2] < lim) & ~((eye_z >= 0.0) & (ang_x < 0.5)))
         rows = np.flatnonzero(ok)
-        return rows[np.argsort(-st.distance_pc[rows], kind="stable")]
+        shown = rows[np.argsort(-st.distance_pc[rows], kind="stable")]
+        self._visible_last = (key, shown)
+        return shown
 
     def _draw_body(self, i: int, st: BodyStates, seen: tuple[np.ndarray, np.ndarray, np.ndarray], rot: np.ndarray,
                    proj: np.ndarray, ppr: float, view: tuple[int, int], settings: RenderSettings, fov: float,
@@ -477,7 +506,9 @@ class BodyLayer(GLOwner):
             # the nearest body drawn (nothing is drawn after it), a disc alone: its glare round the ray cast is
             # added where the tone map reads those pixels (tone_overlay), not drawn into the buffer first
             handed = split and not terms and self.glare_in_tone and i == self._last_row
-            _prog, vao, u = self._variant(self._features(name, occ) + ((("EMIT", 0),) if no_emit else ())
+            # a disc alone (no point's core or glow): its variant has none of their arithmetic
+            alone = (("POINT_TERMS", 0),) if not terms and not no_emit and self.terms_out else ()
+            _prog, vao, u = self._variant(self._features(name, occ) + ((("EMIT", 0),) if no_emit else alone)
                                           if w > 0.0 else (("RESOLVED", 0),))
             if "inv_proj" in u:
                 u["inv_proj"].write(self._inv_proj)
@@ -531,15 +562,19 @@ class BodyLayer(GLOwner):
                     u["rect"].value = tuple(float(v) for v in r4)
                     vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
                 self.draw_calls += len(casts)
+            # a disc alone: its glare is drawn only as far as it adds light that shows, and its bands reach that far
+            glare_px = (min(sprite, _glare_reach(shared["disc"][1] * max(color), look.glow_radius, rho, sprite))
+                        if self.cut_glare and not terms else sprite)
+            shared["reach"] = glare_px
             if handed:  # the cast's square tone-mapped as it is, the bands round it with the glare added
-                self._overlay = (shared, _ring_rects(rect, inner, centre_px, sprite, view))
+                self._overlay = (shared, _ring_rects(rect, inner, centre_px, glare_px, view))
                 frame: list[tuple[float, float, float, float]] = []
                 lit = [inner]
             elif not split:
                 frame = []
                 lit = [r4 for r4 in casts if r4[0] < r4[2] and r4[1] < r4[3]]
             elif not terms:  # all the light lies within the sprite: only the bands that reach it
-                frame = _ring_rects(rect, inner, centre_px, sprite, view)
+                frame = _ring_rects(rect, inner, centre_px, glare_px, view)
                 lit = [inner, *frame]
             else:
                 frame = _frame_rects(rect, inner)
@@ -719,7 +754,10 @@ class BodyLayer(GLOwner):
         return self._extents
 
     def _surface(self, name: str) -> tuple[moderngl.Texture, moderngl.Texture | None, float] | None:
-        """The body's surface map as mipmapped textures (made on first use, owned by the layer)."""
+        """The body's surface map as mipmapped textures (made on first use, owned by the layer): (surface, night
+        or None, gain); a night map of the surface's size is the surface texture's alpha (one texture read a
+        pixel, not two: each channel is filtered alone, so the same values), its entry the surface texture
+        again (:attr:`night_in_alpha`)."""
         if name in self.surface_textures:
             return self.surface_textures[name]
         from spacesim.solar.surfaces import surface_map
@@ -728,11 +766,14 @@ class BodyLayer(GLOwner):
         entry = None
         if sm is not None:
             rgb = np.ascontiguousarray(np.clip(sm.rgb, 0.0, 1.0), dtype=np.float32)
-            tex = self.own(mipmapped_texture(self.ctx, rgb))
+            nm = None if sm.night is None else np.ascontiguousarray(np.clip(sm.night, 0.0, 1.0), dtype=np.float32)
             night = None
-            if sm.night is not None:
-                nm = np.ascontiguousarray(np.clip(sm.night, 0.0, 1.0), dtype=np.float32)
-                night = self.own(mipmapped_texture(self.ctx, nm))
+            if nm is not None and self.night_in_alpha and nm.shape == rgb.shape[:2]:
+                tex = night = self.own(mipmapped_texture(self.ctx, np.concatenate([rgb, nm[:, :, None]], axis=2)))
+            else:
+                tex = self.own(mipmapped_texture(self.ctx, rgb))
+                if nm is not None:
+                    night = self.own(mipmapped_texture(self.ctx, nm))
             # the map's mean brightest channel shows at the flat colour's brightness
             mean = float(np.max(rgb.reshape(-1, 3).mean(axis=0)))
             entry = (tex, night, 1.0 / max(mean, 1e-3))
@@ -819,6 +860,7 @@ class BodyLayer(GLOwner):
         surf = self._surface(name)
         return (("MODEL", SHADING.get(name, 2)), ("HAS_MAP", int(surf is not None)),
                 ("HAS_NIGHT", int(surf is not None and surf[1] is not None)),
+                ("NIGHT_IN_SURF", int(surf is not None and surf[1] is surf[0])),
                 ("HAS_RING", int(self._ring(name) is not None)), ("HAS_ATMO", int(name in ATMOSPHERE)),
                 ("HAS_OCC", int(bool(occ))))
 
@@ -844,8 +886,9 @@ class BodyLayer(GLOwner):
             _set(u, "map_gain", surf[2])
             _set(u, "lon_offset", _map_drift(name, self.jd_tt - lt_days) / 360.0)
             if surf[1] is not None:
-                surf[1].use(_NIGHT_UNIT)
-                _set(u, "night_map", _NIGHT_UNIT)
+                if surf[1] is not surf[0]:
+                    surf[1].use(_NIGHT_UNIT)
+                    _set(u, "night_map", _NIGHT_UNIT)
                 _set(u, "night_gain", NIGHT_GAIN)
         ring = self._ring(name)
         if ring is not None:
@@ -896,6 +939,36 @@ def tone_source_over_hdr(snippet: str, diffuse: bool = False) -> str:
     if text.count(decl) != 1 or "texelFetch(hdr," not in text:
         raise RuntimeError(f"shaders/tonemap.frag no longer reads `hdr` as shaders/{snippet} expects")
     return text.replace(decl, f"{decl}\n{read_text('shaders', snippet)}")
+
+
+#: the least light (linear, the brightest channel) a disc's glare round its ray cast is drawn with
+#: (:func:`_glare_reach`): photometry's half 8-bit step, so that beyond it the glare would change no pixel on
+#: black (the display's steepest) and none by more than one step on a brighter background
+GLARE_CUT = photometry.THRESHOLD
+
+
+def _glare_reach(amp: float, r0: float, rho: float, sprite: float, cut: float = GLARE_CUT) -> float:
+    """How far (px from the centre) a disc's glare — ``amp (1 + (s/r0)²)^-1.5 (1 - (r/sprite)²)²`` at ``s = r -
+    rho`` px beyond its limb, body_glare.frag's ``disc.y`` term times its colour's brightest channel — adds at
+    least ``cut`` (it falls off monotonically beyond the limb): ``rho`` where it never does, ``sprite`` at most;
+    rounded up to the next 1/64 px.
+
+    >>> _glare_reach(0.2119, 14.74, 78.15, 185.3)  # fly's start, the Earth's glare: its sprite 185 px, 153 px
+    153.21875
+    >>> _glare_reach(1e-5, 14.74, 78.15, 185.3), _glare_reach(1e3, 14.74, 78.15, 185.3)
+    (78.15, 184.59375)
+    """
+    def glare(r: float) -> float:
+        s, u = (r - rho) / r0, (r / sprite) ** 2
+        return amp * (1.0 + s * s) ** -1.5 * (1.0 - u) ** 2 if u < 1.0 else 0.0
+
+    if not r0 > 0.0 or sprite <= rho or glare(rho) < cut:
+        return rho
+    lo, hi = rho, sprite  # glare(lo) >= cut > glare(hi)
+    while hi - lo > 1.0 / 64.0:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if glare(mid) >= cut else (lo, mid)
+    return min(sprite, math.ceil(hi * 64.0) / 64.0)
 
 
 #: how far (px) within a globe's silhouette the stars it covers lie (:meth:`BodyLayer.star_cover`): its
