@@ -9,14 +9,25 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import settings
+from hypothesis import configuration, settings
+from hypothesis.database import DirectoryBasedExampleDatabase
+
+GOLDEN_DIR = Path(__file__).parent / "golden"
+
+# Hypothesis keeps what it derives once per machine under its home directory, ./.hypothesis by default: the
+# Unicode tables its text strategies draw from (about 5 s of one core to compute, in each worker that needs
+# them first) and the constants it collects from each source file (by the file's hash). A fresh checkout (CI,
+# a measured run) computed them again every run; they are kept in the user's cache instead, as the program
+# keeps its own derived data there. The examples a test failed on stay with the checkout.
+if not os.environ.get("HYPOTHESIS_STORAGE_DIRECTORY"):
+    configuration.set_hypothesis_home_dir(
+        Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "spacesim-tests" / "hypothesis")
+_EXAMPLES = DirectoryBasedExampleDatabase(Path(__file__).resolve().parents[1] / ".hypothesis" / "examples")
 
 # CI replays the same examples every run (a red CI must be reproducible); locally hypothesis explores.
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
-settings.register_profile("dev", deadline=None)
+settings.register_profile("dev", deadline=None, database=_EXAMPLES)
 settings.load_profile("ci" if os.environ.get("CI") else os.environ.get("HYPOTHESIS_PROFILE", "dev"))
-
-GOLDEN_DIR = Path(__file__).parent / "golden"
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
