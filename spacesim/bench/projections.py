@@ -31,7 +31,7 @@ def projection_benchmarks(ctx: Any, quick: bool) -> dict[str, Any]:
     from spacesim.seed.camera import QuaternionCamera, look_orientation
     from spacesim.sky.stars import load_field
 
-    frames = 2 if quick else 9
+    frames = 1 if quick else 9
     field = load_field("hipparcos")
     settings = RenderSettings()
     camera = QuaternionCamera(orientation=look_orientation(83.8, -1.0, 0.0))

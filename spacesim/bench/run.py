@@ -370,14 +370,15 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
         for i in range(repeats):
             env["XDG_CACHE_HOME"] = str(tmpd / f"cold{i}")  # an empty cache each time
             cold.append(_wall(first, env))
-        env["XDG_CACHE_HOME"] = str(tmpd / "warm")
-        _wall(first, env)  # fills the cache
+        # the warm runs read the cache the last cold run filled (a run of its own to fill one would be the
+        # same cold run again)
         warm = [_wall(first, env) for _ in range(repeats)]
         shot_png = str(tmpd / "shot.png")
         # stars only, as the floor draws: no Milky Way, no deep-sky objects (both on by default)
         shot = [py, "-m", "spacesim", "shot", shot_png, "--no-galaxy", "--no-deep-sky",
                 "--size", f"{SIZE[0]}x{SIZE[1]}"]
-        _wall(shot, env)  # warm-up, like the first-frame and floor runs get
+        if not quick:  # warm-up, like the first-frame runs get (a quick run measures its one shot as it comes)
+            _wall(shot, env)
         shots = [_wall(shot, env) for _ in range(repeats)]
 
         # the bare floor draws the same stars: the full sky's camera-relative unit directions
@@ -388,7 +389,8 @@ def startup_benchmarks(quick: bool) -> dict[str, Any]:
         pts_path = str(tmpd / "stars.npy")
         np.save(pts_path, dirs.astype("f4"))
         floor_cmd = [py, "-c", BARE_FLOOR_PROGRAM, pts_path, str(tmpd / "floor.png"), BARE_VS, BARE_FS]
-        _wall(floor_cmd, env)
+        if not quick:
+            _wall(floor_cmd, env)
         floors = [_wall(floor_cmd, env) for _ in range(repeats)]
     out: dict[str, Any] = {
         "repeats": repeats,

@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 
 from spacesim.bench import floor, report
+from spacesim.bench.galaxy import GALAXY_VIEWS
 
 ROOT = Path(__file__).resolve().parents[2]
-#: the tests share one quick run (a module fixture, ~15 s): one xdist worker makes it, not both
+#: the tests share one quick run (a module fixture, ~12 s): one xdist worker makes it, not both
 pytestmark = pytest.mark.xdist_group("bench-quick-report")
 
 
@@ -63,6 +64,16 @@ def test_quick_json_has_every_section(quick_report: dict[str, Any]) -> None:
     for key in ("quaternion", "matrix_literal", "matrix_reorthonormalised"):
         assert _positive(r["camera_step_us"][key]["median"]), key
     assert _positive(r["memory"]["maxrss_mib"]) and _positive(r["memory"]["tracemalloc_peak_mib"])
+    gx = r["galaxy"]
+    assert gx["frames"] == 3 and _positive(gx["hipparcos_ms"]) and _positive(gx["hipparcos_all_ms"])
+    for name in GALAXY_VIEWS:
+        assert _positive(gx[name]["frame_ms"]) and _positive(gx[name]["vs_hipparcos"]), name
+    assert _positive(gx["startup"]["shot_s"]) and _positive(gx["startup"]["shot_galaxy_s"])
+    pj = r["projections"]
+    assert pj["frames"] == 1
+    for key in ("equirect", "equirect_faces1024", "six_faces_1024", "perspective", "resample_only"):
+        assert pj[f"{key}_ms"]["n"] == 1 and _positive(pj[f"{key}_ms"]["median"]), key
+    assert _positive(pj["equirect_vs_six_faces_1024"]) and _positive(pj["equirect_vs_perspective"])
     assert set(r["verdicts"]) == set(report.TARGETS)
     for v in r["verdicts"].values():
         assert isinstance(v["met"], bool) and v["met"] == (v["value"] is not None and v["value"] <= v["target"])
