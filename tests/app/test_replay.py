@@ -357,8 +357,12 @@ def test_tour_flight_is_valid() -> None:
     assert cam.orthonormality_error() < 1e-12
 
 
+# the tour starts at the Sun: its galaxy stars near it are cells of the ones around the Sun to V 9 that
+# the galaxy-star tests generate on their xdist worker (``memo_cells``; a cell is a pure function of its key)
 @pytest.mark.slow
 @pytest.mark.gl
+@pytest.mark.xdist_group("galaxy-stars-cells-at-the-sun")
+@pytest.mark.usefixtures("memo_cells")
 def test_render_tour(ctx: Any, tmp_path: Path) -> None:
     out = tmp_path / "tour"
     paths = replay.render_tour(out, size=(96, 64), fps=1, keyframes=4, ctx=ctx)  # 4 of the video's frames

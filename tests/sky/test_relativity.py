@@ -1,4 +1,5 @@
-"""The relativistic view's physics against analytic values and numerical integration (scipy is the oracle)."""
+"""The relativistic view's physics against analytic values and numerical integration (scipy is the oracle, imported
+by the functions that integrate: its import takes a second, which a worker that runs none of them saves)."""
 from __future__ import annotations
 
 import itertools
@@ -6,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy import integrate
 
 from spacesim.sky import colour
 from spacesim.sky import relativity as rel
@@ -87,6 +87,8 @@ def _cmf_integral(spectrum_nu, k: int) -> float:  # type: ignore[no-untyped-def]
         lam = lam_nm * 1e-9
         nu = C / lam
         return float(colour.cie1931_cmf([lam_nm])[k][0] * spectrum_nu(nu) * C / lam**2)
+    from scipy import integrate
+
     return float(integrate.quad(f, 360.0, 830.0, limit=200, epsabs=0.0, epsrel=1e-9)[0])
 
 
@@ -132,6 +134,8 @@ def _bessell_s_of_nu(nu: float) -> float:
 
 def _band_flux_nu(spectrum_nu) -> float:  # type: ignore[no-untyped-def]
     """∫ S(ν) F_ν dν over the V band, integrated in frequency (the response is defined on λ: piecewise)."""
+    from scipy import integrate
+
     lam = rel.BESSELL_V[:, 0] * 1e-9
     total = 0.0
     for a, b in itertools.pairwise(lam):  # one piece per 10 nm (linear response within it)
@@ -157,6 +161,8 @@ def test_a_hot_star_ahead_fades_in_v_while_its_bolometric_flux_grows() -> None:
 
 def test_bolometric_and_radiance_laws_by_integration() -> None:
     t, d = 6000.0, 1.7
+    from scipy import integrate
+
     def total(f) -> float:  # type: ignore[no-untyped-def]
         return float(integrate.quad(f, 1e11, 1e17, limit=400, points=[1e14, 1e15], epsrel=1e-10)[0])
     rest = total(lambda nu: rel.planck_nu(t, nu))

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import stats
 
 from spacesim.core.errors import EnvironmentProblem, UsageError
 from spacesim.sky import stars
@@ -35,6 +34,8 @@ def test_seeded_and_deterministic() -> None:
 
 
 def test_uniform_on_the_sphere(field: StarField) -> None:
+    from scipy import stats  # imported here: the import takes seconds, and only this test needs it
+
     p = field.positions
     assert np.allclose(np.linalg.norm(p, axis=1), 1.0)
     # uniform on the sphere ⇔ z uniform on [−1, 1] and the azimuth uniform on [0, 2π)
