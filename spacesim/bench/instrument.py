@@ -45,7 +45,7 @@ class DriverTimer:
 
 
 #: The renderer's GL objects whose calls reach the driver in a frame.
-TIMED_ATTRS = ("_star_vao", "_sprite_tone_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex")
+TIMED_ATTRS = ("_star_vao", "_sprite_tone_vao", "_tone_vao", "_hdr_fbo", "_hdr_tex", "_feedback")
 
 
 class NoDraw:
@@ -71,7 +71,7 @@ class NoDraw:
 
 def stub_draws(renderer: Any) -> dict[str, Any]:
     """Replace the renderer's vertex arrays, framebuffers and HDR texture by :class:`NoDraw`."""
-    saved = {name: getattr(renderer, name) for name in TIMED_ATTRS}
+    saved = {name: getattr(renderer, name, None) for name in TIMED_ATTRS}
     for name, obj in saved.items():
         if obj is not None:
             setattr(renderer, name, NoDraw(obj))
@@ -80,7 +80,7 @@ def stub_draws(renderer: Any) -> dict[str, Any]:
 
 def instrument(renderer: Any, clock: list[float]) -> dict[str, Any]:
     """Wrap the renderer's GL objects in :class:`DriverTimer`; returns the originals to restore."""
-    saved = {name: getattr(renderer, name) for name in TIMED_ATTRS}
+    saved = {name: getattr(renderer, name, None) for name in TIMED_ATTRS}
     for name, obj in saved.items():
         if obj is not None:
             setattr(renderer, name, DriverTimer(obj, clock))

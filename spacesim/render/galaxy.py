@@ -407,7 +407,11 @@ class GalaxyLayer(GLOwner):
         assert glstate.STARS.blend_func is not None
         self.ctx.blend_func = glstate.STARS.blend_func
         if self._star_vao is not None:
-            self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
+            draw_points = getattr(r, "draw_points", None)  # the renderer keeps their sprites for its tone map
+            if draw_points is not None:
+                draw_points(self.diffuse_pass, self._star_vao, self.star_count)
+            else:
+                self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
         if self._map_a is None or self._tex_a is None:
             return
         w, h = r.size

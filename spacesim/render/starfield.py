@@ -50,6 +50,7 @@ from spacesim.core.errors import UsageError
 from spacesim.core.resources import read_text
 from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
+from spacesim.gpu.feedback import Feedback
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.projection import perspective
@@ -168,6 +169,12 @@ SPRITE_TONE_PX = 25
 #: pass drew them: more than the few 1/256-px steps by which Mesa's y-flipped rasterisation of a window can
 #: place a sprite's edge differently (see StarRenderer._tone_map), less than a pixel.
 WINDOW_PAD_PX = 1.0 / 16.0
+#: What the star pass records of each point it draws (transform feedback, :class:`~spacesim.gpu.feedback.Feedback`):
+#: stars.vert's clip position and point size, which sprites.vert draws the sprite tone map's points from
+_RECORD_VARYINGS = ("gl_Position", "gl_PointSize")
+_RECORD_FORMAT = ("4f 1f", "clip", "side")
+#: bytes per recorded point
+_RECORD_BYTES = 20
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
@@ -286,8 +293,26 @@ def doppler_table() -> tuple[float, float, np.ndarray]:
     return lo, hi, table
 
 
+@dataclasses.dataclass
+class _Record:
+    """The points one draw of the star program recorded this frame (:meth:`StarRenderer.draw_points`): the
+    buffer, its vertex arrays for the two sprite tone maps (without and with the diffuse light), how many points
+    it holds (``count``, in ``nbytes``) and the frame it is of (``serial``)."""
+
+    buffer: moderngl.Buffer
+    tone_vao: moderngl.VertexArray
+    sky_vao: moderngl.VertexArray
+    count: int = 0
+    nbytes: int = 0
+    serial: int = -1
+
+
 class StarRenderer(GLOwner):
     """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
+
+    #: record the star pass's points and draw the sprite tone map from the record (transform feedback; read
+    #: when a renderer is made): the same image as shading the stars again, their vertex work done once
+    record_sprites = True
 
     def __init__(
         self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
@@ -318,6 +343,10 @@ class StarRenderer(GLOwner):
         self._sky_map_tex: moderngl.Texture | None = None
         # VAOs of the sky sprite program over the star buffers of diffuse passes (diffuse_sprites), by buffer
         self._extra_sprite_vaos: dict[int, tuple[moderngl.Buffer, moderngl.VertexArray]] = {}
+        # what the star program's draws of this frame recorded, by who drew (the catalogue's stars: "stars"; a
+        # diffuse pass's own stars: the pass), for the sprite tone map (see draw_points)
+        self._records: dict[Any, _Record] = {}
+        self._serial = 0  # the frame being drawn: a record of another frame is not used
         self._ldr_rbo: moderngl.Renderbuffer | None = None
         self._ldr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
@@ -402,9 +431,14 @@ class StarRenderer(GLOwner):
 
     def _make_programs(self, ctx: moderngl.Context) -> None:
         """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
+        #: transform feedback: the star program's draws record each point's clip position and size, and the
+        #: sprite tone map draws them from that record (sprites.vert) instead of shading the stars again; None:
+        #: the context lacks it, or ``record_sprites`` is off (the stars shaded again, the same image)
+        self._feedback = Feedback.of(ctx) if self.record_sprites else None
         self._star_prog = self.own(
             ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
-                        fragment_shader=read_text("shaders", "stars.frag"))
+                        fragment_shader=read_text("shaders", "stars.frag"),
+                        varyings=_RECORD_VARYINGS if self._feedback is not None else ())
         )
         self._tone_prog = self.own(  # without diffuse light; with it: the "diffuse" tone pass
             ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"), fragment_shader=tonemap_source())
@@ -428,6 +462,18 @@ class StarRenderer(GLOwner):
             self._sky_sprite_prog["diffuse_on"].value = 1.0
         except moderngl.Error:
             self._sprite_tone_prog = self._sky_sprite_prog = None
+        # the sprite tone maps over the recorded points (the stars' and, with the diffuse light, the sky's)
+        self._points_tone_prog: Any = None
+        self._points_sky_prog: Any = None
+        if self._feedback is not None:
+            self._points_tone_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "sprites.vert"), fragment_shader=tonemap_source()))
+            self._points_tone_prog["hdr"].value = 0
+            self._points_sky_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "sprites.vert"), fragment_shader=tonemap_source(diffuse=True)))
+            self._points_sky_prog["hdr"].value = 0
+            self._points_sky_prog["diffuse"].value = DIFFUSE_UNIT
+            self._points_sky_prog["diffuse_on"].value = 1.0
         prog = self._star_prog
         self._uniforms: dict[str, Any] = {
             name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
@@ -444,7 +490,8 @@ class StarRenderer(GLOwner):
         #: the star program's uniforms and the sprite tone maps' (the same vertex stage, the same values)
         self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms)
         #: the sprite tone maps' point_pad uniforms (the stars' and the sky's), as last written (a uniform starts at 0)
-        self._point_pad_uniforms: list[Any] = [u for u in (p_.get("point_pad", None) for p_ in tprogs)
+        pprogs = [p_ for p_ in (self._points_tone_prog, self._points_sky_prog) if p_ is not None]
+        self._point_pad_uniforms: list[Any] = [u for u in (p_.get("point_pad", None) for p_ in (*tprogs, *pprogs))
                                                if u is not None]
         self._point_pad = 0.0
         # the relativistic view: the Doppler table (colour and V flux per ln T) and the velocity's uniforms
@@ -501,6 +548,7 @@ class StarRenderer(GLOwner):
         self._tone_passes.clear()
         self._sky_map_fbo = self._sky_map_tex = None
         self._extra_sprite_vaos.clear()
+        self._records.clear()
         self._velocity_buffer = None
         self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
@@ -535,6 +583,9 @@ class StarRenderer(GLOwner):
         for tp in (self._sprite_tone_prog, self._sky_sprite_prog):
             if tp is not None:
                 tp["tone_guard"].value = g
+        for tp in (self._points_tone_prog, self._points_sky_prog):
+            if tp is not None:
+                tp["guard"].value = g
         self.size = (w, h)
         self._guard = g
         self._static_key = None
@@ -641,7 +692,7 @@ class StarRenderer(GLOwner):
         if not self.culling or culler is None:
             self._draws = 1
             self._drawn_stars = self._count
-            vao.render(moderngl.POINTS, vertices=self._count)
+            self.draw_points("stars", vao, self._count)
             return
         view = self.view(camera, rot)
         if self._velocity_key is not None and self.velocity is not None:
@@ -671,7 +722,54 @@ class StarRenderer(GLOwner):
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
         self._drawn_stars = self._cull_total
-        self._submit(vao)
+        rec = self._recorder("stars", self._cull_total)
+        if rec is None:
+            self._submit(vao)
+            return
+        assert self._feedback is not None
+        if self.multi_draw:
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, indirect=self._indirect,
+                                  draws=self._draws)
+        else:
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=self._ranges)
+
+    def draw_points(self, key: Any, vao: Any, n: int) -> None:
+        """Draw the first ``n`` points of ``vao`` (a vertex array of the star program, :attr:`_star_prog`) and
+        record them as ``key``'s sprites of this frame (transform feedback, where the context has it): the sprite
+        tone map then draws those sprites from the record instead of shading the stars again — the catalogue's
+        stars (``"stars"``) and a diffuse pass's own stars (its key in :attr:`diffuse_sprites`)."""
+        rec = self._recorder(key, n)
+        if rec is None:
+            vao.render(moderngl.POINTS, vertices=n)
+            return
+        assert self._feedback is not None
+        self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=((0, n),))
+
+    def _recorder(self, key: Any, n: int) -> _Record | None:
+        """``key``'s record, made or grown to hold ``n`` points and marked as this frame's (None without
+        transform feedback, or for no points)."""
+        if self._feedback is None or n <= 0:
+            self._records.pop(key, None)
+            return None
+        rec = self._records.get(key)
+        nbytes = n * _RECORD_BYTES
+        if rec is None or rec.buffer.size < nbytes:
+            if rec is not None:
+                for v in (rec.tone_vao, rec.sky_vao, rec.buffer):
+                    self.drop(v)
+            buffer = self.own(self.ctx.buffer(reserve=nbytes + nbytes // 2))
+            progs = (self._points_tone_prog, self._points_sky_prog)
+            vaos = [self.own(self.ctx.vertex_array(p_, [(buffer, *_RECORD_FORMAT)])) for p_ in progs]
+            rec = self._records[key] = _Record(buffer, vaos[0], vaos[1])
+        rec.count = n
+        rec.nbytes = nbytes
+        rec.serial = self._serial
+        return rec
+
+    def _recorded(self, key: Any, n: int) -> _Record | None:
+        """``key``'s record of this frame if it holds ``n`` points, else None."""
+        rec = self._records.get(key)
+        return rec if rec is not None and rec.serial == self._serial and rec.count == n else None
 
     def _submit(self, vao: Any) -> None:
         """Draw the last frame's star ranges (all stars with culling off) with ``vao``."""
@@ -772,7 +870,9 @@ class StarRenderer(GLOwner):
             self._hdr_tex.use(0)
             self.diffuse_texture.use(DIFFUSE_UNIT)
             assert self._sky_sprite_prog is not None
-            self._sky_sprite_prog["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+            for prog_ in (self._sky_sprite_prog, self._points_sky_prog):
+                if prog_ is not None:
+                    prog_["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
         if stars_drawn or extra:  # (the frame's camera: written by _set_uniforms when stars were drawn)
             cam_hi, cam_lo, rot = self._frame_bytes
             su["cam_hi"].write(cam_hi)
@@ -806,8 +906,13 @@ class StarRenderer(GLOwner):
         out.use()
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
-                if stars_drawn and tone_vao is not None:
-                    self._submit(tone_vao)
+                if stars_drawn:
+                    rec = self._recorded("stars", self._drawn_stars)
+                    if rec is not None:
+                        assert self._feedback is not None
+                        self._feedback.replay(rec.sky_vao if sky else rec.tone_vao, rec.count)
+                    elif tone_vao is not None:
+                        self._submit(tone_vao)
                 for vao_, n in extra:
                     vao_.render(moderngl.POINTS, vertices=n)
                 if rects:
@@ -859,13 +964,18 @@ class StarRenderer(GLOwner):
                 and all(p in self.diffuse_sprites for p in self.diffuse_passes))
 
     def _extra_sprites(self) -> list[tuple[moderngl.VertexArray, int]]:
-        """The diffuse passes' star sprites (:attr:`diffuse_sprites`) as VAOs of the sky sprite tone map."""
+        """The diffuse passes' star sprites (:attr:`diffuse_sprites`) as VAOs of the sky sprite tone map: over
+        what the pass's :meth:`draw_points` recorded this frame, else over its star buffer (shaded again)."""
         out: list[tuple[moderngl.VertexArray, int]] = []
         live: set[int] = set()
         if self._sky_sprite_prog is None:
             return out
-        for buf, n in self.diffuse_sprites.values():
+        for key, (buf, n) in self.diffuse_sprites.items():
             if buf is None or n <= 0:
+                continue
+            rec = self._recorded(key, n)
+            if rec is not None:
+                out.append((rec.sky_vao, n))
                 continue
             live.add(buf.glo)
             hit = self._extra_sprite_vaos.get(buf.glo)
@@ -1032,6 +1142,7 @@ class StarRenderer(GLOwner):
         self.empty_reason = None if finite else (
             "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
         )
+        self._serial += 1  # the records of earlier frames are stale from here
         ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.gpu.state
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
