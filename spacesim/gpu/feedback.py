@@ -24,6 +24,7 @@ __all__ = ["Feedback"]
 _GL_TRANSFORM_FEEDBACK_BUFFER = 0x8C8E
 _GL_DRAW_INDIRECT_BUFFER = 0x8F3F
 _GL_POINTS = 0x0000
+_GL_UNSIGNED_INT = 0x1405
 #: bytes between two commands of an indirect buffer (moderngl's stride: 5 words, see starfield)
 _INDIRECT_STRIDE = 20
 
@@ -31,7 +32,7 @@ _uint, _int, _isize, _ptr = ctypes.c_uint, ctypes.c_int, ctypes.c_ssize_t, ctype
 _PROTOS: dict[str, tuple[Any, ...]] = {
     "glUseProgram": (_uint,), "glBindVertexArray": (_uint,), "glBindBuffer": (_uint, _uint),
     "glBindBufferRange": (_uint, _uint, _uint, _isize, _isize), "glBeginTransformFeedback": (_uint,),
-    "glEndTransformFeedback": (), "glDrawArrays": (_uint, _int, _int),
+    "glEndTransformFeedback": (), "glDrawArrays": (_uint, _int, _int), "glDrawElements": (_uint, _int, _uint, _ptr),
     "glMultiDrawArraysIndirect": (_uint, _ptr, _int, _int),
 }
 
@@ -63,11 +64,12 @@ class Feedback:
 
     def record(self, program: Any, vao: Any, buffer: moderngl.Buffer, nbytes: int,
                ranges: Sequence[tuple[int, int]] = (), indirect: moderngl.Buffer | None = None,
-               draws: int = 0) -> None:
+               draws: int = 0, elements: int = 0) -> None:
         """Draw points of ``vao`` with ``program`` — the (first, count) ``ranges``, then ``draws`` commands of
-        ``indirect`` — and record them, in draw order, into the first ``nbytes`` of ``buffer`` (the program's
-        transform feedback varyings, interleaved). The draws rasterise as usual, into the bound framebuffer with
-        the context's state. Points beyond ``nbytes`` are drawn but not recorded."""
+        ``indirect``, then the first ``elements`` indices of its (32-bit) index buffer — and record them, in draw
+        order, into the first ``nbytes`` of ``buffer`` (the program's transform feedback varyings, interleaved).
+        The draws rasterise as usual, into the bound framebuffer with the context's state. Points beyond
+        ``nbytes`` are drawn but not recorded."""
         gl = self._gl
         gl["glUseProgram"](program.glo)
         gl["glBindVertexArray"](vao.glo)
@@ -79,9 +81,12 @@ class Feedback:
             if indirect is not None and draws > 0:
                 gl["glBindBuffer"](_GL_DRAW_INDIRECT_BUFFER, indirect.glo)
                 gl["glMultiDrawArraysIndirect"](_GL_POINTS, None, draws, _INDIRECT_STRIDE)
+            if elements > 0:
+                gl["glDrawElements"](_GL_POINTS, elements, _GL_UNSIGNED_INT, None)
         finally:
             gl["glEndTransformFeedback"]()
 
     def replay(self, vao: Any, count: int) -> None:
         """Draw the first ``count`` points of ``vao`` — a vertex array over a buffer :meth:`record` filled."""
-        vao.render(moderngl.POINTS, vertices=count)
+        if count > 0:
+            vao.render(moderngl.POINTS, vertices=count)

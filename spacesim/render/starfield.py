@@ -24,9 +24,11 @@ Two passes:
 Only what can be seen is drawn: the stars are uploaded once in the order of their
 :class:`~spacesim.sky.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
 visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
-(a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
-:meth:`StarRenderer.view`. ``SPACESIM_CULL=0`` (or ``renderer.culling = False``) draws every star of the
-same buffer in the same order: the reference a culled frame equals bit for bit.
+(a loop below GL 4.3) — or, with transform feedback, of those ranges only the stars whose own direction
+lies in the view, by index (:meth:`StarRenderer._select`), recorded for the sprite tone map. The limit comes
+from ONE method, :meth:`StarRenderer._draw_limit`, the view from :meth:`StarRenderer.view`. ``SPACESIM_CULL=0``
+(or ``renderer.culling = False``) draws every star of the same buffer in the same order: the reference a culled
+frame equals bit for bit.
 
 The renderer owns every GL object it creates, counts them (:attr:`StarRenderer.live_objects`) and
 releases them in :meth:`StarRenderer.release`. Matrices are converted to GL's column-major float32
@@ -57,7 +59,7 @@ from spacesim.seed.projection import perspective
 from spacesim.sky import photometry, relativity
 from spacesim.sky.colour import rgb_to_temperature
 from spacesim.sky.stars import StarField
-from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for, relativistic_view
+from spacesim.sky.visibility import Culler, View, VisibilityIndex, frustum_planes, index_for, relativistic_view
 
 __all__ = ["RenderSettings", "StarRenderer"]
 
@@ -380,6 +382,19 @@ class StarRenderer(GLOwner):
         self._draws = 0
         self._drawn_stars = 0
         self._cull_total = 0
+        # the stars of the culled ranges whose own direction lies in the view (the record path draws only
+        # those, by index): positions (pc, world; unit directions at infinity) and velocities in buffer order
+        self._star_pos: np.ndarray | None = None
+        self._star_vel: np.ndarray | None = None
+        self._star_inf: np.ndarray | None = None
+        self._star_ibo: moderngl.Buffer | None = None
+        self._star_elem_vao: moderngl.VertexArray | None = None
+        self._seen_key: tuple[Any, ...] | None = None
+        self._seen_count = 0
+        self._recorded_stars = 0  # how many points the last star pass recorded
+        #: the record path draws, of the culled ranges, only the stars whose direction is in the view (the
+        #: widened frustum: the others' sprites cannot reach the image; the same image, fewer stars shaded)
+        self.star_select = True
         self._frame_bytes: tuple[bytes, bytes, bytes] = (b"", b"", b"")
         self._ranges: list[tuple[int, int]] = []
         #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
@@ -608,8 +623,12 @@ class StarRenderer(GLOwner):
         self.drop(self._star_buffer)
         self.drop(self._indirect)
         self.drop(self._velocity_buffer)
+        self.drop(self._star_elem_vao)
+        self.drop(self._star_ibo)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
-        self._velocity_buffer = None
+        self._velocity_buffer = self._star_elem_vao = self._star_ibo = None
+        self._star_pos = self._star_vel = self._star_inf = None
+        self._seen_key = None
         self._culler = self.index = None
         self._indirect_version = None
         self._max_speed = 0.0
@@ -637,6 +656,13 @@ class StarRenderer(GLOwner):
             self._max_speed = float(np.sqrt((vel.astype(np.float64) ** 2).sum(axis=1)).max())
             self._epoch_field = float(field.epoch_jd)
         self._star_vao = self.own(self.ctx.vertex_array(self._star_prog, content))
+        if self._feedback is not None:  # the stars in view drawn by index (see _select)
+            self._star_pos = data[:, 0:3].astype(np.float64) + data[:, 3:6].astype(np.float64)
+            self._star_inf = data[:, 10] < 0.0
+            self._star_vel = vel.astype(np.float64) if self._velocity_buffer is not None else None
+            self._star_ibo = self.own(self.ctx.buffer(reserve=4 * n))
+            self._star_elem_vao = self.own(self.ctx.vertex_array(self._star_prog, content, index_buffer=self._star_ibo,
+                                                                 index_element_size=4))
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
             self._sprite_tone_vao = self.own(
@@ -722,16 +748,52 @@ class StarRenderer(GLOwner):
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
         self._drawn_stars = self._cull_total
-        rec = self._recorder("stars", self._cull_total)
+        seen = self._select(view, first, count) if self.star_select else None
+        rec = self._recorder("stars", self._cull_total if seen is None else seen)
         if rec is None:
             self._submit(vao)
             return
         assert self._feedback is not None
-        if self.multi_draw:
+        if seen is not None:
+            if seen > 0:
+                self._feedback.record(self._star_prog, self._star_elem_vao, rec.buffer, rec.nbytes, elements=seen)
+        elif self.multi_draw:
             self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, indirect=self._indirect,
                                   draws=self._draws)
         else:
             self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=self._ranges)
+
+    def _select(self, view: View, first: np.ndarray, count: np.ndarray) -> int | None:
+        """Of the culled ranges' stars, those whose own direction from the camera (at the frame's date) lies in
+        ``view``'s frustum — widened by the largest sprite's reach, so no other star's sprite can reach the image
+        (the star shader draws nothing of them) — written to the index buffer in buffer order; their count. None
+        where it does not apply (no index buffer; a relativistic or all-sky view: the ranges are drawn whole).
+        Recomputed only when the ranges, the camera, the view or the date changed."""
+        if (self._star_pos is None or self._star_ibo is None or self._star_inf is None or view.all_sky
+                or (self.velocity is not None and np.any(self.velocity))):
+            return None
+        culler = self._culler
+        assert culler is not None
+        key = (culler.version, np.asarray(view.position, np.float64).tobytes(),
+               np.asarray(view.rotation, np.float64).tobytes(), view.tan_x, view.tan_y, self.epoch_years)
+        if key == self._seen_key:
+            return self._seen_count
+        first = np.asarray(first, dtype=np.int64)
+        count = np.asarray(count, dtype=np.int64)
+        idx = np.arange(int(count.sum()), dtype=np.int64) + np.repeat(first - (np.cumsum(count) - count), count)
+        d = self._star_pos[idx]
+        finite = ~self._star_inf[idx]
+        rel = d - np.asarray(view.position, dtype=np.float64)
+        if self._star_vel is not None and self.epoch_years:
+            rel += self._star_vel[idx] * self.epoch_years
+        d = np.where(finite[:, None], rel, d)
+        planes = frustum_planes(view.rotation, view.tan_x, view.tan_y)
+        sel = idx[((d @ planes.T) >= 0.0).all(axis=1)].astype(np.uint32)
+        if len(sel):
+            self._star_ibo.write(sel.tobytes())
+        self._seen_key = key
+        self._seen_count = len(sel)
+        return self._seen_count
 
     def draw_points(self, key: Any, vao: Any, n: int) -> None:
         """Draw the first ``n`` points of ``vao`` (a vertex array of the star program, :attr:`_star_prog`) and
@@ -741,18 +803,18 @@ class StarRenderer(GLOwner):
         rec = self._recorder(key, n)
         if rec is None:
             vao.render(moderngl.POINTS, vertices=n)
-            return
-        assert self._feedback is not None
-        self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=((0, n),))
+        elif n > 0:
+            assert self._feedback is not None
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=((0, n),))
 
     def _recorder(self, key: Any, n: int) -> _Record | None:
         """``key``'s record, made or grown to hold ``n`` points and marked as this frame's (None without
-        transform feedback, or for no points)."""
-        if self._feedback is None or n <= 0:
+        transform feedback)."""
+        if self._feedback is None:
             self._records.pop(key, None)
             return None
         rec = self._records.get(key)
-        nbytes = n * _RECORD_BYTES
+        nbytes = max(n, 1) * _RECORD_BYTES
         if rec is None or rec.buffer.size < nbytes:
             if rec is not None:
                 for v in (rec.tone_vao, rec.sky_vao, rec.buffer):
@@ -762,14 +824,14 @@ class StarRenderer(GLOwner):
             vaos = [self.own(self.ctx.vertex_array(p_, [(buffer, *_RECORD_FORMAT)])) for p_ in progs]
             rec = self._records[key] = _Record(buffer, vaos[0], vaos[1])
         rec.count = n
-        rec.nbytes = nbytes
+        rec.nbytes = n * _RECORD_BYTES
         rec.serial = self._serial
         return rec
 
-    def _recorded(self, key: Any, n: int) -> _Record | None:
-        """``key``'s record of this frame if it holds ``n`` points, else None."""
+    def _recorded(self, key: Any, n: int | None = None) -> _Record | None:
+        """``key``'s record of this frame (if it holds ``n`` points, given), else None."""
         rec = self._records.get(key)
-        return rec if rec is not None and rec.serial == self._serial and rec.count == n else None
+        return rec if rec is not None and rec.serial == self._serial and n in (None, rec.count) else None
 
     def _submit(self, vao: Any) -> None:
         """Draw the last frame's star ranges (all stars with culling off) with ``vao``."""
@@ -790,8 +852,10 @@ class StarRenderer(GLOwner):
                   overlays: Sequence[tuple[Any, list[tuple[float, float, float, float]]]] = ()) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
-        stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
-        shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
+        stars' sprites are drawn again (same centres, same sprite sizes, the viewport shifted by the guard band)
+        with tonemap.frag as fragment shader: from what the star pass recorded of them (:meth:`draw_points`,
+        ``sprites.vert``: each point's clip position and size, bit for bit), or, without transform feedback,
+        with the star pass's own vertex shader. Every pixel the star pass wrote lies
         in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
         covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
         full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover. The
@@ -907,7 +971,7 @@ class StarRenderer(GLOwner):
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
                 if stars_drawn:
-                    rec = self._recorded("stars", self._drawn_stars)
+                    rec = self._recorded("stars")
                     if rec is not None:
                         assert self._feedback is not None
                         self._feedback.replay(rec.sky_vao if sky else rec.tone_vao, rec.count)

@@ -1,8 +1,9 @@
 """The sprite tone map drawn from what the star pass recorded (transform feedback: each star's clip position and
 point size, ``StarRenderer.draw_points``) instead of shading the stars a second time: the same image, bit for
-bit, as the renderer that shades them again (``record_sprites = False``) — the catalogue's stars culled (one
-indirect multi-draw, or a draw per range) and not culled, moving fast (aberration), and with the Milky Way's
-procedural stars over its diffuse map."""
+bit, as the renderer that shades them again (``record_sprites = False``) — the catalogue's stars culled (of the
+culled ranges only the stars whose direction is in the widened view, drawn by index; or the ranges whole, one
+indirect multi-draw or a draw per range, when moving fast: aberration) and not culled, at another date (the
+stars' space motion), and with the Milky Way's procedural stars over its diffuse map."""
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -84,15 +85,20 @@ def _counted(monkeypatch: pytest.MonkeyPatch, r: Any) -> list[int]:
 
 @pytest.mark.gl
 def test_recorded_sprites_tone_map_the_same_image(ctx: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    import dataclasses
+
     from spacesim.seed.camera import QuaternionCamera, look_orientation
     from spacesim.sky.stars import procedural_field
 
     field = procedural_field(5, n=20_000)
+    rng = np.random.default_rng(7)  # space motion (pc/yr, up to ~500 km/s) for the finite stars
+    field = dataclasses.replace(field, velocity=rng.normal(0.0, 3e-4, (len(field), 3)).astype(np.float32))
     poses = [((0.0, 0.0, 0.0), (83.8, 1.0, 0.0), 60.0), ((3.0, -2.0, 1.0), (200.0, -30.0, 20.0), 120.0),
              ((0.0, 0.0, 0.0), (266.4, -28.9, 0.0), 10.0)]
     with _renderers(ctx, monkeypatch, field) as (again, recorded), _target(ctx) as fbo:
         shaded = _counted(monkeypatch, recorded)
         lit = 0
+        selected = []
         for pos, look, fov in poses:
             cam = QuaternionCamera(pos, look_orientation(*look))
             for multi, culling, velocity in ((True, True, None), (False, True, None), (True, False, None),
@@ -101,13 +107,32 @@ def test_recorded_sprites_tone_map_the_same_image(ctx: Any, monkeypatch: pytest.
                 for r in (again, recorded):
                     r.settings = type(r.settings)(fov_deg=fov)
                     r.multi_draw, r.culling, r.velocity, r.sprite_tone_px = multi, culling, velocity, 0
+                    r.epoch_years = 0.0 if multi else 20_000.0  # the stars moved (where the field has motion)
                     images.append(_image(r, cam, fbo))
                     assert r.last_tone == "sprites"
                 assert np.array_equal(images[0], images[1]), (pos, look, fov, multi, culling)
                 lit += int((images[1][..., :3] > 0).any(axis=2).sum())
-                assert recorded._recorded("stars", recorded._drawn_stars) is not None
+                rec = recorded._recorded("stars")
+                assert rec is not None
+                if culling and velocity is None:
+                    selected.append((rec.count, recorded._cull_total))
         assert shaded[0] == 0  # every sprite tone map drew the record, none shaded the stars again
         assert lit > 10_000
+        # the selection drew fewer stars than the culled ranges hold (the rest: outside the view)
+        assert all(n <= total for n, total in selected)
+        assert sum(n for n, _ in selected) < 0.7 * sum(t for _, t in selected)
+        # negative control: a selection narrower than the image loses the stars at its edges
+        from spacesim.render import starfield
+        from spacesim.sky.visibility import frustum_planes
+
+        monkeypatch.setattr(starfield, "frustum_planes", lambda a, tx, ty: frustum_planes(a, 0.4 * tx, 0.4 * ty))
+        cam = QuaternionCamera((0.0, 0.0, 0.0), look_orientation(83.8, 1.0))
+        images = []
+        for r in (again, recorded):
+            r.settings = type(r.settings)(fov_deg=60.0)
+            r.multi_draw, r.culling, r.velocity, r.epoch_years = True, True, None, 0.0
+            images.append(_image(r, cam, fbo))
+        assert not np.array_equal(images[0], images[1])
 
 
 @pytest.mark.gl
