@@ -11,7 +11,8 @@ objects, the tone map (full-screen or over the sprites), the sky marks — and t
 target: a frame that only clears it. The passes are timed in a separate run of frames from the whole
 frame (the finishes between passes cost a little of their own).
 
-Run: ``PYTHONPATH=. python benchmarks/frame_passes.py [--fovs 40 60 120] [--frames 30] [--modes stars full]``
+Run: ``PYTHONPATH=. python benchmarks/frame_passes.py [--fovs 40 60 120] [--frames 30] [--modes stars full]
+[--tone-ab] [--sprites-ab]``
 """
 from __future__ import annotations
 
@@ -56,7 +57,8 @@ def _wrap(obj: Any, name: str, label: str, ctx: Any, acc: dict[str, float]) -> N
     setattr(obj, name, timed)
 
 
-def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab: bool = False) -> dict[str, float]:
+def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab: bool = False,
+            sprites_ab: bool = False) -> dict[str, float]:
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.render.layer import Frame, MarkToggles, RenderTarget
     from spacesim.render.offscreen import HeadlessRenderer
@@ -96,8 +98,21 @@ def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab
             floor.append(time.perf_counter() - t)
             floor_cpu.append(time.process_time() - c)
 
-        acc: dict[str, float] = defaultdict(float)
         stars = layers.stars
+        sprite_ab: dict[str, float] = {}
+        if sprites_ab:  # the star sprites three ways (SPRITE_SIDES), frames interleaved, without the passes' finishes
+            feedback = stars._feedback
+            sides: dict[str, list[float]] = defaultdict(list)
+            for i in range(3 * frames):
+                side = SPRITE_SIDES[i % 3]
+                stars._feedback = None if side == "again" else feedback
+                stars.star_select = side == "in view"
+                c = time.process_time()
+                draw()
+                sides[side].append(time.process_time() - c)
+            stars._feedback, stars.star_select = feedback, True
+            sprite_ab = {f"sprites {k}": statistics.median(v) for k, v in sides.items()}
+        acc: dict[str, float] = defaultdict(float)
         _wrap(stars, "_draw_stars", "stars", ctx, acc)
         _wrap(stars, "_tone_map", "tone map", ctx, acc)
         if layers.galaxy is not None:  # (its method, not its entry in diffuse_passes, which keys diffuse_sprites)
@@ -117,6 +132,7 @@ def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab
                "frame cpu": statistics.median(cpu), "clear cpu": statistics.median(floor_cpu)}
         out.update({k: statistics.median(v) for k, v in per_pass.items()})
         out["tone map mode"] = TONE_MODES.index(stars.last_tone)
+        out.update(sprite_ab)
         if tone_ab:  # the same frames, the tone map alternating: the exact full-screen pass / this renderer's
             ab: dict[str, list[float]] = defaultdict(list)
             for i in range(2 * frames):
@@ -133,6 +149,11 @@ def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab
         return out
 
 
+#: ``--sprites-ab``'s three ways of drawing the star sprites: shaded again in the sprite tone map, recorded
+#: with the culled ranges drawn whole, recorded with only the ranges' stars in view drawn
+SPRITE_SIDES = ("again", "recorded", "in view")
+
+
 #: StarRenderer.last_tone's values, as frame_passes prints them
 TONE_MODES = ("sprites", "full", "diffuse map")
 TONE_NAMES = ("sprites", "full-screen", "diffuse map + sprites")
@@ -147,12 +168,16 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--tone-ab", action="store_true",
                     help="then as many frames again alternating the exact full-screen tone map and the renderer's own "
                          "choice: the tone map pass (wall) and the frame (cpu) of each, medians, and their ratio")
+    ap.add_argument("--sprites-ab", action="store_true",
+                    help="then 3 × as many frames, interleaved: the star sprites shaded again in the sprite tone map, "
+                         "recorded (ranges whole), recorded (only the stars in view): frame cpu medians and ratios")
     a = ap.parse_args(argv)
     print(f"Orion (RA {RA}°, Dec {DEC}°), {SIZE[0]}x{SIZE[1]}, headless, medians of {a.frames} frames (ms); "
           f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     for mode in a.modes:
         for fov in a.fovs:
-            r = measure(fov, mode == "full", a.frames, a.deep_sky, a.tone_ab)
+            r = measure(fov, mode == "full", a.frames, a.deep_sky, a.tone_ab, a.sprites_ab)
+            spr = {k[8:]: r.pop(k) for k in list(r) if k.startswith("sprites ")}
             tone = TONE_NAMES[int(r.pop("tone map mode"))]
             ab = {k[4:]: r.pop(k) for k in list(r) if k.startswith("A/B ")}
             frame, floor = r.pop("frame"), r.pop("clear only")
@@ -161,6 +186,10 @@ def main(argv: list[str]) -> int:
             print(f"{mode:5s} {fov:5.0f}°  frame {1e3 * frame:6.1f} (cpu {1e3 * fcpu:5.1f})  = "
                   f"{frame / floor:4.1f} × clear-only ({1e3 * floor:.1f}, cpu {1e3 * ccpu:.1f})   passes: {parts}"
                   f"   (tone map: {tone})")
+            if spr:
+                base = spr["again"]
+                print("      sprites, interleaved frames, frame cpu: " + ", ".join(
+                    f"{k} {1e3 * spr[k]:.1f} ms ({spr[k] / base:.2f})" for k in SPRITE_SIDES))
             if ab:
                 print(f"      A/B, alternate frames: tone map exact full-screen {1e3 * ab['exact tone']:.1f} / "
                       f"{tone} {1e3 * ab['own tone']:.1f} ms = {ab['own tone'] / ab['exact tone']:.2f}; frame cpu "
