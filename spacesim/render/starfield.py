@@ -387,6 +387,7 @@ class StarRenderer(GLOwner):
         self._star_pos: np.ndarray | None = None
         self._star_vel: np.ndarray | None = None
         self._star_inf: np.ndarray | None = None
+        self._star_mag: np.ndarray | None = None
         self._star_ibo: moderngl.Buffer | None = None
         self._star_elem_vao: moderngl.VertexArray | None = None
         self._seen_key: tuple[Any, ...] | None = None
@@ -627,7 +628,7 @@ class StarRenderer(GLOwner):
         self.drop(self._star_ibo)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
         self._velocity_buffer = self._star_elem_vao = self._star_ibo = None
-        self._star_pos = self._star_vel = self._star_inf = None
+        self._star_pos = self._star_vel = self._star_inf = self._star_mag = None
         self._seen_key = None
         self._culler = self.index = None
         self._indirect_version = None
@@ -659,6 +660,7 @@ class StarRenderer(GLOwner):
         if self._feedback is not None:  # the stars in view drawn by index (see _select)
             self._star_pos = data[:, 0:3].astype(np.float64) + data[:, 3:6].astype(np.float64)
             self._star_inf = data[:, 10] < 0.0
+            self._star_mag = data[:, 6].astype(np.float64)
             self._star_vel = vel.astype(np.float64) if self._velocity_buffer is not None else None
             self._star_ibo = self.own(self.ctx.buffer(reserve=4 * n))
             self._star_elem_vao = self.own(self.ctx.vertex_array(self._star_prog, content, index_buffer=self._star_ibo,
@@ -766,16 +768,20 @@ class StarRenderer(GLOwner):
     def _select(self, view: View, first: np.ndarray, count: np.ndarray) -> int | None:
         """Of the culled ranges' stars, those whose own direction from the camera (at the frame's date) lies in
         ``view``'s frustum — widened by the largest sprite's reach, so no other star's sprite can reach the image
-        (the star shader draws nothing of them) — written to the index buffer in buffer order; their count. None
+        (the star shader draws nothing of them) — and whose apparent magnitude is below the view's limit (the
+        culling's: :meth:`_draw_limit`, the shader's limit + 1e-4) — written to the index buffer in buffer order;
+        their count. None
         where it does not apply (no index buffer; a relativistic or all-sky view: the ranges are drawn whole).
         Recomputed only when the ranges, the camera, the view or the date changed."""
-        if (self._star_pos is None or self._star_ibo is None or self._star_inf is None or view.all_sky
+        if (self._star_pos is None or self._star_ibo is None or self._star_inf is None or self._star_mag is None
+                or view.all_sky
                 or (self.velocity is not None and np.any(self.velocity))):
             return None
         culler = self._culler
         assert culler is not None
         key = (culler.version, np.asarray(view.position, np.float64).tobytes(),
-               np.asarray(view.rotation, np.float64).tobytes(), view.tan_x, view.tan_y, self.epoch_years)
+               np.asarray(view.rotation, np.float64).tobytes(), view.tan_x, view.tan_y, view.limit, view.min_distance,
+               self.epoch_years)
         if key == self._seen_key:
             return self._seen_count
         first = np.asarray(first, dtype=np.int64)
@@ -788,7 +794,12 @@ class StarRenderer(GLOwner):
             rel += self._star_vel[idx] * self.epoch_years
         d = np.where(finite[:, None], rel, d)
         planes = frustum_planes(view.rotation, view.tan_x, view.tan_y)
-        sel = idx[((d @ planes.T) >= 0.0).all(axis=1)].astype(np.uint32)
+        inside = ((d @ planes.T) >= 0.0).all(axis=1)
+        # and bright enough: the shader's apparent magnitude (the octree's ranges hold fainter stars too)
+        m = self._star_mag[idx]
+        dist = np.maximum(np.sqrt((rel * rel).sum(axis=1)), view.min_distance)
+        m = np.where(finite, m + 5.0 * np.log10(dist) - 5.0, m)
+        sel = idx[inside & (m < view.limit)].astype(np.uint32)
         if len(sel):
             self._star_ibo.write(sel.tobytes())
         self._seen_key = key

@@ -118,7 +118,7 @@ def test_recorded_sprites_tone_map_the_same_image(ctx: Any, monkeypatch: pytest.
                     selected.append((rec.count, recorded._cull_total))
         assert shaded[0] == 0  # every sprite tone map drew the record, none shaded the stars again
         assert lit > 10_000
-        # the selection drew fewer stars than the culled ranges hold (the rest: outside the view)
+        # the selection drew fewer stars than the culled ranges hold (the rest: outside the view, or too faint)
         assert all(n <= total for n, total in selected)
         assert sum(n for n, _ in selected) < 0.7 * sum(t for _, t in selected)
         # negative control: a selection narrower than the image loses the stars at its edges
@@ -133,6 +133,12 @@ def test_recorded_sprites_tone_map_the_same_image(ctx: Any, monkeypatch: pytest.
             r.multi_draw, r.culling, r.velocity, r.epoch_years = True, True, None, 0.0
             images.append(_image(r, cam, fbo))
         assert not np.array_equal(images[0], images[1])
+        # and one that takes the stars for half a magnitude fainter than the shader does loses the faintest
+        monkeypatch.undo()
+        recorded._star_mag, recorded._seen_key = recorded._star_mag + 0.5, None  # (the selection is kept per view)
+        assert not np.array_equal(images[0], _image(recorded, cam, fbo))
+        recorded._star_mag, recorded._seen_key = recorded._star_mag - 0.5, None
+        assert np.array_equal(images[0], _image(recorded, cam, fbo))
 
 
 @pytest.mark.gl
