@@ -29,10 +29,17 @@ diffuse light's fast tone map with the footprints' exact tone map over it while 
 most that share of the image), and prints its median, its ratio to the frame without the deep sky, and the
 glows' share of the image. ``--share S`` sets that share (10: the fast tone map whatever the glows cover);
 ``--standoff KPC`` (repeatable) adds the view of M31 at 60° from that far short of it (the break-even's sweep).
+``--compare-quad`` interleaves a frame of a layer whose fused glow is drawn over its whole quad
+(``DeepSkyLayer.fused_polygon`` off) and prints its median and ratio: what the polygon saves; ``--compare-split``
+one whose fused glow reads the HDR buffer over all its pixels (``DeepSkyLayer.fused_split`` off: what reading it
+only under the other glows saves where no star is drawn). ``--fused-shapes``
+then times the fused glow's pass alone (over the stars alone), drawn ten times between two ``ctx.finish()`` calls,
+over its whole quad and over polygons of 6 to 16 sides round its dark reach (CPU ms a draw, the shapes
+interleaved): what the corners cost, and the polygons' shared edges.
 
 Run: ``python benchmarks/deepsky_frame.py [--rounds 30] [--size 1280x720] [--reduction N] [--compare-reduction]
 [--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--share S]] [--standoff KPC]
-[--view M31]``
+[--view M31] [--compare-quad] [--compare-split] [--fused-shapes]``
 """
 from __future__ import annotations
 
@@ -64,6 +71,12 @@ def main() -> int:
                     help="also M31 at 60° from this many kpc short of it (repeatable)")
     ap.add_argument("--view", action="append", default=None,
                     help="only the views whose name contains this (repeatable; default: all)")
+    ap.add_argument("--compare-quad", action="store_true",
+                    help="also time the layer with its fused glow drawn over its whole quad")
+    ap.add_argument("--compare-split", action="store_true",
+                    help="also time the layer with its fused glow reading the HDR buffer over all its pixels")
+    ap.add_argument("--fused-shapes", action="store_true",
+                    help="also time the fused glow's pass alone over its quad and over polygons")
     a = ap.parse_args()
     w, h = (int(v) for v in a.size.split("x"))
 
@@ -71,7 +84,7 @@ def main() -> int:
 
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.gpu.context import create_context
-    from spacesim.render.deepsky import FULL, LOW, DeepSkyLayer
+    from spacesim.render.deepsky import FULL, FUSED, LOW, DeepSkyLayer
     from spacesim.render.galaxy import GalaxyLayer, GalaxyOptions
     from spacesim.render.starfield import StarRenderer
     from spacesim.seed.camera import camera_for, look_orientation
@@ -103,6 +116,12 @@ def main() -> int:
         if a.compare_fuse:  # the same quads, the largest glow's light drawn into the HDR buffer and tone-mapped after
             layers["unfused"] = DeepSkyLayer(r)
             layers["unfused"].fuse = False
+        if a.compare_quad:  # the same quads, the fused glow over its whole quad instead of its polygon
+            layers["quad"] = DeepSkyLayer(r)
+            layers["quad"].fused_polygon = False
+        if a.compare_split:  # the same quads, the fused glow reading the HDR buffer everywhere
+            layers["one read"] = DeepSkyLayer(r)
+            layers["one read"].fused_split = False
         if a.split:  # the light without the tone map; the tone map without the glows' light
             layers["light"] = DeepSkyLayer(r)
             layers["light"].tone = lambda _ctx, _guard, diffuse=False: None  # type: ignore[method-assign]
@@ -121,7 +140,9 @@ def main() -> int:
                       math.cos(math.radians(dec)) * math.sin(math.radians(ra)), math.sin(math.radians(dec))])
         where = (0.0, 0.0, 0.0) if not short else tuple(u * (783.4e3 - short))  # M31 at McConnachie's 783.4 kpc
         cam = camera_for("quaternion", where, look_orientation(ra, dec))
-        variants = ("on", "off", *(v for v in ("full-res", "unfused", "light", "tone", "exact tone") if v in layers))
+        variants = ("on", "off", *(v for v in ("full-res", "unfused", "quad", "one read", "light", "tone",
+                                                   "exact tone")
+                                     if v in layers))
         passes: dict[str, list[float]] = {"light": [], "tone": []}
         if a.passes:
             for key, method in (("light", "add_light"), ("tone", "tone")):
@@ -160,6 +181,14 @@ def main() -> int:
             un, c_un = statistics.median(times["unfused"]), statistics.median(cpu["unfused"])
             extra += (f"  unfused {un:7.2f} (ratio {un / off_ms:5.3f}, cpu {c_un:6.2f} ratio "
                       f"{c_un / statistics.median(cpu['off']):5.3f})")
+        if a.compare_quad:
+            qd, c_qd = statistics.median(times["quad"]), statistics.median(cpu["quad"])
+            extra += (f"  quad {qd:7.2f} (ratio {qd / off_ms:5.3f}, cpu {c_qd:6.2f} ratio "
+                      f"{c_qd / statistics.median(cpu['off']):5.3f})")
+        if a.compare_split:
+            sp, c_sp = statistics.median(times["one read"]), statistics.median(cpu["one read"])
+            extra += (f"  one read {sp:7.2f} (ratio {sp / off_ms:5.3f}, cpu {c_sp:6.2f} ratio "
+                      f"{c_sp / statistics.median(cpu['off']):5.3f})")
         if a.cpu:
             c_on, c_off = statistics.median(cpu["on"]), statistics.median(cpu["off"])
             extra += f"  cpu on {c_on:6.2f} off {c_off:6.2f} ratio {c_on / c_off:5.3f}"
@@ -170,6 +199,8 @@ def main() -> int:
                           f" (cpu +{statistics.median(cpu[v]) - c_off:5.2f})")
         print(f"{name:20s} on {on_ms:7.2f}  off {off_ms:7.2f}  ratio {on_ms / off_ms:5.3f}{extra}  "
               f"(glows drawn {layer.drawn}, {layer.drawn_low} reduced; tone {r.last_tone})")
+        if a.fused_shapes and layer._quads[FUSED].count:
+            print(" " * 21 + "the fused pass alone, CPU ms a draw: " + _fused_shapes(ctx, r, layer, fbo))
         fbo.release()
         tex.release()
         for lay in {id(v): v for v in layers.values()}.values():
@@ -178,6 +209,53 @@ def main() -> int:
             galaxy.release()
         r.release()
     return 0
+
+
+def _fused_shapes(ctx: Any, r: Any, layer: Any, fbo: Any, rounds: int = 13, reps: int = 10) -> str:
+    """The layer's fused glow (its last frame's) drawn alone into ``fbo`` as its tone map draws it, over its quad and
+    over polygons round its dark reach, ``reps`` draws between two ``ctx.finish()``: the median CPU ms a draw."""
+    import moderngl
+
+    from spacesim.core.resources import read_text
+    from spacesim.render import deepsky as rd
+
+    q = layer._quads[rd.FUSED]
+    kind = q.runs[0][0]
+    vert = read_text("shaders", "deepsky.vert")
+    frag = rd.fused_source(kind)
+    view = layer._frame_view()
+    shapes: dict[str, tuple[Any, int]] = {}
+    for name, v, n in [("quad", vert, 6)] + [(f"{k}-gon", rd.polygon_source(vert, k), 3 * (k - 2))
+                                             for k in (6, 8, 12, 16)]:
+        prog = ctx.program(vertex_shader=v, fragment_shader=frag)
+        prog["hdr"].value = 0
+        prog["guard"].value = r._guard
+        prog["tan_half"].value = view[0]
+        prog["rot"].write(view[1])
+        if "reach" in prog:
+            prog["reach"].value = q.reach
+        shapes[name] = (ctx.vertex_array(prog, [(q.buf, rd._FORMAT, *rd._ATTRS)], skip_errors=True), n)
+    w, h = r.size
+    g = r._guard
+    fbo.use()
+    fbo.viewport = (-g, -g, w + 2 * g, h + 2 * g)
+    ctx.disable(moderngl.BLEND)
+    r._hdr_tex.use(0)
+    got: dict[str, list[float]] = {k: [] for k in shapes}
+    for k in range(rounds):
+        for name, (vao, n) in shapes.items():
+            ctx.finish()
+            c0 = time.process_time()
+            for _ in range(reps):
+                vao.render(moderngl.TRIANGLES, vertices=n, instances=1)
+            ctx.finish()
+            if k >= 2:
+                got[name].append(1e3 * (time.process_time() - c0) / reps)
+    fbo.viewport = (0, 0, w, h)
+    for vao, _n in shapes.values():
+        vao.program.release()
+        vao.release()
+    return ", ".join(f"{k} {statistics.median(v):.3f}" for k, v in got.items()) + f" (reach {q.reach:.3f})"
 
 
 def _timed(ctx: object, fn: Callable[..., Any], out: list[float]) -> Callable[..., Any]:

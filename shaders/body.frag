@@ -24,8 +24,10 @@
 //
 // Variants: spacesim/render/bodies.py compiles this file with #defines (llvmpipe runs both sides of a
 // branch for every pixel, so what a body does not need is compiled out, not skipped): RESOLVED (0: the
-// point source alone), IS_SUN, MODEL (0, 1, 2 as below), HAS_MAP, HAS_NIGHT, HAS_RING, HAS_ATMO, HAS_OCC,
-// EMIT (0: a disc filling the view, without the point source's light and the glare).
+// point source alone), IS_SUN, MODEL (0, 1, 2 as below), HAS_MAP, HAS_NIGHT, NIGHT_IN_SURF (the night map
+// is the surface map's alpha: one texture read, not two), HAS_RING, HAS_ATMO, HAS_OCC,
+// EMIT (0: a disc filling the view, without the point source's light and the glare), POINT_TERMS (0: a disc
+// alone, w = 1, whose point core and glow are zero, and so their terms: the glare alone).
 #ifndef RESOLVED
 #define RESOLVED 1
 #endif
@@ -41,6 +43,9 @@
 #ifndef HAS_NIGHT
 #define HAS_NIGHT 0
 #endif
+#ifndef NIGHT_IN_SURF
+#define NIGHT_IN_SURF 0
+#endif
 #ifndef HAS_RING
 #define HAS_RING 0
 #endif
@@ -52,6 +57,9 @@
 #endif
 #ifndef EMIT
 #define EMIT 1
+#endif
+#ifndef POINT_TERMS
+#define POINT_TERMS 1
 #endif
 
 uniform mat4 inv_proj;     // guarded projection, inverted: NDC -> eye
@@ -72,7 +80,8 @@ uniform float sun_ang;     // the Sun's angular radius seen from the body (rad)
 uniform sampler2D surf;    // HAS_MAP: the linear reflectance tint, scaled by map_gain
 uniform float map_gain;
 uniform float lon_offset;  // turns east the map's features have drifted since its epoch (Jupiter's GRS)
-uniform sampler2D night_map; // HAS_NIGHT: emitted light on the night side, night_gain times
+uniform sampler2D night_map; // HAS_NIGHT: emitted light on the night side, night_gain times (NIGHT_IN_SURF:
+                             // surf's alpha instead)
 uniform float night_gain;
 uniform vec4 atmo;         // HAS_ATMO's limb glow: linear RGB, the optical depth straight up
 uniform vec2 atmo_shape;   // scale height (radii), forward-scattering asymmetry g (0 Rayleigh .. 0.8 haze)
@@ -131,8 +140,8 @@ float ring_transmission(float r) {
 }
 
 // the fraction of sunlight the globe lets reach q (radii from the centre): the globe's shadow, softened over
-// the Sun's disc
-float globe_shadow(vec3 q) {
+// the Sun's disc, and over ``soft`` radii at least (half a pixel's width where q is seen)
+float globe_shadow(vec3 q, float soft) {
     float k = 1.0 / polar - 1.0;
     vec3 qs = q + k * dot(q, pole) * pole;
     vec3 ss = sun + k * dot(sun, pole) * pole;
@@ -140,17 +149,24 @@ float globe_shadow(vec3 q) {
     float along = -dot(qs, ss) / ls;          // toward the Sun: the nearest approach ahead of q
     if (along <= 0.0) return 1.0;
     float miss = length(cross(qs, ss)) / ls;  // the Sun ray's distance from the centre (scaled)
-    float pen = max(sun_ang * along, 1e-4);
+    float pen = max(sun_ang * along, max(soft, 1e-4));
     return smoothstep(1.0 - pen, 1.0 + pen, miss);
 }
 
-// one ray through the rings: premultiplied RGB and coverage (0 where it misses them), tr its distance
-vec4 ring_sample(vec3 d, out float tr) {
+// one ray through the rings: premultiplied RGB and coverage (0 where it misses them), tr its distance.
+// ``fw``: the pixel's width across the rings in radii (0 for a ray of a supersampled pixel): a pixel on the
+// rings' inner or outer edge is covered in proportion, its light taken at the edge
+vec4 ring_sample(vec3 d, float fw, out float tr) {
     float dn = dot(d, pole);
     tr = dot(centre, pole) / (abs(dn) > 1e-9 ? dn : 1e-9);
     vec3 q = tr * d - centre;
     float rr = length(q);
-    if (tr <= 0.0 || rr < ring_span.x || rr > ring_span.y) return vec4(0.0);
+    float h = 0.5 * fw;
+    if (tr <= 0.0 || rr < ring_span.x - h || rr > ring_span.y + h) return vec4(0.0);
+    float part = fw > 0.0 ? clamp((rr - ring_span.x) / fw + 0.5, 0.0, 1.0) * clamp((ring_span.y - rr) / fw + 0.5, 0.0, 1.0)
+                          : 1.0;
+    q *= clamp(rr, ring_span.x, ring_span.y) / max(rr, 1e-9);
+    rr = clamp(rr, ring_span.x, ring_span.y);
     vec2 prof = texture(ring_tex, vec2((rr - ring_span.x) / (ring_span.y - ring_span.x), 0.5)).rg;
     float tau = -log(max(prof.r, 1e-6));
     float mu = max(abs(dn), 1e-4);
@@ -163,11 +179,11 @@ vec4 ring_sample(vec3 d, out float tr) {
     float refl = lit_face
         ? mu0 / (mu0 + mu) * (1.0 - t_view * t_sun)
         : 0.35 * mu0 / max(abs(mu - mu0), 1e-3) * abs(t_sun - t_view);
-    vec3 light = vec3(globe_shadow(q));
+    vec3 light = vec3(globe_shadow(q, 0.5 * fw));
 #if HAS_OCC
     light *= eclipse_light(q);
 #endif
-    return vec4(disc.x * 2.0 * ring_rgb * prof.g * refl * light, alpha_r);
+    return part * vec4(disc.x * 2.0 * ring_rgb * prof.g * refl * light, alpha_r);
 }
 
 // the map's coordinates of surface point p: (u, v), u = east longitude / 360°, v = 0 at the north pole
@@ -208,8 +224,12 @@ void main() {
     float r = distance(px, centre_px);
     float u = (r / sprite) * (r / sprite);
     float win = u < 1.0 ? (1.0 - u) * (1.0 - u) : 0.0;
+#if POINT_TERMS
     float emit = point.x * exp(-0.5 * r * r / (point.y * point.y))
                + point.z * pow(1.0 + (r / point.w) * (r / point.w), -1.5) * win;
+#else
+    float emit = 0.0;
+#endif
 #else
     float emit = 0.0;
 #endif
@@ -245,7 +265,8 @@ void main() {
     vec4 gr = map_grads(uv);
 #endif
 #if HAS_MAP
-    vec3 tint = map_gain * textureGrad(surf, uv, gr.xy, gr.zw).rgb;
+    vec4 texel = textureGrad(surf, uv, gr.xy, gr.zw);  // NIGHT_IN_SURF: the night map in its alpha
+    vec3 tint = map_gain * texel.rgb;
 #else
     vec3 tint = color;
 #endif
@@ -265,9 +286,14 @@ void main() {
 #endif
     vec3 lit = disc.x * tint * light * shading(nl, nv, dot(sun, -d));
 #if HAS_NIGHT
-    // (a loop run once or never: the day side does not read the night map)
+    // (a loop run once or never: the day side does not read the night map, or in the alpha, weigh it)
     for (int j = 0; j < (nl < 0.05 ? 1 : 0); ++j)
-        lit += disc.x * night_gain * (1.0 - smoothstep(-0.1, 0.05, nl)) * textureGrad(night_map, uv, gr.xy, gr.zw).r
+        lit += disc.x * night_gain * (1.0 - smoothstep(-0.1, 0.05, nl))
+#if NIGHT_IN_SURF
+             * texel.a
+#else
+             * textureGrad(night_map, uv, gr.xy, gr.zw).r
+#endif
              * vec3(1.0, 0.72, 0.42);  // sodium and incandescent light: warm
 #endif
 #endif
@@ -288,7 +314,11 @@ void main() {
         int ns1 = thin ? 4 : 1;
         float tr0 = dot(centre, pole) / (abs(dn0) > 1e-9 ? dn0 : 1e-9);
         float rr0 = length(tr0 * d - centre);
-        bool hits = thin || (tr0 > 0.0 && rr0 >= ring_span.x && rr0 <= ring_span.y);
+        // a single ray's pixel spans fw radii across the rings: its edge pixels are covered in part
+        // (at most a third of their span: wider is the thin case's, and across the plane's horizon the
+        // derivative is no pixel's width)
+        float fw = thin ? 0.0 : min(length(vec2(dFdx(rr0), dFdy(rr0))), (ring_span.y - ring_span.x) / 3.0);
+        bool hits = thin || (tr0 > 0.0 && rr0 >= ring_span.x - 0.5 * fw && rr0 <= ring_span.y + 0.5 * fw);
         vec4 ring = vec4(0.0);
         float front = 0.0;
         // a loop, not a branch: llvmpipe runs both sides of a branch for every pixel, but a loop only while
@@ -297,7 +327,7 @@ void main() {
             vec3 dj = ns1 == 1 ? d : normalize(d + ((float(j % 4) + 0.5) / 4.0 - 0.5) * ddx
                                                + ((float(j / 4) + 0.5) / 4.0 - 0.5) * ddy);
             float tr;
-            vec4 smp = ring_sample(dj, tr);
+            vec4 smp = ring_sample(dj, fw, tr);
             ring += smp;
             front += smp.a > 0.0 && (cover <= 0.0 || tr < t) ? smp.a : 0.0;
         }

@@ -29,17 +29,18 @@ diffuse input compiled out: :func:`spacesim.render.starfield.tonemap_source` wit
 cluster stars with the renderer's sprite tone program (:meth:`DeepSkyLayer.tone`). Over the stars alone the
 largest glow on the image (its quad at least :data:`FUSE_PX` pixels) is not drawn into the HDR buffer: its
 light is added, as the blend would add it, in the one pass that tone-maps its ellipse after everything else
-(``shaders/deepsky_fused.frag``, :func:`fused_source`) — within one 8-bit level of the two passes' image on
-all pixels, off by one on a few (tested); a frame the renderer tone-maps otherwise has it drawn into the HDR
-buffer first (:meth:`DeepSkyLayer.flush_light`). Over the Milky Way's own
-tone map (the renderer's fast path for a galaxy frame) the same with the diffuse light added, while the quads
-cover at most :data:`spacesim.render.starfield.FOOTPRINT_SKY_SHARE` of the image
-(:meth:`DeepSkyLayer.footprint_px`).
+(``shaders/deepsky_fused.frag``, :func:`fused_source`), drawn over a polygon round the circle beyond which its
+light rounds to nothing on a black sky (:func:`dark_reach`, :data:`POLY_SIDES`) — within one 8-bit level of the
+two passes' image on all pixels, off by one on a few (tested); a frame the renderer tone-maps otherwise has it
+drawn into the HDR buffer first (:meth:`DeepSkyLayer.flush_light`). Over the Milky Way's own tone map (the
+renderer's fast path for a galaxy frame) the same with the diffuse light added, while the quads cover at most
+:data:`spacesim.render.starfield.FOOTPRINT_SKY_SHARE` of the image (:meth:`DeepSkyLayer.footprint_px`).
 """
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import re
 from collections.abc import Iterator
@@ -63,7 +64,8 @@ from spacesim.render.starfield import StarRenderer
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
 
-__all__ = ["DeepSkyLayer", "ellipse_only", "feature_scale", "for_kind", "fused_source", "kind_order", "kind_runs"]
+__all__ = ["DeepSkyLayer", "dark_reach", "ellipse_only", "envelope", "feature_scale", "for_kind", "fused_source",
+           "kind_order", "kind_runs", "polygon_source"]
 
 _LUM = np.array([0.2126, 0.7152, 0.0722])
 _FORMAT = "3f 3f 3f 3f 4f 4f/i"
@@ -78,6 +80,11 @@ FULL, LOW, FUSED = 0, 1, 2
 #: (``shaders/deepsky_fused.frag``), one pass over its pixels instead of two — within one 8-bit level of the
 #: two passes' image (tested). :attr:`DeepSkyLayer.fuse`; a frame tone-mapped otherwise draws it as the others
 FUSE_PX = 4000.0
+#: how much (a share of its semi-axes) a glow's quad grows about its centre in a tone map drawn into a window's
+#: own framebuffer (:meth:`DeepSkyLayer.tone`): its edge moves out past every pixel the glow lit, more than the
+#: few 1/256-px steps by which a y-flipped rasterisation can place it differently (a glow is at least a pixel
+#: across); the glow's ellipse within the quad, and the light it adds, stay the same
+WINDOW_QUAD_PAD = 1.0 / 32.0
 #: a glow is drawn at the reduced resolution when its finest feature (:func:`feature_scale`, in units of
 #: the semi-axes) spans at least this many reduced-resolution pixels along its projected semi-minor axis
 LOW_FEATURE_PX = 2.0
@@ -97,6 +104,21 @@ BALL = 0.01
 LOW_UNIT = 7
 #: the glows' kinds (``Glows.params[:, 0]``), each drawn by its own program (:func:`for_kind`)
 KINDS = (dl.DISC, dl.SPHEROID, dl.NEBULA, dl.CLUSTER)
+#: the fused glow is drawn over a regular polygon of this many sides round the circle in (s, t) beyond which its
+#: light is too faint to show (:func:`dark_reach`), not over its whole quad: llvmpipe shades a pixel it discards
+#: as fully as one it keeps, and the quad's corners are a fifth of it (12 sides: 2.3 % over the circle's area;
+#: more sides, more shared edges, each 4×4 block an edge crosses shaded once for either triangle: 10–16 sides
+#: measured alike). The other glows' footprint tone map stays on their quads: small on the image, their
+#: polygons' extra triangles cost more than their corners (measured)
+POLY_SIDES = 12
+#: light (any channel, linear) that the tone map cannot raise above a quarter of the first 8-bit level over a
+#: black pixel: the tone curve is at most the identity, the sRGB curve 12.92 × below its knee, and a level is
+#: 1/255 — the fused glow's light beyond :func:`dark_reach` is below it, so it rounds to nothing there
+DARK_LIGHT = 0.25 / (255.0 * 12.92)
+#: a frame with no stars in its HDR buffer (none drawn, no cluster's): the fused glow is drawn without reading the
+#: buffer, and again with it over the boxes of at most this many other glows that meet its own (their light is
+#: in the buffer there); more such glows, one pass reading it everywhere
+FETCH_RECTS = 8
 
 
 def feature_scale(params: np.ndarray) -> np.ndarray:
@@ -109,11 +131,71 @@ def feature_scale(params: np.ndarray) -> np.ndarray:
     return np.where(params[:, 0] == dl.CLUSTER, np.minimum(0.2, 10.0 ** -params[:, 5]), 0.2)
 
 
-def fused_source(kind: int) -> str:
+def envelope(kind: int, r: np.ndarray, bulge: float = 0.2, arms: float = 0.0, bar: float = 0.0,
+             king_c: float = 1.5) -> np.ndarray:
+    """An upper bound of :func:`spacesim.deepsky.light.profile` over the circle of radius ``r`` (in units of the
+    semi-axes), non-increasing in ``r``: the arms at their crest (1 + |arms|), a barred bulge at its longest
+    axis (its radius at least r / (1 + 2.5 bar)), a nebula's lumps at 1.
+
+    >>> r = np.array([0.0, 0.5, 1.0])
+    >>> bool(np.all(np.diff(envelope(0, r, bulge=0.3, arms=0.35)) <= 0)), float(envelope(1, r)[-1])
+    (True, 0.0)
+    """
+    r = np.asarray(r, dtype=np.float64)
+    edge = np.clip((1.0 - r) / 0.2, 0.0, 1.0)
+    edge = edge * edge * (3.0 - 2.0 * edge)
+    if kind == dl.DISC:
+        disc = np.exp(-r / 0.22) * (1.0 + abs(arms))
+        core = np.exp(-r / (1.0 + 2.5 * max(bar, 0.0)) / 0.045)
+        return np.asarray(((1.0 - bulge) * disc / 0.08846 + bulge * core / 0.00405) * edge)
+    if kind == dl.SPHEROID:
+        return np.asarray(np.exp(-r / 0.2) * edge)
+    if kind == dl.NEBULA:
+        return np.asarray(np.exp(-2.5 * r * r) * edge)
+    return np.asarray(dl.king_projected(np.minimum(r, 1.0), 1.0 / 10.0 ** king_c, 1.0) * edge)
+
+
+def dark_reach(row: np.ndarray) -> float:
+    """The radius in (s, t) beyond which a glow's light (an instance row of ``deepsky.vert``'s attributes, 20
+    floats) stays under :data:`DARK_LIGHT` in every channel (:func:`envelope`, on a grid of 1/256; an emission
+    nebula's teal centre can raise a channel to 1.12 × the luminance, so its light counts 1.12 ×).
+
+    >>> row = np.zeros(20); row[9:12] = 1e-3; row[12] = 1.0; row[18] = 1.0  # a faint spheroid
+    >>> 0.5 < dark_reach(row) < 1.0, dark_reach(row * 0.0)
+    (True, 0.0)
+    """
+    kind = int(row[12])
+    light = float(np.max(row[9:12])) * float(row[18]) * (1.12 if kind == dl.NEBULA else 1.0)
+    env = _envelope_grid(kind, float(row[13]), float(row[14]), float(row[15]), float(row[17]))
+    over = np.flatnonzero(light * env >= DARK_LIGHT)  # non-increasing: below from the point after the last over on
+    return 0.0 if not len(over) else min(int(over[-1]) + 1, len(env) - 1) / (len(env) - 1)
+
+
+@functools.lru_cache(maxsize=256)
+def _envelope_grid(kind: int, bulge: float, arms: float, bar: float, king_c: float) -> np.ndarray:
+    """:func:`envelope` at r = 0, 1/256, ..., 1 (a moving camera's frames re-make the fused glow's reach)."""
+    env = envelope(kind, np.linspace(0.0, 1.0, 257), bulge=bulge, arms=arms, bar=bar, king_c=king_c)
+    env.setflags(write=False)
+    return env
+
+
+def polygon_source(vert: str, sides: int = POLY_SIDES) -> str:
+    r"""``deepsky.vert``'s source drawing a regular polygon of ``sides`` round the circle of radius ``reach`` (a
+    uniform) in (s, t) instead of the quad: ``POLY`` defined after the ``#version`` line.
+
+    >>> polygon_source("#version 330 core\nvoid main() {}").splitlines()[1]
+    '#define POLY 12'
+    """
+    head, _, rest = vert.partition("\n")
+    return f"{head}\n#define POLY {int(sides)}\n{rest}"
+
+
+def fused_source(kind: int, hdr: bool = True) -> str:
     r"""The fragment shader of the fused pass for the glows of one ``kind`` (``shaders/deepsky_fused.frag``):
     ``tonemap.frag``'s functions (its program without diffuse light, up to its first ``main``), ``deepsky.frag``'s
     (``FUSED`` and ``KIND`` defined: its ``glow_light`` without its ``main``), then that file's ``main`` — the
-    same profile and the same ``display()`` as the two passes.
+    same profile and the same ``display()`` as the two passes. Without ``hdr`` (``NO_HDR`` defined) it reads no HDR
+    texel and adds its light to nothing: for the pixels where the buffer holds no light (the same value there).
 
     >>> src = fused_source(0)
     >>> src.splitlines()[0], src.count("\n#version"), "#define FUSED\n#define KIND 0\n" in src
@@ -123,7 +205,8 @@ def fused_source(kind: int) -> str:
     if not sep:
         raise ValueError("fused_source: tonemap.frag has no DIFFUSE_SKY variant to stop at")
     _version, _, glow = read_text("shaders", "deepsky.frag").partition("\n")
-    return f"{head}#define FUSED\n#define KIND {int(kind)}\n{glow}\n{read_text('shaders', 'deepsky_fused.frag')}"
+    defines = f"#define FUSED\n#define KIND {int(kind)}\n" + ("" if hdr else "#define NO_HDR\n")
+    return f"{head}{defines}{glow}\n{read_text('shaders', 'deepsky_fused.frag')}"
 
 
 def ellipse_only(frag: str) -> str:
@@ -230,13 +313,19 @@ class _Quads:
         self.count = 0
         self.runs: list[tuple[int, int, int]] = []
         self.commands: moderngl.Buffer | None = None
+        #: the same runs drawn as polygons (:data:`POLY_SIDES`), for the vertex arrays of ``polygon_source``
+        self.poly_commands: moderngl.Buffer | None = None
+        #: the polygons' radius in (s, t) (:func:`dark_reach`; one glow per set drawn so)
+        self.reach = 1.0
 
-    def render(self, name: str) -> None:
-        """Draw the runs through the vertex arrays ``name + str(kind)`` (the glow programs), in order."""
-        if self.commands is None:
+    def render(self, name: str, poly: bool = False) -> None:
+        """Draw the runs through the vertex arrays ``name + str(kind)`` (the glow programs), in order; with
+        ``poly``, each glow over its polygon (the programs' vertex stage from :func:`polygon_source`)."""
+        commands = self.poly_commands if poly else self.commands
+        if commands is None:
             return
         for n, (kind, _first, _count) in enumerate(self.runs):
-            self.vaos[f"{name}{kind}"].render_indirect(self.commands, moderngl.TRIANGLES, count=1, first=n)
+            self.vaos[f"{name}{kind}"].render_indirect(commands, moderngl.TRIANGLES, count=1, first=n)
 
 
 class DeepSkyLayer(GLOwner):
@@ -282,7 +371,16 @@ class DeepSkyLayer(GLOwner):
         #: over the stars alone, the largest glow's light added in its own tone map (:data:`FUSE_PX`; False: drawn
         #: into the HDR buffer as the others)
         self.fuse = True
-        self._fused_progs: dict[int, Any] = {}  # by kind, made on first use
+        #: the fused glow drawn over the polygon round its dark reach (:data:`POLY_SIDES`); False: over its whole
+        #: quad, as the other glows (the same image within a level; read when its programs are made, on first use)
+        self.fused_polygon = True
+        #: in a frame whose HDR buffer holds no stars, the fused glow read over the buffer only over the other
+        #: glows' boxes (:data:`FETCH_RECTS`: the same image bit for bit); False: over all its pixels
+        self.fused_split = True
+        self._fused_progs: dict[tuple[int, bool], Any] = {}  # by kind and HDR read, made on first use
+        #: the image's rectangles (x, y, width, height) where other glows' light may lie under the fused glow, or
+        #: None when there are more than FETCH_RECTS
+        self._fetch_rects: list[tuple[int, int, int, int]] | None = []
         self._pending = False  # the fused glow's light is not in the HDR buffer (tone() or flush_light() adds it)
         self._cand: np.ndarray | None = None  # the instances bright enough to show, (n, 20) float32
         self._cand_u = np.zeros((0, 3))
@@ -375,8 +473,15 @@ class DeepSkyLayer(GLOwner):
             stars.render(moderngl.POINTS, vertices=self.star_count)
         if not self.drawn:
             return
+        # into a window's own framebuffer (the renderer's window_pad_px) each quad grown about its centre: its
+        # edge, which a y-flipped rasterisation can place differently, moves out past every pixel the glow lit
+        # (the ellipse, st < 1, is the same: the glow adds nothing beyond it); not the fused glow's polygon, whose
+        # edge cuts light below a quarter of a level (DARK_LIGHT): wherever a window places that edge, a pixel
+        # gets that light or not, as headless, within one level
+        grow = WINDOW_QUAD_PAD if self.renderer.window_pad_px > 0.0 else 0.0
         prog = self._tone_sky_prog if diffuse else self._tone_prog
         prog["guard"].value = int(guard)
+        prog["quad_pad"].value = grow
         if diffuse:
             w, h = self.renderer.size
             prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
@@ -388,11 +493,30 @@ class DeepSkyLayer(GLOwner):
         fused = self._quads[FUSED]
         if self._pending and not diffuse:  # the largest glow: its light added here, over everything else's
             self._pending = False
+            r = self.renderer
+            # no star in the HDR buffer: what it holds under the glow is the other glows' light, in their boxes
+            rects = self._fetch_rects if (self.fused_split and self.star_count == 0
+                                          and getattr(r, "_drawn_stars", 1) == 0) else None
             for kind, _first, _n in fused.runs:
-                prog = self._fused_prog(kind)
-                prog["guard"].value = int(guard)
-                self._set_view(prog)
-            fused.render("fused")
+                for hdr in (True, False) if rects is not None else (True,):
+                    prog = self._fused_prog(kind, hdr)
+                    if hdr:
+                        prog["guard"].value = int(guard)
+                    if self.fused_polygon:
+                        prog["reach"].value = fused.reach
+                    else:
+                        prog["quad_pad"].value = grow
+                    self._set_view(prog)
+            if rects is None:
+                fused.render("fused", poly=self.fused_polygon)
+            else:
+                fused.render("fused_dark", poly=self.fused_polygon)
+                try:
+                    for rect in rects:  # the same pixels again, with the buffer's light added
+                        self.ctx.scissor = rect
+                        fused.render("fused", poly=self.fused_polygon)
+                finally:
+                    self.ctx.scissor = None
 
     def flush_light(self, ctx: moderngl.Context, hdr_fbo: moderngl.Framebuffer) -> None:
         """The fused glow's light into the HDR buffer, as the others' (the frame is tone-mapped otherwise than by
@@ -413,14 +537,17 @@ class DeepSkyLayer(GLOwner):
         with _scissored(target, inner):
             fused.render("glow")
 
-    def _fused_prog(self, kind: int) -> Any:
-        """The fused pass's program for glows of ``kind`` (:func:`fused_source`), made on first use."""
-        prog = self._fused_progs.get(kind)
+    def _fused_prog(self, kind: int, hdr: bool = True) -> Any:
+        """The fused pass's program for glows of ``kind`` (:func:`fused_source`, reading the HDR buffer or not),
+        made on first use."""
+        prog = self._fused_progs.get((kind, hdr))
         if prog is None:
             vert = read_text("shaders", "deepsky.vert")
-            prog = self._fused_progs[kind] = self.own(self.ctx.program(vertex_shader=vert,
-                                                                       fragment_shader=fused_source(kind)))
-            prog["hdr"].value = 0
+            vert = polygon_source(vert) if self.fused_polygon else vert
+            prog = self._fused_progs[kind, hdr] = self.own(self.ctx.program(
+                vertex_shader=vert, fragment_shader=fused_source(kind, hdr)))
+            if hdr:
+                prog["hdr"].value = 0
         return prog
 
     def footprint_px(self) -> float:
@@ -721,7 +848,7 @@ class DeepSkyLayer(GLOwner):
         kinds = data[:, 12]
         mixed = order and len(kinds) > 2 and len(kind_runs(kinds)) > len(set(kinds.tolist()))
         # projected once: the footprint, the fused glow and (kinds in more runs than kinds) the draw order
-        area, boxes = self._on_image(data, boxes=mixed)
+        area, boxes = self._on_image(data, boxes=mixed or self._fusing)
         self._footprint_px = float(area.sum())
         low = self._cand_low[seen]
         on = area > 0.0  # the quads that reach the image (the others add nothing to it)
@@ -732,11 +859,33 @@ class DeepSkyLayer(GLOwner):
             if len(rows):
                 best = rows[int(np.argmax(area[rows]))]
                 fused[best] = area[best] >= FUSE_PX
+        self._fetch_rects = self._rects_under(boxes, on & ~fused, np.flatnonzero(fused))
         for which, take in ((FULL, full & ~fused), (LOW, low & on), (FUSED, fused)):
             rows = np.flatnonzero(take) if take.any() else np.zeros(0, dtype=np.int64)
             if mixed and len(rows) > 2:  # in as few runs of one kind as their overlaps on the image allow (kind_order)
                 rows = rows[kind_order(data[rows, 12], boxes[rows])]
             self._upload(self._quads[which], data[rows])
+
+    def _rects_under(self, boxes: np.ndarray, others: np.ndarray,
+                     fused: np.ndarray) -> list[tuple[int, int, int, int]] | None:
+        """The image's rectangles (x, y, width, height, whole pixels, two more each side) of the glows ``others``
+        (a mask) whose boxes (:meth:`_on_image`) meet the ``fused`` glow's box; None for more than
+        :data:`FETCH_RECTS`."""
+        if not len(fused):
+            return []
+        w, h = self.renderer.size
+        f = boxes[int(fused[0])]
+        b = boxes[others]
+        meet = b[(b[:, 0] <= f[2] + 2.0) & (f[0] <= b[:, 2] + 2.0) & (b[:, 1] <= f[3] + 2.0) & (f[1] <= b[:, 3] + 2.0)]
+        if len(meet) > FETCH_RECTS:
+            return None
+        rects = []
+        for x0, y0, x1, y1 in meet.tolist():
+            ax, ay = max(0, math.floor(x0 + 0.5 * w) - 2), max(0, math.floor(y0 + 0.5 * h) - 2)
+            bx, by = min(w, math.ceil(x1 + 0.5 * w) + 2), min(h, math.ceil(y1 + 0.5 * h) + 2)
+            if bx > ax and by > ay:
+                rects.append((ax, ay, bx - ax, by - ay))
+        return rects
 
     def _on_image(self, data: np.ndarray, boxes: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Each quad of ``data`` on the image, projected as ``deepsky.vert`` projects it, as a polygon of 32 points
@@ -791,9 +940,10 @@ class DeepSkyLayer(GLOwner):
             q.vaos["up"] = self.own(self.ctx.vertex_array(self._up_prog, geometry))
         if q is self._quads[FUSED]:  # the fused pass's programs read every attribute, as the light's do
             for k in {kind for kind, _f, _n in q.runs}:
-                if f"fused{k}" not in q.vaos:
-                    q.vaos[f"fused{k}"] = self.own(self.ctx.vertex_array(
-                        self._fused_prog(k), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
+                for name, hdr in ((f"fused{k}", True), (f"fused_dark{k}", False)):
+                    if name not in q.vaos:
+                        q.vaos[name] = self.own(self.ctx.vertex_array(
+                            self._fused_prog(k, hdr), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
         q.buf.write(raw)
         # one indirect command per run, (vertices, instances, first vertex, first instance) and a pad word:
         # moderngl steps through indirect commands 20 bytes at a time
@@ -806,6 +956,13 @@ class DeepSkyLayer(GLOwner):
             self.drop(q.commands)
             q.commands = self.own(self.ctx.buffer(reserve=2 * len(raw_cmd)))
         q.commands.write(raw_cmd)
+        if q is self._quads[FUSED]:  # its tone map over the polygon round its visible light
+            cmd[:, 0] = 3 * (POLY_SIDES - 2)
+            if q.poly_commands is None or q.poly_commands.size < len(raw_cmd):
+                self.drop(q.poly_commands)
+                q.poly_commands = self.own(self.ctx.buffer(reserve=2 * len(raw_cmd)))
+            q.poly_commands.write(cmd.tobytes())
+            q.reach = max(dark_reach(row) for row in data)
 
     def _wanted_clusters(self, pos: np.ndarray, m_lim: float) -> tuple[int, ...]:
         """The globular clusters in view whose brightest members can reach ``m_lim`` from ``pos``."""
