@@ -180,6 +180,13 @@ _RECORD_VARYINGS = ("gl_Position", "gl_PointSize")
 _RECORD_FORMAT = ("4f 1f", "clip", "side")
 #: bytes per recorded point
 _RECORD_BYTES = 20
+#: The slack of the star pass's selection of the stars in view (StarRenderer._select): it is made again once the
+#: camera (plus the fastest star's motion) has moved more than this many pc, turned more than this angle (rad),
+#: or the limit has deepened more than this (mag) since it was made. The slack costs a few stars (a 0.1 pc move is
+#: an angle only for the nearest stars; half a degree widens a 40° view by ~2 %)
+SELECT_SLACK_PC = 0.1
+SELECT_SLACK_RAD = math.radians(0.5)
+SELECT_SLACK_MAG = 0.05
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
@@ -398,6 +405,7 @@ class StarRenderer(GLOwner):
         self._star_mag: np.ndarray | None = None
         self._star_ibo: moderngl.Buffer | None = None
         self._star_elem_vao: moderngl.VertexArray | None = None
+        # the selection's validity: (ranges version, tans, min distance), camera position, rotation, date, limit
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_count = 0
         #: the record path draws, of the culled ranges, only the stars whose direction is in the view (the
@@ -777,39 +785,57 @@ class StarRenderer(GLOwner):
         ``view``'s frustum — widened by the largest sprite's reach, so no other star's sprite can reach the image
         (the star shader draws nothing of them) — and whose apparent magnitude is below the view's limit (the
         culling's: :meth:`_draw_limit`, the shader's limit + 1e-4) — written to the index buffer in buffer order;
-        their count. None
-        where it does not apply (no index buffer; a relativistic or all-sky view: the ranges are drawn whole).
-        Recomputed only when the ranges, the camera, the view or the date changed."""
+        their count. None where it does not apply (no index buffer; a relativistic or all-sky view, or one wider
+        than the slack allows: the ranges are drawn whole).
+
+        The selection is made with slack (:data:`SELECT_SLACK_PC`, :data:`SELECT_SLACK_RAD`,
+        :data:`SELECT_SLACK_MAG`): it holds every star the exact test keeps for any camera within that distance
+        (plus the fastest star's motion since the selection's date), turn and brightening of the limit, so it is
+        made again only when the camera, the date or the exposure has gone beyond it (or the ranges, the fov
+        changed), not every frame of a flight's running clock."""
         if (self._star_pos is None or self._star_ibo is None or self._star_inf is None or self._star_mag is None
-                or view.all_sky
-                or (self.velocity is not None and np.any(self.velocity))):
+                or view.all_sky or (self.velocity is not None and np.any(self.velocity))):
             return None
         culler = self._culler
         assert culler is not None
-        key = (culler.version, np.asarray(view.position, np.float64).tobytes(),
-               np.asarray(view.rotation, np.float64).tobytes(), view.tan_x, view.tan_y, view.limit, view.min_distance,
-               self.epoch_years)
-        if key == self._seen_key:
-            return self._seen_count
+        pos = np.asarray(view.position, dtype=np.float64)
+        rot = np.asarray(view.rotation, dtype=np.float64)
+        key = (culler.version, view.tan_x, view.tan_y, view.min_distance)
+        got = self._seen_key
+        if got is not None and got[0] == key:
+            _, pos0, rot0, epoch0, limit0 = got
+            turn = math.acos(max(-1.0, min(1.0, 0.5 * (float(np.trace(rot0 @ rot.T)) - 1.0))))
+            moved = float(np.linalg.norm(pos - pos0)) + self._max_speed * abs(self.epoch_years - epoch0)
+            if moved <= SELECT_SLACK_PC and turn <= SELECT_SLACK_RAD and view.limit <= limit0:
+                return self._seen_count
+        if max(math.atan(view.tan_x), math.atan(view.tan_y)) + SELECT_SLACK_RAD >= 0.5 * math.pi - 1e-3:
+            return None
         first = np.asarray(first, dtype=np.int64)
         count = np.asarray(count, dtype=np.int64)
         idx = np.arange(int(count.sum()), dtype=np.int64) + np.repeat(first - (np.cumsum(count) - count), count)
         d = self._star_pos[idx]
         finite = ~self._star_inf[idx]
-        rel = d - np.asarray(view.position, dtype=np.float64)
+        rel = d - pos
         if self._star_vel is not None and self.epoch_years:
             rel += self._star_vel[idx] * self.epoch_years
         d = np.where(finite[:, None], rel, d)
-        planes = frustum_planes(view.rotation, view.tan_x, view.tan_y)
-        inside = ((d @ planes.T) >= 0.0).all(axis=1)
-        # and bright enough: the shader's apparent magnitude (the octree's ranges hold fainter stars too)
+        length = np.sqrt((d * d).sum(axis=1))
+        # a camera turned by at most a moves each plane's unit normal by at most 2 sin(a/2); one moved (or a star
+        # that moved) by at most delta moves the star by at most delta relative to it
+        delta = np.where(finite, SELECT_SLACK_PC, 0.0)
+        reach = 2.0 * math.sin(0.5 * SELECT_SLACK_RAD) * (length + delta) + delta
+        planes = frustum_planes(rot, view.tan_x, view.tan_y)
+        inside = ((d @ planes.T) >= -reach[:, None]).all(axis=1)
+        # and bright enough: the shader's apparent magnitude (the octree's ranges hold fainter stars too), at the
+        # nearest the slack allows, against the limit brightened by the slack
+        limit = view.limit + SELECT_SLACK_MAG
+        dist = np.maximum(length - delta, view.min_distance)
         m = self._star_mag[idx]
-        dist = np.maximum(np.sqrt((rel * rel).sum(axis=1)), view.min_distance)
         m = np.where(finite, m + 5.0 * np.log10(dist) - 5.0, m)
-        sel = idx[inside & (m < view.limit)].astype(np.uint32)
+        sel = idx[inside & (m < limit)].astype(np.uint32)
         if len(sel):
             self._star_ibo.write(sel.tobytes())
-        self._seen_key = key
+        self._seen_key = (key, pos, rot.copy(), self.epoch_years, limit)
         self._seen_count = len(sel)
         return self._seen_count
 

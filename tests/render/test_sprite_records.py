@@ -169,3 +169,36 @@ def test_recorded_galaxy_stars_tone_map_the_same_image(ctx: Any, monkeypatch: py
         finally:
             for layer in layers:
                 layer.release()
+
+
+@pytest.mark.gl
+def test_the_selection_is_kept_within_its_slack_and_stays_exact(ctx: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A flight's frames — the camera turning and moving a little, the clock running — keep the stars-in-view
+    selection while within its slack (no numpy pass every frame) and make it again beyond, every frame the same
+    image as the renderer that shades the stars again."""
+    import dataclasses
+
+    from spacesim.render.starfield import SELECT_SLACK_PC, SELECT_SLACK_RAD
+    from spacesim.seed.camera import QuaternionCamera, look_orientation
+    from spacesim.sky.stars import procedural_field
+
+    field = procedural_field(6, n=20_000)
+    rng = np.random.default_rng(8)
+    field = dataclasses.replace(field, velocity=rng.normal(0.0, 3e-4, (len(field), 3)).astype(np.float32))
+    with _renderers(ctx, monkeypatch, field, fov_deg=40.0) as (again, recorded), _target(ctx) as fbo:
+        made = []
+        turn_deg = np.degrees(SELECT_SLACK_RAD) / 3.0  # three steps to the slack's turn
+        step_pc = SELECT_SLACK_PC / 4.0
+        for i in range(12):
+            cam = QuaternionCamera((step_pc * i, 0.0, -0.5 * step_pc * i), look_orientation(40.0 + turn_deg * i, 10.0))
+            images = []
+            for r in (again, recorded):
+                r.sprite_tone_px = 0
+                r.epoch_years = 0.5 * i
+                images.append(_image(r, cam, fbo))
+            assert np.array_equal(images[0], images[1]), i
+            key = recorded._seen_key
+            assert key is not None
+            if not made or made[-1] is not key:
+                made.append(key)
+        assert 2 <= len(made) <= 6  # made again now and then, not every frame
