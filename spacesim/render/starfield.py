@@ -24,9 +24,11 @@ Two passes:
 Only what can be seen is drawn: the stars are uploaded once in the order of their
 :class:`~spacesim.sky.visibility.VisibilityIndex` (sky zones, a star octree), and each frame draws the
 visible zones' and nodes' bright-enough prefixes, all ranges in one ``glMultiDrawArraysIndirect``
-(a loop below GL 4.3). The limit comes from ONE method, :meth:`StarRenderer._draw_limit`, the view from
-:meth:`StarRenderer.view`. ``SPACESIM_CULL=0`` (or ``renderer.culling = False``) draws every star of the
-same buffer in the same order: the reference a culled frame equals bit for bit.
+(a loop below GL 4.3) — or, with transform feedback, of those ranges only the stars whose own direction
+lies in the view, by index (:meth:`StarRenderer._select`), recorded for the sprite tone map. The limit comes
+from ONE method, :meth:`StarRenderer._draw_limit`, the view from :meth:`StarRenderer.view`. ``SPACESIM_CULL=0``
+(or ``renderer.culling = False``) draws every star of the same buffer in the same order: the reference a culled
+frame equals bit for bit.
 
 The renderer owns every GL object it creates, counts them (:attr:`StarRenderer.live_objects`) and
 releases them in :meth:`StarRenderer.release`. Matrices are converted to GL's column-major float32
@@ -50,13 +52,14 @@ from spacesim.core.errors import UsageError
 from spacesim.core.resources import read_text
 from spacesim.core.vocabulary import RenderSettings
 from spacesim.gpu import state as glstate
+from spacesim.gpu.feedback import Feedback
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.seed.projection import perspective
 from spacesim.sky import photometry, relativity
 from spacesim.sky.colour import rgb_to_temperature
 from spacesim.sky.stars import StarField
-from spacesim.sky.visibility import Culler, View, VisibilityIndex, index_for, relativistic_view
+from spacesim.sky.visibility import Culler, View, VisibilityIndex, frustum_planes, index_for, relativistic_view
 
 __all__ = ["RenderSettings", "StarRenderer"]
 
@@ -171,6 +174,19 @@ SPRITE_TONE_PX = 25
 #: 1/256-px steps by which Mesa's y-flipped rasterisation of a window can place a primitive's edge differently
 #: (see StarRenderer._tone_map), less than a pixel.
 WINDOW_PAD_PX = 1.0 / 16.0
+#: What the star pass records of each point it draws (transform feedback, :class:`~spacesim.gpu.feedback.Feedback`):
+#: stars.vert's clip position and point size, which sprites.vert draws the sprite tone map's points from
+_RECORD_VARYINGS = ("gl_Position", "gl_PointSize")
+_RECORD_FORMAT = ("4f 1f", "clip", "side")
+#: bytes per recorded point
+_RECORD_BYTES = 20
+#: The slack of the star pass's selection of the stars in view (StarRenderer._select): it is made again once the
+#: camera (plus the fastest star's motion) has moved more than this many pc, turned more than this angle (rad),
+#: or the limit has deepened more than this (mag) since it was made. The slack costs a few stars (a 0.1 pc move is
+#: an angle only for the nearest stars; half a degree widens a 40° view by ~2 %)
+SELECT_SLACK_PC = 0.1
+SELECT_SLACK_RAD = math.radians(0.5)
+SELECT_SLACK_MAG = 0.05
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
@@ -289,8 +305,26 @@ def doppler_table() -> tuple[float, float, np.ndarray]:
     return lo, hi, table
 
 
+@dataclasses.dataclass
+class _Record:
+    """The points one draw of the star program recorded this frame (:meth:`StarRenderer.draw_points`): the
+    buffer, its vertex arrays for the two sprite tone maps (without and with the diffuse light), how many points
+    it holds (``count``, in ``nbytes``) and the frame it is of (``serial``)."""
+
+    buffer: moderngl.Buffer
+    tone_vao: moderngl.VertexArray
+    sky_vao: moderngl.VertexArray
+    count: int = 0
+    nbytes: int = 0
+    serial: int = -1
+
+
 class StarRenderer(GLOwner):
     """Draws a :class:`StarField` seen from a camera into an RGBA8 framebuffer."""
+
+    #: record the star pass's points and draw the sprite tone map from the record (transform feedback; read
+    #: when a renderer is made): the same image as shading the stars again, their vertex work done once
+    record_sprites = True
 
     def __init__(
         self, ctx: moderngl.Context, size: tuple[int, int], settings: RenderSettings | None = None
@@ -321,6 +355,10 @@ class StarRenderer(GLOwner):
         self._sky_map_tex: moderngl.Texture | None = None
         # VAOs of the sky sprite program over the star buffers of diffuse passes (diffuse_sprites), by buffer
         self._extra_sprite_vaos: dict[int, tuple[moderngl.Buffer, moderngl.VertexArray]] = {}
+        # what the star program's draws of this frame recorded, by who drew (the catalogue's stars: "stars"; a
+        # diffuse pass's own stars: the pass), for the sprite tone map (see draw_points)
+        self._records: dict[Any, _Record] = {}
+        self._serial = 0  # the frame being drawn: a record of another frame is not used
         self._ldr_rbo: moderngl.Renderbuffer | None = None
         self._ldr_fbo: moderngl.Framebuffer | None = None
         self._count = 0
@@ -359,6 +397,20 @@ class StarRenderer(GLOwner):
         self._draws = 0
         self._drawn_stars = 0
         self._cull_total = 0
+        # the stars of the culled ranges whose own direction lies in the view (the record path draws only
+        # those, by index): positions (pc, world; unit directions at infinity) and velocities in buffer order
+        self._star_pos: np.ndarray | None = None
+        self._star_vel: np.ndarray | None = None
+        self._star_inf: np.ndarray | None = None
+        self._star_mag: np.ndarray | None = None
+        self._star_ibo: moderngl.Buffer | None = None
+        self._star_elem_vao: moderngl.VertexArray | None = None
+        # the selection's validity: (ranges version, tans, min distance), camera position, rotation, date, limit
+        self._seen_key: tuple[Any, ...] | None = None
+        self._seen_count = 0
+        #: the record path draws, of the culled ranges, only the stars whose direction is in the view (the
+        #: widened frustum: the others' sprites cannot reach the image; the same image, fewer stars shaded)
+        self.star_select = True
         self._frame_bytes: tuple[bytes, bytes, bytes] = (b"", b"", b"")
         self._ranges: list[tuple[int, int]] = []
         #: glMultiDrawArraysIndirect is GL 4.3; below it the ranges are drawn one call each
@@ -410,9 +462,14 @@ class StarRenderer(GLOwner):
 
     def _make_programs(self, ctx: moderngl.Context) -> None:
         """The star program, the full-screen tone map and the sprite tone map, and their uniform handles."""
+        #: transform feedback: the star program's draws record each point's clip position and size, and the
+        #: sprite tone map draws them from that record (sprites.vert) instead of shading the stars again; None:
+        #: the context lacks it, or ``record_sprites`` is off (the stars shaded again, the same image)
+        self._feedback = Feedback.of(ctx) if self.record_sprites else None
         self._star_prog = self.own(
             ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
-                        fragment_shader=read_text("shaders", "stars.frag"))
+                        fragment_shader=read_text("shaders", "stars.frag"),
+                        varyings=_RECORD_VARYINGS if self._feedback is not None else ())
         )
         self._tone_prog = self.own(  # without diffuse light; with it: the "diffuse" tone pass
             ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"), fragment_shader=tonemap_source())
@@ -436,6 +493,18 @@ class StarRenderer(GLOwner):
             self._sky_sprite_prog["diffuse_on"].value = 1.0
         except moderngl.Error:
             self._sprite_tone_prog = self._sky_sprite_prog = None
+        # the sprite tone maps over the recorded points (the stars' and, with the diffuse light, the sky's)
+        self._points_tone_prog: Any = None
+        self._points_sky_prog: Any = None
+        if self._feedback is not None:
+            self._points_tone_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "sprites.vert"), fragment_shader=tonemap_source()))
+            self._points_tone_prog["hdr"].value = 0
+            self._points_sky_prog = self.own(ctx.program(
+                vertex_shader=read_text("shaders", "sprites.vert"), fragment_shader=tonemap_source(diffuse=True)))
+            self._points_sky_prog["hdr"].value = 0
+            self._points_sky_prog["diffuse"].value = DIFFUSE_UNIT
+            self._points_sky_prog["diffuse_on"].value = 1.0
         prog = self._star_prog
         self._uniforms: dict[str, Any] = {
             name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
@@ -452,7 +521,8 @@ class StarRenderer(GLOwner):
         #: the star program's uniforms and the sprite tone maps' (the same vertex stage, the same values)
         self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms)
         #: the sprite tone maps' point_pad uniforms (the stars' and the sky's), as last written (a uniform starts at 0)
-        self._point_pad_uniforms: list[Any] = [u for u in (p_.get("point_pad", None) for p_ in tprogs)
+        pprogs = [p_ for p_ in (self._points_tone_prog, self._points_sky_prog) if p_ is not None]
+        self._point_pad_uniforms: list[Any] = [u for u in (p_.get("point_pad", None) for p_ in (*tprogs, *pprogs))
                                                if u is not None]
         self._point_pad = 0.0
         # the relativistic view: the Doppler table (colour and V flux per ln T) and the velocity's uniforms
@@ -509,6 +579,7 @@ class StarRenderer(GLOwner):
         self._tone_passes.clear()
         self._sky_map_fbo = self._sky_map_tex = None
         self._extra_sprite_vaos.clear()
+        self._records.clear()
         self._velocity_buffer = None
         self._hdr_fbo = self._hdr_tex = self._ldr_fbo = self._ldr_rbo = None
         self._count = 0
@@ -543,6 +614,9 @@ class StarRenderer(GLOwner):
         for tp in (self._sprite_tone_prog, self._sky_sprite_prog):
             if tp is not None:
                 tp["tone_guard"].value = g
+        for tp in (self._points_tone_prog, self._points_sky_prog):
+            if tp is not None:
+                tp["guard"].value = g
         self.size = (w, h)
         self._guard = g
         self._static_key = None
@@ -565,8 +639,12 @@ class StarRenderer(GLOwner):
         self.drop(self._star_buffer)
         self.drop(self._indirect)
         self.drop(self._velocity_buffer)
+        self.drop(self._star_elem_vao)
+        self.drop(self._star_ibo)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
-        self._velocity_buffer = None
+        self._velocity_buffer = self._star_elem_vao = self._star_ibo = None
+        self._star_pos = self._star_vel = self._star_inf = self._star_mag = None
+        self._seen_key = None
         self._culler = self.index = None
         self._indirect_version = None
         self._max_speed = 0.0
@@ -594,6 +672,14 @@ class StarRenderer(GLOwner):
             self._max_speed = float(np.sqrt((vel.astype(np.float64) ** 2).sum(axis=1)).max())
             self._epoch_field = float(field.epoch_jd)
         self._star_vao = self.own(self.ctx.vertex_array(self._star_prog, content))
+        if self._feedback is not None:  # the stars in view drawn by index (see _select)
+            self._star_pos = data[:, 0:3].astype(np.float64) + data[:, 3:6].astype(np.float64)
+            self._star_inf = data[:, 10] < 0.0
+            self._star_mag = data[:, 6].astype(np.float64)
+            self._star_vel = vel.astype(np.float64) if self._velocity_buffer is not None else None
+            self._star_ibo = self.own(self.ctx.buffer(reserve=4 * n))
+            self._star_elem_vao = self.own(self.ctx.vertex_array(self._star_prog, content, index_buffer=self._star_ibo,
+                                                                 index_element_size=4))
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
             self._sprite_tone_vao = self.own(
@@ -649,7 +735,7 @@ class StarRenderer(GLOwner):
         if not self.culling or culler is None:
             self._draws = 1
             self._drawn_stars = self._count
-            vao.render(moderngl.POINTS, vertices=self._count)
+            self.draw_points("stars", vao, self._count)
             return
         view = self.view(camera, rot)
         if self._velocity_key is not None and self.velocity is not None:
@@ -679,7 +765,117 @@ class StarRenderer(GLOwner):
             else:
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
         self._drawn_stars = self._cull_total
-        self._submit(vao)
+        seen = self._select(view, first, count) if self.star_select else None
+        rec = self._recorder("stars", self._cull_total if seen is None else seen)
+        if rec is None:
+            self._submit(vao)
+            return
+        assert self._feedback is not None
+        if seen is not None:
+            if seen > 0:
+                self._feedback.record(self._star_prog, self._star_elem_vao, rec.buffer, rec.nbytes, elements=seen)
+        elif self.multi_draw:
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, indirect=self._indirect,
+                                  draws=self._draws)
+        else:
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=self._ranges)
+
+    def _select(self, view: View, first: np.ndarray, count: np.ndarray) -> int | None:
+        """Of the culled ranges' stars, those whose own direction from the camera (at the frame's date) lies in
+        ``view``'s frustum — widened by the largest sprite's reach, so no other star's sprite can reach the image
+        (the star shader draws nothing of them) — and whose apparent magnitude is below the view's limit (the
+        culling's: :meth:`_draw_limit`, the shader's limit + 1e-4) — written to the index buffer in buffer order;
+        their count. None where it does not apply (no index buffer; a relativistic or all-sky view, or one wider
+        than the slack allows: the ranges are drawn whole).
+
+        The selection is made with slack (:data:`SELECT_SLACK_PC`, :data:`SELECT_SLACK_RAD`,
+        :data:`SELECT_SLACK_MAG`): it holds every star the exact test keeps for any camera within that distance
+        (plus the fastest star's motion since the selection's date), turn and brightening of the limit, so it is
+        made again only when the camera, the date or the exposure has gone beyond it (or the ranges, the fov
+        changed), not every frame of a flight's running clock."""
+        if (self._star_pos is None or self._star_ibo is None or self._star_inf is None or self._star_mag is None
+                or view.all_sky or (self.velocity is not None and np.any(self.velocity))):
+            return None
+        culler = self._culler
+        assert culler is not None
+        pos = np.asarray(view.position, dtype=np.float64)
+        rot = np.asarray(view.rotation, dtype=np.float64)
+        key = (culler.version, view.tan_x, view.tan_y, view.min_distance)
+        got = self._seen_key
+        if got is not None and got[0] == key:
+            _, pos0, rot0, epoch0, limit0 = got
+            turn = math.acos(max(-1.0, min(1.0, 0.5 * (float(np.trace(rot0 @ rot.T)) - 1.0))))
+            moved = float(np.linalg.norm(pos - pos0)) + self._max_speed * abs(self.epoch_years - epoch0)
+            if moved <= SELECT_SLACK_PC and turn <= SELECT_SLACK_RAD and view.limit <= limit0:
+                return self._seen_count
+        if max(math.atan(view.tan_x), math.atan(view.tan_y)) + SELECT_SLACK_RAD >= 0.5 * math.pi - 1e-3:
+            return None
+        first = np.asarray(first, dtype=np.int64)
+        count = np.asarray(count, dtype=np.int64)
+        idx = np.arange(int(count.sum()), dtype=np.int64) + np.repeat(first - (np.cumsum(count) - count), count)
+        d = self._star_pos[idx]
+        finite = ~self._star_inf[idx]
+        rel = d - pos
+        if self._star_vel is not None and self.epoch_years:
+            rel += self._star_vel[idx] * self.epoch_years
+        d = np.where(finite[:, None], rel, d)
+        length = np.sqrt((d * d).sum(axis=1))
+        # a camera turned by at most a moves each plane's unit normal by at most 2 sin(a/2); one moved (or a star
+        # that moved) by at most delta moves the star by at most delta relative to it
+        delta = np.where(finite, SELECT_SLACK_PC, 0.0)
+        reach = 2.0 * math.sin(0.5 * SELECT_SLACK_RAD) * (length + delta) + delta
+        planes = frustum_planes(rot, view.tan_x, view.tan_y)
+        inside = ((d @ planes.T) >= -reach[:, None]).all(axis=1)
+        # and bright enough: the shader's apparent magnitude (the octree's ranges hold fainter stars too), at the
+        # nearest the slack allows, against the limit brightened by the slack
+        limit = view.limit + SELECT_SLACK_MAG
+        dist = np.maximum(length - delta, view.min_distance)
+        m = self._star_mag[idx]
+        m = np.where(finite, m + 5.0 * np.log10(dist) - 5.0, m)
+        sel = idx[inside & (m < limit)].astype(np.uint32)
+        if len(sel):
+            self._star_ibo.write(sel.tobytes())
+        self._seen_key = (key, pos, rot.copy(), self.epoch_years, limit)
+        self._seen_count = len(sel)
+        return self._seen_count
+
+    def draw_points(self, key: Any, vao: Any, n: int) -> None:
+        """Draw the first ``n`` points of ``vao`` (a vertex array of the star program, :attr:`_star_prog`) and
+        record them as ``key``'s sprites of this frame (transform feedback, where the context has it): the sprite
+        tone map then draws those sprites from the record instead of shading the stars again — the catalogue's
+        stars (``"stars"``) and a diffuse pass's own stars (its key in :attr:`diffuse_sprites`)."""
+        rec = self._recorder(key, n)
+        if rec is None:
+            vao.render(moderngl.POINTS, vertices=n)
+        elif n > 0:
+            assert self._feedback is not None
+            self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, ranges=((0, n),))
+
+    def _recorder(self, key: Any, n: int) -> _Record | None:
+        """``key``'s record, made or grown to hold ``n`` points and marked as this frame's (None without
+        transform feedback)."""
+        if self._feedback is None:
+            self._records.pop(key, None)
+            return None
+        rec = self._records.get(key)
+        nbytes = max(n, 1) * _RECORD_BYTES
+        if rec is None or rec.buffer.size < nbytes:
+            if rec is not None:
+                for v in (rec.tone_vao, rec.sky_vao, rec.buffer):
+                    self.drop(v)
+            buffer = self.own(self.ctx.buffer(reserve=nbytes + nbytes // 2))
+            progs = (self._points_tone_prog, self._points_sky_prog)
+            vaos = [self.own(self.ctx.vertex_array(p_, [(buffer, *_RECORD_FORMAT)])) for p_ in progs]
+            rec = self._records[key] = _Record(buffer, vaos[0], vaos[1])
+        rec.count = n
+        rec.nbytes = n * _RECORD_BYTES
+        rec.serial = self._serial
+        return rec
+
+    def _recorded(self, key: Any, n: int | None = None) -> _Record | None:
+        """``key``'s record of this frame (if it holds ``n`` points, given), else None."""
+        rec = self._records.get(key)
+        return rec if rec is not None and rec.serial == self._serial and n in (None, rec.count) else None
 
     def _submit(self, vao: Any) -> None:
         """Draw the last frame's star ranges (all stars with culling off) with ``vao``."""
@@ -700,8 +896,10 @@ class StarRenderer(GLOwner):
                   overlays: Sequence[tuple[Any, list[tuple[float, float, float, float]]]] = ()) -> None:
         """HDR → the target. Where few stars were drawn, only the pixels their sprites cover are tone-mapped:
         the target is cleared to what the tone map makes of an empty pixel (black, alpha 1), then the same
-        stars are drawn again, with the same vertex shader (same centres, same sprite sizes, the viewport
-        shifted by the guard band) and tonemap.frag as fragment shader. Every pixel the star pass wrote lies
+        stars' sprites are drawn again (same centres, same sprite sizes, the viewport shifted by the guard band)
+        with tonemap.frag as fragment shader: from what the star pass recorded of them (:meth:`draw_points`,
+        ``sprites.vert``: each point's clip position and size, bit for bit), or, without transform feedback,
+        with the star pass's own vertex shader. Every pixel the star pass wrote lies
         in some sprite and gets exactly the full-screen pass's value (the tone map is per pixel, and a pixel
         covered twice gets the same value twice); the rest of the image is black in both. On llvmpipe a
         full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover. The
@@ -789,7 +987,9 @@ class StarRenderer(GLOwner):
             self._hdr_tex.use(0)
             self.diffuse_texture.use(DIFFUSE_UNIT)
             assert self._sky_sprite_prog is not None
-            self._sky_sprite_prog["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+            for prog_ in (self._sky_sprite_prog, self._points_sky_prog):
+                if prog_ is not None:
+                    prog_["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
         if stars_drawn or extra:  # (the frame's camera: written by _set_uniforms when stars were drawn)
             cam_hi, cam_lo, rot = self._frame_bytes
             su["cam_hi"].write(cam_hi)
@@ -814,8 +1014,13 @@ class StarRenderer(GLOwner):
         out.use()
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
-                if stars_drawn and tone_vao is not None:
-                    self._submit(tone_vao)
+                if stars_drawn:
+                    rec = self._recorded("stars")
+                    if rec is not None:
+                        assert self._feedback is not None
+                        self._feedback.replay(rec.sky_vao if sky else rec.tone_vao, rec.count)
+                    elif tone_vao is not None:
+                        self._submit(tone_vao)
                 for vao_, n in extra:
                     vao_.render(moderngl.POINTS, vertices=n)
                 if rects:
@@ -875,13 +1080,18 @@ class StarRenderer(GLOwner):
                 and all(p in self.diffuse_sprites for p in self.diffuse_passes))
 
     def _extra_sprites(self) -> list[tuple[moderngl.VertexArray, int]]:
-        """The diffuse passes' star sprites (:attr:`diffuse_sprites`) as VAOs of the sky sprite tone map."""
+        """The diffuse passes' star sprites (:attr:`diffuse_sprites`) as VAOs of the sky sprite tone map: over
+        what the pass's :meth:`draw_points` recorded this frame, else over its star buffer (shaded again)."""
         out: list[tuple[moderngl.VertexArray, int]] = []
         live: set[int] = set()
         if self._sky_sprite_prog is None:
             return out
-        for buf, n in self.diffuse_sprites.values():
+        for key, (buf, n) in self.diffuse_sprites.items():
             if buf is None or n <= 0:
+                continue
+            rec = self._recorded(key, n)
+            if rec is not None:
+                out.append((rec.sky_vao, n))
                 continue
             live.add(buf.glo)
             hit = self._extra_sprite_vaos.get(buf.glo)
@@ -1049,6 +1259,7 @@ class StarRenderer(GLOwner):
         self.empty_reason = None if finite else (
             "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
         )
+        self._serial += 1  # the records of earlier frames are stale from here
         ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.gpu.state
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)
