@@ -4,7 +4,7 @@ and the Sun from the Earth, through the sprite tone map and the full-screen one,
 diffuse light through the diffuse map's."""
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -32,10 +32,10 @@ def _session(scene: str) -> tuple[Any, float]:
                                         look=scene.capitalize(), fov=fov), Config()), fov
 
 
-def _frames(scene: str, galaxy: bool, sprite_tone: bool = True) -> tuple[dict[bool, np.ndarray], dict[bool, Any]]:
-    """One frame of ``scene`` with the glare left to the tone map (True) and drawn into the buffer (False): the
-    images and, of each, the body layer's drawn bodies, the rectangles it left to the tone map, the tone map
-    the renderer took and its guard band (px)."""
+def _both(scene: str, galaxy: bool, switch: Callable[[Any, bool], None],
+          keep: Callable[[Any], Any]) -> tuple[dict[bool, np.ndarray], dict[bool, Any], int]:
+    """The second frame of ``scene`` (the galaxy's first map fades in) with ``switch(layers, on)`` on (True)
+    and off (False): the images (int64 RGB), what ``keep(layers)`` takes of each, and the guard band (px)."""
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.render.layer import Frame
     from spacesim.render.marks import MarkToggles
@@ -43,21 +43,33 @@ def _frames(scene: str, galaxy: bool, sprite_tone: bool = True) -> tuple[dict[bo
 
     session, fov = _session(scene)
     images: dict[bool, np.ndarray] = {}
-    state: dict[bool, Any] = {}
+    kept: dict[bool, Any] = {}
+    guard = 0
     for on in (True, False):
         with HeadlessRenderer(SIZE, session.settings) as renderer:
             layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=galaxy,
                                                                           bodies=session.jd_tt))
-            body = layers.bodies
-            assert body is not None
-            body.glare_in_tone = on
-            layers.stars.sprite_tone = sprite_tone
+            assert layers.bodies is not None
+            switch(layers, on)
             frame = Frame(session.camera(), SIZE, fov, 0.0)
-            renderer.render_frame(frame)  # the galaxy's first map fades in: the second frame is the one compared
-            images[on] = np.asarray(renderer.render_frame(frame), dtype=np.float64)[..., :3]
-            state[on] = (dict(body.drawn), body.overlay_regions(), layers.stars.last_tone,
-                         layers.stars.guard_px(SIZE))
-    return images, state
+            renderer.render_frame(frame)
+            images[on] = np.asarray(renderer.render_frame(frame), dtype=np.int64)[..., :3]
+            kept[on] = keep(layers)
+            guard = layers.stars.guard_px(SIZE)
+    return images, kept, guard
+
+
+def _frames(scene: str, galaxy: bool, sprite_tone: bool = True) -> tuple[dict[bool, np.ndarray], dict[bool, Any]]:
+    """One frame of ``scene`` with the glare left to the tone map (True) and drawn into the buffer (False): the
+    images and, of each, the body layer's drawn bodies, the rectangles it left to the tone map, the tone map
+    the renderer took and its guard band (px)."""
+    def switch(layers: Any, on: bool) -> None:
+        layers.bodies.glare_in_tone = on
+        layers.stars.sprite_tone = sprite_tone
+
+    images, kept, guard = _both(scene, galaxy, switch, lambda layers: (
+        dict(layers.bodies.drawn), layers.bodies.overlay_regions(), layers.stars.last_tone))
+    return images, {on: (*k, guard) for on, k in kept.items()}
 
 
 def _glare_ring(image: np.ndarray, drawn: tuple[str, tuple[float, float], float], guard: int) -> np.ndarray:
@@ -93,28 +105,16 @@ def test_with_the_milky_way_the_glare_left_to_the_tone_map_is_the_same_picture(g
 def _cut_frames(scene: str, galaxy: bool) -> tuple[dict[bool, np.ndarray], dict[bool, float]]:
     """``scene``, its disc's glare cut where it adds less than half an 8-bit step (True) and drawn to its
     sprite's circle (False): the images and the area (px) of the bands left to the tone map."""
-    from spacesim.app.layers import LayerChoice, offscreen_layers
-    from spacesim.render.layer import Frame
-    from spacesim.render.marks import MarkToggles
-    from spacesim.render.offscreen import HeadlessRenderer
+    def switch(layers: Any, on: bool) -> None:
+        layers.bodies.cut_glare = on
 
-    session, fov = _session(scene)
-    images: dict[bool, np.ndarray] = {}
-    areas: dict[bool, float] = {}
-    for on in (True, False):
-        with HeadlessRenderer(SIZE, session.settings) as renderer:
-            layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=galaxy,
-                                                                          bodies=session.jd_tt))
-            body = layers.bodies
-            assert body is not None
-            body.cut_glare = on
-            frame = Frame(session.camera(), SIZE, fov, 0.0)
-            renderer.render_frame(frame)
-            images[on] = np.asarray(renderer.render_frame(frame), dtype=np.int64)[..., :3]
-            g = layers.stars.guard_px(SIZE)
-            vw, vh = SIZE[0] + 2 * g, SIZE[1] + 2 * g
-            areas[on] = sum(0.25 * (x1 - x0) * (y1 - y0) * vw * vh for x0, y0, x1, y1 in body.overlay_regions())
-            assert body.drawn[scene.capitalize()][0] == "sphere"
+    def keep(layers: Any) -> list[tuple[float, float, float, float]]:
+        assert layers.bodies.drawn[scene.capitalize()][0] == "sphere"
+        return list(layers.bodies.overlay_regions())
+
+    images, regions, g = _both(scene, galaxy, switch, keep)
+    vw, vh = SIZE[0] + 2 * g, SIZE[1] + 2 * g
+    areas = {on: sum(0.25 * (x1 - x0) * (y1 - y0) * vw * vh for x0, y0, x1, y1 in rs) for on, rs in regions.items()}
     return images, areas
 
 

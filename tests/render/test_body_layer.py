@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -445,18 +446,36 @@ def test_a_ringed_planet_filling_the_view_is_cast_over_its_outlines_bands(gl: An
     assert (lum < 10).sum() > 0.1 * lum.size  # and the sky round them
 
 
+def _switched(session: Any, fov: float, switch: Callable[[Any, bool], None], define: tuple[str, int],
+              check: Callable[[Any], None]) -> tuple[list[np.ndarray], list[bool]]:
+    """``session``'s frame at 480×270 with ``switch(bodies, on)`` on and off (in that order): the two images,
+    and whether the body shader's variant with ``define`` was drawn in each; ``check(bodies)`` after each."""
+    from spacesim.app.layers import LayerChoice, offscreen_layers
+    from spacesim.render.layer import Frame
+    from spacesim.render.marks import MarkToggles
+    from spacesim.render.offscreen import HeadlessRenderer
+
+    images, compiled = [], []
+    for on in (True, False):
+        with HeadlessRenderer((480, 270), session.settings) as renderer:
+            layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False,
+                                                                          bodies=session.jd_tt))
+            assert layers.bodies is not None
+            switch(layers.bodies, on)
+            images.append(np.asarray(renderer.render_frame(Frame(session.camera(), (480, 270), fov, 0.0))))
+            compiled.append(any(define in k for k in layers.bodies._variants))
+            check(layers.bodies)
+    return images, compiled
+
+
 def test_a_disc_alone_cast_without_the_points_terms_is_the_same_picture(gl: Any) -> None:
     """fly's start (the Earth: map, night lights, air), Saturn from fifteen radii (rings, moons), Titan from ten
     (haze) and the Moon in the Earth's umbra (shadows): the discs without a point's core and glow cast through
     body.frag compiled without those terms (``POINT_TERMS`` 0) make the same image, pixel for pixel, as with
     them."""
     from spacesim.app.config import Config
-    from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
     from spacesim.bench.solar import DATE
-    from spacesim.render.layer import Frame
-    from spacesim.render.marks import MarkToggles
-    from spacesim.render.offscreen import HeadlessRenderer
     from spacesim.solar.clock import parse_date, utc_to_tt
     from spacesim.solar.ephemeris import KM_PER_PC, ephemeris
 
@@ -476,16 +495,11 @@ def test_a_disc_alone_cast_without_the_points_terms_is_the_same_picture(gl: Any)
              (build_session(SessionOptions(stars="procedural", date="2025-03-14T05:58:00Z", position="Earth",
                                            look="Moon", fov=0.75), Config()), 0.75, "Moon"))
     for session, fov, name in cases:
-        images, compiled = [], []
-        for on in (True, False):
-            with HeadlessRenderer((480, 270), session.settings) as renderer:
-                layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False,
-                                                                              bodies=session.jd_tt))
-                assert layers.bodies is not None
-                layers.bodies.terms_out = on
-                images.append(np.asarray(renderer.render_frame(Frame(session.camera(), (480, 270), fov, 0.0))))
-                compiled.append(any(("POINT_TERMS", 0) in k for k in layers.bodies._variants))
-                assert layers.bodies.drawn[name][0] == "sphere", name
+        def sphere(bodies: Any, name: str = name) -> None:
+            assert bodies.drawn[name][0] == "sphere", name
+
+        images, compiled = _switched(session, fov, lambda bodies, on: setattr(bodies, "terms_out", on),
+                                     ("POINT_TERMS", 0), sphere)
         assert compiled == [True, False], name  # the variant without the terms was drawn with, and not
         assert np.array_equal(images[0], images[1]), name
         assert (images[0][..., :3].max(axis=2) > 20).sum() > 300, name  # the disc is in it
@@ -496,12 +510,8 @@ def test_the_night_map_in_the_surface_maps_alpha_is_the_same_picture(gl: Any) ->
     same image, pixel for pixel, as from a night texture of their own: fly's start (a gibbous Earth) and its
     night side from the Moon at full moon (its limb from 400 km, the half-resolution pass: test_body_tone.py)."""
     from spacesim.app.config import Config
-    from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.app.session import START_LOOK, SessionOptions, build_session, start_near_earth
     from spacesim.bench.solar import DATE
-    from spacesim.render.layer import Frame
-    from spacesim.render.marks import MarkToggles
-    from spacesim.render.offscreen import HeadlessRenderer
 
     night = "2026-12-24T01:00:00Z"  # full moon: the Earth's night side faces the Moon
     cases = ((start_near_earth(build_session(SessionOptions(stars="procedural", date=DATE), Config(),
@@ -509,16 +519,11 @@ def test_the_night_map_in_the_surface_maps_alpha_is_the_same_picture(gl: Any) ->
              (build_session(SessionOptions(stars="procedural", date=night, position="Moon", look="Earth", fov=5.0),
                             Config()), 5.0))
     for k, (session, fov) in enumerate(cases):
-        images, variants = [], []
-        for on in (True, False):
-            with HeadlessRenderer((480, 270), session.settings) as renderer:
-                layers = offscreen_layers(session, renderer, LayerChoice.shot(MarkToggles(), None, galaxy=False,
-                                                                              bodies=session.jd_tt))
-                assert layers.bodies is not None
-                layers.bodies.night_in_alpha = on
-                images.append(np.asarray(renderer.render_frame(Frame(session.camera(), (480, 270), fov, 0.0))))
-                variants.append(any(("NIGHT_IN_SURF", 1) in v for v in layers.bodies._variants))
-                assert "Earth" in layers.bodies.drawn, k
+        def earth(bodies: Any, k: int = k) -> None:
+            assert "Earth" in bodies.drawn, k
+
+        images, variants = _switched(session, fov, lambda bodies, on: setattr(bodies, "night_in_alpha", on),
+                                     ("NIGHT_IN_SURF", 1), earth)
         assert variants == [True, False], k
         assert np.array_equal(images[0], images[1]), k
         assert (images[0][..., :3].max(axis=2) > 5).sum() > 300, k  # the Earth is in it
