@@ -284,6 +284,12 @@ class BodyLayer(GLOwner):
             from spacesim.render.starfield import DIFFUSE_UNIT
 
             values.update(diffuse=DIFFUSE_UNIT, diffuse_extent=self._viewport, diffuse_on=1.0)
+        self._draw_rects(vao, u, values, rects)
+
+    def _draw_rects(self, vao: Any, u: dict[str, Any], values: dict[str, Any],
+                    rects: list[tuple[float, float, float, float]]) -> None:
+        """Set the ``values`` the variant ``u`` has, then draw ``vao`` over each of ``rects`` (NDC x0, y0, x1,
+        y1), one strip each."""
         for n, v in values.items():
             _set(u, n, v)
         for r4 in rects:
@@ -580,13 +586,7 @@ class BodyLayer(GLOwner):
                 frame = _frame_rects(rect, inner)
                 lit = [rect]
             if frame:  # around the square: the same light without the ray cast
-                gvao, gu = self._glare[terms]
-                for n, v in shared.items():
-                    _set(gu, n, v)
-                for r4 in frame:
-                    gu["rect"].value = r4
-                    gvao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-                self.draw_calls += len(frame)
+                self._draw_rects(*self._glare[terms], shared, frame)
             self._rects.extend(lit)
         anchor, disc_px = centre_px, rho
         if huge and eye[2] < 0.0:  # a disc filling much of the view: its true centre and silhouette radius
