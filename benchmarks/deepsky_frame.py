@@ -51,6 +51,13 @@ from collections.abc import Callable
 from typing import Any
 
 
+def _versus(label: str, variant: str, times: dict[str, list[float]], cpu: dict[str, list[float]]) -> str:
+    """A variant's median frame, wall and CPU (ms), each with its ratio to the frame without the deep sky."""
+    t, c = statistics.median(times[variant]), statistics.median(cpu[variant])
+    return (f"  {label} {t:7.2f} (ratio {t / statistics.median(times['off']):5.3f}, cpu {c:6.2f} ratio "
+            f"{c / statistics.median(cpu['off']):5.3f})")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--rounds", type=int, default=30)
@@ -167,10 +174,8 @@ def main() -> int:
         r.render(cam, fbo)
         extra = ""
         if a.compare_tone:
-            ex, c_ex = statistics.median(times["exact tone"]), statistics.median(cpu["exact tone"])
-            extra += (f"  exact-tone on {ex:7.2f} (ratio {ex / off_ms:5.3f}, cpu {c_ex:6.2f} ratio "
-                      f"{c_ex / statistics.median(cpu['off']):5.3f}); glows {layer.footprint_px() / (w * h):5.3f}"
-                      f" of the image")
+            extra += (_versus("exact-tone on", "exact tone", times, cpu)
+                      + f"; glows {layer.footprint_px() / (w * h):5.3f} of the image")
         if a.passes:  # the rounds' samples: warm-up rounds dropped
             light, tone = (statistics.median(passes[k][3:]) for k in ("light", "tone"))
             extra += f"  light pass {light:6.2f}  tone pass {tone:6.2f}"
@@ -178,17 +183,11 @@ def main() -> int:
             full = statistics.median(times["full-res"])
             extra = f"  full-res {full:7.2f} (ratio {full / off_ms:5.3f})"
         if a.compare_fuse:
-            un, c_un = statistics.median(times["unfused"]), statistics.median(cpu["unfused"])
-            extra += (f"  unfused {un:7.2f} (ratio {un / off_ms:5.3f}, cpu {c_un:6.2f} ratio "
-                      f"{c_un / statistics.median(cpu['off']):5.3f})")
+            extra += _versus("unfused", "unfused", times, cpu)
         if a.compare_quad:
-            qd, c_qd = statistics.median(times["quad"]), statistics.median(cpu["quad"])
-            extra += (f"  quad {qd:7.2f} (ratio {qd / off_ms:5.3f}, cpu {c_qd:6.2f} ratio "
-                      f"{c_qd / statistics.median(cpu['off']):5.3f})")
+            extra += _versus("quad", "quad", times, cpu)
         if a.compare_split:
-            sp, c_sp = statistics.median(times["one read"]), statistics.median(cpu["one read"])
-            extra += (f"  one read {sp:7.2f} (ratio {sp / off_ms:5.3f}, cpu {c_sp:6.2f} ratio "
-                      f"{c_sp / statistics.median(cpu['off']):5.3f})")
+            extra += _versus("one read", "one read", times, cpu)
         if a.cpu:
             c_on, c_off = statistics.median(cpu["on"]), statistics.median(cpu["off"])
             extra += f"  cpu on {c_on:6.2f} off {c_off:6.2f} ratio {c_on / c_off:5.3f}"
