@@ -59,7 +59,15 @@ from spacesim.seed.projection import perspective
 from spacesim.sky import photometry, relativity
 from spacesim.sky.colour import rgb_to_temperature
 from spacesim.sky.stars import StarField
-from spacesim.sky.visibility import Culler, View, VisibilityIndex, frustum_planes, index_for, relativistic_view
+from spacesim.sky.visibility import (
+    Culler,
+    View,
+    VisibilityIndex,
+    frustum_planes,
+    index_for,
+    range_indices,
+    relativistic_view,
+)
 
 __all__ = ["RenderSettings", "StarRenderer"]
 
@@ -810,9 +818,7 @@ class StarRenderer(GLOwner):
                 return self._seen_count
         if max(math.atan(view.tan_x), math.atan(view.tan_y)) + SELECT_SLACK_RAD >= 0.5 * math.pi - 1e-3:
             return None
-        first = np.asarray(first, dtype=np.int64)
-        count = np.asarray(count, dtype=np.int64)
-        idx = np.arange(int(count.sum()), dtype=np.int64) + np.repeat(first - (np.cumsum(count) - count), count)
+        idx = range_indices(first, count)
         d = self._star_pos[idx]
         finite = ~self._star_inf[idx]
         rel = d - pos

@@ -42,6 +42,7 @@ import numpy as np
 
 from spacesim.seed.coords import apparent_magnitude
 from spacesim.sky.photometry import STOP_MAG
+from spacesim.sky.visibility import range_indices
 
 if TYPE_CHECKING:
     from spacesim.sky.stars import StarField
@@ -160,8 +161,7 @@ class BrightIndex:
         at = np.searchsorted(self.cells, want)
         at = at[(at < len(self.cells)) & (self.cells[np.minimum(at, len(self.cells) - 1)] == want)]
         if at.size:  # the stars of those cells: concatenated ranges start[c] … start[c + 1]
-            first, lengths = self.start[at], self.start[at + 1] - self.start[at]
-            idx = np.arange(int(lengths.sum())) + np.repeat(first - (np.cumsum(lengths) - lengths), lengths)
+            idx = range_indices(self.start[at], self.start[at + 1] - self.start[at])
             best = self._eval(self.rest_pos[idx], self.rest_mag[idx], p, best)
         return best
 

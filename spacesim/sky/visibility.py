@@ -63,6 +63,7 @@ __all__ = [
     "frustum_planes",
     "index_for",
     "merge_ranges",
+    "range_indices",
     "relativistic_view",
 ]
 
@@ -160,6 +161,17 @@ def relativistic_view(view: View, beta: np.ndarray, t_lo: float, t_hi: float) ->
     y = np.cross(z, x)
     t = math.tan(wide)
     return View(view.position, np.stack([x, y, z]), t, t, limit, view.min_distance)
+
+
+def range_indices(first: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """The indices the ranges ``first[i] … first[i] + count[i]`` hold, range after range (int64).
+
+    >>> range_indices(np.array([3, 10, 0]), np.array([2, 0, 3])).tolist()
+    [3, 4, 0, 1, 2]
+    """
+    first = np.asarray(first, dtype=np.int64)
+    count = np.asarray(count, dtype=np.int64)
+    return np.arange(int(count.sum()), dtype=np.int64) + np.repeat(first - (np.cumsum(count) - count), count)
 
 
 def merge_ranges(first: np.ndarray, count: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
