@@ -34,7 +34,8 @@ uniform float max_radius;  // largest sprite radius in px
 uniform float min_distance;// pc: a finite star never gets closer than this
 uniform float saturation;  // colour saturation (colour.saturate)
 uniform float epoch_years; // Julian years from the catalogue's epoch to the frame's date (linear space motion)
-uniform float point_pad;  // added to the sprite's side (px): 0 but in a window's sprite tone map (starfield.WINDOW_PAD_PX)
+uniform float point_pad;  // added to the sprite's side (px): starfield.STAR_PAD_PX in the star pass and the direct
+                          // program (stars.frag keeps the pixels within r < R), + WINDOW_PAD_PX in a window's tone map
 uniform vec4 hide;         // xyz: the centre of a sphere relative to the camera (pc), w: its radius; finite stars
                            // inside it are not drawn (the star an observer sits at, seen from a stereo eye)
 uniform vec4 cover;        // xyz: the axis of a cone from the camera (world frame, unit), w: its half-angle (rad;
@@ -57,6 +58,7 @@ flat out vec4 v_psf;       // core peak, glow amplitude, 1/r0^2, sprite radius
 flat out vec4 v_disc;      // disc radius rho (0: no disc), disc peak, glare amplitude at the limb, core_k of sigma'
 flat out vec4 v_shape;     // the sprite's radial direction (point-sprite coordinates), 1/radial and
                            // 1/tangential scale (face pixels per PSF pixel): (1, 0, 1, 1) but on a cube face
+flat out vec2 v_centre;    // the star's centre in pixels of the guard-banded buffer (window coordinates)
 
 // photometry.py constants (a test keeps them equal)
 const float CORE_PEAK = 0.4;
@@ -84,6 +86,7 @@ void nothing() {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);   // outside the clip volume: nothing drawn
     gl_PointSize = 1.0;
     v_color = vec3(0.0); v_psf = vec4(0.0); v_disc = vec4(0.0); v_shape = vec4(1.0, 0.0, 1.0, 1.0);
+    v_centre = vec2(0.0);
 }
 
 vec4 doppler_lookup(float lnt) {    // linear in ln T between texel centres, clamped at the ends
@@ -225,6 +228,7 @@ void main() {
     v_psf = vec4(core, glow, 1.0 / (r0 * r0), r);
     v_disc = vec4(rho, disc, glare, k);
     v_shape = vec4(e_r, 1.0 / s_r, 1.0 / s_t);
+    v_centre = centre;
     // a pixel centre within r of the star is within r along each axis: a square of side 2r holds every
     // fragment the PSF keeps (the fragment shader discards the corners beyond r)
     gl_PointSize = 2.0 * half_side + point_pad;

@@ -182,6 +182,9 @@ SPRITE_TONE_PX = 25
 #: 1/256-px steps by which Mesa's y-flipped rasterisation of a window can place a primitive's edge differently
 #: (see StarRenderer._tone_map), less than a pixel.
 WINDOW_PAD_PX = 1.0 / 16.0
+#: how much wider (px) than its PSF's square the star pass draws a sprite (``point_pad`` in ``stars.vert``): the
+#: pixels of the square's edge are the shader's to keep or discard, not the rasteriser's
+STAR_PAD_PX = 1.0 / 16.0
 #: What the star pass records of each point it draws (transform feedback, :class:`~spacesim.gpu.feedback.Feedback`):
 #: stars.vert's clip position and point size, which sprites.vert draws the sprite tone map's points from
 _RECORD_VARYINGS = ("gl_Position", "gl_PointSize")
@@ -198,6 +201,14 @@ SELECT_SLACK_MAG = 0.05
 #: One DrawArraysIndirectCommand as moderngl reads it: count, instances, first, base instance + padding
 #: (moderngl steps through the indirect buffer in 20-byte strides).
 _INDIRECT_WORDS = 5
+#: px each side a lone star's sprite is grown by before its neighbours are looked for (StarRenderer._split):
+#: the float32 shader's rounding of its centre and radius, and a window's 1/32 px wider sprites, are far less
+DIRECT_MARGIN_PX = 0.1
+#: px each side every sprite is grown by on top of DIRECT_MARGIN_PX when the lone stars are sorted out: the sort
+#: holds while no star's centre has moved by more than this (a flight's running clock, a held view)
+DIRECT_SLACK_PX = 0.1
+#: the side (px) of the grid's cells on which lone sprites are found (StarRenderer._split)
+DIRECT_CELL_PX = 8.0
 
 
 def relativity_uniforms(velocity: np.ndarray | None) -> dict[str, Any]:
@@ -241,6 +252,120 @@ def tonemap_source(diffuse: bool = False, variant: str = "exact") -> str:
         return text
     head, _, rest = text.partition("\n")
     return f"{head}\n#define {define}\n{rest}"
+
+
+def direct_source(rounding: str = "rtz") -> str:
+    r"""The fragment shader of a star drawn straight into the display target (``shaders/stars.frag`` with
+    ``DIRECT``): ``tonemap.frag``'s functions (its program without diffuse light, up to its first variant's
+    ``main``; its ``guard`` renamed ``tone_guard``, as the sprite tone map's, so that it links with
+    ``stars.vert``), then the star's profile and a ``main`` that tone-maps it as the HDR buffer would hold it:
+    rounded to half precision toward zero (``rounding`` ``"rtz"``) or to the nearest (``"rtne"``), as the GL
+    converts (:func:`half_rounding`).
+
+    >>> src = direct_source()
+    >>> src.splitlines()[:3], src.count("\n#version"), src.count("vec3 display(vec3 c)")
+    (['#version 330 core', '#extension GL_ARB_shading_language_packing : enable', '#define HALF_RTZ'], 0, 1)
+    >>> "HALF_RTZ" in direct_source("rtne")
+    False
+    """
+    head, sep, _ = tonemap_source().partition("#if defined(DIFFUSE_SKY)")
+    if not sep:
+        raise ValueError("direct_source: tonemap.frag has no DIFFUSE_SKY variant to stop at")
+    version, _, tone = head.partition("\n")
+    _version, _, star = read_text("shaders", "stars.frag").partition("\n")
+    tone = re.sub(r"\bguard\b", "tone_guard", tone)
+    define = "#define HALF_RTZ\n" if rounding == "rtz" else ""
+    return (f"{version}\n#extension GL_ARB_shading_language_packing : enable\n{define}#define DIRECT\n"
+            f"{tone}{star}")
+
+
+#: values whose conversion to half precision tells the GL's rounding apart (normal and subnormal halves)
+_HALF_PROBE = np.array([1.0 + 2.0**-11 + 2.0**-13, 2.0**-20 * 1.75, 0.1, 3.0e-6], dtype=np.float32)
+
+
+def half_rounding(ctx: moderngl.Context) -> str | None:
+    """How this GL converts the float light a fragment adds into an RGBA16F buffer (the star pass's blend onto
+    0) to half precision: ``"rtz"`` (toward zero: llvmpipe), ``"rtne"`` (to the nearest, ties to even), or
+    None (neither: the stars are not drawn straight into the display target). One 4×1 draw."""
+    probe = _HALF_PROBE
+    src = ctx.texture((len(probe), 1), 1, probe.tobytes(), dtype="f4")
+    dst = ctx.texture((len(probe), 1), 4, dtype="f2")
+    fbo = ctx.framebuffer(color_attachments=[dst])
+    prog = ctx.program(vertex_shader=read_text("shaders", "fullscreen.vert"), fragment_shader=(
+        "#version 330 core\nuniform sampler2D src;\nout vec4 frag;\n"
+        "void main() { frag = vec4(texelFetch(src, ivec2(gl_FragCoord.xy), 0).r, 0.0, 0.0, 0.0); }\n"))
+    vao = ctx.vertex_array(prog, [])
+    bound = ctx.fbo if ctx.fbo is not None else ctx.detect_framebuffer()
+    try:
+        src.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        src.use(0)
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        with glstate.gl_pass(ctx, glstate.STARS):
+            vao.render(moderngl.TRIANGLES, vertices=3)
+        got = np.frombuffer(fbo.read(components=4, dtype="f2"), np.float16)[0::4]
+    finally:
+        bound.use()  # (moderngl binds it again after making a framebuffer: never a released one)
+        for obj in (vao, prog, fbo, dst, src):
+            obj.release()
+    near = probe.astype(np.float16)
+    toward = np.where(np.abs(near.astype(np.float64)) > np.abs(probe.astype(np.float64)),
+                      np.nextafter(near, np.float16(0.0)), near)
+    if np.array_equal(got, toward):
+        return "rtz"
+    return "rtne" if np.array_equal(got, near) else None
+
+
+def sprite_radii(m: np.ndarray, settings: RenderSettings, mag_shift: float,
+                 disc_radius_px: np.ndarray | None = None, max_radius_px: float | None = None) -> np.ndarray:
+    """The sprite radii R (px) ``stars.vert`` gives stars of apparent magnitudes ``m`` (float64, vectorised:
+    :func:`spacesim.sky.photometry.star_look`'s ``radius`` for each; a star at or beyond the limit gets one
+    too) at the magnitude shift ``mag_shift`` (the frame's ``mag_shift`` uniform); ``disc_radius_px``: each
+    star's ρ (0: a point).
+
+    >>> s = RenderSettings(fov_deg=60.0)
+    >>> shift = photometry.magnitude_shift(s)
+    >>> r = sprite_radii(np.array([-1.0, 3.0, 6.0]), s, shift)
+    >>> [round(float(x), 9) == round(photometry.star_look(m, s).radius, 9) for x, m in zip(r, (-1.0, 3.0, 6.0))]
+    [True, True, True]
+    """
+    mu = np.maximum(np.asarray(m, np.float64) - mag_shift, -60.0)
+    a = photometry.core_peak(mu)
+    gate = float(photometry.core_peak(settings.limiting_mag))
+    core = np.minimum(np.sqrt(np.maximum(a * a - gate * gate, 0.0)), photometry.CORE_MAX)
+    f = 10.0 ** (-0.4 * mu)
+    g = settings.glow_gain * f * (f / (f + 10.0 ** (-0.4 * settings.glow_mag)))
+    glow = g / (1.0 + g / settings.glow_max)
+    glare = np.zeros_like(glow)
+    rho = np.zeros_like(mu) if disc_radius_px is None else np.asarray(disc_radius_px, np.float64)
+    disc = rho > photometry.DISC_START
+    if disc.any():  # the point PSF morphs toward the disc (star_look)
+        t = np.clip((rho - photometry.DISC_START) / (photometry.DISC_FULL - photometry.DISC_START), 0.0, 1.0)
+        w = np.where(disc, t * t * (3.0 - 2.0 * t), 0.0)
+        dpk = np.minimum(a, photometry.DISC_PEAK)
+        glare_amp = np.minimum(glow, photometry.GLARE_AT_LIMB * (1.0 - photometry.LIMB) * dpk)
+        glare = glare_amp * w
+        k = (dpk / a) ** w
+        a = a * k
+        core = core * k * (1.0 - w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            glow = np.where(glow > 0.0, glow * (glare_amp / np.where(glow > 0.0, glow, 1.0)) ** w * (1.0 - w), 0.0)
+        rho = np.where(disc, rho, 0.0)
+    sigma = np.where(a > photometry.CORE_SAT,
+                     settings.psf_sigma * (1.0 + photometry.CORE_GROWTH * np.log(np.maximum(a, 1e-300)
+                                                                                  / photometry.CORE_SAT)),
+                     settings.psf_sigma)
+    cut = photometry.SPRITE_CUT
+    wide = core > math.exp(photometry.MIN_RADIUS_SIGMAS**2 / 2) * cut
+    r_core = np.where(wide, sigma * np.sqrt(2.0 * np.log(np.where(wide, core, cut) / cut)), 0.0)
+    big = np.maximum(glow, glare)
+    far = big > cut
+    r0 = settings.glow_radius * (1.0 + photometry.GLOW_GROWTH * np.log1p(g / settings.glow_max))
+    r_glow = np.where(far, r0 * np.sqrt(np.maximum((np.where(far, big, cut) / cut) ** (2.0 / 3.0) - 1.0, 0.0)), 0.0)
+    limit = settings.max_radius_px if max_radius_px is None else max_radius_px
+    r = np.maximum.reduce([r_core, r_glow + rho, np.where(rho > 0.0, rho + 1.0, 0.0),
+                           photometry.MIN_RADIUS_SIGMAS * sigma, np.ones_like(mu)])
+    return np.asarray(np.minimum(r, limit))
 
 
 def culling_default() -> bool:
@@ -413,6 +538,20 @@ class StarRenderer(GLOwner):
         self._star_mag: np.ndarray | None = None
         self._star_ibo: moderngl.Buffer | None = None
         self._star_elem_vao: moderngl.VertexArray | None = None
+        self._star_radius: np.ndarray | None = None  # radius_pc (< 0: at infinity), buffer order
+        # the selection (buffer indices) and the stars' data gathered for it: what _split sorts each frame
+        self._seen: tuple[np.ndarray, ...] | None = None
+        self._direct_vao: moderngl.VertexArray | None = None  # the direct program over the stars, by index
+        self._direct_bytes = b""  # the index buffer as _split last wrote it
+        # the last sort made: (the selection it sorted, its drawn stars, their centres x and y, the lone count, the
+        # index buffer's bytes it wrote)
+        self._split_last: tuple[Any, ...] | None = None
+        #: the lone stars of this frame: (first index in the index buffer, count), drawn by the direct program
+        self._direct_span = (0, 0)
+        #: draw each star whose sprite meets no other star's (and no other light is in the frame) straight into
+        #: the display target, its light tone-mapped in the same fragment (see :meth:`_split`); the others go
+        #: through the HDR buffer and the sprite tone map. The same image; False: every star through the buffer
+        self.direct_sprites = True
         # the selection's validity: (ranges version, tans, min distance), camera position, rotation, date, limit
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_count = 0
@@ -453,6 +592,7 @@ class StarRenderer(GLOwner):
         self._static_key: tuple[Any, ...] | None = None
         self._photo_key: tuple[Any, ...] | None = None
         self._mag_limit = 0.0  # the shader's mag_limit as last written (the culling's limit)
+        self._mag_shift = 0.0  # the shader's mag_shift as last written
         self._frame_stops = 0.0  # the stops of the frame being drawn (frame_stops)
         self._guard = 0
         self.size = (0, 0)
@@ -513,12 +653,27 @@ class StarRenderer(GLOwner):
             self._points_sky_prog["hdr"].value = 0
             self._points_sky_prog["diffuse"].value = DIFFUSE_UNIT
             self._points_sky_prog["diffuse_on"].value = 1.0
+        # a lone star straight into the display target: its profile and the tone map in one fragment (_split)
+        self._direct_prog: Any = None
+        rounding = half_rounding(ctx) if self._feedback is not None else None
+        if rounding is not None:
+            try:
+                self._direct_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                                                         fragment_shader=direct_source(rounding)))
+            except moderngl.Error:  # (a GL without packHalf2x16 for "rtne")
+                self._direct_prog = None
         prog = self._star_prog
         self._uniforms: dict[str, Any] = {
             name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
         }
-        sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to all three
-        tprogs = [p_ for p_ in (sprog, self._sky_sprite_prog) if p_ is not None]
+        sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to all four
+        tprogs = [p_ for p_ in (sprog, self._sky_sprite_prog, self._direct_prog) if p_ is not None]
+        # the star pass and the direct program draw each sprite STAR_PAD_PX wider than the PSF's square: the pixels
+        # they light are those the PSF keeps (stars.frag: r < R, from the pixel centres), whatever ulp the GL's
+        # rasteriser places the square's edge at (the two draw at viewports the guard band apart)
+        for prog_ in (self._star_prog, self._direct_prog):
+            if prog_ is not None and "point_pad" in prog_:
+                prog_["point_pad"].value = STAR_PAD_PX
         self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
             name: sprog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in sprog
         }
@@ -526,12 +681,22 @@ class StarRenderer(GLOwner):
             name: self._sky_sprite_prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS)
             if name in self._sky_sprite_prog
         }
-        #: the star program's uniforms and the sprite tone maps' (the same vertex stage, the same values)
-        self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms)
-        #: the sprite tone maps' point_pad uniforms (the stars' and the sky's), as last written (a uniform starts at 0)
+        self._direct_uniforms: dict[str, Any] = {} if self._direct_prog is None else {
+            name: self._direct_prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS)
+            if name in self._direct_prog
+        }
+        #: the star program's uniforms, the sprite tone maps' and the direct program's (the same vertex stage,
+        #: the same values)
+        self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms, self._direct_uniforms)
+        #: the sprite tone maps' point_pad uniforms (the stars' and the sky's) and what the window's pad is added to:
+        #: STAR_PAD_PX where the tone map shades the stars again (stars.vert), 0 over the recorded sprites (their
+        #: side has it already); _point_pad: the window's pad as last written
         pprogs = [p_ for p_ in (self._points_tone_prog, self._points_sky_prog) if p_ is not None]
-        self._point_pad_uniforms: list[Any] = [u for u in (p_.get("point_pad", None) for p_ in (*tprogs, *pprogs))
-                                               if u is not None]
+        self._point_pad_uniforms: list[tuple[Any, float]] = [
+            (p_["point_pad"], 0.0 if p_ in pprogs else STAR_PAD_PX) for p_ in (*tprogs, *pprogs)
+            if p_ is not self._direct_prog and "point_pad" in p_]
+        for u, base in self._point_pad_uniforms:
+            u.value = base
         self._point_pad = 0.0
         # the relativistic view: the Doppler table (colour and V flux per ln T) and the velocity's uniforms
         lo, hi, table = doppler_table()
@@ -584,6 +749,7 @@ class StarRenderer(GLOwner):
         """Release every GL object this renderer created; safe to call twice."""
         self.release_owned()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
+        self._direct_vao = None
         self._tone_passes.clear()
         self._sky_map_fbo = self._sky_map_tex = None
         self._extra_sprite_vaos.clear()
@@ -650,8 +816,11 @@ class StarRenderer(GLOwner):
         self.drop(self._star_elem_vao)
         self.drop(self._star_ibo)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
-        self._velocity_buffer = self._star_elem_vao = self._star_ibo = None
-        self._star_pos = self._star_vel = self._star_inf = self._star_mag = None
+        self.drop(self._direct_vao)
+        self._velocity_buffer = self._star_elem_vao = self._star_ibo = self._direct_vao = None
+        self._star_pos = self._star_vel = self._star_inf = self._star_mag = self._star_radius = None
+        self._seen = None
+        self._direct_bytes = b""
         self._seen_key = None
         self._culler = self.index = None
         self._indirect_version = None
@@ -688,6 +857,10 @@ class StarRenderer(GLOwner):
             self._star_ibo = self.own(self.ctx.buffer(reserve=4 * n))
             self._star_elem_vao = self.own(self.ctx.vertex_array(self._star_prog, content, index_buffer=self._star_ibo,
                                                                  index_element_size=4))
+            self._star_radius = data[:, 10].astype(np.float64)
+            if self._direct_prog is not None:
+                self._direct_vao = self.own(self.ctx.vertex_array(
+                    self._direct_prog, content, index_buffer=self._star_ibo, index_element_size=4))
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
             self._sprite_tone_vao = self.own(
@@ -774,14 +947,19 @@ class StarRenderer(GLOwner):
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
         self._drawn_stars = self._cull_total
         seen = self._select(view, first, count) if self.star_select else None
-        rec = self._recorder("stars", self._cull_total if seen is None else seen)
+        lone = 0
+        if seen is not None and seen > 0:
+            lone = self._split(camera, rot) if self._direct_wanted() else self._unsplit()
+        rec = self._recorder("stars", self._cull_total if seen is None else seen - lone)
         if rec is None:
             self._submit(vao)
             return
         assert self._feedback is not None
         if seen is not None:
-            if seen > 0:
-                self._feedback.record(self._star_prog, self._star_elem_vao, rec.buffer, rec.nbytes, elements=seen)
+            self._direct_span = (seen - lone, lone)
+            if seen - lone > 0:
+                self._feedback.record(self._star_prog, self._star_elem_vao, rec.buffer, rec.nbytes,
+                                      elements=seen - lone)
         elif self.multi_draw:
             self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, indirect=self._indirect,
                                   draws=self._draws)
@@ -838,12 +1016,132 @@ class StarRenderer(GLOwner):
         dist = np.maximum(length - delta, view.min_distance)
         m = self._star_mag[idx]
         m = np.where(finite, m + 5.0 * np.log10(dist) - 5.0, m)
-        sel = idx[inside & (m < limit)].astype(np.uint32)
+        keep = inside & (m < limit)
+        sel = idx[keep].astype(np.uint32)
         if len(sel):
             self._star_ibo.write(sel.tobytes())
+        self._direct_bytes = b""
+        self._seen = None if self._direct_vao is None else self._seen_sprites(idx[keep], sel, m[keep], dist[keep])
         self._seen_key = (key, pos, rot.copy(), self.epoch_years, limit)
         self._seen_count = len(sel)
         return self._seen_count
+
+    def _direct_wanted(self) -> bool:
+        """Whether this frame may draw its lone stars straight into the display target: nothing but the stars
+        lights it (no diffuse, footprint or local pass), it takes the sprite tone map (the same count rule as
+        :meth:`_tone_map`), and it is an ordinary frame (not a cube face)."""
+        w, h = self.size
+        return (self.direct_sprites and self._direct_vao is not None and self.sprite_tone
+                and self._sprite_tone_vao is not None and not self.diffuse_passes and not self.footprint_passes
+                and not self.local_passes and self.face_scale == 0.0
+                and self._cull_total * self.sprite_tone_px <= w * h)
+
+    def _unsplit(self) -> int:
+        """Put the selection back in buffer order in the index buffer (after a frame of :meth:`_split`); 0."""
+        if self._direct_bytes and self._seen is not None and self._star_ibo is not None:
+            self._star_ibo.write(self._seen[0].tobytes())
+            self._direct_bytes = b""
+        return 0
+
+    def _seen_sprites(self, idx: np.ndarray, sel: np.ndarray, m: np.ndarray, dist: np.ndarray) -> tuple[Any, ...]:
+        """What :meth:`_split` needs of the selection ``sel`` (buffer indices ``idx``; ``m``: each star's
+        apparent magnitude at the nearest the selection's slack allows, ``dist`` that distance): positions,
+        at-infinity flags, magnitudes, velocities, and each sprite's reach — its radius (:func:`sprite_radii`)
+        at the brightest the slack allows (nearest, the limit brightened by :data:`SELECT_SLACK_MAG`; the radius
+        grows with the brightness), + :data:`DIRECT_MARGIN_PX`. A star that may show a disc (ρ over half of
+        :data:`~spacesim.sky.photometry.DISC_START`) gets the largest radius, so it is never lone."""
+        assert self._star_pos is not None and self._star_inf is not None and self._star_mag is not None
+        s = self.settings
+        f = 0.5 * self.size[1] / math.tan(math.radians(s.fov_deg) / 2.0)  # px_per_rad
+        big = min(s.max_radius_px, 0.5 * self._max_point - 1.0)
+        radius = self._star_radius[idx] if self._star_radius is not None else np.zeros(len(idx))
+        rho = np.where(radius > 0.0, radius / np.maximum(dist, s.min_distance_pc) * f, 0.0)
+        reach = sprite_radii(m, s, self._mag_shift + SELECT_SLACK_MAG, None, big)
+        reach = np.where(rho > 0.5 * photometry.DISC_START, big, reach) + DIRECT_MARGIN_PX
+        return (sel, self._star_pos[idx], self._star_inf[idx], self._star_mag[idx],
+                None if self._star_vel is None else self._star_vel[idx], reach)
+
+    def _split(self, camera: Camera, rot: np.ndarray) -> int:
+        """Sort the selection (:meth:`_select`) into the stars whose sprites may meet another's and the lone
+        ones, and write it to the index buffer in that order (each part in buffer order); the lone count.
+
+        Each selected star's sprite is placed as ``stars.vert`` places it (its centre at the frame's camera and
+        date, float64) with its reach (:meth:`_seen_sprites`: its radius at the brightest the selection's slack
+        allows, + :data:`DIRECT_MARGIN_PX` for the float32 shader's rounding); a star fainter than the shader's
+        limit (by 1e-3 mag) or whose square misses the image by a pixel draws nothing and is left out. Squares
+        that share a cell of a :data:`DIRECT_CELL_PX` grid are tested pairwise; a star whose square meets no
+        other's is lone. A lone star's pixels then hold its own light alone, which the direct program tone-maps
+        as the HDR buffer would hold it; the rest are added into the HDR buffer in their order as before (a lone
+        star added nothing to their pixels)."""
+        assert self._seen is not None and self._star_ibo is not None
+        sel, pos, inf, mag, vel, reach = self._seen
+        s = self.settings
+        w, h = self.size
+        g = self._guard
+        rel = pos - np.asarray(camera.position, dtype=np.float64)
+        if vel is not None and self.epoch_years:
+            rel += vel * self.epoch_years
+        rel = np.where(inf[:, None], pos, rel)
+        eye = rel @ np.asarray(rot, dtype=np.float64).T
+        z = -eye[:, 2]
+        front = z > 1e-6
+        f = 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0)  # pixels per unit tangent
+        zs = np.where(front, z, 1.0)
+        x = f * eye[:, 0] / zs + (0.5 * w + g)
+        y = f * eye[:, 1] / zs + (0.5 * h + g)
+        dist = np.maximum(np.sqrt((rel * rel).sum(axis=1)), s.min_distance_pc)
+        m = np.where(inf, mag, mag + 5.0 * np.log10(dist) - 5.0)
+        drawn = (front & (m < self._mag_limit + 1e-3) & (x + reach > g - 1.0) & (x - reach < g + w + 1.0)
+                 & (y + reach > g - 1.0) & (y - reach < g + h + 1.0))
+        last = self._split_last
+        if (last is not None and last[0] is self._seen and np.array_equal(drawn, last[1])
+                and max(float(np.abs(x - last[2]).max(initial=0.0)), float(np.abs(y - last[3]).max(initial=0.0)))
+                <= DIRECT_SLACK_PX):
+            # no star moved by more than the slack its sort allowed for: the same sort holds
+            if self._direct_bytes != last[5]:
+                self._star_ibo.write(last[5])
+                self._direct_bytes = last[5]
+            return int(last[4])
+        ids = np.nonzero(drawn)[0]
+        xs, ys, rs = x[ids], y[ids], reach[ids] + DIRECT_SLACK_PX
+        cell = DIRECT_CELL_PX
+        gw = int((w + 2 * g) // cell) + 3
+        gh = int((h + 2 * g) // cell) + 3
+        x0 = np.clip(np.floor((xs - rs) / cell) + 1, 0, gw - 1).astype(np.int64)
+        x1 = np.clip(np.floor((xs + rs) / cell) + 1, 0, gw - 1).astype(np.int64)
+        y0 = np.clip(np.floor((ys - rs) / cell) + 1, 0, gh - 1).astype(np.int64)
+        y1 = np.clip(np.floor((ys + rs) / cell) + 1, 0, gh - 1).astype(np.int64)
+        nx = x1 - x0 + 1
+        n = nx * (y1 - y0 + 1)
+        owner = np.repeat(np.arange(len(ids)), n)
+        k = np.arange(len(owner)) - np.repeat(np.cumsum(n) - n, n)
+        nxo = nx[owner]
+        cells = (y0[owner] + k // nxo) * gw + x0[owner] + k % nxo
+        counts = np.bincount(cells, minlength=gw * gh)
+        shared = counts[cells] > 1
+        crowded = np.zeros(len(ids), dtype=bool)
+        if shared.any():  # the squares that share a cell: each pair of them tested
+            order = np.argsort(cells[shared], kind="stable")
+            c_s, o_s = cells[shared][order], owner[shared][order]
+            for step in range(1, int(counts.max())):
+                same = c_s[step:] == c_s[:-step]
+                if not same.any():
+                    break
+                i, j = o_s[:-step][same], o_s[step:][same]
+                near = rs[i] + rs[j]
+                meet = (np.abs(xs[i] - xs[j]) < near) & (np.abs(ys[i] - ys[j]) < near)
+                crowded[i[meet]] = True
+                crowded[j[meet]] = True
+        lone = np.zeros(len(sel), dtype=bool)
+        lone[ids[~crowded]] = True
+        order_ = np.concatenate([sel[~lone], sel[lone]])
+        data = order_.tobytes()
+        if data != self._direct_bytes:
+            self._star_ibo.write(data)
+            self._direct_bytes = data
+        count = int(lone.sum())
+        self._split_last = (self._seen, drawn, x, y, count, data)
+        return count
 
     def draw_points(self, key: Any, vao: Any, n: int) -> None:
         """Draw the first ``n`` points of ``vao`` (a vertex array of the star program, :attr:`_star_prog`) and
@@ -940,6 +1238,16 @@ class StarRenderer(GLOwner):
             sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
                        and (not stars_drawn or count * self.sprite_tone_px + area <= w * h))
         self.last_tone = ("diffuse map" if sky else "sprites") if sprites else "full"
+        first, lone = self._direct_span
+        if lone and (sky or not sprites or rects or footprints or overlays):
+            # the lone stars are drawn directly only over the plain sprite tone map: else into the HDR buffer
+            # now (they add to no other star's pixels, so it holds what drawing them in the star pass made)
+            self._direct_span = (0, 0)
+            assert self._hdr_fbo is not None and self._star_elem_vao is not None
+            self._hdr_fbo.use()
+            with glstate.gl_pass(self.ctx, glstate.STARS):
+                self._star_elem_vao.render(moderngl.POINTS, vertices=lone, first=first)
+            lone = 0
         if footprints and (sky or not sprites):  # only the plain sprite tone map has them add their own light
             self._flush_footprints(footprints)
         target.use()
@@ -1003,8 +1311,8 @@ class StarRenderer(GLOwner):
             su["rot"].write(rot)
         pad = self.window_pad_px  # the sprites' side: 1/16 px wider, as above
         if pad != self._point_pad:
-            for u in self._point_pad_uniforms:
-                u.value = pad
+            for u, base in self._point_pad_uniforms:
+                u.value = base + pad
             self._point_pad = pad
         out = self._ldr_target() if copy else target
         viewport = out.viewport
@@ -1020,6 +1328,14 @@ class StarRenderer(GLOwner):
         out.use()
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
+                if lone:  # the lone stars: their light and its tone map in one fragment, where nothing else lit
+                    assert self._direct_vao is not None
+                    du = self._direct_uniforms
+                    cam_hi, cam_lo, rot = self._frame_bytes
+                    du["cam_hi"].write(cam_hi)
+                    du["cam_lo"].write(cam_lo)
+                    du["rot"].write(rot)
+                    self._direct_vao.render(moderngl.POINTS, vertices=lone, first=first)
                 if stars_drawn:
                     rec = self._recorded("stars")
                     if rec is not None:
@@ -1240,6 +1556,7 @@ class StarRenderer(GLOwner):
                     uu["mag_shift"].value = photo["mag_shift"]
                     uu["mag_limit"].value = photo["mag_limit"]
             self._mag_limit = photo["mag_limit"]
+            self._mag_shift = photo["mag_shift"]
             self._photo_key = (key, stops)
 
     def render(self, camera: Camera, target: moderngl.Framebuffer, stops: float = 0.0) -> None:
@@ -1266,6 +1583,7 @@ class StarRenderer(GLOwner):
             "the camera pose is not finite (the matrix camera has degenerated): drawing an empty sky"
         )
         self._serial += 1  # the records of earlier frames are stale from here
+        self._direct_span = (0, 0)  # no lone stars drawn yet
         ctx.enable_only(glstate.OPAQUE.flags)  # GL state per pass: spacesim.gpu.state
         self._hdr_fbo.use()
         self._hdr_fbo.clear(0.0, 0.0, 0.0, 0.0)

@@ -359,11 +359,12 @@ rng = np.random.default_rng(1)
 poses = [(83.8, 1.0, 0.0)] + [(rng.uniform(0, 360), rng.uniform(-80, 80), rng.uniform(0, 360)) for _ in range(3)]
 with HeadlessRenderer((w, h), session.settings) as hr:
     hr.set_stars(session.field)
+    hr.renderer.direct_sprites = False  # the reference: every star through the HDR buffer and the sprite tone map
     for ra, dec, roll in poses:
         app.sim.set_pose(app.sim.camera.position, tuple(look_orientation(ra, dec, roll)))
         app.sim.tick(app.inputs)
         r.render(app.sim.camera, screen)
-        assert r.last_tone == "sprites"
+        assert r.last_tone == "sprites" and r._direct_span[1] > 100  # the lone stars drawn into the window directly
         img = np.frombuffer(screen.read(viewport=(0, 0, w, h), components=3), np.uint8).reshape(h, w, 3)[::-1]
         ref = hr.render(app.sim.camera)
         assert ref.any()

@@ -107,6 +107,8 @@ def test_nothing_fainter_than_the_limit_is_drawn(ctx: Any) -> None:
     s = RenderSettings(fov_deg=40.0)
     lim = photometry.limiting_magnitude(s)
     with HeadlessRenderer((64, 64), s, ctx=ctx) as r:
+        r.renderer.direct_sprites = False  # a lone star is drawn straight into the image, past the HDR buffer
+
         def hdr_sum(m: float, stops: float = 0.0) -> float:
             r.set_stars(single_star((0.0, 0.0, -1.0), m))
             r.render(QuaternionCamera(), stops)
