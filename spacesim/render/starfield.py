@@ -265,7 +265,7 @@ def direct_source(rounding: str = "rtz") -> str:
     >>> src = direct_source()
     >>> src.splitlines()[:3], src.count("\n#version"), src.count("vec3 display(vec3 c)")
     (['#version 330 core', '#extension GL_ARB_shading_language_packing : enable', '#define HALF_RTZ'], 0, 1)
-    >>> "HALF_RTZ" in direct_source("rtne")
+    >>> "#define HALF_RTZ" in direct_source("rtne")
     False
     """
     head, sep, _ = tonemap_source().partition("#if defined(DIFFUSE_SKY)")
