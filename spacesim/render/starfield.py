@@ -543,8 +543,8 @@ class StarRenderer(GLOwner):
         self._seen: tuple[np.ndarray, ...] | None = None
         self._direct_vao: moderngl.VertexArray | None = None  # the direct program over the stars, by index
         self._direct_bytes = b""  # the index buffer as _split last wrote it
-        # the last sort made: (the selection it sorted, its drawn stars, their centres x and y, the lone count, the
-        # index buffer's bytes it wrote)
+        # the last sort made: (the selection it sorted, its drawn stars, their centres x and y, the counts through
+        # the HDR buffer and lone, the index buffer's bytes it wrote)
         self._split_last: tuple[Any, ...] | None = None
         #: the lone stars of this frame: (first index in the index buffer, count), drawn by the direct program
         self._direct_span = (0, 0)
@@ -947,19 +947,19 @@ class StarRenderer(GLOwner):
                 self._ranges = list(zip(first.tolist(), count.tolist(), strict=True))
         self._drawn_stars = self._cull_total
         seen = self._select(view, first, count) if self.star_select else None
-        lone = 0
+        through, lone = 0, 0  # of the selection: the stars drawn through the HDR buffer, and the lone ones
         if seen is not None and seen > 0:
-            lone = self._split(camera, rot) if self._direct_wanted() else self._unsplit()
-        rec = self._recorder("stars", self._cull_total if seen is None else seen - lone)
+            through, lone = self._split(camera, rot) if self._direct_wanted() else self._unsplit()
+        rec = self._recorder("stars", self._cull_total if seen is None else through)
         if rec is None:
             self._submit(vao)
             return
         assert self._feedback is not None
         if seen is not None:
-            self._direct_span = (seen - lone, lone)
-            if seen - lone > 0:
+            self._direct_span = (through, lone)
+            if through > 0:
                 self._feedback.record(self._star_prog, self._star_elem_vao, rec.buffer, rec.nbytes,
-                                      elements=seen - lone)
+                                      elements=through)
         elif self.multi_draw:
             self._feedback.record(self._star_prog, vao, rec.buffer, rec.nbytes, indirect=self._indirect,
                                   draws=self._draws)
@@ -1036,12 +1036,14 @@ class StarRenderer(GLOwner):
                 and not self.local_passes and self.face_scale == 0.0
                 and self._cull_total * self.sprite_tone_px <= w * h)
 
-    def _unsplit(self) -> int:
-        """Put the selection back in buffer order in the index buffer (after a frame of :meth:`_split`); 0."""
-        if self._direct_bytes and self._seen is not None and self._star_ibo is not None:
+    def _unsplit(self) -> tuple[int, int]:
+        """Put the selection back in buffer order in the index buffer (after a frame of :meth:`_split`); its
+        count, and no lone star."""
+        assert self._seen is not None and self._star_ibo is not None
+        if self._direct_bytes:
             self._star_ibo.write(self._seen[0].tobytes())
             self._direct_bytes = b""
-        return 0
+        return len(self._seen[0]), 0
 
     def _seen_sprites(self, idx: np.ndarray, sel: np.ndarray, m: np.ndarray, dist: np.ndarray) -> tuple[Any, ...]:
         """What :meth:`_split` needs of the selection ``sel`` (buffer indices ``idx``; ``m``: each star's
@@ -1061,14 +1063,16 @@ class StarRenderer(GLOwner):
         return (sel, self._star_pos[idx], self._star_inf[idx], self._star_mag[idx],
                 None if self._star_vel is None else self._star_vel[idx], reach)
 
-    def _split(self, camera: Camera, rot: np.ndarray) -> int:
+    def _split(self, camera: Camera, rot: np.ndarray) -> tuple[int, int]:
         """Sort the selection (:meth:`_select`) into the stars whose sprites may meet another's and the lone
-        ones, and write it to the index buffer in that order (each part in buffer order); the lone count.
+        ones, and write them to the index buffer in that order (each part in buffer order), leaving out the stars
+        that draw nothing; the two counts.
 
         Each selected star's sprite is placed as ``stars.vert`` places it (its centre at the frame's camera and
         date, float64) with its reach (:meth:`_seen_sprites`: its radius at the brightest the selection's slack
         allows, + :data:`DIRECT_MARGIN_PX` for the float32 shader's rounding); a star fainter than the shader's
-        limit (by 1e-3 mag) or whose square misses the image by a pixel draws nothing and is left out. Squares
+        limit (by 1e-3 mag) or whose square misses the image by a pixel draws nothing (``stars.vert`` drops it)
+        and is left out, of the sort and of the draws. Squares
         that share a cell of a :data:`DIRECT_CELL_PX` grid are tested pairwise; a star whose square meets no
         other's is lone. A lone star's pixels then hold its own light alone, which the direct program tone-maps
         as the HDR buffer would hold it; the rest are added into the HDR buffer in their order as before (a lone
@@ -1101,7 +1105,7 @@ class StarRenderer(GLOwner):
             if self._direct_bytes != last[5]:
                 self._star_ibo.write(last[5])
                 self._direct_bytes = last[5]
-            return int(last[4])
+            return last[4]
         ids = np.nonzero(drawn)[0]
         xs, ys, rs = x[ids], y[ids], reach[ids] + DIRECT_SLACK_PX
         cell = DIRECT_CELL_PX
@@ -1134,14 +1138,14 @@ class StarRenderer(GLOwner):
                 crowded[j[meet]] = True
         lone = np.zeros(len(sel), dtype=bool)
         lone[ids[~crowded]] = True
-        order_ = np.concatenate([sel[~lone], sel[lone]])
-        data = order_.tobytes()
+        through = drawn & ~lone
+        data = np.concatenate([sel[through], sel[lone]]).tobytes()
         if data != self._direct_bytes:
             self._star_ibo.write(data)
             self._direct_bytes = data
-        count = int(lone.sum())
-        self._split_last = (self._seen, drawn, x, y, count, data)
-        return count
+        counts_ = (int(through.sum()), int(lone.sum()))
+        self._split_last = (self._seen, drawn, x, y, counts_, data)
+        return counts_
 
     def draw_points(self, key: Any, vao: Any, n: int) -> None:
         """Draw the first ``n`` points of ``vao`` (a vertex array of the star program, :attr:`_star_prog`) and
