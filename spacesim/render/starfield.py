@@ -1125,9 +1125,13 @@ class StarRenderer(GLOwner):
         shared = counts[cells] > 1
         crowded = np.zeros(len(ids), dtype=bool)
         if shared.any():  # the squares that share a cell: each pair of them tested
-            order = np.argsort(cells[shared], kind="stable")
-            c_s, o_s = cells[shared][order], owner[shared][order]
+            c_s, o_s = cells[shared], owner[shared]
+            order = np.argsort(c_s, kind="stable")
+            c_s, o_s = c_s[order], o_s[order]
             for step in range(1, int(counts.max())):
+                if step == 2:  # the cells of three or more squares: far fewer
+                    many = counts[c_s] > 2
+                    c_s, o_s = c_s[many], o_s[many]
                 same = c_s[step:] == c_s[:-step]
                 if not same.any():
                     break
