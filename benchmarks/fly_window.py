@@ -17,7 +17,7 @@ server's, which copies each swapped image: a loaded machine disturbs it far less
 ``--ab TREE`` alternates whole runs on TREE's spacesim and on ``$PYTHONPATH``'s, ``--rounds`` times.
 
 Run: ``PYTHONPATH=. python benchmarks/fly_window.py [--fovs 40 60 120] [--mode stars|full|deep|solar] [--frames 150]
-[--blocks 3] [--copy-ab] [--ab ../main --rounds 3]`` (needs Xvfb)
+[--blocks 3] [--copy-ab] [--direct-ab] [--ab ../main --rounds 3]`` (needs Xvfb)
 """
 from __future__ import annotations
 
@@ -96,7 +96,8 @@ def _timed(obj: Any, name: str, label: str, acc: dict[str, float]) -> None:
 
 def measure(fov: float, mode: str, frames: int, blocks: int, variants: tuple[str, ...] = ("",)) -> dict[str, float]:
     """The medians (s) of the window's frames (per variant: "" as it is, "direct" / "copy" with the sprite tone
-    map drawn into the window directly / through an image of its own), of the render and of the clear-only
+    map drawn into the window directly / through an image of its own, "one-pass" / "two-pass" with the lone stars
+    drawn straight into it / every star through the HDR buffer), of the render and of the clear-only
     frame, wall and CPU, and the means of the loop's parts."""
     from spacesim.app.layers import frame_of
     from spacesim.gpu.context import ImageTarget
@@ -128,8 +129,10 @@ def measure(fov: float, mode: str, frames: int, blocks: int, variants: tuple[str
             assert image.fbo is not None
             for _ in range(blocks):
                 for variant in variants:  # the window's frames, in each variant of the sprite tone map's target
-                    if variant:
+                    if variant in ("direct", "copy"):
                         app.renderer.window_direct = variant == "direct"
+                    elif variant:  # the lone stars in one pass, or every star through the HDR buffer
+                        app.renderer.direct_sprites = variant == "one-pass"
                     c0 = _cpu()
                     last = time.perf_counter()
                     for _ in range(frames):
@@ -198,6 +201,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--copy-ab", action="store_true", help="in each block, the window's frames twice: the tone "
                     "map into the window directly, then through an image of its own and a copy")
+    ap.add_argument("--direct-ab", action="store_true", help="in each block, the window's frames twice: the lone "
+                    "stars drawn in one pass (one-pass), then every star through the HDR buffer (two-pass)")
     a = ap.parse_args(argv)
     if a.ab:
         rest = [x for x in argv if x not in ("--ab", a.ab)]
@@ -222,7 +227,7 @@ def main(argv: list[str]) -> int:
     try:
         print(f"{a.mode}, {SIZE[0]}x{SIZE[1]} window, medians of {a.blocks}x{a.frames} frames (ms; the loop's parts: "
               f"means); load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}", flush=True)
-        variants = ("direct", "copy") if a.copy_ab else ("",)
+        variants = ("direct", "copy") if a.copy_ab else ("one-pass", "two-pass") if a.direct_ab else ("",)
         for fov in a.fovs:
             r = measure(fov, a.mode, a.frames, a.blocks, variants)
             rd, c, rc, cc = r.pop("render"), r.pop("clear"), r.pop("render cpu"), r.pop("clear cpu")
