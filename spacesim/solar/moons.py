@@ -30,6 +30,8 @@ import math
 
 import numpy as np
 
+from spacesim.solar.tass17 import TASS_MOONS, positions_km
+
 __all__ = ["MOONS", "MOON_PARENT", "moon_offsets_km", "prime_meridian"]
 
 _D = math.pi / 180.0
@@ -135,31 +137,20 @@ def prime_meridian(ra0_deg: float, dec0_deg: float, w_deg: float) -> np.ndarray:
     return math.cos(w) * node + math.sin(w) * np.cross(pole, node)
 
 
-_SYNCHRONOUS = tuple(m for m in MOONS if m not in ("Io", "Europa", "Ganymede", "Callisto"))
+_SATURNIAN = TASS_MOONS
+_SYNCHRONOUS = tuple(m for m in MOONS if m not in _GALILEAN + _SATURNIAN)
 _SYNC_A = np.array([_A_KM[m] for m in _SYNCHRONOUS])
-#: eccentricity, longitude of pericentre at J2000 (node + ω) and its rate in degrees/day: JPL SSD mean elements
-#: (Titan: SAT375, e 0.0288, ω 180.532°, node 28.060°, apsidal period 703 yr); zero for the others
-_ECCENTRIC = {"Titan": (0.0288, 28.060 + 180.532, 360.0 / (703.22 * 365.25)),
-              "Iapetus": (0.0293, 81.105 + 271.606, 360.0 / (1676.69 * 365.25) - 360.0 / (3438.73 * 365.25))}
-_ECC = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[0] for m in _SYNCHRONOUS])
-_PERI_0 = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[1] for m in _SYNCHRONOUS])
-_PERI_RATE = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[2] for m in _SYNCHRONOUS])
 
 
 def _synchronous(when: list[float]) -> np.ndarray:
     """(len(_SYNCHRONOUS), 3) planetocentric km, each moon at its date (TT JD): :func:`prime_meridian`
-    vectorised."""
+    vectorised, at the mean distance."""
     ang = np.array([_angles(m, jd - 2451545.0) for m, jd in zip(_SYNCHRONOUS, when, strict=True)]) * _D
-    days = np.asarray(when) - 2451545.0
-    # the ellipse: mean anomaly from the moon's mean longitude (W + 180°) less the pericentre's longitude
-    mean_anomaly = ang[:, 2] + math.pi - (_PERI_0 + _PERI_RATE * days) * _D
-    r = _SYNC_A * (1.0 - _ECC * np.cos(mean_anomaly))
-    a, dd = ang[:, 0], ang[:, 1]
-    w = ang[:, 2] + 2.0 * _ECC * np.sin(mean_anomaly) + 1.25 * _ECC**2 * np.sin(2.0 * mean_anomaly)
+    a, dd, w = ang[:, 0], ang[:, 1], ang[:, 2]
     ca, sa, cd, sd, cw, sw = np.cos(a), np.sin(a), np.cos(dd), np.sin(dd), np.cos(w), np.sin(w)
     # node = (-sin a, cos a, 0); pole × node = (-sin d cos a, -sin d sin a, cos d)
     pm = np.stack([-cw * sa - sw * sd * ca, cw * ca - sw * sd * sa, sw * cd], axis=1)
-    return -r[:, None] * pm
+    return -_SYNC_A[:, None] * pm
 
 
 def _galilean(jd_tt: float) -> np.ndarray:
@@ -174,6 +165,7 @@ def _galilean(jd_tt: float) -> np.ndarray:
 
 _GAL_ROWS = [MOONS.index(m) for m in _GALILEAN]
 _SYNC_ROWS = [MOONS.index(m) for m in _SYNCHRONOUS]
+_SAT_ROWS = [MOONS.index(m) for m in _SATURNIAN]
 
 
 def moon_offsets_km(jd_tt: float | dict[str, float]) -> np.ndarray:
@@ -186,4 +178,5 @@ def moon_offsets_km(jd_tt: float | dict[str, float]) -> np.ndarray:
 
     out[_GAL_ROWS] = _galilean(when("Io"))
     out[_SYNC_ROWS] = _synchronous([when(m) for m in _SYNCHRONOUS])
+    out[_SAT_ROWS] = positions_km(when("Titan"))
     return out

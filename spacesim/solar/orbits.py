@@ -7,9 +7,10 @@ a central difference of :data:`STEP_DAYS`) in the very ephemeris the bodies are 
 time (the moment it is drawn at):
 
 - μ, the parent's gravitational parameter, is the sum GM of parent and body (JPL's DE421 values, km³/s²)
-  for the planets, Pluto, the Moon and the Galilean moons; the other moons' positions come from their mean
-  orbits (:mod:`spacesim.solar.moons`), so their μ is the one that makes that model's own orbit closed: the
-  vis-viva value for its mean distance (μ = v² / (2/r − 1/a));
+  for the planets, Pluto, the Moon and the Galilean moons; for the other moons (:mod:`spacesim.solar.moons`:
+  mean orbits, Saturn's from the TASS 1.7 theory) μ is the vis-viva value for their mean distance
+  (μ = v² / (2/r − 1/a)): the ellipse keeps that distance (Saturn's oblate field makes a point-mass μ wrong
+  by up to 0.3 % for Mimas) and takes the eccentricity the model gives;
 - the Earth's and Pluto's ellipses are those of the Earth–Moon and the Pluto–Charon barycentres (the
   planet's monthly wobble about them is not its orbit).
 

@@ -10,14 +10,14 @@ import pytest
 
 from spacesim.solar.clock import parse_date, utc_to_tt
 from spacesim.solar.ephemeris import KM_PER_PC, SUN_J2000_KM, ephemeris
-from spacesim.solar.moons import MOON_PARENT, MOONS, moon_offsets_km
+from spacesim.solar.moons import _A_KM, MOON_PARENT, MOONS, moon_offsets_km
 
 #: the planets' equatorial radii PyEphem measures its offsets in (km)
 RADIUS = {"Mars": 3396.19, "Jupiter": 71492.0, "Saturn": 60268.0}
 #: arcseconds from PyEphem as seen from the Earth: 1.5× the largest difference measured (moons.py)
 TOLERANCE = {"Phobos": 2.0, "Deimos": 1.0, "Io": 4.0, "Europa": 4.0, "Ganymede": 4.0, "Callisto": 4.0,
-             "Mimas": 9.0, "Enceladus": 5.0, "Tethys": 3.0, "Dione": 2.0, "Rhea": 7.0, "Titan": 12.0,
-             "Iapetus": 60.0}
+             "Mimas": 0.8, "Enceladus": 0.5, "Tethys": 0.4, "Dione": 0.5, "Rhea": 0.5, "Titan": 1.1,
+             "Iapetus": 4.0}
 DATES = np.linspace(parse_date("1999-02-01"), parse_date("2039-12-31"), 40) + np.linspace(0.0, 0.9, 40)
 
 
@@ -100,3 +100,88 @@ def test_the_galilean_moons_face_jupiter_as_their_iau_rotation_says() -> None:
             v = off[MOONS.index(moon)]
             u = -prime_meridian(*_angles(moon, jd - 2451545.0))
             assert math.degrees(math.acos(np.dot(u, v) / np.linalg.norm(v))) < 3.0, moon
+
+
+#: Stellarium's compilation of TASS 1.7 (J. Gajdosik 2005, ``src/core/planetsephems/tass17.c``, MIT), a
+#: transcription independent of ours: per moon G(M + m) in au³/day², the mean mean motion n₀ in rad/day, and
+#: the elements' constant parts (n correction, λ at the epoch, k, h, q, p)
+STELLARIUM_TASS17 = {
+    "Mimas": (8.457558957423141e-08, 6.667061728781588e+00,
+              (-5.196910356411064e-03, 1.822484926062486e-01, 0.0, 0.0, 0.0, 0.0)),
+    "Enceladus": (8.457559689847700e-08, 4.585536751533733e+00,
+                  (-3.147075653259473e-03, 7.997716657090215e-01, 0.0, 0.0, -4.817894243161427e-06,
+                   -3.858288993746540e-07)),
+    "Tethys": (8.457567386225863e-08, 3.328306445054557e+00,
+               (-2.047958691903563e-03, 5.239109365414447e+00, 0.0, 0.0, -1.603681402396474e-05,
+                -1.284293647967145e-06)),
+    "Dione": (8.457575023401118e-08, 2.295717646432711e+00,
+              (-1.245046723085128e-03, 1.994592585279060e+00, 0.0, 0.0, -5.892691888978987e-05,
+               -4.719091057203836e-06)),
+    "Rhea": (8.457594957866317e-08, 1.390853715957114e+00,
+             (-6.263338154589970e-04, 6.221340947932125e+00, 0.0, 0.0, -4.193141432895800e-04,
+              -3.357667186781713e-05)),
+    "Titan": (8.459559800923616e-08, 3.940425676910059e-01,
+              (-1.348089930929860e-04, 4.936792168079816e+00, -1.249553518183080e-06, 2.792373338061224e-06,
+               -5.584488311754492e-03, -4.471842487301890e-04)),
+    "Iapetus": (8.457584639645043e-08, 7.920197763192791e-02,
+                (-4.931880677088688e-04, 1.661250302251527e-01, 3.904890046320212e-04, -9.380651872794318e-04,
+                 -1.315950341063651e-01, -1.054097030879299e-02)),
+}
+
+
+def test_our_tass_table_and_constants_agree_with_stellariums_compilation() -> None:
+    """Our table (transcribed from the IMCCE distribution) and Stellarium's compilation of the same theory: the
+    constant part of every element (the terms of zero frequency that take no critical longitude), the mean
+    longitude's rate, n₀ and G(M + m)."""
+    from spacesim.core.resources import read_text
+    from spacesim.solar import tass17
+
+    rows = [r.split("\t") for r in read_text("assets", "tass17.tsv").splitlines() if r and r[0] != "#"][1:]
+    for i, moon in enumerate(tass17.TASS_MOONS):
+        mu, n0, s0 = STELLARIUM_TASS17[moon]
+        const = np.zeros(6)
+        for r in rows:
+            if r[0] != moon:
+                continue
+            amp, phase, freq = (float(x) for x in r[3:6])
+            if r[2] == "secular":
+                const[1] += amp
+                assert freq / 365.25 == pytest.approx(n0, rel=1e-13), moon
+            elif freq == 0.0 and not any(int(k) for k in r[6:]):
+                col = {"n": (0, None), "lambda": (None, 1), "z": (2, 3), "zeta": (4, 5)}[r[1]]
+                if col[0] is not None:
+                    const[col[0]] += amp * math.cos(phase)
+                if col[1] is not None:
+                    const[col[1]] += amp * math.sin(phase)
+        np.testing.assert_allclose(const, s0, rtol=1e-12, atol=1e-17, err_msg=moon)
+        assert tass17._N0[i] == pytest.approx(n0, rel=1e-12)
+        assert tass17._GM_SATURN * (1.0 + tass17._MASS[i]) / 365.25**2 == pytest.approx(mu, rel=1e-12)
+
+
+def test_tass_many_dates_at_once_equal_each_date_alone() -> None:
+    from spacesim.solar.tass17 import positions_km
+
+    dates = np.array([2300000.5, 2444240.0, 2451545.0, 2461390.5, 2470000.25])
+    together = positions_km(dates)
+    assert together.shape == (5, 7, 3)
+    for jd, row in zip(dates, together, strict=True):
+        np.testing.assert_allclose(positions_km(float(jd)), row, rtol=0, atol=1e-6)  # km: rounding alone
+
+
+def test_saturns_moons_keep_their_orbits_over_the_whole_clock() -> None:
+    """The theory everywhere the clock goes (years 2 … 3998): each moon within its eccentricity of its mean
+    distance (JPL SSD mean elements; TASS's e at most 0.03) and going round at its mean motion (JPL SSD
+    sidereal periods), so the far dates stay a picture of the system."""
+    from spacesim.solar.ephemeris import RANGE
+
+    periods = {"Mimas": 0.942422, "Enceladus": 1.370218, "Tethys": 1.887802, "Dione": 2.736915, "Rhea": 4.517500,
+               "Titan": 15.945421, "Iapetus": 79.330183}
+    for jd in (RANGE[0], 2444240.0, RANGE[1]):
+        for moon, period in periods.items():
+            i = MOONS.index(moon)
+            a = moon_offsets_km(jd)[i]
+            b = moon_offsets_km(jd + period / 8)[i]
+            r = np.linalg.norm(a)
+            assert abs(r / _A_KM[moon] - 1.0) < 0.035, (moon, jd, r)
+            turned = math.degrees(math.acos(np.dot(a, b) / r / np.linalg.norm(b)))
+            assert turned == pytest.approx(45.0, abs=45.0 * 2 * 0.035), (moon, jd, turned)

@@ -33,11 +33,12 @@ STANDISH = {"Mercury": (0.38709927, 0.20563593, 7.00497902), "Venus": (0.7233356
 #: sidereal periods in days (JPL SSD planetary satellite mean elements) of the moons whose ellipses come from
 #: their GM: the Moon and the Galilean moons (L1.2)
 PERIODS = {"Moon": 27.322, "Io": 1.769138, "Europa": 3.551181, "Ganymede": 7.154553, "Callisto": 16.689018}
-#: semi-major axes (km) and eccentricities (JPL SSD mean elements) of the moons drawn from their mean orbits:
-#: their ellipse is that orbit (a circle but for Titan and Iapetus)
-MEAN_ORBITS = {"Phobos": (9376.0, 0.0), "Deimos": (23458.0, 0.0), "Mimas": (185539.0, 0.0),
-               "Enceladus": (238042.0, 0.0), "Tethys": (294672.0, 0.0), "Dione": (377415.0, 0.0),
-               "Rhea": (527068.0, 0.0), "Titan": (1221870.0, 0.0288), "Iapetus": (3560854.0, 0.0293),
+#: semi-major axes (km) and eccentricities (JPL SSD mean elements) of the moons whose ellipses take the mean
+#: distance: the mean orbits (circles) of Phobos, Deimos, Triton and Charon; Saturn's moons (TASS 1.7) with
+#: their own eccentricities
+MEAN_ORBITS = {"Phobos": (9376.0, 0.0), "Deimos": (23458.0, 0.0), "Mimas": (185539.0, 0.0196),
+               "Enceladus": (238042.0, 0.0047), "Tethys": (294672.0, 0.0001), "Dione": (377415.0, 0.0022),
+               "Rhea": (527068.0, 0.0010), "Titan": (1221870.0, 0.0288), "Iapetus": (3560854.0, 0.0293),
                "Triton": (354759.0, 0.0), "Charon": (19591.0, 0.0)}
 ECLIPTIC_POLE = np.array([0.0, -math.sin(math.radians(23.4392911)), math.cos(math.radians(23.4392911))])
 

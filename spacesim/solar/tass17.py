@@ -1,0 +1,170 @@
+"""Saturn's seven major moons from the TASS 1.7 theory: Saturn-centred ICRS km at TT Julian Dates, vectorised.
+
+**The theory.** TASS 1.7 (*Théorie Analytique des Satellites de Saturne*; Vienne & Duriez 1995, *A&A* 297,
+588, "TASS1.6: Ephemerides of the major Saturnian satellites", with the corrections to Iapetus and Hyperion
+of Duriez & Vienne 1997, *A&A* 324, 366) gives each satellite's elements as series fitted to the
+observations of 1874–1985:
+
+- ``n``: the mean motion, n₀ (1 + Σ A cos φ);
+- ``λ``: the mean longitude, λ₀ + ν t + Σ A sin φ;
+- ``z = k + i h = e exp(iϖ)`` and ``ζ = q + i p = sin(i/2) exp(iΩ)``: Σ A exp(iφ);
+
+with φ = phase + frequency · t + Σⱼ kⱼ Δλⱼ, t in Julian years from JD 2444240.0 (1980-01-01.5 TT), and Δλⱼ
+the **critical terms** of satellite j's λ series (the long-period librations of its resonances, Mimas–Tethys
+and Enceladus–Dione above all), evaluated first. The coefficients are the theory's published data
+(``assets/tass17.tsv``: 1,079 terms; where it comes from in ``assets/SKY_SOURCES.md``); Hyperion, not one of
+our bodies, is left out (no other satellite's series takes its critical longitude as an argument).
+
+**Elements to position.** The semi-major axis from Kepler's third law, a³ = G(M + m)/n² with the theory's
+constants (Gauss's k, the Saturn mass 1/3498.790 of the Sun's, the satellites' masses); Kepler's equation in
+the eccentric longitude F (λ = F − k sin F + h cos F, Newton's method: e < 0.03 converges to 1e-15 in three
+steps); the position in the orbital plane and that plane turned by ζ, which gives the theory's frame: the
+**mean equator of Saturn** whose node on the **ecliptic and equinox J2000** is at Ω = 169.5291° and whose
+inclination to it is 28.0512° (the constants of the theory's Fortran, as Stellarium's compilation of it by
+J. Gajdosik also turns the output to the J2000 ecliptic, its VSOP87 frame). The ecliptic turns to ICRS by the
+obliquity of J2000, 84381.448″ (IAU 1976); the ICRS–J2000 frame bias, 0.02″, is left out (under 0.4 km).
+
+**Range.** The series are bounded (e, i and the n correction stay within their published amplitudes
+whatever t is), so the theory is evaluated at every date the clock reaches: no boundary and no jump. Within
+a few centuries of 1980 it is the theory's accuracy; over millennia the fitted rates drift the moons along
+their orbits (a picture of the system, not an ephemeris). Accuracy measured in :mod:`spacesim.solar.moons`.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from spacesim.core import resources
+
+__all__ = ["EPOCH_JD", "TASS_MOONS", "elements", "positions_km"]
+
+#: the seven satellites, in the row order of :func:`positions_km`
+TASS_MOONS: tuple[str, ...] = ("Mimas", "Enceladus", "Tethys", "Dione", "Rhea", "Titan", "Iapetus")
+#: the theory's time origin: JD 2444240.0 TT
+EPOCH_JD = 2444240.0
+_YEAR = 365.25
+_AU_KM = 149597870.7
+#: Gauss's constant and Saturn's mass (Sun = 1) of the theory: G M_Saturn in au³ per Julian year²
+_GM_SATURN = (0.01720209895 * _YEAR) ** 2 / 3498.790
+#: each satellite's mass in Saturn's (the theory's constants)
+_MASS = np.array([1 / 0.1577287066246e08, 1 / 0.6666666666667e07, 1 / 0.9433962264151e06, 1 / 0.5094243504840e06,
+                  1 / 0.2314814814815e06, 1 / 0.4225863977890e04, 1 / 0.3225806451613e06])
+#: each satellite's mean mean motion n₀ (rad per day; the theory's constants)
+_N0 = np.array([0.6667061728782e01, 0.4585536751534e01, 0.3328306445055e01, 0.2295717646433e01,
+                0.1390853715957e01, 0.3940425676910e00, 0.7920197763193e-01])
+_D = math.pi / 180.0
+#: the ecliptic J2000 node and inclination of the theory's reference plane (Saturn's mean equator)
+_NODE, _INCL = 169.5291 * _D, 28.0512 * _D
+_OBLIQUITY = 84381.448 / 3600.0 * _D
+_SERIES = ("n", "lambda", "z", "zeta")
+
+
+def _rotation() -> np.ndarray:
+    """The theory's frame → ICRS: Rx(ε) · Rz(Ω) · Rx(i)."""
+    def rx(a: float) -> np.ndarray:
+        return np.array([[1.0, 0.0, 0.0], [0.0, math.cos(a), -math.sin(a)], [0.0, math.sin(a), math.cos(a)]])
+
+    rz = np.array([[math.cos(_NODE), -math.sin(_NODE), 0.0], [math.sin(_NODE), math.cos(_NODE), 0.0],
+                   [0.0, 0.0, 1.0]])
+    return rx(_OBLIQUITY) @ rz @ rx(_INCL)
+
+
+_TO_ICRS = _rotation()
+
+
+class _Theory:
+    """The table as arrays: the critical terms, then every other term with weights onto the 7×6 elements
+    (n correction, λ, k, h, q, p), so that one cos and one sin of all arguments and two matrix products
+    give every element of every moon at every date."""
+
+    def __init__(self, text: str) -> None:
+        rows = [line.split("\t") for line in text.splitlines() if line and not line.startswith("#")][1:]
+        moon = np.array([TASS_MOONS.index(r[0]) for r in rows])
+        series = np.array([_SERIES.index(r[1]) for r in rows])
+        kind = np.array([r[2] for r in rows])
+        num = np.array([[float(x) for x in r[3:6]] for r in rows])
+        mult = np.array([[int(x) for x in r[6:13]] for r in rows], dtype=float)
+        sec = kind == "secular"
+        if sorted(moon[sec].tolist()) != list(range(len(TASS_MOONS))):
+            raise ValueError("TASS table: one secular row per moon expected")
+        self.lambda0 = np.zeros(len(TASS_MOONS))
+        self.rate = np.zeros(len(TASS_MOONS))
+        self.lambda0[moon[sec]] = num[sec, 0]
+        self.rate[moon[sec]] = num[sec, 2]
+        crit = kind == "critical"
+        # Δλ = sin(phase + ν t) @ weights: (terms, 7)
+        self.crit_phase, self.crit_freq = num[crit, 1], num[crit, 2]
+        self.crit_w = np.zeros((int(crit.sum()), len(TASS_MOONS)))
+        self.crit_w[np.arange(int(crit.sum())), moon[crit]] = num[crit, 0]
+        # the critical terms are λ's too: they enter λ with the other sine terms (their multipliers are 0)
+        rest = ~sec
+        self.phase, self.freq, self.mult = num[rest, 1], num[rest, 2], mult[rest].T.copy()
+        amp, m, s = num[rest, 0], moon[rest], series[rest]
+        n = int(rest.sum())
+        w_cos = np.zeros((n, len(TASS_MOONS), 6))
+        w_sin = np.zeros((n, len(TASS_MOONS), 6))
+        i = np.arange(n)
+        # column of each series: n → 0 (cos), λ → 1 (sin), z → k 2 (cos), h 3 (sin), ζ → q 4 (cos), p 5 (sin)
+        cos_col = np.array([0, -1, 2, 4])[s]
+        sin_col = np.array([-1, 1, 3, 5])[s]
+        has_cos, has_sin = cos_col >= 0, sin_col >= 0
+        w_cos[i[has_cos], m[has_cos], cos_col[has_cos]] = amp[has_cos]
+        w_sin[i[has_sin], m[has_sin], sin_col[has_sin]] = amp[has_sin]
+        self.w_cos: np.ndarray = w_cos.reshape(n, -1)
+        self.w_sin: np.ndarray = w_sin.reshape(n, -1)
+        self.terms = n
+
+
+@functools.cache
+def _theory() -> _Theory:
+    return _Theory(resources.read_text("assets", "tass17.tsv"))
+
+
+def elements(jd_tt: np.ndarray | float) -> np.ndarray:
+    """(dates…, 7, 6): each moon's TASS elements (n in rad/day, λ in rad, k, h, q, p) at TT Julian Dates.
+
+    >>> e = elements(2444240.0)
+    >>> e.shape, round(float(e[5, 0]) * 365.25 / (2 * math.pi), 1)  # Titan: 22.9 turns a year (15.945 d)
+    ((7, 6), 22.9)
+    """
+    th = _theory()
+    jd = np.asarray(jd_tt, dtype=float)
+    t = ((jd - EPOCH_JD) / _YEAR).reshape(-1, 1)
+    dlam = np.sin(th.crit_phase + th.crit_freq * t) @ th.crit_w  # (dates, 7)
+    arg = th.phase + th.freq * t + dlam @ th.mult
+    el = (np.cos(arg) @ th.w_cos + np.sin(arg) @ th.w_sin).reshape(-1, len(TASS_MOONS), 6)
+    el[:, :, 0] = _N0 * (1.0 + el[:, :, 0])
+    el[:, :, 1] += th.lambda0 + th.rate * t
+    return el.reshape((*jd.shape, len(TASS_MOONS), 6))
+
+
+def positions_km(jd_tt: np.ndarray | float) -> np.ndarray:
+    """(dates…, 7, 3): each moon's position relative to Saturn's centre, ICRS km, at TT Julian Dates
+    (geometric: no light time). Rows in :data:`TASS_MOONS` order.
+
+    >>> r = np.linalg.norm(positions_km([2451545.0, 2460000.5]), axis=-1)
+    >>> bool(np.all((r[:, 0] > 181000) & (r[:, 0] < 190000)))  # Mimas: a = 185,540 km, e = 0.02
+    True
+    """
+    el = elements(jd_tt)
+    n_year = el[..., 0] * _YEAR
+    a_au = np.cbrt(_GM_SATURN * (1.0 + _MASS) / n_year**2)
+    lam = np.remainder(el[..., 1], 2.0 * math.pi)
+    k, h, q, p = el[..., 2], el[..., 3], el[..., 4], el[..., 5]
+    f = lam - k * np.sin(lam) + h * np.cos(lam)
+    for _ in range(3):  # Newton on λ = F − k sin F + h cos F
+        cf, sf = np.cos(f), np.sin(f)
+        f = f + (lam - f + k * sf - h * cf) / (1.0 - k * cf - h * sf)
+    cf, sf = np.cos(f), np.sin(f)
+    psi = 1.0 / (1.0 + np.sqrt(1.0 - k * k - h * h))
+    dlf = -k * sf + h * cf
+    x1 = cf - k - psi * h * dlf
+    y1 = sf - h + psi * k * dlf
+    w = 2.0 * np.sqrt(1.0 - p * p - q * q)
+    x2 = x1 * (1.0 - 2.0 * p * p) + y1 * (2.0 * p * q)
+    y2 = x1 * (2.0 * p * q) + y1 * (1.0 - 2.0 * q * q)
+    z2 = (y1 * q - x1 * p) * w
+    plane = np.stack([x2, y2, z2], axis=-1) * (a_au * _AU_KM)[..., None]
+    return plane @ _TO_ICRS.T
