@@ -231,8 +231,8 @@ def test_labels_name_the_bodies_like_the_stars(gl: Any) -> None:
 
 
 def test_no_star_is_named_through_a_planet(gl: Any) -> None:
-    """Four Saturn radii from Saturn on its day side: the stars behind the disc are hidden, and so are their
-    names; Saturn and Titan are named."""
+    """Four and a half Saturn radii from Saturn on its day side: the stars behind the disc are hidden, and so
+    are their names; Saturn and Titan (beside the disc, clear of Saturn's name) are named."""
     from spacesim.app.config import Config
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.app.session import SessionOptions, build_session
@@ -248,7 +248,7 @@ def test_no_star_is_named_through_a_planet(gl: Any) -> None:
     d = (sun - sat) / np.linalg.norm(sun - sat)
     side = np.cross(d, [0.0, 0.0, 1.0])
     side /= np.linalg.norm(side)
-    p = sat + (0.6 * d + 0.8 * side) * 4 * 60268.0 / KM_PER_PC
+    p = sat + (0.6 * d + 0.8 * side) * 4.5 * 60268.0 / KM_PER_PC
     session = build_session(SessionOptions(date="2026-12-16", position=(float(p[0]), float(p[1]), float(p[2])),
                                            look="Saturn", fov=40.0), Config())
     with HeadlessRenderer((480, 360), session.settings) as renderer:
