@@ -1,26 +1,29 @@
 """The major moons' positions relative to their planets: ICRS, km, geometric, at a TT Julian Date.
 
-Two sources, each with the accuracy measured against an independent ephemeris — PyEphem's, whose moon
-tables hold 1999–2040 — seen from the Earth (``tests/solar/test_moons.py``, 150 dates 1999–2039):
+Three sources, each with the accuracy measured against an independent ephemeris — PyEphem's (its
+Bureau des Longitudes tables, which hold 1999–2040) — seen from the Earth (``tests/solar/test_moons.py``'s
+comparison, the largest offset over 150 dates 1999–2039; PyEphem's offsets count its own planet radius):
 
 - **Io, Europa, Ganymede, Callisto**: the IMCCE L1 theory (Lainey, Duriez & Vienne 2004, *A&A* 420, 1171;
-  version L1.2) as ``astronomy-engine`` implements it (``JupiterMoons``): within 2.4″ (Callisto).
-- **Phobos, Deimos, Mimas, Enceladus, Tethys, Dione, Rhea, Titan, Iapetus, Triton, Charon**: every one
-  rotates synchronously, and the IAU WGCCRE 2015 report (Archinal et al. 2018, *Celest. Mech. Dyn. Astr.*
-  130:22, Table 2) places each one's prime meridian so that longitude 0 faces its planet (Charon's
-  planet-facing meridian is 180° from Pluto's, which the report defines as the mean sub-Charon meridian).
-  So the moon lies at its mean distance (the semi-major axis of the JPL SSD mean elements,
-  ``ssd.jpl.nasa.gov/sats/elem``) opposite its own prime-meridian direction: a mean orbit whose node,
-  inclination and mean longitude — with the resonant librations the report's series carry, such as
-  Mimas's 44.85° term — are the report's pole and W. Titan and Iapetus, the eccentric ones, add the
-  ellipse (equation of the centre, to e²) from their JPL mean e, ω and node. Measured: Phobos 1.3″,
-  Deimos 0.4″, Mimas 5.7″, Enceladus 3.3″, Tethys 1.9″, Dione 1.4″, Rhea 4.4″, Titan 8.1″, Iapetus 41″
-  (its Laplace plane is tilted 15° from Saturn's equator, which the method ignores). Triton and Charon:
-  no package covers them to test against; both orbits are circular (e < 0.0002), so the method's own
-  error is the report's W, well under a degree of orbit (under 0.1″ from the Earth). Away from the present
-  the report's models degrade (their rates are fits over decades); for the fallback millennia these moons
-  are a picture of the system, not an ephemeris.
+  version L1.2) as ``astronomy-engine`` implements it (``JupiterMoons``): Io 0.49″, Europa 0.57″, Ganymede
+  0.45″, Callisto 1.4″.
+- **Mimas, Enceladus, Tethys, Dione, Rhea, Titan, Iapetus**: the TASS 1.7 theory (Vienne & Duriez 1995,
+  *A&A* 297, 588; Duriez & Vienne 1997, *A&A* 324, 366), our numpy evaluation of its published series
+  (:mod:`spacesim.solar.tass17`, evaluated at every date: no boundary): Mimas 0.47″, Enceladus 0.38″,
+  Tethys 0.37″, Dione 0.26″, Rhea 0.45″, Titan 0.54″, Iapetus 2.1″ (RMS 0.6″).
+- **Phobos, Deimos, Triton, Charon**: each rotates synchronously, and the IAU WGCCRE 2015 report (Archinal
+  et al. 2018, *Celest. Mech. Dyn. Astr.* 130:22, Table 2) places each one's prime meridian so that
+  longitude 0 faces its planet (Charon's planet-facing meridian is 180° from Pluto's, which the report
+  defines as the mean sub-Charon meridian). So the moon lies at its mean distance (the semi-major axis of
+  the JPL SSD mean elements, ``ssd.jpl.nasa.gov/sats/elem``) opposite its own prime-meridian direction: a
+  mean orbit whose node, inclination and mean longitude — with the librations the report's series carry —
+  are the report's pole and W. Measured: Phobos 1.7″, Deimos 0.49″. Triton and Charon: no package covers
+  them to test against; both orbits are circular (e < 0.0002), so the method's own error is the report's
+  W, well under a degree of orbit (under 0.1″ from the Earth). Away from the present the report's models
+  degrade (their rates are fits over decades); for the fallback millennia these moons are a picture of the
+  system, not an ephemeris.
 
+The IAU rotation of every moon (:func:`_angles`) also orients its surface (``spacesim.solar.scene``).
 Light time: a moon is evaluated at its planet's retarded time (their light times differ by a few seconds
 at most: tens of km).
 """

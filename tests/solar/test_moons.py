@@ -12,12 +12,13 @@ from spacesim.solar.clock import parse_date, utc_to_tt
 from spacesim.solar.ephemeris import KM_PER_PC, SUN_J2000_KM, ephemeris
 from spacesim.solar.moons import _A_KM, MOON_PARENT, MOONS, moon_offsets_km
 
-#: the planets' equatorial radii PyEphem measures its offsets in (km)
+#: the planets' equatorial radii (IAU 2015, km) our offsets are measured in
 RADIUS = {"Mars": 3396.19, "Jupiter": 71492.0, "Saturn": 60268.0}
-#: arcseconds from PyEphem as seen from the Earth: 1.5× the largest difference measured (moons.py)
+#: arcseconds from PyEphem as seen from the Earth: 1.5× the largest difference measured over these dates
+#: (moons.py gives the largest over 150)
 TOLERANCE = {"Phobos": 2.0, "Deimos": 1.0, "Io": 4.0, "Europa": 4.0, "Ganymede": 4.0, "Callisto": 4.0,
-             "Mimas": 0.8, "Enceladus": 0.5, "Tethys": 0.4, "Dione": 0.5, "Rhea": 0.5, "Titan": 1.1,
-             "Iapetus": 4.0}
+             "Mimas": 0.8, "Enceladus": 0.4, "Tethys": 0.3, "Dione": 0.3, "Rhea": 0.25, "Titan": 0.35,
+             "Iapetus": 1.5}
 DATES = np.linspace(parse_date("1999-02-01"), parse_date("2039-12-31"), 40) + np.linspace(0.0, 0.9, 40)
 
 
@@ -50,7 +51,10 @@ def test_moons_where_pyephem_puts_them(jd_utc: float) -> None:
     for moon, (x, y, dist) in ours.items():
         theirs = getattr(ephem, moon)(when)
         planet = MOON_PARENT[moon]
-        err = math.hypot(x - theirs.x, y - theirs.y) * RADIUS[planet] / dist * 206264.806
+        # PyEphem's x, y count its own planet's apparent radius (Saturn's is 60,052 km, Jupiter's 71,345)
+        unit = float(getattr(ephem, planet)(when).radius) * 206264.806
+        ours_unit = RADIUS[planet] / dist * 206264.806
+        err = math.hypot(x * ours_unit - theirs.x * unit, y * ours_unit - theirs.y * unit)
         assert err < TOLERANCE[moon], f"{moon}: {err:.2f}″ from PyEphem"
 
 
