@@ -9,7 +9,7 @@ observations of 1874–1985:
 - ``λ``: the mean longitude, λ₀ + ν t + Σ A sin φ;
 - ``z = k + i h = e exp(iϖ)`` and ``ζ = q + i p = sin(i/2) exp(iΩ)``: Σ A exp(iφ);
 
-with φ = phase + frequency · t + Σⱼ kⱼ Δλⱼ, t in Julian years from JD 2444240.0 (1980-01-01.5 TT), and Δλⱼ
+with φ = phase + frequency · t + Σⱼ kⱼ Δλⱼ, t in Julian years from JD 2444240.0 (1980-01-01 12:00 TT), and Δλⱼ
 the **critical terms** of satellite j's λ series (the long-period librations of its resonances, Mimas–Tethys
 and Enceladus–Dione above all), evaluated first. The coefficients are the theory's published data
 (``assets/tass17.tsv``: 1,079 terms; where it comes from in ``assets/SKY_SOURCES.md``); Hyperion, not one of
@@ -17,17 +17,21 @@ our bodies, is left out (no other satellite's series takes its critical longitud
 
 **Elements to position.** The semi-major axis from Kepler's third law, a³ = G(M + m)/n² with the theory's
 constants (Gauss's k, the Saturn mass 1/3498.790 of the Sun's, the satellites' masses); Kepler's equation in
-the eccentric longitude F (λ = F − k sin F + h cos F, Newton's method: e < 0.03 converges to 1e-15 in three
+the eccentric longitude F (λ = F − k sin F + h cos F, Newton's method: e < 0.03 converges to 1e-15 in two
 steps); the position in the orbital plane and that plane turned by ζ, which gives the theory's frame: the
 **mean equator of Saturn** whose node on the **ecliptic and equinox J2000** is at Ω = 169.5291° and whose
-inclination to it is 28.0512° (the constants of the theory's Fortran, as Stellarium's compilation of it by
-J. Gajdosik also turns the output to the J2000 ecliptic, its VSOP87 frame). The ecliptic turns to ICRS by the
-obliquity of J2000, 84381.448″ (IAU 1976); the ICRS–J2000 frame bias, 0.02″, is left out (under 0.4 km).
+inclination to it is 28.0512° (the theory's constants, as java-tass17 and Stellarium's compilation by
+J. Gajdosik carry them; Stellarium turns the output by them to the J2000 ecliptic, its VSOP87 frame). The
+ecliptic turns to ICRS by the obliquity of J2000, 84381.448″ (IAU 1976); the ICRS–J2000 frame bias, 0.02″,
+is left out (under 0.4 km).
 
 **Range.** The series are bounded (e, i and the n correction stay within their published amplitudes
 whatever t is), so the theory is evaluated at every date the clock reaches: no boundary and no jump. Within
 a few centuries of 1980 it is the theory's accuracy; over millennia the fitted rates drift the moons along
 their orbits (a picture of the system, not an ephemeris). Accuracy measured in :mod:`spacesim.solar.moons`.
+
+**Cost** (``benchmarks/saturn_moons.py``): the seven moons at one date 0.17–0.25 ms on the 2-core test
+machine under load, 0.11 ms a date when 1000 dates go through one evaluation.
 """
 from __future__ import annotations
 
@@ -75,9 +79,9 @@ _TO_ICRS = _rotation()
 
 
 class _Theory:
-    """The table as arrays: the critical terms, then every other term with weights onto the 7×6 elements
-    (n correction, λ, k, h, q, p), so that one cos and one sin of all arguments and two matrix products
-    give every element of every moon at every date."""
+    """The table as arrays: the critical terms, then every other term with its amplitude in weight matrices
+    onto the series (n correction, λ, z, ζ of each moon), so that the cosines and sines of all arguments and
+    two matrix products give every element of every moon at every date."""
 
     def __init__(self, text: str) -> None:
         rows = [line.split("\t") for line in text.splitlines() if line and not line.startswith("#")][1:]
@@ -98,28 +102,45 @@ class _Theory:
         self.crit_phase, self.crit_freq = num[crit, 1], num[crit, 2]
         self.crit_w = np.zeros((int(crit.sum()), len(TASS_MOONS)))
         self.crit_w[np.arange(int(crit.sum())), moon[crit]] = num[crit, 0]
-        # the critical terms are λ's too: they enter λ with the other sine terms (their multipliers are 0)
-        rest = ~sec
+        # the critical terms are λ's too: they enter λ with the other sine terms (their multipliers are 0).
+        # The terms in the order n, z, ζ, λ: the cosines are those of the first three series, the sines
+        # those of the last three (n takes no sine, λ no cosine)
+        rest = np.flatnonzero(~sec)
+        rest = rest[np.argsort(np.array([0, 3, 1, 2])[series[rest]], kind="stable")]
         self.phase, self.freq, self.mult = num[rest, 1], num[rest, 2], mult[rest].T.copy()
-        amp, m, s = num[rest, 0], moon[rest], series[rest]
-        n = int(rest.sum())
-        w_cos = np.zeros((n, len(TASS_MOONS), 6))
-        w_sin = np.zeros((n, len(TASS_MOONS), 6))
-        i = np.arange(n)
-        # column of each series: n → 0 (cos), λ → 1 (sin), z → k 2 (cos), h 3 (sin), ζ → q 4 (cos), p 5 (sin)
-        cos_col = np.array([0, -1, 2, 4])[s]
-        sin_col = np.array([-1, 1, 3, 5])[s]
-        has_cos, has_sin = cos_col >= 0, sin_col >= 0
-        w_cos[i[has_cos], m[has_cos], cos_col[has_cos]] = amp[has_cos]
-        w_sin[i[has_sin], m[has_sin], sin_col[has_sin]] = amp[has_sin]
-        self.w_cos: np.ndarray = w_cos.reshape(n, -1)
-        self.w_sin: np.ndarray = w_sin.reshape(n, -1)
-        self.terms = n
+        self.terms = len(rest)
+        amp, m, ser = num[rest, 0], moon[rest], series[rest]
+        self.n_cos = int(np.sum(ser != 1))  # n, z, ζ
+        self.sin_from = int(np.sum(ser == 0))  # z, ζ, λ
+        k = len(TASS_MOONS)
+        # cos → columns [n, z, ζ] × 7 moons; sin → [z, ζ, λ] × 7
+        self.w_cos = np.zeros((self.n_cos, 3 * k))
+        c = slice(0, self.n_cos)
+        self.w_cos[np.arange(self.n_cos), np.array([0, -1, 1, 2])[ser[c]] * k + m[c]] = amp[c]
+        self.w_sin = np.zeros((self.terms - self.sin_from, 3 * k))
+        s = slice(self.sin_from, None)
+        self.w_sin[np.arange(self.terms - self.sin_from), np.array([-1, 2, 0, 1])[ser[s]] * k + m[s]] = amp[s]
 
 
 @functools.cache
 def _theory() -> _Theory:
     return _Theory(resources.read_text("assets", "tass17.tsv"))
+
+
+def _series(jd: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(n rad/day, λ rad, z, ζ) each (dates, 7) at the TT Julian Dates ``jd`` (flattened)."""
+    th = _theory()
+    m = len(TASS_MOONS)
+    t = ((jd - EPOCH_JD) / _YEAR).reshape(-1, 1)
+    dlam = np.sin(th.crit_phase + th.crit_freq * t) @ th.crit_w  # (dates, 7)
+    arg = th.phase + th.freq * t + dlam @ th.mult
+    c = np.cos(arg[:, :th.n_cos]) @ th.w_cos
+    s = np.sin(arg[:, th.sin_from:]) @ th.w_sin
+    n = _N0 * (1.0 + c[:, :m])
+    lam = s[:, 2 * m:] + th.lambda0 + th.rate * t
+    z = c[:, m:2 * m] + 1j * s[:, :m]
+    zeta = c[:, 2 * m:] + 1j * s[:, m:2 * m]
+    return n, lam, z, zeta
 
 
 def elements(jd_tt: np.ndarray | float) -> np.ndarray:
@@ -129,14 +150,9 @@ def elements(jd_tt: np.ndarray | float) -> np.ndarray:
     >>> e.shape, round(float(e[5, 0]) * 365.25 / (2 * math.pi), 1)  # Titan: 22.9 turns a year (15.945 d)
     ((7, 6), 22.9)
     """
-    th = _theory()
     jd = np.asarray(jd_tt, dtype=float)
-    t = ((jd - EPOCH_JD) / _YEAR).reshape(-1, 1)
-    dlam = np.sin(th.crit_phase + th.crit_freq * t) @ th.crit_w  # (dates, 7)
-    arg = th.phase + th.freq * t + dlam @ th.mult
-    el = (np.cos(arg) @ th.w_cos + np.sin(arg) @ th.w_sin).reshape(-1, len(TASS_MOONS), 6)
-    el[:, :, 0] = _N0 * (1.0 + el[:, :, 0])
-    el[:, :, 1] += th.lambda0 + th.rate * t
+    n, lam, z, zeta = _series(jd)
+    el = np.stack([n, lam, z.real, z.imag, zeta.real, zeta.imag], axis=-1)
     return el.reshape((*jd.shape, len(TASS_MOONS), 6))
 
 
@@ -148,23 +164,22 @@ def positions_km(jd_tt: np.ndarray | float) -> np.ndarray:
     >>> bool(np.all((r[:, 0] > 181000) & (r[:, 0] < 190000)))  # Mimas: a = 185,540 km, e = 0.02
     True
     """
-    el = elements(jd_tt)
-    n_year = el[..., 0] * _YEAR
-    a_au = np.cbrt(_GM_SATURN * (1.0 + _MASS) / n_year**2)
-    lam = np.remainder(el[..., 1], 2.0 * math.pi)
-    k, h, q, p = el[..., 2], el[..., 3], el[..., 4], el[..., 5]
-    f = lam - k * np.sin(lam) + h * np.cos(lam)
-    for _ in range(3):  # Newton on λ = F − k sin F + h cos F
-        cf, sf = np.cos(f), np.sin(f)
-        f = f + (lam - f + k * sf - h * cf) / (1.0 - k * cf - h * sf)
-    cf, sf = np.cos(f), np.sin(f)
-    psi = 1.0 / (1.0 + np.sqrt(1.0 - k * k - h * h))
-    dlf = -k * sf + h * cf
-    x1 = cf - k - psi * h * dlf
-    y1 = sf - h + psi * k * dlf
-    w = 2.0 * np.sqrt(1.0 - p * p - q * q)
-    x2 = x1 * (1.0 - 2.0 * p * p) + y1 * (2.0 * p * q)
-    y2 = x1 * (2.0 * p * q) + y1 * (1.0 - 2.0 * q * q)
-    z2 = (y1 * q - x1 * p) * w
-    plane = np.stack([x2, y2, z2], axis=-1) * (a_au * _AU_KM)[..., None]
-    return plane @ _TO_ICRS.T
+    jd = np.asarray(jd_tt, dtype=float)
+    n, lam, z, zeta = _series(jd)
+    a_km = np.cbrt(_GM_SATURN * (1.0 + _MASS) / (n * _YEAR) ** 2) * _AU_KM
+    lam = np.remainder(lam, 2.0 * math.pi)
+    zc = z.conj()
+    # Kepler's equation in the eccentric longitude F: λ = F − k sin F + h cos F = F − Im(exp(iF) z̄)
+    f = lam + (np.exp(1j * lam) * zc).imag
+    for _ in range(2):  # Newton's method: the start is within e² of F, each step squares the error
+        g = np.exp(1j * f) * zc
+        f = f + (lam - f + g.imag) / (1.0 - g.real)
+    ef = np.exp(1j * f)
+    g = ef * zc
+    psi = 1.0 / (1.0 + np.sqrt(1.0 - (z * zc).real))
+    w = a_km * (ef - z * (1.0 + 1j * psi * g.imag))  # x + iy in the orbit's plane, from its node line
+    s = (zeta.conj() * w).imag  # ζ turns the plane: x + iy − 2iζ s, and z = 2 cos(i/2) s
+    xy = w - 2j * zeta * s
+    height = 2.0 * np.sqrt(1.0 - (zeta * zeta.conj()).real) * s
+    plane = np.stack([xy.real, xy.imag, height], axis=-1)
+    return (plane @ _TO_ICRS.T).reshape((*jd.shape, len(TASS_MOONS), 3))
