@@ -30,8 +30,8 @@ whatever t is), so the theory is evaluated at every date the clock reaches: no b
 a few centuries of 1980 it is the theory's accuracy; over millennia the fitted rates drift the moons along
 their orbits (a picture of the system, not an ephemeris). Accuracy measured in :mod:`spacesim.solar.moons`.
 
-**Cost** (``benchmarks/saturn_moons.py``): the seven moons at one date 0.17–0.25 ms on the 2-core test
-machine under load, 0.11 ms a date when 1000 dates go through one evaluation.
+**Cost** (``benchmarks/saturn_moons.py``, medians on the shared 2-core test machine, load 3–4): the seven
+moons at one date 0.17–0.26 ms, 0.11–0.18 ms a date when 1000 dates go through one evaluation.
 """
 from __future__ import annotations
 
