@@ -25,10 +25,14 @@ J. Gajdosik carry them; Stellarium turns the output by them to the J2000 eclipti
 ecliptic turns to ICRS by the obliquity of J2000, 84381.448″ (IAU 1976); the ICRS–J2000 frame bias, 0.02″,
 is left out (under 0.4 km).
 
+**Checked** (``tests/solar/test_moons.py``): the distribution's own example positions (nine, of the seven
+moons, 1874–1982, given in the ecliptic J2000 frame) within 0.1 m; the table's constant parts against
+Stellarium's independent compilation; the apparent positions against PyEphem (:mod:`spacesim.solar.moons`).
+
 **Range.** The series are bounded (e, i and the n correction stay within their published amplitudes
 whatever t is), so the theory is evaluated at every date the clock reaches: no boundary and no jump. Within
 a few centuries of 1980 it is the theory's accuracy; over millennia the fitted rates drift the moons along
-their orbits (a picture of the system, not an ephemeris). Accuracy measured in :mod:`spacesim.solar.moons`.
+their orbits (a picture of the system, not an ephemeris). Its accuracy in :mod:`spacesim.solar.moons`.
 
 **Cost** (``benchmarks/saturn_moons.py``, medians on the shared 2-core test machine, load 3–4): the seven
 moons at one date 0.17–0.26 ms, 0.11–0.18 ms a date when 1000 dates go through one evaluation.

@@ -189,3 +189,31 @@ def test_saturns_moons_keep_their_orbits_over_the_whole_clock() -> None:
             assert abs(r / _A_KM[moon] - 1.0) < 0.035, (moon, jd, r)
             turned = math.degrees(math.acos(np.dot(a, b) / r / np.linalg.norm(b)))
             assert turned == pytest.approx(45.0, abs=45.0 * 2 * 0.035), (moon, jd, turned)
+
+
+#: TASS 1.7's own example positions: the results the theory's Fortran distribution (IMCCE, ``tass17.f``)
+#: prints for its test dates, Saturn-centred, ecliptic and equinox J2000, au (to 1e-12 au: 0.15 m), as the
+#: ports that check against them quote them (JPARSEC's tests, for one)
+IMCCE_EXAMPLE = [("Mimas", 2421677.4, (-0.001198576888, -0.000209825461, 0.000186837157)),
+                 ("Enceladus", 2406147.5, (-0.000317458744, 0.001387123315, -0.000695569370)),
+                 ("Tethys", 2409977.4, (0.001169171755, -0.001455040893, 0.000629464516)),
+                 ("Dione", 2406477.5, (-0.001139424157, 0.002032365984, -0.000955456204)),
+                 ("Rhea", 2405824.5, (0.000255016488, -0.003124357779, 0.001600422912)),
+                 ("Titan", 2440512.6, (-0.008312968003, 0.000590507681, 0.000496831020)),
+                 ("Titan", 2443569.3, (0.002230925308, 0.006960382659, -0.003815277704)),
+                 ("Titan", 2445061.3, (0.000468338437, -0.007131027063, 0.003639972122)),
+                 ("Iapetus", 2406216.6, (0.002447343471, 0.022675031476, -0.006665246397))]
+
+
+@pytest.mark.parametrize(("moon", "jd", "xyz_au"), IMCCE_EXAMPLE)
+def test_tass_gives_the_theorys_own_example_positions(moon: str, jd: float, xyz_au: tuple[float, float, float]
+                                                       ) -> None:
+    """Our evaluation of the series, turned back from ICRS to the theory's ecliptic J2000 frame, within 1 m of
+    the distribution's own results (1874–1982): the table, the critical longitudes, Kepler's equation and the
+    frame are all the theory's."""
+    from spacesim.solar.tass17 import TASS_MOONS, positions_km
+
+    eps = math.radians(84381.448 / 3600.0)  # the J2000 obliquity the module turns the ecliptic by
+    to_ecliptic = np.array([[1.0, 0.0, 0.0], [0.0, math.cos(eps), math.sin(eps)], [0.0, -math.sin(eps), math.cos(eps)]])
+    ours = to_ecliptic @ positions_km(jd)[TASS_MOONS.index(moon)]
+    assert np.linalg.norm(ours - np.array(xyz_au) * 149597870.7) < 1e-3  # km
