@@ -29,6 +29,9 @@ diffuse light's fast tone map with the footprints' exact tone map over it while 
 most that share of the image), and prints its median, its ratio to the frame without the deep sky, and the
 glows' share of the image. ``--share S`` sets that share (10: the fast tone map whatever the glows cover);
 ``--standoff KPC`` (repeatable) adds the view of M31 at 60° from that far short of it (the break-even's sweep).
+``--compare-map`` (with ``--galaxy``) interleaves a frame of a layer that draws no glow into the Milky Way's diffuse
+map (``DeepSkyLayer.into_map`` off: every glow at full resolution, tone-mapped over its quad) and prints its median
+and ratio: what drawing the large glows into the map saves.
 ``--compare-quad`` interleaves a frame of a layer whose fused glow is drawn over its whole quad
 (``DeepSkyLayer.fused_polygon`` off) and prints its median and ratio: what the polygon saves; ``--compare-split``
 one whose fused glow reads the HDR buffer over all its pixels (``DeepSkyLayer.fused_split`` off: what reading it
@@ -38,7 +41,8 @@ over its whole quad and over polygons of 6 to 16 sides round its dark reach (CPU
 interleaved): what the corners cost, and the polygons' shared edges.
 
 Run: ``python benchmarks/deepsky_frame.py [--rounds 30] [--size 1280x720] [--reduction N] [--compare-reduction]
-[--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--share S]] [--standoff KPC]
+[--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--compare-map] [--share S]]
+[--standoff KPC]
 [--view M31] [--compare-quad] [--compare-split] [--fused-shapes]``
 """
 from __future__ import annotations
@@ -73,6 +77,8 @@ def main() -> int:
     ap.add_argument("--galaxy", action="store_true", help="the Milky Way's layer on in every frame")
     ap.add_argument("--compare-tone", action="store_true",
                     help="also time the deep sky's frame through the exact full-screen tone map")
+    ap.add_argument("--compare-map", action="store_true",
+                    help="also time the layer with no glow drawn into the Milky Way's diffuse map")
     ap.add_argument("--share", type=float, default=None, help="the renderer's footprint_sky_share")
     ap.add_argument("--standoff", type=float, action="append", default=[],
                     help="also M31 at 60° from this many kpc short of it (repeatable)")
@@ -137,6 +143,9 @@ def main() -> int:
                 layers["tone"]._quads[which].render = lambda _name: None  # type: ignore[method-assign]
             for half in ("light", "tone"):  # every glow in both halves (none fused into its tone map)
                 layers[half].fuse = False
+        if a.compare_map:  # the same glows, none into the diffuse map
+            layers["no map"] = DeepSkyLayer(r)
+            layers["no map"].into_map = False
         if a.compare_tone:  # the same layer, the frame tone-mapped by the exact full-screen pass
             layers["exact tone"] = layer
         r.footprint_passes.clear()
@@ -148,7 +157,7 @@ def main() -> int:
         where = (0.0, 0.0, 0.0) if not short else tuple(u * (783.4e3 - short))  # M31 at McConnachie's 783.4 kpc
         cam = camera_for("quaternion", where, look_orientation(ra, dec))
         variants = ("on", "off", *(v for v in ("full-res", "unfused", "quad", "one read", "light", "tone",
-                                                   "exact tone")
+                                                   "no map", "exact tone")
                                      if v in layers))
         passes: dict[str, list[float]] = {"light": [], "tone": []}
         if a.passes:
@@ -188,6 +197,8 @@ def main() -> int:
             extra += _versus("quad", "quad", times, cpu)
         if a.compare_split:
             extra += _versus("one read", "one read", times, cpu)
+        if a.compare_map:
+            extra += _versus("no map", "no map", times, cpu)
         if a.cpu:
             c_on, c_off = statistics.median(cpu["on"]), statistics.median(cpu["off"])
             extra += f"  cpu on {c_on:6.2f} off {c_off:6.2f} ratio {c_on / c_off:5.3f}"
@@ -197,7 +208,8 @@ def main() -> int:
                 extra += (f"  {v} alone +{statistics.median(times[v]) - off_ms:5.2f}"
                           f" (cpu +{statistics.median(cpu[v]) - c_off:5.2f})")
         print(f"{name:20s} on {on_ms:7.2f}  off {off_ms:7.2f}  ratio {on_ms / off_ms:5.3f}{extra}  "
-              f"(glows drawn {layer.drawn}, {layer.drawn_low} reduced; tone {r.last_tone})")
+              f"(glows drawn {layer.drawn}, {layer.drawn_low} reduced, {layer.drawn_in_map} in the map; "
+              f"tone {r.last_tone})")
         if a.fused_shapes and layer._quads[FUSED].count:
             print(" " * 21 + "the fused pass alone, CPU ms a draw: " + _fused_shapes(ctx, r, layer, fbo))
         fbo.release()

@@ -34,9 +34,14 @@ bool glow_light(out vec3 light) {
         float disc = exp(-r / 0.22) * max(spiral, 0.0);
         float bx = x / (1.0 + 2.5 * v_shape.w);
         float core = exp(-sqrt(bx * bx + y * y) / 0.045);
-        // the part drawn: all, the disc without its bulge (at reduced resolution), the bulge alone
-        float wd = v_shape2.w > 1.5 ? 0.0 : 1.0;
-        float wb = (v_shape2.w > 0.5 && v_shape2.w < 1.5) ? 0.0 : 1.0;
+        // the part drawn (shape2.w): 0 all; 1 + r0/2 the disc without its bulge (at reduced resolution) faded in
+        // from r0 to 2 r0 (inside r0 its arms wind too tightly for the reduced pixels); 2 + r0/2 the bulge with the
+        // rest of the disc (full resolution): the two parts sum to the whole glow
+        float part = v_shape2.w;
+        float r0 = 2.0 * fract(part);
+        float outer = r0 > 0.0 ? smoothstep(r0, 2.0 * r0, r) : 1.0;
+        float wd = part > 1.5 ? 1.0 - outer : (part > 0.5 ? outer : 1.0);
+        float wb = (part > 0.5 && part < 1.5) ? 0.0 : 1.0;
         p = (wd * (1.0 - v_shape.y) * disc / 0.08846 + wb * v_shape.y * core / 0.00405) * e;
     } else if (kind == 1) {
         p = exp(-r / 0.2) * e;

@@ -7,7 +7,8 @@ in vec3 major;     // semi-major axis vector, same scale
 in vec3 minor;     // semi-minor axis vector (a disc's: tilted in 3D), same scale
 in vec3 radiance;  // linear display light of the mean radiance (gain, exposure, obliquity applied)
 in vec4 shape;     // kind, bulge share, arm amplitude, bar
-in vec4 shape2;    // arm phase, King concentration, 1/mean of the profile, part (0 all, 1 no bulge, 2 bulge)
+in vec4 shape2;    // arm phase, King concentration, 1/mean of the profile, part (0 all; 1 + r0/2 the disc
+                   // beyond r0; 2 + r0/2 the bulge and the disc within 2 r0: deepsky.frag)
 uniform mat3 rot;  // A: world -> camera
 uniform vec2 tan_half;  // tan of the half fov (x, y) over the guard-banded buffer
 #ifdef POLY
@@ -39,8 +40,10 @@ void main() {
     // the quad grown about its centre, st with it (the same glow; not a bulge's part): 0 but in a window's tone map
     c *= shape2.w > 1.5 ? 1.0 : 1.0 + quad_pad;
 #endif
-    if (shape2.w > 1.5) {  // a disc's bulge alone: the middle of the quad (BULGE_REACH, x stretched by a bar)
-        c *= vec2(min(1.0, 0.35 * (1.0 + 2.5 * shape.w)), 0.35);
+    if (shape2.w > 1.5) {  // a disc's bulge and inner disc: the middle of the quad (BULGE_REACH, x stretched by a
+        // bar; at least the inner disc's 2 r0)
+        float inner = 4.0 * fract(shape2.w);
+        c *= min(vec2(1.0), max(vec2(0.35 * (1.0 + 2.5 * shape.w), 0.35), vec2(inner)));
     }
     st = c;
     uv = vec2(0.0);

@@ -13,11 +13,18 @@
    at its knee × the solid angle of a reference pixel × exposure · 2^stops (``spacesim.render.galaxy``);
    a glow smaller than a pixel is widened to one with its flux kept; a glow smaller than
    :data:`POINT_PX` is a point source, culled on the CPU when it is fainter than the stars' limit;
-2. with :attr:`DeepSkyLayer.reduction` > 1 (not the default: slower on llvmpipe, measured), a glow whose
-   finest feature (:func:`feature_scale`) spans :data:`LOW_FEATURE_PX` pixels of a buffer at 1/reduction of
-   the resolution is drawn there and added in bilinearly upsampled over its own quad
-   (``shaders/deepsky_up.frag``) — a large disc's sharp bulge apart, at full resolution; the rest, small or
-   sharp, at full resolution: the light is the same within 2 % (tested);
+2. over the Milky Way's diffuse map (:attr:`StarRenderer.diffuse_texture`, the galaxy's light at
+   1/:data:`~spacesim.render.galaxy.LOW_RES` of the resolution, which every tone map of the frame reads: the fast
+   fill, the exact sprites and rectangles, the exact full-screen pass), a glow whose finest feature
+   (:func:`feature_scale`) spans :data:`LOW_FEATURE_PX` of its texels is drawn into that map (in linear light, the
+   HDR buffer's units, the same view), so its quad needs no tone map of its own and no footprint
+   (:attr:`DeepSkyLayer.into_map`) — a large disc's sharp bulge and the inside of its arms apart, at full
+   resolution (:func:`inner_radius`), its light and tone map in one pass over the middle of its quad
+   (``shaders/deepsky_fused.frag`` with the diffuse light); within one 8-bit level of the exact image on all but
+   a few tenths of a percent of the glow's pixels (tested). Without the map, with :attr:`DeepSkyLayer.reduction`
+   > 1 (not the default: slower on llvmpipe, measured), the same glows are drawn into a buffer of the layer's own
+   at 1/reduction and added in bilinearly upsampled over their quads (``shaders/deepsky_up.frag``); the light is
+   the same within 2 % (tested); the rest, small or sharp, at full resolution;
 3. the stars of the globular clusters close enough for their brightest giants to reach the limit, through
    the star renderer's own program (the glow then carries only the share not drawn as points).
 
@@ -58,14 +65,14 @@ from spacesim.galaxy import stars as gs
 from spacesim.gpu import state as glstate
 from spacesim.gpu.objects import GLOwner, gl_bytes, split_hi_lo
 from spacesim.render import starfield as render_mod
-from spacesim.render.galaxy import DISPLAY_PER_FLUX, OMEGA_REF
+from spacesim.render.galaxy import DISPLAY_PER_FLUX, LOW_RES, OMEGA_REF
 from spacesim.render.layer import Frame, RenderTarget, Stage
 from spacesim.render.starfield import StarRenderer
 from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
 
 __all__ = ["DeepSkyLayer", "dark_reach", "ellipse_only", "envelope", "feature_scale", "for_kind", "fused_source",
-           "kind_order", "kind_runs", "polygon_source"]
+           "inner_radius", "kind_order", "kind_runs", "polygon_source"]
 
 _LUM = np.array([0.2126, 0.7152, 0.0722])
 _FORMAT = "3f 3f 3f 3f 4f 4f/i"
@@ -91,6 +98,15 @@ LOW_FEATURE_PX = 2.0
 #: a large disc's bulge is drawn apart, at full resolution, over this share of the disc's quad (its
 #: exponential core, scale 0.045, keeps 99.6 % of its light inside; a bar stretches it along x)
 BULGE_REACH = 0.35
+#: a large disc's arms wind ever tighter toward its centre (a log spiral of pitch 15°: the pattern's wavelength
+#: at radius r is ARM_WAVE · r, in units of the semi-axes); the disc goes to the reduced resolution only beyond
+#: the radius r0 where a wavelength spans ARM_TEXELS reduced pixels along its minor axis, faded in from r0 to
+#: 2 r0, the rest at full resolution with its bulge (its quad at least 2 r0 of the disc's; :func:`inner_radius`)
+ARM_WAVE = 2.0 * math.pi / math.hypot(2.0 / math.tan(math.radians(15.0)), 2.0)
+ARM_TEXELS = 3.0
+#: a disc whose inner part (2 r0) would reach further than this share of its semi-axes stays whole, at full
+#: resolution
+INNER_MAX = 0.8
 #: a glow whose projected semi-major axis is below this many pixels is a point source: dropped when its
 #: magnitude seen from the camera is fainter than the stars' limit (as a star of that magnitude is)
 POINT_PX = 1.5
@@ -129,6 +145,18 @@ def feature_scale(params: np.ndarray) -> np.ndarray:
     [0.2, 0.01]
     """
     return np.where(params[:, 0] == dl.CLUSTER, np.minimum(0.2, 10.0 ** -params[:, 5]), 0.2)
+
+
+def inner_radius(b_px: np.ndarray, arms: np.ndarray, reduction: float) -> np.ndarray:
+    """The radius r0 (units of the semi-axes) inside which a disc of semi-minor axis ``b_px`` pixels whose arms
+    have amplitude ``arms`` stays at full resolution when drawn at 1/``reduction`` (:data:`ARM_TEXELS`); 0
+    without arms.
+
+    >>> inner_radius(np.array([200.0, 200.0]), np.array([0.35, 0.0]), 6.0).round(3).tolist()
+    [0.111, 0.0]
+    """
+    b = np.maximum(np.asarray(b_px, dtype=np.float64), 1e-300)
+    return np.where(np.asarray(arms) != 0.0, ARM_TEXELS * reduction / (ARM_WAVE * b), 0.0)
 
 
 def envelope(kind: int, r: np.ndarray, bulge: float = 0.2, arms: float = 0.0, bar: float = 0.0,
@@ -190,22 +218,27 @@ def polygon_source(vert: str, sides: int = POLY_SIDES) -> str:
     return f"{head}\n#define POLY {int(sides)}\n{rest}"
 
 
-def fused_source(kind: int, hdr: bool = True) -> str:
+def fused_source(kind: int, hdr: bool = True, diffuse: bool = False) -> str:
     r"""The fragment shader of the fused pass for the glows of one ``kind`` (``shaders/deepsky_fused.frag``):
     ``tonemap.frag``'s functions (its program without diffuse light, up to its first ``main``), ``deepsky.frag``'s
     (``FUSED`` and ``KIND`` defined: its ``glow_light`` without its ``main``), then that file's ``main`` — the
     same profile and the same ``display()`` as the two passes. Without ``hdr`` (``NO_HDR`` defined) it reads no HDR
     texel and adds its light to nothing: for the pixels where the buffer holds no light (the same value there).
+    With ``diffuse`` (``FUSED_DIFFUSE``: the functions of ``tonemap.frag``'s program with the diffuse light) it adds
+    the diffuse light as the exact tone map does.
 
     >>> src = fused_source(0)
     >>> src.splitlines()[0], src.count("\n#version"), "#define FUSED\n#define KIND 0\n" in src
     ('#version 330 core', 0, True)
+    >>> "#define FUSED_DIFFUSE" in fused_source(0, diffuse=True), "#define NO_DIFFUSE" in fused_source(0, diffuse=True)
+    (True, False)
     """
-    head, sep, _ = render_mod.tonemap_source().partition("#if defined(DIFFUSE_SKY)")
+    head, sep, _ = render_mod.tonemap_source(diffuse=diffuse).partition("#if defined(DIFFUSE_SKY)")
     if not sep:
         raise ValueError("fused_source: tonemap.frag has no DIFFUSE_SKY variant to stop at")
     _version, _, glow = read_text("shaders", "deepsky.frag").partition("\n")
-    defines = f"#define FUSED\n#define KIND {int(kind)}\n" + ("" if hdr else "#define NO_HDR\n")
+    defines = (f"#define FUSED\n#define KIND {int(kind)}\n" + ("" if hdr else "#define NO_HDR\n")
+               + ("#define FUSED_DIFFUSE\n" if diffuse else ""))
     return f"{head}{defines}{glow}\n{read_text('shaders', 'deepsky_fused.frag')}"
 
 
@@ -367,6 +400,15 @@ class DeepSkyLayer(GLOwner):
         self._low_tex: moderngl.Texture | None = None
         self._low_fbo: moderngl.Framebuffer | None = None
         self._low_size = (0, 0)
+        #: with the Milky Way's diffuse map in the frame (:attr:`StarRenderer.diffuse_texture`), the glows whose
+        #: finest feature spans :data:`LOW_FEATURE_PX` of its texels are drawn into it (whatever ``reduction``
+        #: says), so that its own tone map carries them and their quads need no exact tone map; False: not
+        self.into_map = True
+        self._map_fbo: moderngl.Framebuffer | None = None  # over the renderer's diffuse map (_map_target)
+        self._map_tex: moderngl.Texture | None = None
+        self._to_map = False  # the last frame had a diffuse map to draw its LOW glows into
+        self._reduce = 1  # the reduction of the last frame's LOW glows: LOW_RES into the diffuse map, else reduction
+        self._low_in_map = False  # the last frame drew its LOW glows into the diffuse map
         self._quads = (_Quads(), _Quads(), _Quads())
         #: over the stars alone, the largest glow's light added in its own tone map (:data:`FUSE_PX`; False: drawn
         #: into the HDR buffer as the others)
@@ -377,7 +419,7 @@ class DeepSkyLayer(GLOwner):
         #: in a frame whose HDR buffer holds no stars, the fused glow read over the buffer only over the other
         #: glows' boxes (:data:`FETCH_RECTS`: the same image bit for bit); False: over all its pixels
         self.fused_split = True
-        self._fused_progs: dict[tuple[int, bool], Any] = {}  # by kind and HDR read, made on first use
+        self._fused_progs: dict[tuple[int, bool, bool], Any] = {}  # by kind, HDR read, diffuse; made on first use
         #: the image's rectangles (x, y, width, height) where other glows' light may lie under the fused glow, or
         #: None when there are more than FETCH_RECTS
         self._fetch_rects: list[tuple[int, int, int, int]] | None = []
@@ -448,6 +490,8 @@ class DeepSkyLayer(GLOwner):
         self._cone = self._near = None
         self._star_buf = self._star_vao = self._star_tone_vao = self._star_sky_tone_vao = None
         self._low_tex = self._low_fbo = None
+        self._map_fbo = self._map_tex = None
+        self._low_in_map = False
         if self in self.renderer.footprint_passes:
             self.renderer.footprint_passes.remove(self)
 
@@ -458,7 +502,21 @@ class DeepSkyLayer(GLOwner):
         g = self.renderer._guard
         # the light only where the tone map reads it: no glow into the guard band (its pixels are never shown,
         # a star sprite's only to spill inward from there), so a glow filling the view is not drawn past it
-        self._draw(camera, hdr_fbo, inner=(g, g, w, h) if g else None)
+        self._draw(camera, hdr_fbo, inner=(g, g, w, h) if g else None, diffuse_map=self._map_target())
+
+    def _map_target(self) -> moderngl.Framebuffer | None:
+        """A framebuffer over the renderer's diffuse map of this frame (:attr:`StarRenderer.diffuse_texture`, the
+        Milky Way's light at 1/:data:`~spacesim.render.galaxy.LOW_RES` of the resolution, which every tone map
+        of the frame reads), made when the map is a new texture; None without one or with :attr:`into_map` off."""
+        r = self.renderer
+        tex = r.diffuse_texture if (self.into_map and r.diffuse_passes) else None
+        if tex is None:
+            return None
+        if self._map_fbo is None or self._map_tex is not tex:
+            self.drop(self._map_fbo)
+            self._map_fbo = self.own(self.ctx.framebuffer(color_attachments=[tex]))
+            self._map_tex = tex
+        return self._map_fbo
 
     def wants_full_tone(self) -> bool:
         # the cluster stars are tone-mapped as their own sprites (the star renderer's sprite tone program),
@@ -487,10 +545,20 @@ class DeepSkyLayer(GLOwner):
             prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
         self._set_view(prog)
         name = "tone_sky" if diffuse else "tone"
-        for q in self._quads[:FUSED]:
-            if q.count:
+        for which, q in enumerate(self._quads[:FUSED]):
+            if q.count and not (which == LOW and self._low_in_map):  # the map's glows: in the diffuse light
                 q.vaos[name].render(moderngl.TRIANGLES, vertices=6, instances=q.count)
         fused = self._quads[FUSED]
+        if self._pending and diffuse:  # a disc's middle over the diffuse map: its light added here, over the rest
+            self._pending = False
+            w, h = self.renderer.size
+            for kind, _first, _n in fused.runs:
+                prog = self._fused_prog(kind, True, True)
+                prog["guard"].value = int(guard)
+                prog["quad_pad"].value = grow
+                prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
+                self._set_view(prog)
+            fused.render("fused_sky")
         if self._pending and not diffuse:  # the largest glow: its light added here, over everything else's
             self._pending = False
             r = self.renderer
@@ -537,17 +605,19 @@ class DeepSkyLayer(GLOwner):
         with _scissored(target, inner):
             fused.render("glow")
 
-    def _fused_prog(self, kind: int, hdr: bool = True) -> Any:
-        """The fused pass's program for glows of ``kind`` (:func:`fused_source`, reading the HDR buffer or not),
-        made on first use."""
-        prog = self._fused_progs.get((kind, hdr))
+    def _fused_prog(self, kind: int, hdr: bool = True, diffuse: bool = False) -> Any:
+        """The fused pass's program for glows of ``kind`` (:func:`fused_source`, reading the HDR buffer or not; with
+        ``diffuse``, adding the diffuse map's light, over the quad), made on first use."""
+        prog = self._fused_progs.get((kind, hdr, diffuse))
         if prog is None:
             vert = read_text("shaders", "deepsky.vert")
-            vert = polygon_source(vert) if self.fused_polygon else vert
-            prog = self._fused_progs[kind, hdr] = self.own(self.ctx.program(
-                vertex_shader=vert, fragment_shader=fused_source(kind, hdr)))
+            vert = polygon_source(vert) if self.fused_polygon and not diffuse else vert
+            prog = self._fused_progs[kind, hdr, diffuse] = self.own(self.ctx.program(
+                vertex_shader=vert, fragment_shader=fused_source(kind, hdr, diffuse)))
             if hdr:
                 prog["hdr"].value = 0
+            if diffuse:
+                prog["diffuse"].value = render_mod.DIFFUSE_UNIT
         return prog
 
     def footprint_px(self) -> float:
@@ -562,8 +632,13 @@ class DeepSkyLayer(GLOwner):
 
     @property
     def drawn_low(self) -> int:
-        """How many of them were drawn at the reduced resolution."""
+        """How many of them were drawn at the reduced resolution (into the diffuse map: :attr:`drawn_in_map`)."""
         return self._quads[LOW].count
+
+    @property
+    def drawn_in_map(self) -> int:
+        """How many of them were drawn into the frame's diffuse map (:attr:`into_map`)."""
+        return self._quads[LOW].count if self._low_in_map else 0
 
     def _stops(self) -> float:
         return self.renderer.frame_stops
@@ -595,20 +670,25 @@ class DeepSkyLayer(GLOwner):
             self._view_uniforms = ((ty * bw / bh, ty), gl_bytes(np.asarray(self._rot, dtype=np.float64)))
         return self._view_uniforms
 
-    def _draw(self, camera: Any, target: moderngl.Framebuffer,
-              inner: tuple[int, int, int, int] | None = None) -> None:
+    def _draw(self, camera: Any, target: moderngl.Framebuffer, inner: tuple[int, int, int, int] | None = None,
+              diffuse_map: moderngl.Framebuffer | None = None) -> None:
         """Add the light seen from ``camera`` into ``target`` (bound, blending additive); its glows only inside
-        ``inner`` (x, y, width, height in ``target``'s pixels) when given."""
+        ``inner`` (x, y, width, height in ``target``'s pixels) when given; with ``diffuse_map`` (the frame's diffuse
+        map, :meth:`_map_target`) the glows that its texels resolve into it instead (:data:`LOW_FEATURE_PX`)."""
         self._rot = camera.orientation_matrix()
         pos = np.asarray(camera.position, dtype=np.float64)
         m_lim = photometry.limiting_magnitude(self.renderer.settings, None, self._stops())
         r = self.renderer
-        key = (*pos.tolist(), self._stops(), r.settings.fov_deg, float(r.size[1]))
+        # the glows resolved at 1/reduction: the diffuse map's (no buffer, no upsampling of our own), else our own
+        self._to_map = diffuse_map is not None
+        self._reduce = LOW_RES if self._to_map else self.reduction
+        key = (*pos.tolist(), self._stops(), r.settings.fov_deg, float(r.size[1]), self._reduce)
         # what the clusters wanted and the quads uploaded depend on: the same view, the same quads (a still
         # camera's frames skip the CPU work and the buffer writes)
-        fuse = self.fuse and not r.diffuse_passes
-        view = (*key, m_lim, *np.asarray(self._rot, dtype=np.float64).ravel().tolist(), *r.size, r._guard,
-                self.reduction, fuse)
+        # over the stars alone the largest glow; over the diffuse map the middle of a disc drawn into it
+        fuse = self.fuse and (not r.diffuse_passes or self._to_map)
+        view = (*key, m_lim, *np.asarray(self._rot, dtype=np.float64).ravel().tolist(), *r.size, r._guard, fuse,
+                self._to_map)
         if view != self._view:
             self._fusing = fuse
             wanted = self._wanted_clusters(pos, m_lim)
@@ -630,12 +710,21 @@ class DeepSkyLayer(GLOwner):
             self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
         full, low = self._quads[FULL], self._quads[LOW]
         self._pending = self._quads[FUSED].count > 0
+        self._low_in_map = self._to_map and low.count > 0
         for k in {kind for q in self._quads[:FUSED] for kind, _f, _n in q.runs}:
             self._set_view(self._progs[k])
         if full.count:
             with _scissored(target, inner):
                 full.render("glow")
-        if low.count:
+        if self._low_in_map:
+            # into the diffuse map over all of it (the guard band too: the tone maps' bilinear reads reach it), in
+            # the units of the HDR buffer (linear light per pixel, the same view): every tone map of the frame
+            # adds it with the Milky Way's light; bilinear between texels whose light its feature spans
+            assert diffuse_map is not None
+            diffuse_map.use()
+            low.render("glow")
+            target.use()
+        elif low.count:
             fbo = self._low_target(target.size)
             fbo.use()
             fbo.clear(0.0, 0.0, 0.0, 0.0)
@@ -801,8 +890,12 @@ class DeepSkyLayer(GLOwner):
             with np.errstate(divide="ignore"):
                 mag = -2.5 * np.log10(np.maximum(flux, 1e-300))
             keep[np.flatnonzero(point)[mag > m_lim]] = False
-        low = (self.reduction > 1) & (np.minimum(a_px, b_px) * feature_scale(g.params) >= (
-            LOW_FEATURE_PX * self.reduction))
+        low = (self._reduce > 1) & (np.minimum(a_px, b_px) * feature_scale(g.params) >= (
+            LOW_FEATURE_PX * self._reduce))
+        # a disc with arms: its inner part at full resolution (inner_radius), so only where that leaves it some
+        r0 = np.where(g.params[:, 0] == dl.DISC, inner_radius(np.minimum(a_px, b_px), g.params[:, 2], self._reduce),
+                      0.0)
+        low &= 2.0 * r0 <= INNER_MAX
         keep &= d > 1e-3 * np.linalg.norm(g.major, axis=1)  # not from the centre itself (no direction)
         n = int(keep.sum())
         s = np.maximum(d[keep], 1e-300)[:, None]
@@ -818,12 +911,13 @@ class DeepSkyLayer(GLOwner):
         data[:, 19] = 0.0
         ext = np.hypot(a_ang[keep] * grow_a[keep], b_ang[keep] * grow_b[keep])
         reach = np.where(ext >= 1.0, math.pi, np.arctan(ext))
-        low = low[keep]
-        # a large disc: its disc at the reduced resolution, its bulge (sharp) at full resolution, apart
-        split = np.flatnonzero(low & (data[:, 12] == dl.DISC) & (data[:, 13] > 0.0))
+        low, r0 = low[keep], r0[keep]
+        # a large disc: its disc at the reduced resolution, its bulge (sharp) and the inside of its arms (tight) at
+        # full resolution, apart (the part's value carries r0: deepsky.frag)
+        split = np.flatnonzero(low & (data[:, 12] == dl.DISC) & ((data[:, 13] > 0.0) | (r0 > 0.0)))
         bulges = data[split].copy()
-        bulges[:, 19] = 2.0
-        data[split, 19] = 1.0
+        bulges[:, 19] = 2.0 + 0.5 * r0[split]
+        data[split, 19] = 1.0 + 0.5 * r0[split]
         data = np.concatenate([data, bulges])
         self._cand = data
         self._cand_low = np.concatenate([low, np.zeros(len(split), dtype=bool)])
@@ -849,13 +943,14 @@ class DeepSkyLayer(GLOwner):
         mixed = order and len(kinds) > 2 and len(kind_runs(kinds)) > len(set(kinds.tolist()))
         # projected once: the footprint, the fused glow and (kinds in more runs than kinds) the draw order
         area, boxes = self._on_image(data, boxes=mixed or self._fusing)
-        self._footprint_px = float(area.sum())
         low = self._cand_low[seen]
+        # the glows drawn into the diffuse map need no tone map of their own: their quads are no footprint
+        self._footprint_px = float(area[~low].sum() if self._to_map else area.sum())
         on = area > 0.0  # the quads that reach the image (the others add nothing to it)
         full = ~low & on
         fused = np.zeros(len(seen), dtype=bool)
-        if self._fusing:  # the largest glow on the image (not a disc's part) in its own pass
-            rows = np.flatnonzero(full & (data[:, 19] == 0.0))
+        if self._fusing:  # the largest glow on the image (not a disc's part; over the map a disc's middle), on its own
+            rows = np.flatnonzero(full & ((data[:, 19] > 1.5) if self._to_map else (data[:, 19] == 0.0)))
             if len(rows):
                 best = rows[int(np.argmax(area[rows]))]
                 fused[best] = area[best] >= FUSE_PX
@@ -899,8 +994,15 @@ class DeepSkyLayer(GLOwner):
             return np.zeros(0), np.zeros((0, 4))
         e = np.linspace(-1.0, 1.0, 8, endpoint=False)
         one = np.ones(8)
-        s = np.concatenate([e, one, -e, -one])[None, :, None]
-        t = np.concatenate([-one, e, one, -e])[None, :, None]
+        # a disc's bulge and inner disc: the middle of its quad (deepsky.vert: BULGE_REACH, x stretched by a bar,
+        # at least the inner disc's 2 r0)
+        bulge = data[:, 19] > 1.5
+        inner = 4.0 * (data[:, 19] - np.floor(data[:, 19]))
+        sx = np.where(bulge, np.minimum(1.0, np.maximum(BULGE_REACH * (1.0 + 2.5 * data[:, 15]), inner)), 1.0)
+        sy = np.where(bulge, np.minimum(1.0, np.maximum(BULGE_REACH, inner)), 1.0)
+        sx, sy = sx[:, None, None], sy[:, None, None]
+        s = np.concatenate([e, one, -e, -one])[None, :, None] * sx
+        t = np.concatenate([-one, e, one, -e])[None, :, None] * sy
         pts = (data[:, None, 0:3] + s * data[:, None, 3:6] + t * data[:, None, 6:9]).astype(np.float64)
         eye = pts @ np.asarray(self._rot, dtype=np.float64).T
         depth = -eye[..., 2]
@@ -933,17 +1035,19 @@ class DeepSkyLayer(GLOwner):
             for k, prog in self._progs.items():  # a kind's program may not read every attribute
                 q.vaos[f"glow{k}"] = self.own(self.ctx.vertex_array(prog, [(q.buf, _FORMAT, *_ATTRS)],
                                                                     skip_errors=True))
-            # the tone map and the upsampling need only the geometry (their fragment stages read buffers)
-            geometry = [(q.buf, "3f 3f 3f 44x/i", "centre", "major", "minor")]
-            q.vaos["tone"] = self.own(self.ctx.vertex_array(self._tone_prog, geometry))
-            q.vaos["tone_sky"] = self.own(self.ctx.vertex_array(self._tone_sky_prog, geometry))
-            q.vaos["up"] = self.own(self.ctx.vertex_array(self._up_prog, geometry))
+            # the tone map and the upsampling need the geometry, a disc's bulge its part and bar too (their
+            # fragment stages read buffers): a bulge's over the middle of the quad only, as its light is drawn
+            geometry = [(q.buf, "3f 3f 3f 12x 4f 4f/i", "centre", "major", "minor", "shape", "shape2")]
+            for name, prog in (("tone", self._tone_prog), ("tone_sky", self._tone_sky_prog), ("up", self._up_prog)):
+                q.vaos[name] = self.own(self.ctx.vertex_array(prog, geometry))
         if q is self._quads[FUSED]:  # the fused pass's programs read every attribute, as the light's do
+            variants = (("fused_sky", True, True),) if self._to_map else (("fused", True, False),
+                                                                          ("fused_dark", False, False))
             for k in {kind for kind, _f, _n in q.runs}:
-                for name, hdr in ((f"fused{k}", True), (f"fused_dark{k}", False)):
-                    if name not in q.vaos:
-                        q.vaos[name] = self.own(self.ctx.vertex_array(
-                            self._fused_prog(k, hdr), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
+                for name, hdr, diffuse in variants:
+                    if f"{name}{k}" not in q.vaos:
+                        q.vaos[f"{name}{k}"] = self.own(self.ctx.vertex_array(
+                            self._fused_prog(k, hdr, diffuse), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
         q.buf.write(raw)
         # one indirect command per run, (vertices, instances, first vertex, first instance) and a pad word:
         # moderngl steps through indirect commands 20 bytes at a time

@@ -940,7 +940,7 @@ class StarRenderer(GLOwner):
             sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
                        and (not stars_drawn or count * self.sprite_tone_px + area <= w * h))
         self.last_tone = ("diffuse map" if sky else "sprites") if sprites else "full"
-        if footprints and (sky or not sprites):  # only the plain sprite tone map has them add their own light
+        if footprints and not sprites:  # the sprite tone maps have them add their own light (tone), the full one not
             self._flush_footprints(footprints)
         target.use()
         self._hdr_tex.use(0)

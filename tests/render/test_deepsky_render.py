@@ -681,6 +681,97 @@ def test_the_largest_glow_fused_into_its_tone_map_is_within_one_level(ctx: Any, 
         r.release()
 
 
+#: the views of ``benchmarks/deepsky_frame.py`` (1280×720): (look RA, Dec), fov, kpc short of M31 (0: from the Sun)
+MAP_VIEWS = {"Orion 60 degrees": ((83.8, -5.4), 60.0, 0.0), "M31 6 degrees": ((10.68, 41.27), 6.0, 0.0),
+             "Virgo 20 degrees": ((187.0, 12.5), 20.0, 0.0), "M31 from 45 kpc": ((10.68, 41.27), 60.0, 45.5)}
+
+
+@pytest.mark.gl
+@_sun_cells
+@pytest.mark.parametrize("where", list(MAP_VIEWS))
+def test_large_glows_in_the_diffuse_map_are_within_one_level_of_the_exact_image(
+        ctx: Any, hipparcos_field: Any, where: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With the Milky Way on, a glow whose finest feature spans the diffuse map's texels is drawn into that map
+    (M31 at 6° and from the stand-off; its bulge and the inside of its arms at full resolution, fused into their
+    tone map), the rest at full resolution. Against the exact image (every glow at full resolution in the HDR buffer,
+    the exact full-screen tone map): at most 1 % of the pixels the deep sky lights more than one 8-bit level off,
+    none more than 4; the light the frame gains (HDR buffer and map, in linear light) is the glows' light within
+    1 %; the glows in the map are no footprint; the views without such a glow keep the fast map's bound."""
+    from spacesim.core.vocabulary import RenderSettings
+    from spacesim.deepsky.catalog import load_catalog
+    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.render import deepsky as rd
+    from spacesim.render.galaxy import GalaxyLayer
+    from spacesim.render.starfield import StarRenderer
+    from spacesim.seed.camera import camera_for, look_orientation
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    look, fov, short_kpc = MAP_VIEWS[where]
+    pos = (0.0, 0.0, 0.0)
+    if short_kpc:
+        cat = load_catalog()
+        p = cat.directions()[cat.index("M31")] * cat.distance_pc[cat.index("M31")]
+        pos = tuple(p * (1.0 - 1e3 * short_kpc / np.linalg.norm(p)))
+    w, h = 1280, 720
+    r = StarRenderer(ctx, (w, h), RenderSettings(fov_deg=fov))
+    r.set_stars(hipparcos_field)
+    galaxy = GalaxyLayer(r, fade=False, map_size=(30, 60))
+    layer = rd.DeepSkyLayer(r)
+    tex = ctx.texture((w, h), 4)
+    fbo = ctx.framebuffer(color_attachments=[tex])
+    cam = camera_for("quaternion", pos, look_orientation(*look))
+    g = r._guard
+
+    def frame(into_map: bool, share: float, fuse: bool = True) -> tuple[np.ndarray, float]:
+        """The image and the light in the HDR buffer and the diffuse map (summed luminance, per HDR pixel)."""
+        layer.into_map, r.footprint_sky_share, layer.fuse = into_map, share, fuse
+        r.render(cam, fbo)
+        img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3).astype(int)
+        lum = np.array([0.2126, 0.7152, 0.0722])
+        hdr = np.frombuffer(r._hdr_tex.read(), np.float16).reshape(h + 2 * g, w + 2 * g, 4)[..., :3]
+        assert r.diffuse_texture is not None
+        mw, mh = r.diffuse_texture.size
+        dmap = np.frombuffer(r.diffuse_texture.read(), np.float16).reshape(mh, mw, 4)[..., :3]
+        light = float(hdr.astype(np.float64).sum(axis=(0, 1)) @ lum) + float(
+            dmap.astype(np.float64).sum(axis=(0, 1)) @ lum) * (w + 2 * g) * (h + 2 * g) / (mw * mh)
+        return img, light
+
+    try:
+        exact, exact_light = frame(False, -1.0)
+        assert r.last_tone == "full" and layer.drawn_in_map == 0
+        new, _ = frame(True, rd.render_mod.FOOTPRINT_SKY_SHARE)
+        assert r.last_tone == "diffuse map"
+        in_map, fused = layer.drawn_in_map, layer._quads[rd.FUSED].count
+        footprint = layer.footprint_px()
+        # the light: with the middle of a disc drawn into the HDR buffer (not fused into its tone map)
+        unfused, unfused_light = frame(True, rd.render_mod.FOOTPRINT_SKY_SHARE, fuse=False)
+        assert layer._quads[rd.FUSED].count == 0 and layer.drawn_in_map == in_map
+        r.footprint_passes.remove(layer)
+        off, off_light = frame(True, rd.render_mod.FOOTPRINT_SKY_SHARE)
+        r.footprint_passes.append(layer)
+        lit = np.any(exact != off, axis=2)
+        d = np.abs(new - exact).max(axis=2)
+        assert lit.sum() > 5000  # the glows light many pixels
+        if where.startswith("M31"):
+            assert in_map == 1 and fused == 1  # M31's disc in the map, its middle fused
+            # the disc's quad is no footprint: what is left, its middle and the small glows, a few % of the image
+            assert footprint < 0.05 * w * h
+            assert int(d.max()) <= 4
+            assert (d > 1).sum() <= 0.01 * lit.sum(), (int((d > 1).sum()), int(lit.sum()))
+            assert np.abs(unfused - new).max() <= 1  # fused or not, within a level
+            # the light the deep sky adds, in linear light: the same glows' light within 1 %
+            assert unfused_light - off_light == pytest.approx(exact_light - off_light, rel=0.01)
+        else:
+            assert in_map == 0 and fused == 0
+            assert int(d.max()) <= 1  # the fast map's own bound
+    finally:
+        release_framebuffer(ctx, fbo)
+        tex.release()
+        layer.release()
+        galaxy.release()
+        r.release()
+
+
 def test_kind_order_keeps_the_order_of_every_two_glows_that_meet() -> None:
     """``kind_order`` is a permutation in which every two glows whose boxes meet (or lie a pixel apart) keep their
     order, and it makes no more runs of one kind than the glows' own order (random boxes and kinds)."""
