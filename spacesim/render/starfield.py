@@ -104,7 +104,7 @@ class FootprintPass(Protocol):
     # optional: ``flush_light(ctx, hdr_fbo)``: a pass that kept part of its light out of the HDR buffer (to add
     # it in :meth:`tone` itself, over the HDR buffer's light, when it tone-maps those pixels) adds it in now;
     # called with the blending of light behind the bodies (``spacesim.gpu.state.BEHIND``) before any tone map
-    # of the frame but the sprite tone map calling ``tone(..., diffuse=False)``
+    # of the frame but the sprite tone maps calling ``tone`` (the diffuse map's too, ``diffuse=True``)
 
 
 class LocalPass(Protocol):
