@@ -58,7 +58,7 @@ def _wrap(obj: Any, name: str, label: str, ctx: Any, acc: dict[str, float]) -> N
 
 
 def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab: bool = False,
-            sprites_ab: bool = False, direct_ab: bool = False) -> dict[str, float]:
+            sprites_ab: bool = False, direct_ab: bool = False, turn: float = 0.0) -> dict[str, float]:
     from spacesim.app.layers import LayerChoice, offscreen_layers
     from spacesim.render.layer import Frame, MarkToggles, RenderTarget
     from spacesim.render.offscreen import HeadlessRenderer
@@ -113,13 +113,20 @@ def measure(fov: float, full: bool, frames: int, deep_sky: bool = False, tone_ab
             stars._feedback, stars.star_select = feedback, True
             sprite_ab = {f"sprites {k}": statistics.median(v) for k, v in sides.items()}
         if direct_ab and hasattr(stars, "direct_sprites"):  # the lone stars in one pass or all through the buffer
+            from spacesim.seed.camera import QuaternionCamera, look_orientation
+
             ways: dict[str, list[float]] = defaultdict(list)
+            held = frame
             for i in range(2 * frames):
                 stars.direct_sprites = bool(i % 2)
+                if turn:  # each pair of frames turned by `turn` degrees in right ascension from the last
+                    cam = QuaternionCamera((0.0, 0.0, 0.0), look_orientation(RA + turn * (i // 2 + 1), DEC, 0.0))
+                    frame = Frame(cam, SIZE, fov, 0.0)
                 c = time.process_time()
                 draw()
                 ways["direct" if i % 2 else "two-pass"].append(time.process_time() - c)
             stars.direct_sprites = True
+            frame = held
             sprite_ab.update({f"direct {k}": statistics.median(v) for k, v in ways.items()})
         acc: dict[str, float] = defaultdict(float)
         _wrap(stars, "_draw_stars", "stars", ctx, acc)
@@ -180,6 +187,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--direct-ab", action="store_true",
                     help="then 2 × as many frames, alternating: every star through the HDR buffer and the sprite tone "
                          "map, and the lone stars drawn straight into the image: frame cpu medians and their ratio")
+    ap.add_argument("--turn", type=float, default=0.0, metavar="DEG",
+                    help="with --direct-ab: the camera turned by DEG in right ascension every pair of frames")
     ap.add_argument("--sprites-ab", action="store_true",
                     help="then 3 × as many frames, interleaved: the star sprites shaded again in the sprite tone map, "
                          "recorded (ranges whole), recorded (only the stars in view): frame cpu medians and ratios")
@@ -188,7 +197,7 @@ def main(argv: list[str]) -> int:
           f"load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     for mode in a.modes:
         for fov in a.fovs:
-            r = measure(fov, mode == "full", a.frames, a.deep_sky, a.tone_ab, a.sprites_ab, a.direct_ab)
+            r = measure(fov, mode == "full", a.frames, a.deep_sky, a.tone_ab, a.sprites_ab, a.direct_ab, a.turn)
             spr = {k[8:]: r.pop(k) for k in list(r) if k.startswith("sprites ")}
             direct = {k[7:]: r.pop(k) for k in list(r) if k.startswith("direct ")}
             tone = TONE_NAMES[int(r.pop("tone map mode"))]
@@ -204,8 +213,10 @@ def main(argv: list[str]) -> int:
                 print("      sprites, interleaved frames, frame cpu: " + ", ".join(
                     f"{k} {1e3 * spr[k]:.1f} ms ({spr[k] / base:.2f})" for k in SPRITE_SIDES))
             if direct:
-                print(f"      lone stars, alternate frames, frame cpu: two-pass {1e3 * direct['two-pass']:.1f} / "
-                      f"direct {1e3 * direct['direct']:.1f} ms = {direct['direct'] / direct['two-pass']:.2f}")
+                moving = f", turning {a.turn}° a pair of frames" if a.turn else ""
+                two, one = direct["two-pass"], direct["direct"]
+                print(f"      lone stars, alternate frames{moving}, frame cpu: two-pass {1e3 * two:.1f} / "
+                      f"direct {1e3 * one:.1f} ms = {one / two:.2f}")
             if ab:
                 print(f"      A/B, alternate frames: tone map exact full-screen {1e3 * ab['exact tone']:.1f} / "
                       f"{tone} {1e3 * ab['own tone']:.1f} ms = {ab['own tone'] / ab['exact tone']:.2f}; frame cpu "

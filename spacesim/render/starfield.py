@@ -1124,22 +1124,18 @@ class StarRenderer(GLOwner):
         counts = np.bincount(cells, minlength=gw * gh)
         shared = counts[cells] > 1
         crowded = np.zeros(len(ids), dtype=bool)
-        if shared.any():  # the squares that share a cell: each pair of them tested
-            c_s, o_s = cells[shared], owner[shared]
+        if shared.any():  # the squares that share a cell: each pair of them tested, all in one go
+            c_s = cells[shared]
             order = np.argsort(c_s, kind="stable")
-            c_s, o_s = c_s[order], o_s[order]
-            for step in range(1, int(counts.max())):
-                if step == 2:  # the cells of three or more squares: far fewer
-                    many = counts[c_s] > 2
-                    c_s, o_s = c_s[many], o_s[many]
-                same = c_s[step:] == c_s[:-step]
-                if not same.any():
-                    break
-                i, j = o_s[:-step][same], o_s[step:][same]
-                near = rs[i] + rs[j]
-                meet = (np.abs(xs[i] - xs[j]) < near) & (np.abs(ys[i] - ys[j]) < near)
-                crowded[i[meet]] = True
-                crowded[j[meet]] = True
+            c_s, o_s = c_s[order], owner[shared][order]
+            after = counts[c_s] - 1 - (np.arange(len(c_s)) - np.searchsorted(c_s, c_s))  # later entries in its cell
+            a = np.repeat(np.arange(len(c_s)), after)
+            b = a + 1 + np.arange(len(a)) - np.repeat(np.cumsum(after) - after, after)
+            i, j = o_s[a], o_s[b]
+            near = rs[i] + rs[j]
+            meet = (np.abs(xs[i] - xs[j]) < near) & (np.abs(ys[i] - ys[j]) < near)
+            crowded[i[meet]] = True
+            crowded[j[meet]] = True
         lone = np.zeros(len(sel), dtype=bool)
         lone[ids[~crowded]] = True
         through = drawn & ~lone
