@@ -207,6 +207,9 @@ DIRECT_MARGIN_PX = 0.1
 #: px each side every sprite is grown by on top of DIRECT_MARGIN_PX when the lone stars are sorted out: the sort
 #: holds while no star's centre has moved by more than this (a flight's running clock, a held view)
 DIRECT_SLACK_PX = 0.1
+#: the most (star, cell) entries and pairs of squares in a cell the sort makes: beyond it (sprites too many or too
+#: large for the grid, crowds in a cell) no star of that frame is lone, and its memory stays bounded
+DIRECT_MAX_ENTRIES = 200_000
 #: the side (px) of the grid's cells on which lone sprites are found (StarRenderer._split)
 DIRECT_CELL_PX = 8.0
 
@@ -949,7 +952,7 @@ class StarRenderer(GLOwner):
         seen = self._select(view, first, count) if self.star_select else None
         through, lone = 0, 0  # of the selection: the stars drawn through the HDR buffer, and the lone ones
         if seen is not None and seen > 0:
-            through, lone = self._split(camera, rot) if self._direct_wanted() else self._unsplit()
+            through, lone = self._split(camera, rot) if self._direct_wanted() else self._unsplit(seen)
         rec = self._recorder("stars", self._cull_total if seen is None else through)
         if rec is None:
             self._submit(vao)
@@ -1036,14 +1039,13 @@ class StarRenderer(GLOwner):
                 and not self.local_passes and self.face_scale == 0.0
                 and self._cull_total * self.sprite_tone_px <= w * h)
 
-    def _unsplit(self) -> tuple[int, int]:
-        """Put the selection back in buffer order in the index buffer (after a frame of :meth:`_split`); its
-        count, and no lone star."""
-        assert self._seen is not None and self._star_ibo is not None
-        if self._direct_bytes:
+    def _unsplit(self, seen: int) -> tuple[int, int]:
+        """Put the selection (``seen`` stars) back in buffer order in the index buffer after a frame of
+        :meth:`_split`; its count, and no lone star."""
+        if self._direct_bytes and self._seen is not None and self._star_ibo is not None:
             self._star_ibo.write(self._seen[0].tobytes())
             self._direct_bytes = b""
-        return len(self._seen[0]), 0
+        return seen, 0
 
     def _seen_sprites(self, idx: np.ndarray, sel: np.ndarray, m: np.ndarray, dist: np.ndarray) -> tuple[Any, ...]:
         """What :meth:`_split` needs of the selection ``sel`` (buffer indices ``idx``; ``m``: each star's
@@ -1117,18 +1119,22 @@ class StarRenderer(GLOwner):
         y1 = np.clip(np.floor((ys + rs) / cell) + 1, 0, gh - 1).astype(np.int64)
         nx = x1 - x0 + 1
         n = nx * (y1 - y0 + 1)
+        crowded = np.zeros(len(ids), dtype=bool)
+        if int(n.sum()) > DIRECT_MAX_ENTRIES:  # sprites too many or too large for the grid: none lone this frame
+            return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool))
         owner = np.repeat(np.arange(len(ids)), n)
         k = np.arange(len(owner)) - np.repeat(np.cumsum(n) - n, n)
         nxo = nx[owner]
         cells = (y0[owner] + k // nxo) * gw + x0[owner] + k % nxo
         counts = np.bincount(cells, minlength=gw * gh)
         shared = counts[cells] > 1
-        crowded = np.zeros(len(ids), dtype=bool)
         if shared.any():  # the squares that share a cell: each pair of them tested, all in one go
             c_s = cells[shared]
             order = np.argsort(c_s, kind="stable")
             c_s, o_s = c_s[order], owner[shared][order]
             after = counts[c_s] - 1 - (np.arange(len(c_s)) - np.searchsorted(c_s, c_s))  # later entries in its cell
+            if int(after.sum()) > DIRECT_MAX_ENTRIES:  # crowds of squares in a cell: none lone this frame
+                return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool))
             a = np.repeat(np.arange(len(c_s)), after)
             b = a + 1 + np.arange(len(a)) - np.repeat(np.cumsum(after) - after, after)
             i, j = o_s[a], o_s[b]
@@ -1138,6 +1144,13 @@ class StarRenderer(GLOwner):
             crowded[j[meet]] = True
         lone = np.zeros(len(sel), dtype=bool)
         lone[ids[~crowded]] = True
+        return self._sorted(sel, drawn, x, y, lone)
+
+    def _sorted(self, sel: np.ndarray, drawn: np.ndarray, x: np.ndarray, y: np.ndarray,
+                lone: np.ndarray) -> tuple[int, int]:
+        """Write the sort :meth:`_split` made — the drawn stars that are not lone, then the lone ones, of the
+        selection ``sel`` — to the index buffer (where it differs), and keep it for the next frames; the counts."""
+        assert self._star_ibo is not None
         through = drawn & ~lone
         data = np.concatenate([sel[through], sel[lone]]).tobytes()
         if data != self._direct_bytes:
@@ -1213,6 +1226,9 @@ class StarRenderer(GLOwner):
         full-screen pass costs ~3–4 ms at 1280×720 whatever the sky; this costs what the stars cover. The
         ``regions`` the local passes lit (:class:`LocalPass`) are tone-mapped the same way, as rectangles, and
         last, in either case, the ``overlays`` (local passes and their rectangles) by their own ``tone_overlay``.
+        The lone stars the star pass left out (:meth:`_split`: a stars-only frame) are drawn in the same pass
+        straight into the target by the direct program, their light and this tone map in one fragment; should the
+        frame take another tone map after all, they are first added into the HDR buffer (the same buffer).
 
         ``sky``: the frame's diffuse light is all in :attr:`diffuse_texture` but for the sprites of
         :attr:`diffuse_sprites`. Then an empty pixel is not black but the tone map of the diffuse light alone,

@@ -152,3 +152,20 @@ def test_the_half_rounding_is_found_and_both_programs_compile(ctx: Any) -> None:
         prog = ctx.program(vertex_shader=read_text("shaders", "stars.vert"), fragment_shader=direct_source(rounding))
         assert "guard" in prog
         prog.release()
+
+
+def test_beyond_the_sorts_budget_no_star_is_lone(ctx: Any, hipparcos_field: Any,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """Sprites too many or too large for the grid (a wide view of large sprites made the sort's cell entries run
+    to tens of GB): beyond ``DIRECT_MAX_ENTRIES`` every star goes through the HDR buffer, the same image."""
+    from spacesim.render import starfield
+
+    cam = _camera(83.8, 1.0)
+    with _renderer(ctx, hipparcos_field, 60.0) as (r, fbo):
+        two = _image(r, cam, fbo, False)
+        for budget in (10, 4000):  # both below the (star, cell) entries of this view (~5,000)
+            monkeypatch.setattr(starfield, "DIRECT_MAX_ENTRIES", budget)
+            r._split_last = None
+            one = _image(r, cam, fbo, True)
+            assert r._direct_span[1] == 0 and r._direct_span[0] > 1000, budget
+            assert np.array_equal(one, two), budget
