@@ -807,23 +807,7 @@ class BodyLayer(GLOwner):
         """The bodies (rows, at most :data:`MAX_OCCLUDERS`, nearest the Sun's direction first) whose shadow
         may fall on body ``i``: between it and the Sun, within the Sun's, the occluder's and the body's
         angular radii of the line to the Sun as seen from the body."""
-        if i == 0:
-            return []
-        p = st.position_pc
-        v = p - p[i]
-        d = np.linalg.norm(v, axis=1)
-        s = st.sun_direction[i]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            along = v @ s
-            sep = np.arctan2(np.linalg.norm(np.cross(v, s), axis=1), along)
-            reach = (np.arcsin(np.clip(st.radius_pc[0] / d[0], 0.0, 1.0))
-                     + np.arcsin(np.clip(st.radius_pc / d, 0.0, 1.0))
-                     + 1.1 * np.arcsin(np.clip(st.radius_pc[i] / d, 0.0, 1.0)))
-        ok = (along > 0.0) & (sep < reach)
-        ok[0] = ok[i] = False
-        rows = np.nonzero(ok)[0]
-        rows = rows[np.argsort(sep[rows] - reach[rows], kind="stable")]
-        return [int(j) for j in rows[:MAX_OCCLUDERS]]
+        return occluders(i, st)
 
     def sunlit_fraction(self, i: int, st: BodyStates, occ: list[int]) -> float:
         """The sunlight reaching body ``i``'s centre past the occluders ``occ`` (rows), relative to full
@@ -916,6 +900,40 @@ class BodyLayer(GLOwner):
                 u["occ"].write(slots.tobytes())
             if "occ_tint" in u:
                 u["occ_tint"].write(tints.tobytes())
+
+
+def occluders(i: int, st: BodyStates) -> list[int]:
+    """:meth:`BodyLayer.occluders`: the rows (at most :data:`MAX_OCCLUDERS`, nearest the Sun's direction first)
+    between body ``i`` and the Sun whose angular distance from the Sun's centre, seen from body ``i``, is under
+    the Sun's, the occluder's and 1.1 times body ``i``'s angular radii there."""
+    if i == 0:
+        return []
+    # only the rows ahead toward the Sun (along > 0) can qualify: the rest is worked out for them alone, in
+    # the same float64 operations row by row (the norms' sums in the same order), so the same rows in the
+    # same order — a few small numpy calls instead of twenty over every row
+    v = st.position_pc - st.position_pc[i]
+    s = st.sun_direction[i]
+    along = v @ s
+    along[0] = along[i] = 0.0
+    ahead = np.flatnonzero(along > 0.0)
+    if not len(ahead):
+        return []
+    va, aa = v[ahead], along[ahead]
+    vx, vy, vz = va[:, 0], va[:, 1], va[:, 2]
+    sx, sy, sz = float(s[0]), float(s[1]), float(s[2])
+    cx, cy, cz = vy * sz - vz * sy, vz * sx - vx * sz, vx * sy - vy * sx
+    d = np.sqrt(vx * vx + vy * vy + vz * vz)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sep = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), aa)
+        x0, y0, z0 = (float(c) for c in v[0])
+        d_sun = math.sqrt(x0 * x0 + y0 * y0 + z0 * z0)
+        reach = (float(np.arcsin(min(max(float(st.radius_pc[0]) / d_sun, 0.0), 1.0)))
+                 + np.arcsin(np.minimum(np.maximum(st.radius_pc[ahead] / d, 0.0), 1.0))
+                 + 1.1 * np.arcsin(np.minimum(np.maximum(float(st.radius_pc[i]) / d, 0.0), 1.0)))
+    ok = sep < reach
+    rows, key = ahead[ok], (sep - reach)[ok]
+    rows = rows[np.argsort(key, kind="stable")]
+    return [int(j) for j in rows[:MAX_OCCLUDERS]]
 
 
 def tone_source_over_hdr(snippet: str, diffuse: bool = False) -> str:
