@@ -89,6 +89,12 @@ def test_the_solar_system_beside_the_star_only_frame(quick_report: dict[str, Any
     # where the difference goes, each pass timed alone: the bodies' pass and both flights' tone maps
     assert set(so["passes_ms"]) == {"bodies", "tone_solar", "tone_stars"}
     assert all(_positive(v) for v in so["passes_ms"].values())
+    # the same frames' process CPU beside the wall clock, and the body layer's own main-thread time
+    for key in ("solar_cpu_ms", "stars_cpu_ms"):
+        assert so[key]["n"] == so["frames"] and _positive(so[key]["median"]), key
+    assert so["solar_vs_stars_cpu"] == pytest.approx(so["solar_cpu_ms"]["median"] / so["stars_cpu_ms"]["median"],
+                                                     abs=1e-3)
+    assert _positive(so["layer_main_ms"]) and so["layer_main_ms"] < so["solar_ms"]["median"]
     assert quick_report["verdicts"]["solar_frame_vs_stars"]["value"] == so["solar_vs_stars"]
     assert "the Solar System" in report.format_table(quick_report)
 
