@@ -119,6 +119,8 @@ _C_KM_S = 299792.458
 #: the scale heights of air above the limb that a resolved body's quad reaches, and that shaders/body.frag's
 #: limb glow reaches (where its loop stops): the square that holds all its ray cast lights reaches the latter
 _QUAD_HEIGHTS, _CAST_HEIGHTS = 10.0, 12.0
+#: the most rectangles shaders/body_rects.vert draws in one call (its ``rects`` array)
+_RECTS_PER_DRAW = 32
 #: the sides of the polygon round a ringed planet's rings whose image bounds the pixels they can light
 _RING_SIDES = 64
 _Rect = tuple[float, float, float, float]
@@ -181,8 +183,12 @@ class BodyLayer(GLOwner):
         #: the last frame's disc whose glare round its ray cast's square it leaves to :meth:`tone_overlay`: the
         #: uniforms body_glare.frag would take, and the bands round that square (NDC) its glare reaches
         self._overlay: tuple[dict[str, Any], list[_Rect]] | None = None
-        #: the glare's tone map by diffuse: (vertex array, its uniforms by name)
-        self._glare_tone: dict[bool, tuple[Any, dict[str, Any]]] = {}
+        #: the glare's tone map by (diffuse, merged draw): (vertex array, its uniforms by name)
+        self._glare_tone: dict[tuple[bool, bool], tuple[Any, dict[str, Any]]] = {}
+        #: the rectangles of the glare and of its tone map drawn in one draw call (``shaders/body_rects.vert``:
+        #: the same triangles, the same pixels); False: one strip each through ``shaders/rect.vert`` (a test
+        #: compares)
+        self.merge_rects = True
         ctx = stars.ctx
         self._max_point = float(ctx.info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._points: list[tuple[float, ...]] = []
@@ -191,13 +197,10 @@ class BodyLayer(GLOwner):
         self._extents: np.ndarray | None = None  # _extent of each row of BODIES (made on first use)
         try:
             self._variant((("RESOLVED", 0),))  # the point sources' (compiled now: a broken shader fails here)
-            glare = read_text("shaders", "body_glare.frag")
-            self._glare: dict[bool, tuple[moderngl.VertexArray, dict[str, Any]]] = {}
+            #: the glare's programs (body_glare.frag over rectangles) by (the point's own terms, merged draw)
+            self._glare: dict[tuple[bool, bool], tuple[moderngl.VertexArray, dict[str, Any]]] = {}
             for terms in (False, True):  # with and without the point's own terms (0 < w < 1, w = 1)
-                prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"), fragment_shader=(
-                    glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms else glare)))
-                self._glare[terms] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                    "rect", "centre_px", "color", "point", "disc", "sprite", "reach") if n in prog})
+                self._glare_program(terms)
             self._points_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "body_points.vert"),
                                                      fragment_shader=read_text("shaders", "body_points.frag")))
             self._points_vbo = self.own(ctx.buffer(reserve=len(BODIES) * _POINT_FLOATS * 4))
@@ -271,12 +274,11 @@ class BodyLayer(GLOwner):
         if self._overlay is None:
             return
         shared, rects = self._overlay
-        if diffuse not in self._glare_tone:
-            prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
-                                        fragment_shader=tone_source_over_hdr("body_glare_tone.frag", diffuse)))
-            self._glare_tone[diffuse] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                "rect", "pad", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared) if n in prog})
-        vao, u = self._glare_tone[diffuse]
+        key = (diffuse, self.merge_rects)
+        if key not in self._glare_tone:
+            self._glare_tone[key] = self._rect_program(tone_source_over_hdr("body_glare_tone.frag", diffuse), (
+                "pad", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared))
+        vao, u = self._glare_tone[key]
         # (into a window's own framebuffer each band a little wider, as the renderer's rectangles: the glare's
         # window ends inside the bands, and they meet the square tone-mapped as it is on whole pixels)
         values: dict[str, Any] = {"hdr": 0, "guard": guard, "pad": self.stars.rect_pad(), **shared}
@@ -286,16 +288,46 @@ class BodyLayer(GLOwner):
             values.update(diffuse=DIFFUSE_UNIT, diffuse_extent=self._viewport, diffuse_on=1.0)
         self._draw_rects(vao, u, values, rects)
 
+    def _rect_program(self, fragment: str, names: tuple[str, ...]) -> tuple[Any, dict[str, Any]]:
+        """A program of ``fragment`` over rectangles (owned by the layer): its vertex array and its uniforms
+        among ``names`` (and the rectangles' own), the vertex stage ``shaders/body_rects.vert`` (many in one
+        draw) or, :attr:`merge_rects` off, ``shaders/rect.vert`` (one a draw)."""
+        vertex = "body_rects.vert" if self.merge_rects else "rect.vert"
+        prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", vertex), fragment_shader=fragment))
+        return self.own(self.ctx.vertex_array(prog, [])), {n: prog[n] for n in ("rect", "rects", *names)
+                                                           if n in prog}
+
+    def _glare_program(self, terms: bool) -> tuple[Any, dict[str, Any]]:
+        """``shaders/body_glare.frag`` with (``terms``) or without the point's own terms, over rectangles
+        (:meth:`_rect_program`), made on first use."""
+        key = (terms, self.merge_rects)
+        if key not in self._glare:
+            glare = read_text("shaders", "body_glare.frag")
+            self._glare[key] = self._rect_program(glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms
+                                                  else glare, ("centre_px", "color", "point", "disc", "sprite",
+                                                               "reach"))
+        return self._glare[key]
+
     def _draw_rects(self, vao: Any, u: dict[str, Any], values: dict[str, Any],
                     rects: list[tuple[float, float, float, float]]) -> None:
-        """Set the ``values`` the variant ``u`` has, then draw ``vao`` over each of ``rects`` (NDC x0, y0, x1,
-        y1), one strip each."""
+        """Set the ``values`` the program's uniforms ``u`` have, then draw ``vao`` over each of ``rects`` (NDC
+        x0, y0, x1, y1): up to :data:`_RECTS_PER_DRAW` in one draw call (``shaders/body_rects.vert``), or one
+        strip each (``shaders/rect.vert``)."""
         for n, v in values.items():
             _set(u, n, v)
-        for r4 in rects:
-            u["rect"].value = r4
-            vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        self.draw_calls += len(rects)
+        if "rects" not in u:
+            for r4 in rects:
+                u["rect"].value = r4
+                vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+            self.draw_calls += len(rects)
+            return
+        for k in range(0, len(rects), _RECTS_PER_DRAW):
+            chunk = rects[k:k + _RECTS_PER_DRAW]
+            data = np.zeros((_RECTS_PER_DRAW, 4), dtype=np.float32)
+            data[:len(chunk)] = chunk
+            u["rects"].write(data.tobytes())
+            vao.render(moderngl.TRIANGLES, vertices=6 * len(chunk))
+            self.draw_calls += 1
 
     # -- drawing --------------------------------------------------------------------------------------------
     def seen_from(self, position: np.ndarray) -> bool:
@@ -586,7 +618,7 @@ class BodyLayer(GLOwner):
                 frame = _frame_rects(rect, inner)
                 lit = [rect]
             if frame:  # around the square: the same light without the ray cast
-                self._draw_rects(*self._glare[terms], shared, frame)
+                self._draw_rects(*self._glare_program(terms), shared, frame)
             self._rects.extend(lit)
         anchor, disc_px = centre_px, rho
         if huge and eye[2] < 0.0:  # a disc filling much of the view: its true centre and silhouette radius

@@ -102,6 +102,29 @@ def test_with_the_milky_way_the_glare_left_to_the_tone_map_is_the_same_picture(g
     assert images[True].max(axis=2).mean() > 2.0  # the Milky Way's light is in it
 
 
+@pytest.mark.parametrize(("scene", "galaxy", "in_tone"), [
+    ("earth", True, True), ("earth", False, False), ("moon", False, True), ("moon", True, False)])
+def test_the_glare_bands_drawn_in_one_call_are_the_same_picture(gl: Any, scene: str, galaxy: bool,
+                                                                in_tone: bool) -> None:
+    """The rectangles of a disc's glare (left to the tone map, ``in_tone``, or drawn into the buffer) drawn in
+    one draw call (``shaders/body_rects.vert``) and one strip each (``shaders/rect.vert``): the same image,
+    pixel for pixel, in fewer calls."""
+    def switch(layers: Any, on: bool) -> None:
+        layers.bodies.merge_rects = on
+        layers.bodies.glare_in_tone = in_tone
+
+    def keep(layers: Any) -> tuple[int, int]:
+        assert layers.bodies.drawn[scene.capitalize()][0] == "sphere"
+        bands = layers.bodies.overlay_regions() if in_tone else layers.bodies.regions()[1:]
+        return layers.bodies.draw_calls, len(bands)
+
+    images, calls, _ = _both(scene, galaxy, switch, keep)
+    assert calls[True][1] > 4 and calls[True][1] == calls[False][1]  # the same bands
+    assert calls[True][0] < calls[False][0] - 3  # drawn in fewer calls
+    assert np.array_equal(images[True], images[False]), scene
+    assert images[True].max(axis=2).mean() > (2.0 if galaxy else 0.1)  # not a black image
+
+
 def _cut_frames(scene: str, galaxy: bool) -> tuple[dict[bool, np.ndarray], dict[bool, float]]:
     """``scene``, its disc's glare cut where it adds less than half an 8-bit step (True) and drawn to its
     sprite's circle (False): the images and the area (px) of the bands left to the tone map."""
