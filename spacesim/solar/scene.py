@@ -107,6 +107,10 @@ class Rotations:
         self._t = np.zeros(4)
         self._poles = np.zeros((4, len(BODIES), 3))
         self._w = np.zeros((4, len(BODIES)))
+        # the nodes' differences from node k, as (4, values) rows: what np.tensordot(weights, ·, axes=1) would
+        # reshape them to for its np.dot, made once a window (the same dot, the same bits)
+        self._dpoles = np.zeros((4, 3 * len(BODIES)))
+        self._dw = np.zeros((4, len(BODIES)))
         self._nodes: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def __call__(self, jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -119,14 +123,16 @@ class Rotations:
             self._poles = np.stack([nodes[kk][0] for kk in range(k - 1, k + 3)])
             w = np.stack([nodes[kk][1] for kk in range(k - 1, k + 3)])
             self._w = w[1] + (w - w[1] + 180.0) % 360.0 - 180.0  # unwrapped about node k
+            self._dpoles = (self._poles - self._poles[1]).reshape(4, -1)
+            self._dw = self._w - self._w[1]
             self._k = k
         t = self._t
         d = jd_tt - t
         den = [(t[j] - t[(j + 1) % 4]) * (t[j] - t[(j + 2) % 4]) * (t[j] - t[(j + 3) % 4]) for j in range(4)]
         num = [d[(j + 1) % 4] * d[(j + 2) % 4] * d[(j + 3) % 4] for j in range(4)]
-        wts = np.array([float(n) / float(q) for n, q in zip(num, den, strict=True)])
-        poles = self._poles[1] + np.tensordot(wts, self._poles - self._poles[1], axes=1)
-        w_deg = self._w[1] + np.tensordot(wts, self._w - self._w[1], axes=1)
+        wts = np.array([[float(n) / float(q) for n, q in zip(num, den, strict=True)]])
+        poles = self._poles[1] + np.dot(wts, self._dpoles).reshape(len(BODIES), 3)
+        w_deg = self._w[1] + np.dot(wts, self._dw).reshape(len(BODIES))
         return poles, w_deg
 
 
