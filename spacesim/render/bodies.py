@@ -587,7 +587,6 @@ class BodyLayer(GLOwner):
             if handed:  # the square meets the bands whose glare the tone map adds on whole pixels (tone_overlay)
                 inner = _whole_pixels(inner, rect, view)
                 casts = [inner]
-            _set(u, "rect", tuple(float(v) for v in inner))
             if half:
                 # the nearest body drawn: the tone map brings it up (nothing is drawn over it after)
                 fuse = self.fuse_tone and i == self._last_row
