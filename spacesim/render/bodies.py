@@ -156,6 +156,8 @@ class BodyLayer(GLOwner):
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_cache: tuple[BodyStates, _Seen] | None = None
         self._visible_last: tuple[tuple[Any, ...], np.ndarray] | None = None  # _visible's last question, answer
+        # _star_look's last question (but the settings), the settings, the answer
+        self._look_last: tuple[tuple[float, ...], Any, photometry.StarLook | None] | None = None
         #: a body that is only a point joins a batch of point sprites (one draw call for a run of them); False
         #: draws each one as its own quad through ``shaders/body.frag`` (the same light: a test compares them)
         self.batch_points = True
@@ -432,13 +434,24 @@ class BodyLayer(GLOwner):
         dist = float(seen[1][i])
         rho = math.asin(min(1.0, float(st.radius_pc[i]) / dist)) * ppr
         mag = float(st.magnitude[i] + seen[2][i])
-        if rho < photometry.DISC_FULL or photometry.star_look(mag, settings, fov, stops, disc_radius_px=rho) is None:
+        if rho < photometry.DISC_FULL or self._star_look(mag, settings, fov, stops, rho) is None:
             return None
         half = math.asin(min(1.0, float(st.polar_radius_pc[i]) / dist)) - _COVER_MARGIN_PX / ppr
         if half <= 0.0:
             return None
         axis = seen[0][i] / dist
         return (float(axis[0]), float(axis[1]), float(axis[2]), half)
+
+    def _star_look(self, mag: float, settings: RenderSettings, fov: float, stops: float,
+                   rho: float) -> photometry.StarLook | None:
+        """:func:`spacesim.sky.photometry.star_look` of a disc of ``rho`` px, its last answer kept: star_cover and
+        draw_into of one frame ask it for the same nearest body."""
+        key = (mag, fov, stops, rho)
+        last = self._look_last
+        if last is None or last[0] != key or last[1] is not settings:
+            last = self._look_last = (key, settings, photometry.star_look(mag, settings, fov, stops,
+                                                                          disc_radius_px=rho))
+        return last[2]
 
     def _visible(self, st: BodyStates, seen: tuple[np.ndarray, np.ndarray, np.ndarray], rot: np.ndarray,
                  ppr: float, settings: RenderSettings, fov: float, stops: float, view_half: float) -> np.ndarray:
@@ -482,7 +495,7 @@ class BodyLayer(GLOwner):
         # a resolved body's rings and air reach beyond its globe: ang_x, the angular radius of all it draws
         ext = self._extent(name) if rho > photometry.DISC_START else 1.0
         ang_x = math.asin(min(1.0, ext * radius / dist)) if ext > 1.0 else ang
-        look = photometry.star_look(mag, settings, fov, stops, disc_radius_px=rho)
+        look = self._star_look(mag, settings, fov, stops, rho)
         if look is None:
             return
         w = _smoothstep(photometry.DISC_START, photometry.DISC_FULL, rho) if rho > photometry.DISC_START else 0.0
