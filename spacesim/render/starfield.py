@@ -104,7 +104,7 @@ class FootprintPass(Protocol):
     # optional: ``flush_light(ctx, hdr_fbo)``: a pass that kept part of its light out of the HDR buffer (to add
     # it in :meth:`tone` itself, over the HDR buffer's light, when it tone-maps those pixels) adds it in now;
     # called with the blending of light behind the bodies (``spacesim.gpu.state.BEHIND``) before any tone map
-    # of the frame but the sprite tone map calling ``tone(..., diffuse=False)``
+    # of the frame but the sprite tone maps calling ``tone`` (the diffuse map's too, ``diffuse=True``)
 
 
 class LocalPass(Protocol):
@@ -940,7 +940,7 @@ class StarRenderer(GLOwner):
             sprites = (self.sprite_tone and (stars_drawn or bool(footprints)) and self._sprite_tone_vao is not None
                        and (not stars_drawn or count * self.sprite_tone_px + area <= w * h))
         self.last_tone = ("diffuse map" if sky else "sprites") if sprites else "full"
-        if footprints and (sky or not sprites):  # only the plain sprite tone map has them add their own light
+        if footprints and not sprites:  # the sprite tone maps have them add their own light (tone), the full one not
             self._flush_footprints(footprints)
         target.use()
         self._hdr_tex.use(0)

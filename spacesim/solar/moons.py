@@ -1,26 +1,29 @@
 """The major moons' positions relative to their planets: ICRS, km, geometric, at a TT Julian Date.
 
-Two sources, each with the accuracy measured against an independent ephemeris — PyEphem's, whose moon
-tables hold 1999–2040 — seen from the Earth (``tests/solar/test_moons.py``, 150 dates 1999–2039):
+Three sources, each with the accuracy measured against an independent ephemeris — PyEphem's (its
+Bureau des Longitudes tables, which hold 1999–2040) — seen from the Earth (``tests/solar/test_moons.py``'s
+comparison, the largest offset over 150 dates 1999–2039; PyEphem's offsets count its own planet radius):
 
 - **Io, Europa, Ganymede, Callisto**: the IMCCE L1 theory (Lainey, Duriez & Vienne 2004, *A&A* 420, 1171;
-  version L1.2) as ``astronomy-engine`` implements it (``JupiterMoons``): within 2.4″ (Callisto).
-- **Phobos, Deimos, Mimas, Enceladus, Tethys, Dione, Rhea, Titan, Iapetus, Triton, Charon**: every one
-  rotates synchronously, and the IAU WGCCRE 2015 report (Archinal et al. 2018, *Celest. Mech. Dyn. Astr.*
-  130:22, Table 2) places each one's prime meridian so that longitude 0 faces its planet (Charon's
-  planet-facing meridian is 180° from Pluto's, which the report defines as the mean sub-Charon meridian).
-  So the moon lies at its mean distance (the semi-major axis of the JPL SSD mean elements,
-  ``ssd.jpl.nasa.gov/sats/elem``) opposite its own prime-meridian direction: a mean orbit whose node,
-  inclination and mean longitude — with the resonant librations the report's series carry, such as
-  Mimas's 44.85° term — are the report's pole and W. Titan and Iapetus, the eccentric ones, add the
-  ellipse (equation of the centre, to e²) from their JPL mean e, ω and node. Measured: Phobos 1.3″,
-  Deimos 0.4″, Mimas 5.7″, Enceladus 3.3″, Tethys 1.9″, Dione 1.4″, Rhea 4.4″, Titan 8.1″, Iapetus 41″
-  (its Laplace plane is tilted 15° from Saturn's equator, which the method ignores). Triton and Charon:
-  no package covers them to test against; both orbits are circular (e < 0.0002), so the method's own
-  error is the report's W, well under a degree of orbit (under 0.1″ from the Earth). Away from the present
-  the report's models degrade (their rates are fits over decades); for the fallback millennia these moons
-  are a picture of the system, not an ephemeris.
+  version L1.2) as ``astronomy-engine`` implements it (``JupiterMoons``): Io 0.49″, Europa 0.57″, Ganymede
+  0.45″, Callisto 1.4″.
+- **Mimas, Enceladus, Tethys, Dione, Rhea, Titan, Iapetus**: the TASS 1.7 theory (Vienne & Duriez 1995,
+  *A&A* 297, 588; Duriez & Vienne 1997, *A&A* 324, 366), our numpy evaluation of its published series
+  (:mod:`spacesim.solar.tass17`, evaluated at every date: no boundary): Mimas 0.47″, Enceladus 0.38″,
+  Tethys 0.37″, Dione 0.26″, Rhea 0.45″, Titan 0.54″, Iapetus 2.1″ (RMS 0.6″).
+- **Phobos, Deimos, Triton, Charon**: each rotates synchronously, and the IAU WGCCRE 2015 report (Archinal
+  et al. 2018, *Celest. Mech. Dyn. Astr.* 130:22, Table 2) places each one's prime meridian so that
+  longitude 0 faces its planet (Charon's planet-facing meridian is 180° from Pluto's, which the report
+  defines as the mean sub-Charon meridian). So the moon lies at its mean distance (the semi-major axis of
+  the JPL SSD mean elements, ``ssd.jpl.nasa.gov/sats/elem``) opposite its own prime-meridian direction: a
+  mean orbit whose node, inclination and mean longitude — with the librations the report's series carry —
+  are the report's pole and W. Measured: Phobos 1.7″, Deimos 0.49″. Triton and Charon: no package covers
+  them to test against; both orbits are circular (e < 0.0002), so the method's own error is the report's
+  W, well under a degree of orbit (under 0.1″ from the Earth). Away from the present the report's models
+  degrade (their rates are fits over decades); for the fallback millennia these moons are a picture of the
+  system, not an ephemeris.
 
+The IAU rotation of every moon (:func:`_angles`) also orients its surface (``spacesim.solar.scene``).
 Light time: a moon is evaluated at its planet's retarded time (their light times differ by a few seconds
 at most: tens of km).
 """
@@ -29,6 +32,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from spacesim.solar.tass17 import TASS_MOONS, positions_km
 
 __all__ = ["MOONS", "MOON_PARENT", "moon_offsets_km", "prime_meridian"]
 
@@ -135,31 +140,20 @@ def prime_meridian(ra0_deg: float, dec0_deg: float, w_deg: float) -> np.ndarray:
     return math.cos(w) * node + math.sin(w) * np.cross(pole, node)
 
 
-_SYNCHRONOUS = tuple(m for m in MOONS if m not in ("Io", "Europa", "Ganymede", "Callisto"))
+_SATURNIAN = TASS_MOONS
+_SYNCHRONOUS = tuple(m for m in MOONS if m not in _GALILEAN + _SATURNIAN)
 _SYNC_A = np.array([_A_KM[m] for m in _SYNCHRONOUS])
-#: eccentricity, longitude of pericentre at J2000 (node + ω) and its rate in degrees/day: JPL SSD mean elements
-#: (Titan: SAT375, e 0.0288, ω 180.532°, node 28.060°, apsidal period 703 yr); zero for the others
-_ECCENTRIC = {"Titan": (0.0288, 28.060 + 180.532, 360.0 / (703.22 * 365.25)),
-              "Iapetus": (0.0293, 81.105 + 271.606, 360.0 / (1676.69 * 365.25) - 360.0 / (3438.73 * 365.25))}
-_ECC = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[0] for m in _SYNCHRONOUS])
-_PERI_0 = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[1] for m in _SYNCHRONOUS])
-_PERI_RATE = np.array([_ECCENTRIC.get(m, (0.0, 0.0, 0.0))[2] for m in _SYNCHRONOUS])
 
 
 def _synchronous(when: list[float]) -> np.ndarray:
     """(len(_SYNCHRONOUS), 3) planetocentric km, each moon at its date (TT JD): :func:`prime_meridian`
-    vectorised."""
+    vectorised, at the mean distance."""
     ang = np.array([_angles(m, jd - 2451545.0) for m, jd in zip(_SYNCHRONOUS, when, strict=True)]) * _D
-    days = np.asarray(when) - 2451545.0
-    # the ellipse: mean anomaly from the moon's mean longitude (W + 180°) less the pericentre's longitude
-    mean_anomaly = ang[:, 2] + math.pi - (_PERI_0 + _PERI_RATE * days) * _D
-    r = _SYNC_A * (1.0 - _ECC * np.cos(mean_anomaly))
-    a, dd = ang[:, 0], ang[:, 1]
-    w = ang[:, 2] + 2.0 * _ECC * np.sin(mean_anomaly) + 1.25 * _ECC**2 * np.sin(2.0 * mean_anomaly)
+    a, dd, w = ang[:, 0], ang[:, 1], ang[:, 2]
     ca, sa, cd, sd, cw, sw = np.cos(a), np.sin(a), np.cos(dd), np.sin(dd), np.cos(w), np.sin(w)
     # node = (-sin a, cos a, 0); pole × node = (-sin d cos a, -sin d sin a, cos d)
     pm = np.stack([-cw * sa - sw * sd * ca, cw * ca - sw * sd * sa, sw * cd], axis=1)
-    return -r[:, None] * pm
+    return -_SYNC_A[:, None] * pm
 
 
 def _galilean(jd_tt: float) -> np.ndarray:
@@ -174,6 +168,7 @@ def _galilean(jd_tt: float) -> np.ndarray:
 
 _GAL_ROWS = [MOONS.index(m) for m in _GALILEAN]
 _SYNC_ROWS = [MOONS.index(m) for m in _SYNCHRONOUS]
+_SAT_ROWS = [MOONS.index(m) for m in _SATURNIAN]
 
 
 def moon_offsets_km(jd_tt: float | dict[str, float]) -> np.ndarray:
@@ -186,4 +181,5 @@ def moon_offsets_km(jd_tt: float | dict[str, float]) -> np.ndarray:
 
     out[_GAL_ROWS] = _galilean(when("Io"))
     out[_SYNC_ROWS] = _synchronous([when(m) for m in _SYNCHRONOUS])
+    out[_SAT_ROWS] = positions_km(when("Titan"))
     return out
