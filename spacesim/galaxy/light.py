@@ -397,45 +397,65 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
         u = dirs[idx]
         t, hit = _samples(c, u, chords=s0 >= n_plain)
         m = t.shape[1]
-        q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]  # galactocentric samples
-        emis, dust = ev(q.reshape(-1, 3))
-        emis = emis.reshape(len(g.POPULATIONS), len(u), m)
-        dust = dust.reshape(len(u), m)
+        # a sample at the same distance as the one before it (the sets clipped to the camera or the bound) is
+        # the same point: the model is evaluated once per distinct point, its values copied to the repeats
+        # (whose segments have zero length)
+        first = np.ones(t.shape, dtype=bool)
+        first[:, 1:] = t[:, 1:] != t[:, :-1]
+        at = np.flatnonzero(first)
+        inv = np.cumsum(first.ravel()) - 1
+        ray = at // m
+        t_at = t.ravel()[at]
+        q = qc[None, :] + t_at[:, None] * g.icrs_to_galactic(u)[ray]  # galactocentric samples
+        emis, dust_at = ev(q)
         for cc, sig, peak in zip(*clouds, strict=True):
             w = c - cc
             bq = u @ w
             closest2 = float(w @ w) - bq * bq
             near = closest2 < (4.0 * sig) ** 2
             if near.any():
-                x = c[None, None, :] + t[near][:, :, None] * u[near][:, None, :]
+                sel = np.flatnonzero(near[ray])
+                x = c[None, :] + t_at[sel][:, None] * u[ray[sel]]
                 d2 = np.sum((x - cc) ** 2, axis=-1)
-                dust[near] += peak * np.exp(-0.5 * d2 / (sig * sig))
+                dust_at[sel] += peak * np.exp(-0.5 * d2 / (sig * sig))
+        dust = dust_at[inv].reshape(len(u), m)
         dt = np.diff(t, axis=1)
         a_cum = np.concatenate([np.zeros((len(u), 1)), np.cumsum(0.5 * (dust[:, 1:] + dust[:, :-1]) * dt, axis=1)],
                                axis=1)
-        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t, 1e-3)) - a_cum
-        src = np.zeros((len(u), m, 3), dtype=np.float32)
+        a_at = a_cum.ravel()[at]
+        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t_at, 1e-3)) - a_at
+        src_at = np.zeros((len(at), 3), dtype=np.float32)
         for members, table in groups:
-            e = emis[members[0]][:, :, None] * rgb[members[0]][None, None, :]
+            e = emis[members[0]][:, None] * rgb[members[0]][None, :]
             for i in members[1:]:
-                e += emis[i][:, :, None] * rgb[i][None, None, :]
-            src += (e * _lookup(table, mu)[:, :, None]).astype(np.float32)
-        src *= np.exp(-(a_cum[:, :, None] * (tau_per_av * ext)[None, None, :])).astype(np.float32)
+                e += emis[i][:, None] * rgb[i][None, :]
+            src_at += (e * _lookup(table, mu)[:, None]).astype(np.float32)
+        src_at *= np.exp(-(a_at[:, None] * (tau_per_av * ext)[None, :])).astype(np.float32)
+        src = src_at[inv].reshape(len(u), m, 3)
         seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
         rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
-        for k, r_shell in enumerate(EXT_SHELLS):
-            a_shell[idx, k] = _interp_rows(r_shell, t, a_cum)
+        a_shell[idx] = _interp_shells(EXT_SHELLS, t, a_cum)
     return SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
                   a_shell.reshape(rows, cols, -1))
 
 
-def _interp_rows(x: float, t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Per row, y interpolated at t = x (t sorted per row; beyond the last sample: the last value)."""
-    idx = np.clip((t < x).sum(axis=1), 1, t.shape[1] - 1)
-    r = np.arange(len(t))
-    t0, t1 = t[r, idx - 1], t[r, idx]
-    y0, y1 = y[r, idx - 1], y[r, idx]
-    w = np.clip((x - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
+def _interp_shells(xs: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Per row, y interpolated at each t = xs[k] (xs ascending, t sorted per row; beyond the last sample: the
+    last value), shape (rows, len(xs)) float32.
+
+    >>> t = np.array([[0.0, 1.0, 3.0], [0.0, 2.0, 2.0]])
+    >>> _interp_shells(np.array([0.5, 2.0, 9.0]), t, 10.0 * t).tolist()
+    [[5.0, 20.0, 30.0], [5.0, 20.0, 20.0]]
+    """
+    n, m = t.shape
+    k = len(xs)
+    # the number of samples below xs[j] in each row: samples with np.searchsorted(xs, t, "right") ≤ j
+    p = np.searchsorted(xs, t, side="right")
+    below = np.bincount((np.arange(n)[:, None] * (k + 1) + p).ravel(), minlength=n * (k + 1))
+    idx = np.clip(below.reshape(n, k + 1).cumsum(axis=1)[:, :k], 1, m - 1)
+    t0, t1 = np.take_along_axis(t, idx - 1, axis=1), np.take_along_axis(t, idx, axis=1)
+    y0, y1 = np.take_along_axis(y, idx - 1, axis=1), np.take_along_axis(y, idx, axis=1)
+    w = np.clip((xs[None, :] - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
     return (y0 + w * (y1 - y0)).astype(np.float32)
 
 

@@ -492,8 +492,29 @@ _ARM_TABLE: np.ndarray | None = None
 _KNOT_TABLE: np.ndarray | None = None
 
 
+_PLANES: dict[int, tuple[np.ndarray, list[np.ndarray]]] = {}
+
+
+def _planes(t: np.ndarray) -> list[np.ndarray]:
+    """A plane table's channels as flat float64 arrays (the exact values of ``t``), made once per table."""
+    got = _PLANES.get(id(t))
+    if got is None or got[0] is not t:
+        flat = t.reshape(t.shape[0] * t.shape[1], -1)
+        got = (t, [np.ascontiguousarray(flat[:, c], dtype=np.float64) for c in range(flat.shape[1])])
+        _PLANES[id(t)] = got
+    return got[1]
+
+
 def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
-    """Bilinear lookup of a plane table (n, n, ...) spanning ±half in X and Y; 0 beyond its edge."""
+    """Bilinear lookup of a plane table (n, n, ...) spanning ±half in X and Y; 0 beyond its edge.
+
+    Each channel is gathered from a flat float64 copy of the table by one index (the same values and the same
+    arithmetic, element by element, as indexing ``t[ix, iy]`` and weighting the four corners in turn).
+
+    >>> t = np.arange(27, dtype=np.float32).reshape(3, 3, 3)
+    >>> _table_lookup(t, np.array([[0.0, 0.0, 0.0], [0.5, -0.25, 0.0], [2.0, 0.0, 0.0]]), 1.0).tolist()
+    [[12.0, 13.0, 14.0], [16.0, 17.0, 18.0], [0.0, 0.0, 0.0]]
+    """
     n = t.shape[0]
     step = 2.0 * half / (n - 1)
     fx = (q[..., 0] + half) / step
@@ -502,14 +523,20 @@ def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
     iy = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
     ux = np.clip(fx - ix, 0.0, 1.0)
     uy = np.clip(fy - iy, 0.0, 1.0)
-    if t.ndim == 3:
-        ux, uy = ux[..., None], uy[..., None]
-    d = (t[ix, iy] * (1 - ux) * (1 - uy) + t[ix + 1, iy] * ux * (1 - uy)
-         + t[ix, iy + 1] * (1 - ux) * uy + t[ix + 1, iy + 1] * ux * uy)
+    vx, vy = 1 - ux, 1 - uy
+    k = ix * n + iy
+    k1, kn, kn1 = k + 1, k + n, k + (n + 1)
     outside = (np.abs(q[..., 0]) > half) | (np.abs(q[..., 1]) > half)
-    if t.ndim == 3:
-        outside = outside[..., None]
-    return np.where(outside, 0.0, d)
+    planes = _planes(t)
+    out = np.empty((*q.shape[:-1], len(planes))) if t.ndim == 3 else None
+    for c, p in enumerate(planes):
+        d = p.take(k) * vx * vy + p.take(kn) * ux * vy + p.take(k1) * vx * uy + p.take(kn1) * ux * uy
+        d = np.where(outside, 0.0, d)
+        if out is None:
+            return d
+        out[..., c] = d
+    assert out is not None
+    return out
 
 
 def arm_fields_fast(q: np.ndarray) -> np.ndarray:

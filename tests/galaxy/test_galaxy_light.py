@@ -175,3 +175,96 @@ def test_from_the_sun_the_light_follows_an_all_sky_photograph(sun_map: galaxy_li
 
     photo = shape.srgb_luminance(np.asarray(Image.open(MILKYWAY_PHOTO).convert("RGB")))
     assert shape.allsky_rank_correlation(sun_map, photo) > 0.95
+
+
+def _reference_sky_map(camera: np.ndarray, m_lim: float, rows: int, cols: int,
+                       populations: tuple[str, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The ray march written out plainly (every sample evaluated, one shell at a time): what ``make_sky_map``
+    computes with repeated samples evaluated once and the shells interpolated together."""
+    lt = galaxy_light
+    c = np.asarray(camera, dtype=np.float64)
+    dirs = lt.map_directions(lt.map_frame(c), rows, cols).reshape(-1, 3)
+    ev, rgb, groups = lt._Evaluator(populations), lt._pop_rgb(), lt._u_groups()
+    qc = g.to_galactocentric(c)
+    dense = lt._dense_rays(c, dirs)
+    rad = np.zeros((len(dirs), 3))
+    shells = np.zeros((len(dirs), len(lt.EXT_SHELLS)), dtype=np.float32)
+    for chords in (False, True):
+        idx = np.flatnonzero(dense == chords)
+        if not len(idx):
+            continue
+        u = dirs[idx]
+        t, hit = lt._samples(c, u, chords=chords)
+        q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]
+        emis, dust = ev(q.reshape(-1, 3))
+        emis = emis.reshape(len(g.POPULATIONS), len(u), t.shape[1])
+        dust = dust.reshape(t.shape)
+        for cc, sig, peak in zip(g._CLOUD_C, g._CLOUD_S, g._CLOUD_P, strict=True):
+            w = c - cc
+            bq = u @ w
+            near = float(w @ w) - bq * bq < (4.0 * sig) ** 2
+            x = c[None, None, :] + t[near][:, :, None] * u[near][:, None, :]
+            dust[near] += peak * np.exp(-0.5 * np.sum((x - cc) ** 2, axis=-1) / (sig * sig))
+        dt = np.diff(t, axis=1)
+        a_cum = np.concatenate([np.zeros((len(u), 1)), np.cumsum(0.5 * (dust[:, 1:] + dust[:, :-1]) * dt, axis=1)],
+                               axis=1)
+        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t, 1e-3)) - a_cum
+        src = np.zeros((*t.shape, 3), dtype=np.float32)
+        for members, table in groups:
+            e = emis[members[0]][:, :, None] * rgb[members[0]][None, None, :]
+            for i in members[1:]:
+                e += emis[i][:, :, None] * rgb[i][None, None, :]
+            src += (e * lt._lookup(table, mu)[:, :, None]).astype(np.float32)
+        tau = g.EXTINCTION_RGB / (2.5 * math.log10(math.e))
+        src *= np.exp(-(a_cum[:, :, None] * tau[None, None, :])).astype(np.float32)
+        seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
+        rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * lt.FLUX_PER_LSUN
+        r = np.arange(len(t))
+        for k, x_k in enumerate(lt.EXT_SHELLS):
+            j = np.clip((t < x_k).sum(axis=1), 1, t.shape[1] - 1)
+            wk = np.clip((x_k - t[r, j - 1]) / np.maximum(t[r, j] - t[r, j - 1], 1e-9), 0.0, 1.0)
+            shells[idx, k] = (a_cum[r, j - 1] + wk * (a_cum[r, j] - a_cum[r, j - 1])).astype(np.float32)
+    return rad.reshape(rows, cols, 3).astype(np.float32), shells.reshape(rows, cols, -1)
+
+
+@pytest.mark.parametrize(("where", "m_lim", "populations"), [
+    ("sun", 7.0, None), ("sun", 9.5, ("thin-young", "halo")), ("above", 7.0, None), ("edge", 7.0, None),
+    ("cloud", 7.0, None)])
+def test_the_map_is_the_plain_ray_march_bit_for_bit(where: str, m_lim: float,
+                                                    populations: tuple[str, ...] | None) -> None:
+    from spacesim.galaxy import shape
+
+    cam = {"sun": np.zeros(3), "above": shape.face_on_camera(30_000.0)[0], "edge": shape.edge_on_camera(40_000.0)[0],
+           "cloud": g._CLOUD_C[0] * 0.9}[where]
+    m = galaxy_light.make_sky_map(cam, m_lim, rows=18, cols=36, chunk=97, populations=populations)
+    rad, ext = _reference_sky_map(cam, m_lim, 18, 36, populations)
+    assert np.array_equal(m.radiance, rad) and np.array_equal(m.extinction, ext)
+    assert m.radiance.max() > 0.0 and m.extinction.max() > 0.0
+
+
+def test_plane_tables_are_the_bilinear_corner_sum() -> None:
+    """The arm fields and the knots looked up from flat float64 copies of their tables are the corner sum of
+    the float32 tables indexed by (ix, iy), bit for bit (and zero beyond the tables' edge)."""
+    rng = np.random.default_rng(3)
+    q = np.concatenate([rng.uniform(-26_000.0, 26_000.0, (20_000, 3)), rng.uniform(-50.0, 50.0, (500, 3)),
+                        [[g.ARM_TABLE_HALF_PC, -g.ARM_TABLE_HALF_PC, 0.0]]])
+    fields = g.arm_fields_fast(q)
+    for t, half, got in [(g._ARM_TABLE, g.ARM_TABLE_HALF_PC, fields),
+                         (g._KNOT_TABLE, (g._KNOT_TABLE.shape[0] - 1) * g.KNOT_SPACING_PC / 2.0, g.knots(q))]:
+        assert t is not None
+        n = t.shape[0]
+        step = 2.0 * half / (n - 1)
+        fx, fy = (q[:, 0] + half) / step, (q[:, 1] + half) / step
+        ix = np.clip(np.floor(fx).astype(np.int64), 0, n - 2)
+        iy = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
+        ux, uy = np.clip(fx - ix, 0.0, 1.0), np.clip(fy - iy, 0.0, 1.0)
+        if t.ndim == 3:
+            ux, uy = ux[:, None], uy[:, None]
+        want = (t[ix, iy] * (1 - ux) * (1 - uy) + t[ix + 1, iy] * ux * (1 - uy)
+                + t[ix, iy + 1] * (1 - ux) * uy + t[ix + 1, iy + 1] * ux * uy)
+        outside = (np.abs(q[:, 0]) > half) | (np.abs(q[:, 1]) > half)
+        want = np.where(outside[:, None] if t.ndim == 3 else outside, 0.0, want)
+        if t.ndim == 2:  # the knots: the cube of the lookup
+            want = want ** 3
+        assert np.array_equal(got, want)
+    assert fields[:, 0].max() > 0.5
