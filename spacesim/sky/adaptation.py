@@ -127,6 +127,11 @@ class BrightIndex:
         self.rest_pos, self.rest_mag, keys = pos[rest][order], m[rest][order], keys[order]
         self.cells, first = np.unique(keys, return_index=True)
         self.start = np.concatenate([first, [len(keys)]]).astype(np.int64)
+        # the rest again, by distance from the origin: far from every star the grid's cube is too large, and the
+        # stars that can win lie in a shell around the camera's distance from the origin
+        by_r = np.argsort(np.sqrt((self.rest_pos ** 2).sum(axis=1)), kind="stable")
+        self.shell_pos, self.shell_mag = self.rest_pos[by_r], self.rest_mag[by_r]
+        self.shell_r = np.sqrt((self.shell_pos ** 2).sum(axis=1))
 
     def _key(self, cell: np.ndarray) -> np.ndarray:
         c = np.clip(cell + self._SPAN // 2, 0, self._SPAN - 1)
@@ -142,6 +147,16 @@ class BrightIndex:
             best = min(best, float(apparent_magnitude(mag[seen], d[seen]).min()))
         return best
 
+    def _eval_shell(self, p: np.ndarray, best: float, reach: float) -> float:
+        """The rest's stars whose distance r from the origin is within ``reach`` of the camera's ``|p|``
+        (a star can be no nearer than ``| |p| − r |``; a relative margin of 1e-9 covers the rounding of
+        both), evaluated exactly: those beyond cannot beat ``best``."""
+        pr = math.sqrt(float(p @ p))
+        slack = 1e-9 * (pr + reach) + 1e-9
+        a = int(np.searchsorted(self.shell_r, pr - reach - slack, side="left"))
+        b = int(np.searchsorted(self.shell_r, pr + reach + slack, side="right"))
+        return self._eval(self.shell_pos[a:b], self.shell_mag[a:b], p, best)
+
     def brightest(self, position: Sequence[float] | np.ndarray) -> float:
         p = np.asarray(position, dtype=np.float64).reshape(3)
         best = self._eval(self.top_pos, self.top_mag, p, self.at_infinity_min)
@@ -154,7 +169,7 @@ class BrightIndex:
         hi = np.floor((p + reach) / self.CELL_PC).astype(np.int64)
         n = hi - lo + 1
         if int(n.prod()) > self.MAX_CELLS:
-            return self._eval(self.rest_pos, self.rest_mag, p, best)
+            return self._eval_shell(p, best, reach)
         grid = np.stack(np.meshgrid(*(np.arange(a, b + 1) for a, b in zip(lo, hi, strict=True)),
                                     indexing="ij"), axis=-1).reshape(-1, 3)
         want = self._key(grid)

@@ -330,6 +330,35 @@ def test_brightest_apparent_magnitude_is_exact() -> None:
     assert adaptation.target_stops(adaptation.brightest_apparent_magnitude(sky, np.zeros(3))) == 0.0
 
 
+def test_the_index_far_from_every_star_is_the_brute_minimum(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Far from every star (the grid's cube too large) the index evaluates only the shell of stars whose distance
+    from the origin is within its reach of the camera's: the same minimum, bit for bit, as every star."""
+    from spacesim.sky.stars import StarField
+
+    rng = np.random.default_rng(11)
+    n = 20_000
+    pos = rng.normal(0.0, 300.0, (n, 3)) * rng.uniform(0.05, 3.0, (n, 1))
+    inf = rng.random(n) < 0.1
+    pos[inf] /= np.linalg.norm(pos[inf], axis=1)[:, None]
+    mag = np.where(inf, rng.uniform(3.0, 8.0, n), rng.uniform(-9.0, 12.0, n)).astype(np.float32)
+    sky = StarField(pos, inf, mag, np.ones((n, 3), np.float32), np.zeros(n, np.int32), "test")
+    index = adaptation.BrightIndex(sky)
+    shells = []
+    real = adaptation.BrightIndex._eval_shell
+
+    def counted(self: adaptation.BrightIndex, p: np.ndarray, best: float, reach: float) -> float:
+        shells.append(p)
+        return real(self, p, best, reach)
+
+    monkeypatch.setattr(adaptation.BrightIndex, "_eval_shell", counted)
+    dirs = rng.normal(size=(40, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    for k, d in enumerate(dirs):
+        p = d * 10.0 ** (2.0 + 5.0 * k / len(dirs))  # 100 pc … 10 Mpc
+        assert index.brightest(p) == adaptation._brute(sky, p)
+    assert len(shells) > 20
+
+
 def test_shot_exposure_and_adaptation_options(tmp_path: Path) -> None:
     from spacesim.app.cli import main
 
