@@ -139,21 +139,21 @@ _CELLS: dict[tuple[int, int, tuple[int, int, int]], Any] = {}
 
 @pytest.fixture()
 def memo_cells(monkeypatch: pytest.MonkeyPatch) -> None:
-    """``cell_stars`` is a pure function of its arguments and its stars are only read: a cell generated
-    before in this process is taken again (the sky with and without the catalogue rule share every cell,
-    and so do the tests and the galaxy layer that want the cells around the Sun to V 9, 11 s of them). The
-    tests of ``cell_stars`` itself (determinism, order independence) do not use this."""
+    """``cells_stars`` (and ``cell_stars``, which calls it) is a pure function of its arguments and its stars
+    are only read: a cell generated before in this process is taken again (the sky with and without the
+    catalogue rule share every cell, and so do the tests and the galaxy layer that want the cells around the
+    Sun to V 9). The tests of ``cell_stars`` itself (determinism, order independence) do not use this."""
     from spacesim.galaxy import stars as gs
 
-    generate = gs.cell_stars
+    generate = gs.cells_stars
 
-    def cached(seed: int, level: int, key: tuple[int, int, int]) -> Any:
-        k = (seed, level, key)
-        if k not in _CELLS:
-            _CELLS[k] = generate(seed, level, key)
-        return _CELLS[k]
+    def cached(seed: int, level: int, keys: Any) -> Any:
+        todo = [k for k in keys if (seed, level, tuple(k)) not in _CELLS]
+        for k, s in zip(todo, generate(seed, level, todo), strict=True):
+            _CELLS[(seed, level, tuple(k))] = s
+        return [_CELLS[(seed, level, tuple(k))] for k in keys]
 
-    monkeypatch.setattr(gs, "cell_stars", cached)
+    monkeypatch.setattr(gs, "cells_stars", cached)
 
 
 @pytest.fixture()

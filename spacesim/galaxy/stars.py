@@ -33,7 +33,7 @@ bulge, bar) every star brighter than the old turn-off (M_V ≈ 3.5) is a giant.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,6 +51,7 @@ __all__ = [
     "cell_stars",
     "cells_for_box",
     "cells_in_range",
+    "cells_stars",
     "completeness_limit",
     "concat",
     "level_radius",
@@ -211,38 +212,95 @@ def _phi(pop_index: int, level: int) -> float:
     return v
 
 
+def _boxes(level: int, keys: np.ndarray) -> list[_Box]:
+    """:func:`_box` of many cells of one level at once (the same values: the corners rotated together, their
+    centre summed corner by corner in the same order as ``corners.mean(axis=0)``)."""
+    size = cell_size(level)
+    lo = keys.astype(np.float64) * size
+    corners = g.to_galactocentric(lo[:, None, :] + _CORNERS[None, :, :] * size)  # (n, 8, 3)
+    zs = corners[:, :, 2]
+    zlo, zhi, zabs = zs.min(axis=1), zs.max(axis=1), np.abs(zs).min(axis=1)
+    total = corners[:, 0]
+    for k in range(1, len(_CORNERS)):
+        total = total + corners[:, k]
+    centres = total / len(_CORNERS)
+    half_diag = size * math.sqrt(3.0) / 2.0
+    out = []
+    for i in range(len(keys)):
+        centre = centres[i]
+        zmin = 0.0 if zlo[i] <= 0.0 <= zhi[i] else float(zabs[i])
+        out.append(_Box(zmin, max(0.0, math.hypot(centre[0], centre[1]) - half_diag),
+                        max(0.0, math.sqrt(float(centre @ centre)) - half_diag)))
+    return out
+
+
 def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
     """The stars of cell ``key`` = (ix, iy, iz) of ``level``: a pure function of its arguments."""
+    return cells_stars(seed, level, [key])[0]
+
+
+def cells_stars(seed: int, level: int, keys: Sequence[tuple[int, int, int]]) -> list[CellStars]:
+    """:func:`cell_stars` of many cells of one level, the same stars bit for bit: each cell and population
+    draws from its own generator as before, but the candidates of every cell are tested against a
+    population's density in one evaluation."""
+    if not len(keys):
+        return []
     size = cell_size(level)
-    lo = np.array(key, dtype=np.float64) * size
     m_lo, m_hi = level_range(level)
-    parts: list[CellStars] = []
     vol = size**3
-    box = _box(lo, size)
+    karr = np.array(keys, dtype=np.int64).reshape(-1, 3)
+    # (cell, population, generator, candidates, acceptance draws, acceptance scale, magnitude range)
+    drawn: list[tuple[int, int, np.random.Generator, np.ndarray, np.ndarray, float, float, float]] = []
+    for ci, box in enumerate(_boxes(level, karr)):
+        key = keys[ci]
+        lo = np.array(key, dtype=np.float64) * size
+        for pi, pop in enumerate(g.POPULATIONS):
+            phi = _phi(pi, level)
+            if phi <= 0.0:
+                continue
+            a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
+            lam = _bound(pop, box) * vol * phi
+            if lam < 1e-9:
+                continue
+            rng = np.random.default_rng([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
+            n = int(rng.poisson(lam))
+            if n == 0:
+                continue
+            pos = lo + rng.random((n, 3)) * size
+            accept_u = rng.random(n)
+            drawn.append((ci, pi, rng, pos, accept_u, lam / (vol * phi), a, b))
+    dens: list[np.ndarray] = [np.zeros(0)] * len(drawn)  # every entry set below, by population
     for pi, pop in enumerate(g.POPULATIONS):
-        phi = _phi(pi, level)
-        if phi <= 0.0:
+        mine = [j for j, d in enumerate(drawn) if d[1] == pi]
+        if not mine:
             continue
-        a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
-        lam = _bound(pop, box) * vol * phi
-        if lam < 1e-9:
-            continue
-        rng = np.random.default_rng([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
-        n = int(rng.poisson(lam))
-        if n == 0:
-            continue
-        pos = lo + rng.random((n, 3)) * size
-        accept_u = rng.random(n)
-        dens = g.population_shape(pop, g.to_galactocentric(pos))
-        keep = accept_u * (lam / (vol * phi)) < dens
+        q = g.to_galactocentric(np.concatenate([drawn[j][3] for j in mine]))
+        values = np.zeros(len(q))
+        # a disc's density without its arms, times the arms' largest contrast, bounds it: a candidate that bound
+        # rejects is rejected by the density too (a margin of 1e-9 covers the rounding), and the arm fields are
+        # looked up only for the others
+        need = np.ones(len(q), dtype=bool)
+        if pop.kind == "disc" and pop.arms and pop.arm_contrast > 0.0:
+            r = np.sqrt(q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1])
+            smooth = np.exp(-(r - g.R0_PC) / pop.scale_length - np.abs(q[:, 2]) / pop.scale_height)
+            draws = np.concatenate([drawn[j][4] * drawn[j][5] for j in mine])
+            need = draws < g._norm(pop) * smooth * (1.0 + pop.arm_contrast) * (1.0 + 1e-9)
+        values[need] = g.population_shape(pop, q[need])
+        cuts = np.cumsum([len(drawn[j][3]) for j in mine])[:-1]
+        for j, v in zip(mine, np.split(values, cuts), strict=True):
+            dens[j] = v
+    parts: list[list[CellStars]] = [[] for _ in keys]
+    for (ci, pi, rng, pos, accept_u, scale, a, b), d in zip(drawn, dens, strict=True):
+        keep = accept_u * scale < d
         if not keep.any():
             continue
+        pop = g.POPULATIONS[pi]
         pos = pos[keep]
         m = g.sample_pop_lf(pop, rng, len(pos), a, b)
         bv = _colours(rng, m, pop.old)
-        parts.append(CellStars(pos, m.astype(np.float32), bv.astype(np.float32),
-                               np.full(len(pos), pi, dtype=np.int8)))
-    return concat(parts)
+        parts[ci].append(CellStars(pos, m.astype(np.float32), bv.astype(np.float32),
+                                   np.full(len(pos), pi, dtype=np.int8)))
+    return [concat(p) for p in parts]
 
 
 def suppress_catalogued(stars: CellStars) -> CellStars:
@@ -301,15 +359,14 @@ class ProceduralSky:
     def stars(self, camera: np.ndarray) -> CellStars:
         """The stars of every loaded cell around ``camera`` (cells are generated once, then cached)."""
         keys = self.cells(np.asarray(camera, dtype=np.float64))
-        parts = []
+        missing: dict[int, list[tuple[int, int, int]]] = {}
         for k in keys:
-            s = self._cache.get(k)
-            if s is None:
-                s = cell_stars(self.seed, k[0], (k[1], k[2], k[3]))
-                if self.suppress:
-                    s = suppress_catalogued(s)
-                self._cache[k] = s
-            parts.append(s)
+            if k not in self._cache:
+                missing.setdefault(k[0], []).append((k[1], k[2], k[3]))
+        for level, level_keys in missing.items():  # generated a level at a time
+            for key, s in zip(level_keys, cells_stars(self.seed, level, level_keys), strict=True):
+                self._cache[(level, *key)] = suppress_catalogued(s) if self.suppress else s
+        parts = [self._cache[k] for k in keys]
         live = set(keys)
         for k in list(self._cache):
             if k not in live:

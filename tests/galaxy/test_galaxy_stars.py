@@ -38,6 +38,53 @@ def test_cells_are_deterministic_across_processes() -> None:
     assert len(a) > 0 and np.array_equal(a.positions, b.positions)
 
 
+def _plain_cell(seed: int, level: int, key: tuple[int, int, int]) -> gs.CellStars:
+    """One cell by rejection sampling written out plainly: every candidate tested against the density."""
+    size = gs.cell_size(level)
+    lo = np.array(key, dtype=np.float64) * size
+    m_lo, m_hi = gs.level_range(level)
+    box, vol, parts = gs._box(lo, size), size**3, []
+    for pi, pop in enumerate(g.POPULATIONS):
+        phi = gs._phi(pi, level)
+        lam = gs._bound(pop, box) * vol * phi
+        if phi <= 0.0 or lam < 1e-9:
+            continue
+        rng = np.random.default_rng([seed, level, key[0] + gs._HALF, key[1] + gs._HALF, key[2] + gs._HALF, pi])
+        n = int(rng.poisson(lam))
+        if n == 0:
+            continue
+        pos = lo + rng.random((n, 3)) * size
+        keep = rng.random(n) * (lam / (vol * phi)) < g.population_shape(pop, g.to_galactocentric(pos))
+        if keep.any():
+            m = g.sample_pop_lf(pop, rng, int(keep.sum()), max(m_lo, pop.m_lo), min(m_hi, pop.m_hi))
+            bv = gs._colours(rng, m, pop.old)
+            parts.append(gs.CellStars(pos[keep], m.astype(np.float32), bv.astype(np.float32),
+                                      np.full(int(keep.sum()), pi, dtype=np.int8)))
+    return gs.concat(parts)
+
+
+def test_cells_generated_together_are_the_plain_cells_bit_for_bit() -> None:
+    """``cells_stars`` (the candidates of many cells tested together, the disc's smooth bound first) gives each
+    cell exactly the stars of plain rejection sampling, on levels from 5 kpc to 0.6 pc cells, around the Sun, in
+    the arms and at the centre."""
+    rng = np.random.default_rng(8)
+    total = 0
+    for level in (0, 2, 4, 6, 9, 13):
+        size = gs.cell_size(level)
+        arm = g.from_galactocentric(np.array([-5500.0, 2000.0, 0.0]))
+        centres = np.concatenate([rng.normal(0.0, 3.0 * size, (12, 3)), rng.normal(0.0, 1500.0, (6, 3)),
+                                  [g.galactic_centre_position(), arm]])
+        keys = [tuple(int(v) for v in k) for k in np.floor(centres / size).astype(np.int64)]
+        got = gs.cells_stars(2, level, keys)
+        for key, s in zip(keys, got, strict=True):
+            want = _plain_cell(2, level, key)
+            assert np.array_equal(s.positions, want.positions) and np.array_equal(s.abs_mag, want.abs_mag)
+            assert np.array_equal(s.bv, want.bv) and np.array_equal(s.population, want.population)
+            total += len(s)
+        assert [len(s) for s in got] == [len(gs.cell_stars(2, level, k)) for k in keys]
+    assert total > 10_000
+
+
 @pytest.mark.slow
 def test_scale_height_and_length_recovered() -> None:
     """Young thin-disc stars of one level (M_V −2 … −0.5): h = 100 pc and L = 2600 pc come back out."""
@@ -49,7 +96,7 @@ def test_scale_height_and_length_recovered() -> None:
     reach = gs.cell_size(level) * np.sqrt(3.0) / 2.0
     qc = g.to_galactocentric((np.array(keys) + 0.5) * gs.cell_size(level))
     can = (np.hypot(qc[:, 0] + g.R0_PC, qc[:, 1]) < 1500.0 + reach) & (np.abs(qc[:, 2]) < 600.0 + reach)
-    s = gs.concat(gs.cell_stars(3, level, keys[i]) for i in np.flatnonzero(can))
+    s = gs.concat(gs.cells_stars(3, level, [keys[i] for i in np.flatnonzero(can)]))
     q = g.to_galactocentric(s.positions)
     young = s.population == 0
     near = young & (np.hypot(q[:, 0] + g.R0_PC, q[:, 1]) < 1500.0)
@@ -77,7 +124,7 @@ def test_scale_height_and_length_recovered() -> None:
     can = ((np.abs(qc[:, 1]) < 40.0 + reach) & (np.abs(qc[:, 2]) < 40.0 + reach)
            & (-qc[:, 0] > 6000.0 - reach) & (-qc[:, 0] < 10300.0 + reach))
     keys = [keys[i] for i in np.flatnonzero(can)]
-    old = gs.concat(gs.cell_stars(3, level, k) for k in keys)
+    old = gs.concat(gs.cells_stars(3, level, keys))
     qo = g.to_galactocentric(old.positions)
     sel = (old.population == 2) & (np.abs(qo[:, 1]) < 40.0) & (np.abs(qo[:, 2]) < 40.0)
     n, edges = np.histogram(-qo[sel, 0], np.linspace(6000.0, 10300.0, 10))
