@@ -129,9 +129,17 @@ _MU_STEP = float(_MU[1] - _MU[0])
 
 def _lookup(table: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """Linear interpolation of a table on the uniform μ grid (clamped at the ends)."""
+    return _lookup_with(table, *_lookup_at(mu))
+
+
+def _lookup_at(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where μ falls on the uniform grid: (index of the node below, fraction to the next), shared by tables."""
     f = np.clip((mu - _MU[0]) / _MU_STEP, 0.0, len(_MU) - 1.000001)
     i = f.astype(np.int64)
-    w = f - i
+    return i, f - i
+
+
+def _lookup_with(table: np.ndarray, i: np.ndarray, w: np.ndarray) -> np.ndarray:
     return table[i] * (1.0 - w) + table[i + 1] * w
 
 
@@ -317,13 +325,21 @@ class _Evaluator:
         az = np.abs(q[:, 2])
         fields = g.arm_fields_fast(q)
         out = np.empty((len(g.POPULATIONS), len(q)))
+        radial: dict[float, np.ndarray] = {}  # (r − R0)/L, shared by the discs of one scale length
+        bar = None
         for i, p in enumerate(g.POPULATIONS):
             if p.kind == "disc":
-                out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * g.arm_factor(p, q, fields)
+                if p.scale_length not in radial:
+                    radial[p.scale_length] = (r - g.R0_PC) / p.scale_length
+                out[i] = np.exp(-radial[p.scale_length] - az / p.scale_height)
+                if p.arm_contrast != 0.0 and p.arms:  # (without arms the factor is 1)
+                    out[i] *= g.arm_factor(p, q, fields)
             else:
-                out[i] = g._shape(p, q)
+                if p.kind in ("bulge", "bar") and bar is None:
+                    bar = g._bar_coords(q)
+                out[i] = g._shape(p, q, bar)
         out *= self.lum[:, None]
-        return out, g.dust_disc(q, fields)
+        return out, g.dust_disc(q, fields, r)
 
 
 @dataclass(frozen=True)
@@ -414,7 +430,8 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
             closest2 = float(w @ w) - bq * bq
             near = closest2 < (4.0 * sig) ** 2
             if near.any():
-                sel = np.flatnonzero(near[ray])
+                # the samples within 40 σ of the ray's closest approach (farther, exp(−½ d²/σ²) < e^−800 is 0.0)
+                sel = np.flatnonzero(near[ray] & (np.abs(t_at + bq[ray]) < 40.0 * sig))
                 x = c[None, :] + t_at[sel][:, None] * u[ray[sel]]
                 d2 = np.sum((x - cc) ** 2, axis=-1)
                 dust_at[sel] += peak * np.exp(-0.5 * d2 / (sig * sig))
@@ -424,13 +441,18 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
                                axis=1)
         a_at = a_cum.ravel()[at]
         mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t_at, 1e-3)) - a_at
-        src_at = np.zeros((len(at), 3), dtype=np.float32)
-        for members, table in groups:
-            e = emis[members[0]][:, None] * rgb[members[0]][None, :]
-            for i in members[1:]:
-                e += emis[i][:, None] * rgb[i][None, :]
-            src_at += (e * _lookup(table, mu)[:, None]).astype(np.float32)
-        src_at *= np.exp(-(a_at[:, None] * (tau_per_av * ext)[None, :])).astype(np.float32)
+        cell, frac = _lookup_at(mu)
+        src_at = np.empty((len(at), 3), dtype=np.float32)
+        tau = tau_per_av * ext
+        for ch in range(3):  # a channel at a time: contiguous arrays, the same arithmetic per element
+            acc = np.zeros(len(at), dtype=np.float32)
+            for members, table in groups:
+                e = emis[members[0]] * rgb[members[0], ch]
+                for i in members[1:]:
+                    e += emis[i] * rgb[i, ch]
+                acc += (e * _lookup_with(table, cell, frac)).astype(np.float32)
+            acc *= np.exp(-(a_at * tau[ch])).astype(np.float32)
+            src_at[:, ch] = acc
         src = src_at[inv].reshape(len(u), m, 3)
         seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
         rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN

@@ -607,15 +607,16 @@ def bulge_bound(r: float) -> float:
     return math.exp(-r * r / (2.0 ** 2.5 * x0 * x0))
 
 
-def _shape(pop: Population, q: np.ndarray) -> np.ndarray:
-    """Unnormalised spatial shape of a population at galactocentric points q (..., 3)."""
+def _shape(pop: Population, q: np.ndarray, bar: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Unnormalised spatial shape of a population at galactocentric points q (..., 3); ``bar``: the points'
+    :func:`_bar_coords`, if at hand (the bulge and the bar share them)."""
     x, y, z = q[..., 0], q[..., 1], q[..., 2]
     if pop.kind == "disc":
         r = np.sqrt(x * x + y * y)
         return np.exp(-(r - R0_PC) / pop.scale_length - np.abs(z) / pop.scale_height) * arm_factor(pop, q)
     if pop.kind == "halo":
         return _halo_profile(np.sqrt(x * x + y * y + (z / HALO_FLATTENING) ** 2))
-    xp, yp = _bar_coords(q)
+    xp, yp = _bar_coords(q) if bar is None else bar
     if pop.kind == "bulge":
         return _bulge_shape(xp, yp, z)
     # long bar
@@ -751,10 +752,10 @@ _CLOUD_C, _CLOUD_S, _CLOUD_P = _cloud_arrays()
 _DUST_NORM = DUST_LOCAL_AV_PER_PC / (1.0 + DUST_ARM_CONTRAST * float(arm_fields(np.array([-R0_PC, 0.0, 0.0]))[2]))
 
 
-def dust_disc(q: np.ndarray, fields: np.ndarray | None = None) -> np.ndarray:
+def dust_disc(q: np.ndarray, fields: np.ndarray | None = None, r: np.ndarray | None = None) -> np.ndarray:
     """The smooth dust disc with its lanes, A_V per pc at galactocentric points (..., 3) (no named clouds);
-    ``fields``: :func:`arm_fields_fast` of q, if at hand."""
-    r = np.hypot(q[..., 0], q[..., 1])
+    ``fields``: :func:`arm_fields_fast` of q, ``r``: ``np.hypot(q[..., 0], q[..., 1])``, if at hand."""
+    r = np.hypot(q[..., 0], q[..., 1]) if r is None else r
     f = arm_fields_fast(q) if fields is None else fields
     disc = _DUST_NORM * np.exp(-(r - R0_PC) / DUST_SCALE_LENGTH_PC - np.abs(q[..., 2]) / DUST_SCALE_HEIGHT_PC)
     # the inner disc is largely cleared of dust inside ~3 kpc (except the bar's lanes): soft hole

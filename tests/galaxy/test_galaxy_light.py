@@ -177,14 +177,35 @@ def test_from_the_sun_the_light_follows_an_all_sky_photograph(sun_map: galaxy_li
     assert shape.allsky_rank_correlation(sun_map, photo) > 0.95
 
 
+def _plain_emission(populations: tuple[str, ...] | None, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each population's luminosity density and the disc's dust at galactocentric points, term by term."""
+    lum = np.array([galaxy_light._lum_per_shape(p) * g._norm(p) if populations is None or p.name in populations
+                    else 0.0 for p in g.POPULATIONS])
+    r, az, fields = np.hypot(q[:, 0], q[:, 1]), np.abs(q[:, 2]), g.arm_fields_fast(q)
+    out = np.empty((len(g.POPULATIONS), len(q)))
+    for i, p in enumerate(g.POPULATIONS):
+        if p.kind == "disc":
+            out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * g.arm_factor(p, q, fields)
+        else:
+            out[i] = g._shape(p, q)
+    return out * lum[:, None], g.dust_disc(q, fields)
+
+
+def _plain_lookup(table: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    f = np.clip((mu - galaxy_light._MU[0]) / galaxy_light._MU_STEP, 0.0, len(galaxy_light._MU) - 1.000001)
+    i = f.astype(np.int64)
+    return table[i] * (1.0 - (f - i)) + table[i + 1] * (f - i)
+
+
 def _reference_sky_map(camera: np.ndarray, m_lim: float, rows: int, cols: int,
                        populations: tuple[str, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The ray march written out plainly (every sample evaluated, one shell at a time): what ``make_sky_map``
-    computes with repeated samples evaluated once and the shells interpolated together."""
+    """The ray march written out plainly (every sample evaluated, all channels at once, one shell at a time):
+    what ``make_sky_map`` computes with repeated samples evaluated once, a channel at a time, the shells
+    interpolated together."""
     lt = galaxy_light
     c = np.asarray(camera, dtype=np.float64)
     dirs = lt.map_directions(lt.map_frame(c), rows, cols).reshape(-1, 3)
-    ev, rgb, groups = lt._Evaluator(populations), lt._pop_rgb(), lt._u_groups()
+    rgb, groups = lt._pop_rgb(), lt._u_groups()
     qc = g.to_galactocentric(c)
     dense = lt._dense_rays(c, dirs)
     rad = np.zeros((len(dirs), 3))
@@ -196,7 +217,7 @@ def _reference_sky_map(camera: np.ndarray, m_lim: float, rows: int, cols: int,
         u = dirs[idx]
         t, hit = lt._samples(c, u, chords=chords)
         q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]
-        emis, dust = ev(q.reshape(-1, 3))
+        emis, dust = _plain_emission(populations, q.reshape(-1, 3))
         emis = emis.reshape(len(g.POPULATIONS), len(u), t.shape[1])
         dust = dust.reshape(t.shape)
         for cc, sig, peak in zip(g._CLOUD_C, g._CLOUD_S, g._CLOUD_P, strict=True):
@@ -214,7 +235,7 @@ def _reference_sky_map(camera: np.ndarray, m_lim: float, rows: int, cols: int,
             e = emis[members[0]][:, :, None] * rgb[members[0]][None, None, :]
             for i in members[1:]:
                 e += emis[i][:, :, None] * rgb[i][None, None, :]
-            src += (e * lt._lookup(table, mu)[:, :, None]).astype(np.float32)
+            src += (e * _plain_lookup(table, mu)[:, :, None]).astype(np.float32)
         tau = g.EXTINCTION_RGB / (2.5 * math.log10(math.e))
         src *= np.exp(-(a_cum[:, :, None] * tau[None, None, :])).astype(np.float32)
         seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
