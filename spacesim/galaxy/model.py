@@ -513,7 +513,7 @@ def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
 
     >>> t = np.arange(27, dtype=np.float32).reshape(3, 3, 3)
     >>> _table_lookup(t, np.array([[0.0, 0.0, 0.0], [0.5, -0.25, 0.0], [2.0, 0.0, 0.0]]), 1.0).tolist()
-    [[12.0, 13.0, 14.0], [16.0, 17.0, 18.0], [0.0, 0.0, 0.0]]
+    [[12.0, 13.0, 14.0], [15.75, 16.75, 17.75], [0.0, 0.0, 0.0]]
     """
     n = t.shape[0]
     step = 2.0 * half / (n - 1)

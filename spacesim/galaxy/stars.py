@@ -234,6 +234,20 @@ def _boxes(level: int, keys: np.ndarray) -> list[_Box]:
     return out
 
 
+def _generator(words: list[int]) -> np.random.Generator:
+    """``numpy.random.default_rng(words)``. When every word fits 32 bits its seed sequence is given them as one
+    uint32 array: numpy splits each int of a list into 32-bit words (one word for 0), so the entropy and the
+    stream are the same, without converting the ints one by one.
+
+    >>> words = ([0, 7, 1 << 31], [1 << 40])
+    >>> [bool((_generator(w).random(3) == np.random.default_rng(w).random(3)).all()) for w in words]
+    [True, True]
+    """
+    if all(0 <= w < 1 << 32 for w in words):
+        return np.random.default_rng(np.array(words, dtype=np.uint32))
+    return np.random.default_rng(words)
+
+
 def cell_stars(seed: int, level: int, key: tuple[int, int, int]) -> CellStars:
     """The stars of cell ``key`` = (ix, iy, iz) of ``level``: a pure function of its arguments."""
     return cells_stars(seed, level, [key])[0]
@@ -262,7 +276,7 @@ def cells_stars(seed: int, level: int, keys: Sequence[tuple[int, int, int]]) -> 
             lam = _bound(pop, box) * vol * phi
             if lam < 1e-9:
                 continue
-            rng = np.random.default_rng([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
+            rng = _generator([seed, level, key[0] + _HALF, key[1] + _HALF, key[2] + _HALF, pi])
             n = int(rng.poisson(lam))
             if n == 0:
                 continue
