@@ -106,6 +106,7 @@ __all__ = [
     "population_density",
     "population_shape",
     "sample_pop_lf",
+    "sample_pop_lf_from",
     "search_targets",
     "star_density",
     "to_galactocentric",
@@ -390,11 +391,16 @@ def pop_lf_integral(pop: Population, m_lo: float, m_hi: float) -> float:
 
 def sample_pop_lf(pop: Population, rng: np.random.Generator, n: int, m_lo: float, m_hi: float) -> np.ndarray:
     """N absolute magnitudes drawn from Φ_pop restricted to [m_lo, m_hi)."""
+    return sample_pop_lf_from(pop, rng.random(n), m_lo, m_hi)
+
+
+def sample_pop_lf_from(pop: Population, u: np.ndarray, m_lo: float, m_hi: float) -> np.ndarray:
+    """The absolute magnitudes of Φ_pop restricted to [m_lo, m_hi) at uniform draws ``u`` ∈ [0, 1) (the
+    inverse of its cumulative distribution)."""
     c = _pop_cum(pop)
     c_lo, c_hi = float(np.interp(m_lo, _FINE_M, c)), float(np.interp(m_hi, _FINE_M, c))
-    u = c_lo + rng.random(n) * (c_hi - c_lo)
     keep = np.concatenate([[True], np.diff(c) > 0])  # np.interp needs increasing x
-    return np.interp(u, c[keep], _FINE_M[keep])
+    return np.interp(c_lo + u * (c_hi - c_lo), c[keep], _FINE_M[keep])
 
 
 def azimuth(q: np.ndarray) -> np.ndarray:

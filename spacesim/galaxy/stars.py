@@ -109,13 +109,17 @@ def main_sequence_bv(m_v: np.ndarray) -> np.ndarray:
 
 
 def _colours(rng: np.random.Generator, m: np.ndarray, old: bool) -> np.ndarray:
+    u_giant = rng.random(len(m))
+    return _colours_from(m, u_giant, rng.random(len(m)), old)
+
+
+def _colours_from(m: np.ndarray, u_giant: np.ndarray, u_bv: np.ndarray, old: bool) -> np.ndarray:
+    """B−V of stars of M_V ``m`` from their two uniform draws: is it a giant, and its giant colour."""
     bv = main_sequence_bv(m)
     p_giant = 0.55 * np.exp(-(((m - 0.5) / 1.3) ** 2))
     if old:
         p_giant = np.where(m < OLD_TURNOFF_M, 1.0, 0.0)
-    giant = rng.random(len(m)) < p_giant
-    bv = np.where(giant, 0.9 + 0.7 * rng.random(len(m)), bv)
-    return bv
+    return np.where(u_giant < p_giant, 0.9 + 0.7 * u_bv, bv)
 
 
 # -- completeness -------------------------------------------------------------------------------------
@@ -303,16 +307,32 @@ def cells_stars(seed: int, level: int, keys: Sequence[tuple[int, int, int]]) -> 
         cuts = np.cumsum([len(drawn[j][3]) for j in mine])[:-1]
         for j, v in zip(mine, np.split(values, cuts), strict=True):
             dens[j] = v
-    parts: list[list[CellStars]] = [[] for _ in keys]
-    for (ci, pi, rng, pos, accept_u, scale, a, b), d in zip(drawn, dens, strict=True):
+    # the accepted stars' three draws each, from their cell's generator in the order sample_pop_lf and
+    # _colours take them (magnitude, giant or not, giant colour); the arithmetic then for all cells at once
+    kept: list[tuple[int, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+    for (ci, pi, rng, pos, accept_u, scale, _a, _b), d in zip(drawn, dens, strict=True):
         keep = accept_u * scale < d
-        if not keep.any():
+        if keep.any():
+            n = int(keep.sum())
+            u_m = rng.random(n)
+            u_giant = rng.random(n)
+            kept.append((ci, pi, pos[keep], u_m, u_giant, rng.random(n)))
+    mags: dict[int, np.ndarray] = {}
+    colours: dict[int, np.ndarray] = {}
+    for pi, pop in enumerate(g.POPULATIONS):
+        mine = [j for j, k in enumerate(kept) if k[1] == pi]
+        if not mine:
             continue
-        pop = g.POPULATIONS[pi]
-        pos = pos[keep]
-        m = g.sample_pop_lf(pop, rng, len(pos), a, b)
-        bv = _colours(rng, m, pop.old)
-        parts[ci].append(CellStars(pos, m.astype(np.float32), bv.astype(np.float32),
+        a, b = max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)
+        m = g.sample_pop_lf_from(pop, np.concatenate([kept[j][3] for j in mine]), a, b)
+        bv = _colours_from(m, np.concatenate([kept[j][4] for j in mine]), np.concatenate([kept[j][5] for j in mine]),
+                           pop.old)
+        cuts = np.cumsum([len(kept[j][3]) for j in mine])[:-1]
+        for j, mj, bj in zip(mine, np.split(m, cuts), np.split(bv, cuts), strict=True):
+            mags[j], colours[j] = mj, bj
+    parts: list[list[CellStars]] = [[] for _ in keys]
+    for j, (ci, pi, pos, *_) in enumerate(kept):
+        parts[ci].append(CellStars(pos, mags[j].astype(np.float32), colours[j].astype(np.float32),
                                    np.full(len(pos), pi, dtype=np.int8)))
     return [concat(p) for p in parts]
 

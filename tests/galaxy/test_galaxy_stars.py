@@ -56,8 +56,13 @@ def _plain_cell(seed: int, level: int, key: tuple[int, int, int]) -> gs.CellStar
         pos = lo + rng.random((n, 3)) * size
         keep = rng.random(n) * (lam / (vol * phi)) < g.population_shape(pop, g.to_galactocentric(pos))
         if keep.any():
-            m = g.sample_pop_lf(pop, rng, int(keep.sum()), max(m_lo, pop.m_lo), min(m_hi, pop.m_hi))
-            bv = gs._colours(rng, m, pop.old)
+            c = g._pop_cum(pop)
+            c_lo, c_hi = (float(np.interp(v, g._FINE_M, c)) for v in (max(m_lo, pop.m_lo), min(m_hi, pop.m_hi)))
+            rising = np.concatenate([[True], np.diff(c) > 0])
+            m = np.interp(c_lo + rng.random(int(keep.sum())) * (c_hi - c_lo), c[rising], g._FINE_M[rising])
+            giant = rng.random(len(m)) < (np.where(m < gs.OLD_TURNOFF_M, 1.0, 0.0) if pop.old
+                                          else 0.55 * np.exp(-(((m - 0.5) / 1.3) ** 2)))
+            bv = np.where(giant, 0.9 + 0.7 * rng.random(len(m)), gs.main_sequence_bv(m))
             parts.append(gs.CellStars(pos[keep], m.astype(np.float32), bv.astype(np.float32),
                                       np.full(int(keep.sum()), pi, dtype=np.int8)))
     return gs.concat(parts)
