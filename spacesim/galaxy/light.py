@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +56,7 @@ __all__ = [
     "SkyMap",
     "gate_fraction",
     "make_sky_map",
+    "make_sky_maps",
     "remake_distance",
 ]
 
@@ -386,17 +387,28 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
     """Ray-march the galaxy's diffuse light (minus what is drawn as points) around ``camera``.
     ``populations``: the names of the populations whose light the map holds (all by default); the dust is
     always all of it, so the maps of disjoint sets of populations add up to the whole map."""
-    if populations is not None and not set(populations) <= {p.name for p in g.POPULATIONS}:
-        raise ValueError(f"unknown populations: {sorted(set(populations) - {p.name for p in g.POPULATIONS})}")
+    return make_sky_maps(camera, [populations], m_lim, rows, cols, chunk)[0]
+
+
+def make_sky_maps(camera: np.ndarray, population_sets: Sequence[Collection[str] | None], m_lim: float = 7.0,
+                  rows: int = MAP_ROWS, cols: int = MAP_COLS, chunk: int = 4096) -> list[SkyMap]:
+    """:func:`make_sky_map` for each set of populations (None: all), from one ray march: the samples, the model
+    and the dust are evaluated once; each map is the one ``make_sky_map`` makes for its set, bit for bit."""
+    names = {p.name for p in g.POPULATIONS}
+    for populations in population_sets:
+        if populations is not None and not set(populations) <= names:
+            raise ValueError(f"unknown populations: {sorted(set(populations) - names)}")
+    members = [[populations is None or p.name in populations for p in g.POPULATIONS] for populations in population_sets]
+    wanted = [p.name for i, p in enumerate(g.POPULATIONS) if any(m[i] for m in members)]
     c = np.asarray(camera, dtype=np.float64)
     frame = map_frame(c)
     dirs = map_directions(frame, rows, cols).reshape(-1, 3)
-    ev = _Evaluator(populations)
+    ev = _Evaluator(wanted)
     rgb = _pop_rgb()  # (7, 3)
     ext = g.EXTINCTION_RGB
     tau_per_av = 1.0 / (2.5 * math.log10(math.e))
     n = len(dirs)
-    rad = np.zeros((n, 3))
+    rads = [np.zeros((n, 3)) for _ in population_sets]
     a_shell = np.zeros((n, len(EXT_SHELLS)), dtype=np.float32)
     clouds = (g._CLOUD_C, g._CLOUD_S, g._CLOUD_P)
     groups = _u_groups()
@@ -442,23 +454,30 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
         a_at = a_cum.ravel()[at]
         mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t_at, 1e-3)) - a_at
         cell, frac = _lookup_at(mu)
-        src_at = np.empty((len(at), 3), dtype=np.float32)
         tau = tau_per_av * ext
-        for ch in range(3):  # a channel at a time: contiguous arrays, the same arithmetic per element
-            acc = np.zeros(len(at), dtype=np.float32)
-            for members, table in groups:
-                e = emis[members[0]] * rgb[members[0], ch]
-                for i in members[1:]:
-                    e += emis[i] * rgb[i, ch]
-                acc += (e * _lookup_with(table, cell, frac)).astype(np.float32)
-            acc *= np.exp(-(a_at * tau[ch])).astype(np.float32)
-            src_at[:, ch] = acc
-        src = src_at[inv].reshape(len(u), m, 3)
-        seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
-        rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
+        dim = [np.exp(-(a_at * tau[ch])).astype(np.float32) for ch in range(3)]
+        u_tables = [_lookup_with(table, cell, frac) for _, table in groups]
+        for member, rad in zip(members, rads, strict=True):
+            src_at = np.empty((len(at), 3), dtype=np.float32)
+            for ch in range(3):  # a channel at a time: contiguous arrays, the same arithmetic per element
+                acc = np.zeros(len(at), dtype=np.float32)
+                for (group, _), u_table in zip(groups, u_tables, strict=True):
+                    # a population outside the set adds exactly nothing (its emission would be 0.0)
+                    lit = [i for i in group if member[i]]
+                    if not lit:
+                        continue
+                    e = emis[lit[0]] * rgb[lit[0], ch]
+                    for i in lit[1:]:
+                        e += emis[i] * rgb[i, ch]
+                    acc += (e * u_table).astype(np.float32)
+                acc *= dim[ch]
+                src_at[:, ch] = acc
+            src = src_at[inv].reshape(len(u), m, 3)
+            seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
+            rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
         a_shell[idx] = _interp_shells(EXT_SHELLS, t, a_cum)
-    return SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
-                  a_shell.reshape(rows, cols, -1))
+    return [SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
+                   a_shell.reshape(rows, cols, -1).copy()) for rad in rads]
 
 
 def _interp_shells(xs: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:

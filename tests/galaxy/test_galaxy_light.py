@@ -289,3 +289,17 @@ def test_plane_tables_are_the_bilinear_corner_sum() -> None:
             want = want ** 3
         assert np.array_equal(got, want)
     assert fields[:, 0].max() > 0.5
+
+
+def test_maps_of_several_population_sets_from_one_march_are_the_maps_made_one_by_one() -> None:
+    from spacesim.galaxy import shape
+
+    cam = shape.edge_on_camera(40_000.0)[0]
+    sets: list[Any] = [("halo",), None, ("bulge", "bar", "thin-young"), ()]
+    maps = galaxy_light.make_sky_maps(cam, sets, 7.0, 16, 32, chunk=61)
+    for populations, m in zip(sets, maps, strict=True):
+        one = galaxy_light.make_sky_map(cam, 7.0, 16, 32, chunk=61, populations=populations)
+        assert np.array_equal(m.radiance, one.radiance) and np.array_equal(m.extinction, one.extinction)
+    assert maps[0].radiance.max() > 0.0 and maps[3].radiance.max() == 0.0
+    with pytest.raises(ValueError, match="unknown populations"):
+        galaxy_light.make_sky_maps(cam, [None, ("dark matter",)], 7.0, 4, 8)

@@ -125,9 +125,10 @@ def test_edge_on_the_halo_is_what_rounds_the_picture(edge_map: galaxy_light.SkyM
     names = [p.name for p in g.POPULATIONS]
     cam = edge_map.camera
     rows, cols = edge_map.radiance.shape[:2]
-    halo = shape.edge_on_view(galaxy_light.make_sky_map(cam, 7.0, rows, cols, populations=("halo",)))
-    rest = shape.edge_on_view(galaxy_light.make_sky_map(cam, 7.0, rows, cols,
-                                                        populations=[n for n in names if n != "halo"]))
+    # the two from one ray march (tests/galaxy/test_galaxy_light.py: the same maps as made one by one)
+    halo_map, rest_map = galaxy_light.make_sky_maps(cam, [("halo",), [n for n in names if n != "halo"]], 7.0,
+                                                    rows, cols)
+    halo, rest = shape.edge_on_view(halo_map), shape.edge_on_view(rest_map)
     full = shape.edge_on_view(edge_map)
     assert np.allclose(halo + rest, full, rtol=1e-4, atol=1e-6 * float(full.max()))
     assert 0.03 < halo.sum() / full.sum() < 0.12
