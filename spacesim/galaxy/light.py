@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from collections.abc import Collection
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +56,7 @@ __all__ = [
     "SkyMap",
     "gate_fraction",
     "make_sky_map",
+    "make_sky_maps",
     "remake_distance",
 ]
 
@@ -129,9 +130,17 @@ _MU_STEP = float(_MU[1] - _MU[0])
 
 def _lookup(table: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """Linear interpolation of a table on the uniform μ grid (clamped at the ends)."""
+    return _lookup_with(table, *_lookup_at(mu))
+
+
+def _lookup_at(mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where μ falls on the uniform grid: (index of the node below, fraction to the next), shared by tables."""
     f = np.clip((mu - _MU[0]) / _MU_STEP, 0.0, len(_MU) - 1.000001)
     i = f.astype(np.int64)
-    w = f - i
+    return i, f - i
+
+
+def _lookup_with(table: np.ndarray, i: np.ndarray, w: np.ndarray) -> np.ndarray:
     return table[i] * (1.0 - w) + table[i + 1] * w
 
 
@@ -317,13 +326,21 @@ class _Evaluator:
         az = np.abs(q[:, 2])
         fields = g.arm_fields_fast(q)
         out = np.empty((len(g.POPULATIONS), len(q)))
+        radial: dict[float, np.ndarray] = {}  # (r − R0)/L, shared by the discs of one scale length
+        bar = None
         for i, p in enumerate(g.POPULATIONS):
             if p.kind == "disc":
-                out[i] = np.exp(-(r - g.R0_PC) / p.scale_length - az / p.scale_height) * g.arm_factor(p, q, fields)
+                if p.scale_length not in radial:
+                    radial[p.scale_length] = (r - g.R0_PC) / p.scale_length
+                out[i] = np.exp(-radial[p.scale_length] - az / p.scale_height)
+                if p.arm_contrast != 0.0 and p.arms:  # (without arms the factor is 1)
+                    out[i] *= g.arm_factor(p, q, fields)
             else:
-                out[i] = g._shape(p, q)
+                if p.kind in ("bulge", "bar") and bar is None:
+                    bar = g._bar_coords(q)
+                out[i] = g._shape(p, q, bar)
         out *= self.lum[:, None]
-        return out, g.dust_disc(q, fields)
+        return out, g.dust_disc(q, fields, r)
 
 
 @dataclass(frozen=True)
@@ -370,17 +387,28 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
     """Ray-march the galaxy's diffuse light (minus what is drawn as points) around ``camera``.
     ``populations``: the names of the populations whose light the map holds (all by default); the dust is
     always all of it, so the maps of disjoint sets of populations add up to the whole map."""
-    if populations is not None and not set(populations) <= {p.name for p in g.POPULATIONS}:
-        raise ValueError(f"unknown populations: {sorted(set(populations) - {p.name for p in g.POPULATIONS})}")
+    return make_sky_maps(camera, [populations], m_lim, rows, cols, chunk)[0]
+
+
+def make_sky_maps(camera: np.ndarray, population_sets: Sequence[Collection[str] | None], m_lim: float = 7.0,
+                  rows: int = MAP_ROWS, cols: int = MAP_COLS, chunk: int = 4096) -> list[SkyMap]:
+    """:func:`make_sky_map` for each set of populations (None: all), from one ray march: the samples, the model
+    and the dust are evaluated once; each map is the one ``make_sky_map`` makes for its set, bit for bit."""
+    names = {p.name for p in g.POPULATIONS}
+    for populations in population_sets:
+        if populations is not None and not set(populations) <= names:
+            raise ValueError(f"unknown populations: {sorted(set(populations) - names)}")
+    members = [[populations is None or p.name in populations for p in g.POPULATIONS] for populations in population_sets]
+    wanted = [p.name for i, p in enumerate(g.POPULATIONS) if any(m[i] for m in members)]
     c = np.asarray(camera, dtype=np.float64)
     frame = map_frame(c)
     dirs = map_directions(frame, rows, cols).reshape(-1, 3)
-    ev = _Evaluator(populations)
+    ev = _Evaluator(wanted)
     rgb = _pop_rgb()  # (7, 3)
     ext = g.EXTINCTION_RGB
     tau_per_av = 1.0 / (2.5 * math.log10(math.e))
     n = len(dirs)
-    rad = np.zeros((n, 3))
+    rads = [np.zeros((n, 3)) for _ in population_sets]
     a_shell = np.zeros((n, len(EXT_SHELLS)), dtype=np.float32)
     clouds = (g._CLOUD_C, g._CLOUD_S, g._CLOUD_P)
     groups = _u_groups()
@@ -397,45 +425,78 @@ def make_sky_map(camera: np.ndarray, m_lim: float = 7.0, rows: int = MAP_ROWS, c
         u = dirs[idx]
         t, hit = _samples(c, u, chords=s0 >= n_plain)
         m = t.shape[1]
-        q = qc[None, None, :] + t[:, :, None] * g.icrs_to_galactic(u)[:, None, :]  # galactocentric samples
-        emis, dust = ev(q.reshape(-1, 3))
-        emis = emis.reshape(len(g.POPULATIONS), len(u), m)
-        dust = dust.reshape(len(u), m)
+        # a sample at the same distance as the one before it (the sets clipped to the camera or the bound) is
+        # the same point: the model is evaluated once per distinct point, its values copied to the repeats
+        # (whose segments have zero length)
+        first = np.ones(t.shape, dtype=bool)
+        first[:, 1:] = t[:, 1:] != t[:, :-1]
+        at = np.flatnonzero(first)
+        inv = np.cumsum(first.ravel()) - 1
+        ray = at // m
+        t_at = t.ravel()[at]
+        q = qc[None, :] + t_at[:, None] * g.icrs_to_galactic(u)[ray]  # galactocentric samples
+        emis, dust_at = ev(q)
         for cc, sig, peak in zip(*clouds, strict=True):
             w = c - cc
             bq = u @ w
             closest2 = float(w @ w) - bq * bq
             near = closest2 < (4.0 * sig) ** 2
             if near.any():
-                x = c[None, None, :] + t[near][:, :, None] * u[near][:, None, :]
+                # the samples within 40 σ of the ray's closest approach (farther, exp(−½ d²/σ²) < e^−800 is 0.0)
+                sel = np.flatnonzero(near[ray] & (np.abs(t_at + bq[ray]) < 40.0 * sig))
+                x = c[None, :] + t_at[sel][:, None] * u[ray[sel]]
                 d2 = np.sum((x - cc) ** 2, axis=-1)
-                dust[near] += peak * np.exp(-0.5 * d2 / (sig * sig))
+                dust_at[sel] += peak * np.exp(-0.5 * d2 / (sig * sig))
+        dust = dust_at[inv].reshape(len(u), m)
         dt = np.diff(t, axis=1)
         a_cum = np.concatenate([np.zeros((len(u), 1)), np.cumsum(0.5 * (dust[:, 1:] + dust[:, :-1]) * dt, axis=1)],
                                axis=1)
-        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t, 1e-3)) - a_cum
-        src = np.zeros((len(u), m, 3), dtype=np.float32)
-        for members, table in groups:
-            e = emis[members[0]][:, :, None] * rgb[members[0]][None, None, :]
-            for i in members[1:]:
-                e += emis[i][:, :, None] * rgb[i][None, None, :]
-            src += (e * _lookup(table, mu)[:, :, None]).astype(np.float32)
-        src *= np.exp(-(a_cum[:, :, None] * (tau_per_av * ext)[None, None, :])).astype(np.float32)
-        seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
-        rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
-        for k, r_shell in enumerate(EXT_SHELLS):
-            a_shell[idx, k] = _interp_rows(r_shell, t, a_cum)
-    return SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
-                  a_shell.reshape(rows, cols, -1))
+        a_at = a_cum.ravel()[at]
+        mu = (m_lim + 5.0) - 5.0 * np.log10(np.maximum(t_at, 1e-3)) - a_at
+        cell, frac = _lookup_at(mu)
+        tau = tau_per_av * ext
+        dim = [np.exp(-(a_at * tau[ch])).astype(np.float32) for ch in range(3)]
+        u_tables = [_lookup_with(table, cell, frac) for _, table in groups]
+        for member, rad in zip(members, rads, strict=True):
+            src_at = np.empty((len(at), 3), dtype=np.float32)
+            for ch in range(3):  # a channel at a time: contiguous arrays, the same arithmetic per element
+                acc = np.zeros(len(at), dtype=np.float32)
+                for (group, _), u_table in zip(groups, u_tables, strict=True):
+                    # a population outside the set adds exactly nothing (its emission would be 0.0)
+                    lit = [i for i in group if member[i]]
+                    if not lit:
+                        continue
+                    e = emis[lit[0]] * rgb[lit[0], ch]
+                    for i in lit[1:]:
+                        e += emis[i] * rgb[i, ch]
+                    acc += (e * u_table).astype(np.float32)
+                acc *= dim[ch]
+                src_at[:, ch] = acc
+            src = src_at[inv].reshape(len(u), m, 3)
+            seg = 0.5 * (src[:, 1:] + src[:, :-1]) * dt[:, :, None]
+            rad[idx] = np.where(hit[:, None], seg.sum(axis=1), 0.0) * FLUX_PER_LSUN
+        a_shell[idx] = _interp_shells(EXT_SHELLS, t, a_cum)
+    return [SkyMap(c, frame, float(m_lim), rad.reshape(rows, cols, 3).astype(np.float32), EXT_SHELLS.copy(),
+                   a_shell.reshape(rows, cols, -1).copy()) for rad in rads]
 
 
-def _interp_rows(x: float, t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Per row, y interpolated at t = x (t sorted per row; beyond the last sample: the last value)."""
-    idx = np.clip((t < x).sum(axis=1), 1, t.shape[1] - 1)
-    r = np.arange(len(t))
-    t0, t1 = t[r, idx - 1], t[r, idx]
-    y0, y1 = y[r, idx - 1], y[r, idx]
-    w = np.clip((x - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
+def _interp_shells(xs: np.ndarray, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Per row, y interpolated at each t = xs[k] (xs ascending, t sorted per row; beyond the last sample: the
+    last value), shape (rows, len(xs)) float32.
+
+    >>> t = np.array([[0.0, 1.0, 3.0], [0.0, 2.0, 2.0]])
+    >>> _interp_shells(np.array([0.5, 2.0, 9.0]), t, 10.0 * t).tolist()
+    [[5.0, 20.0, 30.0], [5.0, 20.0, 20.0]]
+    """
+    n, m = t.shape
+    k = len(xs)
+    # the number of samples below xs[j] in each row: samples with np.searchsorted(xs, t, "right") ≤ j
+    p = np.searchsorted(xs, t, side="right")
+    below = np.bincount((np.arange(n)[:, None] * (k + 1) + p).ravel(), minlength=n * (k + 1))
+    idx = np.clip(below.reshape(n, k + 1).cumsum(axis=1)[:, :k], 1, m - 1)
+    t0, t1 = np.take_along_axis(t, idx - 1, axis=1), np.take_along_axis(t, idx, axis=1)
+    y0, y1 = np.take_along_axis(y, idx - 1, axis=1), np.take_along_axis(y, idx, axis=1)
+    w = np.clip((xs[None, :] - t0) / np.maximum(t1 - t0, 1e-9), 0.0, 1.0)
     return (y0 + w * (y1 - y0)).astype(np.float32)
 
 
