@@ -128,6 +128,9 @@ class _Glyphs:
         self.texture: moderngl.Texture | None = ctx.texture(self.size, 4, img.tobytes())
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self._layouts: dict[str, tuple[np.ndarray, float]] = {}
+        #: :meth:`quads`' answers by (text, whole pixel x0, y0, rgba): a label that stays where it was (a star's
+        #: while a body's name moves beside it) is not laid out into vertices again
+        self._quads: dict[tuple[str, int, int, tuple[float, ...]], np.ndarray] = {}
 
     def layout(self, text: str) -> tuple[np.ndarray, float]:
         """((n, 6) per glyph: x offset, width, u0, v0, u1, v1; the label's width in pixels). Cached."""
@@ -149,7 +152,14 @@ class _Glyphs:
         return out
 
     def quads(self, text: str, x0: float, y0: float, rgba: tuple[float, ...]) -> np.ndarray:
-        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0)."""
+        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0); cached (read-only:
+        the same vertices for the same text, whole pixel and colour)."""
+        key = (text, math.floor(x0), math.floor(y0), tuple(rgba))
+        hit = self._quads.get(key)
+        if hit is not None:
+            return hit
+        if len(self._quads) > 4096:
+            self._quads.clear()
         arr, _ = self.layout(text)
         n = len(arr)
         out = np.empty((n, 6, _FLOATS), dtype=np.float32)
@@ -165,7 +175,10 @@ class _Glyphs:
             out[:, k, 2] = u
             out[:, k, 3] = v
         out[:, :, 4:8] = rgba
-        return out.reshape(-1, _FLOATS)
+        flat = out.reshape(-1, _FLOATS)
+        flat.flags.writeable = False
+        self._quads[key] = flat
+        return flat
 
     def release(self) -> None:
         if self.texture is not None:
