@@ -128,9 +128,8 @@ class _Glyphs:
         self.texture: moderngl.Texture | None = ctx.texture(self.size, 4, img.tobytes())
         self.texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self._layouts: dict[str, tuple[np.ndarray, float]] = {}
-        #: :meth:`quads`' answers by (text, whole pixel x0, y0, rgba): a label that stays where it was (a star's
-        #: while a body's name moves beside it) is not laid out into vertices again
-        self._quads: dict[tuple[str, int, int, tuple[float, ...]], np.ndarray] = {}
+        #: :meth:`quads`' glyph corners (position, uv; colour unset) by (text, whole pixel x0, y0)
+        self._quads: dict[tuple[str, int, int], np.ndarray] = {}
 
     def layout(self, text: str) -> tuple[np.ndarray, float]:
         """((n, 6) per glyph: x offset, width, u0, v0, u1, v1; the label's width in pixels). Cached."""
@@ -152,32 +151,32 @@ class _Glyphs:
         return out
 
     def quads(self, text: str, x0: float, y0: float, rgba: tuple[float, ...]) -> np.ndarray:
-        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0); cached (read-only:
-        the same vertices for the same text, whole pixel and colour)."""
-        key = (text, math.floor(x0), math.floor(y0), tuple(rgba))
-        hit = self._quads.get(key)
-        if hit is not None:
-            return hit
-        if len(self._quads) > 4096:
-            self._quads.clear()
-        arr, _ = self.layout(text)
-        n = len(arr)
-        out = np.empty((n, 6, _FLOATS), dtype=np.float32)
-        xl = math.floor(x0) + arr[:, 0]
-        xr = xl + arr[:, 1]
-        yt, yb = float(math.floor(y0)), float(math.floor(y0) + self.height)
-        u0, v0, u1, v1 = arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5]
-        # texture row r of the atlas is image row r (uploaded top first): v grows downward like y
-        for k, (x, y, u, v) in enumerate(((xl, yt, u0, v0), (xr, yt, u1, v0), (xr, yb, u1, v1),
-                                           (xl, yt, u0, v0), (xr, yb, u1, v1), (xl, yb, u0, v1))):
-            out[:, k, 0] = x
-            out[:, k, 1] = y
-            out[:, k, 2] = u
-            out[:, k, 3] = v
-        out[:, :, 4:8] = rgba
-        flat = out.reshape(-1, _FLOATS)
-        flat.flags.writeable = False
-        self._quads[key] = flat
+        """(6n, 8) vertices drawing ``text`` with its box's top-left at whole pixel (x0, y0); the glyphs' corners
+        kept by (text, whole pixel), so a label that stays put (a star's, while a body's name moves beside it
+        or the eye's adaptation fades it) is only coloured again."""
+        key = (text, math.floor(x0), math.floor(y0))
+        corners = self._quads.get(key)
+        if corners is None:
+            if len(self._quads) > 4096:
+                self._quads.clear()
+            arr, _ = self.layout(text)
+            n = len(arr)
+            out = np.empty((n, 6, _FLOATS), dtype=np.float32)
+            xl = math.floor(x0) + arr[:, 0]
+            xr = xl + arr[:, 1]
+            yt, yb = float(math.floor(y0)), float(math.floor(y0) + self.height)
+            u0, v0, u1, v1 = arr[:, 2], arr[:, 3], arr[:, 4], arr[:, 5]
+            # texture row r of the atlas is image row r (uploaded top first): v grows downward like y
+            for k, (x, y, u, v) in enumerate(((xl, yt, u0, v0), (xr, yt, u1, v0), (xr, yb, u1, v1),
+                                               (xl, yt, u0, v0), (xr, yb, u1, v1), (xl, yb, u0, v1))):
+                out[:, k, 0] = x
+                out[:, k, 1] = y
+                out[:, k, 2] = u
+                out[:, k, 3] = v
+            corners = out.reshape(-1, _FLOATS)
+            self._quads[key] = corners
+        flat = corners.copy()
+        flat[:, 4:8] = rgba
         return flat
 
     def release(self) -> None:
@@ -654,12 +653,13 @@ class SkyMarks(GLOwner):
             bright |= np.isin(self._lab_idx, figure_stars)
         ok = proj.in_front(eye) & bright & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
         out = []
-        for k in np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")].tolist():
-            if self.target is not None and int(self._lab_idx[k]) == self.target:
+        rows = np.flatnonzero(ok)[np.argsort(m[ok], kind="stable")]
+        alphas = np.clip(0.35 + 0.65 * (limit - m[rows]) / 2.0, 0.35, 1.0).tolist()
+        xs, ys, idx = px[rows, 0].tolist(), px[rows, 1].tolist(), self._lab_idx[rows].tolist()
+        for j, k in enumerate(rows.tolist()):
+            if self.target is not None and int(idx[j]) == self.target:
                 continue
-            alpha = float(np.clip(0.35 + 0.65 * (limit - m[k]) / 2.0, 0.35, 1.0))
-            out.append(_Label((float(px[k, 0]), float(px[k, 1])), self._lab_text[k], "star", alpha,
-                              int(self._lab_idx[k]), 4.0 * self.scale))
+            out.append(_Label((xs[j], ys[j]), self._lab_text[k], "star", alphas[j], int(idx[j]), 4.0 * self.scale))
         return out
 
     def _deepsky_object_labels(self, proj: Projector, fov_deg: float) -> list[_Label]:
@@ -672,10 +672,11 @@ class SkyMarks(GLOwner):
         ok = (proj.in_front(eye) & (self._ds_mag < limit) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0)
               & (px[:, 1] < h))
         out = []
-        for k in np.flatnonzero(ok)[np.argsort(self._ds_mag[ok], kind="stable")].tolist():
-            alpha = float(np.clip(0.35 + 0.65 * (limit - self._ds_mag[k]) / 2.0, 0.35, 1.0))
-            out.append(_Label((float(px[k, 0]), float(px[k, 1])), self._ds_text[k], "deepsky", alpha, -2 - int(k),
-                              6.0 * self.scale))
+        rows = np.flatnonzero(ok)[np.argsort(self._ds_mag[ok], kind="stable")]
+        alphas = np.clip(0.35 + 0.65 * (limit - self._ds_mag[rows]) / 2.0, 0.35, 1.0).tolist()
+        xs, ys = px[rows, 0].tolist(), px[rows, 1].tolist()
+        for j, k in enumerate(rows.tolist()):
+            out.append(_Label((xs[j], ys[j]), self._ds_text[k], "deepsky", alphas[j], -2 - k, 6.0 * self.scale))
         return out
 
     def _extra_labels(self, extra: list[tuple[float, float, str, float, float, float]], size: tuple[int, int],
