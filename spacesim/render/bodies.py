@@ -119,6 +119,8 @@ _C_KM_S = 299792.458
 #: the scale heights of air above the limb that a resolved body's quad reaches, and that shaders/body.frag's
 #: limb glow reaches (where its loop stops): the square that holds all its ray cast lights reaches the latter
 _QUAD_HEIGHTS, _CAST_HEIGHTS = 10.0, 12.0
+#: the most rectangles shaders/body_rects.vert draws in one call (its ``rects`` array)
+_RECTS_PER_DRAW = 32
 #: the sides of the polygon round a ringed planet's rings whose image bounds the pixels they can light
 _RING_SIDES = 64
 _Rect = tuple[float, float, float, float]
@@ -154,6 +156,8 @@ class BodyLayer(GLOwner):
         self._seen_key: tuple[Any, ...] | None = None
         self._seen_cache: tuple[BodyStates, _Seen] | None = None
         self._visible_last: tuple[tuple[Any, ...], np.ndarray] | None = None  # _visible's last question, answer
+        # _star_look's last question (but the settings), the settings, the answer
+        self._look_last: tuple[tuple[float, ...], Any, photometry.StarLook | None] | None = None
         #: a body that is only a point joins a batch of point sprites (one draw call for a run of them); False
         #: draws each one as its own quad through ``shaders/body.frag`` (the same light: a test compares them)
         self.batch_points = True
@@ -181,8 +185,12 @@ class BodyLayer(GLOwner):
         #: the last frame's disc whose glare round its ray cast's square it leaves to :meth:`tone_overlay`: the
         #: uniforms body_glare.frag would take, and the bands round that square (NDC) its glare reaches
         self._overlay: tuple[dict[str, Any], list[_Rect]] | None = None
-        #: the glare's tone map by diffuse: (vertex array, its uniforms by name)
-        self._glare_tone: dict[bool, tuple[Any, dict[str, Any]]] = {}
+        #: the glare's tone map by (diffuse, merged draw): (vertex array, its uniforms by name)
+        self._glare_tone: dict[tuple[bool, bool], tuple[Any, dict[str, Any]]] = {}
+        #: the rectangles of the glare and of its tone map drawn in one draw call (``shaders/body_rects.vert``:
+        #: the same triangles, the same pixels); False: one strip each through ``shaders/rect.vert`` (a test
+        #: compares)
+        self.merge_rects = True
         ctx = stars.ctx
         self._max_point = float(ctx.info.get("GL_POINT_SIZE_RANGE", (1.0, 64.0))[1])
         self._points: list[tuple[float, ...]] = []
@@ -191,13 +199,10 @@ class BodyLayer(GLOwner):
         self._extents: np.ndarray | None = None  # _extent of each row of BODIES (made on first use)
         try:
             self._variant((("RESOLVED", 0),))  # the point sources' (compiled now: a broken shader fails here)
-            glare = read_text("shaders", "body_glare.frag")
-            self._glare: dict[bool, tuple[moderngl.VertexArray, dict[str, Any]]] = {}
+            #: the glare's programs (body_glare.frag over rectangles) by (the point's own terms, merged draw)
+            self._glare: dict[tuple[bool, bool], tuple[moderngl.VertexArray, dict[str, Any]]] = {}
             for terms in (False, True):  # with and without the point's own terms (0 < w < 1, w = 1)
-                prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"), fragment_shader=(
-                    glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms else glare)))
-                self._glare[terms] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                    "rect", "centre_px", "color", "point", "disc", "sprite", "reach") if n in prog})
+                self._glare_program(terms)
             self._points_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "body_points.vert"),
                                                      fragment_shader=read_text("shaders", "body_points.frag")))
             self._points_vbo = self.own(ctx.buffer(reserve=len(BODIES) * _POINT_FLOATS * 4))
@@ -271,12 +276,11 @@ class BodyLayer(GLOwner):
         if self._overlay is None:
             return
         shared, rects = self._overlay
-        if diffuse not in self._glare_tone:
-            prog = self.own(ctx.program(vertex_shader=read_text("shaders", "rect.vert"),
-                                        fragment_shader=tone_source_over_hdr("body_glare_tone.frag", diffuse)))
-            self._glare_tone[diffuse] = (self.own(ctx.vertex_array(prog, [])), {n: prog[n] for n in (
-                "rect", "pad", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared) if n in prog})
-        vao, u = self._glare_tone[diffuse]
+        key = (diffuse, self.merge_rects)
+        if key not in self._glare_tone:
+            self._glare_tone[key] = self._rect_program(tone_source_over_hdr("body_glare_tone.frag", diffuse), (
+                "pad", "hdr", "guard", "diffuse", "diffuse_extent", "diffuse_on", *shared))
+        vao, u = self._glare_tone[key]
         # (into a window's own framebuffer each band a little wider, as the renderer's rectangles: the glare's
         # window ends inside the bands, and they meet the square tone-mapped as it is on whole pixels)
         values: dict[str, Any] = {"hdr": 0, "guard": guard, "pad": self.stars.rect_pad(), **shared}
@@ -286,16 +290,46 @@ class BodyLayer(GLOwner):
             values.update(diffuse=DIFFUSE_UNIT, diffuse_extent=self._viewport, diffuse_on=1.0)
         self._draw_rects(vao, u, values, rects)
 
+    def _rect_program(self, fragment: str, names: tuple[str, ...]) -> tuple[Any, dict[str, Any]]:
+        """A program of ``fragment`` over rectangles (owned by the layer): its vertex array and its uniforms
+        among ``names`` (and the rectangles' own), the vertex stage ``shaders/body_rects.vert`` (many in one
+        draw) or, :attr:`merge_rects` off, ``shaders/rect.vert`` (one a draw)."""
+        vertex = "body_rects.vert" if self.merge_rects else "rect.vert"
+        prog = self.own(self.ctx.program(vertex_shader=read_text("shaders", vertex), fragment_shader=fragment))
+        return self.own(self.ctx.vertex_array(prog, [])), {n: prog[n] for n in ("rect", "rects", *names)
+                                                           if n in prog}
+
+    def _glare_program(self, terms: bool) -> tuple[Any, dict[str, Any]]:
+        """``shaders/body_glare.frag`` with (``terms``) or without the point's own terms, over rectangles
+        (:meth:`_rect_program`), made on first use."""
+        key = (terms, self.merge_rects)
+        if key not in self._glare:
+            glare = read_text("shaders", "body_glare.frag")
+            self._glare[key] = self._rect_program(glare.replace("\n", "\n#define POINT_TERMS\n", 1) if terms
+                                                  else glare, ("centre_px", "color", "point", "disc", "sprite",
+                                                               "reach"))
+        return self._glare[key]
+
     def _draw_rects(self, vao: Any, u: dict[str, Any], values: dict[str, Any],
                     rects: list[tuple[float, float, float, float]]) -> None:
-        """Set the ``values`` the variant ``u`` has, then draw ``vao`` over each of ``rects`` (NDC x0, y0, x1,
-        y1), one strip each."""
+        """Set the ``values`` the program's uniforms ``u`` have, then draw ``vao`` over each of ``rects`` (NDC
+        x0, y0, x1, y1): up to :data:`_RECTS_PER_DRAW` in one draw call (``shaders/body_rects.vert``), or one
+        strip each (``shaders/rect.vert``)."""
         for n, v in values.items():
             _set(u, n, v)
-        for r4 in rects:
-            u["rect"].value = r4
-            vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
-        self.draw_calls += len(rects)
+        if "rects" not in u:
+            for r4 in rects:
+                u["rect"].value = r4
+                vao.render(moderngl.TRIANGLE_STRIP, vertices=4)
+            self.draw_calls += len(rects)
+            return
+        for k in range(0, len(rects), _RECTS_PER_DRAW):
+            chunk = rects[k:k + _RECTS_PER_DRAW]
+            data = np.zeros((_RECTS_PER_DRAW, 4), dtype=np.float32)
+            data[:len(chunk)] = chunk
+            u["rects"].write(data.tobytes())
+            vao.render(moderngl.TRIANGLES, vertices=6 * len(chunk))
+            self.draw_calls += 1
 
     # -- drawing --------------------------------------------------------------------------------------------
     def seen_from(self, position: np.ndarray) -> bool:
@@ -400,13 +434,24 @@ class BodyLayer(GLOwner):
         dist = float(seen[1][i])
         rho = math.asin(min(1.0, float(st.radius_pc[i]) / dist)) * ppr
         mag = float(st.magnitude[i] + seen[2][i])
-        if rho < photometry.DISC_FULL or photometry.star_look(mag, settings, fov, stops, disc_radius_px=rho) is None:
+        if rho < photometry.DISC_FULL or self._star_look(mag, settings, fov, stops, rho) is None:
             return None
         half = math.asin(min(1.0, float(st.polar_radius_pc[i]) / dist)) - _COVER_MARGIN_PX / ppr
         if half <= 0.0:
             return None
         axis = seen[0][i] / dist
         return (float(axis[0]), float(axis[1]), float(axis[2]), half)
+
+    def _star_look(self, mag: float, settings: RenderSettings, fov: float, stops: float,
+                   rho: float) -> photometry.StarLook | None:
+        """:func:`spacesim.sky.photometry.star_look` of a disc of ``rho`` px, its last answer kept: star_cover and
+        draw_into of one frame ask it for the same nearest body."""
+        key = (mag, fov, stops, rho)
+        last = self._look_last
+        if last is None or last[0] != key or last[1] is not settings:
+            last = self._look_last = (key, settings, photometry.star_look(mag, settings, fov, stops,
+                                                                          disc_radius_px=rho))
+        return last[2]
 
     def _visible(self, st: BodyStates, seen: tuple[np.ndarray, np.ndarray, np.ndarray], rot: np.ndarray,
                  ppr: float, settings: RenderSettings, fov: float, stops: float, view_half: float) -> np.ndarray:
@@ -450,7 +495,7 @@ class BodyLayer(GLOwner):
         # a resolved body's rings and air reach beyond its globe: ang_x, the angular radius of all it draws
         ext = self._extent(name) if rho > photometry.DISC_START else 1.0
         ang_x = math.asin(min(1.0, ext * radius / dist)) if ext > 1.0 else ang
-        look = photometry.star_look(mag, settings, fov, stops, disc_radius_px=rho)
+        look = self._star_look(mag, settings, fov, stops, rho)
         if look is None:
             return
         w = _smoothstep(photometry.DISC_START, photometry.DISC_FULL, rho) if rho > photometry.DISC_START else 0.0
@@ -555,7 +600,6 @@ class BodyLayer(GLOwner):
             if handed:  # the square meets the bands whose glare the tone map adds on whole pixels (tone_overlay)
                 inner = _whole_pixels(inner, rect, view)
                 casts = [inner]
-            _set(u, "rect", tuple(float(v) for v in inner))
             if half:
                 # the nearest body drawn: the tone map brings it up (nothing is drawn over it after)
                 fuse = self.fuse_tone and i == self._last_row
@@ -586,7 +630,7 @@ class BodyLayer(GLOwner):
                 frame = _frame_rects(rect, inner)
                 lit = [rect]
             if frame:  # around the square: the same light without the ray cast
-                self._draw_rects(*self._glare[terms], shared, frame)
+                self._draw_rects(*self._glare_program(terms), shared, frame)
             self._rects.extend(lit)
         anchor, disc_px = centre_px, rho
         if huge and eye[2] < 0.0:  # a disc filling much of the view: its true centre and silhouette radius
@@ -807,23 +851,7 @@ class BodyLayer(GLOwner):
         """The bodies (rows, at most :data:`MAX_OCCLUDERS`, nearest the Sun's direction first) whose shadow
         may fall on body ``i``: between it and the Sun, within the Sun's, the occluder's and the body's
         angular radii of the line to the Sun as seen from the body."""
-        if i == 0:
-            return []
-        p = st.position_pc
-        v = p - p[i]
-        d = np.linalg.norm(v, axis=1)
-        s = st.sun_direction[i]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            along = v @ s
-            sep = np.arctan2(np.linalg.norm(np.cross(v, s), axis=1), along)
-            reach = (np.arcsin(np.clip(st.radius_pc[0] / d[0], 0.0, 1.0))
-                     + np.arcsin(np.clip(st.radius_pc / d, 0.0, 1.0))
-                     + 1.1 * np.arcsin(np.clip(st.radius_pc[i] / d, 0.0, 1.0)))
-        ok = (along > 0.0) & (sep < reach)
-        ok[0] = ok[i] = False
-        rows = np.nonzero(ok)[0]
-        rows = rows[np.argsort(sep[rows] - reach[rows], kind="stable")]
-        return [int(j) for j in rows[:MAX_OCCLUDERS]]
+        return occluders(i, st)
 
     def sunlit_fraction(self, i: int, st: BodyStates, occ: list[int]) -> float:
         """The sunlight reaching body ``i``'s centre past the occluders ``occ`` (rows), relative to full
@@ -916,6 +944,40 @@ class BodyLayer(GLOwner):
                 u["occ"].write(slots.tobytes())
             if "occ_tint" in u:
                 u["occ_tint"].write(tints.tobytes())
+
+
+def occluders(i: int, st: BodyStates) -> list[int]:
+    """:meth:`BodyLayer.occluders`: the rows (at most :data:`MAX_OCCLUDERS`, nearest the Sun's direction first)
+    between body ``i`` and the Sun whose angular distance from the Sun's centre, seen from body ``i``, is under
+    the Sun's, the occluder's and 1.1 times body ``i``'s angular radii there."""
+    if i == 0:
+        return []
+    # only the rows ahead toward the Sun (along > 0) can qualify: the rest is worked out for them alone, in
+    # the same float64 operations row by row (the norms' sums in the same order), so the same rows in the
+    # same order — a few small numpy calls instead of twenty over every row
+    v = st.position_pc - st.position_pc[i]
+    s = st.sun_direction[i]
+    along = v @ s
+    along[0] = along[i] = 0.0
+    ahead = np.flatnonzero(along > 0.0)
+    if not len(ahead):
+        return []
+    va, aa = v[ahead], along[ahead]
+    vx, vy, vz = va[:, 0], va[:, 1], va[:, 2]
+    sx, sy, sz = float(s[0]), float(s[1]), float(s[2])
+    cx, cy, cz = vy * sz - vz * sy, vz * sx - vx * sz, vx * sy - vy * sx
+    d = np.sqrt(vx * vx + vy * vy + vz * vz)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sep = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), aa)
+        x0, y0, z0 = (float(c) for c in v[0])
+        d_sun = math.sqrt(x0 * x0 + y0 * y0 + z0 * z0)
+        reach = (float(np.arcsin(min(max(float(st.radius_pc[0]) / d_sun, 0.0), 1.0)))
+                 + np.arcsin(np.minimum(np.maximum(st.radius_pc[ahead] / d, 0.0), 1.0))
+                 + 1.1 * np.arcsin(np.minimum(np.maximum(float(st.radius_pc[i]) / d, 0.0), 1.0)))
+    ok = sep < reach
+    rows, key = ahead[ok], (sep - reach)[ok]
+    rows = rows[np.argsort(key, kind="stable")]
+    return [int(j) for j in rows[:MAX_OCCLUDERS]]
 
 
 def tone_source_over_hdr(snippet: str, diffuse: bool = False) -> str:
