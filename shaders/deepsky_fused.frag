@@ -1,7 +1,7 @@
 // The largest glow of a frame over the stars alone, its light and tone map in one pass: drawn over a polygon round
 // its ellipse (deepsky.vert with POLY: as far as its light can show, spacesim.render.deepsky.dark_reach); with
-// FUSED_DIFFUSE, over the Milky Way's diffuse map, the full-resolution middle of a disc drawn into that map, over its
-// quad, the diffuse light added too
+// FUSED_DIFFUSE, over the Milky Way's diffuse map, the full-resolution middle of a disc drawn into that map (over the
+// polygon round its middle_reach) or a glow apart from every other (over its quad), the diffuse light added too
 // after the rest of the image is tone-mapped, it adds its light (deepsky.frag's glow_light) to the HDR buffer's
 // texel there (the stars, the other glows), truncated to half precision as the light pass's blend into that
 // buffer would, and tone-maps the sum. Appended to tonemap.frag's functions and deepsky.frag's (no #version

@@ -19,12 +19,16 @@
    (:func:`feature_scale`) spans :data:`LOW_FEATURE_PX` of its texels is drawn into that map (in linear light, the
    HDR buffer's units, the same view), so its quad needs no tone map of its own and no footprint
    (:attr:`DeepSkyLayer.into_map`) — a large disc's sharp bulge and the inside of its arms apart, at full
-   resolution (:func:`inner_radius`), its light and tone map in one pass over the middle of its quad
-   (``shaders/deepsky_fused.frag`` with the diffuse light); within one 8-bit level of the exact image on all but
-   a few tenths of a percent of the glow's pixels (tested). Without the map, with :attr:`DeepSkyLayer.reduction`
-   > 1 (not the default: slower on llvmpipe, measured), the same glows are drawn into a buffer of the layer's own
-   at 1/reduction and added in bilinearly upsampled over their quads (``shaders/deepsky_up.frag``); the light is
-   the same within 2 % (tested); the rest, small or sharp, at full resolution;
+   resolution (:func:`inner_radius`), its light and tone map in one pass over the polygon round the circle of
+   its middle beyond which its light rounds to nothing (:func:`middle_reach`; ``shaders/deepsky_fused.frag`` with
+   the diffuse light), reading the HDR buffer only under the other glows' boxes where it holds nothing else
+   (:meth:`DeepSkyLayer._hdr_only_glows`); and there a full-resolution glow whose box meets no other's
+   (:data:`APART`) has its light added in its tone map too, one pass for two; within one 8-bit level of the exact
+   image on all but a few tenths of a percent of the glow's pixels (tested). Without the map, with
+   :attr:`DeepSkyLayer.reduction` > 1 (not the default: slower on llvmpipe, measured), the same glows are drawn
+   into a buffer of the layer's own at 1/reduction and added in bilinearly upsampled over their quads
+   (``shaders/deepsky_up.frag``); the light is the same within 2 % (tested); the rest, small or sharp, at full
+   resolution;
 3. the stars of the globular clusters close enough for their brightest giants to reach the limit, through
    the star renderer's own program (the glow then carries only the share not drawn as points).
 
@@ -72,16 +76,18 @@ from spacesim.sky import photometry
 from spacesim.sky.stars import StarField
 
 __all__ = ["DeepSkyLayer", "dark_reach", "ellipse_only", "envelope", "feature_scale", "for_kind", "fused_source",
-           "inner_radius", "kind_order", "kind_runs", "polygon_source"]
+           "inner_radius", "kind_order", "kind_runs", "middle_envelope", "middle_reach", "polygon_source"]
 
 _LUM = np.array([0.2126, 0.7152, 0.0722])
 _FORMAT = "3f 3f 3f 3f 4f 4f/i"
 _ATTRS = ("centre", "major", "minor", "radiance", "shape", "shape2")
 #: the brightest member of an old cluster (M_V): its stars are generated once it can reach the limit
 _BRIGHTEST_MEMBER = -3.0
-#: the glows' sets of quads: drawn at the image's resolution, into the reduced-resolution buffer, and the frame's
-#: largest glow over the stars alone, its light added in its own tone map (:data:`FUSE_PX`)
-FULL, LOW, FUSED = 0, 1, 2
+#: the glows' sets of quads: drawn at the image's resolution, into the reduced-resolution buffer, the frame's
+#: largest glow over the stars alone, its light added in its own tone map (:data:`FUSE_PX`), and over the diffuse
+#: map the full-resolution glows whose boxes on the image meet no other's, each tone-mapped with its light in one
+#: pass where the HDR buffer holds no light but the glows' (:meth:`DeepSkyLayer._hdr_only_glows`)
+FULL, LOW, FUSED, APART = 0, 1, 2, 3
 #: over the stars alone (no diffuse light), the largest glow on the image, when its quad covers at least this
 #: many pixels, is not drawn into the HDR buffer: its light is added in the pass that tone-maps its ellipse
 #: (``shaders/deepsky_fused.frag``), one pass over its pixels instead of two — within one 8-bit level of the
@@ -197,6 +203,62 @@ def dark_reach(row: np.ndarray) -> float:
     env = _envelope_grid(kind, float(row[13]), float(row[14]), float(row[15]), float(row[17]))
     over = np.flatnonzero(light * env >= DARK_LIGHT)  # non-increasing: below from the point after the last over on
     return 0.0 if not len(over) else min(int(over[-1]) + 1, len(env) - 1) / (len(env) - 1)
+
+
+def middle_envelope(r: np.ndarray, bulge: float, arms: float, bar: float, r0: float) -> np.ndarray:
+    """An upper bound of the light of a disc's middle (``deepsky.frag``'s part 2 + r0/2: its bulge and its disc
+    faded out from r0 to 2 r0) over the circle of radius ``r`` (units of the semi-axes), non-increasing in ``r``:
+    :func:`envelope`'s disc and bulge, the disc weighted by 1 − smoothstep(r0, 2 r0, r) (none without arms, r0 = 0).
+
+    >>> r = np.array([0.0, 0.3, 0.45])
+    >>> m = middle_envelope(r, 0.3, 0.35, 0.0, 0.2)
+    >>> bool(np.all(np.diff(m) <= 0)), bool(m[-1] < 1e-2 * envelope(0, r, bulge=0.3, arms=0.35)[-1])
+    (True, True)
+    """
+    r = np.asarray(r, dtype=np.float64)
+    edge = np.clip((1.0 - r) / 0.2, 0.0, 1.0)
+    edge = edge * edge * (3.0 - 2.0 * edge)
+    if r0 > 0.0:
+        f = np.clip((r - r0) / r0, 0.0, 1.0)
+        inner = 1.0 - f * f * (3.0 - 2.0 * f)
+    else:
+        inner = np.zeros_like(r)
+    disc = np.exp(-r / 0.22) * (1.0 + abs(arms)) * inner
+    core = np.exp(-r / (1.0 + 2.5 * max(bar, 0.0)) / 0.045)
+    return np.asarray(((1.0 - bulge) * disc / 0.08846 + bulge * core / 0.00405) * edge)
+
+
+@functools.lru_cache(maxsize=256)
+def _middle_grid(bulge: float, arms: float, bar: float, r0: float) -> np.ndarray:
+    """:func:`middle_envelope` at r = 0, 1/256, ..., 1 (a moving camera's frames re-make the middle's reach)."""
+    env = middle_envelope(np.linspace(0.0, 1.0, 257), bulge, arms, bar, r0)
+    env.setflags(write=False)
+    return env
+
+
+def middle_reach(row: np.ndarray) -> float:
+    """For a disc's middle (an instance row of ``deepsky.vert``'s attributes whose part is 2 + r0/2), the radius in
+    the coordinates of its own quad (``deepsky.vert`` scales the quad to the middle's half-sides, BULGE_REACH
+    stretched by a bar and at least 2 r0) beyond which its light stays under :data:`DARK_LIGHT` in every channel
+    (:func:`middle_envelope` on a grid of 1/256, then divided by the shorter half-side: a point at radius ρ of the
+    middle's quad lies at least ρ × that from the centre). Above 1 the polygon round it would leave the quad.
+
+    >>> row = np.zeros(20); row[9:12] = 1e-3; row[12:16] = (0, 0.3, 0.35, 0.0); row[18] = 1.0; row[19] = 2.1
+    >>> 0.9 < middle_reach(row) < 1.0, middle_reach(row * 10.0) > 1.0, middle_reach(row * 0.0)
+    (True, True, 0.0)
+    """
+    part = float(row[19])
+    frac = part - math.floor(part)
+    r0, inner = 2.0 * frac, 4.0 * frac
+    bar = float(row[15])
+    light = float(np.max(row[9:12])) * float(row[18])
+    env = _middle_grid(float(row[13]), float(row[14]), bar, r0)
+    over = np.flatnonzero(light * env >= DARK_LIGHT)
+    if not len(over):
+        return 0.0
+    reach = min(int(over[-1]) + 1, len(env) - 1) / (len(env) - 1)
+    half = min(1.0, max(BULGE_REACH * (1.0 + 2.5 * bar), inner), max(BULGE_REACH, inner))
+    return reach / half
 
 
 @functools.lru_cache(maxsize=256)
@@ -409,21 +471,28 @@ class DeepSkyLayer(GLOwner):
         self._to_map = False  # the last frame had a diffuse map to draw its LOW glows into
         self._reduce = 1  # the reduction of the last frame's LOW glows: LOW_RES into the diffuse map, else reduction
         self._low_in_map = False  # the last frame drew its LOW glows into the diffuse map
-        self._quads = (_Quads(), _Quads(), _Quads())
+        self._quads = (_Quads(), _Quads(), _Quads(), _Quads())
         #: over the stars alone, the largest glow's light added in its own tone map (:data:`FUSE_PX`; False: drawn
         #: into the HDR buffer as the others)
         self.fuse = True
-        #: the fused glow drawn over the polygon round its dark reach (:data:`POLY_SIDES`); False: over its whole
-        #: quad, as the other glows (the same image within a level; read when its programs are made, on first use)
+        #: the fused glow drawn over the polygon round its dark reach (:data:`POLY_SIDES`; over the diffuse map a
+        #: disc's middle round :func:`middle_reach`); False: over its whole quad, as the other glows (the same image
+        #: within a level)
         self.fused_polygon = True
-        #: in a frame whose HDR buffer holds no stars, the fused glow read over the buffer only over the other
-        #: glows' boxes (:data:`FETCH_RECTS`: the same image bit for bit); False: over all its pixels
+        #: in a frame whose HDR buffer holds no stars (:meth:`_hdr_only_glows`), the fused glow (over the diffuse map:
+        #: a disc's middle) read over the buffer only over the other glows' boxes (:data:`FETCH_RECTS`: the same
+        #: image bit for bit); False: over all its pixels
         self.fused_split = True
-        self._fused_progs: dict[tuple[int, bool, bool], Any] = {}  # by kind, HDR read, diffuse; made on first use
+        #: over the diffuse map, the full-resolution glows whose boxes meet no other's (:data:`APART`) tone-mapped with
+        #: their light in one pass each where the HDR buffer holds no light but the glows'; False: light and tone
+        #: map apart, as the others (within one 8-bit level: tested)
+        self.fuse_apart = True
+        self._fused_progs: dict[tuple[int, bool, bool, bool], Any] = {}  # by kind, HDR read, diffuse, polygon
         #: the image's rectangles (x, y, width, height) where other glows' light may lie under the fused glow, or
         #: None when there are more than FETCH_RECTS
         self._fetch_rects: list[tuple[int, int, int, int]] | None = []
         self._pending = False  # the fused glow's light is not in the HDR buffer (tone() or flush_light() adds it)
+        self._apart_pending = False  # nor the APART glows' (tone() or flush_light() adds it)
         self._cand: np.ndarray | None = None  # the instances bright enough to show, (n, 20) float32
         self._cand_u = np.zeros((0, 3))
         self._cand_reach = np.zeros(0)
@@ -479,10 +548,13 @@ class DeepSkyLayer(GLOwner):
             if self._pending:  # no tone map of ours here: every glow into the buffer
                 self._pending = False
                 self._add_fused(target.fbo, None)
+            if self._apart_pending:
+                self._apart_pending = False
+                self._quads[APART].render("glow")
 
     def release(self) -> None:
         self.release_owned()
-        self._quads = (_Quads(), _Quads(), _Quads())
+        self._quads = (_Quads(), _Quads(), _Quads(), _Quads())
         self._fused_progs = {}
         self._view_written = {}
         self._pending = False
@@ -545,29 +617,59 @@ class DeepSkyLayer(GLOwner):
             prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
         self._set_view(prog)
         name = "tone_sky" if diffuse else "tone"
-        for which, q in enumerate(self._quads[:FUSED]):
-            if q.count and not (which == LOW and self._low_in_map):  # the map's glows: in the diffuse light
+        for which, q in enumerate(self._quads):
+            if q.count and not ((which == LOW and self._low_in_map) or which == FUSED
+                                or (which == APART and self._apart_pending)):  # the map's glows: in its light
                 q.vaos[name].render(moderngl.TRIANGLES, vertices=6, instances=q.count)
-        fused = self._quads[FUSED]
-        if self._pending and diffuse:  # a disc's middle over the diffuse map: its light added here, over the rest
-            self._pending = False
+        apart = self._quads[APART]
+        if self._apart_pending and diffuse:  # glows apart from every other: light and tone map in one pass each
+            self._apart_pending = False
             w, h = self.renderer.size
-            for kind, _first, _n in fused.runs:
-                prog = self._fused_prog(kind, True, True)
+            for kind, _first, _n in apart.runs:
+                prog = self._fused_prog(kind, False, True, False)
                 prog["guard"].value = int(guard)
                 prog["quad_pad"].value = grow
                 prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
                 self._set_view(prog)
-            fused.render("fused_sky")
-        if self._pending and not diffuse:  # the largest glow: its light added here, over everything else's
+            apart.render("apart")
+        fused = self._quads[FUSED]
+        if self._pending and diffuse:  # a disc's middle over the diffuse map: its light added here, over the rest
             self._pending = False
-            r = self.renderer
-            # no star in the HDR buffer: what it holds under the glow is the other glows' light, in their boxes
-            rects = self._fetch_rects if (self.fused_split and self.star_count == 0
-                                          and getattr(r, "_drawn_stars", 1) == 0) else None
+            w, h = self.renderer.size
+            # over the polygon round the circle beyond which the middle's light rounds to nothing, where that lies
+            # within the middle's quad (middle_reach); else over the quad
+            poly = self._middle_poly()
+            name = "fused_sky_poly" if poly else "fused_sky"
+            # no star in the HDR buffer: the middle drawn without reading it, then with it over the other glows'
+            # boxes (their light is there), as over the stars alone
+            rects = self._fetch_rects if (self.fused_split and self._hdr_only_glows()) else None
             for kind, _first, _n in fused.runs:
                 for hdr in (True, False) if rects is not None else (True,):
-                    prog = self._fused_prog(kind, hdr)
+                    prog = self._fused_prog(kind, hdr, True, poly)
+                    prog["guard"].value = int(guard)
+                    if poly:
+                        prog["reach"].value = fused.reach
+                    else:
+                        prog["quad_pad"].value = grow
+                    prog["diffuse_extent"].value = (float(w + 2 * guard), float(h + 2 * guard))
+                    self._set_view(prog)
+            if rects is None:
+                fused.render(name, poly=poly)
+            else:
+                fused.render(name + "_dark", poly=poly)
+                try:
+                    for rect in rects:  # the same pixels again, with the buffer's light added
+                        self.ctx.scissor = rect
+                        fused.render(name, poly=poly)
+                finally:
+                    self.ctx.scissor = None
+        if self._pending and not diffuse:  # the largest glow: its light added here, over everything else's
+            self._pending = False
+            # no star in the HDR buffer: what it holds under the glow is the other glows' light, in their boxes
+            rects = self._fetch_rects if (self.fused_split and self._hdr_only_glows()) else None
+            for kind, _first, _n in fused.runs:
+                for hdr in (True, False) if rects is not None else (True,):
+                    prog = self._fused_prog(kind, hdr, False, self.fused_polygon)
                     if hdr:
                         prog["guard"].value = int(guard)
                     if self.fused_polygon:
@@ -589,13 +691,22 @@ class DeepSkyLayer(GLOwner):
     def flush_light(self, ctx: moderngl.Context, hdr_fbo: moderngl.Framebuffer) -> None:
         """The fused glow's light into the HDR buffer, as the others' (the frame is tone-mapped otherwise than by
         :meth:`tone` over the stars' sprites)."""
-        if not self._pending:
+        if not (self._pending or self._apart_pending):
             return
-        self._pending = False
         hdr_fbo.use()
         w, h = self.renderer.size
         g = self.renderer._guard
-        self._add_fused(hdr_fbo, (g, g, w, h) if g else None)
+        inner = (g, g, w, h) if g else None
+        if self._apart_pending:
+            self._apart_pending = False
+            apart = self._quads[APART]
+            for kind, _first, _n in apart.runs:
+                self._set_view(self._progs[kind])
+            with _scissored(hdr_fbo, inner):
+                apart.render("glow")
+        if self._pending:
+            self._pending = False
+            self._add_fused(hdr_fbo, inner)
 
     def _add_fused(self, target: moderngl.Framebuffer, inner: tuple[int, int, int, int] | None) -> None:
         """Draw the fused glow's light into ``target`` (bound, blending additive), only inside ``inner`` if given."""
@@ -605,14 +716,30 @@ class DeepSkyLayer(GLOwner):
         with _scissored(target, inner):
             fused.render("glow")
 
-    def _fused_prog(self, kind: int, hdr: bool = True, diffuse: bool = False) -> Any:
+    def _hdr_only_glows(self) -> bool:
+        """Whether the HDR buffer holds no light this frame but the glows' own: no catalogue star drawn, no cluster
+        star, no star sprite of a diffuse pass (the Milky Way's procedural stars)."""
+        r = self.renderer
+        if self.star_count or getattr(r, "_drawn_stars", 1) != 0:
+            return False
+        sprites = getattr(r, "diffuse_sprites", {})
+        return not any(buf is not None and n > 0 for buf, n in sprites.values())
+
+    def _middle_poly(self) -> bool:
+        """Whether the fused middle of a disc over the diffuse map is drawn over its polygon (:attr:`fused_polygon`
+        on, the polygon no larger than the quad: :func:`middle_reach` up to √2; past the quad's edge it adds only
+        the bulge's own light there, under :data:`DARK_LIGHT`, which the map's part does not carry)."""
+        return self.fused_polygon and self._quads[FUSED].reach <= math.sqrt(2.0)
+
+    def _fused_prog(self, kind: int, hdr: bool = True, diffuse: bool = False, poly: bool = False) -> Any:
         """The fused pass's program for glows of ``kind`` (:func:`fused_source`, reading the HDR buffer or not; with
-        ``diffuse``, adding the diffuse map's light, over the quad), made on first use."""
-        prog = self._fused_progs.get((kind, hdr, diffuse))
+        ``diffuse``, adding the diffuse map's light), over the polygon round its reach with ``poly``
+        (:func:`polygon_source`) else over the quad, made on first use."""
+        prog = self._fused_progs.get((kind, hdr, diffuse, poly))
         if prog is None:
             vert = read_text("shaders", "deepsky.vert")
-            vert = polygon_source(vert) if self.fused_polygon and not diffuse else vert
-            prog = self._fused_progs[kind, hdr, diffuse] = self.own(self.ctx.program(
+            vert = polygon_source(vert) if poly else vert
+            prog = self._fused_progs[kind, hdr, diffuse, poly] = self.own(self.ctx.program(
                 vertex_shader=vert, fragment_shader=fused_source(kind, hdr, diffuse)))
             if hdr:
                 prog["hdr"].value = 0
@@ -708,14 +835,18 @@ class DeepSkyLayer(GLOwner):
         self.ctx.blend_func = glstate.STARS.blend_func
         if self._star_vao is not None and self.star_count:
             self._star_vao.render(moderngl.POINTS, vertices=self.star_count)
-        full, low = self._quads[FULL], self._quads[LOW]
+        full, low, apart = self._quads[FULL], self._quads[LOW], self._quads[APART]
         self._pending = self._quads[FUSED].count > 0
         self._low_in_map = self._to_map and low.count > 0
-        for k in {kind for q in self._quads[:FUSED] for kind, _f, _n in q.runs}:
+        # the glows apart from the others: their light added in their tone map where the buffer holds nothing else
+        self._apart_pending = apart.count > 0 and self._hdr_only_glows()
+        for k in {kind for q in (full, low, apart) for kind, _f, _n in q.runs}:
             self._set_view(self._progs[k])
-        if full.count:
+        if full.count or (apart.count and not self._apart_pending):
             with _scissored(target, inner):
                 full.render("glow")
+                if not self._apart_pending:
+                    apart.render("glow")
         if self._low_in_map:
             # into the diffuse map over all of it (the guard band too: the tone maps' bilinear reads reach it), in
             # the units of the HDR buffer (linear light per pixel, the same view): every tone map of the frame
@@ -954,12 +1085,39 @@ class DeepSkyLayer(GLOwner):
             if len(rows):
                 best = rows[int(np.argmax(area[rows]))]
                 fused[best] = area[best] >= FUSE_PX
-        self._fetch_rects = self._rects_under(boxes, on & ~fused, np.flatnonzero(fused))
-        for which, take in ((FULL, full & ~fused), (LOW, low & on), (FUSED, fused)):
+        # the glows whose light may lie in the HDR buffer under the fused one (not those drawn into the map)
+        self._fetch_rects = self._rects_under(boxes, on & ~fused & ~(low & self._to_map), np.flatnonzero(fused))
+        apart = np.zeros(len(seen), dtype=bool)
+        if self.fuse_apart and self._fusing and self._to_map:  # over the map: the glows whose boxes meet no other's
+            apart = self._apart(boxes, full, fused)
+        sets = ((FULL, full & ~fused & ~apart), (LOW, low & on), (FUSED, fused), (APART, apart))
+        for which, take in sets:
             rows = np.flatnonzero(take) if take.any() else np.zeros(0, dtype=np.int64)
             if mixed and len(rows) > 2:  # in as few runs of one kind as their overlaps on the image allow (kind_order)
                 rows = rows[kind_order(data[rows, 12], boxes[rows])]
             self._upload(self._quads[which], data[rows])
+
+    @staticmethod
+    def _apart(boxes: np.ndarray, full: np.ndarray, fused: np.ndarray) -> np.ndarray:
+        """The glows of ``full`` (a mask, not ``fused``) whose boxes (:meth:`_on_image`, two pixels more each side)
+        meet no other box of ``full`` or ``fused``: no other glow's light in the HDR buffer, and no other fused pass,
+        reaches their pixels.
+
+        >>> b = np.array([[0, 0, 9, 9], [5, 5, 20, 20], [30, 30, 40, 40], [50, 0, 60, 9]], dtype=float)
+        >>> DeepSkyLayer._apart(b, np.array([True, True, True, False]), np.array([False] * 4)).tolist()
+        [False, False, True, False]
+        """
+        take = full & ~fused
+        drawn = np.flatnonzero(full | fused)
+        if not take.any():
+            return take
+        b = boxes[drawn]
+        meet = ((b[:, None, 0] <= b[None, :, 2] + 4.0) & (b[None, :, 0] <= b[:, None, 2] + 4.0)
+                & (b[:, None, 1] <= b[None, :, 3] + 4.0) & (b[None, :, 1] <= b[:, None, 3] + 4.0))
+        alone = meet.sum(axis=1) == 1  # itself only
+        out = np.zeros(len(full), dtype=bool)
+        out[drawn[alone]] = True
+        return out & take
 
     def _rects_under(self, boxes: np.ndarray, others: np.ndarray,
                      fused: np.ndarray) -> list[tuple[int, int, int, int]] | None:
@@ -1040,14 +1198,26 @@ class DeepSkyLayer(GLOwner):
             geometry = [(q.buf, "3f 3f 3f 12x 4f 4f/i", "centre", "major", "minor", "shape", "shape2")]
             for name, prog in (("tone", self._tone_prog), ("tone_sky", self._tone_sky_prog), ("up", self._up_prog)):
                 q.vaos[name] = self.own(self.ctx.vertex_array(prog, geometry))
-        if q is self._quads[FUSED]:  # the fused pass's programs read every attribute, as the light's do
-            variants = (("fused_sky", True, True),) if self._to_map else (("fused", True, False),
-                                                                          ("fused_dark", False, False))
+        if q is self._quads[APART]:  # the fused pass without the HDR read, over the diffuse map, over each quad
             for k in {kind for kind, _f, _n in q.runs}:
-                for name, hdr, diffuse in variants:
+                if f"apart{k}" not in q.vaos:
+                    q.vaos[f"apart{k}"] = self.own(self.ctx.vertex_array(
+                        self._fused_prog(k, False, True, False), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
+        if q is self._quads[FUSED]:  # the fused pass's programs read every attribute, as the light's do
+            # the polygon's radius: round the glow's dark reach over the stars alone, round its middle's over the map
+            q.reach = max((middle_reach(row) if row[19] > 1.5 else dark_reach(row)) for row in data)
+            if self._to_map:
+                poly = self._middle_poly()
+                name = "fused_sky_poly" if poly else "fused_sky"
+                variants = ((name, True, True, poly), (name + "_dark", False, True, poly))
+            else:
+                p = self.fused_polygon
+                variants = (("fused", True, False, p), ("fused_dark", False, False, p))
+            for k in {kind for kind, _f, _n in q.runs}:
+                for name, hdr, diffuse, poly in variants:
                     if f"{name}{k}" not in q.vaos:
                         q.vaos[f"{name}{k}"] = self.own(self.ctx.vertex_array(
-                            self._fused_prog(k, hdr, diffuse), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
+                            self._fused_prog(k, hdr, diffuse, poly), [(q.buf, _FORMAT, *_ATTRS)], skip_errors=True))
         q.buf.write(raw)
         # one indirect command per run, (vertices, instances, first vertex, first instance) and a pad word:
         # moderngl steps through indirect commands 20 bytes at a time
@@ -1066,7 +1236,6 @@ class DeepSkyLayer(GLOwner):
                 self.drop(q.poly_commands)
                 q.poly_commands = self.own(self.ctx.buffer(reserve=2 * len(raw_cmd)))
             q.poly_commands.write(cmd.tobytes())
-            q.reach = max(dark_reach(row) for row in data)
 
     def _wanted_clusters(self, pos: np.ndarray, m_lim: float) -> tuple[int, ...]:
         """The globular clusters in view whose brightest members can reach ``m_lim`` from ``pos``."""
