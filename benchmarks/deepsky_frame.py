@@ -31,7 +31,10 @@ glows' share of the image. ``--share S`` sets that share (10: the fast tone map 
 ``--standoff KPC`` (repeatable) adds the view of M31 at 60° from that far short of it (the break-even's sweep).
 ``--compare-map`` (with ``--galaxy``) interleaves a frame of a layer that draws no glow into the Milky Way's diffuse
 map (``DeepSkyLayer.into_map`` off: every glow at full resolution, tone-mapped over its quad) and prints its median
-and ratio: what drawing the large glows into the map saves.
+and ratio: what drawing the large glows into the map saves. ``--compare-apart`` (with ``--galaxy``) interleaves a
+frame of a layer whose disc's middle over the map is drawn over its quad reading the HDR buffer everywhere and
+whose glows apart from the others are drawn and tone-mapped in two passes (``fused_polygon``, ``fused_split``,
+``fuse_apart`` off) and prints its median and ratio: what those three save.
 ``--compare-quad`` interleaves a frame of a layer whose fused glow is drawn over its whole quad
 (``DeepSkyLayer.fused_polygon`` off) and prints its median and ratio: what the polygon saves; ``--compare-split``
 one whose fused glow reads the HDR buffer over all its pixels (``DeepSkyLayer.fused_split`` off: what reading it
@@ -41,7 +44,8 @@ over its whole quad and over polygons of 6 to 16 sides round its dark reach (CPU
 interleaved): what the corners cost, and the polygons' shared edges.
 
 Run: ``python benchmarks/deepsky_frame.py [--rounds 30] [--size 1280x720] [--reduction N] [--compare-reduction]
-[--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--compare-map] [--share S]]
+[--compare-fuse] [--passes] [--moving] [--cpu] [--split] [--galaxy [--compare-tone] [--compare-map]
+[--compare-apart] [--share S]]
 [--standoff KPC]
 [--view M31] [--compare-quad] [--compare-split] [--fused-shapes]``
 """
@@ -79,6 +83,8 @@ def main() -> int:
                     help="also time the deep sky's frame through the exact full-screen tone map")
     ap.add_argument("--compare-map", action="store_true",
                     help="also time the layer with no glow drawn into the Milky Way's diffuse map")
+    ap.add_argument("--compare-apart", action="store_true",
+                    help="also time the layer with its middle over its quad and no glow fused apart")
     ap.add_argument("--share", type=float, default=None, help="the renderer's footprint_sky_share")
     ap.add_argument("--standoff", type=float, action="append", default=[],
                     help="also M31 at 60° from this many kpc short of it (repeatable)")
@@ -146,6 +152,9 @@ def main() -> int:
         if a.compare_map:  # the same glows, none into the diffuse map
             layers["no map"] = DeepSkyLayer(r)
             layers["no map"].into_map = False
+        if a.compare_apart:  # the same glows, the middle over its quad read everywhere, none fused apart
+            layers["two-pass"] = DeepSkyLayer(r)
+            layers["two-pass"].fused_polygon = layers["two-pass"].fused_split = layers["two-pass"].fuse_apart = False
         if a.compare_tone:  # the same layer, the frame tone-mapped by the exact full-screen pass
             layers["exact tone"] = layer
         r.footprint_passes.clear()
@@ -157,7 +166,7 @@ def main() -> int:
         where = (0.0, 0.0, 0.0) if not short else tuple(u * (783.4e3 - short))  # M31 at McConnachie's 783.4 kpc
         cam = camera_for("quaternion", where, look_orientation(ra, dec))
         variants = ("on", "off", *(v for v in ("full-res", "unfused", "quad", "one read", "light", "tone",
-                                                   "no map", "exact tone")
+                                                   "no map", "two-pass", "exact tone")
                                      if v in layers))
         passes: dict[str, list[float]] = {"light": [], "tone": []}
         if a.passes:
@@ -199,6 +208,8 @@ def main() -> int:
             extra += _versus("one read", "one read", times, cpu)
         if a.compare_map:
             extra += _versus("no map", "no map", times, cpu)
+        if a.compare_apart:
+            extra += _versus("two-pass", "two-pass", times, cpu)
         if a.cpu:
             c_on, c_off = statistics.median(cpu["on"]), statistics.median(cpu["off"])
             extra += f"  cpu on {c_on:6.2f} off {c_off:6.2f} ratio {c_on / c_off:5.3f}"
