@@ -557,7 +557,7 @@ class DeepSkyLayer(GLOwner):
         self._quads = (_Quads(), _Quads(), _Quads(), _Quads())
         self._fused_progs = {}
         self._view_written = {}
-        self._pending = False
+        self._pending = self._apart_pending = False
         self._key = self._view = None
         self._cone = self._near = None
         self._star_buf = self._star_vao = self._star_tone_vao = self._star_sky_tone_vao = None
