@@ -106,6 +106,7 @@ __all__ = [
     "population_density",
     "population_shape",
     "sample_pop_lf",
+    "sample_pop_lf_from",
     "search_targets",
     "star_density",
     "to_galactocentric",
@@ -390,11 +391,16 @@ def pop_lf_integral(pop: Population, m_lo: float, m_hi: float) -> float:
 
 def sample_pop_lf(pop: Population, rng: np.random.Generator, n: int, m_lo: float, m_hi: float) -> np.ndarray:
     """N absolute magnitudes drawn from Φ_pop restricted to [m_lo, m_hi)."""
+    return sample_pop_lf_from(pop, rng.random(n), m_lo, m_hi)
+
+
+def sample_pop_lf_from(pop: Population, u: np.ndarray, m_lo: float, m_hi: float) -> np.ndarray:
+    """The absolute magnitudes of Φ_pop restricted to [m_lo, m_hi) at uniform draws ``u`` ∈ [0, 1) (the
+    inverse of its cumulative distribution)."""
     c = _pop_cum(pop)
     c_lo, c_hi = float(np.interp(m_lo, _FINE_M, c)), float(np.interp(m_hi, _FINE_M, c))
-    u = c_lo + rng.random(n) * (c_hi - c_lo)
     keep = np.concatenate([[True], np.diff(c) > 0])  # np.interp needs increasing x
-    return np.interp(u, c[keep], _FINE_M[keep])
+    return np.interp(c_lo + u * (c_hi - c_lo), c[keep], _FINE_M[keep])
 
 
 def azimuth(q: np.ndarray) -> np.ndarray:
@@ -492,8 +498,29 @@ _ARM_TABLE: np.ndarray | None = None
 _KNOT_TABLE: np.ndarray | None = None
 
 
+_PLANES: dict[int, tuple[np.ndarray, list[np.ndarray]]] = {}
+
+
+def _planes(t: np.ndarray) -> list[np.ndarray]:
+    """A plane table's channels as flat float64 arrays (the exact values of ``t``), made once per table."""
+    got = _PLANES.get(id(t))
+    if got is None or got[0] is not t:
+        flat = t.reshape(t.shape[0] * t.shape[1], -1)
+        got = (t, [np.ascontiguousarray(flat[:, c], dtype=np.float64) for c in range(flat.shape[1])])
+        _PLANES[id(t)] = got
+    return got[1]
+
+
 def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
-    """Bilinear lookup of a plane table (n, n, ...) spanning ±half in X and Y; 0 beyond its edge."""
+    """Bilinear lookup of a plane table (n, n, ...) spanning ±half in X and Y; 0 beyond its edge.
+
+    Each channel is gathered from a flat float64 copy of the table by one index (the same values and the same
+    arithmetic, element by element, as indexing ``t[ix, iy]`` and weighting the four corners in turn).
+
+    >>> t = np.arange(27, dtype=np.float32).reshape(3, 3, 3)
+    >>> _table_lookup(t, np.array([[0.0, 0.0, 0.0], [0.5, -0.25, 0.0], [2.0, 0.0, 0.0]]), 1.0).tolist()
+    [[12.0, 13.0, 14.0], [15.75, 16.75, 17.75], [0.0, 0.0, 0.0]]
+    """
     n = t.shape[0]
     step = 2.0 * half / (n - 1)
     fx = (q[..., 0] + half) / step
@@ -502,14 +529,20 @@ def _table_lookup(t: np.ndarray, q: np.ndarray, half: float) -> np.ndarray:
     iy = np.clip(np.floor(fy).astype(np.int64), 0, n - 2)
     ux = np.clip(fx - ix, 0.0, 1.0)
     uy = np.clip(fy - iy, 0.0, 1.0)
-    if t.ndim == 3:
-        ux, uy = ux[..., None], uy[..., None]
-    d = (t[ix, iy] * (1 - ux) * (1 - uy) + t[ix + 1, iy] * ux * (1 - uy)
-         + t[ix, iy + 1] * (1 - ux) * uy + t[ix + 1, iy + 1] * ux * uy)
+    vx, vy = 1 - ux, 1 - uy
+    k = ix * n + iy
+    k1, kn, kn1 = k + 1, k + n, k + (n + 1)
     outside = (np.abs(q[..., 0]) > half) | (np.abs(q[..., 1]) > half)
-    if t.ndim == 3:
-        outside = outside[..., None]
-    return np.where(outside, 0.0, d)
+    planes = _planes(t)
+    out = np.empty((*q.shape[:-1], len(planes))) if t.ndim == 3 else None
+    for c, p in enumerate(planes):
+        d = p.take(k) * vx * vy + p.take(kn) * ux * vy + p.take(k1) * vx * uy + p.take(kn1) * ux * uy
+        d = np.where(outside, 0.0, d)
+        if out is None:
+            return d
+        out[..., c] = d
+    assert out is not None
+    return out
 
 
 def arm_fields_fast(q: np.ndarray) -> np.ndarray:
@@ -580,15 +613,16 @@ def bulge_bound(r: float) -> float:
     return math.exp(-r * r / (2.0 ** 2.5 * x0 * x0))
 
 
-def _shape(pop: Population, q: np.ndarray) -> np.ndarray:
-    """Unnormalised spatial shape of a population at galactocentric points q (..., 3)."""
+def _shape(pop: Population, q: np.ndarray, bar: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Unnormalised spatial shape of a population at galactocentric points q (..., 3); ``bar``: the points'
+    :func:`_bar_coords`, if at hand (the bulge and the bar share them)."""
     x, y, z = q[..., 0], q[..., 1], q[..., 2]
     if pop.kind == "disc":
         r = np.sqrt(x * x + y * y)
         return np.exp(-(r - R0_PC) / pop.scale_length - np.abs(z) / pop.scale_height) * arm_factor(pop, q)
     if pop.kind == "halo":
         return _halo_profile(np.sqrt(x * x + y * y + (z / HALO_FLATTENING) ** 2))
-    xp, yp = _bar_coords(q)
+    xp, yp = _bar_coords(q) if bar is None else bar
     if pop.kind == "bulge":
         return _bulge_shape(xp, yp, z)
     # long bar
@@ -724,10 +758,10 @@ _CLOUD_C, _CLOUD_S, _CLOUD_P = _cloud_arrays()
 _DUST_NORM = DUST_LOCAL_AV_PER_PC / (1.0 + DUST_ARM_CONTRAST * float(arm_fields(np.array([-R0_PC, 0.0, 0.0]))[2]))
 
 
-def dust_disc(q: np.ndarray, fields: np.ndarray | None = None) -> np.ndarray:
+def dust_disc(q: np.ndarray, fields: np.ndarray | None = None, r: np.ndarray | None = None) -> np.ndarray:
     """The smooth dust disc with its lanes, A_V per pc at galactocentric points (..., 3) (no named clouds);
-    ``fields``: :func:`arm_fields_fast` of q, if at hand."""
-    r = np.hypot(q[..., 0], q[..., 1])
+    ``fields``: :func:`arm_fields_fast` of q, ``r``: ``np.hypot(q[..., 0], q[..., 1])``, if at hand."""
+    r = np.hypot(q[..., 0], q[..., 1]) if r is None else r
     f = arm_fields_fast(q) if fields is None else fields
     disc = _DUST_NORM * np.exp(-(r - R0_PC) / DUST_SCALE_LENGTH_PC - np.abs(q[..., 2]) / DUST_SCALE_HEIGHT_PC)
     # the inner disc is largely cleared of dust inside ~3 kpc (except the bar's lanes): soft hole
