@@ -91,6 +91,7 @@ def _standoff(ctx: Any, field: Any, *variants: dict[str, bool]) -> tuple[list[np
     each layer's last frame's state kept for the caller (released after)."""
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.deepsky.catalog import load_catalog
+    from spacesim.gpu.objects import release_framebuffer
     from spacesim.render import deepsky as rd
     from spacesim.render.galaxy import GalaxyLayer
     from spacesim.render.starfield import StarRenderer
@@ -119,7 +120,7 @@ def _standoff(ctx: Any, field: Any, *variants: dict[str, bool]) -> tuple[list[np
         r.render(cam, fbo)
         assert r.last_tone == "diffuse map"
         images.append(np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3).astype(int))
-    fbo.release()
+    release_framebuffer(ctx, fbo)  # unbound first: a later pass must not find it bound
     tex.release()
 
     def release() -> None:
