@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.special import k1
 
 from spacesim.galaxy import light as galaxy_light
 from spacesim.galaxy import model as g
@@ -71,6 +70,8 @@ def test_a_bar_holds_its_phase_where_a_spiral_winds() -> None:
 
 def test_axis_ratio_of_an_exponential_disc_edge_on() -> None:
     """Edge-on, an exponential disc projects to (|x|/h)·K1(|x|/h)·exp(−|z|/h_z): axis ratio √(2/3)·h_z/h."""
+    from scipy.special import k1
+
     h, hz, step = 2600.0, 300.0, 20.0
     x = (np.arange(4001) - 2000) * step  # ±40 kpc
     z = (np.arange(401) - 200) * step  # ±4 kpc

@@ -8,7 +8,6 @@ import pyrr
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
 
 from spacesim.seed.camera import (
     Camera,
@@ -37,11 +36,14 @@ class ScipyOracle:
     """Camera-to-world rotation C = Aᵀ; a turn about local axis k is the intrinsic C' = C·R_k(angle)."""
 
     def __init__(self, q: Quaternion, p: tuple[float, float, float]) -> None:
+        from scipy.spatial.transform import Rotation  # imported by the tests that use it, not at collection
+
+        self.rotation = Rotation
         self.c = Rotation.from_matrix(q.normalized().to_matrix().T)
         self.p = np.array(p, dtype=np.float64)
 
     def rotate(self, axis: int, angle: float) -> None:
-        self.c = self.c * Rotation.from_rotvec(angle * np.eye(3)[axis])
+        self.c = self.c * self.rotation.from_rotvec(angle * np.eye(3)[axis])
 
     def move(self, axis: int, d: float) -> None:
         self.p = self.p + d * self.c.as_matrix()[:, axis]
@@ -238,6 +240,8 @@ def test_switching_models_keeps_the_pose() -> None:
 
 
 def test_rotation_matrix_is_the_seeds_monstrum() -> None:
+    from scipy.spatial.transform import Rotation
+
     r = np.array([2.0, -1.0, 0.5]) / np.linalg.norm([2.0, -1.0, 0.5])
     assert np.allclose(rotation_matrix(r, 0.9), Rotation.from_rotvec(0.9 * r).as_matrix(), atol=1e-15)
 

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
 
 from spacesim.seed.quaternion import Quaternion
 
@@ -72,6 +71,8 @@ def test_to_matrix_is_a_homomorphism(p: tuple, q: tuple) -> None:
 @given(axes, angles)
 def test_from_axis_angle_matches_scipy(axis: tuple, angle: float) -> None:
     """§2.2.2 + §2.2.1: T_q of q_R(r, φ) is the ordinary rotation by φ about r (scipy's convention)."""
+    from scipy.spatial.transform import Rotation
+
     q = Quaternion.from_axis_angle(axis, angle)
     assert math.isclose(q.norm(), 1.0, abs_tol=1e-15)
     r = np.asarray(axis) / np.linalg.norm(axis)
