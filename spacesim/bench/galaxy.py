@@ -128,10 +128,19 @@ def galaxy_startup(quick: bool) -> dict[str, Any]:
     out: dict[str, Any] = {"repeats": repeats}
     with tempfile.TemporaryDirectory(prefix="spacesim-gbench-") as tmp:
         png = str(Path(tmp) / "g.png")
-        for label, extra in (("shot_s", ["--no-galaxy"]), ("shot_galaxy_s", ["--galaxy"])):
-            cmd = [sys.executable, "-m", "spacesim", "shot", png, "--size", f"{SIZE[0]}x{SIZE[1]}",
-                   "--look", "266.405,-28.936", *extra]
-            subprocess.run(cmd, env=env, capture_output=True, check=True)  # warms the caches
+
+        def shot(extra: str) -> list[str]:
+            return [sys.executable, "-m", "spacesim", "shot", png, "--size", f"{SIZE[0]}x{SIZE[1]}",
+                    "--look", "266.405,-28.936", extra]
+
+        # a quick run warms up once: the galaxy shot fills every cache entry the plain shot reads (but Mesa's
+        # compiled copies of the plain shot's few shaders of its own, which make no measurable difference)
+        if quick:
+            subprocess.run(shot("--galaxy"), env=env, capture_output=True, check=True)
+        for label, extra in (("shot_s", "--no-galaxy"), ("shot_galaxy_s", "--galaxy")):
+            cmd = shot(extra)
+            if not quick:
+                subprocess.run(cmd, env=env, capture_output=True, check=True)  # warms the caches
             walls = []
             for _ in range(repeats):
                 t = time.perf_counter()
