@@ -188,12 +188,24 @@ def target_info(camera: Camera, field: StarField, idx: int, names: Mapping[int, 
     return TargetInfo(idx, name, d, m)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross product of two 3-vectors: ``np.cross``'s products and differences, bit for bit, without its
+    general broadcasting (a tenth of its time per call; the autopilot aims once a tick).
+
+    >>> _cross(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def _aim(q: Quaternion, forward: np.ndarray, direction: np.ndarray) -> Quaternion:
     """The orientation q turned by the shortest arc that takes ``forward`` onto ``direction``."""
     a = q.to_matrix()
     f = forward / np.linalg.norm(forward)
     t = direction / np.linalg.norm(direction)
-    axis = np.cross(f, t)
+    axis = _cross(f, t)
     s, c = float(np.linalg.norm(axis)), float(np.dot(f, t))
     if s < 1e-15:
         if c > 0:

@@ -230,3 +230,17 @@ def test_a_flight_to_another_galaxy_cruises_faster() -> None:
     near = targeting.Autopilot()
     near.engage(QuaternionCamera(), (0.0, 0.0, -8000.0))
     assert near.cruise_speed(8000.0) == 2000.0
+
+
+def test_the_aims_cross_product_is_numpys_bit_for_bit() -> None:
+    """The autopilot's 3-vector cross product is ``np.cross``, bit for bit, over twenty decades of scale,
+    signs, zeros and parallel vectors (a recorded flight's turns must replay exactly)."""
+    rng = np.random.default_rng(7)
+    a = rng.normal(size=(4000, 3)) * 10.0 ** rng.uniform(-10, 10, size=(4000, 1))
+    b = rng.normal(size=(4000, 3)) * 10.0 ** rng.uniform(-10, 10, size=(4000, 1))
+    b[:200] = a[:200] * rng.uniform(-3, 3, size=(200, 1))  # parallel and antiparallel
+    a[np.arange(200, 400), rng.integers(0, 3, size=200)] = 0.0  # one component zero
+    a[400:600] = -0.0  # negative zero vectors
+    for x, y in zip(a, b, strict=True):
+        got, want = targeting._cross(x, y), np.cross(x, y)
+        assert got.dtype == want.dtype and np.array_equal(got.view(np.int64), want.view(np.int64)), (x, y)
