@@ -32,6 +32,7 @@ if __package__ in (None, ""):  # run as a script from a checkout: make `spacesim
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import moderngl
+from _moderngl import InvalidObject
 
 from spacesim.app.config import Config
 from spacesim.app.session import SessionOptions, build_session
@@ -77,7 +78,7 @@ class SoakResult:
     rss_peak_growth_mb: float = 0.0  # peak after warm-up − warm
     live_objects: list[int] = field(default_factory=list)  # renderer count, sampled
     heap_gl_objects: list[int] = field(default_factory=list)  # moderngl objects in the heap, sampled
-    dropped_unreleased: list[int] = field(default_factory=list)  # len(ctx.objects), sampled
+    dropped_unreleased: list[int] = field(default_factory=list)  # ctx.objects not released, sampled
     max_q_norm_error: float = 0.0
     input_changes: int = 0
     distance_pc: float = 0.0
@@ -106,6 +107,12 @@ def schedule(k: int) -> tuple[str, ...]:
     rot = (ROTATIONS[r1],) if k % 3 else (ROTATIONS[r1], ROTATIONS[(r1 + 2 + 2 * (k % 2)) % 6])
     held = (*rot, MOTIONS[(k * 5) % 6])
     return (*held, "boost") if k % 5 == 4 else held
+
+
+def dropped_unreleased(ctx: moderngl.Context) -> int:
+    """The GL objects dropped without ``release()`` (in ``"context_gc"`` mode moderngl queues every dropped
+    object's handle in ``ctx.objects``; a released one's handle is an ``InvalidObject``, nothing to free)."""
+    return sum(not isinstance(o, InvalidObject) for o in ctx.objects)
 
 
 def soak(
@@ -160,7 +167,7 @@ def soak(
                 res.nonblack_frames_sampled += int(image.any())
                 res.live_objects.append(renderer.live_objects)
                 res.heap_gl_objects.append(heap_gl_objects())
-                res.dropped_unreleased.append(len(context.objects))
+                res.dropped_unreleased.append(dropped_unreleased(context))
                 if i + 1 > warmup:
                     rss_peak = max(rss_peak, rss_kib())
                 if progress:

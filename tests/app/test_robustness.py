@@ -8,6 +8,7 @@ representative set runs the real command as a subprocess (``python -m spacesim``
 from __future__ import annotations
 
 import ast
+import gc
 import importlib.util
 import json
 import os
@@ -20,6 +21,7 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
+from _moderngl import InvalidObject
 from helpers import leftovers, run_cli
 
 from spacesim.app import cli
@@ -555,3 +557,28 @@ def test_short_soak_keeps_gl_objects_and_the_quaternion(ctx: Any) -> None:
     assert res.nonblack_frames_sampled == res.samples  # the frames show stars, not a black screen
     assert res.distance_pc > 0.5  # the motion keys moved the camera
     assert res.rss_peak_growth_mb < 20.0  # generous: the 5 MB bound is for the full 100k-frame run
+
+
+def test_the_soak_counts_a_dropped_object_only_when_it_was_not_released(ctx: Any) -> None:
+    """A released object dropped in ``context_gc`` mode leaves an empty handle in ``ctx.objects`` (not a leak);
+    one dropped without ``release()`` is counted."""
+    soak = _soak_module()
+    old = ctx.gc_mode
+    ctx.gc_mode = "context_gc"
+    try:
+        buf = ctx.buffer(reserve=16)
+        buf.release()
+        del buf
+        gc.collect()
+        assert soak.dropped_unreleased(ctx) == 0
+        leaked = ctx.buffer(reserve=16)
+        del leaked
+        gc.collect()
+        assert soak.dropped_unreleased(ctx) == 1
+    finally:
+        for handle in ctx.objects:  # free the dropped buffer (ctx.gc() would stumble on the empty handles)
+            if not isinstance(handle, InvalidObject):
+                handle.release()
+        ctx.objects.clear()
+        ctx.gc_mode = old
+    assert soak.dropped_unreleased(ctx) == 0
