@@ -46,6 +46,7 @@ from typing import Any, Protocol
 
 import moderngl
 import numpy as np
+from _moderngl import InvalidObject
 
 from spacesim.core import arraycache
 from spacesim.core.errors import UsageError
@@ -291,6 +292,10 @@ def half_rounding(ctx: moderngl.Context) -> str | None:
     0) to half precision: ``"rtz"`` (toward zero: llvmpipe), ``"rtne"`` (to the nearest, ties to even), or
     None (neither: the stars are not drawn straight into the display target). One 4×1 draw."""
     probe = _HALF_PROBE
+    bound = ctx.fbo  # the framebuffer in use, bound again after; a released one (a former renderer's) is not:
+    if bound is None or isinstance(bound.mglo, InvalidObject):  # moderngl binds ctx.fbo again after making
+        bound = ctx.detect_framebuffer(0)  # a framebuffer, and a deleted name there is GL_INVALID_OPERATION
+        bound.use()
     src = ctx.texture((len(probe), 1), 1, probe.tobytes(), dtype="f4")
     dst = ctx.texture((len(probe), 1), 4, dtype="f2")
     fbo = ctx.framebuffer(color_attachments=[dst])
@@ -298,7 +303,6 @@ def half_rounding(ctx: moderngl.Context) -> str | None:
         "#version 330 core\nuniform sampler2D src;\nout vec4 frag;\n"
         "void main() { frag = vec4(texelFetch(src, ivec2(gl_FragCoord.xy), 0).r, 0.0, 0.0, 0.0); }\n"))
     vao = ctx.vertex_array(prog, [])
-    bound = ctx.fbo if ctx.fbo is not None else ctx.detect_framebuffer()
     try:
         src.filter = (moderngl.NEAREST, moderngl.NEAREST)
         src.use(0)
