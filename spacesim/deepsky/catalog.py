@@ -14,7 +14,11 @@ dwarf galaxies of the Local Group, the globular clusters outside NGC/IC). Each o
 4. the Hubble flow d = cz/H0, H0 = :data:`H0` km/s/Mpc, for galaxies with cz ≥ :data:`MIN_HUBBLE_CZ`
    (below it peculiar velocities of a few hundred km/s make the distance meaningless; at 500 km/s they
    are still up to half of it);
-5. none: the object stays on the sky at infinity (``distance_pc`` is ``inf``; :meth:`DeepSkyCatalog.unplaced`).
+5. none (``distance_pc`` is ``inf``; :meth:`DeepSkyCatalog.unplaced`): the object is drawn on the sky at
+   infinity, but only near the Sun. It is at some finite distance we do not know, so its direction from far
+   from the Sun says nothing: :func:`unplaced_weight` fades its light and its name out with the camera's
+   distance from the Sun, over :data:`GALACTIC_FADE_PC` for an object of the Milky Way and
+   :data:`EXTRAGALACTIC_FADE_PC` for one beyond it (:meth:`DeepSkyCatalog.extragalactic`).
 
 ``assets/deepsky_types.tsv`` corrects OpenNGC's type where a published catalogue says otherwise (the
 Pleiades' nebulae are reflection nebulae, van den Bergh 1966) and gives a nebula lit by a cluster the
@@ -43,6 +47,8 @@ from spacesim.core.errors import EnvironmentProblem
 from spacesim.sky.constellations import load_constellations
 
 __all__ = [
+    "EXTRAGALACTIC_FADE_PC",
+    "GALACTIC_FADE_PC",
     "GALAXY_KINDS",
     "H0",
     "KIND_NAMES",
@@ -53,6 +59,7 @@ __all__ = [
     "load_catalog",
     "mean_surface_brightness",
     "ongc_database",
+    "unplaced_weight",
 ]
 
 #: Hubble constant of the Hubble-flow distances (km/s/Mpc).
@@ -81,6 +88,43 @@ KIND_NAMES = {
 GALAXY_KINDS = frozenset({"G", "GPair", "GTrpl", "GGroup"})
 _PARALLAX_KINDS = frozenset({"OCl", "Cl+N", "*Ass", "PN", "HII", "EmN", "Neb", "RfN", "SNR"})
 _SKIPPED = frozenset({"Dup", "NonEx"})
+#: Kinds found both in the Milky Way and in other galaxies (an HII region of M33, a globular of M31): one with no
+#: distance counts as extragalactic where it lies within a placed galaxy's catalogue size, else as Galactic.
+EITHER_KINDS = frozenset({"HII", "GCl", "OCl", "*Ass", "Cl+N", "EmN", "Neb", "SNR", "Other"})
+
+#: The camera's distances from the Sun (pc) over which an unplaced object of the Milky Way fades out. Its
+#: nearest plausible distance is ~1 kpc (the nearby nebulae and clusters are placed by the table or by Gaia's
+#: parallax): at the fade's start, 50 pc from the Sun, its direction is at most atan(50/1000) = 2.9° off; at its
+#: end, 500 pc, up to asin(0.5) = 30° off, and beyond the direction from the Sun says nothing.
+GALACTIC_FADE_PC = (50.0, 500.0)
+#: The same for an unplaced object beyond the Milky Way: the Local Group's galaxies are all placed (McConnachie
+#: 2012), so one with no distance is plausibly ≳ 1 Mpc away (cz under the Hubble flow's 500 km/s): at 50 kpc from
+#: the Sun at most 2.9° off, at 500 kpc up to 30°.
+EXTRAGALACTIC_FADE_PC = (50.0e3, 500.0e3)
+
+
+def unplaced_weight(sun_distance_pc: float, extragalactic: bool | np.ndarray) -> float | np.ndarray:
+    """How much of an unplaced object's light and name is shown (0–1) with the camera ``sun_distance_pc`` from
+    the Sun: 1 up to the start of its fade (:data:`GALACTIC_FADE_PC`, :data:`EXTRAGALACTIC_FADE_PC`), 0 from
+    its end, a smoothstep in log distance between (½ at the geometric middle). ``extragalactic`` a bool or an
+    array of them (the result then an array).
+
+    >>> unplaced_weight(0.0, False), unplaced_weight(50.0, False), unplaced_weight(500.0, False)
+    (1.0, 1.0, 0.0)
+    >>> round(unplaced_weight(math.sqrt(50.0 * 500.0), False), 12), unplaced_weight(500.0, True)
+    (0.5, 1.0)
+    >>> unplaced_weight(738e3, np.array([False, True])).tolist()
+    [0.0, 0.0]
+    >>> [round(float(w), 3) for w in unplaced_weight(1.58e5, np.array([False, True]))]
+    [0.0, 0.5]
+    """
+    r = max(float(sun_distance_pc), 1e-300)
+    ex = np.asarray(extragalactic, dtype=bool)
+    lo = np.where(ex, EXTRAGALACTIC_FADE_PC[0], GALACTIC_FADE_PC[0])
+    hi = np.where(ex, EXTRAGALACTIC_FADE_PC[1], GALACTIC_FADE_PC[1])
+    t = np.clip(np.log(r / lo) / np.log(hi / lo), 0.0, 1.0)
+    w = 1.0 - t * t * (3.0 - 2.0 * t)
+    return float(w) if w.ndim == 0 else w
 
 
 def display_name(ongc: str) -> str:
@@ -190,8 +234,34 @@ class DeepSkyCatalog:
         d = np.where(np.isfinite(self.distance_pc), self.distance_pc, 1.0)
         return self.directions() * d[:, None]
 
+    @cached_property
+    def extragalactic(self) -> np.ndarray:
+        """Whether each object lies beyond the Milky Way, for fading an unplaced one (:func:`unplaced_weight`):
+        a galaxy, a pair, triplet or group; a placed object farther than 100 kpc; an unplaced one of
+        :data:`EITHER_KINDS` within the semi-major axis of a placed galaxy (a circle of the catalogue's major
+        axis round its centre); everything else (stars, planetary and dark nebulae, the rest) is Galactic.
+
+        >>> cat = load_catalog()
+        >>> [bool(cat.extragalactic[cat.index(n)]) for n in ("M31", "M42", "NGC 604", "NGC 2264")]
+        [True, False, True, False]
+        """
+        kinds = np.array(self.kind)
+        out = np.isin(kinds, sorted(GALAXY_KINDS)) | (np.isfinite(self.distance_pc) & (self.distance_pc > 1e5))
+        either = np.flatnonzero(~np.isfinite(self.distance_pc) & np.isin(kinds, sorted(EITHER_KINDS)))
+        gal = np.flatnonzero(np.isin(kinds, sorted(GALAXY_KINDS)) & np.isfinite(self.distance_pc)
+                             & np.isfinite(self.major_arcmin) & (self.major_arcmin > 0))
+        if len(either) and len(gal):
+            u = self.directions()
+            cos_r = np.cos(np.radians(self.major_arcmin[gal] / 120.0))
+            for start in range(0, len(either), 256):
+                rows = either[start:start + 256]
+                out[rows] |= np.any(u[rows] @ u[gal].T >= cos_r[None, :], axis=1)
+        out.setflags(write=False)
+        return out
+
     def unplaced(self, messier_only: bool = False) -> list[str]:
-        """Labels of the objects with no usable distance (drawn at infinity)."""
+        """Labels of the objects with no usable distance (drawn at infinity near the Sun only:
+        :func:`unplaced_weight`)."""
         out = [self.label[i] for i in np.flatnonzero(~np.isfinite(self.distance_pc))]
         if messier_only:
             out = [s for s in out if re.fullmatch(r"M\d+", s)]

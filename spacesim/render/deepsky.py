@@ -12,7 +12,9 @@
    disc both stay in float range), at the galaxy layer's photometry: mean radiance × the star model's gain
    at its knee × the solid angle of a reference pixel × exposure · 2^stops (``spacesim.render.galaxy``);
    a glow smaller than a pixel is widened to one with its flux kept; a glow smaller than
-   :data:`POINT_PX` is a point source, culled on the CPU when it is fainter than the stars' limit;
+   :data:`POINT_PX` is a point source, culled on the CPU when it is fainter than the stars' limit; a glow with
+   no distance (drawn at infinity) has its light weighted by
+   :func:`~spacesim.deepsky.catalog.unplaced_weight` of the camera's distance from the Sun (gone far from it);
 2. over the Milky Way's diffuse map (:attr:`StarRenderer.diffuse_texture`, the galaxy's light at
    1/:data:`~spacesim.render.galaxy.LOW_RES` of the resolution, which every tone map of the frame reads: the fast
    fill, the exact sprites and rectangles, the exact full-screen pass), a glow whose finest feature
@@ -63,7 +65,7 @@ import numpy as np
 from spacesim.core import arraycache
 from spacesim.core.resources import read_text
 from spacesim.deepsky import light as dl
-from spacesim.deepsky.catalog import DeepSkyCatalog, load_catalog
+from spacesim.deepsky.catalog import GALACTIC_FADE_PC, DeepSkyCatalog, load_catalog, unplaced_weight
 from spacesim.galaxy import model as gm
 from spacesim.galaxy import stars as gs
 from spacesim.gpu import state as glstate
@@ -993,6 +995,13 @@ class DeepSkyLayer(GLOwner):
             major[sprite] = a_hat * al[:, None]
             minor[sprite] = b_hat * np.linalg.norm(g.minor[sprite], axis=1)[:, None]
         rad = g.radiance * (self._gain() * dl.oblique_factor(g.normal, rel))[:, None]
+        sun = float(np.linalg.norm(pos))
+        if sun > GALACTIC_FADE_PC[0] and g.at_infinity.any():
+            # an object with no distance: shown on the sky near the Sun only, faded out farther (its glow, the
+            # point it may shrink to); at weight 0 it is gone like any glow under the sprites' cut
+            unplaced = np.flatnonzero(g.at_infinity)
+            w = np.asarray(unplaced_weight(sun, self.catalog.extragalactic[g.index[unplaced]]))
+            rad[unplaced] *= w[:, None]
         if fractions:
             f = np.ones(len(g.index))
             for row, frac in fractions.items():

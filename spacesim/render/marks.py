@@ -31,6 +31,7 @@ import numpy as np
 
 from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
+from spacesim.deepsky.catalog import GALACTIC_FADE_PC, unplaced_weight
 from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
@@ -408,9 +409,10 @@ class SkyMarks(GLOwner):
         self._con_of = con_of
         # the deep-sky objects' names: the real sky's, so only over the catalogue's stars
         if stars.source == "hipparcos":
-            self._ds_pos, self._ds_inf, self._ds_text, self._ds_mag = _deepsky_labels()
+            self._ds_pos, self._ds_inf, self._ds_text, self._ds_mag, self._ds_far = _deepsky_labels()
         else:
             self._ds_pos, self._ds_inf, self._ds_mag = np.zeros((0, 3)), np.zeros(0, bool), np.zeros(0)
+            self._ds_far = np.zeros(0, bool)
             self._ds_text = []
 
     # -- GL ownership: GLOwner (own, drop), plus the label atlas's texture -------------------------
@@ -553,7 +555,7 @@ class SkyMarks(GLOwner):
         elif self.place is not None and np.isfinite(np.asarray(self.place[1], dtype=np.float64)).all():
             head.append(self._place_label(shapes, proj, camera, *self.place))
         stars = self._star_labels(proj, fov_deg, frame.figure_stars) if t.labels and len(self._lab_idx) else []
-        deep = (self._deepsky_object_labels(proj, fov_deg)
+        deep = (self._deepsky_object_labels(proj, fov_deg, pos)
                 if t.labels and self.deep_sky_names and len(self._ds_text) else [])
         tail: list[_Label] = []
         if t.names and len(self._con_anchor):
@@ -662,18 +664,25 @@ class SkyMarks(GLOwner):
             out.append(_Label((xs[j], ys[j]), self._lab_text[k], "star", alphas[j], int(idx[j]), 4.0 * self.scale))
         return out
 
-    def _deepsky_object_labels(self, proj: Projector, fov_deg: float) -> list[_Label]:
+    def _deepsky_object_labels(self, proj: Projector, fov_deg: float, pos: np.ndarray) -> list[_Label]:
         """The deep-sky objects in view brighter than :func:`label_limit` + :data:`DEEPSKY_LABEL_EXTRA` (V as
-        catalogued, from the Sun), brightest first."""
+        catalogued, from the Sun), brightest first; one with no distance faded as its light is
+        (:func:`~spacesim.deepsky.catalog.unplaced_weight` of the camera at ``pos``), none where that is 0."""
         w, h = proj.size
         eye = np.where(self._ds_inf[:, None], proj.eye_dirs(self._ds_pos), proj.eye_points(self._ds_pos))
         px = proj.pixels(eye)
         limit = label_limit(fov_deg) + DEEPSKY_LABEL_EXTRA
         ok = (proj.in_front(eye) & (self._ds_mag < limit) & (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0)
               & (px[:, 1] < h))
+        weight = None
+        sun = float(np.linalg.norm(pos))
+        if sun > GALACTIC_FADE_PC[0] and self._ds_inf.any():
+            weight = np.where(self._ds_inf, unplaced_weight(sun, self._ds_far), 1.0)
+            ok &= weight > 0.0
         out = []
         rows = np.flatnonzero(ok)[np.argsort(self._ds_mag[ok], kind="stable")]
-        alphas = np.clip(0.35 + 0.65 * (limit - self._ds_mag[rows]) / 2.0, 0.35, 1.0).tolist()
+        alpha = np.clip(0.35 + 0.65 * (limit - self._ds_mag[rows]) / 2.0, 0.35, 1.0)
+        alphas = (alpha if weight is None else alpha * weight[rows]).tolist()
         xs, ys = px[rows, 0].tolist(), px[rows, 1].tolist()
         for j, k in enumerate(rows.tolist()):
             out.append(_Label((xs[j], ys[j]), self._ds_text[k], "deepsky", alphas[j], -2 - k, 6.0 * self.scale))
@@ -772,15 +781,16 @@ def _marked_years(field: StarField, jd_tt: float | None, fov_deg: float) -> floa
 
 
 @lru_cache(maxsize=1)
-def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
-    """(positions or directions, at infinity, text, V) of the deep-sky objects that get a name: the Messier
-    objects ("M31") and the others with a common name (OpenNGC's first, or the Local Group's)."""
+def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray, np.ndarray]:
+    """(positions or directions, at infinity, text, V, beyond the Milky Way) of the deep-sky objects that get a
+    name: the Messier objects ("M31") and the others with a common name (OpenNGC's first, or the Local
+    Group's)."""
     try:
         from spacesim.deepsky.catalog import load_catalog
 
         cat = load_catalog()
     except Exception:  # no OpenNGC database: the marks go on without deep-sky names
-        return np.zeros((0, 3)), np.zeros(0, bool), [], np.zeros(0)
+        return np.zeros((0, 3)), np.zeros(0, bool), [], np.zeros(0), np.zeros(0, bool)
     common = np.array([bool(c) for c in cat.common], dtype=bool).reshape(-1)
     local = np.array([s.startswith("McConnachie") for s in cat.distance_source], dtype=bool).reshape(-1)
     messier = np.asarray(cat.messier) > 0
@@ -788,7 +798,8 @@ def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
         bright = np.isfinite(cat.vmag) & (cat.vmag < 10.0)
     idx = np.flatnonzero(bright & (messier | common | local)).astype(np.int64)
     text = [cat.label[i] if messier[i] or not common[i] else cat.common[i] for i in idx.tolist()]
-    return cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64)
+    return (cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64),
+            cat.extragalactic[idx].copy())
 
 
 def _behind(anchor: tuple[float, float], discs: list[tuple[float, float, float]]) -> bool:

@@ -7,7 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from spacesim.deepsky.catalog import H0, MIN_HUBBLE_CZ, load_catalog, mean_surface_brightness
+from spacesim.deepsky.catalog import (
+    EXTRAGALACTIC_FADE_PC,
+    GALACTIC_FADE_PC,
+    H0,
+    MIN_HUBBLE_CZ,
+    load_catalog,
+    mean_surface_brightness,
+    unplaced_weight,
+)
 from spacesim.sky.constellations import load_constellations
 
 pytest.importorskip("pyongc", reason="the pyongc package carries the OpenNGC database")
@@ -70,6 +78,46 @@ def test_the_messier_objects_without_a_distance_are_the_documented_ones(cat) -> 
     """A star cloud (M24), an asterism (M73), a double star (M40), a planetary nebula with no parallax (M76)
     and two galaxies too close for the Hubble flow and in no table (M64, M94) stay at infinity."""
     assert sorted(cat.unplaced(messier_only=True)) == sorted(["M24", "M40", "M64", "M73", "M76", "M94"])
+
+
+@pytest.mark.parametrize(("fade", "extragalactic", "nearest_pc"),
+                         [(GALACTIC_FADE_PC, False, 1e3), (EXTRAGALACTIC_FADE_PC, True, 1e6)],
+                         ids=["galactic", "extragalactic"])
+def test_an_unplaced_object_fades_out_away_from_the_sun(fade: tuple[float, float], extragalactic: bool,
+                                                        nearest_pc: float) -> None:
+    """Full up to the fade's start, none from its end, falling steadily between; at the start an object at the
+    nearest plausible distance is seen at most 3° off the direction from the Sun (the camera moved across the
+    line of sight: atan(start / d)), at the end up to 30° (asin(end / d), the camera moved toward one side)."""
+    lo, hi = fade
+    assert math.degrees(math.atan(lo / nearest_pc)) < 3.0
+    assert math.degrees(math.asin(hi / nearest_pc)) == pytest.approx(30.0)
+    r = np.geomspace(lo / 100.0, hi * 100.0, 401)
+    w = np.array([unplaced_weight(float(x), extragalactic) for x in r])
+    assert (w[r <= lo] == 1.0).all() and (w[r >= hi] == 0.0).all()
+    between = (r > lo * 1.001) & (r < hi / 1.001)  # (a grid point within rounding of an end is at it)
+    assert between.sum() > 50 and ((w[between] > 0.0) & (w[between] < 1.0)).all()
+    assert (np.diff(w) <= 0.0).all() and (np.diff(w[between]) < 0.0).all()
+    # the array form gives each object its own fade: the other kind at this one's end is either full or gone
+    both = np.asarray(unplaced_weight(hi, np.array([extragalactic, not extragalactic])))
+    assert both.tolist() == [0.0, 0.0 if extragalactic else 1.0]
+
+
+def test_unplaced_objects_inside_a_placed_galaxy_count_as_extragalactic(cat) -> None:  # type: ignore[no-untyped-def]
+    """The galaxies beyond the Local Group with no distance (M64, M94), 30 Doradus in the LMC and NGC 604 in M33
+    fade over the extragalactic range; the Milky Way's (the Veil, M76, the North America Nebula, a double star)
+    over the Galactic one; every placed object beyond 100 kpc is extragalactic and none nearer but galaxies."""
+    ex = cat.extragalactic
+    for name in ("M64", "M94", "NGC 2070", "NGC 604", "M31"):
+        assert ex[cat.index(name)], name
+    for name in ("Veil Nebula", "M76", "North America Nebula", "M40", "M42", "47 Tuc"):
+        assert not ex[cat.index(name)], name
+    d = cat.distance_pc
+    placed = np.isfinite(d)
+    assert ex[placed & (d > 1e5)].all()
+    galaxies = np.isin(np.array(cat.kind), ["G", "GPair", "GTrpl", "GGroup"])
+    assert not ex[placed & (d < 1e5) & ~galaxies].any()
+    unplaced = ~placed
+    assert 500 < int((ex & unplaced).sum()) < int(unplaced.sum()) - 1000  # both kinds have many
 
 
 def test_hubble_flow_distances(cat) -> None:  # type: ignore[no-untyped-def]
