@@ -11,7 +11,8 @@ JSON keys: ``name``, ``ra_deg``, ``dec_deg``, ``distance_au``, ``magnitude``, ``
 ``illuminated_fraction``, ``angular_diameter_deg``, ``date_utc``; a star adds ``card`` (what the flight's
 information card shows: designations, constellation, distance in pc and ly, absolute magnitude, B−V,
 temperature, luminosity and radius in solar units; :mod:`spacesim.sky.card`), a body ``physical`` (its
-equatorial and polar radius in km, oblateness and geometric albedo, IAU 2015).
+equatorial and polar radius in km, oblateness and geometric albedo, IAU 2015). A deep-sky object with no
+distance adds ``distance_note`` (:data:`UNPLACED_NOTE`: the renderer fades it out away from the Sun).
 """
 from __future__ import annotations
 
@@ -24,7 +25,10 @@ import numpy as np
 
 from spacesim.core.errors import UsageError
 
-__all__ = ["info_record", "run"]
+__all__ = ["UNPLACED_NOTE", "info_record", "run"]
+
+#: what ``info`` says of a deep-sky object with no distance
+UNPLACED_NOTE = "no distance: shown on the sky near the Sun only"
 
 
 def _star_record(name: str, jd_tt: float, observer: np.ndarray, date_utc: str) -> dict[str, Any]:
@@ -123,7 +127,8 @@ def _deepsky_record(label: str, observer: np.ndarray, date_utc: str) -> dict[str
             "distance_pc": dist if dist < math.inf else None, "distance_source": cat.distance_source[i] or None,
             "magnitude": mag, "phase_angle_deg": None, "illuminated_fraction": None,
             "angular_diameter_deg": size, "kind": KIND_NAMES.get(cat.kind[i], cat.kind[i]),
-            "common_name": cat.common[i] or None, "date_utc": date_utc}
+            "common_name": cat.common[i] or None, "date_utc": date_utc,
+            **({} if math.isfinite(d_sun) else {"distance_note": UNPLACED_NOTE})}
 
 
 def info_record(name: str, date: str | None = None,
@@ -158,7 +163,7 @@ def _text(rec: dict[str, Any]) -> str:
         f"{rec['name']} at {rec['date_utc']}",
         f"  RA  {rec['ra_deg']:11.6f}°  ({h:02d}h {m:07.4f}m)",
         f"  Dec {dec:+11.6f}°  ({sign}{int(d):02d}° {(d - int(d)) * 60:06.3f}′)",
-        f"  distance {num('distance_au', '.9g', ' au')}",
+        f"  distance {num('distance_au', '.9g', ' au')}" + (f" ({note})" if (note := rec.get("distance_note")) else ""),
         f"  magnitude {num('magnitude', '+.2f')}",
         f"  phase angle {num('phase_angle_deg', '.3f', '°')}, illuminated {num('illuminated_fraction', '.4f')}",
         f"  angular diameter {num('angular_diameter_deg', '.6g', '°')}",

@@ -106,6 +106,22 @@ def test_info_errors_are_one_line_and_exit_2(capsys: pytest.CaptureFixture[str],
     assert says in err and err.count("\n") == 1
 
 
+def test_a_deep_sky_object_with_no_distance_says_so(capsys: pytest.CaptureFixture[str]) -> None:
+    """M64 (a galaxy too near for the Hubble flow and in no table) is found, with no distance and the note that
+    it is shown near the Sun only; M31 (placed) has its distance and no note."""
+    from spacesim.app.info import UNPLACED_NOTE
+
+    pytest.importorskip("pyongc", reason="the pyongc package carries the OpenNGC database")
+    assert main(["info", "M64", "--json", "--date", "2026-12-16"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["distance_pc"] is None and rec["distance_au"] is None and rec["distance_note"] == UNPLACED_NOTE
+    assert main(["info", "M64", "--date", "2026-12-16"]) == 0
+    assert f"distance n/a ({UNPLACED_NOTE})" in capsys.readouterr().out
+    assert main(["info", "M31", "--json", "--date", "2026-12-16"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["distance_pc"] > 7e5 and "distance_note" not in rec
+
+
 def test_text_output_names_the_date(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["info", "Saturn", "--date", "2026-12-16"]) == 0
     out = capsys.readouterr().out

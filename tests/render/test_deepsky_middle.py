@@ -138,10 +138,12 @@ def test_the_middle_over_its_polygon_is_within_one_level_of_it_over_its_quad(
     buffer only under the other glows' boxes, and the glows apart from every other fused into their tone map,
     against the layer drawing all three as before (the middle over its quad with one read everywhere, every glow's
     light into the HDR buffer, then tone-mapped): within one level everywhere, on under 1 % of the pixels the
-    middle's quad covers; the split read alone and the glows apart alone change no pixel."""
+    middle's quad covers; the split read alone and the glows apart alone change no pixel. The objects with no
+    distance are kept in view (weight 1, as near the Sun): the Milky Way's nebulae over M31 are the glows apart."""
     from spacesim.render import deepsky as rd
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(rd, "unplaced_weight", lambda _r, ex: np.ones(np.shape(ex)))
     old = {"fused_polygon": False, "fused_split": False, "fuse_apart": False}
     (new, before, split_only, apart_only), layers, release = _standoff(
         ctx, hipparcos_field, {}, old, {**old, "fused_split": True}, {**old, "fuse_apart": True})

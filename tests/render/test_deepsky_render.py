@@ -365,9 +365,10 @@ def test_a_moving_view_makes_only_the_glows_near_it_and_uploads_the_same_quads(
     cone._pre_cull = lambda *a: (found.append(1), rows(*a))[1]  # type: ignore[method-assign]
     rng = np.random.default_rng(3)
     try:
-        kept = 0
+        kept, drawn = 0, []
         for start in ((0.0, 0.0, 0.0), (10.0, -20.0, 5.0), (5e5, 1e5, 4.5e5)):
             ra, dec = 10.68, 41.27
+            drawn.append(0)
             for step in range(10):
                 big = step % 4 == 3
                 ra += float(rng.normal(0.0, 30.0 if big else 2.0))
@@ -386,7 +387,8 @@ def test_a_moving_view_makes_only_the_glows_near_it_and_uploads_the_same_quads(
                 assert all(a.shape == b.shape and np.array_equal(a, b) for a, b in zip(got, want, strict=True))
                 assert cone._cand is not None and sky._cand is not None
                 assert len(cone._cand) < len(sky._cand)
-        assert cone.drawn > 0
+                drawn[-1] = max(drawn[-1], cone.drawn)
+        assert min(drawn) > 0  # from each start some view draws glows (far from the Sun the placed ones alone)
         assert 0 < len(found) < len(made)  # the ball's rows reused by later frames
         assert 0 < kept < 27  # small turns reuse the cone's glows, large ones make them again
     finally:
@@ -463,17 +465,21 @@ def test_one_program_per_kind_draws_the_same_bytes(ctx: Any, hipparcos_field: An
 
 
 @pytest.mark.gl
-def test_the_glows_stay_out_of_the_guard_band_and_the_image_is_the_same(ctx: Any, hipparcos_field: Any) -> None:
+def test_the_glows_stay_out_of_the_guard_band_and_the_image_is_the_same(ctx: Any, hipparcos_field: Any,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     """The glows are drawn only where the tone map reads the HDR buffer: from G's stand-off at M31 (its disc
     past the view's edges) the guard band holds the stars' light alone, and the image is the one the layer
-    makes drawing its glows over the whole buffer, bit for bit."""
+    makes drawing its glows over the whole buffer, bit for bit. The objects with no distance are kept in view
+    (weight 1, as near the Sun): theirs is the light that would reach into the band."""
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.deepsky.catalog import load_catalog
     from spacesim.gpu.objects import release_framebuffer
+    from spacesim.render import deepsky as rd
     from spacesim.render.deepsky import DeepSkyLayer
     from spacesim.render.starfield import StarRenderer
     from spacesim.seed.camera import camera_for, look_orientation
 
+    monkeypatch.setattr(rd, "unplaced_weight", lambda _r, ex: np.ones(np.shape(ex)))
     cat = load_catalog()
     i = cat.index("M31")
     p = cat.directions()[i] * cat.distance_pc[i]
