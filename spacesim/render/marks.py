@@ -31,7 +31,7 @@ import numpy as np
 
 from spacesim.core.resources import read_text
 from spacesim.core.units import format_distance
-from spacesim.deepsky.catalog import GALACTIC_FADE_PC, unplaced_weight
+from spacesim.deepsky.catalog import GALACTIC_FADE_PC, DeepSkyCatalog, unplaced_weight
 from spacesim.gpu.objects import GLOwner
 from spacesim.gpu.state import OVERLAY, gl_pass
 from spacesim.nav.targeting import target_info
@@ -409,10 +409,9 @@ class SkyMarks(GLOwner):
         self._con_of = con_of
         # the deep-sky objects' names: the real sky's, so only over the catalogue's stars
         if stars.source == "hipparcos":
-            self._ds_pos, self._ds_inf, self._ds_text, self._ds_mag, self._ds_far = _deepsky_labels()
+            self._ds_pos, self._ds_inf, self._ds_text, self._ds_mag = _deepsky_labels()
         else:
             self._ds_pos, self._ds_inf, self._ds_mag = np.zeros((0, 3)), np.zeros(0, bool), np.zeros(0)
-            self._ds_far = np.zeros(0, bool)
             self._ds_text = []
 
     # -- GL ownership: GLOwner (own, drop), plus the label atlas's texture -------------------------
@@ -677,7 +676,7 @@ class SkyMarks(GLOwner):
         weight = None
         sun = float(np.linalg.norm(pos))
         if sun > GALACTIC_FADE_PC[0] and self._ds_inf.any():
-            weight = np.where(self._ds_inf, unplaced_weight(sun, self._ds_far), 1.0)
+            weight = np.where(self._ds_inf, unplaced_weight(sun, _deepsky_labels_beyond()), 1.0)
             ok &= weight > 0.0
         out = []
         rows = np.flatnonzero(ok)[np.argsort(self._ds_mag[ok], kind="stable")]
@@ -781,25 +780,41 @@ def _marked_years(field: StarField, jd_tt: float | None, fov_deg: float) -> floa
 
 
 @lru_cache(maxsize=1)
-def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray, np.ndarray]:
-    """(positions or directions, at infinity, text, V, beyond the Milky Way) of the deep-sky objects that get a
-    name: the Messier objects ("M31") and the others with a common name (OpenNGC's first, or the Local
-    Group's)."""
+def _deepsky_labels() -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+    """(positions or directions, at infinity, text, V) of the deep-sky objects that get a name: the Messier
+    objects ("M31") and the others with a common name (OpenNGC's first, or the Local Group's)."""
+    idx, cat = _deepsky_label_rows()
+    if cat is None:
+        return np.zeros((0, 3)), np.zeros(0, bool), [], np.zeros(0)
+    common = np.array([bool(c) for c in cat.common], dtype=bool).reshape(-1)
+    messier = np.asarray(cat.messier) > 0
+    text = [cat.label[i] if messier[i] or not common[i] else cat.common[i] for i in idx.tolist()]
+    return cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64)
+
+
+@lru_cache(maxsize=1)
+def _deepsky_labels_beyond() -> np.ndarray:
+    """Whether each of :func:`_deepsky_labels`' objects lies beyond the Milky Way (made the first time a camera
+    far enough from the Sun to fade one asks: :attr:`~spacesim.deepsky.catalog.DeepSkyCatalog.extragalactic`)."""
+    idx, cat = _deepsky_label_rows()
+    return np.zeros(0, bool) if cat is None else cat.extragalactic[idx].copy()
+
+
+@lru_cache(maxsize=1)
+def _deepsky_label_rows() -> tuple[np.ndarray, DeepSkyCatalog | None]:
+    """The catalogue rows of the deep-sky objects that get a name, and the catalogue (None without one)."""
     try:
         from spacesim.deepsky.catalog import load_catalog
 
         cat = load_catalog()
     except Exception:  # no OpenNGC database: the marks go on without deep-sky names
-        return np.zeros((0, 3)), np.zeros(0, bool), [], np.zeros(0), np.zeros(0, bool)
+        return np.zeros(0, np.int64), None
     common = np.array([bool(c) for c in cat.common], dtype=bool).reshape(-1)
     local = np.array([s.startswith("McConnachie") for s in cat.distance_source], dtype=bool).reshape(-1)
     messier = np.asarray(cat.messier) > 0
     with np.errstate(invalid="ignore"):
         bright = np.isfinite(cat.vmag) & (cat.vmag < 10.0)
-    idx = np.flatnonzero(bright & (messier | common | local)).astype(np.int64)
-    text = [cat.label[i] if messier[i] or not common[i] else cat.common[i] for i in idx.tolist()]
-    return (cat.positions()[idx], ~np.isfinite(cat.distance_pc[idx]), text, cat.vmag[idx].astype(np.float64),
-            cat.extragalactic[idx].copy())
+    return np.flatnonzero(bright & (messier | common | local)).astype(np.int64), cat
 
 
 def _behind(anchor: tuple[float, float], discs: list[tuple[float, float, float]]) -> bool:
