@@ -26,7 +26,7 @@ out vec4 frag;
 
 const float LIMB = 0.6;     // photometry.LIMB
 
-// the star's linear light at this fragment (discards beyond the sprite radius)
+// the star's linear light at this fragment (discards beyond the sprite radius; DIRECT over the diffuse map: 0)
 vec3 star_light() {
     // pixels of the image from the star's centre, y down (as gl_PointCoord runs: v_shape's convention): the
     // pixel centre (exact) less the centre the vertex stage computed, so that a star drawn into the display
@@ -42,7 +42,13 @@ vec3 star_light() {
     vec2 d = vec2(dot(q, v_shape.xy) * v_shape.z, (q.y * v_shape.x - q.x * v_shape.y) * v_shape.w);
     float r2 = dot(d, d);
     float u = r2 / (R * R);                                // (r / R)^2
+#if defined(DIRECT) && !defined(NO_DIFFUSE)
+    // over the diffuse map the sprite tone map tone-maps its whole square (HDR + the diffuse light), where the
+    // map's fill is only within a level of that: the square's corners too, with no star light
+    if (u >= 1.0) return vec3(0.0);
+#else
     if (u >= 1.0) discard;
+#endif
     float w = 1.0 - u;
     float a = v_psf.x * exp2(v_disc.w * r2);
     if (v_psf.y > 0.0) {                                   // flat per star: faint stars skip the glow
@@ -76,7 +82,11 @@ vec3 as_half(vec3 c) {
 }
 
 void main() {
-    frag = vec4(display(max(as_half(star_light()), vec3(0.0))), 1.0);
+    vec3 c = max(as_half(star_light()), vec3(0.0));
+#ifndef NO_DIFFUSE
+    c = with_diffuse(c, 0.0);  // over the diffuse map: its light added as the exact sprite tone map adds it
+#endif
+    frag = vec4(display(c), 1.0);
 }
 #else
 void main() {

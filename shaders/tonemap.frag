@@ -76,6 +76,20 @@ float rel_step(float l) {
     float den = knee ? l : srgb_power(vec3(min(l, 1.0))).x + 0.055;
     return (knee ? 1.0 / (255.0 * 12.92) : 2.4 / 255.0) / den;
 }
+
+// HDR light c at this pixel (its buffer's alpha: cover) with the diffuse light added, sampled and dithered at
+// the pixel (the exact program's, and a lone star's drawn straight into the display: stars.frag's DIRECT)
+vec3 with_diffuse(vec3 c, float cover) {
+    if (diffuse_on > 0.5) {
+        vec3 d = max(textureLod(diffuse, (gl_FragCoord.xy + vec2(guard)) / diffuse_extent, 0.0).rgb, vec3(0.0));
+        float l = dot(d, LUMA);
+        float n = dither_hash(gl_FragCoord.xy) - 0.5;
+        // the diffuse light lies behind everything: what an opaque body covers (the HDR buffer's alpha: the
+        // bodies' coverage, blended over; the stars and glows add light only) hides it
+        c += l > 0.0 ? d * (max(0.0, 1.0 + n * rel_step(l)) * (1.0 - clamp(cover, 0.0, 1.0))) : vec3(0.0);
+    }
+    return c;
+}
 #endif
 
 #if defined(DIFFUSE_SKY)
@@ -100,14 +114,7 @@ void main() {
     vec4 h = texelFetch(hdr, ivec2(gl_FragCoord.xy) + ivec2(guard), 0);
     vec3 c = max(h.rgb, vec3(0.0));
 #ifndef NO_DIFFUSE
-    if (diffuse_on > 0.5) {
-        vec3 d = max(textureLod(diffuse, (gl_FragCoord.xy + vec2(guard)) / diffuse_extent, 0.0).rgb, vec3(0.0));
-        float l = dot(d, LUMA);
-        float n = dither_hash(gl_FragCoord.xy) - 0.5;
-        // the diffuse light lies behind everything: what an opaque body covers (the HDR buffer's alpha: the
-        // bodies' coverage, blended over; the stars and glows add light only) hides it
-        c += l > 0.0 ? d * (max(0.0, 1.0 + n * rel_step(l)) * (1.0 - clamp(h.a, 0.0, 1.0))) : vec3(0.0);
-    }
+    c = with_diffuse(c, h.a);
 #endif
     frag = vec4(display(c), 1.0);
 }

@@ -191,6 +191,10 @@ class GalaxyLayer(GLOwner):
         self._star_pos = np.zeros((3, 0))  # their positions (pc, by axis), for the count a view can hold
         self._seen_key: tuple[Any, ...] | None = None
         self._seen = 0
+        #: the uploaded stars as their shader reads them (positions (n, 3) pc, magnitude and radius attributes,
+        #: float64 of the float32 uploaded), for the renderer's sort of lone sprites (:meth:`sprite_stars`)
+        self._sprite_stars: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._updated_serial: Any = None  # the renderer's frame the stars were last updated for
         self.loaded_count = 0  # procedural stars in the loaded cells
         self.maps_made = 0
         #: brightness of the light while a first map made in the background fades in (1: all of it)
@@ -201,17 +205,35 @@ class GalaxyLayer(GLOwner):
     # -- the renderer's hook: StarRenderer.diffuse_passes (a DiffusePass) ------------------------------------
     def _attach(self) -> None:
         self.renderer.diffuse_passes.append(self.diffuse_pass)
+        hooks = getattr(self.renderer, "diffuse_sprite_stars", None)
+        if hooks is not None:
+            hooks[self.diffuse_pass] = self.sprite_stars
 
     def _detach(self) -> None:
         if self.diffuse_pass in self.renderer.diffuse_passes:
             self.renderer.diffuse_passes.remove(self.diffuse_pass)
         getattr(self.renderer, "diffuse_sprites", {}).pop(self.diffuse_pass, None)
         getattr(self.renderer, "diffuse_sprites_seen", {}).pop(self.diffuse_pass, None)
+        getattr(self.renderer, "diffuse_sprite_stars", {}).pop(self.diffuse_pass, None)
 
     def diffuse_pass(self, ctx: moderngl.Context, camera: Any, hdr_fbo: moderngl.Framebuffer, settings: Any) -> None:
         """Called by StarRenderer.render after the stars (their program's uniforms set for this frame)."""
         hdr_fbo.use()
         self._draw_light(camera, camera.orientation_matrix())
+
+    def sprite_stars(self, camera: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The procedural stars this frame's pass draws (updated for ``camera`` now, once a frame of the
+        renderer's: the pass then draws these): positions (n, 3, pc), the magnitude and radius attributes the
+        star shader reads (absolute magnitude with extinction, radius pc), float64 of the uploaded float32;
+        None when none are uploaded."""
+        self._update_once(camera.position)
+        return self._sprite_stars if self.star_count else None
+
+    def _update_once(self, position: np.ndarray) -> None:
+        serial = getattr(self.renderer, "_serial", None)
+        if serial is None or serial != self._updated_serial:
+            self.update(position)
+            self._updated_serial = serial
 
     # -- the Layer interface (spacesim.render.layer): a light layer, drawn by the star renderer ---------
     #: diffuse light into the star renderer's linear buffer (its diffuse pass), before the tone map
@@ -341,6 +363,7 @@ class GalaxyLayer(GLOwner):
         self.drop(self._star_vao)
         self.drop(self._star_buf)
         self._star_vao = self._star_buf = None
+        self._sprite_stars = None
         a_v = sky_map.extinction_to(stars.positions) if len(stars) else np.zeros(0)
         # upload only the stars that can reach the limit before the set is re-made: seen from anywhere
         # within the remake distance δ of the map's camera (every loaded star is kept in the cells' cache)
@@ -369,6 +392,8 @@ class GalaxyLayer(GLOwner):
         data[:, 10] = stellar_radius_pc(stars.abs_mag, bv_to_temperature(stars.bv))
         data[:, 11] = bv_to_temperature(stars.bv + a_v / 3.1)  # the black body of its (reddened) colour
         self._star_buf = self.own(self.ctx.buffer(data.tobytes()))
+        self._sprite_stars = (data[:, 0:3].astype(np.float64) + data[:, 3:6].astype(np.float64),
+                              data[:, 6].astype(np.float64), data[:, 10].astype(np.float64))
         self._star_vao = self.own(self.ctx.vertex_array(
             self.renderer._star_prog, [(self._star_buf, render_mod._VERTEX_FORMAT, *render_mod._ATTRIBUTES)]))
 
@@ -401,7 +426,7 @@ class GalaxyLayer(GLOwner):
 
     def _draw_light(self, camera: Any, rot: np.ndarray) -> None:
         """The procedural stars and the diffuse light, with the star uniforms set and additive blending on."""
-        self.update(camera.position)
+        self._update_once(camera.position)
         r = self.renderer
         self.ctx.enable_only(glstate.STARS.flags)  # point sizes + additive blending, whoever called us
         assert glstate.STARS.blend_func is not None

@@ -257,21 +257,25 @@ def tonemap_source(diffuse: bool = False, variant: str = "exact") -> str:
     return f"{head}\n#define {define}\n{rest}"
 
 
-def direct_source(rounding: str = "rtz") -> str:
+def direct_source(rounding: str = "rtz", diffuse: bool = False) -> str:
     r"""The fragment shader of a star drawn straight into the display target (``shaders/stars.frag`` with
     ``DIRECT``): ``tonemap.frag``'s functions (its program without diffuse light, up to its first variant's
     ``main``; its ``guard`` renamed ``tone_guard``, as the sprite tone map's, so that it links with
     ``stars.vert``), then the star's profile and a ``main`` that tone-maps it as the HDR buffer would hold it:
     rounded to half precision toward zero (``rounding`` ``"rtz"``) or to the nearest (``"rtne"``), as the GL
-    converts (:func:`half_rounding`).
+    converts (:func:`half_rounding`). ``diffuse``: the program over the diffuse map, whose ``main`` adds the
+    diffuse light to the star's as the exact sprite tone map does (``tonemap.frag``'s ``with_diffuse``: the
+    same sample, the same dither).
 
     >>> src = direct_source()
     >>> src.splitlines()[:3], src.count("\n#version"), src.count("vec3 display(vec3 c)")
     (['#version 330 core', '#extension GL_ARB_shading_language_packing : enable', '#define HALF_RTZ'], 0, 1)
     >>> "#define HALF_RTZ" in direct_source("rtne")
     False
+    >>> "#define NO_DIFFUSE" in direct_source(diffuse=True), "vec3 with_diffuse(" in direct_source(diffuse=True)
+    (False, True)
     """
-    head, sep, _ = tonemap_source().partition("#if defined(DIFFUSE_SKY)")
+    head, sep, _ = tonemap_source(diffuse=diffuse).partition("#if defined(DIFFUSE_SKY)")
     if not sep:
         raise ValueError("direct_source: tonemap.frag has no DIFFUSE_SKY variant to stop at")
     version, _, tone = head.partition("\n")
@@ -516,6 +520,10 @@ class StarRenderer(GLOwner):
         #: of those sprites, how many a pass found in the frame's view (:meth:`view`; the rest cannot reach the
         #: image): what the sprite tone map's cost is judged by (a pass not here: all of its count)
         self.diffuse_sprites_seen: dict[Any, int] = {}
+        #: a diffuse pass's own stars as its star-program draw places them: ``hook(camera)`` → (positions (n, 3)
+        #: pc, magnitude and radius attributes) or None, this frame's (called before the pass draws them): the
+        #: lone stars' sort (:meth:`_split`) keeps every star whose sprite meets one of theirs off the direct path
+        self.diffuse_sprite_stars: dict[Any, Callable[[Camera], tuple[np.ndarray, np.ndarray, np.ndarray] | None]] = {}
         #: draw only what the visibility index says can be seen (False: every star, same order)
         self.culling = culling_default()
         #: the tone map draws into a window's own framebuffer directly, each pass a little wider (see
@@ -545,12 +553,15 @@ class StarRenderer(GLOwner):
         # the selection (buffer indices) and the stars' data gathered for it: what _split sorts each frame
         self._seen: tuple[np.ndarray, ...] | None = None
         self._direct_vao: moderngl.VertexArray | None = None  # the direct program over the stars, by index
+        self._direct_sky_vao: moderngl.VertexArray | None = None  # the same over the diffuse map
+        self._sky_sprite_elem_vao: moderngl.VertexArray | None = None  # the sky sprite tone map, by index
         self._direct_bytes = b""  # the index buffer as _split last wrote it
         # the last sort made: (the selection it sorted, its drawn stars, their centres x and y, the counts through
-        # the HDR buffer and lone, the index buffer's bytes it wrote)
+        # the HDR buffer and lone, the index buffer's bytes it wrote, the diffuse passes' sprites it counted)
         self._split_last: tuple[Any, ...] | None = None
         #: the lone stars of this frame: (first index in the index buffer, count), drawn by the direct program
         self._direct_span = (0, 0)
+        self._direct_over_diffuse = False  # the last sort counted the diffuse passes' stars (a diffuse frame)
         #: draw each star whose sprite meets no other star's (and no other light is in the frame) straight into
         #: the display target, its light tone-mapped in the same fragment (see :meth:`_split`); the others go
         #: through the HDR buffer and the sprite tone map. The same image; False: every star through the buffer
@@ -665,16 +676,27 @@ class StarRenderer(GLOwner):
                                                          fragment_shader=direct_source(rounding)))
             except moderngl.Error:  # (a GL without packHalf2x16 for "rtne")
                 self._direct_prog = None
+        # the same over the diffuse map: the diffuse light added as the exact sprite tone map adds it
+        self._direct_sky_prog: Any = None
+        if self._direct_prog is not None and rounding is not None:
+            try:
+                self._direct_sky_prog = self.own(ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                                                             fragment_shader=direct_source(rounding, diffuse=True)))
+                self._direct_sky_prog["diffuse"].value = DIFFUSE_UNIT
+                self._direct_sky_prog["diffuse_on"].value = 1.0
+            except moderngl.Error:
+                self._direct_sky_prog = None
         prog = self._star_prog
         self._uniforms: dict[str, Any] = {
             name: prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS) if name in prog
         }
         sprog = self._sprite_tone_prog  # the same vertex stage: the same uniforms, written to all four
-        tprogs = [p_ for p_ in (sprog, self._sky_sprite_prog, self._direct_prog) if p_ is not None]
+        tprogs = [p_ for p_ in (sprog, self._sky_sprite_prog, self._direct_prog, self._direct_sky_prog)
+                  if p_ is not None]
         # the star pass and the direct program draw each sprite STAR_PAD_PX wider than the PSF's square: the pixels
         # they light are those the PSF keeps (stars.frag: r < R, from the pixel centres), whatever ulp the GL's
         # rasteriser places the square's edge at (the two draw at viewports the guard band apart)
-        for prog_ in (self._star_prog, self._direct_prog):
+        for prog_ in (self._star_prog, self._direct_prog, self._direct_sky_prog):
             if prog_ is not None and "point_pad" in prog_:
                 prog_["point_pad"].value = STAR_PAD_PX
         self._sprite_uniforms: dict[str, Any] = {} if sprog is None else {
@@ -688,16 +710,21 @@ class StarRenderer(GLOwner):
             name: self._direct_prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS)
             if name in self._direct_prog
         }
+        self._direct_sky_uniforms: dict[str, Any] = {} if self._direct_sky_prog is None else {
+            name: self._direct_sky_prog[name] for name in (*_STATIC_UNIFORMS, *_FRAME_UNIFORMS)
+            if name in self._direct_sky_prog
+        }
         #: the star program's uniforms, the sprite tone maps' and the direct program's (the same vertex stage,
         #: the same values)
-        self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms, self._direct_uniforms)
+        self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms, self._direct_uniforms,
+                              self._direct_sky_uniforms)
         #: the sprite tone maps' point_pad uniforms (the stars' and the sky's) and what the window's pad is added to:
         #: STAR_PAD_PX where the tone map shades the stars again (stars.vert), 0 over the recorded sprites (their
         #: side has it already); _point_pad: the window's pad as last written
         pprogs = [p_ for p_ in (self._points_tone_prog, self._points_sky_prog) if p_ is not None]
         self._point_pad_uniforms: list[tuple[Any, float]] = [
             (p_["point_pad"], 0.0 if p_ in pprogs else STAR_PAD_PX) for p_ in (*tprogs, *pprogs)
-            if p_ is not self._direct_prog and "point_pad" in p_]
+            if p_ is not self._direct_prog and p_ is not self._direct_sky_prog and "point_pad" in p_]
         for u, base in self._point_pad_uniforms:
             u.value = base
         self._point_pad = 0.0
@@ -752,7 +779,7 @@ class StarRenderer(GLOwner):
         """Release every GL object this renderer created; safe to call twice."""
         self.release_owned()
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
-        self._direct_vao = None
+        self._direct_vao = self._direct_sky_vao = self._sky_sprite_elem_vao = None
         self._tone_passes.clear()
         self._sky_map_fbo = self._sky_map_tex = None
         self._extra_sprite_vaos.clear()
@@ -788,7 +815,7 @@ class StarRenderer(GLOwner):
         self._hdr_tex = tex
         self._hdr_fbo = self.own(self.ctx.framebuffer(color_attachments=[tex]))
         self._tone_prog["guard"].value = g
-        for tp in (self._sprite_tone_prog, self._sky_sprite_prog):
+        for tp in (self._sprite_tone_prog, self._sky_sprite_prog, self._direct_sky_prog):
             if tp is not None:
                 tp["tone_guard"].value = g
         for tp in (self._points_tone_prog, self._points_sky_prog):
@@ -820,7 +847,10 @@ class StarRenderer(GLOwner):
         self.drop(self._star_ibo)
         self._star_vao = self._star_buffer = self._indirect = self._sprite_tone_vao = self._sky_sprite_vao = None
         self.drop(self._direct_vao)
+        self.drop(self._direct_sky_vao)
+        self.drop(self._sky_sprite_elem_vao)
         self._velocity_buffer = self._star_elem_vao = self._star_ibo = self._direct_vao = None
+        self._direct_sky_vao = self._sky_sprite_elem_vao = None
         self._star_pos = self._star_vel = self._star_inf = self._star_mag = self._star_radius = None
         self._seen = None
         self._direct_bytes = b""
@@ -864,6 +894,14 @@ class StarRenderer(GLOwner):
             if self._direct_prog is not None:
                 self._direct_vao = self.own(self.ctx.vertex_array(
                     self._direct_prog, content, index_buffer=self._star_ibo, index_element_size=4))
+            if self._direct_sky_prog is not None:
+                self._direct_sky_vao = self.own(self.ctx.vertex_array(
+                    self._direct_sky_prog, content, index_buffer=self._star_ibo, index_element_size=4))
+            # the lone stars of a frame that takes another tone map after all: tone-mapped as sprites by index
+            if self._sky_sprite_prog is not None:
+                self._sky_sprite_elem_vao = self.own(self.ctx.vertex_array(
+                    self._sky_sprite_prog, content, index_buffer=self._star_ibo, index_element_size=4,
+                    skip_errors=True))
         # (the tone stage reads no colour: its attribute is optimised out, hence skip_errors)
         if self._sprite_tone_prog is not None:
             self._sprite_tone_vao = self.own(
@@ -1031,13 +1069,58 @@ class StarRenderer(GLOwner):
 
     def _direct_wanted(self) -> bool:
         """Whether this frame may draw its lone stars straight into the display target: nothing but the stars
-        lights it (no diffuse, footprint or local pass), it takes the sprite tone map (the same count rule as
-        :meth:`_tone_map`), and it is an ordinary frame (not a cube face)."""
+        lights it (no footprint or local pass), or the stars and diffuse passes that each say where their own
+        stars lie (:attr:`diffuse_sprite_stars`: the frame over the diffuse map), it takes the sprite tone map
+        (the same count rule as :meth:`_tone_map`), and it is an ordinary frame (not a cube face)."""
         w, h = self.size
+        diffuse = bool(self.diffuse_passes)
         return (self.direct_sprites and self._direct_vao is not None and self.sprite_tone
-                and self._sprite_tone_vao is not None and not self.diffuse_passes and not self.footprint_passes
+                and self._sprite_tone_vao is not None and not self.footprint_passes
                 and not self.local_passes and self.face_scale == 0.0
-                and self._cull_total * self.sprite_tone_px <= w * h)
+                and self._cull_total * self.sprite_tone_px <= w * h
+                and (not diffuse or (self._direct_sky_vao is not None and self._sky_sprite_prog is not None
+                                     and all(p in self.diffuse_sprite_stars for p in self.diffuse_passes))))
+
+    def _other_sprites(self, camera: Camera, rot: np.ndarray) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+        """The diffuse passes' own stars' sprites this frame (:attr:`diffuse_sprite_stars`), placed as
+        ``stars.vert`` places them (float64), those that draw something: the data they came from (to tell a
+        changed set), centres x, y (px of the guard-banded buffer) and reaches (their radius at this frame's
+        brightness, the largest for a star that may show a disc, + :data:`DIRECT_MARGIN_PX`)."""
+        s = self.settings
+        w, h = self.size
+        g = self._guard
+        f = 0.5 * h / math.tan(math.radians(s.fov_deg) / 2.0)
+        big = min(s.max_radius_px, 0.5 * self._max_point - 1.0)
+        cam = np.asarray(camera.position, dtype=np.float64)
+        got = [self.diffuse_sprite_stars[p](camera) for p in self.diffuse_passes]
+        xs, ys, rs = [], [], []
+        for item in got:
+            if item is None or len(item[0]) == 0:
+                continue
+            pos, mag, radius = item
+            rel = pos - cam
+            eye = rel @ np.asarray(rot, dtype=np.float64).T
+            z = -eye[:, 2]
+            front = z > 1e-6
+            zs = np.where(front, z, 1.0)
+            x = f * eye[:, 0] / zs + (0.5 * w + g)
+            y = f * eye[:, 1] / zs + (0.5 * h + g)
+            dist = np.maximum(np.sqrt((rel * rel).sum(axis=1)), s.min_distance_pc)
+            m = mag + 5.0 * np.log10(dist) - 5.0
+            lit = front & (m < self._mag_limit + 1e-3)
+            x, y, m, dist, radius = x[lit], y[lit], m[lit], dist[lit], radius[lit]
+            rho = np.where(radius > 0.0, radius / dist * f, 0.0)
+            reach = sprite_radii(m, s, self._mag_shift, None, big)
+            reach = np.where(rho > 0.5 * photometry.DISC_START, big, reach) + DIRECT_MARGIN_PX
+            on = ((x + reach > g - 1.0) & (x - reach < g + w + 1.0) & (y + reach > g - 1.0)
+                  & (y - reach < g + h + 1.0))
+            xs.append(x[on])
+            ys.append(y[on])
+            rs.append(reach[on])
+        key = tuple(id(item[0]) if item is not None else None for item in got)
+        if not xs:
+            return key, np.zeros(0), np.zeros(0), np.zeros(0)
+        return key, np.concatenate(xs), np.concatenate(ys), np.concatenate(rs)
 
     def _unsplit(self, seen: int) -> tuple[int, int]:
         """Put the selection (``seen`` stars) back in buffer order in the index buffer after a frame of
@@ -1099,30 +1182,36 @@ class StarRenderer(GLOwner):
         m = np.where(inf, mag, mag + 5.0 * np.log10(dist) - 5.0)
         drawn = (front & (m < self._mag_limit + 1e-3) & (x + reach > g - 1.0) & (x - reach < g + w + 1.0)
                  & (y + reach > g - 1.0) & (y - reach < g + h + 1.0))
+        self._direct_over_diffuse = bool(self.diffuse_passes)
+        other = self._other_sprites(camera, rot) if self.diffuse_passes else ((), np.zeros(0), np.zeros(0),
+                                                                            np.zeros(0))
         last = self._split_last
         if (last is not None and last[0] is self._seen and np.array_equal(drawn, last[1])
                 and max(float(np.abs(x - last[2]).max(initial=0.0)), float(np.abs(y - last[3]).max(initial=0.0)))
-                <= DIRECT_SLACK_PX):
+                <= DIRECT_SLACK_PX and self._others_held(other, last[6])):
             # no star moved by more than the slack its sort allowed for: the same sort holds
             if self._direct_bytes != last[5]:
                 self._star_ibo.write(last[5])
                 self._direct_bytes = last[5]
             return last[4]
         ids = np.nonzero(drawn)[0]
-        xs, ys, rs = x[ids], y[ids], reach[ids] + DIRECT_SLACK_PX
+        # the diffuse passes' stars join the grid after the selection's: a star whose square meets one is crowded
+        xs = np.concatenate([x[ids], other[1]])
+        ys = np.concatenate([y[ids], other[2]])
+        rs = np.concatenate([reach[ids], other[3]]) + DIRECT_SLACK_PX
         cell = DIRECT_CELL_PX
         gw = int((w + 2 * g) // cell) + 3
         gh = int((h + 2 * g) // cell) + 3
-        x0 = np.clip(np.floor((xs - rs) / cell) + 1, 0, gw - 1).astype(np.int64)
+        x0 = np.clip(np.floor((xs - rs) / cell) + 1, 0, gw - 1).astype(np.int64)  # (outside: the edge cells)
         x1 = np.clip(np.floor((xs + rs) / cell) + 1, 0, gw - 1).astype(np.int64)
         y0 = np.clip(np.floor((ys - rs) / cell) + 1, 0, gh - 1).astype(np.int64)
         y1 = np.clip(np.floor((ys + rs) / cell) + 1, 0, gh - 1).astype(np.int64)
         nx = x1 - x0 + 1
         n = nx * (y1 - y0 + 1)
-        crowded = np.zeros(len(ids), dtype=bool)
+        crowded = np.zeros(len(xs), dtype=bool)
         if int(n.sum()) > DIRECT_MAX_ENTRIES:  # sprites too many or too large for the grid: none lone this frame
-            return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool))
-        owner = np.repeat(np.arange(len(ids)), n)
+            return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool), other)
+        owner = np.repeat(np.arange(len(xs)), n)
         k = np.arange(len(owner)) - np.repeat(np.cumsum(n) - n, n)
         nxo = nx[owner]
         cells = (y0[owner] + k // nxo) * gw + x0[owner] + k % nxo
@@ -1134,7 +1223,7 @@ class StarRenderer(GLOwner):
             c_s, o_s = c_s[order], owner[shared][order]
             after = counts[c_s] - 1 - (np.arange(len(c_s)) - np.searchsorted(c_s, c_s))  # later entries in its cell
             if int(after.sum()) > DIRECT_MAX_ENTRIES:  # crowds of squares in a cell: none lone this frame
-                return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool))
+                return self._sorted(sel, drawn, x, y, np.zeros(len(sel), dtype=bool), other)
             a = np.repeat(np.arange(len(c_s)), after)
             b = a + 1 + np.arange(len(a)) - np.repeat(np.cumsum(after) - after, after)
             i, j = o_s[a], o_s[b]
@@ -1143,11 +1232,23 @@ class StarRenderer(GLOwner):
             crowded[i[meet]] = True
             crowded[j[meet]] = True
         lone = np.zeros(len(sel), dtype=bool)
-        lone[ids[~crowded]] = True
-        return self._sorted(sel, drawn, x, y, lone)
+        lone[ids[~crowded[:len(ids)]]] = True
+        return self._sorted(sel, drawn, x, y, lone, other)
+
+    @staticmethod
+    def _others_held(other: tuple[Any, np.ndarray, np.ndarray, np.ndarray],
+                     last: tuple[Any, np.ndarray, np.ndarray, np.ndarray]) -> bool:
+        """Whether the diffuse passes' sprites ``other`` (:meth:`_other_sprites`) still lie inside the squares
+        the last sort gave them: the same sets, each centre within :data:`DIRECT_SLACK_PX`, no reach grown."""
+        if other[0] != last[0] or len(other[1]) != len(last[1]):
+            return False
+        if not len(other[1]):
+            return True
+        return bool(max(float(np.abs(other[1] - last[1]).max()), float(np.abs(other[2] - last[2]).max()))
+                    <= DIRECT_SLACK_PX and (other[3] <= last[3]).all())
 
     def _sorted(self, sel: np.ndarray, drawn: np.ndarray, x: np.ndarray, y: np.ndarray,
-                lone: np.ndarray) -> tuple[int, int]:
+                lone: np.ndarray, other: tuple[Any, ...]) -> tuple[int, int]:
         """Write the sort :meth:`_split` made — the drawn stars that are not lone, then the lone ones, of the
         selection ``sel`` — to the index buffer (where it differs), and keep it for the next frames; the counts."""
         assert self._star_ibo is not None
@@ -1157,7 +1258,7 @@ class StarRenderer(GLOwner):
             self._star_ibo.write(data)
             self._direct_bytes = data
         counts_ = (int(through.sum()), int(lone.sum()))
-        self._split_last = (self._seen, drawn, x, y, counts_, data)
+        self._split_last = (self._seen, drawn, x, y, counts_, data, other)
         return counts_
 
     def draw_points(self, key: Any, vao: Any, n: int) -> None:
@@ -1259,14 +1360,21 @@ class StarRenderer(GLOwner):
                        and (not stars_drawn or count * self.sprite_tone_px + area <= w * h))
         self.last_tone = ("diffuse map" if sky else "sprites") if sprites else "full"
         first, lone = self._direct_span
-        if lone and (sky or not sprites or rects or footprints or overlays):
-            # the lone stars are drawn directly only over the plain sprite tone map: else into the HDR buffer
-            # now (they add to no other star's pixels, so it holds what drawing them in the star pass made)
+        late = 0  # lone stars added into the HDR buffer here, tone-mapped as sprites by index below
+        if lone and (sky != self._direct_over_diffuse or not sprites or rects or footprints or overlays):
+            # the lone stars are drawn directly only over the plain sprite tone map, or over the diffuse map when
+            # the sort counted its stars: else into the HDR buffer now (they add to no other sprite's pixels,
+            # so it holds what drawing them in the star pass made)
             self._direct_span = (0, 0)
             assert self._hdr_fbo is not None and self._star_elem_vao is not None
             self._hdr_fbo.use()
             with glstate.gl_pass(self.ctx, glstate.STARS):
                 self._star_elem_vao.render(moderngl.POINTS, vertices=lone, first=first)
+            if sprites and sky and self._sky_sprite_elem_vao is not None:
+                late = lone
+            elif sprites:  # (no index program for this tone map: the full-screen one)
+                sprites = False
+                self.last_tone = "full"
             lone = 0
         if footprints and not sprites:  # the sprite tone maps have them add their own light (tone), the full one not
             self._flush_footprints(footprints)
@@ -1349,13 +1457,19 @@ class StarRenderer(GLOwner):
         try:
             with glstate.gl_pass(self.ctx, glstate.TONE_SPRITES):  # gl_PointSize needs PROGRAM_POINT_SIZE
                 if lone:  # the lone stars: their light and its tone map in one fragment, where nothing else lit
-                    assert self._direct_vao is not None
-                    du = self._direct_uniforms
+                    dvao = self._direct_sky_vao if sky else self._direct_vao
+                    assert dvao is not None
+                    du = self._direct_sky_uniforms if sky else self._direct_uniforms
                     cam_hi, cam_lo, rot = self._frame_bytes
                     du["cam_hi"].write(cam_hi)
                     du["cam_lo"].write(cam_lo)
                     du["rot"].write(rot)
-                    self._direct_vao.render(moderngl.POINTS, vertices=lone, first=first)
+                    if sky:
+                        self._direct_sky_prog["diffuse_extent"].value = (float(w + 2 * g), float(h + 2 * g))
+                    dvao.render(moderngl.POINTS, vertices=lone, first=first)
+                if late:
+                    assert self._sky_sprite_elem_vao is not None
+                    self._sky_sprite_elem_vao.render(moderngl.POINTS, vertices=late, first=first)
                 if stars_drawn:
                     rec = self._recorded("stars")
                     if rec is not None:

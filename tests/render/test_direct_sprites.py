@@ -3,7 +3,10 @@ target, its light and the tone map in one fragment (``stars.frag`` with ``DIRECT
 buffer and the sprite tone map (``StarRenderer._split``). The image is the two-pass image bit for bit — at the
 peer's view (Orion) at 40°, 60° and 120°, in the Pleiades and on the galactic plane (dense fields), and over a
 flight of small and large turns and a moving date; the sort's sprite radii are those the star shader draws
-(``sprite_radii`` against ``photometry.star_look``, and against what the star pass recorded)."""
+(``sprite_radii`` against ``photometry.star_look``, and against what the star pass recorded). Over the Milky
+Way (its diffuse map's tone map), a lone star is one whose sprite meets neither another star's nor one of the
+galaxy's procedural stars': drawn with the diffuse light added as the exact sprite tone map adds it, the image
+is again the two-pass image bit for bit (Orion, the galactic centre, Cygnus, a flight)."""
 from __future__ import annotations
 
 from collections.abc import Iterator
@@ -37,10 +40,10 @@ def _renderer(ctx: Any, field: Any, fov: float) -> Iterator[tuple[Any, Any]]:
         rbo.release()
 
 
-def _image(r: Any, cam: Any, fbo: Any, direct: bool) -> np.ndarray:
+def _image(r: Any, cam: Any, fbo: Any, direct: bool, tone: str = "sprites") -> np.ndarray:
     r.direct_sprites = direct
     r.render(cam, fbo)
-    assert r.last_tone == "sprites"
+    assert r.last_tone == tone
     return np.frombuffer(fbo.read(components=4), np.uint8).reshape(H, W, 4).copy()
 
 
@@ -149,9 +152,11 @@ def test_the_half_rounding_is_found_and_both_programs_compile(ctx: Any) -> None:
 
     assert half_rounding(ctx) in ("rtz", "rtne")
     for rounding in ("rtz", "rtne"):
-        prog = ctx.program(vertex_shader=read_text("shaders", "stars.vert"), fragment_shader=direct_source(rounding))
-        assert "guard" in prog
-        prog.release()
+        for diffuse in (False, True):
+            prog = ctx.program(vertex_shader=read_text("shaders", "stars.vert"),
+                               fragment_shader=direct_source(rounding, diffuse))
+            assert "guard" in prog and ("diffuse_extent" in prog) == diffuse
+            prog.release()
 
 
 def test_beyond_the_sorts_budget_no_star_is_lone(ctx: Any, hipparcos_field: Any,
@@ -169,3 +174,100 @@ def test_beyond_the_sorts_budget_no_star_is_lone(ctx: Any, hipparcos_field: Any,
             one = _image(r, cam, fbo, True)
             assert r._direct_span[1] == 0 and r._direct_span[0] > 1000, budget
             assert np.array_equal(one, two), budget
+
+
+@pytest.fixture()
+def galaxy_cache(tmp_path: Any, monkeypatch: pytest.MonkeyPatch) -> Any:
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
+@contextmanager
+def _over_the_milky_way(ctx: Any, field: Any, fov: float) -> Iterator[tuple[Any, Any, Any]]:
+    from spacesim.render.galaxy import GalaxyLayer
+
+    with _renderer(ctx, field, fov) as (r, fbo):
+        layer = GalaxyLayer(r, fade=False, map_size=(30, 60))
+        try:
+            yield r, fbo, layer
+        finally:
+            layer.release()
+            assert r.diffuse_sprite_stars == {}
+
+
+def _galaxy_sprites_placed(r: Any, layer: Any) -> int:
+    """The galaxy's procedural stars' sprites as its star pass recorded them lie inside the squares the sort
+    gave them (each centre within 0.01 px of one, its half side within that one's reach); how many drew."""
+    from spacesim.render.starfield import DIRECT_MARGIN_PX, STAR_PAD_PX
+
+    rec = r._recorded(layer.diffuse_pass)
+    assert rec is not None
+    data = np.frombuffer(rec.buffer.read(rec.nbytes), np.float32).reshape(-1, 5).astype(np.float64)
+    data = data[data[:, 4] > 1.5]
+    g = r._guard
+    cx = (data[:, 0] / data[:, 3] * 0.5 + 0.5) * (W + 2 * g)
+    cy = (data[:, 1] / data[:, 3] * 0.5 + 0.5) * (H + 2 * g)
+    on = (cx > 0) & (cx < W + 2 * g) & (cy > 0) & (cy < H + 2 * g)
+    _, ox, oy, reach = r._split_last[6]
+    half = 0.5 * (data[on, 4] - STAR_PAD_PX)
+    for x, y, hs in zip(cx[on], cy[on], half, strict=True):
+        d = np.maximum(np.abs(ox - x), np.abs(oy - y))
+        k = int(np.argmin(d))
+        assert d[k] < 0.01 and hs <= reach[k] - DIRECT_MARGIN_PX + 1e-4, (x, y, d[k], hs, reach[k])
+    return int(on.sum())
+
+
+@pytest.mark.parametrize(("where", "ra", "dec", "fov"), [
+    ("Orion", 83.8, 1.0, 40.0), ("Orion", 83.8, 1.0, 60.0), ("Orion", 83.8, 1.0, 120.0),
+    ("the galactic centre", 266.4, -29.0, 60.0), ("the galactic centre", 266.4, -29.0, 20.0),
+    ("the galactic plane in Cygnus", 305.0, 40.0, 60.0), ("the galactic plane in Cygnus", 305.0, 40.0, 30.0),
+])
+def test_over_the_milky_way_the_lone_stars_in_one_pass_make_the_two_pass_image(
+        ctx: Any, hipparcos_field: Any, galaxy_cache: Any, where: str, ra: float, dec: float, fov: float) -> None:
+    cam = _camera(ra, dec)
+    with _over_the_milky_way(ctx, hipparcos_field, fov) as (r, fbo, layer):
+        _image(r, cam, fbo, False, "diffuse map")  # (the first frame makes the map and registers the sprites)
+        two = _image(r, cam, fbo, False, "diffuse map")
+        one = _image(r, cam, fbo, True, "diffuse map")
+        through, lone = r._direct_span
+        assert lone > 200 and through > 100, (where, lone, through)
+        assert np.array_equal(one, two), (where, fov, int((one != two).any(axis=2).sum()))
+        galaxy = _galaxy_sprites_placed(r, layer)
+        # the galaxy's stars are in the sort: without them more stars would be lone
+        r._split_last = None
+        saved = dict(r.diffuse_sprite_stars)
+        r.diffuse_sprite_stars.clear()
+        r.diffuse_sprite_stars.update({k: (lambda camera: None) for k in saved})
+        _image(r, cam, fbo, True, "diffuse map")
+        alone = r._direct_span[1]
+        r.diffuse_sprite_stars.clear()
+        r.diffuse_sprite_stars.update(saved)
+        r._split_last = None
+        # (the galaxy's stars reach the limit at narrow fields: at 60° and wider none draws)
+        assert (galaxy > 10 and alone > lone) if fov <= 40.0 else alone >= lone, (where, galaxy, alone, lone)
+        again = _image(r, cam, fbo, True, "diffuse map")
+        assert np.array_equal(again, two)
+
+
+def test_over_the_milky_way_a_flight_stays_exact(ctx: Any, hipparcos_field: Any, galaxy_cache: Any) -> None:
+    """Small turns (the sort kept), large ones (made again), a move through space (the galaxy's stars move
+    against the catalogue's) and a running date: every frame the two-pass image."""
+    from spacesim.seed.camera import QuaternionCamera, look_orientation
+
+    steps = [(0.0, 0.0), (0.0005, 0.0), (0.0005, 0.0), (0.3, 0.0), (2.0, 0.0), (0.0, 0.5), (0.0, 0.5), (5.0, 0.0)]
+    with _over_the_milky_way(ctx, hipparcos_field, 30.0) as (r, fbo, _layer):
+        ra, x = 300.0, 0.0
+        kept = galaxy = 0
+        for i, (turn, move) in enumerate(steps):
+            ra += turn
+            x += move
+            r.epoch_years = 0.0 if i < 3 else 0.2 * i
+            cam = QuaternionCamera((x, 0.2 * x, 0.0), look_orientation(ra, 35.0, 10.0))
+            two = _image(r, cam, fbo, False, "diffuse map")
+            before = r._split_last
+            one = _image(r, cam, fbo, True, "diffuse map")
+            kept += r._split_last is before
+            assert r._direct_span[1] > 200
+            assert np.array_equal(one, two), (i, int((one != two).any(axis=2).sum()))
+            galaxy += len(r._split_last[6][1])
+        assert kept >= 1 and galaxy > 50, (kept, galaxy)  # (at 30° the galaxy's stars draw: they are in the sort)
