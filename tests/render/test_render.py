@@ -221,17 +221,18 @@ def test_release_frees_everything_it_created(ctx: Any) -> None:
     fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((64, 48), 4)])
     r.render(QuaternionCamera(), fbo)
     owned = list(r._objects)
-    # 7 programs (stars, tone map, sprite tone maps without and with diffuse light, over the stars' vertex stage
-    # and over their record, the lone stars' direct program), tone VAO, HDR texture + FBO, star buffer + 3 VAOs,
-    # the stars-in-view index buffer + its 2 VAOs (the star program's, the direct program's), the Doppler table's
-    # texture, the culling's indirect draw buffer and the star pass's record (its buffer and 2 VAOs)
-    assert r._feedback is not None and r._direct_prog is not None
-    assert r.live_objects == len(owned) == (22 if r.multi_draw else 21)
+    # 8 programs (stars, tone map, sprite tone maps without and with diffuse light, over the stars' vertex stage
+    # and over their record, the lone stars' direct programs without and with diffuse light), tone VAO, HDR
+    # texture + FBO, star buffer + 3 VAOs, the stars-in-view index buffer + its 4 VAOs (the star program's, the
+    # direct programs', the sky sprite tone map's), the Doppler table's texture, the culling's indirect draw
+    # buffer and the star pass's record (its buffer and 2 VAOs)
+    assert r._feedback is not None and r._direct_prog is not None and r._direct_sky_prog is not None
+    assert r.live_objects == len(owned) == (25 if r.multi_draw else 24)
     r.set_stars(procedural_field(2, n=50))  # replacing the stars releases the old buffers and VAOs
-    assert r.live_objects == 21
+    assert r.live_objects == 24
     r.render(QuaternionCamera(), fbo)
     r.resize((32, 24))
-    assert r.live_objects == (22 if r.multi_draw else 21)
+    assert r.live_objects == (25 if r.multi_draw else 24)
     owned += list(r._objects)
     r.release()
     assert r.live_objects == 0
@@ -245,7 +246,7 @@ def test_release_frees_everything_it_created(ctx: Any) -> None:
 
 def test_headless_release_keeps_a_borrowed_context(ctx: Any) -> None:
     r = HeadlessRenderer((32, 32), ctx=ctx)
-    assert r.live_objects == 13  # the renderer's 11 (no stars yet) + its renderbuffer and framebuffer
+    assert r.live_objects == 14  # the renderer's 12 (no stars yet) + its renderbuffer and framebuffer
     r.release()
     assert r.live_objects == 0
     r.release()
