@@ -718,13 +718,14 @@ class StarRenderer(GLOwner):
         #: the same values)
         self._uniform_sets = (self._uniforms, self._sprite_uniforms, self._sky_sprite_uniforms, self._direct_uniforms,
                               self._direct_sky_uniforms)
-        #: the sprite tone maps' point_pad uniforms (the stars' and the sky's) and what the window's pad is added to:
+        #: the sprite tone maps' point_pad uniforms (the stars' and the sky's, and the direct program over the diffuse
+        #: map's, which tone-maps its whole square as they do) and what the window's pad is added to:
         #: STAR_PAD_PX where the tone map shades the stars again (stars.vert), 0 over the recorded sprites (their
         #: side has it already); _point_pad: the window's pad as last written
         pprogs = [p_ for p_ in (self._points_tone_prog, self._points_sky_prog) if p_ is not None]
         self._point_pad_uniforms: list[tuple[Any, float]] = [
             (p_["point_pad"], 0.0 if p_ in pprogs else STAR_PAD_PX) for p_ in (*tprogs, *pprogs)
-            if p_ is not self._direct_prog and p_ is not self._direct_sky_prog and "point_pad" in p_]
+            if p_ is not self._direct_prog and "point_pad" in p_]
         for u, base in self._point_pad_uniforms:
             u.value = base
         self._point_pad = 0.0
