@@ -562,6 +562,7 @@ class StarRenderer(GLOwner):
         #: the lone stars of this frame: (first index in the index buffer, count), drawn by the direct program
         self._direct_span = (0, 0)
         self._direct_over_diffuse = False  # the last sort counted the diffuse passes' stars (a diffuse frame)
+        self._other_last: tuple[Any, ...] | None = None  # _other_sprites' last inputs and result
         #: draw each star whose sprite meets no other star's (and no other light is in the frame) straight into
         #: the display target, its light tone-mapped in the same fragment (see :meth:`_split`); the others go
         #: through the HDR buffer and the sprite tone map. The same image; False: every star through the buffer
@@ -1094,6 +1095,12 @@ class StarRenderer(GLOwner):
         big = min(s.max_radius_px, 0.5 * self._max_point - 1.0)
         cam = np.asarray(camera.position, dtype=np.float64)
         got = [self.diffuse_sprite_stars[p](camera) for p in self.diffuse_passes]
+        key = tuple(id(item[0]) if item is not None else None for item in got)
+        frame_key = (key, cam.tobytes(), np.asarray(rot, dtype=np.float64).tobytes(), w, h, g, f, big,
+                     self._mag_shift, self._mag_limit)
+        hit = self._other_last
+        if hit is not None and hit[0] == frame_key:  # a held view: the same sprites
+            return hit[1]
         xs, ys, rs = [], [], []
         for item in got:
             if item is None or len(item[0]) == 0:
@@ -1118,10 +1125,10 @@ class StarRenderer(GLOwner):
             xs.append(x[on])
             ys.append(y[on])
             rs.append(reach[on])
-        key = tuple(id(item[0]) if item is not None else None for item in got)
-        if not xs:
-            return key, np.zeros(0), np.zeros(0), np.zeros(0)
-        return key, np.concatenate(xs), np.concatenate(ys), np.concatenate(rs)
+        out = ((key, np.zeros(0), np.zeros(0), np.zeros(0)) if not xs
+               else (key, np.concatenate(xs), np.concatenate(ys), np.concatenate(rs)))
+        self._other_last = (frame_key, out, got)  # (the data kept alive: its id stays its own)
+        return out
 
     def _unsplit(self, seen: int) -> tuple[int, int]:
         """Put the selection (``seen`` stars) back in buffer order in the index buffer after a frame of
