@@ -8,23 +8,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
-from collections.abc import Callable
+import sys
+from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling benchmark's timer
+
+from solar_ephemeris import _median_us
+
 from spacesim.solar.moons import moon_offsets_km
 from spacesim.solar.tass17 import positions_km
-
-
-def _median_us(f: Callable[[int], object], n: int) -> float:
-    times = []
-    for i in range(n):
-        t = time.perf_counter()
-        f(i)
-        times.append(time.perf_counter() - t)
-    return statistics.median(times) * 1e6
 
 
 def main() -> None:
