@@ -91,7 +91,7 @@ def _standoff(ctx: Any, field: Any, *variants: dict[str, bool]) -> tuple[list[np
     each layer's last frame's state kept for the caller (released after)."""
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.deepsky.catalog import load_catalog
-    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.gpu.context import ImageTarget
     from spacesim.render import deepsky as rd
     from spacesim.render.galaxy import GalaxyLayer
     from spacesim.render.starfield import StarRenderer
@@ -111,17 +111,14 @@ def _standoff(ctx: Any, field: Any, *variants: dict[str, bool]) -> tuple[list[np
             setattr(layer, k, v)
         layers.append(layer)
     r.footprint_passes.clear()
-    tex = ctx.texture((w, h), 4)
-    fbo = ctx.framebuffer(color_attachments=[tex])
     cam = camera_for("quaternion", pos, look_orientation(10.68, 41.27))
     images = []
-    for layer in layers:
-        r.footprint_passes[:] = [layer]
-        r.render(cam, fbo)
-        assert r.last_tone == "diffuse map"
-        images.append(np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3).astype(int))
-    release_framebuffer(ctx, fbo)  # unbound first: a later pass must not find it bound
-    tex.release()
+    with ImageTarget(ctx, (w, h)) as target:
+        for layer in layers:
+            r.footprint_passes[:] = [layer]
+            r.render(cam, target.fbo)
+            assert r.last_tone == "diffuse map"
+            images.append(target.read().astype(int))
 
     def release() -> None:
         for layer in layers:

@@ -705,7 +705,7 @@ def test_large_glows_in_the_diffuse_map_are_within_one_level_of_the_exact_image(
     1 %; the glows in the map are no footprint; the views without such a glow keep the fast map's bound."""
     from spacesim.core.vocabulary import RenderSettings
     from spacesim.deepsky.catalog import load_catalog
-    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.gpu.context import ImageTarget
     from spacesim.render import deepsky as rd
     from spacesim.render.galaxy import GalaxyLayer
     from spacesim.render.starfield import StarRenderer
@@ -723,16 +723,15 @@ def test_large_glows_in_the_diffuse_map_are_within_one_level_of_the_exact_image(
     r.set_stars(hipparcos_field)
     galaxy = GalaxyLayer(r, fade=False, map_size=(30, 60))
     layer = rd.DeepSkyLayer(r)
-    tex = ctx.texture((w, h), 4)
-    fbo = ctx.framebuffer(color_attachments=[tex])
+    target = ImageTarget(ctx, (w, h))
     cam = camera_for("quaternion", pos, look_orientation(*look))
     g = r._guard
 
     def frame(into_map: bool, share: float, fuse: bool = True) -> tuple[np.ndarray, float]:
         """The image and the light in the HDR buffer and the diffuse map (summed luminance, per HDR pixel)."""
         layer.into_map, r.footprint_sky_share, layer.fuse = into_map, share, fuse
-        r.render(cam, fbo)
-        img = np.frombuffer(fbo.read(components=3), np.uint8).reshape(h, w, 3).astype(int)
+        r.render(cam, target.fbo)
+        img = target.read().astype(int)
         lum = np.array([0.2126, 0.7152, 0.0722])
         hdr = np.frombuffer(r._hdr_tex.read(), np.float16).reshape(h + 2 * g, w + 2 * g, 4)[..., :3]
         assert r.diffuse_texture is not None
@@ -771,8 +770,7 @@ def test_large_glows_in_the_diffuse_map_are_within_one_level_of_the_exact_image(
             assert in_map == 0 and fused == 0
             assert int(d.max()) <= 1  # the fast map's own bound
     finally:
-        release_framebuffer(ctx, fbo)
-        tex.release()
+        target.release()
         layer.release()
         galaxy.release()
         r.release()

@@ -32,7 +32,7 @@ def _frame(ctx: Any, field: Any, pos: tuple[float, float, float], look: tuple[fl
     """The image with the deep-sky layer and how many glows it drew: all of them, or only the glows with no
     distance (``unplaced`` True) or only those with one (False)."""
     from spacesim.core.vocabulary import RenderSettings
-    from spacesim.gpu.objects import release_framebuffer
+    from spacesim.gpu.context import ImageTarget
     from spacesim.render.deepsky import DeepSkyLayer
     from spacesim.render.starfield import StarRenderer
     from spacesim.seed.camera import camera_for, look_orientation
@@ -42,14 +42,11 @@ def _frame(ctx: Any, field: Any, pos: tuple[float, float, float], look: tuple[fl
     layer = DeepSkyLayer(r)
     if unplaced is not None:
         layer.glows = _glows_of(layer.glows, unplaced)
-    tex = ctx.texture(SIZE, 4)
-    fbo = ctx.framebuffer(color_attachments=[tex])
     try:
-        r.render(camera_for("quaternion", pos, look_orientation(*look)), fbo)
-        return np.frombuffer(fbo.read(components=4), dtype=np.uint8).copy(), layer.drawn
+        with ImageTarget(ctx, SIZE) as target:
+            r.render(camera_for("quaternion", pos, look_orientation(*look)), target.fbo)
+            return target.read(), layer.drawn
     finally:
-        release_framebuffer(ctx, fbo)
-        tex.release()
         layer.release()
         r.release()
 
