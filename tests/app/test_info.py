@@ -42,7 +42,7 @@ def test_info_against_astronomy_engine(capsys: pytest.CaptureFixture[str], date:
     rec = _info(capsys, body, "--date", date)
     t = ae.Time.FromTerrestrialTime(utc_to_tt(parse_date(date)) - J2000)
     eq = ae.EquatorFromVector(ae.GeoVector(getattr(ae.Body, body), t, False))
-    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], eq.ra * 15.0, eq.dec) < 60.0  # type: ignore[arg-type]
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], eq.ra * 15.0, eq.dec) < 60.0
     ill = ae.Illumination(getattr(ae.Body, body), t)
     assert rec["distance_au"] == pytest.approx(eq.dist, rel=3e-4)
     assert rec["phase_angle_deg"] == pytest.approx(ill.phase_angle, abs=0.1)
@@ -83,7 +83,7 @@ def test_info_from_another_body_and_from_a_point(capsys: pytest.CaptureFixture[s
 def test_stars_by_name(capsys: pytest.CaptureFixture[str]) -> None:
     rec = _info(capsys, "Sirius", "--date", "2026-12-16")
     # Hipparcos-2 at J1991.25: RA 101.289°, Dec −16.713°, 2.64 pc, V −1.46 (the proper motion is not applied)
-    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], 101.2888, -16.7131) < 60.0  # type: ignore[arg-type]
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], 101.2888, -16.7131) < 60.0
     assert rec["distance_au"] == pytest.approx(2.64 * 206264.806, rel=0.01)
     assert rec["magnitude"] == pytest.approx(-1.46, abs=0.05)
     assert rec["phase_angle_deg"] is None
@@ -148,4 +148,23 @@ def test_info_in_the_fallback_era_against_pyerfa(capsys: pytest.CaptureFixture[s
     v = planet - earth
     ra, dec = math.degrees(math.atan2(v[1], v[0])) % 360.0, math.degrees(math.asin(v[2] / np.linalg.norm(v)))
     tol = 60.0 + 1.5 * {"Mars": 18, "Jupiter": 76, "Saturn": 94}[body]
-    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], ra, dec) < tol  # type: ignore[arg-type]
+    assert _sep_arcsec(rec["ra_deg"], rec["dec_deg"], ra, dec) < tol
+
+
+@pytest.mark.parametrize("date", ["2003-01-10", "2017-10-01", "2026-12-16"])
+@pytest.mark.parametrize("moon", ["Iapetus", "Titan"])
+def test_info_puts_saturns_moons_where_pyephem_does(capsys: pytest.CaptureFixture[str], date: str,
+                                                    moon: str) -> None:
+    """``spacesim info`` for a moon and for Saturn: the moon's offset from the planet on the sky (east, north)
+    as PyEphem gives it (its x, y in Saturn's apparent radius), within 2″ — the largest offset the theory shows
+    from PyEphem over 150 dates 1999–2039. (PyEphem's own RA of a moon drops the cos δ of its east offset, so it
+    is not used.)"""
+    sat, m = _info(capsys, "Saturn", "--date", date), _info(capsys, moon, "--date", date)
+    dec = math.radians(float(sat["dec_deg"]))
+    east = (float(m["ra_deg"]) - float(sat["ra_deg"])) * math.cos(dec) * 3600.0
+    north = (float(m["dec_deg"]) - float(sat["dec_deg"])) * 3600.0
+    when = ephem.Date(date.replace("-", "/"))
+    theirs, planet = getattr(ephem, moon)(when), ephem.Saturn(when)
+    radius = math.degrees(float(planet.radius)) * 3600.0  # its apparent equatorial radius, arcsec
+    assert math.hypot(east - theirs.x * radius, north + theirs.y * radius) < 2.0
+    assert math.hypot(east, north) > 20.0  # off the planet: the offset is measured, not zero against zero
